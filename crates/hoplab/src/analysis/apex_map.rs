@@ -1,0 +1,146 @@
+//! The apex-to-apex return map F_a^a = F_lo^a o R_lo o F_td^lo o R_td o F_a^td (paper 2,
+//! eqs. 28-32): from an apex (z_a, ydot_a), through touchdown (closed-form flight against the
+//! terrain), stance (the model) and liftoff, to the next apex z_a1 = z_lo + zdot_lo^2/2,
+//! ydot_a1 = ydot_lo.
+
+use crate::ground::Terrain;
+use crate::hybrid::Settings;
+use crate::models::flight::{to_cartesian, Cartesian};
+use crate::models::{Control, Fall, Polar, Stance, StanceSamples};
+use crate::params::{finite, positive, ParamError};
+
+/// An apex: time, horizontal position, height above the datum z = 0, horizontal speed.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Apex {
+    pub t: f64,
+    pub y: f64,
+    pub z: f64,
+    pub vy: f64,
+}
+
+impl Apex {
+    /// An apex at time 0 and y = 0, validated.
+    pub fn new(z: f64, vy: f64) -> Result<Self, ParamError> {
+        Ok(Self { t: 0.0, y: 0.0, z: positive("z", z)?, vy: finite("vy", vy)? })
+    }
+    pub fn energy(&self) -> f64 {
+        0.5 * self.vy * self.vy + self.z
+    }
+}
+
+/// The body and leg at touchdown or liftoff, in both coordinate sets.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LegEvent {
+    pub t: f64,
+    pub y: f64,
+    pub z: f64,
+    pub ydot: f64,
+    pub zdot: f64,
+    pub r: f64,
+    pub theta: f64,
+    pub rdot: f64,
+    pub thetadot: f64,
+}
+
+impl LegEvent {
+    fn new(t: f64, b: &Cartesian, x: &Polar) -> Self {
+        Self { t, y: b.y, z: b.z, ydot: b.ydot, zdot: b.zdot, r: x[0], theta: x[1], rdot: x[2], thetadot: x[3] }
+    }
+    pub fn polar(&self) -> Polar {
+        [self.r, self.theta, self.rdot, self.thetadot]
+    }
+}
+
+/// One stride from an apex: what was reached, and the next apex or why there is none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stride {
+    pub start: Apex,
+    pub touchdown: Option<LegEvent>,
+    pub liftoff: Option<LegEvent>,
+    /// Toe position during stance.
+    pub toe: Option<(f64, f64)>,
+    pub next: Result<Apex, Fall>,
+}
+
+impl Stride {
+    pub fn stance_time(&self) -> Option<f64> {
+        Some(self.liftoff?.t - self.touchdown?.t)
+    }
+}
+
+/// One application of the apex map.
+pub fn stride<S: Stance, T: Terrain>(
+    model: &S,
+    terrain: &T,
+    start: Apex,
+    control: &Control,
+    settings: &Settings,
+    samples: Option<&mut StanceSamples>,
+) -> Stride {
+    let mut out = Stride { start, touchdown: None, liftoff: None, toe: None, next: Err(Fall::NoTouchdown) };
+    let th = control.theta_td;
+    // F_a^td: ballistic descent to the first contact of the foot (eq. 28).
+    let Some(t_desc) = terrain.touchdown_time(start.y, start.z, start.vy, th) else {
+        return out;
+    };
+    let apex = Cartesian { y: start.y, z: start.z, ydot: start.vy, zdot: 0.0 };
+    let b_td = apex.ballistic(t_desc);
+    let (s, c) = th.sin_cos();
+    let toe = (b_td.y + s, b_td.z - c);
+    // R_td: the leg has its rest length and the commanded angle at touchdown.
+    let x_td = [1.0, th, -b_td.ydot * s + b_td.zdot * c, -(b_td.ydot * c + b_td.zdot * s)];
+    let t_td = start.t + t_desc;
+    out.touchdown = Some(LegEvent::new(t_td, &b_td, &x_td));
+    out.toe = Some(toe);
+    if x_td[2] >= 0.0 {
+        out.next = Err(Fall::NoCompression);
+        return out;
+    }
+    // F_td^lo: the model's stance (eq. 29).
+    let lo = match model.stance(x_td, control, settings, samples) {
+        Ok(lo) => lo,
+        Err(f) => {
+            out.next = Err(f);
+            return out;
+        }
+    };
+    // R_lo and F_lo^a (eq. 30).
+    let b_lo = to_cartesian(&lo.x, toe.0, toe.1);
+    let t_lo = t_td + lo.t;
+    out.liftoff = Some(LegEvent::new(t_lo, &b_lo, &lo.x));
+    out.next = if b_lo.ydot < 0.0 {
+        Err(Fall::Backward)
+    } else if b_lo.zdot <= 0.0 {
+        Err(Fall::NoAscent)
+    } else {
+        let a = b_lo.ballistic(b_lo.zdot);
+        Ok(Apex { t: t_lo + b_lo.zdot, y: a.y, z: a.z, vy: a.ydot })
+    };
+    out
+}
+
+/// Up to `n` strides, stopping at the first fall. The last stride holds the fall, if any.
+pub fn run_strides<S: Stance, T: Terrain>(
+    model: &S,
+    terrain: &T,
+    start: Apex,
+    control: &Control,
+    n: usize,
+    settings: &Settings,
+) -> Vec<Stride> {
+    let mut strides = Vec::with_capacity(n);
+    let mut apex = start;
+    for _ in 0..n {
+        let s = stride(model, terrain, apex, control, settings, None);
+        let next = s.next.clone();
+        strides.push(s);
+        match next {
+            Ok(a) => apex = a,
+            Err(_) => break,
+        }
+    }
+    strides
+}
+
+#[cfg(test)]
+mod tests;

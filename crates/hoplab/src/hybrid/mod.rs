@@ -1,0 +1,346 @@
+//! The hybrid-dynamics engine: continuous phases with guards (witness functions with a crossing
+//! direction), integrated by an adaptive method with dense output; every guard crossing is located
+//! by root finding on the dense output.
+//!
+//! A model supplies a [`Phase`] (vector field and guards) per continuous mode, and composes
+//! phases with its own reset maps (see `models`). Closed-form phases (ballistic flight, the
+//! MD-SLIP stance) bypass the integrator and use [`root::brent`] directly on their formulas.
+//! The integrator is generic over [`Method`], so a stiff method for compliant ground plugs in
+//! beside [`dopri5::Dopri5`] without changing phases or event location.
+
+pub mod dopri5;
+mod error;
+pub mod root;
+
+pub use error::EngineError;
+
+/// The direction in which a guard must cross zero to fire.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// From negative to non-negative.
+    Rising,
+    /// From positive to non-positive.
+    Falling,
+    /// Either way.
+    Either,
+}
+
+/// How a guard acts when it fires.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GuardSpec {
+    pub direction: Direction,
+    /// A terminal guard ends the phase; a non-terminal one is reported and integration goes on.
+    pub terminal: bool,
+}
+
+impl GuardSpec {
+    pub const fn terminal(direction: Direction) -> Self {
+        Self { direction, terminal: true }
+    }
+    pub const fn observe(direction: Direction) -> Self {
+        Self { direction, terminal: false }
+    }
+    /// Does the change from `a` to `b` cross zero in this guard's direction?
+    #[inline]
+    pub fn crosses(&self, a: f64, b: f64) -> bool {
+        let rising = a < 0.0 && b >= 0.0;
+        let falling = a > 0.0 && b <= 0.0;
+        match self.direction {
+            Direction::Rising => rising,
+            Direction::Falling => falling,
+            Direction::Either => rising || falling,
+        }
+    }
+}
+
+/// One continuous mode of a hybrid system with an `N`-dimensional state and `G` guards.
+pub trait Phase<const N: usize, const G: usize> {
+    fn derivative(&self, t: f64, x: &[f64; N]) -> [f64; N];
+    fn guards(&self, t: f64, x: &[f64; N]) -> [f64; G];
+    fn guard_specs(&self) -> [GuardSpec; G];
+}
+
+/// Dense output of one accepted step.
+pub trait Dense<const N: usize>: Copy {
+    fn t_start(&self) -> f64;
+    fn t_end(&self) -> f64;
+    fn eval(&self, t: f64) -> [f64; N];
+}
+
+/// The result of one attempted step.
+#[derive(Debug, Clone, Copy)]
+pub struct Trial<const N: usize, D> {
+    pub x_new: [f64; N],
+    /// Scaled error norm: accept when <= 1; infinite when the step produced non-finite values.
+    pub err: f64,
+    pub dense: D,
+}
+
+/// A one-step method with error estimate and dense output.
+pub trait Method<const N: usize>: Default {
+    type Dense: Dense<N>;
+    /// Order of the propagated solution (for the step-size controller).
+    const ORDER: f64;
+    fn reset(&mut self);
+    fn try_step<P: Phase<N, G>, const G: usize>(
+        &mut self,
+        phase: &P,
+        t: f64,
+        x: &[f64; N],
+        h: f64,
+        rtol: f64,
+        atol: f64,
+    ) -> Trial<N, Self::Dense>;
+}
+
+/// Integration settings. Defaults: rtol = atol = 1e-12, events located to 1e-14.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    pub rtol: f64,
+    pub atol: f64,
+    /// Initial step; `None` picks one from the vector field (Hairer's heuristic).
+    pub h_initial: Option<f64>,
+    /// Largest step allowed.
+    pub h_max: f64,
+    /// A step below `h_min_rel * max(1, |t|)` is a step-size collapse.
+    pub h_min_rel: f64,
+    pub max_steps: usize,
+    /// Width of the final bracket around a located event.
+    pub event_tol: f64,
+    /// Guards are also checked at this many interior points of each step's dense output, so that
+    /// a guard crossing twice inside one step is not missed.
+    pub guard_samples: usize,
+    /// Chattering: more than `chatter_events` events within `chatter_window` is an error.
+    pub chatter_events: usize,
+    pub chatter_window: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-12,
+            atol: 1e-12,
+            h_initial: None,
+            h_max: f64::INFINITY,
+            h_min_rel: 1e-14,
+            max_steps: 1_000_000,
+            event_tol: 1e-14,
+            guard_samples: 4,
+            chatter_events: 100,
+            chatter_window: 1e-6,
+        }
+    }
+}
+
+impl Settings {
+    pub fn with_tolerance(rtol: f64, atol: f64) -> Self {
+        Self { rtol, atol, ..Self::default() }
+    }
+}
+
+/// A located guard crossing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event<const N: usize> {
+    pub guard: usize,
+    pub t: f64,
+    pub x: [f64; N],
+}
+
+/// How a phase ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PhaseEnd<const N: usize> {
+    /// A terminal guard fired.
+    Event(Event<N>),
+    /// `t_end` was reached without a terminal event.
+    TimeLimit { t: f64, x: [f64; N] },
+}
+
+/// Counts events in a sliding time window: more than `max` within `window` is chattering
+/// (Zeno behaviour). Used inside a phase for non-terminal events and by hybrid drivers across
+/// phase switches.
+#[derive(Debug, Clone, Copy)]
+pub struct ChatterMonitor {
+    max: usize,
+    window: f64,
+    // Ring of the last `RING` event times (the window check needs only the oldest of `max`).
+    times: [f64; Self::RING],
+    count: usize,
+}
+
+impl ChatterMonitor {
+    const RING: usize = 128;
+    pub fn new(max: usize, window: f64) -> Self {
+        Self { max: max.clamp(1, Self::RING - 1), window, times: [f64::NEG_INFINITY; Self::RING], count: 0 }
+    }
+    /// Records an event at `t`; errors when it is the `max + 1`-th within the window.
+    pub fn record(&mut self, t: f64) -> Result<(), EngineError> {
+        self.times[self.count % Self::RING] = t;
+        self.count += 1;
+        if self.count > self.max {
+            let oldest = self.times[(self.count - 1 - self.max) % Self::RING];
+            if t - oldest <= self.window {
+                return Err(EngineError::Chattering { t, count: self.max + 1, window: self.window });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Integrates `phase` from `(t0, x0)` until a terminal guard fires or `t_end` is reached.
+///
+/// `on_step(dense, ta, tb)` is called for every accepted step with the part `[ta, tb]` of the
+/// step that belongs to the phase (the last one ends at the event). `on_event` is called for
+/// every non-terminal event. Guards that are exactly zero at `t0` do not fire there.
+pub fn integrate<M, P, const N: usize, const G: usize>(
+    phase: &P,
+    t0: f64,
+    x0: [f64; N],
+    t_end: f64,
+    settings: &Settings,
+    mut on_step: impl FnMut(&M::Dense, f64, f64),
+    mut on_event: impl FnMut(&Event<N>),
+) -> Result<PhaseEnd<N>, EngineError>
+where
+    M: Method<N>,
+    P: Phase<N, G>,
+{
+    let specs = phase.guard_specs();
+    let mut method = M::default();
+    let mut chatter = ChatterMonitor::new(settings.chatter_events, settings.chatter_window);
+    let mut t = t0;
+    let mut x = x0;
+    check_finite(t, &x)?;
+    let mut g = phase.guards(t, &x);
+    let mut h = match settings.h_initial {
+        Some(h) => h,
+        None => initial_step(phase, t, &x, settings, M::ORDER),
+    }
+    .min(settings.h_max);
+    let mut steps = 0usize;
+    while t < t_end {
+        steps += 1;
+        if steps > settings.max_steps {
+            return Err(EngineError::TooManySteps { t, max_steps: settings.max_steps });
+        }
+        let h_min = settings.h_min_rel * t.abs().max(1.0);
+        let last = t + h >= t_end;
+        let h_try = if last { t_end - t } else { h };
+        let trial = method.try_step(phase, t, &x, h_try, settings.rtol, settings.atol);
+        if trial.err > 1.0 {
+            let fac = if trial.err.is_finite() {
+                (0.9 * trial.err.powf(-1.0 / M::ORDER)).clamp(0.1, 0.9)
+            } else {
+                0.1
+            };
+            h = h_try * fac;
+            if h < h_min {
+                if trial.err.is_finite() {
+                    return Err(EngineError::StepSizeCollapse { t, h, h_min });
+                }
+                return Err(EngineError::NonFinite { t });
+            }
+            continue;
+        }
+        let dense = trial.dense;
+        let t_new = if last { t_end } else { t + h_try };
+        // Event scan over the step, in sub-intervals of the dense output.
+        let n_sub = settings.guard_samples.max(1);
+        let mut ta = t;
+        let mut ga = g;
+        for j in 1..=n_sub {
+            let (tb, xb) = if j == n_sub {
+                (t_new, trial.x_new)
+            } else {
+                let tb = t + (t_new - t) * (j as f64) / (n_sub as f64);
+                (tb, dense.eval(tb))
+            };
+            let gb = phase.guards(tb, &xb);
+            // Earliest crossing in (ta, tb]; non-terminal crossings before it are reported.
+            let mut crossings: [(f64, usize); G] = [(f64::INFINITY, usize::MAX); G];
+            let mut n_cross = 0;
+            for i in 0..G {
+                if specs[i].crosses(ga[i], gb[i]) {
+                    let tc = root::brent(
+                        |s| phase.guards(s, &dense.eval(s))[i],
+                        ta,
+                        tb,
+                        ga[i],
+                        gb[i],
+                        settings.event_tol,
+                    )
+                    .ok_or(EngineError::EventLocation { t: ta, why: "guard has no sign change on the dense output" })?;
+                    crossings[n_cross] = (tc, i);
+                    n_cross += 1;
+                }
+            }
+            if n_cross > 0 {
+                let cr = &mut crossings[..n_cross];
+                cr.sort_by(|a, b| a.0.total_cmp(&b.0));
+                for &(tc, i) in cr.iter() {
+                    let xc = if tc == tb { xb } else { dense.eval(tc) };
+                    let ev = Event { guard: i, t: tc, x: xc };
+                    chatter.record(tc)?;
+                    if specs[i].terminal {
+                        on_step(&dense, t, tc);
+                        return Ok(PhaseEnd::Event(ev));
+                    }
+                    on_event(&ev);
+                }
+            }
+            ta = tb;
+            ga = gb;
+        }
+        on_step(&dense, t, t_new);
+        t = t_new;
+        x = trial.x_new;
+        check_finite(t, &x)?;
+        g = ga;
+        let fac = if trial.err > 0.0 { (0.9 * trial.err.powf(-1.0 / M::ORDER)).clamp(0.2, 5.0) } else { 5.0 };
+        h = (h_try * fac).min(settings.h_max);
+    }
+    Ok(PhaseEnd::TimeLimit { t, x })
+}
+
+fn check_finite<const N: usize>(t: f64, x: &[f64; N]) -> Result<(), EngineError> {
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(EngineError::NonFinite { t })
+    }
+}
+
+/// Hairer, Norsett & Wanner, Sect. II.4: a starting step from the sizes of x and f.
+fn initial_step<P: Phase<N, G>, const N: usize, const G: usize>(
+    phase: &P,
+    t: f64,
+    x: &[f64; N],
+    s: &Settings,
+    order: f64,
+) -> f64 {
+    let f0 = phase.derivative(t, x);
+    let norm = |v: &[f64; N]| {
+        let mut acc = 0.0;
+        for i in 0..N {
+            let sc = s.atol + s.rtol * x[i].abs();
+            acc += (v[i] / sc).powi(2);
+        }
+        (acc / N as f64).sqrt()
+    };
+    let (d0, d1) = (norm(x), norm(&f0));
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+    let mut x1 = *x;
+    for i in 0..N {
+        x1[i] += h0 * f0[i];
+    }
+    let f1 = phase.derivative(t + h0, &x1);
+    let mut df = [0.0; N];
+    for i in 0..N {
+        df[i] = f1[i] - f0[i];
+    }
+    let d2 = norm(&df) / h0;
+    let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(1.0 / order) };
+    (100.0 * h0).min(h1)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,111 @@
+//! The enforced angular velocity law thetadot = B0 cos(theta + C1) + B1 (paper 2, eq. 20; with
+//! C1 = 0 it is the active SLIP law of eq. 9, thetadot = A cos(theta) + c1) and its exact flow.
+//!
+//! With phi = theta + C1 and u = tan(phi/2) the law is the Riccati equation
+//! udot = a + b u^2, a = (B0 + B1)/2, b = (B1 - B0)/2, whose flow is linear-fractional:
+//! u(t) = p/q, p = u0 C(t) + a S(t), q = C(t) - b u0 S(t), with C = cos(w t), S = sin(w t)/w,
+//! w^2 = a b (cosh/sinh when a b < 0). phi = 2 atan2(p, q) is continuous through q = 0, so this
+//! form covers both cases of eq. 27 (coth for B0^2 > B1^2, cot for B0^2 < B1^2) without branch
+//! cuts. It is checked against eq. 27 (as corrected in docs/paper-deviations.md) and against
+//! numerical integration in the tests.
+
+/// thetadot = b0 cos(theta + c1) + b1, started at theta_td at t = 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngularLaw {
+    pub b0: f64,
+    pub b1: f64,
+    pub c1: f64,
+    pub theta_td: f64,
+}
+
+impl AngularLaw {
+    /// The law through (theta_td, thetadot_td) with the touchdown slope fixed by b0.
+    pub fn through(theta_td: f64, thetadot_td: f64, b0: f64, c1: f64) -> Self {
+        Self { b0, b1: thetadot_td - b0 * (theta_td + c1).cos(), c1, theta_td } // eq. 23
+    }
+
+    pub fn thetadot_at(&self, theta: f64) -> f64 {
+        self.b0 * (theta + self.c1).cos() + self.b1
+    }
+
+    /// theta(t), exact.
+    pub fn theta(&self, t: f64) -> f64 {
+        let a = 0.5 * (self.b0 + self.b1);
+        let b = 0.5 * (self.b1 - self.b0);
+        let u0 = (0.5 * (self.theta_td + self.c1)).tan();
+        let lam = a * b;
+        let (cc, ss) = if lam > 0.0 {
+            let w = lam.sqrt();
+            ((w * t).cos(), (w * t).sin() / w)
+        } else if lam < 0.0 {
+            let w = (-lam).sqrt();
+            ((w * t).cosh(), (w * t).sinh() / w)
+        } else {
+            (1.0, t)
+        };
+        let p = u0 * cc + a * ss;
+        let q = cc - b * u0 * ss;
+        2.0 * p.atan2(q) - self.c1
+    }
+
+    /// thetaddot on the law: -B0 sin(theta + C1) thetadot.
+    pub fn thetaddot_at(&self, theta: f64) -> f64 {
+        -self.b0 * (theta + self.c1).sin() * self.thetadot_at(theta)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hybrid::{dopri5::Dopri5, integrate, GuardSpec, Phase, PhaseEnd, Settings};
+
+    struct Law(AngularLaw);
+    impl Phase<1, 0> for Law {
+        fn derivative(&self, _t: f64, x: &[f64; 1]) -> [f64; 1] {
+            [self.0.thetadot_at(x[0])]
+        }
+        fn guards(&self, _t: f64, _x: &[f64; 1]) -> [f64; 0] {
+            []
+        }
+        fn guard_specs(&self) -> [GuardSpec; 0] {
+            []
+        }
+    }
+
+    fn integrated(law: AngularLaw, t: f64) -> f64 {
+        let s = Settings::with_tolerance(1e-13, 1e-14);
+        match integrate::<Dopri5<1>, _, 1, 0>(&Law(law), 0.0, [law.theta_td], t, &s, |_, _, _| {}, |_| {}).unwrap() {
+            PhaseEnd::TimeLimit { x, .. } => x[0],
+            _ => unreachable!(),
+        }
+    }
+
+    #[test]
+    fn exact_flow_matches_integration_in_all_three_regimes() {
+        // B0^2 > B1^2 (tanh), B0^2 < B1^2 (tan), and the C1 != 0 case.
+        for (b0, c1, thd) in [(-3.0, 0.0, -1.2), (0.4, 0.0, -2.0), (-2.0, 0.15, -1.5), (1.0, -0.1, -0.8)] {
+            let law = AngularLaw::through(0.4, thd, b0, c1);
+            for t in [0.05, 0.2, 0.45] {
+                let (a, b) = (law.theta(t), integrated(law, t));
+                assert!((a - b).abs() < 1e-11, "b0 {b0} c1 {c1} t {t}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn agrees_with_corrected_eq_27() {
+        // Eq. 27 with C1 = 0 and B0^2 > B1^2:
+        // theta = theta_td + 2 acot((B2 thd coth(B2 t/2) + 2 rd thd - sin th) / thd^2).
+        let (th, rd, thd) = (0.45f64, -1.1f64, -1.3f64);
+        let b0 = (2.0 * rd * thd - th.sin()) / (th.sin() * thd); // eq. 22, C1 = 0
+        let law = AngularLaw::through(th, thd, b0, 0.0);
+        let b2 = (law.b0 * law.b0 - law.b1 * law.b1).sqrt();
+        assert!(b2.is_finite());
+        for t in [0.05, 0.1, 0.3] {
+            let arg = (b2 * thd / (b2 * t / 2.0).tanh() + 2.0 * rd * thd - th.sin()) / (thd * thd);
+            let acot = (1.0 / arg).atan(); // principal branch on (-pi/2, pi/2)
+            let eq27 = th + 2.0 * acot;
+            assert!((eq27 - law.theta(t)).abs() < 1e-13, "t {t}: {eq27} vs {}", law.theta(t));
+        }
+    }
+}

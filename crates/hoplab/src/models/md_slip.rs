@@ -1,0 +1,152 @@
+//! MD-SLIP (paper 2, Sect. 3): dissipative SLIP with a linear actuator in series with the leg
+//! spring and a hip torque, both by partial feedback linearization, so that the stance has a
+//! closed form:
+//! - radial: Delta r_act = (cos(theta) - r thetadot^2 + c rdot)/k - A0 + C0 t (eq. 13) gives
+//!   r(t) = 1 - A0 + A0 cos(w t) + A1 sin(w t) + C0 t, w = sqrt(k) (eq. 19), with
+//!   A0 = (cos(theta_td) - thetadot_td^2)/k (eq. 14), A1 = (rdot_td - C0)/w (eq. 18);
+//! - angular: tau = 2 r rdot thetadot - r sin(theta) - B0 r^2 sin(theta + C1) thetadot (eq. 21,
+//!   corrected) enforces thetadot = B0 cos(theta + C1) + B1 (eq. 20) with B0 from tau(0) = 0
+//!   (eq. 22) and B1 from eq. 23; theta(t) from the exact flow in `angular_law`.
+//! - liftoff (eq. 33): the leg force F = k (1 + Delta r_act - r) - c rdot reaches zero; with
+//!   eq. 13 the damping cancels: F(t) = cos(theta) - r thetadot^2 + k (1 - A0 + C0 t - r).
+//!   F(0) = 0; liftoff is the first downward zero crossing after F became positive, bracketed on
+//!   a grid of w t steps of pi/200 and refined with Brent's method to 1e-14.
+
+use super::angular_law::AngularLaw;
+use super::{sample_closed_form, stance_fall, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
+use crate::hybrid::{root::brent, Settings};
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MdSlip {
+    pub leg: Leg,
+}
+
+/// The closed-form stance of one touchdown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MdStance {
+    pub k: f64,
+    pub c: f64,
+    pub w: f64,
+    pub a0: f64,
+    pub a1: f64,
+    pub c0: f64,
+    pub angular: AngularLaw,
+}
+
+impl MdStance {
+    pub fn new(leg: Leg, x_td: &Polar, control: &Control) -> Result<Self, Fall> {
+        let [_r, th, rd, thd] = *x_td;
+        let k = leg.k;
+        let w = k.sqrt();
+        let a0 = (th.cos() - thd * thd) / k; // eq. 14 with r_td = 1
+        let a1 = (rd - control.c0) / w; // eq. 18
+        let den = (th + control.c1).sin() * thd;
+        if den == 0.0 || !den.is_finite() {
+            return Err(Fall::SingularControl { why: "MD-SLIP: B0 of eq. 22 divides by sin(theta_td + C1) thetadot_td = 0" });
+        }
+        let b0 = (2.0 * rd * thd - th.sin()) / den; // eq. 22
+        Ok(Self { k, c: leg.c, w, a0, a1, c0: control.c0, angular: AngularLaw::through(th, thd, b0, control.c1) })
+    }
+
+    /// Polar state at time t after touchdown (eqs. 17, 19, 20, 24/27).
+    pub fn state(&self, t: f64) -> Polar {
+        let (s, c) = (self.w * t).sin_cos();
+        let r = 1.0 - self.a0 + self.a0 * c + self.a1 * s + self.c0 * t;
+        let rd = self.a1 * self.w * c - self.a0 * self.w * s + self.c0;
+        let th = self.angular.theta(t);
+        [r, th, rd, self.angular.thetadot_at(th)]
+    }
+
+    /// Leg force along the leg, eq. 33 rearranged (damping cancels).
+    pub fn leg_force(&self, t: f64) -> f64 {
+        let [r, th, _, thd] = self.state(t);
+        th.cos() - r * thd * thd + self.k * (1.0 - self.a0 + self.c0 * t - r)
+    }
+
+    /// Linear actuator displacement, eq. 13.
+    pub fn dr_act(&self, t: f64, x: &Polar) -> f64 {
+        let [r, th, rd, thd] = *x;
+        (th.cos() - r * thd * thd + self.c * rd) / self.k - self.a0 + self.c0 * t
+    }
+
+    /// Hip torque, eq. 21 (corrected: 2 r rdot thetadot).
+    pub fn torque(&self, x: &Polar) -> f64 {
+        let [r, th, rd, thd] = *x;
+        2.0 * r * rd * thd - r * th.sin() - self.angular.b0 * r * r * (th + self.angular.c1).sin() * thd
+    }
+
+    fn sample(&self, t: f64) -> StanceSample {
+        let x = self.state(t);
+        StanceSample { t, x, torque: self.torque(&x), dr_act: self.dr_act(t, &x) }
+    }
+
+    /// First liftoff time (eq. 33), or a fall.
+    pub fn liftoff_time(&self) -> Result<f64, Fall> {
+        let dt = std::f64::consts::PI / (200.0 * self.w);
+        let mut t = 0.0;
+        let mut f = 0.0;
+        let mut loaded = false;
+        loop {
+            let t_next = t + dt;
+            if t_next > T_STANCE_MAX {
+                return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX });
+            }
+            let x = self.state(t_next);
+            if !x.iter().all(|v| v.is_finite()) {
+                return Err(Fall::SingularControl { why: "MD-SLIP: the closed form left its domain" });
+            }
+            if x[0] * x[1].cos() <= 0.0 || x[0] <= 0.0 {
+                return Err(stance_fall(&x));
+            }
+            if x[3] >= 0.0 {
+                return Err(Fall::StanceReversed);
+            }
+            let f_next = self.leg_force(t_next);
+            if !loaded {
+                if f_next < 0.0 {
+                    return Err(Fall::LegPullsGround);
+                }
+                loaded = f_next > 0.0;
+            } else if f_next <= 0.0 {
+                return brent(|s| self.leg_force(s), t, t_next, f, f_next, 1e-14)
+                    .ok_or(Fall::SingularControl { why: "MD-SLIP: liftoff root not bracketed" });
+            }
+            t = t_next;
+            f = f_next;
+        }
+    }
+}
+
+impl Stance for MdSlip {
+    fn leg(&self) -> Leg {
+        self.leg
+    }
+    fn stance(&self, x_td: Polar, control: &Control, _settings: &Settings, samples: Option<&mut StanceSamples>) -> Result<Liftoff, Fall> {
+        let st = MdStance::new(self.leg, &x_td, control)?;
+        let t_lo = st.liftoff_time()?;
+        if let Some(out) = samples {
+            sample_closed_form(out, t_lo, |t| st.sample(t));
+        }
+        Ok(Liftoff { t: t_lo, x: st.state(t_lo) })
+    }
+}
+
+/// Symmetric MD-SLIP gait (C0 = C1 = 0): bottom time t_b (eq. 34) and the time t_theta0 at
+/// which theta = 0 (eq. 35, from the exact flow); a symmetric periodic gait has t_b = t_theta0
+/// and stance time 2 t_b (eq. 36).
+pub fn symmetric_times(leg: Leg, x_td: &Polar) -> Result<(f64, f64), Fall> {
+    let st = MdStance::new(leg, x_td, &Control { theta_td: x_td[1], ..Control::default() })?;
+    let (a0, a1) = (st.a0, st.a1);
+    let t_b = (std::f64::consts::PI - (a0 / a0.hypot(a1)).acos()) / st.w; // eq. 34
+    // theta(t) is monotone (thetadot < 0): bracket its zero.
+    let th = |t: f64| st.angular.theta(t);
+    let mut hi = t_b.max(1e-3);
+    while th(hi) > 0.0 {
+        hi *= 2.0;
+        if hi > T_STANCE_MAX {
+            return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX });
+        }
+    }
+    let t_th0 = brent(th, 0.0, hi, th(0.0), th(hi), 1e-15).ok_or(Fall::StanceReversed)?;
+    Ok((t_b, t_th0))
+}

@@ -1,0 +1,307 @@
+//! The spring-mass templates of paper 2: point mass, massless leg of rest length 1, stance about
+//! the foot, ballistic flight. Each file holds one stance model; the apex map
+//! (`analysis::apex_map`) composes flight, resets and stance for all of them.
+//!
+//! Polar stance state `x = [r, theta, rdot, thetadot]`, time from touchdown. `theta` is measured
+//! from the vertical, positive when the toe is ahead of the hip: body at
+//! (y_toe - r sin theta, z_toe + r cos theta). Forward running: theta_td > 0, thetadot < 0.
+
+pub mod active_slip;
+pub mod angular_law;
+pub mod flight;
+pub mod md_slip;
+pub mod slip;
+pub mod td_slip;
+
+use crate::hybrid::{EngineError, Settings};
+use crate::params::{non_negative, positive, ParamError};
+
+pub use active_slip::ActiveSlip;
+pub use md_slip::MdSlip;
+pub use slip::Slip;
+pub use td_slip::TdSlip;
+
+/// Polar stance state [r, theta, rdot, thetadot].
+pub type Polar = [f64; 4];
+
+/// Control parameters of one stride. Each model reads its own: all use `theta_td`; TD-SLIP
+/// uses `alpha` (eq. 10); MD-SLIP uses `c0`, `c1` (eqs. 13, 20).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Control {
+    /// Touchdown angle [rad], positive when the foot lands ahead of the hip.
+    pub theta_td: f64,
+    /// TD-SLIP touchdown torque parameter: tau0 = alpha / thetadot_td.
+    pub alpha: f64,
+    /// MD-SLIP radial control parameter (eq. 13).
+    pub c0: f64,
+    /// MD-SLIP angular control parameter (eq. 20).
+    pub c1: f64,
+}
+
+impl Control {
+    pub fn slip(theta_td: f64) -> Self {
+        Self { theta_td, ..Self::default() }
+    }
+    pub fn validate(&self) -> Result<(), ParamError> {
+        crate::params::finite("theta", self.theta_td)?;
+        if self.theta_td.abs() >= std::f64::consts::FRAC_PI_2 {
+            return Err(ParamError::new(
+                "theta",
+                self.theta_td,
+                "the touchdown angle must lie strictly between -pi/2 and pi/2 rad (the leg would point above the horizontal)",
+            ));
+        }
+        crate::params::finite("alpha", self.alpha)?;
+        crate::params::finite("c0", self.c0)?;
+        crate::params::finite("c1", self.c1)?;
+        Ok(())
+    }
+}
+
+/// Leg stiffness and damping, non-dimensional (paper 2, Table 1).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Leg {
+    pub k: f64,
+    pub c: f64,
+}
+
+impl Leg {
+    pub fn new(k: f64, c: f64) -> Result<Self, ParamError> {
+        Ok(Self { k: positive("k", k)?, c: non_negative("c", c)? })
+    }
+}
+
+/// Why a stride did not reach the next apex.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, serde::Serialize)]
+#[serde(tag = "code", rename_all = "snake_case")]
+pub enum Fall {
+    #[error("no touchdown: the apex is at or below the leg's reach (z_a <= cos(theta_td) above the ground)")]
+    NoTouchdown,
+    #[error("no compression: the leg would extend at touchdown (rdot_td >= 0)")]
+    NoCompression,
+    #[error("the body reached the ground during stance")]
+    FallGround,
+    #[error("the leg swept past the horizontal during stance")]
+    LegPastHorizontal,
+    #[error("no liftoff before t = {t_max} after touchdown")]
+    NoLiftoff { t_max: f64 },
+    #[error("liftoff moving downward (zdot_lo <= 0): no ascent to an apex")]
+    NoAscent,
+    #[error("running backwards after liftoff (ydot_lo < 0)")]
+    Backward,
+    #[error("the stance reversed: the leg rotated back (thetadot reached 0)")]
+    StanceReversed,
+    #[error("the leg would have to pull on the ground (negative leg force)")]
+    LegPullsGround,
+    #[error("the control law is singular here: {why}")]
+    SingularControl { why: &'static str },
+    #[error("numerical failure: {0}")]
+    Numerical(EngineError),
+}
+
+impl Fall {
+    /// Short machine-readable code (as in `../shared/notes/conventions.md`).
+    pub fn code(&self) -> &'static str {
+        match self {
+            Fall::NoTouchdown => "no_touchdown",
+            Fall::NoCompression => "no_compression",
+            Fall::FallGround => "fall_ground",
+            Fall::LegPastHorizontal => "leg_past_horizontal",
+            Fall::NoLiftoff { .. } => "no_liftoff",
+            Fall::NoAscent => "no_ascent",
+            Fall::Backward => "backward",
+            Fall::StanceReversed => "stance_reversed",
+            Fall::LegPullsGround => "leg_pulls_ground",
+            Fall::SingularControl { .. } => "singular_control",
+            Fall::Numerical(_) => "numerical",
+        }
+    }
+}
+
+impl From<EngineError> for Fall {
+    fn from(e: EngineError) -> Self {
+        Fall::Numerical(e)
+    }
+}
+
+/// One sample of a stance, for trajectories and plots.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StanceSample {
+    pub t: f64,
+    pub x: Polar,
+    /// Hip torque tau (TD-SLIP eq. 10, MD-SLIP eq. 21), 0 where there is none.
+    pub torque: f64,
+    /// Linear actuator displacement Delta r_act (eqs. 8, 13), 0 where there is none.
+    pub dr_act: f64,
+}
+
+/// Where a stance should record samples: every `dt` from touchdown, plus the liftoff point.
+#[derive(Debug, Clone, Default)]
+pub struct StanceSamples {
+    pub dt: f64,
+    pub samples: Vec<StanceSample>,
+}
+
+/// End of a stance at liftoff: time since touchdown and polar state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Liftoff {
+    pub t: f64,
+    pub x: Polar,
+}
+
+/// Longest stance the models integrate before reporting `NoLiftoff`.
+pub const T_STANCE_MAX: f64 = 20.0;
+
+/// A stance model: from the touchdown state (r = 1) to liftoff, or a fall.
+pub trait Stance {
+    fn leg(&self) -> Leg;
+    fn stance(
+        &self,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        samples: Option<&mut StanceSamples>,
+    ) -> Result<Liftoff, Fall>;
+}
+
+/// The five templates of paper 2 as one value, for the CLI and the analyses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Model {
+    /// Conservative (c = 0) or dissipative (c > 0) SLIP, eqs. 5-6.
+    Slip(Slip),
+    ActiveSlip(ActiveSlip),
+    TdSlip(TdSlip),
+    MdSlip(MdSlip),
+}
+
+/// Model names as the CLI spells them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    Slip,
+    DissipativeSlip,
+    ActiveSlip,
+    TdSlip,
+    MdSlip,
+}
+
+impl ModelKind {
+    pub const ALL: [ModelKind; 5] =
+        [ModelKind::Slip, ModelKind::DissipativeSlip, ModelKind::ActiveSlip, ModelKind::TdSlip, ModelKind::MdSlip];
+    pub fn name(&self) -> &'static str {
+        match self {
+            ModelKind::Slip => "slip",
+            ModelKind::DissipativeSlip => "dissipative-slip",
+            ModelKind::ActiveSlip => "active-slip",
+            ModelKind::TdSlip => "td-slip",
+            ModelKind::MdSlip => "md-slip",
+        }
+    }
+}
+
+impl Model {
+    /// Builds a model from its name and leg parameters. `slip` is the conservative SLIP and
+    /// requires c = 0; `dissipative-slip` requires c > 0.
+    pub fn new(kind: ModelKind, k: f64, c: f64) -> Result<Self, ParamError> {
+        let leg = Leg::new(k, c)?;
+        Ok(match kind {
+            ModelKind::Slip => {
+                if c != 0.0 {
+                    return Err(ParamError::new("c", c, "the conservative SLIP has no damping: use --c 0, or --model dissipative-slip"));
+                }
+                Model::Slip(Slip { leg })
+            }
+            ModelKind::DissipativeSlip => {
+                if c == 0.0 {
+                    return Err(ParamError::new("c", c, "the dissipative SLIP needs damping c > 0 (paper 2 uses 0.96); use --model slip for c = 0"));
+                }
+                Model::Slip(Slip { leg })
+            }
+            ModelKind::ActiveSlip => Model::ActiveSlip(ActiveSlip { leg }),
+            ModelKind::TdSlip => Model::TdSlip(TdSlip { leg }),
+            ModelKind::MdSlip => Model::MdSlip(MdSlip { leg }),
+        })
+    }
+}
+
+impl Stance for Model {
+    fn leg(&self) -> Leg {
+        match self {
+            Model::Slip(m) => m.leg(),
+            Model::ActiveSlip(m) => m.leg(),
+            Model::TdSlip(m) => m.leg(),
+            Model::MdSlip(m) => m.leg(),
+        }
+    }
+    fn stance(
+        &self,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        samples: Option<&mut StanceSamples>,
+    ) -> Result<Liftoff, Fall> {
+        match self {
+            Model::Slip(m) => m.stance(x_td, control, settings, samples),
+            Model::ActiveSlip(m) => m.stance(x_td, control, settings, samples),
+            Model::TdSlip(m) => m.stance(x_td, control, settings, samples),
+            Model::MdSlip(m) => m.stance(x_td, control, settings, samples),
+        }
+    }
+}
+
+/// Stance energy (kinetic + spring + gravity above the foot), non-dimensional, eq. 2.
+pub fn stance_energy(x: &Polar, k: f64) -> f64 {
+    let [r, th, rd, thd] = *x;
+    0.5 * (rd * rd + r * r * thd * thd) + 0.5 * k * (1.0 - r).powi(2) + r * th.cos()
+}
+
+/// Classifies a stance state that left the admissible region (body at or below the foot).
+pub(crate) fn stance_fall(x: &Polar) -> Fall {
+    if x[1].abs() >= std::f64::consts::FRAC_PI_2 {
+        Fall::LegPastHorizontal
+    } else {
+        Fall::FallGround
+    }
+}
+
+/// Samples a numerically integrated stance from its dense output: every `dt` in `[ta, tb]`.
+pub(crate) fn sample_dense<D: crate::hybrid::Dense<4>>(
+    out: &mut StanceSamples,
+    dense: &D,
+    ta: f64,
+    tb: f64,
+    extra: impl Fn(f64, &Polar) -> (f64, f64),
+) {
+    if out.dt <= 0.0 {
+        return;
+    }
+    let mut n = out.samples.len();
+    loop {
+        let t = n as f64 * out.dt;
+        if t > tb {
+            break;
+        }
+        if t >= ta {
+            let x = dense.eval(t);
+            let (torque, dr_act) = extra(t, &x);
+            out.samples.push(StanceSample { t, x, torque, dr_act });
+        }
+        n += 1;
+    }
+}
+
+/// Samples a closed-form stance every `dt` up to `t_end` (inclusive of the end point).
+pub(crate) fn sample_closed_form(
+    out: &mut StanceSamples,
+    t_end: f64,
+    eval: impl Fn(f64) -> StanceSample,
+) {
+    if out.dt > 0.0 {
+        let mut n = 0;
+        while (n as f64) * out.dt < t_end {
+            out.samples.push(eval(n as f64 * out.dt));
+            n += 1;
+        }
+    }
+    out.samples.push(eval(t_end));
+}

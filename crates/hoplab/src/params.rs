@@ -1,0 +1,60 @@
+//! Validation of user-supplied parameters: every failure names the field and the fix.
+
+use thiserror::Error;
+
+/// A parameter or initial state that the models cannot accept.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{field} = {value}: {why}")]
+pub struct ParamError {
+    pub field: &'static str,
+    pub value: f64,
+    pub why: String,
+}
+
+impl ParamError {
+    pub fn new(field: &'static str, value: f64, why: impl Into<String>) -> Self {
+        Self { field, value, why: why.into() }
+    }
+}
+
+/// `value` must be a finite number.
+pub fn finite(field: &'static str, value: f64) -> Result<f64, ParamError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ParamError::new(field, value, "must be a finite number"))
+    }
+}
+
+/// `value` must be finite and > 0.
+pub fn positive(field: &'static str, value: f64) -> Result<f64, ParamError> {
+    finite(field, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ParamError::new(field, value, "must be greater than zero"))
+    }
+}
+
+/// `value` must be finite and >= 0.
+pub fn non_negative(field: &'static str, value: f64) -> Result<f64, ParamError> {
+    finite(field, value)?;
+    if value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(ParamError::new(field, value, "must not be negative"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_the_field_and_the_rule() {
+        let e = positive("k", -3.0).unwrap_err();
+        assert_eq!(e.to_string(), "k = -3: must be greater than zero");
+        assert!(finite("c", f64::NAN).unwrap_err().to_string().contains("finite"));
+        assert!(non_negative("c", 0.0).is_ok());
+    }
+}
