@@ -1,1 +1,68 @@
-fn main() {}
+//! The `hoplab` command line. It parses flags, runs the library, writes files and plots; it never
+//! integrates anything itself.
+
+/// Prints a line to stdout; a closed pipe (`hoplab ... | head`) ends the program quietly
+/// instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {
+        $crate::emit(&format!($($t)*))
+    };
+}
+
+pub(crate) fn emit(line: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if writeln!(out, "{line}").is_err() {
+        std::process::exit(0);
+    }
+}
+
+mod args;
+mod commands;
+mod output;
+mod plot;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// hoplab: spring-mass hopping robots on rough and compliant terrain. All SLIP-family
+/// quantities are non-dimensional (paper 2, Table 1): lengths in leg rest lengths r0, time in
+/// sqrt(r0/g), speeds in sqrt(g r0). Angles in radians, theta from the vertical, positive when
+/// the foot is ahead of the hip.
+#[derive(Debug, Parser)]
+#[command(name = "hoplab", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// Apex-to-apex return map (paper 2, eqs. 28-32): the apex after N strides, with the
+    /// touchdown and liftoff states of the last stride, or why it fell.
+    Apex(commands::apex::ApexArgs),
+    /// Sampled multi-stride trajectory as CSV, and a plot of the body path with the leg at
+    /// touchdown and liftoff (paper 2, Figs. 2-3).
+    Trajectory(commands::trajectory::TrajectoryArgs),
+    /// Reproduce the papers' figures and tables into DIR/report.md (quick by default).
+    Reproduce(commands::reproduce::ReproduceArgs),
+    /// Strides per second of every model, against SciPy's solve_ivp in the same run.
+    Bench(commands::bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Cmd::Apex(a) => commands::apex::run(a),
+        Cmd::Trajectory(a) => commands::trajectory::run(a),
+        Cmd::Reproduce(a) => commands::reproduce::run(a),
+        Cmd::Bench(a) => commands::bench::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

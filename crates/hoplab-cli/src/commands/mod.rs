@@ -1,0 +1,4 @@
+pub mod apex;
+pub mod bench;
+pub mod reproduce;
+pub mod trajectory;

@@ -1,0 +1,77 @@
+//! Files: CSV tables of trajectories and strides.
+
+use anyhow::{Context, Result};
+use hoplab::analysis::trajectory::PathSample;
+use hoplab::analysis::Stride;
+use serde::Serialize;
+use std::path::Path;
+
+/// Writes rows as CSV with a header, to a temporary name first and then renamed, so that a
+/// partial file is never mistaken for a finished one.
+pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
+    let tmp = path.with_extension("csv.part");
+    {
+        let mut w = csv::Writer::from_path(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        for r in rows {
+            w.serialize(r)?;
+        }
+        w.flush()?;
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    Ok(())
+}
+
+/// One row per stride.
+#[derive(Debug, Serialize)]
+pub struct StrideRow {
+    pub stride: usize,
+    pub apex_t: f64,
+    pub apex_y: f64,
+    pub apex_z: f64,
+    pub apex_vy: f64,
+    pub touchdown_t: Option<f64>,
+    pub touchdown_y: Option<f64>,
+    pub toe_y: Option<f64>,
+    pub rdot_td: Option<f64>,
+    pub thetadot_td: Option<f64>,
+    pub liftoff_t: Option<f64>,
+    pub theta_lo: Option<f64>,
+    pub r_lo: Option<f64>,
+    pub stance_time: Option<f64>,
+    pub next_z: Option<f64>,
+    pub next_vy: Option<f64>,
+    pub fall: Option<&'static str>,
+}
+
+pub fn stride_rows(strides: &[Stride]) -> Vec<StrideRow> {
+    strides
+        .iter()
+        .enumerate()
+        .map(|(i, s)| StrideRow {
+            stride: i,
+            apex_t: s.start.t,
+            apex_y: s.start.y,
+            apex_z: s.start.z,
+            apex_vy: s.start.vy,
+            touchdown_t: s.touchdown.map(|e| e.t),
+            touchdown_y: s.touchdown.map(|e| e.y),
+            toe_y: s.toe.map(|t| t.0),
+            rdot_td: s.touchdown.map(|e| e.rdot),
+            thetadot_td: s.touchdown.map(|e| e.thetadot),
+            liftoff_t: s.liftoff.map(|e| e.t),
+            theta_lo: s.liftoff.map(|e| e.theta),
+            r_lo: s.liftoff.map(|e| e.r),
+            stance_time: s.stance_time(),
+            next_z: s.next.as_ref().ok().map(|a| a.z),
+            next_vy: s.next.as_ref().ok().map(|a| a.vy),
+            fall: s.next.as_ref().err().map(|f| f.code()),
+        })
+        .collect()
+}
+
+pub fn write_trajectory(dir: &Path, samples: &[PathSample], strides: &[Stride]) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    write_csv(&dir.join("trajectory.csv"), samples)?;
+    write_csv(&dir.join("strides.csv"), &stride_rows(strides))?;
+    Ok(())
+}
