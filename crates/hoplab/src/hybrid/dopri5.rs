@@ -43,18 +43,21 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-/// The explicit non-stiff method of the engine. Holds the FSAL derivative between steps.
+/// Dormand-Prince 5(4). Keeps the stages of its last trial for dense output and FSAL.
 #[derive(Debug, Clone)]
 pub struct Dopri5<const N: usize> {
-    /// Derivative at the start of the last trial, `(t, x, f(t, x))`.
-    start: Option<(f64, [f64; N], [f64; N])>,
-    /// Derivative at the end of the last trial (FSAL), used if that trial was accepted.
-    end: Option<(f64, [f64; N], [f64; N])>,
+    t: f64,
+    h: f64,
+    x: [f64; N],
+    x_new: [f64; N],
+    k: [[f64; N]; 7],
+    /// Whether k[6] = f(t + h, x_new) may serve as the first stage of the next step.
+    fsal: bool,
 }
 
 impl<const N: usize> Default for Dopri5<N> {
     fn default() -> Self {
-        Self { start: None, end: None }
+        Self { t: f64::NAN, h: 0.0, x: [0.0; N], x_new: [0.0; N], k: [[0.0; N]; 7], fsal: false }
     }
 }
 
@@ -87,11 +90,11 @@ impl<const N: usize> Dense<N> for Dopri5Dense<N> {
 }
 
 #[inline(always)]
-fn lin<const N: usize>(x: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
+fn stage<const N: usize, const M: usize>(x: &[f64; N], h: f64, k: &[[f64; N]; 7], a: [(usize, f64); M]) -> [f64; N] {
     let mut y = *x;
-    for (c, k) in terms {
+    for (j, c) in a {
         for i in 0..N {
-            y[i] += h * c * k[i];
+            y[i] += h * c * k[j][i];
         }
     }
     y
@@ -102,8 +105,7 @@ impl<const N: usize> Method<N> for Dopri5<N> {
     const ORDER: f64 = 5.0;
 
     fn reset(&mut self) {
-        self.start = None;
-        self.end = None;
+        self.fsal = false;
     }
 
     fn try_step<P: Phase<N, G>, const G: usize>(
@@ -114,56 +116,54 @@ impl<const N: usize> Method<N> for Dopri5<N> {
         h: f64,
         rtol: f64,
         atol: f64,
-    ) -> Trial<N, Self::Dense> {
-        let cached = |c: &Option<(f64, [f64; N], [f64; N])>| match c {
-            Some((tc, xc, kc)) if *tc == t && xc == x => Some(*kc),
-            _ => None,
-        };
-        let k1 = cached(&self.start)
-            .or_else(|| cached(&self.end))
-            .unwrap_or_else(|| phase.derivative(t, x));
-        self.start = Some((t, *x, k1));
-        let k2 = phase.derivative(t + C2 * h, &lin(x, h, &[(A21, &k1)]));
-        let k3 = phase.derivative(t + C3 * h, &lin(x, h, &[(A31, &k1), (A32, &k2)]));
-        let k4 = phase.derivative(
-            t + C4 * h,
-            &lin(x, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
-        );
-        let k5 = phase.derivative(
-            t + C5 * h,
-            &lin(x, h, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
-        );
-        let k6 = phase.derivative(
-            t + h,
-            &lin(x, h, &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]),
-        );
-        let x_new = lin(x, h, &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
-        let k7 = phase.derivative(t + h, &x_new);
+    ) -> Trial<N> {
+        // First stage: reuse f at the start of this step if the last trial ended or started here.
+        if self.fsal && self.t + self.h == t && self.x_new == *x {
+            self.k[0] = self.k[6];
+        } else if !(self.t == t && self.x == *x) {
+            self.k[0] = phase.derivative(t, x);
+        }
+        self.t = t;
+        self.h = h;
+        self.x = *x;
+        let k = &mut self.k;
+        k[1] = phase.derivative(t + C2 * h, &stage(x, h, k, [(0, A21)]));
+        k[2] = phase.derivative(t + C3 * h, &stage(x, h, k, [(0, A31), (1, A32)]));
+        k[3] = phase.derivative(t + C4 * h, &stage(x, h, k, [(0, A41), (1, A42), (2, A43)]));
+        k[4] = phase.derivative(t + C5 * h, &stage(x, h, k, [(0, A51), (1, A52), (2, A53), (3, A54)]));
+        k[5] = phase.derivative(t + h, &stage(x, h, k, [(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)]));
+        let x_new = stage(x, h, k, [(0, A71), (2, A73), (3, A74), (4, A75), (5, A76)]);
+        k[6] = phase.derivative(t + h, &x_new);
+        self.x_new = x_new;
+        self.fsal = true;
         let mut err2 = 0.0;
         let mut finite = true;
         for i in 0..N {
-            let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
             let sc = atol + rtol * x[i].abs().max(x_new[i].abs());
             err2 += (e / sc) * (e / sc);
-            finite &= x_new[i].is_finite() && k7[i].is_finite();
+            finite &= x_new[i].is_finite() && k[6][i].is_finite();
         }
         let err = (err2 / N as f64).sqrt();
+        Trial { x_new, err: if err.is_finite() && finite { err } else { f64::INFINITY } }
+    }
+
+    fn end_slopes(&self) -> (&[f64; N], &[f64; N]) {
+        (&self.k[0], &self.k[6])
+    }
+
+    fn dense<P: Phase<N, G>, const G: usize>(&mut self, _phase: &P) -> Dopri5Dense<N> {
+        let (k, h) = (&self.k, self.h);
         let mut r = [[0.0; N]; 5];
         for i in 0..N {
-            let dy = x_new[i] - x[i];
-            let bspl = h * k1[i] - dy;
-            r[0][i] = x[i];
+            let dy = self.x_new[i] - self.x[i];
+            let bspl = h * k[0][i] - dy;
+            r[0][i] = self.x[i];
             r[1][i] = dy;
             r[2][i] = bspl;
-            r[3][i] = dy - h * k7[i] - bspl;
-            r[4][i] = h
-                * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+            r[3][i] = dy - h * k[6][i] - bspl;
+            r[4][i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
         }
-        // FSAL: k7 is the derivative at the start of the next step if this one is accepted.
-        self.end = Some((t + h, x_new, k7));
-        if !(err.is_finite() && finite) {
-            return Trial { x_new, err: f64::INFINITY, dense: Dopri5Dense { t0: t, h, r } };
-        }
-        Trial { x_new, err, dense: Dopri5Dense { t0: t, h, r } }
+        Dopri5Dense { t0: self.t, h, r }
     }
 }

@@ -8,6 +8,7 @@
 //! The integrator is generic over [`Method`], so a stiff method for compliant ground plugs in
 //! beside [`dopri5::Dopri5`] without changing phases or event location.
 
+pub mod dop853;
 pub mod dopri5;
 mod error;
 pub mod root;
@@ -69,17 +70,18 @@ pub trait Dense<const N: usize>: Copy {
 
 /// The result of one attempted step.
 #[derive(Debug, Clone, Copy)]
-pub struct Trial<const N: usize, D> {
+pub struct Trial<const N: usize> {
     pub x_new: [f64; N],
     /// Scaled error norm: accept when <= 1; infinite when the step produced non-finite values.
     pub err: f64,
-    pub dense: D,
 }
 
-/// A one-step method with error estimate and dense output.
+/// A one-step method with error estimate and dense output. The method keeps the stages of its
+/// last trial, so that dense output is built only for the steps that need it (an event inside
+/// the step, or an observer that samples).
 pub trait Method<const N: usize>: Default {
     type Dense: Dense<N>;
-    /// Order of the propagated solution (for the step-size controller).
+    /// Exponent of the error estimate in h (the controller uses err^(-1/ORDER)).
     const ORDER: f64;
     fn reset(&mut self);
     fn try_step<P: Phase<N, G>, const G: usize>(
@@ -90,7 +92,59 @@ pub trait Method<const N: usize>: Default {
         h: f64,
         rtol: f64,
         atol: f64,
-    ) -> Trial<N, Self::Dense>;
+    ) -> Trial<N>;
+    /// The derivatives at both ends of the last trial step (for cheap Hermite guard scans).
+    fn end_slopes(&self) -> (&[f64; N], &[f64; N]);
+    /// Dense output over the last trial step.
+    fn dense<P: Phase<N, G>, const G: usize>(&mut self, phase: &P) -> Self::Dense;
+}
+
+/// Watches an integration: accepted steps (with dense output, if it wants it) and non-terminal
+/// events. Generic, so the no-op observer costs nothing.
+pub trait Observer<const N: usize, D> {
+    /// Whether `step` needs dense output (building it may cost extra derivative evaluations).
+    const WANTS_DENSE: bool;
+    /// The part `[ta, tb]` of an accepted step that belongs to the phase (the last one ends at
+    /// the terminal event).
+    fn step(&mut self, _dense: &D, _ta: f64, _tb: f64) {}
+    fn event(&mut self, _event: &Event<N>) {}
+}
+
+/// Observes nothing.
+pub struct NoObserver;
+impl<const N: usize, D> Observer<N, D> for NoObserver {
+    const WANTS_DENSE: bool = false;
+}
+
+/// Calls a closure with the dense output of every accepted step.
+pub struct OnStep<F>(pub F);
+impl<const N: usize, D, F: FnMut(&D, f64, f64)> Observer<N, D> for OnStep<F> {
+    const WANTS_DENSE: bool = true;
+    fn step(&mut self, dense: &D, ta: f64, tb: f64) {
+        (self.0)(dense, ta, tb)
+    }
+}
+
+/// Collects non-terminal events.
+#[derive(Debug, Default)]
+pub struct EventLog<const N: usize>(pub Vec<Event<N>>);
+impl<const N: usize, D> Observer<N, D> for EventLog<N> {
+    const WANTS_DENSE: bool = false;
+    fn event(&mut self, event: &Event<N>) {
+        self.0.push(*event)
+    }
+}
+
+/// Cubic Hermite interpolation between (x0, f0) and (x1, f1) over a step h, at fraction s.
+#[inline]
+fn hermite<const N: usize>(x0: &[f64; N], f0: &[f64; N], x1: &[f64; N], f1: &[f64; N], h: f64, s: f64) -> [f64; N] {
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
+    let mut y = [0.0; N];
+    for i in 0..N {
+        y[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
+    }
+    y
 }
 
 /// Integration settings. Defaults: rtol = atol = 1e-12, events located to 1e-14.
@@ -188,21 +242,22 @@ impl ChatterMonitor {
 
 /// Integrates `phase` from `(t0, x0)` until a terminal guard fires or `t_end` is reached.
 ///
-/// `on_step(dense, ta, tb)` is called for every accepted step with the part `[ta, tb]` of the
-/// step that belongs to the phase (the last one ends at the event). `on_event` is called for
-/// every non-terminal event. Guards that are exactly zero at `t0` do not fire there.
-pub fn integrate<M, P, const N: usize, const G: usize>(
+/// Guards are checked at the end of every accepted step and at `guard_samples - 1` interior
+/// points of a cubic Hermite interpolant; where a guard crosses in its direction, the step's
+/// dense output is built and the crossing located on it with Brent's method to `event_tol`.
+/// Guards that are exactly zero at `t0` do not fire there.
+pub fn integrate<M, P, O, const N: usize, const G: usize>(
     phase: &P,
     t0: f64,
     x0: [f64; N],
     t_end: f64,
     settings: &Settings,
-    mut on_step: impl FnMut(&M::Dense, f64, f64),
-    mut on_event: impl FnMut(&Event<N>),
+    observer: &mut O,
 ) -> Result<PhaseEnd<N>, EngineError>
 where
     M: Method<N>,
     P: Phase<N, G>,
+    O: Observer<N, M::Dense>,
 {
     let specs = phase.guard_specs();
     let mut method = M::default();
@@ -216,6 +271,7 @@ where
         None => initial_step(phase, t, &x, settings, M::ORDER),
     }
     .min(settings.h_max);
+    let n_sub = settings.guard_samples.max(1);
     let mut steps = 0usize;
     while t < t_end {
         steps += 1;
@@ -227,11 +283,7 @@ where
         let h_try = if last { t_end - t } else { h };
         let trial = method.try_step(phase, t, &x, h_try, settings.rtol, settings.atol);
         if trial.err > 1.0 {
-            let fac = if trial.err.is_finite() {
-                (0.9 * trial.err.powf(-1.0 / M::ORDER)).clamp(0.1, 0.9)
-            } else {
-                0.1
-            };
+            let fac = if trial.err.is_finite() { (0.9 * trial.err.powf(-1.0 / M::ORDER)).clamp(0.1, 0.9) } else { 0.1 };
             h = h_try * fac;
             if h < h_min {
                 if trial.err.is_finite() {
@@ -241,39 +293,47 @@ where
             }
             continue;
         }
-        let dense = trial.dense;
         let t_new = if last { t_end } else { t + h_try };
-        // Event scan over the step, in sub-intervals of the dense output.
-        let n_sub = settings.guard_samples.max(1);
-        let mut ta = t;
-        let mut ga = g;
-        for j in 1..=n_sub {
-            let (tb, xb) = if j == n_sub {
-                (t_new, trial.x_new)
-            } else {
-                let tb = t + (t_new - t) * (j as f64) / (n_sub as f64);
-                (tb, dense.eval(tb))
-            };
-            let gb = phase.guards(tb, &xb);
-            // Earliest crossing in (ta, tb]; non-terminal crossings before it are reported.
-            let mut crossings: [(f64, usize); G] = [(f64::INFINITY, usize::MAX); G];
-            let mut n_cross = 0;
-            for i in 0..G {
-                if specs[i].crosses(ga[i], gb[i]) {
-                    let tc = root::brent(
-                        |s| phase.guards(s, &dense.eval(s))[i],
-                        ta,
-                        tb,
-                        ga[i],
-                        gb[i],
-                        settings.event_tol,
-                    )
-                    .ok_or(EngineError::EventLocation { t: ta, why: "guard has no sign change on the dense output" })?;
-                    crossings[n_cross] = (tc, i);
-                    n_cross += 1;
+        let g_new = phase.guards(t_new, &trial.x_new);
+        // Cheap scan: exact end point, Hermite interior points.
+        let mut crossed = (0..G).any(|i| specs[i].crosses(g[i], g_new[i]));
+        if !crossed && G > 0 && n_sub > 1 {
+            let (f0, f1) = method.end_slopes();
+            let mut ga = g;
+            for j in 1..n_sub {
+                let s = j as f64 / n_sub as f64;
+                let xs = hermite(&x, f0, &trial.x_new, f1, t_new - t, s);
+                let gb = phase.guards(t + s * (t_new - t), &xs);
+                if (0..G).any(|i| specs[i].crosses(ga[i], gb[i])) {
+                    crossed = true;
+                    break;
                 }
+                ga = gb;
             }
-            if n_cross > 0 {
+        }
+        let dense = if crossed || O::WANTS_DENSE { Some(method.dense(phase)) } else { None };
+        if let (true, Some(dense)) = (crossed, &dense) {
+            // Locate every crossing on the dense output, sub-interval by sub-interval.
+            let mut ta = t;
+            let mut ga = g;
+            for j in 1..=n_sub {
+                let (tb, xb, gb) = if j == n_sub {
+                    (t_new, trial.x_new, g_new)
+                } else {
+                    let tb = t + (t_new - t) * (j as f64) / (n_sub as f64);
+                    let xb = dense.eval(tb);
+                    (tb, xb, phase.guards(tb, &xb))
+                };
+                let mut crossings: [(f64, usize); G] = [(f64::INFINITY, usize::MAX); G];
+                let mut n_cross = 0;
+                for i in 0..G {
+                    if specs[i].crosses(ga[i], gb[i]) {
+                        let tc = root::brent(|s| phase.guards(s, &dense.eval(s))[i], ta, tb, ga[i], gb[i], settings.event_tol)
+                            .ok_or(EngineError::EventLocation { t: ta, why: "guard has no sign change on the dense output" })?;
+                        crossings[n_cross] = (tc, i);
+                        n_cross += 1;
+                    }
+                }
                 let cr = &mut crossings[..n_cross];
                 cr.sort_by(|a, b| a.0.total_cmp(&b.0));
                 for &(tc, i) in cr.iter() {
@@ -281,20 +341,22 @@ where
                     let ev = Event { guard: i, t: tc, x: xc };
                     chatter.record(tc)?;
                     if specs[i].terminal {
-                        on_step(&dense, t, tc);
+                        observer.step(dense, t, tc);
                         return Ok(PhaseEnd::Event(ev));
                     }
-                    on_event(&ev);
+                    observer.event(&ev);
                 }
+                ta = tb;
+                ga = gb;
             }
-            ta = tb;
-            ga = gb;
         }
-        on_step(&dense, t, t_new);
+        if let Some(dense) = &dense {
+            observer.step(dense, t, t_new);
+        }
         t = t_new;
         x = trial.x_new;
         check_finite(t, &x)?;
-        g = ga;
+        g = g_new;
         let fac = if trial.err > 0.0 { (0.9 * trial.err.powf(-1.0 / M::ORDER)).clamp(0.2, 5.0) } else { 5.0 };
         h = (h_try * fac).min(settings.h_max);
     }

@@ -1,3 +1,4 @@
+use super::dop853::Dop853;
 use super::dopri5::Dopri5;
 use super::*;
 use std::f64::consts::PI;
@@ -16,19 +17,9 @@ impl Phase<2, 2> for Oscillator {
     }
 }
 
-fn run_osc(rtol: f64) -> Event<2> {
+fn run_osc<M: Method<2>>(rtol: f64) -> Event<2> {
     // x = cos t: x falls through zero at t = pi/2.
-    match integrate::<Dopri5<2>, _, 2, 2>(
-        &Oscillator,
-        0.0,
-        [1.0, 0.0],
-        10.0,
-        &Settings::with_tolerance(rtol, rtol),
-        |_, _, _| {},
-        |_| {},
-    )
-    .unwrap()
-    {
+    match integrate::<M, _, _, 2, 2>(&Oscillator, 0.0, [1.0, 0.0], 10.0, &Settings::with_tolerance(rtol, rtol), &mut NoObserver).unwrap() {
         PhaseEnd::Event(e) => e,
         other => panic!("no event: {other:?}"),
     }
@@ -37,10 +28,12 @@ fn run_osc(rtol: f64) -> Event<2> {
 #[test]
 fn locates_event_time_to_1e_10_at_tight_tolerance() {
     for rtol in [1e-10, 1e-12] {
-        let e = run_osc(rtol);
-        assert_eq!(e.guard, 0);
-        assert!((e.t - PI / 2.0).abs() < 1e-10, "rtol {rtol}: t = {}, err {:e}", e.t, e.t - PI / 2.0);
-        assert!((e.x[1] + 1.0).abs() < 1e-10);
+        for e in [run_osc::<Dopri5<2>>(rtol), run_osc::<Dop853<2>>(rtol)] {
+            assert_eq!(e.guard, 0);
+            assert!((e.t - PI / 2.0).abs() < 1e-10, "rtol {rtol}: t = {}, err {:e}", e.t, e.t - PI / 2.0);
+            // the state at the event carries the integrator's global error (~ rtol)
+            assert!((e.x[1] + 1.0).abs() < 10.0 * rtol, "rtol {rtol}: v = {}", e.x[1]);
+        }
     }
 }
 
@@ -65,11 +58,12 @@ fn endpoint_error_converges_at_fifth_order() {
 fn dense_output_is_fourth_order_inside_a_step() {
     let mut m = Dopri5::<2>::default();
     let max_err = |h: f64, m: &mut Dopri5<2>| {
-        let tr = m.try_step(&Oscillator, 0.0, &[0.0, 1.0], h, 1.0, 1.0);
+        m.try_step(&Oscillator, 0.0, &[0.0, 1.0], h, 1.0, 1.0);
+        let dense = m.dense(&Oscillator);
         (1..10)
             .map(|j| {
                 let t = h * j as f64 / 10.0;
-                (tr.dense.eval(t)[0] - t.sin()).abs()
+                (dense.eval(t)[0] - t.sin()).abs()
             })
             .fold(0.0, f64::max)
     };
@@ -94,17 +88,9 @@ fn non_terminal_events_are_reported_and_integration_goes_on() {
             [GuardSpec::observe(Direction::Either)]
         }
     }
-    let mut times = Vec::new();
-    let end = integrate::<Dopri5<2>, _, 2, 1>(
-        &Observe,
-        0.0,
-        [1.0, 0.0],
-        10.0,
-        &Settings::default(),
-        |_, _, _| {},
-        |e| times.push(e.t),
-    )
-    .unwrap();
+    let mut log = EventLog::default();
+    let end = integrate::<Dop853<2>, _, _, 2, 1>(&Observe, 0.0, [1.0, 0.0], 10.0, &Settings::default(), &mut log).unwrap();
+    let times: Vec<f64> = log.0.iter().map(|e| e.t).collect();
     assert!(matches!(end, PhaseEnd::TimeLimit { t, .. } if t == 10.0));
     let expect = [0.5 * PI, 1.5 * PI, 2.5 * PI];
     assert_eq!(times.len(), 3);
@@ -130,8 +116,9 @@ fn two_crossings_inside_one_step_are_both_found() {
         }
     }
     let s = Settings { h_initial: Some(0.4), h_max: 0.4, guard_samples: 16, ..Settings::default() };
-    let mut times = Vec::new();
-    integrate::<Dopri5<1>, _, 1, 1>(&Fast, 0.0, [0.0], 0.4, &s, |_, _, _| {}, |e| times.push(e.t)).unwrap();
+    let mut log = EventLog::default();
+    integrate::<Dop853<1>, _, _, 1, 1>(&Fast, 0.0, [0.0], 0.4, &s, &mut log).unwrap();
+    let times: Vec<f64> = log.0.iter().map(|e| e.t).collect();
     assert_eq!(times.len(), 2, "{times:?}");
     assert!((times[0] - PI / 20.0).abs() < 1e-12 && (times[1] - PI / 10.0).abs() < 1e-12);
 }
@@ -151,7 +138,7 @@ fn finite_time_blow_up_is_a_typed_error() {
             []
         }
     }
-    let r = integrate::<Dopri5<1>, _, 1, 0>(&Blow, 0.0, [1.0], 2.0, &Settings::default(), |_, _, _| {}, |_| {});
+    let r = integrate::<Dop853<1>, _, _, 1, 0>(&Blow, 0.0, [1.0], 2.0, &Settings::default(), &mut NoObserver);
     assert!(
         matches!(r, Err(EngineError::StepSizeCollapse { .. } | EngineError::NonFinite { .. } | EngineError::TooManySteps { .. })),
         "{r:?}"
@@ -174,7 +161,7 @@ fn chattering_is_detected() {
         }
     }
     let s = Settings { h_max: 1e-10, guard_samples: 4, ..Settings::default() };
-    let r = integrate::<Dopri5<1>, _, 1, 1>(&Zeno, 0.0, [0.0], 1e-3, &s, |_, _, _| {}, |_| {});
+    let r = integrate::<Dop853<1>, _, _, 1, 1>(&Zeno, 0.0, [0.0], 1e-3, &s, &mut NoObserver);
     assert!(matches!(r, Err(EngineError::Chattering { .. })), "{r:?}");
 }
 

@@ -57,7 +57,7 @@ impl AngularLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hybrid::{dopri5::Dopri5, integrate, GuardSpec, Phase, PhaseEnd, Settings};
+    use crate::hybrid::{dop853::Dop853, integrate, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
 
     struct Law(AngularLaw);
     impl Phase<1, 0> for Law {
@@ -74,7 +74,7 @@ mod tests {
 
     fn integrated(law: AngularLaw, t: f64) -> f64 {
         let s = Settings::with_tolerance(1e-13, 1e-14);
-        match integrate::<Dopri5<1>, _, 1, 0>(&Law(law), 0.0, [law.theta_td], t, &s, |_, _, _| {}, |_| {}).unwrap() {
+        match integrate::<Dop853<1>, _, _, 1, 0>(&Law(law), 0.0, [law.theta_td], t, &s, &mut NoObserver).unwrap() {
             PhaseEnd::TimeLimit { x, .. } => x[0],
             _ => unreachable!(),
         }

@@ -255,38 +255,14 @@ pub fn stance_energy(x: &Polar, k: f64) -> f64 {
     0.5 * (rd * rd + r * r * thd * thd) + 0.5 * k * (1.0 - r).powi(2) + r * th.cos()
 }
 
-/// Classifies a stance state that left the admissible region (body at or below the foot).
+/// Classifies a stance state at which the body reached the toe's height (z = r cos(theta) = 0):
+/// with the leg still long (r >= 1/2) the leg was swept past the horizontal; otherwise the leg
+/// collapsed and the body fell onto the ground.
 pub(crate) fn stance_fall(x: &Polar) -> Fall {
-    if x[1].abs() >= std::f64::consts::FRAC_PI_2 {
+    if x[0] >= 0.5 {
         Fall::LegPastHorizontal
     } else {
         Fall::FallGround
-    }
-}
-
-/// Samples a numerically integrated stance from its dense output: every `dt` in `[ta, tb]`.
-pub(crate) fn sample_dense<D: crate::hybrid::Dense<4>>(
-    out: &mut StanceSamples,
-    dense: &D,
-    ta: f64,
-    tb: f64,
-    extra: impl Fn(f64, &Polar) -> (f64, f64),
-) {
-    if out.dt <= 0.0 {
-        return;
-    }
-    let mut n = out.samples.len();
-    loop {
-        let t = n as f64 * out.dt;
-        if t > tb {
-            break;
-        }
-        if t >= ta {
-            let x = dense.eval(t);
-            let (torque, dr_act) = extra(t, &x);
-            out.samples.push(StanceSample { t, x, torque, dr_act });
-        }
-        n += 1;
     }
 }
 

@@ -1,46 +1,66 @@
-//! SLIP and dissipative SLIP stance (paper 2, eqs. 5-6), integrated numerically:
-//! rddot = r thetadot^2 + k (1 - r) - cos(theta) - c rdot + (torque terms of TD-SLIP, see there),
-//! thetaddot = (sin(theta) - 2 rdot thetadot) / r.
-//! Liftoff when the leg force k (1 - r) - c rdot falls through zero (for c = 0: r = 1, rdot > 0).
+//! SLIP and dissipative SLIP stance (paper 2, eqs. 5-6).
+//!
+//! The paper writes the stance in polar coordinates, rddot = r thetadot^2 + k (1 - r) - cos(theta)
+//! - c rdot, thetaddot = (sin(theta) - 2 rdot thetadot)/r. hoplab integrates the same dynamics in
+//! Cartesian coordinates of the body relative to the toe, p = (p_y, p_z), which needs no
+//! trigonometric function per derivative evaluation (docs/integrator.md):
+//!   pddot = F p / r + (tau / r^2) (-p_z, p_y) + (0, -1),  F = k (1 - r) - c rdot,  r = |p|,
+//!   rdot = p . pdot / r; the hip torque tau (TD-SLIP) acts along e_theta = (-p_z, p_y)/r.
+//! The polar form is kept in the tests as a cross-check. Liftoff when the leg force F falls
+//! through zero (for c = 0: r = 1 with rdot > 0); a fall when the body reaches the toe's height.
 
-use super::{sample_dense, stance_fall, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSamples, T_STANCE_MAX};
-use crate::hybrid::{dopri5::Dopri5, integrate, Direction, GuardSpec, Phase, PhaseEnd, Settings};
+use super::flight::{to_cartesian, to_polar, Cartesian};
+use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
+use crate::hybrid::{dop853::Dop853, integrate, Dense, Direction, GuardSpec, NoObserver, OnStep, Phase, PhaseEnd, Settings};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Slip {
     pub leg: Leg,
 }
 
-/// The stance phase of a SLIP leg with an optional hip torque tau(t) (eq. 12 with the
-/// Coriolis term of eq. 6; see docs/paper-deviations.md).
+/// The stance phase of a SLIP leg with an optional hip torque tau(t), in Cartesian coordinates
+/// relative to the toe: state [p_y, p_z, pdot_y, pdot_z].
 pub(crate) struct SlipStance<F: Fn(f64) -> f64> {
     pub k: f64,
     pub c: f64,
     pub torque: F,
 }
 
-pub(crate) const LIFTOFF: usize = 0;
+const LIFTOFF: usize = 0;
+
+impl<F: Fn(f64) -> f64> SlipStance<F> {
+    #[inline(always)]
+    fn leg_force(&self, x: &[f64; 4]) -> (f64, f64) {
+        let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
+        let rd = (x[0] * x[2] + x[1] * x[3]) / r;
+        (self.k * (1.0 - r) - self.c * rd, r)
+    }
+}
 
 impl<F: Fn(f64) -> f64> Phase<4, 2> for SlipStance<F> {
     #[inline]
     fn derivative(&self, t: f64, x: &[f64; 4]) -> [f64; 4] {
-        let [r, th, rd, thd] = *x;
-        let (s, c) = th.sin_cos();
-        let tau = (self.torque)(t);
-        [
-            rd,
-            thd,
-            r * thd * thd + self.k * (1.0 - r) - c - self.c * rd,
-            (s - 2.0 * rd * thd) / r + tau / (r * r),
-        ]
+        let (f, r) = self.leg_force(x);
+        let radial = f / r;
+        let tangential = (self.torque)(t) / (r * r);
+        [x[2], x[3], radial * x[0] - tangential * x[1], radial * x[1] + tangential * x[0] - 1.0]
     }
     #[inline]
     fn guards(&self, _t: f64, x: &[f64; 4]) -> [f64; 2] {
-        [self.k * (1.0 - x[0]) - self.c * x[2], x[0] * x[1].cos()]
+        [self.leg_force(x).0, x[1]]
     }
     fn guard_specs(&self) -> [GuardSpec; 2] {
         [GuardSpec::terminal(Direction::Falling), GuardSpec::terminal(Direction::Falling)]
     }
+}
+
+fn cartesian(x: &Polar) -> [f64; 4] {
+    let b = to_cartesian(x, 0.0, 0.0);
+    [b.y, b.z, b.ydot, b.zdot]
+}
+
+fn polar(x: &[f64; 4]) -> Polar {
+    to_polar(&Cartesian { y: x[0], z: x[1], ydot: x[2], zdot: x[3] }, 0.0, 0.0)
 }
 
 /// Integrates a SLIP-type stance from touchdown to liftoff.
@@ -50,27 +70,32 @@ pub(crate) fn integrate_stance<F: Fn(f64) -> f64>(
     settings: &Settings,
     samples: Option<&mut StanceSamples>,
 ) -> Result<Liftoff, Fall> {
+    let x0 = cartesian(&x_td);
     let end = match samples {
-        None => integrate::<Dopri5<4>, _, 4, 2>(phase, 0.0, x_td, T_STANCE_MAX, settings, |_, _, _| {}, |_| {})?,
+        None => integrate::<Dop853<4>, _, _, 4, 2>(phase, 0.0, x0, T_STANCE_MAX, settings, &mut NoObserver)?,
         Some(out) => {
-            let end = integrate::<Dopri5<4>, _, 4, 2>(
-                phase,
-                0.0,
-                x_td,
-                T_STANCE_MAX,
-                settings,
-                |d, ta, tb| sample_dense(out, d, ta, tb, |t, _| ((phase.torque)(t), 0.0)),
-                |_| {},
-            )?;
+            let dt = out.dt;
+            let mut sample = |d: &<Dop853<4> as crate::hybrid::Method<4>>::Dense, ta: f64, tb: f64| {
+                if dt <= 0.0 {
+                    return;
+                }
+                let mut n = (ta / dt).ceil() as usize;
+                while (n as f64) * dt <= tb {
+                    let t = n as f64 * dt;
+                    out.samples.push(StanceSample { t, x: polar(&d.eval(t)), torque: (phase.torque)(t), dr_act: 0.0 });
+                    n += 1;
+                }
+            };
+            let end = integrate::<Dop853<4>, _, _, 4, 2>(phase, 0.0, x0, T_STANCE_MAX, settings, &mut OnStep(&mut sample))?;
             if let PhaseEnd::Event(e) = &end {
-                out.samples.push(super::StanceSample { t: e.t, x: e.x, torque: (phase.torque)(e.t), dr_act: 0.0 });
+                out.samples.push(StanceSample { t: e.t, x: polar(&e.x), torque: (phase.torque)(e.t), dr_act: 0.0 });
             }
             end
         }
     };
     match end {
-        PhaseEnd::Event(e) if e.guard == LIFTOFF => Ok(Liftoff { t: e.t, x: e.x }),
-        PhaseEnd::Event(e) => Err(stance_fall(&e.x)),
+        PhaseEnd::Event(e) if e.guard == LIFTOFF => Ok(Liftoff { t: e.t, x: polar(&e.x) }),
+        PhaseEnd::Event(e) => Err(super::stance_fall(&polar(&e.x))),
         PhaseEnd::TimeLimit { .. } => Err(Fall::NoLiftoff { t_max: T_STANCE_MAX }),
     }
 }
@@ -79,13 +104,7 @@ impl Stance for Slip {
     fn leg(&self) -> Leg {
         self.leg
     }
-    fn stance(
-        &self,
-        x_td: Polar,
-        _control: &Control,
-        settings: &Settings,
-        samples: Option<&mut StanceSamples>,
-    ) -> Result<Liftoff, Fall> {
+    fn stance(&self, x_td: Polar, _control: &Control, settings: &Settings, samples: Option<&mut StanceSamples>) -> Result<Liftoff, Fall> {
         let phase = SlipStance { k: self.leg.k, c: self.leg.c, torque: |_| 0.0 };
         integrate_stance(&phase, x_td, settings, samples)
     }

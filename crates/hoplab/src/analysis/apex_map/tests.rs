@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::ground::Flat;
-use crate::hybrid::{dopri5::Dopri5, integrate, GuardSpec, Phase, PhaseEnd};
+use crate::hybrid::{dop853::Dop853, integrate, GuardSpec, NoObserver, OnStep, Phase, PhaseEnd};
 use crate::models::active_slip::ActiveStance;
 use crate::models::md_slip::{symmetric_times, MdStance};
 use crate::models::{stance_energy, Leg, Model, ModelKind};
@@ -114,7 +114,7 @@ fn dissipative_slip_loses_exactly_the_damper_work() {
     let s = one(&model, 1.5, 1.5, Control::slip(0.4), &tight());
     let td = s.touchdown.unwrap();
     let x0 = [td.r, td.theta, td.rdot, td.thetadot, 0.0];
-    let end = integrate::<Dopri5<5>, _, 5, 1>(&Dissipation { k, c }, 0.0, x0, 20.0, &tight(), |_, _, _| {}, |_| {}).unwrap();
+    let end = integrate::<Dop853<5>, _, _, 5, 1>(&Dissipation { k, c }, 0.0, x0, 20.0, &tight(), &mut NoObserver).unwrap();
     let PhaseEnd::Event(e) = end else { panic!() };
     let lost = s.start.energy() - s.next.unwrap().energy();
     // At liftoff k (1 - r) = c rdot > 0: the massless leg leaves with its spring still
@@ -172,7 +172,7 @@ fn max_md_difference(control: Control, z: f64, vy: f64) -> f64 {
     let t_lo = s.stance_time().unwrap();
     let mut worst = 0.0f64;
     let num = MdNumeric(st);
-    integrate::<Dopri5<4>, _, 4, 0>(&num, 0.0, td.polar(), t_lo, &Settings::with_tolerance(1e-13, 1e-14), |d, ta, tb| {
+    integrate::<Dop853<4>, _, _, 4, 0>(&num, 0.0, td.polar(), t_lo, &Settings::with_tolerance(1e-13, 1e-14), &mut OnStep(|d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
         for j in 0..=4 {
             let t = ta + (tb - ta) * j as f64 / 4.0;
             let (a, b) = (crate::hybrid::Dense::eval(d, t), st.state(t));
@@ -180,7 +180,7 @@ fn max_md_difference(control: Control, z: f64, vy: f64) -> f64 {
                 worst = worst.max((a[i] - b[i]).abs());
             }
         }
-    }, |_| {})
+    }))
     .unwrap();
     worst
 }
@@ -247,7 +247,7 @@ fn active_slip_closed_form_matches_integration_and_map_is_identity() {
     let st = ActiveStance::new(leg, &td.polar()).unwrap();
     let t_lo = s.stance_time().unwrap();
     let mut worst = 0.0f64;
-    integrate::<Dopri5<4>, _, 4, 0>(&ActiveNumeric(st), 0.0, td.polar(), t_lo, &Settings::with_tolerance(1e-13, 1e-14), |d, ta, tb| {
+    integrate::<Dop853<4>, _, _, 4, 0>(&ActiveNumeric(st), 0.0, td.polar(), t_lo, &Settings::with_tolerance(1e-13, 1e-14), &mut OnStep(|d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
         for j in 0..=4 {
             let t = ta + (tb - ta) * j as f64 / 4.0;
             let (x, y) = (crate::hybrid::Dense::eval(d, t), st.state(t));
@@ -255,7 +255,7 @@ fn active_slip_closed_form_matches_integration_and_map_is_identity() {
                 worst = worst.max((x[i] - y[i]).abs());
             }
         }
-    }, |_| {})
+    }))
     .unwrap();
     eprintln!("active SLIP closed form vs integration: {worst:.2e}");
     assert!(worst < 1e-9, "{worst:e}");
@@ -291,4 +291,37 @@ fn falls_are_typed() {
     let soft = Model::new(ModelKind::Slip, 2.0, 0.0).unwrap();
     assert_eq!(one(&soft, 1.5, 0.0, Control::slip(0.0), &tight()).next, Err(Fall::FallGround));
     assert_eq!(one(&soft, 1.5, 1.0, Control::slip(0.3), &tight()).next, Err(Fall::LegPastHorizontal));
+}
+
+/// The paper's polar stance equations 5-6, as printed (with the liftoff guard).
+struct PolarSlip {
+    k: f64,
+    c: f64,
+}
+impl Phase<4, 1> for PolarSlip {
+    fn derivative(&self, _t: f64, x: &[f64; 4]) -> [f64; 4] {
+        let [r, th, rd, thd] = *x;
+        [rd, thd, r * thd * thd + self.k * (1.0 - r) - th.cos() - self.c * rd, (th.sin() - 2.0 * rd * thd) / r]
+    }
+    fn guards(&self, _t: f64, x: &[f64; 4]) -> [f64; 1] {
+        [self.k * (1.0 - x[0]) - self.c * x[2]]
+    }
+    fn guard_specs(&self) -> [GuardSpec; 1] {
+        [GuardSpec::terminal(crate::hybrid::Direction::Falling)]
+    }
+}
+
+#[test]
+fn cartesian_stance_agrees_with_the_polar_equations_5_6() {
+    for (c, z, vy, th) in [(0.0, 1.1, 0.5, 0.1), (0.96, 1.5, 1.5, 0.4), (0.96, 2.0, 3.0, 0.4)] {
+        let kind = if c == 0.0 { ModelKind::Slip } else { ModelKind::DissipativeSlip };
+        let s = one(&Model::new(kind, 36.0, c).unwrap(), z, vy, Control::slip(th), &tight());
+        let (td, lo) = (s.touchdown.unwrap(), s.liftoff.unwrap());
+        let end = integrate::<Dop853<4>, _, _, 4, 1>(&PolarSlip { k: 36.0, c }, 0.0, td.polar(), 20.0, &tight(), &mut NoObserver).unwrap();
+        let PhaseEnd::Event(e) = end else { panic!() };
+        assert!((e.t - (lo.t - td.t)).abs() < 1e-10, "stance time {} vs {}", e.t, lo.t - td.t);
+        for (a, b) in e.x.iter().zip(lo.polar()) {
+            assert!((a - b).abs() < 1e-10, "{:?} vs {:?}", e.x, lo.polar());
+        }
+    }
 }
