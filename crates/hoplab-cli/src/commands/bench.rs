@@ -50,12 +50,46 @@ const THETA_MD: f64 = 0.49531462848264696;
 fn cases() -> Vec<Case> {
     let th = Control::slip(THETA_SLIP);
     vec![
-        Case { kind: ModelKind::Slip, c: 0.0, control: th, label: "SLIP (c = 0), numerical stance" },
-        Case { kind: ModelKind::DissipativeSlip, c: 0.96, control: th, label: "dissipative SLIP (c = 0.96), numerical stance" },
-        Case { kind: ModelKind::ActiveSlip, c: 0.0, control: th, label: "active SLIP, closed-form stance" },
-        Case { kind: ModelKind::TdSlip, c: 0.96, control: Control { alpha: 0.3, ..th }, label: "TD-SLIP (alpha = 0.3), numerical stance + t_f iteration" },
-        Case { kind: ModelKind::MdSlip, c: 0.96, control: Control::slip(THETA_MD), label: "MD-SLIP (C0 = C1 = 0), closed-form stance" },
-        Case { kind: ModelKind::MdSlip, c: 0.96, control: Control { c0: 0.1, c1: 0.05, ..Control::slip(THETA_MD) }, label: "MD-SLIP (C0 = 0.1, C1 = 0.05), closed-form stance" },
+        Case {
+            kind: ModelKind::Slip,
+            c: 0.0,
+            control: th,
+            label: "SLIP (c = 0), numerical stance",
+        },
+        Case {
+            kind: ModelKind::DissipativeSlip,
+            c: 0.96,
+            control: th,
+            label: "dissipative SLIP (c = 0.96), numerical stance",
+        },
+        Case {
+            kind: ModelKind::ActiveSlip,
+            c: 0.0,
+            control: th,
+            label: "active SLIP, closed-form stance",
+        },
+        Case {
+            kind: ModelKind::TdSlip,
+            c: 0.96,
+            control: Control { alpha: 0.3, ..th },
+            label: "TD-SLIP (alpha = 0.3), numerical stance + t_f iteration",
+        },
+        Case {
+            kind: ModelKind::MdSlip,
+            c: 0.96,
+            control: Control::slip(THETA_MD),
+            label: "MD-SLIP (C0 = C1 = 0), closed-form stance",
+        },
+        Case {
+            kind: ModelKind::MdSlip,
+            c: 0.96,
+            control: Control {
+                c0: 0.1,
+                c1: 0.05,
+                ..Control::slip(THETA_MD)
+            },
+            label: "MD-SLIP (C0 = 0.1, C1 = 0.05), closed-form stance",
+        },
     ]
 }
 
@@ -86,6 +120,7 @@ struct ScipyRun {
 struct PeerComparison {
     model: &'static str,
     scipy_method: String,
+    hoplab_rtol: f64,
     hoplab_strides_per_second: f64,
     scipy_strides_per_second: f64,
     ratio: f64,
@@ -94,10 +129,17 @@ struct PeerComparison {
     scipy_version: String,
 }
 
-fn time_strides(model: &Model, control: &Control, settings: &Settings, seconds: f64) -> Result<(f64, Apex)> {
+fn time_strides(
+    model: &Model,
+    control: &Control,
+    settings: &Settings,
+    seconds: f64,
+) -> Result<(f64, Apex)> {
     let start = Apex::new(Z, VY)?;
     let one = || stride(model, &Flat, start, control, settings, None);
-    let next = one().next.map_err(|f| anyhow::anyhow!("benchmark stride fell: {f}"))?;
+    let next = one()
+        .next
+        .map_err(|f| anyhow::anyhow!("benchmark stride fell: {f}"))?;
     // Calibrate a batch of about 10 ms, then time batches until `seconds` have passed.
     let mut batch = 1usize;
     loop {
@@ -128,9 +170,27 @@ fn scipy_script() -> PathBuf {
 fn run_scipy(args: &BenchArgs, model: &str, c: f64, method: &str) -> Result<ScipyRun> {
     let out = Command::new(&args.python)
         .arg(scipy_script())
-        .args(["--model", model, "--k", &K.to_string(), "--c", &c.to_string(), "--z", &Z.to_string(), "--vy", &VY.to_string()])
+        .args([
+            "--model",
+            model,
+            "--k",
+            &K.to_string(),
+            "--c",
+            &c.to_string(),
+            "--z",
+            &Z.to_string(),
+            "--vy",
+            &VY.to_string(),
+        ])
         .args(["--theta", &THETA_SLIP.to_string(), "--method", method])
-        .args(["--rtol", &args.rtol.to_string(), "--atol", &args.rtol.to_string(), "--seconds", &args.seconds.to_string()])
+        .args([
+            "--rtol",
+            &args.rtol.to_string(),
+            "--atol",
+            &args.rtol.to_string(),
+            "--seconds",
+            &args.seconds.to_string(),
+        ])
         .output()
         .with_context(|| format!("running {} {}", args.python, scipy_script().display()))?;
     if !out.status.success() {
@@ -146,10 +206,23 @@ fn run_scipy(args: &BenchArgs, model: &str, c: f64, method: &str) -> Result<Scip
 fn machine() -> String {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
         .unwrap_or_else(|| "unknown CPU".into());
-    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    format!("{cpu}, {cores} cores visible, single-threaded measurement, {} build", if cfg!(debug_assertions) { "DEBUG" } else { "release" })
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    format!(
+        "{cpu}, {cores} cores visible, single-threaded measurement, {} build",
+        if cfg!(debug_assertions) {
+            "DEBUG"
+        } else {
+            "release"
+        }
+    )
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -157,50 +230,122 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         anyhow::bail!("--seconds = {}: must be a positive duration", args.seconds);
     }
     if !(args.rtol.is_finite() && args.rtol > 0.0 && args.rtol < 1e-2) {
-        anyhow::bail!("--rtol = {}: must be a tolerance between 0 and 1e-2", args.rtol);
+        anyhow::bail!(
+            "--rtol = {}: must be a tolerance between 0 and 1e-2",
+            args.rtol
+        );
     }
     let settings = Settings::with_tolerance(args.rtol, args.rtol);
     let tight = Settings::with_tolerance(1e-13, 1e-14);
     outln!("machine: {}", machine());
-    outln!("stride: apex z = {Z}, ydot = {VY}, k = {K}; tolerance rtol = atol = {:e}\n", args.rtol);
-    outln!("{:<58} {:>14} {:>12} {:>12}", "model", "strides/s", "us/stride", "err vs 1e-13");
+    outln!(
+        "stride: apex z = {Z}, ydot = {VY}, k = {K}; tolerance rtol = atol = {:e}\n",
+        args.rtol
+    );
+    outln!(
+        "{:<58} {:>14} {:>12} {:>12}",
+        "model",
+        "strides/s",
+        "us/stride",
+        "err vs 1e-13"
+    );
     let mut results = Vec::new();
     for case in cases() {
         let model = Model::new(case.kind, K, case.c)?;
         let (sps, a) = time_strides(&model, &case.control, &settings, args.seconds)?;
-        let r = stride(&model, &Flat, Apex::new(Z, VY)?, &case.control, &tight, None).next.map_err(|f| anyhow::anyhow!("{f}"))?;
+        let r = stride(
+            &model,
+            &Flat,
+            Apex::new(Z, VY)?,
+            &case.control,
+            &tight,
+            None,
+        )
+        .next
+        .map_err(|f| anyhow::anyhow!("{f}"))?;
         let err = (a.z - r.z).abs().max((a.vy - r.vy).abs());
-        outln!("{:<58} {:>14.0} {:>12.3} {:>12.2e}", case.label, sps, 1e6 / sps, err);
-        results.push(ModelResult { model: case.kind.name(), label: case.label, strides_per_second: sps, microseconds_per_stride: 1e6 / sps, za1: a.z, yd1: a.vy, error_vs_tight: err });
+        outln!(
+            "{:<58} {:>14.0} {:>12.3} {:>12.2e}",
+            case.label,
+            sps,
+            1e6 / sps,
+            err
+        );
+        results.push(ModelResult {
+            model: case.kind.name(),
+            label: case.label,
+            strides_per_second: sps,
+            microseconds_per_stride: 1e6 / sps,
+            za1: a.z,
+            yd1: a.vy,
+            error_vs_tight: err,
+        });
     }
     let mut peers = Vec::new();
     if !args.no_scipy {
         outln!("\nSciPy peer (solve_ivp with terminal event functions, closed-form flight), same strides:");
-        outln!("{:<18} {:<7} {:>12} {:>12} {:>9} {:>13} {:>13}", "model", "method", "hoplab/s", "scipy/s", "ratio", "hoplab err", "scipy err");
+        outln!("SciPy at rtol = atol = {:e}; hoplab at the loosest tolerance (halving from the same) whose error is at most SciPy's.", args.rtol);
+        outln!(
+            "{:<18} {:<7} {:>10} {:>12} {:>12} {:>9} {:>13} {:>13}",
+            "model",
+            "method",
+            "hoplab tol",
+            "hoplab/s",
+            "scipy/s",
+            "ratio",
+            "hoplab err",
+            "scipy err"
+        );
         for (kind, c) in [(ModelKind::Slip, 0.0), (ModelKind::DissipativeSlip, 0.96)] {
-            let ours = results.iter().find(|r| r.model == kind.name()).expect("the case list has both SLIP models");
+            let model = Model::new(kind, K, c)?;
+            let control = Control::slip(THETA_SLIP);
             for method in ["DOP853", "RK45"] {
                 let peer = run_scipy(args, kind.name(), c, method)?;
-                let (rz, rv) = (peer.reference["za1"].as_f64(), peer.reference["yd1"].as_f64());
+                let (rz, rv) = (
+                    peer.reference["za1"].as_f64(),
+                    peer.reference["yd1"].as_f64(),
+                );
                 let (Some(rz), Some(rv), Some(pz), Some(pv)) = (rz, rv, peer.za1, peer.yd1) else {
                     anyhow::bail!("the SciPy stride did not reach an apex");
                 };
-                let hoplab_error = (ours.za1 - rz).abs().max((ours.yd1 - rv).abs());
                 let scipy_error = (pz - rz).abs().max((pv - rv).abs());
-                let ratio = ours.strides_per_second / peer.strides_per_second;
+                // Equal or better accuracy: tighten hoplab's tolerance until its error is at most
+                // SciPy's (against the same SciPy reference), then time it.
+                let mut rtol = args.rtol;
+                let (sps, hoplab_error) = loop {
+                    let settings = Settings::with_tolerance(rtol, rtol);
+                    let (speed, a) = time_strides(&model, &control, &settings, args.seconds)?;
+                    let err = (a.z - rz).abs().max((a.vy - rv).abs());
+                    if err <= scipy_error || rtol < args.rtol * 1e-3 {
+                        break (speed, err);
+                    }
+                    rtol *= 0.5;
+                };
+                let ratio = sps / peer.strides_per_second;
                 outln!(
-                    "{:<18} {:<7} {:>12.0} {:>12.0} {:>8.0}x {:>13.2e} {:>13.2e}",
-                    kind.name(), method, ours.strides_per_second, peer.strides_per_second, ratio, hoplab_error, scipy_error
+                    "{:<18} {:<7} {:>10.1e} {:>12.0} {:>12.0} {:>8.0}x {:>13.2e} {:>13.2e}",
+                    kind.name(),
+                    method,
+                    rtol,
+                    sps,
+                    peer.strides_per_second,
+                    ratio,
+                    hoplab_error,
+                    scipy_error
                 );
                 peers.push(PeerComparison {
                     model: kind.name(),
                     scipy_method: method.into(),
-                    hoplab_strides_per_second: ours.strides_per_second,
+                    hoplab_rtol: rtol,
+                    hoplab_strides_per_second: sps,
                     scipy_strides_per_second: peer.strides_per_second,
                     ratio,
                     hoplab_error,
                     scipy_error,
-                    scipy_version: format!("scipy {} / python {}", peer.scipy_version, peer.python_version),
+                    scipy_version: format!(
+                        "scipy {} / python {}",
+                        peer.scipy_version, peer.python_version
+                    ),
                 });
             }
         }
@@ -208,7 +353,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     if let Some(path) = &args.json {
         let doc = serde_json::json!({ "machine": machine(), "rtol": args.rtol, "models": results, "scipy": peers });
-        std::fs::write(path, serde_json::to_string_pretty(&doc)?).with_context(|| format!("writing {}", path.display()))?;
+        std::fs::write(path, serde_json::to_string_pretty(&doc)?)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }

@@ -65,10 +65,30 @@ pub struct Entry {
 /// All registered reproductions, in paper order.
 pub fn registry() -> Vec<Entry> {
     vec![
-        Entry { id: "paper2-fig2", item: "Paper 2, Fig. 2", title: "Phases of locomotion: one SLIP stride, apex to apex", run: fig2 },
-        Entry { id: "paper2-fig3", item: "Paper 2, Fig. 3", title: "Symmetric and asymmetric SLIP gaits", run: fig3 },
-        Entry { id: "paper2-mdslip-symmetric", item: "Paper 2, Sect. 3.4 (eqs. 19, 27, 33-36)", title: "A symmetric MD-SLIP stride (C0 = C1 = 0) at its periodic gait", run: md_symmetric },
-        Entry { id: "paper2-mdslip-asymmetric", item: "Paper 2, Sect. 3.2-3.3 (eqs. 13-27)", title: "An asymmetric MD-SLIP stride (C0, C1 != 0)", run: md_asymmetric },
+        Entry {
+            id: "paper2-fig2",
+            item: "Paper 2, Fig. 2",
+            title: "Phases of locomotion: one SLIP stride, apex to apex",
+            run: fig2,
+        },
+        Entry {
+            id: "paper2-fig3",
+            item: "Paper 2, Fig. 3",
+            title: "Symmetric and asymmetric SLIP gaits",
+            run: fig3,
+        },
+        Entry {
+            id: "paper2-mdslip-symmetric",
+            item: "Paper 2, Sect. 3.4 (eqs. 19, 27, 33-36)",
+            title: "A symmetric MD-SLIP stride (C0 = C1 = 0) at its periodic gait",
+            run: md_symmetric,
+        },
+        Entry {
+            id: "paper2-mdslip-asymmetric",
+            item: "Paper 2, Sect. 3.2-3.3 (eqs. 13-27)",
+            title: "An asymmetric MD-SLIP stride (C0, C1 != 0)",
+            run: md_asymmetric,
+        },
     ]
 }
 
@@ -76,20 +96,43 @@ fn tight() -> Settings {
     Settings::with_tolerance(1e-12, 1e-13)
 }
 
-fn run_model(kind: ModelKind, c: f64, z: f64, vy: f64, control: Control, strides: usize) -> Result<Trajectory> {
+fn run_model(
+    kind: ModelKind,
+    c: f64,
+    z: f64,
+    vy: f64,
+    control: Control,
+    strides: usize,
+) -> Result<Trajectory> {
     let model = Model::new(kind, 36.0, c)?;
-    Ok(simulate(&model, &Flat, Apex::new(z, vy)?, &control, strides, 0.002, &tight()))
+    Ok(simulate(
+        &model,
+        &Flat,
+        Apex::new(z, vy)?,
+        &control,
+        strides,
+        0.002,
+        &tight(),
+    ))
 }
 
 fn check(what: &str, ours: String, paper: &str, pass: bool) -> Check {
-    Check { what: what.into(), ours, paper: paper.into(), pass }
+    Check {
+        what: what.into(),
+        ours,
+        paper: paper.into(),
+        pass,
+    }
 }
 
 fn fig2(ctx: &Ctx) -> Result<Outcome> {
     let th = 0.4349372362269446;
     let traj = run_model(ModelKind::Slip, 0.0, 1.02, 2.3, Control::slip(th), 1)?;
     let s = &traj.strides[0];
-    let (td, lo) = (s.touchdown.context("no touchdown")?, s.liftoff.context("no liftoff")?);
+    let (td, lo) = (
+        s.touchdown.context("no touchdown")?,
+        s.liftoff.context("no liftoff")?,
+    );
     let next = s.next.clone().map_err(|f| anyhow::anyhow!("{f}"))?;
     let bottom = traj
         .samples
@@ -99,12 +142,42 @@ fn fig2(ctx: &Ctx) -> Result<Outcome> {
         .context("no stance samples")?;
     let mut body = String::new();
     writeln!(body, "| event | t | y | z | note |\n|---|---|---|---|---|")?;
-    writeln!(body, "| apex | 0 | 0 | {:.6} | start, ydot = {:.6} |", s.start.z, s.start.vy)?;
-    writeln!(body, "| touchdown | {:.6} | {:.6} | {:.6} | r = 1, theta = {:.6}, rdot = {:.6} |", td.t, td.y, td.z, td.theta, td.rdot)?;
-    writeln!(body, "| bottom | {:.4} | {:.4} | {:.4} | r_min = {:.4} (sampled every 0.002) |", bottom.t, bottom.y, bottom.z, bottom.r)?;
-    writeln!(body, "| liftoff | {:.6} | {:.6} | {:.6} | theta = {:.6} |", lo.t, lo.y, lo.z, lo.theta)?;
-    writeln!(body, "| apex | {:.6} | {:.6} | {:.6} | ydot = {:.6} |", next.t, next.y, next.z, next.vy)?;
-    let figures = plot::save(&ctx.dir, "paper2-fig2", &[path_panel("SLIP stride: descent, compression, decompression, ascent", &traj, plot::BLUE)], 1, (1000, 450))?;
+    writeln!(
+        body,
+        "| apex | 0 | 0 | {:.6} | start, ydot = {:.6} |",
+        s.start.z, s.start.vy
+    )?;
+    writeln!(
+        body,
+        "| touchdown | {:.6} | {:.6} | {:.6} | r = 1, theta = {:.6}, rdot = {:.6} |",
+        td.t, td.y, td.z, td.theta, td.rdot
+    )?;
+    writeln!(
+        body,
+        "| bottom | {:.4} | {:.4} | {:.4} | r_min = {:.4} (sampled every 0.002) |",
+        bottom.t, bottom.y, bottom.z, bottom.r
+    )?;
+    writeln!(
+        body,
+        "| liftoff | {:.6} | {:.6} | {:.6} | theta = {:.6} |",
+        lo.t, lo.y, lo.z, lo.theta
+    )?;
+    writeln!(
+        body,
+        "| apex | {:.6} | {:.6} | {:.6} | ydot = {:.6} |",
+        next.t, next.y, next.z, next.vy
+    )?;
+    let figures = plot::save(
+        &ctx.dir,
+        "paper2-fig2",
+        &[path_panel(
+            "SLIP stride: descent, compression, decompression, ascent",
+            &traj,
+            plot::BLUE,
+        )],
+        1,
+        (1000, 450),
+    )?;
     let dz = (next.z - s.start.z).abs().max((next.vy - s.start.vy).abs());
     Ok(Outcome {
         parameters: format!("conservative SLIP, k = 36, c = 0, apex z_a = 1.02, ydot_a = 2.3, theta_td = {th} (the SLIP fixed point of ../shared/notes/reference-values.json)"),
@@ -123,13 +196,24 @@ fn fig3(ctx: &Ctx) -> Result<Outcome> {
     let asym = run_model(ModelKind::Slip, 0.0, 1.5, 1.5, Control::slip(0.4), 1)?;
     let angles = |t: &Trajectory| -> Result<(f64, f64)> {
         let s = &t.strides[0];
-        Ok((s.touchdown.context("no touchdown")?.theta, s.liftoff.context("no liftoff")?.theta))
+        Ok((
+            s.touchdown.context("no touchdown")?.theta,
+            s.liftoff.context("no liftoff")?.theta,
+        ))
     };
     let (a_td, a_lo) = angles(&sym)?;
     let (b_td, b_lo) = angles(&asym)?;
     let panels = [
-        path_panel("(a) symmetric gait: z_a = 1.02, ydot_a = 2.3, theta_td = 0.4349", &sym, plot::BLUE),
-        path_panel("(b) asymmetric: z_a = 1.5, ydot_a = 1.5, theta_td = 0.4", &asym, plot::ORANGE),
+        path_panel(
+            "(a) symmetric gait: z_a = 1.02, ydot_a = 2.3, theta_td = 0.4349",
+            &sym,
+            plot::BLUE,
+        ),
+        path_panel(
+            "(b) asymmetric: z_a = 1.5, ydot_a = 1.5, theta_td = 0.4",
+            &asym,
+            plot::ORANGE,
+        ),
     ];
     let figures = plot::save(&ctx.dir, "paper2-fig3", &panels, 1, (1000, 800))?;
     let body = format!(
@@ -142,25 +226,57 @@ fn fig3(ctx: &Ctx) -> Result<Outcome> {
         body,
         figures: names(&figures),
         checks: vec![
-            check("symmetric gait: leg angle odd about the bottom", format!("theta_td + theta_lo = {:.1e}", a_td + a_lo), "symmetric: leg angle odd-symmetric about the bottom event (Sect. 2.1)", (a_td + a_lo).abs() < 1e-9),
-            check("asymmetric gait", format!("theta_td + theta_lo = {:.4}", b_td + b_lo), "otherwise asymmetric (Fig. 3b)", (b_td + b_lo).abs() > 1e-3),
+            check(
+                "symmetric gait: leg angle odd about the bottom",
+                format!("theta_td + theta_lo = {:.1e}", a_td + a_lo),
+                "symmetric: leg angle odd-symmetric about the bottom event (Sect. 2.1)",
+                (a_td + a_lo).abs() < 1e-9,
+            ),
+            check(
+                "asymmetric gait",
+                format!("theta_td + theta_lo = {:.4}", b_td + b_lo),
+                "otherwise asymmetric (Fig. 3b)",
+                (b_td + b_lo).abs() > 1e-3,
+            ),
         ],
     })
 }
 
 fn stance_panels(traj: &Trajectory, label: &str) -> Vec<Panel> {
-    let st: Vec<_> = traj.samples.iter().filter(|p| p.phase == PhaseName::Stance && p.stride == 0).collect();
+    let st: Vec<_> = traj
+        .samples
+        .iter()
+        .filter(|p| p.phase == PhaseName::Stance && p.stride == 0)
+        .collect();
     let t0 = st.first().map(|p| p.t).unwrap_or(0.0);
-    let series = |f: &dyn Fn(&hoplab::analysis::trajectory::PathSample) -> f64, name: &str, color| Series::line(name, color, st.iter().map(|p| (p.t - t0, f(p))).collect());
+    let series =
+        |f: &dyn Fn(&hoplab::analysis::trajectory::PathSample) -> f64, name: &str, color| {
+            Series::line(name, color, st.iter().map(|p| (p.t - t0, f(p))).collect())
+        };
     vec![
         path_panel(&format!("{label}: body path"), traj, plot::BLUE),
-        Panel { title: "leg length".into(), x_label: "t since touchdown [sqrt(r0/g)]".into(), y_label: "r [r0]".into(), series: vec![series(&|p| p.r, "r(t), eq. 19", plot::BLUE)], equal_aspect: false },
-        Panel { title: "leg angle".into(), x_label: "t since touchdown [sqrt(r0/g)]".into(), y_label: "theta [rad]".into(), series: vec![series(&|p| p.theta, "theta(t), eq. 27", plot::ORANGE)], equal_aspect: false },
+        Panel {
+            title: "leg length".into(),
+            x_label: "t since touchdown [sqrt(r0/g)]".into(),
+            y_label: "r [r0]".into(),
+            series: vec![series(&|p| p.r, "r(t), eq. 19", plot::BLUE)],
+            equal_aspect: false,
+        },
+        Panel {
+            title: "leg angle".into(),
+            x_label: "t since touchdown [sqrt(r0/g)]".into(),
+            y_label: "theta [rad]".into(),
+            series: vec![series(&|p| p.theta, "theta(t), eq. 27", plot::ORANGE)],
+            equal_aspect: false,
+        },
         Panel {
             title: "actuators".into(),
             x_label: "t since touchdown [sqrt(r0/g)]".into(),
             y_label: "tau [m g r0], Delta r_act [r0]".into(),
-            series: vec![series(&|p| p.torque, "hip torque tau, eq. 21", plot::GREEN), series(&|p| p.dr_act, "Delta r_act, eq. 13", plot::RED)],
+            series: vec![
+                series(&|p| p.torque, "hip torque tau, eq. 21", plot::GREEN),
+                series(&|p| p.dr_act, "Delta r_act, eq. 13", plot::RED),
+            ],
             equal_aspect: false,
         },
     ]
@@ -173,9 +289,16 @@ fn md_symmetric(ctx: &Ctx) -> Result<Outcome> {
     let s = &traj.strides[0];
     let next = s.next.clone().map_err(|f| anyhow::anyhow!("{f}"))?;
     let td = s.touchdown.context("no touchdown")?;
-    let (t_b, t_th0) = symmetric_times(Leg::new(36.0, 0.96)?, &td.polar()).map_err(|f| anyhow::anyhow!("{f}"))?;
+    let (t_b, t_th0) =
+        symmetric_times(Leg::new(36.0, 0.96)?, &td.polar()).map_err(|f| anyhow::anyhow!("{f}"))?;
     let ts = s.stance_time().context("no stance")?;
-    let figures = plot::save(&ctx.dir, "paper2-mdslip-symmetric", &stance_panels(&traj, "MD-SLIP, C0 = C1 = 0"), 2, (1200, 800))?;
+    let figures = plot::save(
+        &ctx.dir,
+        "paper2-mdslip-symmetric",
+        &stance_panels(&traj, "MD-SLIP, C0 = C1 = 0"),
+        2,
+        (1200, 800),
+    )?;
     let dz = (next.z - 1.02).abs().max((next.vy - 2.3).abs());
     let lo = s.liftoff.context("no liftoff")?;
     Ok(Outcome {
@@ -191,13 +314,31 @@ fn md_symmetric(ctx: &Ctx) -> Result<Outcome> {
 }
 
 fn md_asymmetric(ctx: &Ctx) -> Result<Outcome> {
-    let control = Control { c0: 0.1, c1: 0.05, ..Control::slip(0.49531462848264696) };
+    let control = Control {
+        c0: 0.1,
+        c1: 0.05,
+        ..Control::slip(0.49531462848264696)
+    };
     let traj = run_model(ModelKind::MdSlip, 0.96, 1.02, 2.3, control, 1)?;
     let s = &traj.strides[0];
     let next = s.next.clone().map_err(|f| anyhow::anyhow!("{f}"))?;
-    let (td, lo) = (s.touchdown.context("no touchdown")?, s.liftoff.context("no liftoff")?);
-    let figures = plot::save(&ctx.dir, "paper2-mdslip-asymmetric", &stance_panels(&traj, "MD-SLIP, C0 = 0.1, C1 = 0.05"), 2, (1200, 800))?;
-    let torque_td = traj.samples.iter().find(|p| p.phase == PhaseName::Stance).map(|p| p.torque).unwrap_or(f64::NAN);
+    let (td, lo) = (
+        s.touchdown.context("no touchdown")?,
+        s.liftoff.context("no liftoff")?,
+    );
+    let figures = plot::save(
+        &ctx.dir,
+        "paper2-mdslip-asymmetric",
+        &stance_panels(&traj, "MD-SLIP, C0 = 0.1, C1 = 0.05"),
+        2,
+        (1200, 800),
+    )?;
+    let torque_td = traj
+        .samples
+        .iter()
+        .find(|p| p.phase == PhaseName::Stance)
+        .map(|p| p.torque)
+        .unwrap_or(f64::NAN);
     Ok(Outcome {
         parameters: "MD-SLIP, k = 36, c = 0.96, C0 = 0.1, C1 = 0.05, apex z_a = 1.02, ydot_a = 2.3, theta_td = 0.495315".into(),
         body: format!(
@@ -213,20 +354,34 @@ fn md_asymmetric(ctx: &Ctx) -> Result<Outcome> {
 }
 
 fn names(paths: &[PathBuf]) -> Vec<String> {
-    paths.iter().filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect()
+    paths
+        .iter()
+        .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .collect()
 }
 
 fn write_report(dir: &Path, full: bool, done: &[(Entry, Result<Outcome>, f64)]) -> Result<PathBuf> {
     let mut md = String::new();
     writeln!(md, "# hoplab reproduction report\n")?;
     writeln!(md, "hoplab {}, mode: {}. Paper 1: Vasilopoulos et al., *Monopod hopping on compliant terrains* (RAS 2018). Paper 2: Hamzacebi & Morgul, *On the periodic gait stability of a multi-actuated spring-mass hopper model via partial feedback linearization* (Nonlinear Dyn. 2017). Quantities of paper 2 are non-dimensional (Table 1).\n", env!("CARGO_PKG_VERSION"), if full { "full" } else { "quick" })?;
-    writeln!(md, "| entry | paper item | checks | time [s] |\n|---|---|---|---|")?;
+    writeln!(
+        md,
+        "| entry | paper item | checks | time [s] |\n|---|---|---|---|"
+    )?;
     for (e, r, secs) in done {
         let status = match r {
-            Ok(o) => format!("{}/{} pass", o.checks.iter().filter(|c| c.pass).count(), o.checks.len()),
+            Ok(o) => format!(
+                "{}/{} pass",
+                o.checks.iter().filter(|c| c.pass).count(),
+                o.checks.len()
+            ),
             Err(err) => format!("ERROR: {err}"),
         };
-        writeln!(md, "| [{}](#{}) | {} | {} | {:.2} |", e.id, e.id, e.item, status, secs)?;
+        writeln!(
+            md,
+            "| [{}](#{}) | {} | {} | {:.2} |",
+            e.id, e.id, e.item, status, secs
+        )?;
     }
     for (e, r, _) in done {
         writeln!(md, "\n## {}\n\n**{}**: {}\n", e.id, e.item, e.title)?;
@@ -237,7 +392,14 @@ fn write_report(dir: &Path, full: bool, done: &[(Entry, Result<Outcome>, f64)]) 
                 writeln!(md, "{}", o.body)?;
                 writeln!(md, "| check | ours | paper | verdict |\n|---|---|---|---|")?;
                 for c in &o.checks {
-                    writeln!(md, "| {} | {} | {} | {} |", c.what, c.ours, c.paper, if c.pass { "pass" } else { "FAIL" })?;
+                    writeln!(
+                        md,
+                        "| {} | {} | {} | {} |",
+                        c.what,
+                        c.ours,
+                        c.paper,
+                        if c.pass { "pass" } else { "FAIL" }
+                    )?;
                 }
                 for f in o.figures.iter().filter(|f| f.ends_with(".png")) {
                     writeln!(md, "\n![{}]({})", e.id, f)?;
@@ -253,11 +415,26 @@ fn write_report(dir: &Path, full: bool, done: &[(Entry, Result<Outcome>, f64)]) 
 }
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let ctx = Ctx { dir: args.out.clone(), full: args.full };
-    let entries: Vec<Entry> = registry().into_iter().filter(|e| args.only.as_ref().is_none_or(|o| e.id.contains(o.as_str()))).collect();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let ctx = Ctx {
+        dir: args.out.clone(),
+        full: args.full,
+    };
+    let entries: Vec<Entry> = registry()
+        .into_iter()
+        .filter(|e| args.only.as_ref().is_none_or(|o| e.id.contains(o.as_str())))
+        .collect();
     if entries.is_empty() {
-        anyhow::bail!("--only {:?} matches no entry; entries: {}", args.only, registry().iter().map(|e| e.id).collect::<Vec<_>>().join(", "));
+        anyhow::bail!(
+            "--only {:?} matches no entry; entries: {}",
+            args.only,
+            registry()
+                .iter()
+                .map(|e| e.id)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     let mut done = Vec::new();
     let mut failed = 0;
@@ -269,7 +446,12 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             Ok(o) => {
                 let pass = o.checks.iter().filter(|c| c.pass).count();
                 failed += o.checks.len() - pass;
-                eprintln!("{:<28} {}/{} checks pass  ({secs:.2} s)", e.id, pass, o.checks.len());
+                eprintln!(
+                    "{:<28} {}/{} checks pass  ({secs:.2} s)",
+                    e.id,
+                    pass,
+                    o.checks.len()
+                );
             }
             Err(err) => {
                 failed += 1;

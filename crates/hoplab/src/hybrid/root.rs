@@ -50,7 +50,11 @@ pub fn brent<F: FnMut(f64) -> f64>(
         let xm = 0.5 * (c - b);
         if xm.abs() <= tol1 || fb == 0.0 {
             // Return the end of the final bracket on the far side of the crossing.
-            return Some(if fb == 0.0 || fb.signum() == after_sign { b } else { c });
+            return Some(if fb == 0.0 || fb.signum() == after_sign {
+                b
+            } else {
+                c
+            });
         }
         if e.abs() >= tol1 && fa.abs() > fb.abs() {
             let s = fb / fa;

@@ -14,7 +14,10 @@
 //! theta(t) uses the exact flow of `angular_law` (B0 = A, B1 = c1, C1 = 0).
 
 use super::angular_law::AngularLaw;
-use super::{sample_closed_form, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
+use super::{
+    sample_closed_form, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples,
+    T_STANCE_MAX,
+};
 use crate::hybrid::{root::brent, Settings};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,15 +42,23 @@ impl ActiveStance {
         }
         let den = th.sin() * thd;
         if den == 0.0 {
-            return Err(Fall::SingularControl { why: "active SLIP: A divides by sin(theta_td) thetadot_td = 0 (hopping in place)" });
+            return Err(Fall::SingularControl {
+                why: "active SLIP: A divides by sin(theta_td) thetadot_td = 0 (hopping in place)",
+            });
         }
         let a = (2.0 * rd * thd - th.sin()) / den;
         if a == 0.0 {
-            return Err(Fall::SingularControl { why: "active SLIP: A = 0 makes r(theta) degenerate" });
+            return Err(Fall::SingularControl {
+                why: "active SLIP: A = 0 makes r(theta) degenerate",
+            });
         }
         let law = AngularLaw::through(th, thd, a, 0.0);
         let s_td = -thd;
-        Ok(Self { leg, law, kk: s_td.sqrt() * (1.0 + 1.0 / (a * s_td)) })
+        Ok(Self {
+            leg,
+            law,
+            kk: s_td.sqrt() * (1.0 + 1.0 / (a * s_td)),
+        })
     }
 
     /// r(theta) on the enforced law.
@@ -97,7 +108,13 @@ impl Stance for ActiveSlip {
     fn leg(&self) -> Leg {
         self.leg
     }
-    fn stance(&self, x_td: Polar, _control: &Control, _settings: &Settings, samples: Option<&mut StanceSamples>) -> Result<Liftoff, Fall> {
+    fn stance(
+        &self,
+        x_td: Polar,
+        _control: &Control,
+        _settings: &Settings,
+        samples: Option<&mut StanceSamples>,
+    ) -> Result<Liftoff, Fall> {
         let st = ActiveStance::new(self.leg, &x_td)?;
         let th_td = x_td[1];
         // The law keeps thetadot < 0 over [-theta_td, theta_td] iff it does at theta = 0.
@@ -109,7 +126,9 @@ impl Stance for ActiveSlip {
         while g(hi) > 0.0 {
             hi *= 2.0;
             if hi > T_STANCE_MAX {
-                return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX });
+                return Err(Fall::NoLiftoff {
+                    t_max: T_STANCE_MAX,
+                });
             }
         }
         let t_lo = brent(g, 0.0, hi, g(0.0), g(hi), 1e-15).ok_or(Fall::StanceReversed)?;
@@ -126,10 +145,18 @@ impl Stance for ActiveSlip {
         if let Some(out) = samples {
             sample_closed_form(out, t_lo, |t| {
                 let x = st.state(t);
-                StanceSample { t, x, torque: 0.0, dr_act: st.dr_act(&x) }
+                StanceSample {
+                    t,
+                    x,
+                    torque: 0.0,
+                    dr_act: st.dr_act(&x),
+                }
             });
         }
         // Symmetric liftoff at theta = -theta_td, where r(theta) = 1 again.
-        Ok(Liftoff { t: t_lo, x: st.state(t_lo) })
+        Ok(Liftoff {
+            t: t_lo,
+            x: st.state(t_lo),
+        })
     }
 }

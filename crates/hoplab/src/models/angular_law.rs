@@ -16,12 +16,31 @@ pub struct AngularLaw {
     pub b1: f64,
     pub c1: f64,
     pub theta_td: f64,
+    // Riccati flow constants: a, b, u0 = tan((theta_td + c1)/2), w^2 = |a b|.
+    a: f64,
+    b: f64,
+    u0: f64,
+    lam: f64,
+    w: f64,
 }
 
 impl AngularLaw {
     /// The law through (theta_td, thetadot_td) with the touchdown slope fixed by b0.
     pub fn through(theta_td: f64, thetadot_td: f64, b0: f64, c1: f64) -> Self {
-        Self { b0, b1: thetadot_td - b0 * (theta_td + c1).cos(), c1, theta_td } // eq. 23
+        let b1 = thetadot_td - b0 * (theta_td + c1).cos(); // eq. 23
+        let (a, b) = (0.5 * (b0 + b1), 0.5 * (b1 - b0));
+        let lam = a * b;
+        Self {
+            b0,
+            b1,
+            c1,
+            theta_td,
+            a,
+            b,
+            u0: (0.5 * (theta_td + c1)).tan(),
+            lam,
+            w: lam.abs().sqrt(),
+        }
     }
 
     pub fn thetadot_at(&self, theta: f64) -> f64 {
@@ -30,21 +49,20 @@ impl AngularLaw {
 
     /// theta(t), exact.
     pub fn theta(&self, t: f64) -> f64 {
-        let a = 0.5 * (self.b0 + self.b1);
-        let b = 0.5 * (self.b1 - self.b0);
-        let u0 = (0.5 * (self.theta_td + self.c1)).tan();
-        let lam = a * b;
-        let (cc, ss) = if lam > 0.0 {
-            let w = lam.sqrt();
-            ((w * t).cos(), (w * t).sin() / w)
-        } else if lam < 0.0 {
-            let w = (-lam).sqrt();
-            ((w * t).cosh(), (w * t).sinh() / w)
+        let w = self.w;
+        let (cc, ss) = if self.lam > 0.0 {
+            let (s, c) = (w * t).sin_cos();
+            (c, s / w)
+        } else if self.lam < 0.0 {
+            // cosh and sinh from one exponential
+            let e = (w * t).exp();
+            let ei = 1.0 / e;
+            (0.5 * (e + ei), 0.5 * (e - ei) / w)
         } else {
             (1.0, t)
         };
-        let p = u0 * cc + a * ss;
-        let q = cc - b * u0 * ss;
+        let p = self.u0 * cc + self.a * ss;
+        let q = cc - self.b * self.u0 * ss;
         2.0 * p.atan2(q) - self.c1
     }
 
@@ -57,7 +75,9 @@ impl AngularLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hybrid::{dop853::Dop853, integrate, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
+    use crate::hybrid::{
+        dop853::Dop853, integrate, GuardSpec, NoObserver, Phase, PhaseEnd, Settings,
+    };
 
     struct Law(AngularLaw);
     impl Phase<1, 0> for Law {
@@ -74,7 +94,16 @@ mod tests {
 
     fn integrated(law: AngularLaw, t: f64) -> f64 {
         let s = Settings::with_tolerance(1e-13, 1e-14);
-        match integrate::<Dop853<1>, _, _, 1, 0>(&Law(law), 0.0, [law.theta_td], t, &s, &mut NoObserver).unwrap() {
+        match integrate::<Dop853<1>, _, _, 1, 0>(
+            &Law(law),
+            0.0,
+            [law.theta_td],
+            t,
+            &s,
+            &mut NoObserver,
+        )
+        .unwrap()
+        {
             PhaseEnd::TimeLimit { x, .. } => x[0],
             _ => unreachable!(),
         }
@@ -83,7 +112,12 @@ mod tests {
     #[test]
     fn exact_flow_matches_integration_in_all_three_regimes() {
         // B0^2 > B1^2 (tanh), B0^2 < B1^2 (tan), and the C1 != 0 case.
-        for (b0, c1, thd) in [(-3.0, 0.0, -1.2), (0.4, 0.0, -2.0), (-2.0, 0.15, -1.5), (1.0, -0.1, -0.8)] {
+        for (b0, c1, thd) in [
+            (-3.0, 0.0, -1.2),
+            (0.4, 0.0, -2.0),
+            (-2.0, 0.15, -1.5),
+            (1.0, -0.1, -0.8),
+        ] {
             let law = AngularLaw::through(0.4, thd, b0, c1);
             for t in [0.05, 0.2, 0.45] {
                 let (a, b) = (law.theta(t), integrated(law, t));
@@ -105,7 +139,11 @@ mod tests {
             let arg = (b2 * thd / (b2 * t / 2.0).tanh() + 2.0 * rd * thd - th.sin()) / (thd * thd);
             let acot = (1.0 / arg).atan(); // principal branch on (-pi/2, pi/2)
             let eq27 = th + 2.0 * acot;
-            assert!((eq27 - law.theta(t)).abs() < 1e-13, "t {t}: {eq27} vs {}", law.theta(t));
+            assert!(
+                (eq27 - law.theta(t)).abs() < 1e-13,
+                "t {t}: {eq27} vs {}",
+                law.theta(t)
+            );
         }
     }
 }

@@ -10,10 +10,14 @@
 //! - liftoff (eq. 33): the leg force F = k (1 + Delta r_act - r) - c rdot reaches zero; with
 //!   eq. 13 the damping cancels: F(t) = cos(theta) - r thetadot^2 + k (1 - A0 + C0 t - r).
 //!   F(0) = 0; liftoff is the first downward zero crossing after F became positive, bracketed on
-//!   a grid of w t steps of pi/200 and refined with Brent's method to 1e-14.
+//!   a grid of w t steps of pi/40 (40 samples per half-period of the leg spring) and refined with
+//!   Brent's method to 1e-14.
 
 use super::angular_law::AngularLaw;
-use super::{sample_closed_form, stance_fall, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
+use super::{
+    sample_closed_form, stance_fall, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample,
+    StanceSamples, T_STANCE_MAX,
+};
 use crate::hybrid::{root::brent, Settings};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,10 +46,20 @@ impl MdStance {
         let a1 = (rd - control.c0) / w; // eq. 18
         let den = (th + control.c1).sin() * thd;
         if den == 0.0 || !den.is_finite() {
-            return Err(Fall::SingularControl { why: "MD-SLIP: B0 of eq. 22 divides by sin(theta_td + C1) thetadot_td = 0" });
+            return Err(Fall::SingularControl {
+                why: "MD-SLIP: B0 of eq. 22 divides by sin(theta_td + C1) thetadot_td = 0",
+            });
         }
         let b0 = (2.0 * rd * thd - th.sin()) / den; // eq. 22
-        Ok(Self { k, c: leg.c, w, a0, a1, c0: control.c0, angular: AngularLaw::through(th, thd, b0, control.c1) })
+        Ok(Self {
+            k,
+            c: leg.c,
+            w,
+            a0,
+            a1,
+            c0: control.c0,
+            angular: AngularLaw::through(th, thd, b0, control.c1),
+        })
     }
 
     /// Polar state at time t after touchdown (eqs. 17, 19, 20, 24/27).
@@ -59,7 +73,11 @@ impl MdStance {
 
     /// Leg force along the leg, eq. 33 rearranged (damping cancels).
     pub fn leg_force(&self, t: f64) -> f64 {
-        let [r, th, _, thd] = self.state(t);
+        self.leg_force_at(t, &self.state(t))
+    }
+
+    fn leg_force_at(&self, t: f64, x: &Polar) -> f64 {
+        let [r, th, _, thd] = *x;
         th.cos() - r * thd * thd + self.k * (1.0 - self.a0 + self.c0 * t - r)
     }
 
@@ -72,28 +90,39 @@ impl MdStance {
     /// Hip torque, eq. 21 (corrected: 2 r rdot thetadot).
     pub fn torque(&self, x: &Polar) -> f64 {
         let [r, th, rd, thd] = *x;
-        2.0 * r * rd * thd - r * th.sin() - self.angular.b0 * r * r * (th + self.angular.c1).sin() * thd
+        2.0 * r * rd * thd
+            - r * th.sin()
+            - self.angular.b0 * r * r * (th + self.angular.c1).sin() * thd
     }
 
     fn sample(&self, t: f64) -> StanceSample {
         let x = self.state(t);
-        StanceSample { t, x, torque: self.torque(&x), dr_act: self.dr_act(t, &x) }
+        StanceSample {
+            t,
+            x,
+            torque: self.torque(&x),
+            dr_act: self.dr_act(t, &x),
+        }
     }
 
     /// First liftoff time (eq. 33), or a fall.
     pub fn liftoff_time(&self) -> Result<f64, Fall> {
-        let dt = std::f64::consts::PI / (200.0 * self.w);
+        let dt = std::f64::consts::PI / (40.0 * self.w);
         let mut t = 0.0;
         let mut f = 0.0;
         let mut loaded = false;
         loop {
             let t_next = t + dt;
             if t_next > T_STANCE_MAX {
-                return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX });
+                return Err(Fall::NoLiftoff {
+                    t_max: T_STANCE_MAX,
+                });
             }
             let x = self.state(t_next);
             if !x.iter().all(|v| v.is_finite()) {
-                return Err(Fall::SingularControl { why: "MD-SLIP: the closed form left its domain" });
+                return Err(Fall::SingularControl {
+                    why: "MD-SLIP: the closed form left its domain",
+                });
             }
             if x[0] * x[1].cos() <= 0.0 || x[0] <= 0.0 {
                 return Err(stance_fall(&x));
@@ -101,15 +130,18 @@ impl MdStance {
             if x[3] >= 0.0 {
                 return Err(Fall::StanceReversed);
             }
-            let f_next = self.leg_force(t_next);
+            let f_next = self.leg_force_at(t_next, &x);
             if !loaded {
                 if f_next < 0.0 {
                     return Err(Fall::LegPullsGround);
                 }
                 loaded = f_next > 0.0;
             } else if f_next <= 0.0 {
-                return brent(|s| self.leg_force(s), t, t_next, f, f_next, 1e-14)
-                    .ok_or(Fall::SingularControl { why: "MD-SLIP: liftoff root not bracketed" });
+                return brent(|s| self.leg_force(s), t, t_next, f, f_next, 1e-14).ok_or(
+                    Fall::SingularControl {
+                        why: "MD-SLIP: liftoff root not bracketed",
+                    },
+                );
             }
             t = t_next;
             f = f_next;
@@ -121,13 +153,22 @@ impl Stance for MdSlip {
     fn leg(&self) -> Leg {
         self.leg
     }
-    fn stance(&self, x_td: Polar, control: &Control, _settings: &Settings, samples: Option<&mut StanceSamples>) -> Result<Liftoff, Fall> {
+    fn stance(
+        &self,
+        x_td: Polar,
+        control: &Control,
+        _settings: &Settings,
+        samples: Option<&mut StanceSamples>,
+    ) -> Result<Liftoff, Fall> {
         let st = MdStance::new(self.leg, &x_td, control)?;
         let t_lo = st.liftoff_time()?;
         if let Some(out) = samples {
             sample_closed_form(out, t_lo, |t| st.sample(t));
         }
-        Ok(Liftoff { t: t_lo, x: st.state(t_lo) })
+        Ok(Liftoff {
+            t: t_lo,
+            x: st.state(t_lo),
+        })
     }
 }
 
@@ -135,16 +176,25 @@ impl Stance for MdSlip {
 /// which theta = 0 (eq. 35, from the exact flow); a symmetric periodic gait has t_b = t_theta0
 /// and stance time 2 t_b (eq. 36).
 pub fn symmetric_times(leg: Leg, x_td: &Polar) -> Result<(f64, f64), Fall> {
-    let st = MdStance::new(leg, x_td, &Control { theta_td: x_td[1], ..Control::default() })?;
+    let st = MdStance::new(
+        leg,
+        x_td,
+        &Control {
+            theta_td: x_td[1],
+            ..Control::default()
+        },
+    )?;
     let (a0, a1) = (st.a0, st.a1);
     let t_b = (std::f64::consts::PI - (a0 / a0.hypot(a1)).acos()) / st.w; // eq. 34
-    // theta(t) is monotone (thetadot < 0): bracket its zero.
+                                                                          // theta(t) is monotone (thetadot < 0): bracket its zero.
     let th = |t: f64| st.angular.theta(t);
     let mut hi = t_b.max(1e-3);
     while th(hi) > 0.0 {
         hi *= 2.0;
         if hi > T_STANCE_MAX {
-            return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX });
+            return Err(Fall::NoLiftoff {
+                t_max: T_STANCE_MAX,
+            });
         }
     }
     let t_th0 = brent(th, 0.0, hi, th(0.0), th(hi), 1e-15).ok_or(Fall::StanceReversed)?;

@@ -40,7 +40,10 @@ pub struct Control {
 
 impl Control {
     pub fn slip(theta_td: f64) -> Self {
-        Self { theta_td, ..Self::default() }
+        Self {
+            theta_td,
+            ..Self::default()
+        }
     }
     pub fn validate(&self) -> Result<(), ParamError> {
         crate::params::finite("theta", self.theta_td)?;
@@ -67,7 +70,10 @@ pub struct Leg {
 
 impl Leg {
     pub fn new(k: f64, c: f64) -> Result<Self, ParamError> {
-        Ok(Self { k: positive("k", k)?, c: non_negative("c", c)? })
+        Ok(Self {
+            k: positive("k", k)?,
+            c: non_negative("c", c)?,
+        })
     }
 }
 
@@ -186,8 +192,13 @@ pub enum ModelKind {
 }
 
 impl ModelKind {
-    pub const ALL: [ModelKind; 5] =
-        [ModelKind::Slip, ModelKind::DissipativeSlip, ModelKind::ActiveSlip, ModelKind::TdSlip, ModelKind::MdSlip];
+    pub const ALL: [ModelKind; 5] = [
+        ModelKind::Slip,
+        ModelKind::DissipativeSlip,
+        ModelKind::ActiveSlip,
+        ModelKind::TdSlip,
+        ModelKind::MdSlip,
+    ];
     pub fn name(&self) -> &'static str {
         match self {
             ModelKind::Slip => "slip",

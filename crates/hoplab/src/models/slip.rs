@@ -10,8 +10,13 @@
 //! through zero (for c = 0: r = 1 with rdot > 0); a fall when the body reaches the toe's height.
 
 use super::flight::{to_cartesian, to_polar, Cartesian};
-use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
-use crate::hybrid::{dop853::Dop853, integrate, Dense, Direction, GuardSpec, NoObserver, OnStep, Phase, PhaseEnd, Settings};
+use super::{
+    Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX,
+};
+use crate::hybrid::{
+    dop853::Dop853, integrate, Dense, Direction, GuardSpec, NoObserver, OnStep, Phase, PhaseEnd,
+    Settings,
+};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Slip {
@@ -29,28 +34,38 @@ pub(crate) struct SlipStance<F: Fn(f64) -> f64> {
 const LIFTOFF: usize = 0;
 
 impl<F: Fn(f64) -> f64> SlipStance<F> {
+    /// Leg force F = k (1 - r) - c rdot and 1/r (one square root, one division).
     #[inline(always)]
     fn leg_force(&self, x: &[f64; 4]) -> (f64, f64) {
         let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
-        let rd = (x[0] * x[2] + x[1] * x[3]) / r;
-        (self.k * (1.0 - r) - self.c * rd, r)
+        let inv_r = 1.0 / r;
+        let rd = (x[0] * x[2] + x[1] * x[3]) * inv_r;
+        (self.k * (1.0 - r) - self.c * rd, inv_r)
     }
 }
 
 impl<F: Fn(f64) -> f64> Phase<4, 2> for SlipStance<F> {
     #[inline]
     fn derivative(&self, t: f64, x: &[f64; 4]) -> [f64; 4] {
-        let (f, r) = self.leg_force(x);
-        let radial = f / r;
-        let tangential = (self.torque)(t) / (r * r);
-        [x[2], x[3], radial * x[0] - tangential * x[1], radial * x[1] + tangential * x[0] - 1.0]
+        let (f, inv_r) = self.leg_force(x);
+        let radial = f * inv_r;
+        let tangential = (self.torque)(t) * inv_r * inv_r;
+        [
+            x[2],
+            x[3],
+            radial * x[0] - tangential * x[1],
+            radial * x[1] + tangential * x[0] - 1.0,
+        ]
     }
     #[inline]
     fn guards(&self, _t: f64, x: &[f64; 4]) -> [f64; 2] {
         [self.leg_force(x).0, x[1]]
     }
     fn guard_specs(&self) -> [GuardSpec; 2] {
-        [GuardSpec::terminal(Direction::Falling), GuardSpec::terminal(Direction::Falling)]
+        [
+            GuardSpec::terminal(Direction::Falling),
+            GuardSpec::terminal(Direction::Falling),
+        ]
     }
 }
 
@@ -60,7 +75,16 @@ fn cartesian(x: &Polar) -> [f64; 4] {
 }
 
 fn polar(x: &[f64; 4]) -> Polar {
-    to_polar(&Cartesian { y: x[0], z: x[1], ydot: x[2], zdot: x[3] }, 0.0, 0.0)
+    to_polar(
+        &Cartesian {
+            y: x[0],
+            z: x[1],
+            ydot: x[2],
+            zdot: x[3],
+        },
+        0.0,
+        0.0,
+    )
 }
 
 /// Integrates a SLIP-type stance from touchdown to liftoff.
@@ -72,31 +96,61 @@ pub(crate) fn integrate_stance<F: Fn(f64) -> f64>(
 ) -> Result<Liftoff, Fall> {
     let x0 = cartesian(&x_td);
     let end = match samples {
-        None => integrate::<Dop853<4>, _, _, 4, 2>(phase, 0.0, x0, T_STANCE_MAX, settings, &mut NoObserver)?,
+        None => integrate::<Dop853<4>, _, _, 4, 2>(
+            phase,
+            0.0,
+            x0,
+            T_STANCE_MAX,
+            settings,
+            &mut NoObserver,
+        )?,
         Some(out) => {
             let dt = out.dt;
-            let mut sample = |d: &<Dop853<4> as crate::hybrid::Method<4>>::Dense, ta: f64, tb: f64| {
-                if dt <= 0.0 {
-                    return;
-                }
-                let mut n = (ta / dt).ceil() as usize;
-                while (n as f64) * dt <= tb {
-                    let t = n as f64 * dt;
-                    out.samples.push(StanceSample { t, x: polar(&d.eval(t)), torque: (phase.torque)(t), dr_act: 0.0 });
-                    n += 1;
-                }
-            };
-            let end = integrate::<Dop853<4>, _, _, 4, 2>(phase, 0.0, x0, T_STANCE_MAX, settings, &mut OnStep(&mut sample))?;
+            let mut sample =
+                |d: &<Dop853<4> as crate::hybrid::Method<4>>::Dense, ta: f64, tb: f64| {
+                    if dt <= 0.0 {
+                        return;
+                    }
+                    let mut n = (ta / dt).ceil() as usize;
+                    while (n as f64) * dt <= tb {
+                        let t = n as f64 * dt;
+                        out.samples.push(StanceSample {
+                            t,
+                            x: polar(&d.eval(t)),
+                            torque: (phase.torque)(t),
+                            dr_act: 0.0,
+                        });
+                        n += 1;
+                    }
+                };
+            let end = integrate::<Dop853<4>, _, _, 4, 2>(
+                phase,
+                0.0,
+                x0,
+                T_STANCE_MAX,
+                settings,
+                &mut OnStep(&mut sample),
+            )?;
             if let PhaseEnd::Event(e) = &end {
-                out.samples.push(StanceSample { t: e.t, x: polar(&e.x), torque: (phase.torque)(e.t), dr_act: 0.0 });
+                out.samples.push(StanceSample {
+                    t: e.t,
+                    x: polar(&e.x),
+                    torque: (phase.torque)(e.t),
+                    dr_act: 0.0,
+                });
             }
             end
         }
     };
     match end {
-        PhaseEnd::Event(e) if e.guard == LIFTOFF => Ok(Liftoff { t: e.t, x: polar(&e.x) }),
+        PhaseEnd::Event(e) if e.guard == LIFTOFF => Ok(Liftoff {
+            t: e.t,
+            x: polar(&e.x),
+        }),
         PhaseEnd::Event(e) => Err(super::stance_fall(&polar(&e.x))),
-        PhaseEnd::TimeLimit { .. } => Err(Fall::NoLiftoff { t_max: T_STANCE_MAX }),
+        PhaseEnd::TimeLimit { .. } => Err(Fall::NoLiftoff {
+            t_max: T_STANCE_MAX,
+        }),
     }
 }
 
@@ -104,8 +158,18 @@ impl Stance for Slip {
     fn leg(&self) -> Leg {
         self.leg
     }
-    fn stance(&self, x_td: Polar, _control: &Control, settings: &Settings, samples: Option<&mut StanceSamples>) -> Result<Liftoff, Fall> {
-        let phase = SlipStance { k: self.leg.k, c: self.leg.c, torque: |_| 0.0 };
+    fn stance(
+        &self,
+        x_td: Polar,
+        _control: &Control,
+        settings: &Settings,
+        samples: Option<&mut StanceSamples>,
+    ) -> Result<Liftoff, Fall> {
+        let phase = SlipStance {
+            k: self.leg.k,
+            c: self.leg.c,
+            torque: |_| 0.0,
+        };
         integrate_stance(&phase, x_td, settings, samples)
     }
 }

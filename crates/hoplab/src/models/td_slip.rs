@@ -1,8 +1,8 @@
 //! TD-SLIP (paper 2, Sect. 2.3; Ankarali & Saranli): the dissipative SLIP with a hip torque
 //! tau(t) = tau0 (1 - t/t_f) for t <= t_f, 0 after (eq. 10), tau0 = alpha / thetadot_td.
 //! t_f is the stance's own liftoff time: the fixed point t_f = T_lo(t_f) is solved by secant
-//! iteration (with plain iteration as fallback) to 1e-12, so that the torque vanishes exactly at
-//! liftoff.
+//! iteration (with plain iteration as fallback) to the integrator's tolerance, so that the
+//! torque vanishes at liftoff.
 
 use super::slip::{integrate_stance, SlipStance};
 use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSamples};
@@ -13,43 +13,77 @@ pub struct TdSlip {
     pub leg: Leg,
 }
 
-/// Tolerance on |T_lo(t_f) - t_f|.
-pub const TF_TOL: f64 = 1e-12;
+/// Tolerance on |T_lo(t_f) - t_f|: the integrator's own accuracy, and at least 1e-14.
+fn tf_tol(settings: &Settings) -> f64 {
+    settings.rtol.max(1e-14)
+}
 
 impl TdSlip {
-    fn liftoff_with(&self, x_td: Polar, tau0: f64, t_f: f64, settings: &Settings, samples: Option<&mut StanceSamples>) -> Result<Liftoff, Fall> {
+    fn liftoff_with(
+        &self,
+        x_td: Polar,
+        tau0: f64,
+        t_f: f64,
+        settings: &Settings,
+        samples: Option<&mut StanceSamples>,
+    ) -> Result<Liftoff, Fall> {
         let phase = SlipStance {
             k: self.leg.k,
             c: self.leg.c,
-            torque: move |t: f64| if t <= t_f { tau0 * (1.0 - t / t_f) } else { 0.0 },
+            torque: move |t: f64| {
+                if t <= t_f {
+                    tau0 * (1.0 - t / t_f)
+                } else {
+                    0.0
+                }
+            },
         };
         integrate_stance(&phase, x_td, settings, samples)
     }
 
-    /// Solves t_f = T_lo(t_f); returns t_f.
-    pub fn consistent_tf(&self, x_td: Polar, tau0: f64, settings: &Settings) -> Result<f64, Fall> {
+    /// Solves t_f = T_lo(t_f); returns t_f and the liftoff of that stance.
+    pub fn consistent_tf(
+        &self,
+        x_td: Polar,
+        tau0: f64,
+        settings: &Settings,
+    ) -> Result<(f64, Liftoff), Fall> {
         // Start from the unactuated stance time, then secant on h(t_f) = T_lo(t_f) - t_f.
         let t0 = self.liftoff_with(x_td, 0.0, 1.0, settings, None)?.t;
-        let h = |tf: f64| -> Result<f64, Fall> { Ok(self.liftoff_with(x_td, tau0, tf, settings, None)?.t - tf) };
-        let (mut a, mut ha) = (t0, h(t0)?);
-        if ha.abs() <= TF_TOL {
-            return Ok(a);
+        let eval = |tf: f64| -> Result<(f64, Liftoff), Fall> {
+            let lo = self.liftoff_with(x_td, tau0, tf, settings, None)?;
+            Ok((lo.t - tf, lo))
+        };
+        let tol = tf_tol(settings);
+        let (mut a, (mut ha, lo)) = (t0, eval(t0)?);
+        if ha.abs() <= tol {
+            return Ok((a, lo));
         }
         let mut b = a + ha; // one plain iteration
-        let mut hb = h(b)?;
-        for _ in 0..60 {
-            if hb.abs() <= TF_TOL {
-                return Ok(b);
+        let (mut hb, mut lo) = eval(b)?;
+        for _ in 0..30 {
+            if hb.abs() <= tol {
+                return Ok((b, lo));
             }
             let denom = hb - ha;
-            let next = if denom != 0.0 { b - hb * (b - a) / denom } else { b + hb };
-            let next = if next.is_finite() && next > 0.0 { next } else { b + hb };
+            let next = if denom != 0.0 {
+                b - hb * (b - a) / denom
+            } else {
+                b + hb
+            };
+            let next = if next.is_finite() && next > 0.0 {
+                next
+            } else {
+                b + hb
+            };
             a = b;
             ha = hb;
             b = next;
-            hb = h(b)?;
+            (hb, lo) = eval(b)?;
         }
-        Err(Fall::SingularControl { why: "TD-SLIP: t_f = liftoff time did not converge" })
+        Err(Fall::SingularControl {
+            why: "TD-SLIP: t_f = liftoff time did not converge",
+        })
     }
 }
 
@@ -57,16 +91,27 @@ impl Stance for TdSlip {
     fn leg(&self) -> Leg {
         self.leg
     }
-    fn stance(&self, x_td: Polar, control: &Control, settings: &Settings, samples: Option<&mut StanceSamples>) -> Result<Liftoff, Fall> {
+    fn stance(
+        &self,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        samples: Option<&mut StanceSamples>,
+    ) -> Result<Liftoff, Fall> {
         let thd_td = x_td[3];
         if thd_td == 0.0 {
-            return Err(Fall::SingularControl { why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0" });
+            return Err(Fall::SingularControl {
+                why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0",
+            });
         }
         let tau0 = control.alpha / thd_td;
         if tau0 == 0.0 {
             return self.liftoff_with(x_td, 0.0, 1.0, settings, samples);
         }
-        let t_f = self.consistent_tf(x_td, tau0, settings)?;
-        self.liftoff_with(x_td, tau0, t_f, settings, samples)
+        let (t_f, lo) = self.consistent_tf(x_td, tau0, settings)?;
+        match samples {
+            None => Ok(lo),
+            Some(out) => self.liftoff_with(x_td, tau0, t_f, settings, Some(out)),
+        }
     }
 }
