@@ -11,6 +11,10 @@
 //! Hamzacebi & Morgul, *On the periodic gait stability of a multi-actuated spring-mass hopper
 //! model via partial feedback linearization* (Nonlinear Dyn. 2017).
 
+// Fixed-size state arrays are indexed by component throughout the numerics: index loops say
+// what the equations say.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
 pub mod ground;
 pub mod hybrid;

@@ -11,6 +11,7 @@
 //!   in theta, so the stance is symmetric and lifts off at theta = -theta_td with r = 1;
 //! - the actuator displacement follows from eq. 8 (non-dimensional, damping added so that the
 //!   law also holds for c > 0): Delta r_act = (rddot + cos(theta) - r thetadot^2 + c rdot)/k + r - 1.
+//!
 //! theta(t) uses the exact flow of `angular_law` (B0 = A, B1 = c1, C1 = 0).
 
 use super::angular_law::AngularLaw;

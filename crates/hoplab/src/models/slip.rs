@@ -1,11 +1,14 @@
 //! SLIP and dissipative SLIP stance (paper 2, eqs. 5-6).
 //!
-//! The paper writes the stance in polar coordinates, rddot = r thetadot^2 + k (1 - r) - cos(theta)
-//! - c rdot, thetaddot = (sin(theta) - 2 rdot thetadot)/r. hoplab integrates the same dynamics in
-//! Cartesian coordinates of the body relative to the toe, p = (p_y, p_z), which needs no
-//! trigonometric function per derivative evaluation (docs/integrator.md):
-//!   pddot = F p / r + (tau / r^2) (-p_z, p_y) + (0, -1),  F = k (1 - r) - c rdot,  r = |p|,
-//!   rdot = p . pdot / r; the hip torque tau (TD-SLIP) acts along e_theta = (-p_z, p_y)/r.
+//! The paper writes the stance in polar coordinates:
+//! `rddot = r thetadot^2 + k (1 - r) - cos(theta) - c rdot`,
+//! `thetaddot = (sin(theta) - 2 rdot thetadot) / r`.
+//! hoplab integrates the same dynamics in Cartesian coordinates of the body relative to the toe,
+//! p = (p_y, p_z), which needs no trigonometric function per derivative evaluation
+//! (docs/integrator.md):
+//! `pddot = F p / r + (tau / r^2) (-p_z, p_y) + (0, -1)`, `F = k (1 - r) - c rdot`, `r = |p|`,
+//! `rdot = p . pdot / r`; the hip torque tau (TD-SLIP) acts along e_theta = (-p_z, p_y) / r.
+//!
 //! The polar form is kept in the tests as a cross-check. Liftoff when the leg force F falls
 //! through zero (for c = 0: r = 1 with rdot > 0); a fall when the body reaches the toe's height.
 
