@@ -147,6 +147,9 @@ def main():
     p.add_argument("--seconds", type=float, default=3.0, help="approximate wall time to spend timing")
     p.add_argument("--check", action="store_true", help="validate against the reference values")
     p.add_argument("--reference-file", default=str(DEFAULT_REFERENCE))
+    p.add_argument("--cases", default=None,
+                   help='JSON list of [z, vy, theta] apex states; the timed unit is then the whole set '
+                        '(overrides --z, --vy, --theta), and per-case results are reported under "cases"')
     a = p.parse_args()
 
     if a.model == "slip":
@@ -158,23 +161,43 @@ def main():
         if c < 0.0:
             p.error("--c must be >= 0")
 
-    args = (a.z, a.vy, a.theta, a.k, c)
-    reference = stride(*args, method="DOP853", rtol=1e-13, atol=1e-14)  # untimed
+    cases = json.loads(a.cases) if a.cases else [[a.z, a.vy, a.theta]]
+    references = [stride(z, vy, th, a.k, c, method="DOP853", rtol=1e-13, atol=1e-14) for z, vy, th in cases]  # untimed
+    reference = references[0]
 
-    # Timed loop: whole strides (flight + stance + liftoff map) for about --seconds, at least 3 of them.
+    def run_set():
+        return [stride(z, vy, th, a.k, c, method=a.method, rtol=a.rtol, atol=a.atol) for z, vy, th in cases]
+
+    # Timed loop: whole sets of strides (flight + stance + liftoff map) for about --seconds, at least 3
+    # of them, in chunks of about 0.1 s. The best chunk's rate is reported beside the mean: on a shared
+    # machine the best chunk is the least disturbed measurement (as timeit's minimum), and hoplab's
+    # bench reports its own best batch the same way. Rates are in strides per second.
     n, t0 = 0, time.perf_counter()
+    best = 0.0
+    chunk_n, chunk_t0 = 0, t0
     while True:
-        res = stride(*args, method=a.method, rtol=a.rtol, atol=a.atol)
-        n += 1
-        elapsed = time.perf_counter() - t0
-        if n >= 3 and elapsed >= a.seconds:
+        results = run_set()
+        n += len(cases)
+        chunk_n += len(cases)
+        now = time.perf_counter()
+        if now - chunk_t0 >= 0.1:
+            best = max(best, chunk_n / (now - chunk_t0))
+            chunk_n, chunk_t0 = 0, now
+        elapsed = now - t0
+        if n >= 3 * len(cases) and elapsed >= a.seconds:
             break
+    if best == 0.0:
+        best = n / elapsed
+    res = results[0]
 
     out = {"model": a.model, "k": a.k, "c": c, "z": a.z, "vy": a.vy, "theta": a.theta, "method": a.method,
-           "rtol": a.rtol, "atol": a.atol, "strides": n, "seconds": elapsed, "strides_per_second": n / elapsed,
+           "rtol": a.rtol, "atol": a.atol, "strides": n, "seconds": elapsed, "strides_per_second": n / elapsed, "strides_per_second_best": best,
            "status": res["status"], "za1": res["za1"], "yd1": res["yd1"], "t_stance": res["t_stance"],
            "theta_lo": res["theta_lo"], "t_liftoff": res["t_liftoff"],
            "reference": {f: reference[f] for f in ("za1", "yd1", "t_stance")},
+           "cases": [{"z": z, "vy": vy, "theta": th, "status": r["status"], "za1": r["za1"], "yd1": r["yd1"],
+                      "reference": {f: ref[f] for f in ("status", "za1", "yd1")}}
+                     for (z, vy, th), r, ref in zip(cases, results, references)],
            "scipy_version": scipy.__version__, "numpy_version": np.__version__,
            "python_version": platform.python_version()}
     if a.check:

@@ -109,43 +109,63 @@ struct ModelResult {
 struct ScipyRun {
     method: String,
     strides_per_second: f64,
+    strides_per_second_best: f64,
     za1: Option<f64>,
     yd1: Option<f64>,
     reference: serde_json::Value,
+    cases: Vec<ScipyCase>,
     scipy_version: String,
     python_version: String,
+}
+
+#[derive(Debug, Serialize, serde::Deserialize, Clone)]
+struct ScipyCase {
+    za1: Option<f64>,
+    yd1: Option<f64>,
+    reference: serde_json::Value,
 }
 
 #[derive(Debug, Serialize)]
 struct PeerComparison {
     model: &'static str,
     scipy_method: String,
+    strides_in_set: usize,
     hoplab_rtol: f64,
     hoplab_strides_per_second: f64,
     scipy_strides_per_second: f64,
+    scipy_strides_per_second_mean: f64,
     ratio: f64,
     hoplab_error: f64,
     scipy_error: f64,
     scipy_version: String,
 }
 
+/// Times one pass over a set of strides (each case: apex z, ydot, and the control), repeatedly,
+/// and returns the best rate in strides per second with the next apex of every case.
 fn time_strides(
     model: &Model,
-    control: &Control,
+    cases: &[(Apex, Control)],
     settings: &Settings,
     seconds: f64,
-) -> Result<(f64, Apex)> {
-    let start = Apex::new(Z, VY)?;
-    let one = || stride(model, &Flat, start, control, settings, None);
-    let next = one()
-        .next
+) -> Result<(f64, Vec<Apex>)> {
+    let run = || -> Vec<Result<Apex, hoplab::models::Fall>> {
+        cases
+            .iter()
+            .map(|(a, c)| stride(model, &Flat, *a, c, settings, None).next)
+            .collect()
+    };
+    let next = run()
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()
         .map_err(|f| anyhow::anyhow!("benchmark stride fell: {f}"))?;
-    // Calibrate a batch of about 10 ms, then time batches until `seconds` have passed.
+    // Calibrate a batch of about 10 ms, then time batches until `seconds` have passed; the best
+    // batch's rate is reported (the least disturbed measurement on a shared machine), as the
+    // SciPy peer does with its chunks.
     let mut batch = 1usize;
     loop {
         let t0 = Instant::now();
         for _ in 0..batch {
-            std::hint::black_box(one());
+            std::hint::black_box(run());
         }
         if t0.elapsed().as_secs_f64() > 0.01 {
             break;
@@ -153,21 +173,55 @@ fn time_strides(
         batch *= 2;
     }
     let t0 = Instant::now();
-    let mut n = 0usize;
+    let mut best = 0.0f64;
     while t0.elapsed().as_secs_f64() < seconds {
+        let tb = Instant::now();
         for _ in 0..batch {
-            std::hint::black_box(one());
+            std::hint::black_box(run());
         }
-        n += batch;
+        best = best.max((batch * cases.len()) as f64 / tb.elapsed().as_secs_f64());
     }
-    Ok((n as f64 / t0.elapsed().as_secs_f64(), next))
+    Ok((best, next))
 }
+
+/// The peer comparison's stride set for damping c: every stride of the reference values with this
+/// c that reaches an apex, plus the benchmark's fixed point.
+fn peer_cases(c: f64) -> Result<Vec<(Apex, Control)>> {
+    let refv: serde_json::Value = serde_json::from_str(REFERENCE)?;
+    let rows = refv["slip_apex_map"]["rows"]
+        .as_array()
+        .context("reference rows")?;
+    let mut cases = vec![(Apex::new(Z, VY)?, Control::slip(THETA_SLIP))];
+    for row in rows
+        .iter()
+        .filter(|r| r["c"].as_f64() == Some(c) && r["status"] == "ok")
+    {
+        let f = |k: &str| row[k].as_f64().context("reference field");
+        cases.push((
+            Apex::new(f("za0")?, f("yd0")?)?,
+            Control::slip(f("theta_td")?),
+        ));
+    }
+    Ok(cases)
+}
+
+const REFERENCE: &str = include_str!("../../../../tests/data/reference-values.json");
 
 fn scipy_script() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../bench/scipy_slip.py")
 }
 
-fn run_scipy(args: &BenchArgs, model: &str, c: f64, method: &str) -> Result<ScipyRun> {
+fn run_scipy(
+    args: &BenchArgs,
+    model: &str,
+    c: f64,
+    method: &str,
+    cases: &[(Apex, Control)],
+) -> Result<ScipyRun> {
+    let list: Vec<[f64; 3]> = cases
+        .iter()
+        .map(|(a, ctl)| [a.z, a.vy, ctl.theta_td])
+        .collect();
     let out = Command::new(&args.python)
         .arg(scipy_script())
         .args([
@@ -177,12 +231,10 @@ fn run_scipy(args: &BenchArgs, model: &str, c: f64, method: &str) -> Result<Scip
             &K.to_string(),
             "--c",
             &c.to_string(),
-            "--z",
-            &Z.to_string(),
-            "--vy",
-            &VY.to_string(),
+            "--method",
+            method,
         ])
-        .args(["--theta", &THETA_SLIP.to_string(), "--method", method])
+        .args(["--cases", &serde_json::to_string(&list)?])
         .args([
             "--rtol",
             &args.rtol.to_string(),
@@ -216,7 +268,7 @@ fn machine() -> String {
         .map(|n| n.get())
         .unwrap_or(1);
     format!(
-        "{cpu}, {cores} cores visible, single-threaded measurement, {} build",
+        "{cpu}, {cores} cores visible, single-threaded, best of ~10 ms batches (hoplab) and ~0.1 s chunks (SciPy), {} build",
         if cfg!(debug_assertions) {
             "DEBUG"
         } else {
@@ -252,7 +304,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let mut results = Vec::new();
     for case in cases() {
         let model = Model::new(case.kind, K, case.c)?;
-        let (sps, a) = time_strides(&model, &case.control, &settings, args.seconds)?;
+        let (sps, next) = time_strides(
+            &model,
+            &[(Apex::new(Z, VY)?, case.control)],
+            &settings,
+            args.seconds,
+        )?;
+        let a = next[0];
         let r = stride(
             &model,
             &Flat,
@@ -284,7 +342,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let mut peers = Vec::new();
     if !args.no_scipy {
         outln!("\nSciPy peer (solve_ivp with terminal event functions, closed-form flight), same strides:");
-        outln!("SciPy at rtol = atol = {:e}; hoplab at the loosest tolerance (halving from the same) whose error is at most SciPy's.", args.rtol);
+        outln!("SciPy at rtol = atol = {:e}; hoplab at the loosest tolerance (10 x that x 0.8^n) whose worst error over the set is at most SciPy's.", args.rtol);
         outln!(
             "{:<18} {:<7} {:>10} {:>12} {:>12} {:>9} {:>13} {:>13}",
             "model",
@@ -298,37 +356,63 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         );
         for (kind, c) in [(ModelKind::Slip, 0.0), (ModelKind::DissipativeSlip, 0.96)] {
             let model = Model::new(kind, K, c)?;
-            let control = Control::slip(THETA_SLIP);
+            let cases = peer_cases(c)?;
             for method in ["DOP853", "RK45"] {
-                let peer = run_scipy(args, kind.name(), c, method)?;
-                let (rz, rv) = (
-                    peer.reference["za1"].as_f64(),
-                    peer.reference["yd1"].as_f64(),
-                );
-                let (Some(rz), Some(rv), Some(pz), Some(pv)) = (rz, rv, peer.za1, peer.yd1) else {
-                    anyhow::bail!("the SciPy stride did not reach an apex");
+                let peer = run_scipy(args, kind.name(), c, method, &cases)?;
+                // Max error over the set, against SciPy DOP853 at rtol 1e-13 for each stride.
+                let refs: Vec<(f64, f64)> = peer
+                    .cases
+                    .iter()
+                    .map(|pc| {
+                        (
+                            pc.reference["za1"].as_f64().unwrap_or(f64::NAN),
+                            pc.reference["yd1"].as_f64().unwrap_or(f64::NAN),
+                        )
+                    })
+                    .collect();
+                let max_err = |got: &mut dyn Iterator<Item = (f64, f64)>| {
+                    got.zip(&refs)
+                        .map(|((z, v), (rz, rv))| (z - rz).abs().max((v - rv).abs()))
+                        .fold(
+                            0.0f64,
+                            |m, e| if e.is_nan() { f64::INFINITY } else { m.max(e) },
+                        )
                 };
-                let scipy_error = (pz - rz).abs().max((pv - rv).abs());
-                // Equal or better accuracy: tighten hoplab's tolerance until its error is at most
-                // SciPy's (against the same SciPy reference), then time it.
-                let mut rtol = args.rtol;
+                let scipy_error = max_err(
+                    &mut peer
+                        .cases
+                        .iter()
+                        .map(|pc| (pc.za1.unwrap_or(f64::NAN), pc.yd1.unwrap_or(f64::NAN))),
+                );
+                // Equal or better accuracy (a point of the work-precision diagram): from ten times
+                // SciPy's tolerance, tighten hoplab's by 0.8 until its worst error over the set is at
+                // most SciPy's, then time it.
+                let mut rtol = 10.0 * args.rtol;
                 let (sps, hoplab_error) = loop {
                     let settings = Settings::with_tolerance(rtol, rtol);
-                    let (speed, a) = time_strides(&model, &control, &settings, args.seconds)?;
-                    let err = (a.z - rz).abs().max((a.vy - rv).abs());
+                    let next = cases
+                        .iter()
+                        .map(|(a, ctl)| stride(&model, &Flat, *a, ctl, &settings, None).next)
+                        .collect::<Result<Vec<_>, _>>();
+                    let err = next
+                        .map(|n| max_err(&mut n.iter().map(|a| (a.z, a.vy))))
+                        .unwrap_or(f64::INFINITY);
                     if err <= scipy_error || rtol < args.rtol * 1e-3 {
-                        break (speed, err);
+                        break (
+                            time_strides(&model, &cases, &settings, args.seconds)?.0,
+                            err,
+                        );
                     }
-                    rtol *= 0.5;
+                    rtol *= 0.8;
                 };
-                let ratio = sps / peer.strides_per_second;
+                let ratio = sps / peer.strides_per_second_best;
                 outln!(
                     "{:<18} {:<7} {:>10.1e} {:>12.0} {:>12.0} {:>8.0}x {:>13.2e} {:>13.2e}",
                     kind.name(),
                     method,
                     rtol,
                     sps,
-                    peer.strides_per_second,
+                    peer.strides_per_second_best,
                     ratio,
                     hoplab_error,
                     scipy_error
@@ -336,9 +420,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 peers.push(PeerComparison {
                     model: kind.name(),
                     scipy_method: method.into(),
+                    strides_in_set: cases.len(),
                     hoplab_rtol: rtol,
                     hoplab_strides_per_second: sps,
-                    scipy_strides_per_second: peer.strides_per_second,
+                    scipy_strides_per_second: peer.strides_per_second_best,
+                    scipy_strides_per_second_mean: peer.strides_per_second,
                     ratio,
                     hoplab_error,
                     scipy_error,
@@ -349,7 +435,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 });
             }
         }
-        outln!("(errors: max(|dz|, |dvy|) of the next apex against SciPy DOP853 at rtol 1e-13, atol 1e-14)");
+        outln!("(set: the benchmark stride and every reference-values stride of that model that reaches an apex; errors: worst max(|dz|, |dvy|) of the next apex over the set, against SciPy DOP853 at rtol 1e-13, atol 1e-14)");
     }
     if let Some(path) = &args.json {
         let doc = serde_json::json!({ "machine": machine(), "rtol": args.rtol, "models": results, "scipy": peers });
