@@ -267,22 +267,30 @@ impl<const N: usize> Dense<N> for Dop853Dense<N> {
     }
 }
 
-/// x + h sum_j a_j k_j, summed in three interleaved partial sums: the stage combination is the
-/// latency-critical chain of the step, and three independent chains shorten it about threefold.
+/// x + h sum_j a_j k_j. Alternate terms go into two partial sums held in registers (named
+/// locals, no dynamic indexing), which halves the dependency chain at no extra instructions.
 #[inline(always)]
-fn combine<const N: usize, const M: usize>(
-    x: &[f64; N],
-    h: f64,
-    k: &[[f64; N]; 16],
-    a: &[(usize, f64); M],
-) -> [f64; N] {
+fn combine<const N: usize, const M: usize>(x: &[f64; N], h: f64, k: &[[f64; N]; 16], a: &[(usize, f64); M]) -> [f64; N] {
+    let mut even = [0.0; N];
+    let mut odd = [0.0; N];
+    let mut n = 0;
+    while n + 1 < M {
+        let ((j0, c0), (j1, c1)) = (a[n], a[n + 1]);
+        for i in 0..N {
+            even[i] += c0 * k[j0][i];
+            odd[i] += c1 * k[j1][i];
+        }
+        n += 2;
+    }
+    if n < M {
+        let (j, c) = a[n];
+        for i in 0..N {
+            even[i] += c * k[j][i];
+        }
+    }
     let mut y = *x;
     for i in 0..N {
-        let mut acc = [0.0; 3];
-        for (n, &(j, c)) in a.iter().enumerate() {
-            acc[n % 3] += c * k[j][i];
-        }
-        y[i] += h * ((acc[0] + acc[1]) + acc[2]);
+        y[i] += h * (even[i] + odd[i]);
     }
     y
 }
@@ -295,6 +303,12 @@ fn weighted<const N: usize, const M: usize>(k: &[[f64; N]; 16], a: &[(usize, f64
 impl<const N: usize> Method<N> for Dop853<N> {
     type Dense = Dop853Dense<N>;
     const ORDER: f64 = 8.0;
+
+    /// err^(-1/8) as three square roots: cheaper than `powf` in the stepping loop.
+    #[inline]
+    fn err_power(err: f64) -> f64 {
+        1.0 / err.sqrt().sqrt().sqrt()
+    }
 
     fn reset(&mut self) {
         self.fsal = false;

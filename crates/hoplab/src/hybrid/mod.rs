@@ -89,6 +89,11 @@ pub trait Method<const N: usize>: Default {
     type Dense: Dense<N>;
     /// Exponent of the error estimate in h (the controller uses err^(-1/ORDER)).
     const ORDER: f64;
+    /// err^(-1/ORDER), the step-size factor before safety and limits.
+    #[inline]
+    fn err_power(err: f64) -> f64 {
+        err.powf(-1.0 / Self::ORDER)
+    }
     fn reset(&mut self);
     fn try_step<P: Phase<N, G>, const G: usize>(
         &mut self,
@@ -318,7 +323,7 @@ where
         let trial = method.try_step(phase, t, &x, h_try, settings.rtol, settings.atol);
         if trial.err > 1.0 {
             let fac = if trial.err.is_finite() {
-                (0.9 * trial.err.powf(-1.0 / M::ORDER)).clamp(0.1, 0.9)
+                (0.9 * M::err_power(trial.err)).clamp(0.1, 0.9)
             } else {
                 0.1
             };
@@ -414,7 +419,7 @@ where
         check_finite(t, &x)?;
         g = g_new;
         let fac = if trial.err > 0.0 {
-            (0.9 * trial.err.powf(-1.0 / M::ORDER)).clamp(0.2, 5.0)
+            (0.9 * M::err_power(trial.err)).clamp(0.2, 5.0)
         } else {
             5.0
         };
