@@ -18,7 +18,10 @@ fn main() {
     let s = Settings::with_tolerance(1e-10, 1e-10);
     let a = Apex::new(1.02, 2.3).unwrap();
     let t0 = std::time::Instant::now();
-    let n: usize = std::env::var("N").ok().and_then(|s| s.parse().ok()).unwrap_or(200_000);
+    let n: usize = std::env::var("N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200_000);
     for _ in 0..n {
         std::hint::black_box(stride(&m, &Flat, a, &Control::slip(th), &s, None));
     }

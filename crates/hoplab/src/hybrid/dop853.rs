@@ -270,7 +270,12 @@ impl<const N: usize> Dense<N> for Dop853Dense<N> {
 /// x + h sum_j a_j k_j. Alternate terms go into two partial sums held in registers (named
 /// locals, no dynamic indexing), which halves the dependency chain at no extra instructions.
 #[inline(always)]
-fn combine<const N: usize, const M: usize>(x: &[f64; N], h: f64, k: &[[f64; N]; 16], a: &[(usize, f64); M]) -> [f64; N] {
+fn combine<const N: usize, const M: usize>(
+    x: &[f64; N],
+    h: f64,
+    k: &[[f64; N]; 16],
+    a: &[(usize, f64); M],
+) -> [f64; N] {
     let mut even = [0.0; N];
     let mut odd = [0.0; N];
     let mut n = 0;
