@@ -89,25 +89,14 @@ impl ModelArgs {
             _ => 0.96,
         });
         let model = Model::new(kind, self.k, c).map_err(|e| anyhow::anyhow!("--{e}"))?;
-        let control = Control {
-            theta_td: self.theta,
-            alpha: self.alpha,
-            c0: self.c0,
-            c1: self.c1,
-        };
+        let control = Control { theta_td: self.theta, alpha: self.alpha, c0: self.c0, c1: self.c1 };
         control.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
         let apex = Apex::new(self.z, self.vy).map_err(|e| anyhow::anyhow!("--{e}"))?;
         if kind != ModelKind::TdSlip && self.alpha != 0.0 {
-            bail!(
-                "--alpha is the TD-SLIP torque parameter; it has no effect on --model {}",
-                kind.name()
-            );
+            bail!("--alpha is the TD-SLIP torque parameter; it has no effect on --model {}", kind.name());
         }
         if kind != ModelKind::MdSlip && (self.c0 != 0.0 || self.c1 != 0.0) {
-            bail!(
-                "--c0/--c1 are MD-SLIP control parameters; they have no effect on --model {}",
-                kind.name()
-            );
+            bail!("--c0/--c1 are MD-SLIP control parameters; they have no effect on --model {}", kind.name());
         }
         let reach = self.theta.cos();
         if self.z <= reach {
@@ -117,20 +106,9 @@ impl ModelArgs {
             );
         }
         if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1e-2) {
-            bail!(
-                "--rtol = {}: must be a tolerance between 0 and 1e-2 (for example 1e-10)",
-                self.rtol
-            );
+            bail!("--rtol = {}: must be a tolerance between 0 and 1e-2 (for example 1e-10)", self.rtol);
         }
         let settings = hoplab::hybrid::Settings::with_tolerance(self.rtol, self.rtol);
-        Ok(Setup {
-            kind,
-            model,
-            control,
-            apex,
-            k: self.k,
-            c,
-            settings,
-        })
+        Ok(Setup { kind, model, control, apex, k: self.k, c, settings })
     }
 }

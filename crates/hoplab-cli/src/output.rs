@@ -11,8 +11,7 @@ use std::path::Path;
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
     let tmp = path.with_extension("csv.part");
     {
-        let mut w =
-            csv::Writer::from_path(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let mut w = csv::Writer::from_path(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         for r in rows {
             w.serialize(r)?;
         }

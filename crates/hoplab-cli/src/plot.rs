@@ -36,22 +36,10 @@ pub struct Series {
 
 impl Series {
     pub fn line(label: &str, color: RGBColor, points: Vec<(f64, f64)>) -> Self {
-        Self {
-            label: Some(label.to_string()),
-            points,
-            color,
-            style: Style::Line,
-            width: 2,
-        }
+        Self { label: Some(label.to_string()), points, color, style: Style::Line, width: 2 }
     }
     pub fn unlabelled(color: RGBColor, style: Style, points: Vec<(f64, f64)>) -> Self {
-        Self {
-            label: None,
-            points,
-            color,
-            style,
-            width: 1,
-        }
+        Self { label: None, points, color, style, width: 1 }
     }
 }
 
@@ -74,18 +62,9 @@ pub const GRAY: RGBColor = RGBColor(110, 110, 110);
 pub const BLACK_RGB: RGBColor = RGBColor(0, 0, 0);
 
 fn bounds(p: &Panel) -> (f64, f64, f64, f64) {
-    let mut b = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
+    let mut b = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for s in &p.series {
-        for &(x, y) in s
-            .points
-            .iter()
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-        {
+        for &(x, y) in s.points.iter().filter(|(x, y)| x.is_finite() && y.is_finite()) {
             b = (b.0.min(x), b.1.max(x), b.2.min(y), b.3.max(y));
         }
     }
@@ -139,17 +118,8 @@ where
         .map_err(|e| anyhow::anyhow!("plot mesh: {e}"))?;
     let mut labelled = false;
     for s in &p.series {
-        let style = ShapeStyle {
-            color: s.color.to_rgba(),
-            filled: true,
-            stroke_width: s.width,
-        };
-        let pts: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .copied()
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .collect();
+        let style = ShapeStyle { color: s.color.to_rgba(), filled: true, stroke_width: s.width };
+        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
         let anno = match s.style {
             Style::Line => chart.draw_series(LineSeries::new(pts, style)),
             Style::Dashed => chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)),
@@ -159,9 +129,7 @@ where
         if let Some(label) = &s.label {
             labelled = true;
             let c = s.color;
-            anno.label(label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-            });
+            anno.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
         }
     }
     if labelled {
@@ -177,16 +145,11 @@ where
     Ok(())
 }
 
-fn draw_all<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    panels: &[Panel],
-    cols: usize,
-) -> Result<()>
+fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel], cols: usize) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE)
-        .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    root.fill(&WHITE).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
     let rows = panels.len().div_ceil(cols.max(1));
     let areas = root.split_evenly((rows, cols.max(1)));
     for (a, p) in areas.iter().zip(panels) {
@@ -197,28 +160,14 @@ where
 }
 
 /// Writes `dir/stem.png` and `dir/stem.svg` with the panels on a grid of `cols` columns.
-pub fn save(
-    dir: &Path,
-    stem: &str,
-    panels: &[Panel],
-    cols: usize,
-    size: (u32, u32),
-) -> Result<Vec<PathBuf>> {
+pub fn save(dir: &Path, stem: &str, panels: &[Panel], cols: usize, size: (u32, u32)) -> Result<Vec<PathBuf>> {
     register_font();
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
-    draw_all(
-        BitMapBackend::new(&png, size).into_drawing_area(),
-        panels,
-        cols,
-    )
-    .with_context(|| format!("writing {}", png.display()))?;
-    draw_all(
-        SVGBackend::new(&svg, size).into_drawing_area(),
-        panels,
-        cols,
-    )
-    .with_context(|| format!("writing {}", svg.display()))?;
+    draw_all(BitMapBackend::new(&png, size).into_drawing_area(), panels, cols)
+        .with_context(|| format!("writing {}", png.display()))?;
+    draw_all(SVGBackend::new(&svg, size).into_drawing_area(), panels, cols)
+        .with_context(|| format!("writing {}", svg.display()))?;
     Ok(vec![png, svg])
 }

@@ -5,17 +5,11 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn hoplab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hoplab"))
-        .args(args)
-        .output()
-        .expect("run hoplab")
+    Command::new(env!("CARGO_BIN_EXE_hoplab")).args(args).output().expect("run hoplab")
 }
 
 fn reference() -> serde_json::Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tests/data/reference-values.json"
-    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/reference-values.json");
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
@@ -31,26 +25,13 @@ fn apex_json_agrees_with_reference_values_to_1e_8() {
     let mut worst = 0.0f64;
     for row in refv["slip_apex_map"]["rows"].as_array().unwrap() {
         let f = |k: &str| row[k].as_f64().unwrap();
-        let model = if f("c") == 0.0 {
-            "slip"
-        } else {
-            "dissipative-slip"
-        };
-        let (z, vy, th, c) = (
-            f("za0").to_string(),
-            f("yd0").to_string(),
-            f("theta_td").to_string(),
-            f("c").to_string(),
-        );
+        let model = if f("c") == 0.0 { "slip" } else { "dissipative-slip" };
+        let (z, vy, th, c) =
+            (f("za0").to_string(), f("yd0").to_string(), f("theta_td").to_string(), f("c").to_string());
         let out = hoplab(&[
-            "apex", "--model", model, "--k", "36", "--c", &c, "--z", &z, "--vy", &vy, "--theta",
-            &th, "--json",
+            "apex", "--model", model, "--k", "36", "--c", &c, "--z", &z, "--vy", &vy, "--theta", &th, "--json",
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         let status = row["status"].as_str().unwrap();
         if status == "ok" {
@@ -58,23 +39,15 @@ fn apex_json_agrees_with_reference_values_to_1e_8() {
             let dz = (j["z"].as_f64().unwrap() - f("za1")).abs();
             let dv = (j["vy"].as_f64().unwrap() - f("yd1")).abs();
             let dy = (j["y"].as_f64().unwrap() - f("dy_stride")).abs();
-            assert!(
-                dz < 1e-8 && dv < 1e-8 && dy < 1e-8,
-                "{row}: {dz:e} {dv:e} {dy:e}"
-            );
+            assert!(dz < 1e-8 && dv < 1e-8 && dy < 1e-8, "{row}: {dz:e} {dv:e} {dy:e}");
             worst = worst.max(dz).max(dv);
         } else {
             assert_eq!(j["outcome"], "fall");
             assert_eq!(j["fall_code"], status);
             assert!(j["fall_reason"].as_str().unwrap().len() > 10);
         }
-        for key in [
-            "t", "y", "z", "ydot", "zdot", "r", "theta", "rdot", "thetadot",
-        ] {
-            assert!(
-                j["touchdown"][key].is_number() && j["liftoff"][key].is_number(),
-                "{key}"
-            );
+        for key in ["t", "y", "z", "ydot", "zdot", "r", "theta", "rdot", "thetadot"] {
+            assert!(j["touchdown"][key].is_number() && j["liftoff"][key].is_number(), "{key}");
         }
         assert!((j["stance_time"].as_f64().unwrap() - f("t_stance")).abs() < 1e-8);
     }
@@ -109,68 +82,39 @@ fn assert_clean_error(args: &[&str], needle: &str) {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{args:?} succeeded");
     assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert!(
-        err.to_lowercase().contains(&needle.to_lowercase()),
-        "{args:?}: expected '{needle}' in: {err}"
-    );
+    assert!(err.to_lowercase().contains(&needle.to_lowercase()), "{args:?}: expected '{needle}' in: {err}");
 }
 
 #[test]
 fn bad_input_gives_clear_errors_never_panics() {
-    let base = [
-        "apex", "--model", "slip", "--z", "1.1", "--vy", "0.5", "--theta", "0.1",
-    ];
+    let base = ["apex", "--model", "slip", "--z", "1.1", "--vy", "0.5", "--theta", "0.1"];
     let with = |extra: &[&'static str]| -> Vec<&'static str> {
         let mut v: Vec<&str> = base.to_vec();
         v.extend_from_slice(extra);
         v
     };
-    assert_clean_error(
-        &["apex", "--model", "slip", "--vy", "0.5", "--theta", "0.1"],
-        "--z",
-    );
+    assert_clean_error(&["apex", "--model", "slip", "--vy", "0.5", "--theta", "0.1"], "--z");
     assert_clean_error(&with(&["--k", "-36"]), "k = -36: must be greater than zero");
     assert_clean_error(&with(&["--k", "0"]), "k = 0: must be greater than zero");
     assert_clean_error(&with(&["--k", "NaN"]), "finite");
+    assert_clean_error(&["apex", "--model", "slip", "--z", "NaN", "--vy", "0.5", "--theta", "0.1"], "z = NaN");
+    assert_clean_error(&["apex", "--model", "slip", "--z", "1.1", "--vy", "inf", "--theta", "0.1"], "vy = inf");
     assert_clean_error(
-        &[
-            "apex", "--model", "slip", "--z", "NaN", "--vy", "0.5", "--theta", "0.1",
-        ],
-        "z = NaN",
-    );
-    assert_clean_error(
-        &[
-            "apex", "--model", "slip", "--z", "1.1", "--vy", "inf", "--theta", "0.1",
-        ],
-        "vy = inf",
-    );
-    assert_clean_error(
-        &[
-            "apex", "--model", "slip", "--z", "1.1", "--vy", "0.5", "--theta", "2.0",
-        ],
+        &["apex", "--model", "slip", "--z", "1.1", "--vy", "0.5", "--theta", "2.0"],
         "between -pi/2 and pi/2",
     );
     assert_clean_error(
-        &[
-            "apex", "--model", "slip", "--z", "0.9", "--vy", "0.5", "--theta", "0.1",
-        ],
+        &["apex", "--model", "slip", "--z", "0.9", "--vy", "0.5", "--theta", "0.1"],
         "below the leg's reach",
     );
-    assert_clean_error(
-        &[
-            "apex", "--model", "slip", "--z", "-1", "--vy", "0.5", "--theta", "0.1",
-        ],
-        "greater than zero",
-    );
+    assert_clean_error(&["apex", "--model", "slip", "--z", "-1", "--vy", "0.5", "--theta", "0.1"], "greater than zero");
     assert_clean_error(&with(&["--c", "0.5"]), "dissipative-slip");
     assert_clean_error(&with(&["--c", "-0.5"]), "must not be negative");
     assert_clean_error(&with(&["--alpha", "0.3"]), "TD-SLIP");
     assert_clean_error(&with(&["--strides", "0"]), "at least one stride");
     assert_clean_error(&with(&["--rtol", "0"]), "--rtol");
     assert_clean_error(
-        &[
-            "apex", "--model", "unicycle", "--z", "1.1", "--vy", "0.5", "--theta", "0.1",
-        ],
+        &["apex", "--model", "unicycle", "--z", "1.1", "--vy", "0.5", "--theta", "0.1"],
         "invalid value",
     );
     assert_clean_error(
@@ -190,22 +134,14 @@ fn bad_input_gives_clear_errors_never_panics() {
         "error",
     );
     assert_clean_error(
-        &[
-            "reproduce",
-            "--only",
-            "no-such-entry",
-            "--out",
-            tmp("only").to_str().unwrap(),
-        ],
+        &["reproduce", "--only", "no-such-entry", "--out", tmp("only").to_str().unwrap()],
         "matches no entry",
     );
 }
 
 #[test]
 fn a_fall_is_an_answer_not_an_error() {
-    let out = hoplab(&[
-        "apex", "--model", "slip", "--z", "1.1", "--vy", "0.5", "--theta", "0.4", "--json",
-    ]);
+    let out = hoplab(&["apex", "--model", "slip", "--z", "1.1", "--vy", "0.5", "--theta", "0.4", "--json"]);
     assert!(out.status.success());
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["outcome"], "fall");
@@ -232,17 +168,8 @@ fn trajectory_writes_csv_and_plots() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    for f in [
-        "trajectory.csv",
-        "strides.csv",
-        "trajectory.png",
-        "trajectory.svg",
-    ] {
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["trajectory.csv", "strides.csv", "trajectory.png", "trajectory.svg"] {
         let meta = std::fs::metadata(dir.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
         assert!(meta.len() > 500, "{f} too small");
     }
@@ -272,18 +199,9 @@ fn trajectory_writes_csv_and_plots() {
 fn reproduce_quick_writes_a_passing_report() {
     let dir = tmp("repro");
     let out = hoplab(&["reproduce", "--quick", "--out", dir.to_str().unwrap()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    for id in [
-        "paper2-fig2",
-        "paper2-fig3",
-        "paper2-mdslip-symmetric",
-        "paper2-mdslip-asymmetric",
-    ] {
+    for id in ["paper2-fig2", "paper2-fig3", "paper2-mdslip-symmetric", "paper2-mdslip-asymmetric"] {
         assert!(md.contains(&format!("## {id}")), "{id} missing");
         assert!(dir.join(format!("{id}.png")).exists() && dir.join(format!("{id}.svg")).exists());
     }

@@ -13,11 +13,7 @@ pub struct ParamError {
 
 impl ParamError {
     pub fn new(field: &'static str, value: f64, why: impl Into<String>) -> Self {
-        Self {
-            field,
-            value,
-            why: why.into(),
-        }
+        Self { field, value, why: why.into() }
     }
 }
 
@@ -58,10 +54,7 @@ mod tests {
     fn names_the_field_and_the_rule() {
         let e = positive("k", -3.0).unwrap_err();
         assert_eq!(e.to_string(), "k = -3: must be greater than zero");
-        assert!(finite("c", f64::NAN)
-            .unwrap_err()
-            .to_string()
-            .contains("finite"));
+        assert!(finite("c", f64::NAN).unwrap_err().to_string().contains("finite"));
         assert!(non_negative("c", 0.0).is_ok());
     }
 }

@@ -31,11 +31,7 @@ pub struct DimensionlessLeg {
 
 impl Scaling {
     pub fn new(m: f64, r0: f64, g: f64) -> Result<Self, ParamError> {
-        Ok(Self {
-            m: positive("m", m)?,
-            r0: positive("r0", r0)?,
-            g: positive("g", g)?,
-        })
+        Ok(Self { m: positive("m", m)?, r0: positive("r0", r0)?, g: positive("g", g)? })
     }
     /// Earth gravity, 9.81 m/s^2.
     pub fn earth(m: f64, r0: f64) -> Result<Self, ParamError> {
@@ -114,22 +110,13 @@ impl PhysicalLeg {
         let s = self.scaling()?;
         positive("k", self.k)?;
         crate::params::non_negative("c", self.c)?;
-        Ok(DimensionlessLeg {
-            k: s.stiffness(self.k),
-            c: s.damping(self.c),
-        })
+        Ok(DimensionlessLeg { k: s.stiffness(self.k), c: s.damping(self.c) })
     }
 }
 
 impl DimensionlessLeg {
     pub fn to_physical(&self, s: &Scaling) -> PhysicalLeg {
-        PhysicalLeg {
-            m: s.m,
-            r0: s.r0,
-            k: s.stiffness_phys(self.k),
-            c: s.damping_phys(self.c),
-            g: s.g,
-        }
+        PhysicalLeg { m: s.m, r0: s.r0, k: s.stiffness_phys(self.k), c: s.damping_phys(self.c), g: s.g }
     }
     /// Damping ratio zeta = c / (2 sqrt(k)) (paper 2, Sect. 4.1: k = 36, c = 0.96 gives 0.08).
     pub fn damping_ratio(&self) -> f64 {
@@ -155,10 +142,7 @@ mod tests {
             (Scaling::velocity, Scaling::velocity_phys),
             (Scaling::acceleration, Scaling::acceleration_phys),
             (Scaling::angular_velocity, Scaling::angular_velocity_phys),
-            (
-                Scaling::angular_acceleration,
-                Scaling::angular_acceleration_phys,
-            ),
+            (Scaling::angular_acceleration, Scaling::angular_acceleration_phys),
             (Scaling::energy, Scaling::energy_phys),
             (Scaling::torque, Scaling::torque_phys),
             (Scaling::stiffness, Scaling::stiffness_phys),
@@ -175,13 +159,7 @@ mod tests {
     #[test]
     fn matches_table_1_by_hand() {
         // m = 4 kg, r0 = 0.3 m, g = 9.81: k = 12000 N/m -> 12000*0.3/(4*9.81) = 91.7431...
-        let leg = PhysicalLeg {
-            m: 4.0,
-            r0: 0.3,
-            k: 12000.0,
-            c: 3.0,
-            g: 9.81,
-        };
+        let leg = PhysicalLeg { m: 4.0, r0: 0.3, k: 12000.0, c: 3.0, g: 9.81 };
         let nd = leg.to_dimensionless().unwrap();
         assert!(rel(nd.k, 12000.0 * 0.3 / (4.0 * 9.81)) < 1e-15);
         assert!(rel(nd.c, 3.0 * (0.3f64 / 9.81).sqrt() / 4.0) < 1e-15);
@@ -205,13 +183,7 @@ mod tests {
         assert_eq!(Scaling::new(-1.0, 1.0, 9.81).unwrap_err().field, "m");
         assert_eq!(Scaling::new(1.0, 0.0, 9.81).unwrap_err().field, "r0");
         assert_eq!(Scaling::new(1.0, 1.0, f64::NAN).unwrap_err().field, "g");
-        let leg = PhysicalLeg {
-            m: 1.0,
-            r0: 1.0,
-            k: 0.0,
-            c: 0.0,
-            g: 9.81,
-        };
+        let leg = PhysicalLeg { m: 1.0, r0: 1.0, k: 0.0, c: 0.0, g: 9.81 };
         assert_eq!(leg.to_dimensionless().unwrap_err().field, "k");
     }
 }

@@ -52,14 +52,7 @@ pub fn report(args: &ApexArgs) -> Result<ApexReport> {
         anyhow::bail!("--strides = 0: run at least one stride");
     }
     let s = args.model.setup()?;
-    let strides: Vec<Stride> = run_strides(
-        &s.model,
-        &Flat,
-        s.apex,
-        &s.control,
-        args.strides,
-        &s.settings,
-    );
+    let strides: Vec<Stride> = run_strides(&s.model, &Flat, s.apex, &s.control, args.strides, &s.settings);
     let last = strides.last().expect("at least one stride was run");
     let completed = strides.iter().filter(|st| st.next.is_ok()).count();
     let end = match &last.next {
@@ -112,19 +105,10 @@ pub fn run(args: &ApexArgs) -> Result<()> {
         r.strides_requested
     );
     match &r.fall_reason {
-        None => outln!(
-            "apex: z = {:.12}  vy = {:.12}  y = {:.12}  t = {:.12}",
-            r.z,
-            r.vy,
-            r.y,
-            r.t
-        ),
-        Some(why) => outln!(
-            "fall in stride {}: {why}\nlast apex: z = {:.12}  vy = {:.12}",
-            r.strides_completed + 1,
-            r.z,
-            r.vy
-        ),
+        None => outln!("apex: z = {:.12}  vy = {:.12}  y = {:.12}  t = {:.12}", r.z, r.vy, r.y, r.t),
+        Some(why) => {
+            outln!("fall in stride {}: {why}\nlast apex: z = {:.12}  vy = {:.12}", r.strides_completed + 1, r.z, r.vy)
+        }
     }
     if let Some(ts) = r.stance_time {
         outln!("stance time of the last stride: {ts:.12}");

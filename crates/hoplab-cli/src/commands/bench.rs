@@ -50,24 +50,14 @@ const THETA_MD: f64 = 0.49531462848264696;
 fn cases() -> Vec<Case> {
     let th = Control::slip(THETA_SLIP);
     vec![
-        Case {
-            kind: ModelKind::Slip,
-            c: 0.0,
-            control: th,
-            label: "SLIP (c = 0), numerical stance",
-        },
+        Case { kind: ModelKind::Slip, c: 0.0, control: th, label: "SLIP (c = 0), numerical stance" },
         Case {
             kind: ModelKind::DissipativeSlip,
             c: 0.96,
             control: th,
             label: "dissipative SLIP (c = 0.96), numerical stance",
         },
-        Case {
-            kind: ModelKind::ActiveSlip,
-            c: 0.0,
-            control: th,
-            label: "active SLIP, closed-form stance",
-        },
+        Case { kind: ModelKind::ActiveSlip, c: 0.0, control: th, label: "active SLIP, closed-form stance" },
         Case {
             kind: ModelKind::TdSlip,
             c: 0.96,
@@ -83,11 +73,7 @@ fn cases() -> Vec<Case> {
         Case {
             kind: ModelKind::MdSlip,
             c: 0.96,
-            control: Control {
-                c0: 0.1,
-                c1: 0.05,
-                ..Control::slip(THETA_MD)
-            },
+            control: Control { c0: 0.1, c1: 0.05, ..Control::slip(THETA_MD) },
             label: "MD-SLIP (C0 = 0.1, C1 = 0.05), closed-form stance",
         },
     ]
@@ -149,15 +135,10 @@ fn time_strides(
     seconds: f64,
 ) -> Result<(f64, Vec<Apex>)> {
     let run = || -> Vec<Result<Apex, hoplab::models::Fall>> {
-        cases
-            .iter()
-            .map(|(a, c)| stride(model, &Flat, *a, c, settings, None).next)
-            .collect()
+        cases.iter().map(|(a, c)| stride(model, &Flat, *a, c, settings, None).next).collect()
     };
-    let next = run()
-        .into_iter()
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|f| anyhow::anyhow!("benchmark stride fell: {f}"))?;
+    let next =
+        run().into_iter().collect::<Result<Vec<_>, _>>().map_err(|f| anyhow::anyhow!("benchmark stride fell: {f}"))?;
     // Calibrate a batch of about 10 ms, then time batches until `seconds` have passed; the best
     // batch's rate is reported (the least disturbed measurement on a shared machine), as the
     // SciPy peer does with its chunks.
@@ -188,19 +169,11 @@ fn time_strides(
 /// c that reaches an apex, plus the benchmark's fixed point.
 fn peer_cases(c: f64) -> Result<Vec<(Apex, Control)>> {
     let refv: serde_json::Value = serde_json::from_str(REFERENCE)?;
-    let rows = refv["slip_apex_map"]["rows"]
-        .as_array()
-        .context("reference rows")?;
+    let rows = refv["slip_apex_map"]["rows"].as_array().context("reference rows")?;
     let mut cases = vec![(Apex::new(Z, VY)?, Control::slip(THETA_SLIP))];
-    for row in rows
-        .iter()
-        .filter(|r| r["c"].as_f64() == Some(c) && r["status"] == "ok")
-    {
+    for row in rows.iter().filter(|r| r["c"].as_f64() == Some(c) && r["status"] == "ok") {
         let f = |k: &str| row[k].as_f64().context("reference field");
-        cases.push((
-            Apex::new(f("za0")?, f("yd0")?)?,
-            Control::slip(f("theta_td")?),
-        ));
+        cases.push((Apex::new(f("za0")?, f("yd0")?)?, Control::slip(f("theta_td")?)));
     }
     Ok(cases)
 }
@@ -211,29 +184,11 @@ fn scipy_script() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../bench/scipy_slip.py")
 }
 
-fn run_scipy(
-    args: &BenchArgs,
-    model: &str,
-    c: f64,
-    method: &str,
-    cases: &[(Apex, Control)],
-) -> Result<ScipyRun> {
-    let list: Vec<[f64; 3]> = cases
-        .iter()
-        .map(|(a, ctl)| [a.z, a.vy, ctl.theta_td])
-        .collect();
+fn run_scipy(args: &BenchArgs, model: &str, c: f64, method: &str, cases: &[(Apex, Control)]) -> Result<ScipyRun> {
+    let list: Vec<[f64; 3]> = cases.iter().map(|(a, ctl)| [a.z, a.vy, ctl.theta_td]).collect();
     let out = Command::new(&args.python)
         .arg(scipy_script())
-        .args([
-            "--model",
-            model,
-            "--k",
-            &K.to_string(),
-            "--c",
-            &c.to_string(),
-            "--method",
-            method,
-        ])
+        .args(["--model", model, "--k", &K.to_string(), "--c", &c.to_string(), "--method", method])
         .args(["--cases", &serde_json::to_string(&list)?])
         .args([
             "--rtol",
@@ -264,9 +219,7 @@ fn machine() -> String {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
         })
         .unwrap_or_else(|| "unknown CPU".into());
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     format!(
         "{cpu}, {cores} cores visible, single-threaded, best of ~10 ms batches (hoplab) and ~0.1 s chunks (SciPy), {} build",
         if cfg!(debug_assertions) {
@@ -282,53 +235,23 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         anyhow::bail!("--seconds = {}: must be a positive duration", args.seconds);
     }
     if !(args.rtol.is_finite() && args.rtol > 0.0 && args.rtol < 1e-2) {
-        anyhow::bail!(
-            "--rtol = {}: must be a tolerance between 0 and 1e-2",
-            args.rtol
-        );
+        anyhow::bail!("--rtol = {}: must be a tolerance between 0 and 1e-2", args.rtol);
     }
     let settings = Settings::with_tolerance(args.rtol, args.rtol);
     let tight = Settings::with_tolerance(1e-13, 1e-14);
     outln!("machine: {}", machine());
-    outln!(
-        "stride: apex z = {Z}, ydot = {VY}, k = {K}; tolerance rtol = atol = {:e}\n",
-        args.rtol
-    );
-    outln!(
-        "{:<58} {:>14} {:>12} {:>12}",
-        "model",
-        "strides/s",
-        "us/stride",
-        "err vs 1e-13"
-    );
+    outln!("stride: apex z = {Z}, ydot = {VY}, k = {K}; tolerance rtol = atol = {:e}\n", args.rtol);
+    outln!("{:<58} {:>14} {:>12} {:>12}", "model", "strides/s", "us/stride", "err vs 1e-13");
     let mut results = Vec::new();
     for case in cases() {
         let model = Model::new(case.kind, K, case.c)?;
-        let (sps, next) = time_strides(
-            &model,
-            &[(Apex::new(Z, VY)?, case.control)],
-            &settings,
-            args.seconds,
-        )?;
+        let (sps, next) = time_strides(&model, &[(Apex::new(Z, VY)?, case.control)], &settings, args.seconds)?;
         let a = next[0];
-        let r = stride(
-            &model,
-            &Flat,
-            Apex::new(Z, VY)?,
-            &case.control,
-            &tight,
-            None,
-        )
-        .next
-        .map_err(|f| anyhow::anyhow!("{f}"))?;
+        let r = stride(&model, &Flat, Apex::new(Z, VY)?, &case.control, &tight, None)
+            .next
+            .map_err(|f| anyhow::anyhow!("{f}"))?;
         let err = (a.z - r.z).abs().max((a.vy - r.vy).abs());
-        outln!(
-            "{:<58} {:>14.0} {:>12.3} {:>12.2e}",
-            case.label,
-            sps,
-            1e6 / sps,
-            err
-        );
+        outln!("{:<58} {:>14.0} {:>12.3} {:>12.2e}", case.label, sps, 1e6 / sps, err);
         results.push(ModelResult {
             model: case.kind.name(),
             label: case.label,
@@ -370,20 +293,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                         )
                     })
                     .collect();
-                let max_err = |got: &mut dyn Iterator<Item = (f64, f64)>| {
-                    got.zip(&refs)
-                        .map(|((z, v), (rz, rv))| (z - rz).abs().max((v - rv).abs()))
-                        .fold(
-                            0.0f64,
-                            |m, e| if e.is_nan() { f64::INFINITY } else { m.max(e) },
-                        )
-                };
-                let scipy_error = max_err(
-                    &mut peer
-                        .cases
-                        .iter()
-                        .map(|pc| (pc.za1.unwrap_or(f64::NAN), pc.yd1.unwrap_or(f64::NAN))),
-                );
+                let max_err =
+                    |got: &mut dyn Iterator<Item = (f64, f64)>| {
+                        got.zip(&refs)
+                            .map(|((z, v), (rz, rv))| (z - rz).abs().max((v - rv).abs()))
+                            .fold(0.0f64, |m, e| if e.is_nan() { f64::INFINITY } else { m.max(e) })
+                    };
+                let scipy_error =
+                    max_err(&mut peer.cases.iter().map(|pc| (pc.za1.unwrap_or(f64::NAN), pc.yd1.unwrap_or(f64::NAN))));
                 // Equal or better accuracy (a point of the work-precision diagram): from ten times
                 // SciPy's tolerance, tighten hoplab's by 0.8 until its worst error over the set is at
                 // most SciPy's, then time it.
@@ -394,14 +311,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                         .iter()
                         .map(|(a, ctl)| stride(&model, &Flat, *a, ctl, &settings, None).next)
                         .collect::<Result<Vec<_>, _>>();
-                    let err = next
-                        .map(|n| max_err(&mut n.iter().map(|a| (a.z, a.vy))))
-                        .unwrap_or(f64::INFINITY);
+                    let err = next.map(|n| max_err(&mut n.iter().map(|a| (a.z, a.vy)))).unwrap_or(f64::INFINITY);
                     if err <= scipy_error || rtol < args.rtol * 1e-3 {
-                        break (
-                            time_strides(&model, &cases, &settings, args.seconds)?.0,
-                            err,
-                        );
+                        break (time_strides(&model, &cases, &settings, args.seconds)?.0, err);
                     }
                     rtol *= 0.8;
                 };
@@ -428,10 +340,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                     ratio,
                     hoplab_error,
                     scipy_error,
-                    scipy_version: format!(
-                        "scipy {} / python {}",
-                        peer.scipy_version, peer.python_version
-                    ),
+                    scipy_version: format!("scipy {} / python {}", peer.scipy_version, peer.python_version),
                 });
             }
         }

@@ -71,12 +71,7 @@ pub fn registry() -> Vec<Entry> {
             title: "Phases of locomotion: one SLIP stride, apex to apex",
             run: fig2,
         },
-        Entry {
-            id: "paper2-fig3",
-            item: "Paper 2, Fig. 3",
-            title: "Symmetric and asymmetric SLIP gaits",
-            run: fig3,
-        },
+        Entry { id: "paper2-fig3", item: "Paper 2, Fig. 3", title: "Symmetric and asymmetric SLIP gaits", run: fig3 },
         Entry {
             id: "paper2-mdslip-symmetric",
             item: "Paper 2, Sect. 3.4 (eqs. 19, 27, 33-36)",
@@ -96,43 +91,20 @@ fn tight() -> Settings {
     Settings::with_tolerance(1e-12, 1e-13)
 }
 
-fn run_model(
-    kind: ModelKind,
-    c: f64,
-    z: f64,
-    vy: f64,
-    control: Control,
-    strides: usize,
-) -> Result<Trajectory> {
+fn run_model(kind: ModelKind, c: f64, z: f64, vy: f64, control: Control, strides: usize) -> Result<Trajectory> {
     let model = Model::new(kind, 36.0, c)?;
-    Ok(simulate(
-        &model,
-        &Flat,
-        Apex::new(z, vy)?,
-        &control,
-        strides,
-        0.002,
-        &tight(),
-    ))
+    Ok(simulate(&model, &Flat, Apex::new(z, vy)?, &control, strides, 0.002, &tight()))
 }
 
 fn check(what: &str, ours: String, paper: &str, pass: bool) -> Check {
-    Check {
-        what: what.into(),
-        ours,
-        paper: paper.into(),
-        pass,
-    }
+    Check { what: what.into(), ours, paper: paper.into(), pass }
 }
 
 fn fig2(ctx: &Ctx) -> Result<Outcome> {
     let th = 0.4349372362269446;
     let traj = run_model(ModelKind::Slip, 0.0, 1.02, 2.3, Control::slip(th), 1)?;
     let s = &traj.strides[0];
-    let (td, lo) = (
-        s.touchdown.context("no touchdown")?,
-        s.liftoff.context("no liftoff")?,
-    );
+    let (td, lo) = (s.touchdown.context("no touchdown")?, s.liftoff.context("no liftoff")?);
     let next = s.next.clone().map_err(|f| anyhow::anyhow!("{f}"))?;
     let bottom = traj
         .samples
@@ -142,11 +114,7 @@ fn fig2(ctx: &Ctx) -> Result<Outcome> {
         .context("no stance samples")?;
     let mut body = String::new();
     writeln!(body, "| event | t | y | z | note |\n|---|---|---|---|---|")?;
-    writeln!(
-        body,
-        "| apex | 0 | 0 | {:.6} | start, ydot = {:.6} |",
-        s.start.z, s.start.vy
-    )?;
+    writeln!(body, "| apex | 0 | 0 | {:.6} | start, ydot = {:.6} |", s.start.z, s.start.vy)?;
     writeln!(
         body,
         "| touchdown | {:.6} | {:.6} | {:.6} | r = 1, theta = {:.6}, rdot = {:.6} |",
@@ -157,24 +125,12 @@ fn fig2(ctx: &Ctx) -> Result<Outcome> {
         "| bottom | {:.4} | {:.4} | {:.4} | r_min = {:.4} (sampled every 0.002) |",
         bottom.t, bottom.y, bottom.z, bottom.r
     )?;
-    writeln!(
-        body,
-        "| liftoff | {:.6} | {:.6} | {:.6} | theta = {:.6} |",
-        lo.t, lo.y, lo.z, lo.theta
-    )?;
-    writeln!(
-        body,
-        "| apex | {:.6} | {:.6} | {:.6} | ydot = {:.6} |",
-        next.t, next.y, next.z, next.vy
-    )?;
+    writeln!(body, "| liftoff | {:.6} | {:.6} | {:.6} | theta = {:.6} |", lo.t, lo.y, lo.z, lo.theta)?;
+    writeln!(body, "| apex | {:.6} | {:.6} | {:.6} | ydot = {:.6} |", next.t, next.y, next.z, next.vy)?;
     let figures = plot::save(
         &ctx.dir,
         "paper2-fig2",
-        &[path_panel(
-            "SLIP stride: descent, compression, decompression, ascent",
-            &traj,
-            plot::BLUE,
-        )],
+        &[path_panel("SLIP stride: descent, compression, decompression, ascent", &traj, plot::BLUE)],
         1,
         (1000, 450),
     )?;
@@ -196,24 +152,13 @@ fn fig3(ctx: &Ctx) -> Result<Outcome> {
     let asym = run_model(ModelKind::Slip, 0.0, 1.5, 1.5, Control::slip(0.4), 1)?;
     let angles = |t: &Trajectory| -> Result<(f64, f64)> {
         let s = &t.strides[0];
-        Ok((
-            s.touchdown.context("no touchdown")?.theta,
-            s.liftoff.context("no liftoff")?.theta,
-        ))
+        Ok((s.touchdown.context("no touchdown")?.theta, s.liftoff.context("no liftoff")?.theta))
     };
     let (a_td, a_lo) = angles(&sym)?;
     let (b_td, b_lo) = angles(&asym)?;
     let panels = [
-        path_panel(
-            "(a) symmetric gait: z_a = 1.02, ydot_a = 2.3, theta_td = 0.4349",
-            &sym,
-            plot::BLUE,
-        ),
-        path_panel(
-            "(b) asymmetric: z_a = 1.5, ydot_a = 1.5, theta_td = 0.4",
-            &asym,
-            plot::ORANGE,
-        ),
+        path_panel("(a) symmetric gait: z_a = 1.02, ydot_a = 2.3, theta_td = 0.4349", &sym, plot::BLUE),
+        path_panel("(b) asymmetric: z_a = 1.5, ydot_a = 1.5, theta_td = 0.4", &asym, plot::ORANGE),
     ];
     let figures = plot::save(&ctx.dir, "paper2-fig3", &panels, 1, (1000, 800))?;
     let body = format!(
@@ -243,16 +188,11 @@ fn fig3(ctx: &Ctx) -> Result<Outcome> {
 }
 
 fn stance_panels(traj: &Trajectory, label: &str) -> Vec<Panel> {
-    let st: Vec<_> = traj
-        .samples
-        .iter()
-        .filter(|p| p.phase == PhaseName::Stance && p.stride == 0)
-        .collect();
+    let st: Vec<_> = traj.samples.iter().filter(|p| p.phase == PhaseName::Stance && p.stride == 0).collect();
     let t0 = st.first().map(|p| p.t).unwrap_or(0.0);
-    let series =
-        |f: &dyn Fn(&hoplab::analysis::trajectory::PathSample) -> f64, name: &str, color| {
-            Series::line(name, color, st.iter().map(|p| (p.t - t0, f(p))).collect())
-        };
+    let series = |f: &dyn Fn(&hoplab::analysis::trajectory::PathSample) -> f64, name: &str, color| {
+        Series::line(name, color, st.iter().map(|p| (p.t - t0, f(p))).collect())
+    };
     vec![
         path_panel(&format!("{label}: body path"), traj, plot::BLUE),
         Panel {
@@ -289,16 +229,10 @@ fn md_symmetric(ctx: &Ctx) -> Result<Outcome> {
     let s = &traj.strides[0];
     let next = s.next.clone().map_err(|f| anyhow::anyhow!("{f}"))?;
     let td = s.touchdown.context("no touchdown")?;
-    let (t_b, t_th0) =
-        symmetric_times(Leg::new(36.0, 0.96)?, &td.polar()).map_err(|f| anyhow::anyhow!("{f}"))?;
+    let (t_b, t_th0) = symmetric_times(Leg::new(36.0, 0.96)?, &td.polar()).map_err(|f| anyhow::anyhow!("{f}"))?;
     let ts = s.stance_time().context("no stance")?;
-    let figures = plot::save(
-        &ctx.dir,
-        "paper2-mdslip-symmetric",
-        &stance_panels(&traj, "MD-SLIP, C0 = C1 = 0"),
-        2,
-        (1200, 800),
-    )?;
+    let figures =
+        plot::save(&ctx.dir, "paper2-mdslip-symmetric", &stance_panels(&traj, "MD-SLIP, C0 = C1 = 0"), 2, (1200, 800))?;
     let dz = (next.z - 1.02).abs().max((next.vy - 2.3).abs());
     let lo = s.liftoff.context("no liftoff")?;
     Ok(Outcome {
@@ -314,18 +248,11 @@ fn md_symmetric(ctx: &Ctx) -> Result<Outcome> {
 }
 
 fn md_asymmetric(ctx: &Ctx) -> Result<Outcome> {
-    let control = Control {
-        c0: 0.1,
-        c1: 0.05,
-        ..Control::slip(0.49531462848264696)
-    };
+    let control = Control { c0: 0.1, c1: 0.05, ..Control::slip(0.49531462848264696) };
     let traj = run_model(ModelKind::MdSlip, 0.96, 1.02, 2.3, control, 1)?;
     let s = &traj.strides[0];
     let next = s.next.clone().map_err(|f| anyhow::anyhow!("{f}"))?;
-    let (td, lo) = (
-        s.touchdown.context("no touchdown")?,
-        s.liftoff.context("no liftoff")?,
-    );
+    let (td, lo) = (s.touchdown.context("no touchdown")?, s.liftoff.context("no liftoff")?);
     let figures = plot::save(
         &ctx.dir,
         "paper2-mdslip-asymmetric",
@@ -333,12 +260,7 @@ fn md_asymmetric(ctx: &Ctx) -> Result<Outcome> {
         2,
         (1200, 800),
     )?;
-    let torque_td = traj
-        .samples
-        .iter()
-        .find(|p| p.phase == PhaseName::Stance)
-        .map(|p| p.torque)
-        .unwrap_or(f64::NAN);
+    let torque_td = traj.samples.iter().find(|p| p.phase == PhaseName::Stance).map(|p| p.torque).unwrap_or(f64::NAN);
     Ok(Outcome {
         parameters: "MD-SLIP, k = 36, c = 0.96, C0 = 0.1, C1 = 0.05, apex z_a = 1.02, ydot_a = 2.3, theta_td = 0.495315".into(),
         body: format!(
@@ -354,34 +276,20 @@ fn md_asymmetric(ctx: &Ctx) -> Result<Outcome> {
 }
 
 fn names(paths: &[PathBuf]) -> Vec<String> {
-    paths
-        .iter()
-        .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
-        .collect()
+    paths.iter().filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect()
 }
 
 fn write_report(dir: &Path, full: bool, done: &[(Entry, Result<Outcome>, f64)]) -> Result<PathBuf> {
     let mut md = String::new();
     writeln!(md, "# hoplab reproduction report\n")?;
     writeln!(md, "hoplab {}, mode: {}. Paper 1: Vasilopoulos et al., *Monopod hopping on compliant terrains* (RAS 2018). Paper 2: Hamzacebi & Morgul, *On the periodic gait stability of a multi-actuated spring-mass hopper model via partial feedback linearization* (Nonlinear Dyn. 2017). Quantities of paper 2 are non-dimensional (Table 1).\n", env!("CARGO_PKG_VERSION"), if full { "full" } else { "quick" })?;
-    writeln!(
-        md,
-        "| entry | paper item | checks | time [s] |\n|---|---|---|---|"
-    )?;
+    writeln!(md, "| entry | paper item | checks | time [s] |\n|---|---|---|---|")?;
     for (e, r, secs) in done {
         let status = match r {
-            Ok(o) => format!(
-                "{}/{} pass",
-                o.checks.iter().filter(|c| c.pass).count(),
-                o.checks.len()
-            ),
+            Ok(o) => format!("{}/{} pass", o.checks.iter().filter(|c| c.pass).count(), o.checks.len()),
             Err(err) => format!("ERROR: {err}"),
         };
-        writeln!(
-            md,
-            "| [{}](#{}) | {} | {} | {:.2} |",
-            e.id, e.id, e.item, status, secs
-        )?;
+        writeln!(md, "| [{}](#{}) | {} | {} | {:.2} |", e.id, e.id, e.item, status, secs)?;
     }
     for (e, r, _) in done {
         writeln!(md, "\n## {}\n\n**{}**: {}\n", e.id, e.item, e.title)?;
@@ -415,25 +323,15 @@ fn write_report(dir: &Path, full: bool, done: &[(Entry, Result<Outcome>, f64)]) 
 }
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let ctx = Ctx {
-        dir: args.out.clone(),
-        full: args.full,
-    };
-    let entries: Vec<Entry> = registry()
-        .into_iter()
-        .filter(|e| args.only.as_ref().is_none_or(|o| e.id.contains(o.as_str())))
-        .collect();
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let ctx = Ctx { dir: args.out.clone(), full: args.full };
+    let entries: Vec<Entry> =
+        registry().into_iter().filter(|e| args.only.as_ref().is_none_or(|o| e.id.contains(o.as_str()))).collect();
     if entries.is_empty() {
         anyhow::bail!(
             "--only {:?} matches no entry; entries: {}",
             args.only,
-            registry()
-                .iter()
-                .map(|e| e.id)
-                .collect::<Vec<_>>()
-                .join(", ")
+            registry().iter().map(|e| e.id).collect::<Vec<_>>().join(", ")
         );
     }
     let mut done = Vec::new();
@@ -446,12 +344,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             Ok(o) => {
                 let pass = o.checks.iter().filter(|c| c.pass).count();
                 failed += o.checks.len() - pass;
-                eprintln!(
-                    "{:<28} {}/{} checks pass  ({secs:.2} s)",
-                    e.id,
-                    pass,
-                    o.checks.len()
-                );
+                eprintln!("{:<28} {}/{} checks pass  ({secs:.2} s)", e.id, pass, o.checks.len());
             }
             Err(err) => {
                 failed += 1;

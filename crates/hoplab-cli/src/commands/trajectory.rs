@@ -29,18 +29,10 @@ pub struct TrajectoryArgs {
 pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBColor) -> Panel {
     let mut series = Vec::new();
     let path: Vec<(f64, f64)> = traj.samples.iter().map(|s| (s.y, s.z)).collect();
-    let (y_min, y_max) = path
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
-            (a.0.min(p.0), a.1.max(p.0))
-        });
+    let (y_min, y_max) = path.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.0), a.1.max(p.0)));
     series.push(Series::line("body path", color, path));
-    let stance: Vec<(f64, f64)> = traj
-        .samples
-        .iter()
-        .filter(|s| s.phase == PhaseName::Stance)
-        .map(|s| (s.y, s.z))
-        .collect();
+    let stance: Vec<(f64, f64)> =
+        traj.samples.iter().filter(|s| s.phase == PhaseName::Stance).map(|s| (s.y, s.z)).collect();
     series.push(Series {
         label: Some("stance".into()),
         points: stance,
@@ -48,17 +40,10 @@ pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBCol
         style: Style::Line,
         width: 3,
     });
-    series.push(Series::unlabelled(
-        plot::GRAY,
-        Style::Line,
-        vec![(y_min - 0.3, 0.0), (y_max + 0.3, 0.0)],
-    ));
+    series.push(Series::unlabelled(plot::GRAY, Style::Line, vec![(y_min - 0.3, 0.0), (y_max + 0.3, 0.0)]));
     for s in &traj.strides {
         if let (Some(td), Some(toe)) = (s.touchdown, s.toe) {
-            series.push(Series {
-                width: 2,
-                ..Series::unlabelled(plot::GRAY, Style::Line, vec![toe, (td.y, td.z)])
-            });
+            series.push(Series { width: 2, ..Series::unlabelled(plot::GRAY, Style::Line, vec![toe, (td.y, td.z)]) });
             if let Some(lo) = s.liftoff {
                 series.push(Series {
                     width: 2,
@@ -66,11 +51,7 @@ pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBCol
                 });
             }
         }
-        series.push(Series::unlabelled(
-            plot::BLACK_RGB,
-            Style::Points,
-            vec![(s.start.y, s.start.z)],
-        ));
+        series.push(Series::unlabelled(plot::BLACK_RGB, Style::Points, vec![(s.start.y, s.start.z)]));
     }
     Panel {
         title: title.to_string(),
@@ -82,13 +63,7 @@ pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBCol
 }
 
 pub fn write_plot(dir: &Path, stem: &str, title: &str, traj: &Trajectory) -> Result<Vec<PathBuf>> {
-    plot::save(
-        dir,
-        stem,
-        &[path_panel(title, traj, plot::BLUE)],
-        1,
-        (1000, 500),
-    )
+    plot::save(dir, stem, &[path_panel(title, traj, plot::BLUE)], 1, (1000, 500))
 }
 
 pub fn run(args: &TrajectoryArgs) -> Result<()> {
@@ -97,42 +72,18 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
         anyhow::bail!("--strides = 0: run at least one stride");
     }
     if !(args.dt.is_finite() && args.dt > 0.0) {
-        anyhow::bail!(
-            "--dt = {}: the sampling interval must be a positive number (for example 0.005)",
-            args.dt
-        );
+        anyhow::bail!("--dt = {}: the sampling interval must be a positive number (for example 0.005)", args.dt);
     }
-    let traj = simulate(
-        &s.model,
-        &Flat,
-        s.apex,
-        &s.control,
-        args.strides,
-        args.dt,
-        &s.settings,
-    );
+    let traj = simulate(&s.model, &Flat, s.apex, &s.control, args.strides, args.dt, &s.settings);
     write_trajectory(&args.out, &traj.samples, &traj.strides)?;
-    let title = format!(
-        "{} k={} c={} theta_td={}",
-        s.kind.name(),
-        s.k,
-        s.c,
-        s.control.theta_td
-    );
+    let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
     let files = write_plot(&args.out, "trajectory", &title, &traj)?;
     let done = traj.strides.iter().filter(|x| x.next.is_ok()).count();
-    outln!(
-        "{done} of {} strides completed; wrote {} samples",
-        args.strides,
-        traj.samples.len()
-    );
+    outln!("{done} of {} strides completed; wrote {} samples", args.strides, traj.samples.len());
     if let Some(Err(f)) = traj.strides.last().map(|x| &x.next) {
         outln!("fall: {f}");
     }
-    for f in files.iter().chain([
-        &args.out.join("trajectory.csv"),
-        &args.out.join("strides.csv"),
-    ]) {
+    for f in files.iter().chain([&args.out.join("trajectory.csv"), &args.out.join("strides.csv")]) {
         outln!("  {}", f.display());
     }
     Ok(())

@@ -21,12 +21,7 @@ pub struct Apex {
 impl Apex {
     /// An apex at time 0 and y = 0, validated.
     pub fn new(z: f64, vy: f64) -> Result<Self, ParamError> {
-        Ok(Self {
-            t: 0.0,
-            y: 0.0,
-            z: positive("z", z)?,
-            vy: finite("vy", vy)?,
-        })
+        Ok(Self { t: 0.0, y: 0.0, z: positive("z", z)?, vy: finite("vy", vy)? })
     }
     pub fn energy(&self) -> f64 {
         0.5 * self.vy * self.vy + self.z
@@ -49,17 +44,7 @@ pub struct LegEvent {
 
 impl LegEvent {
     fn new(t: f64, b: &Cartesian, x: &Polar) -> Self {
-        Self {
-            t,
-            y: b.y,
-            z: b.z,
-            ydot: b.ydot,
-            zdot: b.zdot,
-            r: x[0],
-            theta: x[1],
-            rdot: x[2],
-            thetadot: x[3],
-        }
+        Self { t, y: b.y, z: b.z, ydot: b.ydot, zdot: b.zdot, r: x[0], theta: x[1], rdot: x[2], thetadot: x[3] }
     }
     pub fn polar(&self) -> Polar {
         [self.r, self.theta, self.rdot, self.thetadot]
@@ -92,34 +77,18 @@ pub fn stride<S: Stance, T: Terrain>(
     settings: &Settings,
     samples: Option<&mut StanceSamples>,
 ) -> Stride {
-    let mut out = Stride {
-        start,
-        touchdown: None,
-        liftoff: None,
-        toe: None,
-        next: Err(Fall::NoTouchdown),
-    };
+    let mut out = Stride { start, touchdown: None, liftoff: None, toe: None, next: Err(Fall::NoTouchdown) };
     let th = control.theta_td;
     // F_a^td: ballistic descent to the first contact of the foot (eq. 28).
     let Some(t_desc) = terrain.touchdown_time(start.y, start.z, start.vy, th) else {
         return out;
     };
-    let apex = Cartesian {
-        y: start.y,
-        z: start.z,
-        ydot: start.vy,
-        zdot: 0.0,
-    };
+    let apex = Cartesian { y: start.y, z: start.z, ydot: start.vy, zdot: 0.0 };
     let b_td = apex.ballistic(t_desc);
     let (s, c) = th.sin_cos();
     let toe = (b_td.y + s, b_td.z - c);
     // R_td: the leg has its rest length and the commanded angle at touchdown.
-    let x_td = [
-        1.0,
-        th,
-        -b_td.ydot * s + b_td.zdot * c,
-        -(b_td.ydot * c + b_td.zdot * s),
-    ];
+    let x_td = [1.0, th, -b_td.ydot * s + b_td.zdot * c, -(b_td.ydot * c + b_td.zdot * s)];
     let t_td = start.t + t_desc;
     out.touchdown = Some(LegEvent::new(t_td, &b_td, &x_td));
     out.toe = Some(toe);
@@ -145,12 +114,7 @@ pub fn stride<S: Stance, T: Terrain>(
         Err(Fall::NoAscent)
     } else {
         let a = b_lo.ballistic(b_lo.zdot);
-        Ok(Apex {
-            t: t_lo + b_lo.zdot,
-            y: a.y,
-            z: a.z,
-            vy: a.ydot,
-        })
+        Ok(Apex { t: t_lo + b_lo.zdot, y: a.y, z: a.z, vy: a.ydot })
     };
     out
 }

@@ -38,14 +38,7 @@ pub struct Trajectory {
     pub samples: Vec<PathSample>,
 }
 
-fn flight_samples(
-    out: &mut Vec<PathSample>,
-    stride_no: usize,
-    from: &Cartesian,
-    t0: f64,
-    duration: f64,
-    dt: f64,
-) {
+fn flight_samples(out: &mut Vec<PathSample>, stride_no: usize, from: &Cartesian, t0: f64, duration: f64, dt: f64) {
     let n = (duration / dt).ceil().max(1.0) as usize;
     for i in 0..=n {
         let tau = duration * i as f64 / n as f64;
@@ -80,17 +73,9 @@ pub fn simulate<S: Stance, T: Terrain>(
     let mut samples = Vec::new();
     let mut apex = start;
     for i in 0..n {
-        let mut st = StanceSamples {
-            dt,
-            samples: Vec::new(),
-        };
+        let mut st = StanceSamples { dt, samples: Vec::new() };
         let s = stride(model, terrain, apex, control, settings, Some(&mut st));
-        let a0 = Cartesian {
-            y: apex.y,
-            z: apex.z,
-            ydot: apex.vy,
-            zdot: 0.0,
-        };
+        let a0 = Cartesian { y: apex.y, z: apex.z, ydot: apex.vy, zdot: 0.0 };
         if let (Some(td), Some(toe)) = (s.touchdown, s.toe) {
             flight_samples(&mut samples, i, &a0, apex.t, td.t - apex.t, dt);
             for ss in &st.samples {
@@ -111,12 +96,7 @@ pub fn simulate<S: Stance, T: Terrain>(
             }
         }
         if let (Some(lo), Ok(next)) = (s.liftoff, &s.next) {
-            let b_lo = Cartesian {
-                y: lo.y,
-                z: lo.z,
-                ydot: lo.ydot,
-                zdot: lo.zdot,
-            };
+            let b_lo = Cartesian { y: lo.y, z: lo.z, ydot: lo.ydot, zdot: lo.zdot };
             flight_samples(&mut samples, i, &b_lo, lo.t, next.t - lo.t, dt);
         }
         let next = s.next.clone();

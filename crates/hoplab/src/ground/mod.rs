@@ -31,11 +31,7 @@ pub trait Terrain: Sync {
         let mut g = g0;
         loop {
             let dt_feature = 0.25 * self.feature_length() / vy.abs().max(1e-12);
-            let dt_fall = if t > 0.0 {
-                (0.1 * g / t).max(1e-9)
-            } else {
-                (0.2 * g).sqrt()
-            };
+            let dt_fall = if t > 0.0 { (0.1 * g / t).max(1e-9) } else { (0.2 * g).sqrt() };
             let dt = dt_feature.min(dt_fall).max(1e-9);
             let t_next = t + dt;
             let g_next = clearance(t_next);
@@ -114,17 +110,11 @@ mod tests {
     #[test]
     fn narrow_bumps_are_not_missed() {
         // Wavelength 0.05 with amplitude 0.02: compare with a brute-force scan at 1e-6.
-        let w = Waves {
-            amp: 0.02,
-            wavelength: 0.05,
-        };
+        let w = Waves { amp: 0.02, wavelength: 0.05 };
         let (y0, z0, vy, th) = (0.0, 1.3, 3.0, 0.4);
         let t = w.touchdown_time(y0, z0, vy, th).unwrap();
         let clearance = |t: f64| z0 - 0.5 * t * t - th.cos() - w.height(y0 + vy * t + th.sin());
-        let first = (0..2_000_000)
-            .map(|i| i as f64 * 1e-6)
-            .find(|&t| clearance(t) <= 0.0)
-            .unwrap();
+        let first = (0..2_000_000).map(|i| i as f64 * 1e-6).find(|&t| clearance(t) <= 0.0).unwrap();
         assert!((t - first).abs() < 2e-6, "{t} vs brute force {first}");
         assert!(clearance(t).abs() < 1e-12);
     }

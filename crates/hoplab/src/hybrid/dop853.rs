@@ -30,22 +30,9 @@ const C: [f64; 16] = [
 const A1: [(usize, f64); 1] = [(0, 0.05260015195876773)];
 const A2: [(usize, f64); 2] = [(0, 0.0197250569845379), (1, 0.0591751709536137)];
 const A3: [(usize, f64); 2] = [(0, 0.02958758547680685), (2, 0.08876275643042054)];
-const A4: [(usize, f64); 3] = [
-    (0, 0.2413651341592667),
-    (2, -0.8845494793282861),
-    (3, 0.924834003261792),
-];
-const A5: [(usize, f64); 3] = [
-    (0, 0.037037037037037035),
-    (3, 0.17082860872947386),
-    (4, 0.12546768756682242),
-];
-const A6: [(usize, f64); 4] = [
-    (0, 0.037109375),
-    (3, 0.17025221101954405),
-    (4, 0.06021653898045596),
-    (5, -0.017578125),
-];
+const A4: [(usize, f64); 3] = [(0, 0.2413651341592667), (2, -0.8845494793282861), (3, 0.924834003261792)];
+const A5: [(usize, f64); 3] = [(0, 0.037037037037037035), (3, 0.17082860872947386), (4, 0.12546768756682242)];
+const A6: [(usize, f64); 4] = [(0, 0.037109375), (3, 0.17025221101954405), (4, 0.06021653898045596), (5, -0.017578125)];
 const A7: [(usize, f64); 5] = [
     (0, 0.03709200011850479),
     (3, 0.17038392571223998),
@@ -221,14 +208,7 @@ pub struct Dop853<const N: usize> {
 
 impl<const N: usize> Default for Dop853<N> {
     fn default() -> Self {
-        Self {
-            t: f64::NAN,
-            h: 0.0,
-            x: [0.0; N],
-            x_new: [0.0; N],
-            k: [[0.0; N]; 16],
-            fsal: false,
-        }
+        Self { t: f64::NAN, h: 0.0, x: [0.0; N], x_new: [0.0; N], k: [[0.0; N]; 16], fsal: false }
     }
 }
 
@@ -367,19 +347,8 @@ impl<const N: usize> Method<N> for Dop853<N> {
         }
         // Hairer's combined estimate: |h| n5 / sqrt(N (n5 + 0.01 n3)).
         let den = n5 + 0.01 * n3;
-        let err = if den > 0.0 {
-            h.abs() * n5 / (N as f64 * den).sqrt()
-        } else {
-            0.0
-        };
-        Trial {
-            x_new,
-            err: if err.is_finite() && finite {
-                err
-            } else {
-                f64::INFINITY
-            },
-        }
+        let err = if den > 0.0 { h.abs() * n5 / (N as f64 * den).sqrt() } else { 0.0 };
+        Trial { x_new, err: if err.is_finite() && finite { err } else { f64::INFINITY } }
     }
 
     fn end_slopes(&self) -> (&[f64; N], &[f64; N]) {
@@ -392,12 +361,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
         self.k[14] = phase.derivative(t + C[14] * h, &combine(&x, h, &self.k, &A14));
         self.k[15] = phase.derivative(t + C[15] * h, &combine(&x, h, &self.k, &A15));
         let mut f = [[0.0; N]; 7];
-        let d = [
-            weighted(&self.k, &D0),
-            weighted(&self.k, &D1),
-            weighted(&self.k, &D2),
-            weighted(&self.k, &D3),
-        ];
+        let d = [weighted(&self.k, &D0), weighted(&self.k, &D1), weighted(&self.k, &D2), weighted(&self.k, &D3)];
         for i in 0..N {
             let dy = self.x_new[i] - x[i];
             f[0][i] = dy;
@@ -432,17 +396,11 @@ mod tests {
     #[test]
     fn weights_are_consistent() {
         // Row sums of A equal the nodes c; the weights sum to 1.
-        let rows: [&[(usize, f64)]; 15] = [
-            &A1, &A2, &A3, &A4, &A5, &A6, &A7, &A8, &A9, &A10, &A11, &A12, &A13, &A14, &A15,
-        ];
+        let rows: [&[(usize, f64)]; 15] =
+            [&A1, &A2, &A3, &A4, &A5, &A6, &A7, &A8, &A9, &A10, &A11, &A12, &A13, &A14, &A15];
         for (i, row) in rows.iter().enumerate() {
             let sum: f64 = row.iter().map(|p| p.1).sum();
-            assert!(
-                (sum - C[i + 1]).abs() < 1e-14,
-                "row {}: {sum} vs {}",
-                i + 1,
-                C[i + 1]
-            );
+            assert!((sum - C[i + 1]).abs() < 1e-14, "row {}: {sum} vs {}", i + 1, C[i + 1]);
         }
     }
 
@@ -468,10 +426,7 @@ mod tests {
             let mut m = Dop853::<2>::default();
             m.try_step(&Osc, 0.0, &[0.0, 1.0], h, 1.0, 1.0);
             let d = m.dense(&Osc);
-            (1..10)
-                .map(|j| h * j as f64 / 10.0)
-                .map(|t| (d.eval(t)[0] - t.sin()).abs())
-                .fold(0.0, f64::max)
+            (1..10).map(|j| h * j as f64 / 10.0).map(|t| (d.eval(t)[0] - t.sin()).abs()).fold(0.0, f64::max)
         };
         let (e1, e2) = (max_err(0.8), max_err(0.4));
         // local error O(h^8): halving h divides it by about 256

@@ -57,14 +57,7 @@ pub struct Dopri5<const N: usize> {
 
 impl<const N: usize> Default for Dopri5<N> {
     fn default() -> Self {
-        Self {
-            t: f64::NAN,
-            h: 0.0,
-            x: [0.0; N],
-            x_new: [0.0; N],
-            k: [[0.0; N]; 7],
-            fsal: false,
-        }
+        Self { t: f64::NAN, h: 0.0, x: [0.0; N], x_new: [0.0; N], k: [[0.0; N]; 7], fsal: false }
     }
 }
 
@@ -97,12 +90,7 @@ impl<const N: usize> Dense<N> for Dopri5Dense<N> {
 }
 
 #[inline(always)]
-fn stage<const N: usize, const M: usize>(
-    x: &[f64; N],
-    h: f64,
-    k: &[[f64; N]; 7],
-    a: [(usize, f64); M],
-) -> [f64; N] {
+fn stage<const N: usize, const M: usize>(x: &[f64; N], h: f64, k: &[[f64; N]; 7], a: [(usize, f64); M]) -> [f64; N] {
     let mut y = *x;
     for (j, c) in a {
         for i in 0..N {
@@ -142,14 +130,8 @@ impl<const N: usize> Method<N> for Dopri5<N> {
         k[1] = phase.derivative(t + C2 * h, &stage(x, h, k, [(0, A21)]));
         k[2] = phase.derivative(t + C3 * h, &stage(x, h, k, [(0, A31), (1, A32)]));
         k[3] = phase.derivative(t + C4 * h, &stage(x, h, k, [(0, A41), (1, A42), (2, A43)]));
-        k[4] = phase.derivative(
-            t + C5 * h,
-            &stage(x, h, k, [(0, A51), (1, A52), (2, A53), (3, A54)]),
-        );
-        k[5] = phase.derivative(
-            t + h,
-            &stage(x, h, k, [(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)]),
-        );
+        k[4] = phase.derivative(t + C5 * h, &stage(x, h, k, [(0, A51), (1, A52), (2, A53), (3, A54)]));
+        k[5] = phase.derivative(t + h, &stage(x, h, k, [(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)]));
         let x_new = stage(x, h, k, [(0, A71), (2, A73), (3, A74), (4, A75), (5, A76)]);
         k[6] = phase.derivative(t + h, &x_new);
         self.x_new = x_new;
@@ -157,26 +139,13 @@ impl<const N: usize> Method<N> for Dopri5<N> {
         let mut err2 = 0.0;
         let mut finite = true;
         for i in 0..N {
-            let e = h
-                * (E1 * k[0][i]
-                    + E3 * k[2][i]
-                    + E4 * k[3][i]
-                    + E5 * k[4][i]
-                    + E6 * k[5][i]
-                    + E7 * k[6][i]);
+            let e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
             let sc = atol + rtol * x[i].abs().max(x_new[i].abs());
             err2 += (e / sc) * (e / sc);
             finite &= x_new[i].is_finite() && k[6][i].is_finite();
         }
         let err = (err2 / N as f64).sqrt();
-        Trial {
-            x_new,
-            err: if err.is_finite() && finite {
-                err
-            } else {
-                f64::INFINITY
-            },
-        }
+        Trial { x_new, err: if err.is_finite() && finite { err } else { f64::INFINITY } }
     }
 
     fn end_slopes(&self) -> (&[f64; N], &[f64; N]) {
@@ -193,13 +162,7 @@ impl<const N: usize> Method<N> for Dopri5<N> {
             r[1][i] = dy;
             r[2][i] = bspl;
             r[3][i] = dy - h * k[6][i] - bspl;
-            r[4][i] = h
-                * (D1 * k[0][i]
-                    + D3 * k[2][i]
-                    + D4 * k[3][i]
-                    + D5 * k[4][i]
-                    + D6 * k[5][i]
-                    + D7 * k[6][i]);
+            r[4][i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
         }
         Dopri5Dense { t0: self.t, h, r }
     }

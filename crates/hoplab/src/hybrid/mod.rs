@@ -36,16 +36,10 @@ pub struct GuardSpec {
 
 impl GuardSpec {
     pub const fn terminal(direction: Direction) -> Self {
-        Self {
-            direction,
-            terminal: true,
-        }
+        Self { direction, terminal: true }
     }
     pub const fn observe(direction: Direction) -> Self {
-        Self {
-            direction,
-            terminal: false,
-        }
+        Self { direction, terminal: false }
     }
     /// Does the change from `a` to `b` cross zero in this guard's direction?
     #[inline]
@@ -148,21 +142,9 @@ impl<const N: usize, D> Observer<N, D> for EventLog<N> {
 
 /// Cubic Hermite interpolation between (x0, f0) and (x1, f1) over a step h, at fraction s.
 #[inline]
-fn hermite<const N: usize>(
-    x0: &[f64; N],
-    f0: &[f64; N],
-    x1: &[f64; N],
-    f1: &[f64; N],
-    h: f64,
-    s: f64,
-) -> [f64; N] {
+fn hermite<const N: usize>(x0: &[f64; N], f0: &[f64; N], x1: &[f64; N], f1: &[f64; N], h: f64, s: f64) -> [f64; N] {
     let (s2, s3) = (s * s, s * s * s);
-    let (h00, h10, h01, h11) = (
-        2.0 * s3 - 3.0 * s2 + 1.0,
-        s3 - 2.0 * s2 + s,
-        -2.0 * s3 + 3.0 * s2,
-        s3 - s2,
-    );
+    let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
     let mut y = [0.0; N];
     for i in 0..N {
         y[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
@@ -211,11 +193,7 @@ impl Default for Settings {
 
 impl Settings {
     pub fn with_tolerance(rtol: f64, atol: f64) -> Self {
-        Self {
-            rtol,
-            atol,
-            ..Self::default()
-        }
+        Self { rtol, atol, ..Self::default() }
     }
 }
 
@@ -251,12 +229,7 @@ pub struct ChatterMonitor {
 impl ChatterMonitor {
     const RING: usize = 128;
     pub fn new(max: usize, window: f64) -> Self {
-        Self {
-            max: max.clamp(1, Self::RING - 1),
-            window,
-            times: [f64::NEG_INFINITY; Self::RING],
-            count: 0,
-        }
+        Self { max: max.clamp(1, Self::RING - 1), window, times: [f64::NEG_INFINITY; Self::RING], count: 0 }
     }
     /// Records an event at `t`; errors when it is the `max + 1`-th within the window.
     pub fn record(&mut self, t: f64) -> Result<(), EngineError> {
@@ -265,11 +238,7 @@ impl ChatterMonitor {
         if self.count > self.max {
             let oldest = self.times[(self.count - 1 - self.max) % Self::RING];
             if t - oldest <= self.window {
-                return Err(EngineError::Chattering {
-                    t,
-                    count: self.max + 1,
-                    window: self.window,
-                });
+                return Err(EngineError::Chattering { t, count: self.max + 1, window: self.window });
             }
         }
         Ok(())
@@ -312,21 +281,14 @@ where
     while t < t_end {
         steps += 1;
         if steps > settings.max_steps {
-            return Err(EngineError::TooManySteps {
-                t,
-                max_steps: settings.max_steps,
-            });
+            return Err(EngineError::TooManySteps { t, max_steps: settings.max_steps });
         }
         let h_min = settings.h_min_rel * t.abs().max(1.0);
         let last = t + h >= t_end;
         let h_try = if last { t_end - t } else { h };
         let trial = method.try_step(phase, t, &x, h_try, settings.rtol, settings.atol);
         if trial.err > 1.0 {
-            let fac = if trial.err.is_finite() {
-                (0.9 * M::err_power(trial.err)).clamp(0.1, 0.9)
-            } else {
-                0.1
-            };
+            let fac = if trial.err.is_finite() { (0.9 * M::err_power(trial.err)).clamp(0.1, 0.9) } else { 0.1 };
             h = h_try * fac;
             if h < h_min {
                 if trial.err.is_finite() {
@@ -354,11 +316,7 @@ where
                 ga = gb;
             }
         }
-        let dense = if crossed || O::WANTS_DENSE {
-            Some(method.dense(phase))
-        } else {
-            None
-        };
+        let dense = if crossed || O::WANTS_DENSE { Some(method.dense(phase)) } else { None };
         if let (true, Some(dense)) = (crossed, &dense) {
             // Locate every crossing on the dense output, sub-interval by sub-interval.
             let mut ta = t;
@@ -395,11 +353,7 @@ where
                 cr.sort_by(|a, b| a.0.total_cmp(&b.0));
                 for &(tc, i) in cr.iter() {
                     let xc = if tc == tb { xb } else { dense.eval(tc) };
-                    let ev = Event {
-                        guard: i,
-                        t: tc,
-                        x: xc,
-                    };
+                    let ev = Event { guard: i, t: tc, x: xc };
                     chatter.record(tc)?;
                     if specs[i].terminal {
                         observer.step(dense, t, tc);
@@ -418,11 +372,7 @@ where
         x = trial.x_new;
         check_finite(t, &x)?;
         g = g_new;
-        let fac = if trial.err > 0.0 {
-            (0.9 * M::err_power(trial.err)).clamp(0.2, 5.0)
-        } else {
-            5.0
-        };
+        let fac = if trial.err > 0.0 { (0.9 * M::err_power(trial.err)).clamp(0.2, 5.0) } else { 5.0 };
         h = (h_try * fac).min(settings.h_max);
     }
     Ok(PhaseEnd::TimeLimit { t, x })
@@ -454,11 +404,7 @@ fn initial_step<P: Phase<N, G>, const N: usize, const G: usize>(
         (acc / N as f64).sqrt()
     };
     let (d0, d1) = (norm(x), norm(&f0));
-    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
-        1e-6
-    } else {
-        0.01 * d0 / d1
-    };
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
     let mut x1 = *x;
     for i in 0..N {
         x1[i] += h0 * f0[i];
@@ -469,11 +415,7 @@ fn initial_step<P: Phase<N, G>, const N: usize, const G: usize>(
         df[i] = f1[i] - f0[i];
     }
     let d2 = norm(&df) / h0;
-    let h1 = if d1.max(d2) <= 1e-15 {
-        (h0 * 1e-3).max(1e-6)
-    } else {
-        (0.01 / d1.max(d2)).powf(1.0 / order)
-    };
+    let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(1.0 / order) };
     (100.0 * h0).min(h1)
 }
 

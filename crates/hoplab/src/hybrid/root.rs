@@ -8,14 +8,7 @@
 /// one of them zero). Returns the end of the final bracket on the side where `f` has the sign of
 /// `fb` (the side "after" the crossing when `a < b`), so that a located event never lies before
 /// its crossing. Stops when the bracket is narrower than `xtol`.
-pub fn brent<F: FnMut(f64) -> f64>(
-    mut f: F,
-    a: f64,
-    b: f64,
-    fa: f64,
-    fb: f64,
-    xtol: f64,
-) -> Option<f64> {
+pub fn brent<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, fa: f64, fb: f64, xtol: f64) -> Option<f64> {
     if fa == 0.0 {
         return Some(a);
     }
@@ -50,11 +43,7 @@ pub fn brent<F: FnMut(f64) -> f64>(
         let xm = 0.5 * (c - b);
         if xm.abs() <= tol1 || fb == 0.0 {
             // Return the end of the final bracket on the far side of the crossing.
-            return Some(if fb == 0.0 || fb.signum() == after_sign {
-                b
-            } else {
-                c
-            });
+            return Some(if fb == 0.0 || fb.signum() == after_sign { b } else { c });
         }
         if e.abs() >= tol1 && fa.abs() > fb.abs() {
             let s = fb / fa;
@@ -63,10 +52,7 @@ pub fn brent<F: FnMut(f64) -> f64>(
             } else {
                 let qq = fa / fc;
                 let r = fb / fc; // inverse quadratic interpolation
-                (
-                    s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0)),
-                    (qq - 1.0) * (r - 1.0) * (s - 1.0),
-                )
+                (s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0)), (qq - 1.0) * (r - 1.0) * (s - 1.0))
             };
             if p > 0.0 {
                 q = -q;

@@ -13,10 +13,7 @@ impl Phase<2, 2> for Oscillator {
         [x[0], x[1]]
     }
     fn guard_specs(&self) -> [GuardSpec; 2] {
-        [
-            GuardSpec::terminal(Direction::Falling),
-            GuardSpec::observe(Direction::Rising),
-        ]
+        [GuardSpec::terminal(Direction::Falling), GuardSpec::observe(Direction::Rising)]
     }
 }
 
@@ -42,18 +39,9 @@ fn locates_event_time_to_1e_10_at_tight_tolerance() {
     for rtol in [1e-10, 1e-12] {
         for e in [run_osc::<Dopri5<2>>(rtol), run_osc::<Dop853<2>>(rtol)] {
             assert_eq!(e.guard, 0);
-            assert!(
-                (e.t - PI / 2.0).abs() < 1e-10,
-                "rtol {rtol}: t = {}, err {:e}",
-                e.t,
-                e.t - PI / 2.0
-            );
+            assert!((e.t - PI / 2.0).abs() < 1e-10, "rtol {rtol}: t = {}, err {:e}", e.t, e.t - PI / 2.0);
             // the state at the event carries the integrator's global error (~ rtol)
-            assert!(
-                (e.x[1] + 1.0).abs() < 10.0 * rtol,
-                "rtol {rtol}: v = {}",
-                e.x[1]
-            );
+            assert!((e.x[1] + 1.0).abs() < 10.0 * rtol, "rtol {rtol}: v = {}", e.x[1]);
         }
     }
 }
@@ -110,15 +98,8 @@ fn non_terminal_events_are_reported_and_integration_goes_on() {
         }
     }
     let mut log = EventLog::default();
-    let end = integrate::<Dop853<2>, _, _, 2, 1>(
-        &Observe,
-        0.0,
-        [1.0, 0.0],
-        10.0,
-        &Settings::default(),
-        &mut log,
-    )
-    .unwrap();
+    let end =
+        integrate::<Dop853<2>, _, _, 2, 1>(&Observe, 0.0, [1.0, 0.0], 10.0, &Settings::default(), &mut log).unwrap();
     let times: Vec<f64> = log.0.iter().map(|e| e.t).collect();
     assert!(matches!(end, PhaseEnd::TimeLimit { t, .. } if t == 10.0));
     let expect = [0.5 * PI, 1.5 * PI, 2.5 * PI];
@@ -144,12 +125,7 @@ fn two_crossings_inside_one_step_are_both_found() {
             [GuardSpec::observe(Direction::Either)]
         }
     }
-    let s = Settings {
-        h_initial: Some(0.4),
-        h_max: 0.4,
-        guard_samples: 16,
-        ..Settings::default()
-    };
+    let s = Settings { h_initial: Some(0.4), h_max: 0.4, guard_samples: 16, ..Settings::default() };
     let mut log = EventLog::default();
     integrate::<Dop853<1>, _, _, 1, 1>(&Fast, 0.0, [0.0], 0.4, &s, &mut log).unwrap();
     let times: Vec<f64> = log.0.iter().map(|e| e.t).collect();
@@ -172,14 +148,7 @@ fn finite_time_blow_up_is_a_typed_error() {
             []
         }
     }
-    let r = integrate::<Dop853<1>, _, _, 1, 0>(
-        &Blow,
-        0.0,
-        [1.0],
-        2.0,
-        &Settings::default(),
-        &mut NoObserver,
-    );
+    let r = integrate::<Dop853<1>, _, _, 1, 0>(&Blow, 0.0, [1.0], 2.0, &Settings::default(), &mut NoObserver);
     assert!(
         matches!(
             r,
@@ -206,11 +175,7 @@ fn chattering_is_detected() {
             [GuardSpec::observe(Direction::Either)]
         }
     }
-    let s = Settings {
-        h_max: 1e-10,
-        guard_samples: 4,
-        ..Settings::default()
-    };
+    let s = Settings { h_max: 1e-10, guard_samples: 4, ..Settings::default() };
     let r = integrate::<Dop853<1>, _, _, 1, 1>(&Zeno, 0.0, [0.0], 1e-3, &s, &mut NoObserver);
     assert!(matches!(r, Err(EngineError::Chattering { .. })), "{r:?}");
 }

@@ -16,8 +16,7 @@
 
 use super::angular_law::AngularLaw;
 use super::{
-    sample_closed_form, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples,
-    T_STANCE_MAX,
+    sample_closed_form, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX,
 };
 use crate::hybrid::{root::brent, Settings};
 
@@ -49,17 +48,11 @@ impl ActiveStance {
         }
         let a = (2.0 * rd * thd - th.sin()) / den;
         if a == 0.0 {
-            return Err(Fall::SingularControl {
-                why: "active SLIP: A = 0 makes r(theta) degenerate",
-            });
+            return Err(Fall::SingularControl { why: "active SLIP: A = 0 makes r(theta) degenerate" });
         }
         let law = AngularLaw::through(th, thd, a, 0.0);
         let s_td = -thd;
-        Ok(Self {
-            leg,
-            law,
-            kk: s_td.sqrt() * (1.0 + 1.0 / (a * s_td)),
-        })
+        Ok(Self { leg, law, kk: s_td.sqrt() * (1.0 + 1.0 / (a * s_td)) })
     }
 
     /// r(theta) on the enforced law.
@@ -127,9 +120,7 @@ impl Stance for ActiveSlip {
         while g(hi) > 0.0 {
             hi *= 2.0;
             if hi > T_STANCE_MAX {
-                return Err(Fall::NoLiftoff {
-                    t_max: T_STANCE_MAX,
-                });
+                return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX });
             }
         }
         let t_lo = brent(g, 0.0, hi, g(0.0), g(hi), 1e-15).ok_or(Fall::StanceReversed)?;
@@ -146,18 +137,10 @@ impl Stance for ActiveSlip {
         if let Some(out) = samples {
             sample_closed_form(out, t_lo, |t| {
                 let x = st.state(t);
-                StanceSample {
-                    t,
-                    x,
-                    torque: 0.0,
-                    dr_act: st.dr_act(&x),
-                }
+                StanceSample { t, x, torque: 0.0, dr_act: st.dr_act(&x) }
             });
         }
         // Symmetric liftoff at theta = -theta_td, where r(theta) = 1 again.
-        Ok(Liftoff {
-            t: t_lo,
-            x: st.state(t_lo),
-        })
+        Ok(Liftoff { t: t_lo, x: st.state(t_lo) })
     }
 }

@@ -30,17 +30,7 @@ impl AngularLaw {
         let b1 = thetadot_td - b0 * (theta_td + c1).cos(); // eq. 23
         let (a, b) = (0.5 * (b0 + b1), 0.5 * (b1 - b0));
         let lam = a * b;
-        Self {
-            b0,
-            b1,
-            c1,
-            theta_td,
-            a,
-            b,
-            u0: (0.5 * (theta_td + c1)).tan(),
-            lam,
-            w: lam.abs().sqrt(),
-        }
+        Self { b0, b1, c1, theta_td, a, b, u0: (0.5 * (theta_td + c1)).tan(), lam, w: lam.abs().sqrt() }
     }
 
     pub fn thetadot_at(&self, theta: f64) -> f64 {
@@ -75,9 +65,7 @@ impl AngularLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hybrid::{
-        dop853::Dop853, integrate, GuardSpec, NoObserver, Phase, PhaseEnd, Settings,
-    };
+    use crate::hybrid::{dop853::Dop853, integrate, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
 
     struct Law(AngularLaw);
     impl Phase<1, 0> for Law {
@@ -94,16 +82,7 @@ mod tests {
 
     fn integrated(law: AngularLaw, t: f64) -> f64 {
         let s = Settings::with_tolerance(1e-13, 1e-14);
-        match integrate::<Dop853<1>, _, _, 1, 0>(
-            &Law(law),
-            0.0,
-            [law.theta_td],
-            t,
-            &s,
-            &mut NoObserver,
-        )
-        .unwrap()
-        {
+        match integrate::<Dop853<1>, _, _, 1, 0>(&Law(law), 0.0, [law.theta_td], t, &s, &mut NoObserver).unwrap() {
             PhaseEnd::TimeLimit { x, .. } => x[0],
             _ => unreachable!(),
         }
@@ -112,12 +91,7 @@ mod tests {
     #[test]
     fn exact_flow_matches_integration_in_all_three_regimes() {
         // B0^2 > B1^2 (tanh), B0^2 < B1^2 (tan), and the C1 != 0 case.
-        for (b0, c1, thd) in [
-            (-3.0, 0.0, -1.2),
-            (0.4, 0.0, -2.0),
-            (-2.0, 0.15, -1.5),
-            (1.0, -0.1, -0.8),
-        ] {
+        for (b0, c1, thd) in [(-3.0, 0.0, -1.2), (0.4, 0.0, -2.0), (-2.0, 0.15, -1.5), (1.0, -0.1, -0.8)] {
             let law = AngularLaw::through(0.4, thd, b0, c1);
             for t in [0.05, 0.2, 0.45] {
                 let (a, b) = (law.theta(t), integrated(law, t));
@@ -139,11 +113,7 @@ mod tests {
             let arg = (b2 * thd / (b2 * t / 2.0).tanh() + 2.0 * rd * thd - th.sin()) / (thd * thd);
             let acot = (1.0 / arg).atan(); // principal branch on (-pi/2, pi/2)
             let eq27 = th + 2.0 * acot;
-            assert!(
-                (eq27 - law.theta(t)).abs() < 1e-13,
-                "t {t}: {eq27} vs {}",
-                law.theta(t)
-            );
+            assert!((eq27 - law.theta(t)).abs() < 1e-13, "t {t}: {eq27} vs {}", law.theta(t));
         }
     }
 }

@@ -36,24 +36,14 @@ pub fn to_polar(b: &Cartesian, y_toe: f64, z_toe: f64) -> Polar {
     let r = dy.hypot(dz);
     let th = dy.atan2(dz);
     let (s, c) = th.sin_cos();
-    [
-        r,
-        th,
-        -b.ydot * s + b.zdot * c,
-        -(b.ydot * c + b.zdot * s) / r,
-    ]
+    [r, th, -b.ydot * s + b.zdot * c, -(b.ydot * c + b.zdot * s) / r]
 }
 
 /// R_lo: body state from the polar state about the toe at (y_toe, z_toe).
 pub fn to_cartesian(x: &Polar, y_toe: f64, z_toe: f64) -> Cartesian {
     let [r, th, rd, thd] = *x;
     let (s, c) = th.sin_cos();
-    Cartesian {
-        y: y_toe - r * s,
-        z: z_toe + r * c,
-        ydot: -rd * s - r * c * thd,
-        zdot: rd * c - r * s * thd,
-    }
+    Cartesian { y: y_toe - r * s, z: z_toe + r * c, ydot: -rd * s - r * c * thd, zdot: rd * c - r * s * thd }
 }
 
 #[cfg(test)]
@@ -62,20 +52,10 @@ mod tests {
 
     #[test]
     fn resets_are_inverse_of_each_other() {
-        let b = Cartesian {
-            y: 0.3,
-            z: 0.95,
-            ydot: 1.7,
-            zdot: -0.8,
-        };
+        let b = Cartesian { y: 0.3, z: 0.95, ydot: 1.7, zdot: -0.8 };
         let x = to_polar(&b, 0.6, 0.1);
         let back = to_cartesian(&x, 0.6, 0.1);
-        for (a, c) in [
-            (b.y, back.y),
-            (b.z, back.z),
-            (b.ydot, back.ydot),
-            (b.zdot, back.zdot),
-        ] {
+        for (a, c) in [(b.y, back.y), (b.z, back.z), (b.ydot, back.ydot), (b.zdot, back.zdot)] {
             assert!((a - c).abs() < 1e-14);
         }
         // toe ahead of the hip: theta > 0
@@ -87,12 +67,7 @@ mod tests {
 
     #[test]
     fn ballistic_conserves_energy_and_reaches_apex() {
-        let b = Cartesian {
-            y: 0.0,
-            z: 1.0,
-            ydot: 2.0,
-            zdot: 1.5,
-        };
+        let b = Cartesian { y: 0.0, z: 1.0, ydot: 2.0, zdot: 1.5 };
         let apex = b.ballistic(1.5);
         assert!(apex.zdot.abs() < 1e-15);
         assert!((apex.z - (1.0 + 1.5 * 1.5 / 2.0)).abs() < 1e-15);

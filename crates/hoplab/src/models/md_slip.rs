@@ -15,8 +15,8 @@
 
 use super::angular_law::AngularLaw;
 use super::{
-    sample_closed_form, stance_fall, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample,
-    StanceSamples, T_STANCE_MAX,
+    sample_closed_form, stance_fall, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples,
+    T_STANCE_MAX,
 };
 use crate::hybrid::{root::brent, Settings};
 
@@ -51,15 +51,7 @@ impl MdStance {
             });
         }
         let b0 = (2.0 * rd * thd - th.sin()) / den; // eq. 22
-        Ok(Self {
-            k,
-            c: leg.c,
-            w,
-            a0,
-            a1,
-            c0: control.c0,
-            angular: AngularLaw::through(th, thd, b0, control.c1),
-        })
+        Ok(Self { k, c: leg.c, w, a0, a1, c0: control.c0, angular: AngularLaw::through(th, thd, b0, control.c1) })
     }
 
     /// Polar state at time t after touchdown (eqs. 17, 19, 20, 24/27).
@@ -90,19 +82,12 @@ impl MdStance {
     /// Hip torque, eq. 21 (corrected: 2 r rdot thetadot).
     pub fn torque(&self, x: &Polar) -> f64 {
         let [r, th, rd, thd] = *x;
-        2.0 * r * rd * thd
-            - r * th.sin()
-            - self.angular.b0 * r * r * (th + self.angular.c1).sin() * thd
+        2.0 * r * rd * thd - r * th.sin() - self.angular.b0 * r * r * (th + self.angular.c1).sin() * thd
     }
 
     fn sample(&self, t: f64) -> StanceSample {
         let x = self.state(t);
-        StanceSample {
-            t,
-            x,
-            torque: self.torque(&x),
-            dr_act: self.dr_act(t, &x),
-        }
+        StanceSample { t, x, torque: self.torque(&x), dr_act: self.dr_act(t, &x) }
     }
 
     /// First liftoff time (eq. 33), or a fall.
@@ -114,15 +99,11 @@ impl MdStance {
         loop {
             let t_next = t + dt;
             if t_next > T_STANCE_MAX {
-                return Err(Fall::NoLiftoff {
-                    t_max: T_STANCE_MAX,
-                });
+                return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX });
             }
             let x = self.state(t_next);
             if !x.iter().all(|v| v.is_finite()) {
-                return Err(Fall::SingularControl {
-                    why: "MD-SLIP: the closed form left its domain",
-                });
+                return Err(Fall::SingularControl { why: "MD-SLIP: the closed form left its domain" });
             }
             if x[0] * x[1].cos() <= 0.0 || x[0] <= 0.0 {
                 return Err(stance_fall(&x));
@@ -137,11 +118,8 @@ impl MdStance {
                 }
                 loaded = f_next > 0.0;
             } else if f_next <= 0.0 {
-                return brent(|s| self.leg_force(s), t, t_next, f, f_next, 1e-14).ok_or(
-                    Fall::SingularControl {
-                        why: "MD-SLIP: liftoff root not bracketed",
-                    },
-                );
+                return brent(|s| self.leg_force(s), t, t_next, f, f_next, 1e-14)
+                    .ok_or(Fall::SingularControl { why: "MD-SLIP: liftoff root not bracketed" });
             }
             t = t_next;
             f = f_next;
@@ -165,10 +143,7 @@ impl Stance for MdSlip {
         if let Some(out) = samples {
             sample_closed_form(out, t_lo, |t| st.sample(t));
         }
-        Ok(Liftoff {
-            t: t_lo,
-            x: st.state(t_lo),
-        })
+        Ok(Liftoff { t: t_lo, x: st.state(t_lo) })
     }
 }
 
@@ -176,14 +151,7 @@ impl Stance for MdSlip {
 /// which theta = 0 (eq. 35, from the exact flow); a symmetric periodic gait has t_b = t_theta0
 /// and stance time 2 t_b (eq. 36).
 pub fn symmetric_times(leg: Leg, x_td: &Polar) -> Result<(f64, f64), Fall> {
-    let st = MdStance::new(
-        leg,
-        x_td,
-        &Control {
-            theta_td: x_td[1],
-            ..Control::default()
-        },
-    )?;
+    let st = MdStance::new(leg, x_td, &Control { theta_td: x_td[1], ..Control::default() })?;
     let (a0, a1) = (st.a0, st.a1);
     let t_b = (std::f64::consts::PI - (a0 / a0.hypot(a1)).acos()) / st.w; // eq. 34
                                                                           // theta(t) is monotone (thetadot < 0): bracket its zero.
@@ -192,9 +160,7 @@ pub fn symmetric_times(leg: Leg, x_td: &Polar) -> Result<(f64, f64), Fall> {
     while th(hi) > 0.0 {
         hi *= 2.0;
         if hi > T_STANCE_MAX {
-            return Err(Fall::NoLiftoff {
-                t_max: T_STANCE_MAX,
-            });
+            return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX });
         }
     }
     let t_th0 = brent(th, 0.0, hi, th(0.0), th(hi), 1e-15).ok_or(Fall::StanceReversed)?;

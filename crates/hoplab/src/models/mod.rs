@@ -40,10 +40,7 @@ pub struct Control {
 
 impl Control {
     pub fn slip(theta_td: f64) -> Self {
-        Self {
-            theta_td,
-            ..Self::default()
-        }
+        Self { theta_td, ..Self::default() }
     }
     pub fn validate(&self) -> Result<(), ParamError> {
         crate::params::finite("theta", self.theta_td)?;
@@ -70,10 +67,7 @@ pub struct Leg {
 
 impl Leg {
     pub fn new(k: f64, c: f64) -> Result<Self, ParamError> {
-        Ok(Self {
-            k: positive("k", k)?,
-            c: non_negative("c", c)?,
-        })
+        Ok(Self { k: positive("k", k)?, c: non_negative("c", c)? })
     }
 }
 
@@ -192,13 +186,8 @@ pub enum ModelKind {
 }
 
 impl ModelKind {
-    pub const ALL: [ModelKind; 5] = [
-        ModelKind::Slip,
-        ModelKind::DissipativeSlip,
-        ModelKind::ActiveSlip,
-        ModelKind::TdSlip,
-        ModelKind::MdSlip,
-    ];
+    pub const ALL: [ModelKind; 5] =
+        [ModelKind::Slip, ModelKind::DissipativeSlip, ModelKind::ActiveSlip, ModelKind::TdSlip, ModelKind::MdSlip];
     pub fn name(&self) -> &'static str {
         match self {
             ModelKind::Slip => "slip",
@@ -218,13 +207,21 @@ impl Model {
         Ok(match kind {
             ModelKind::Slip => {
                 if c != 0.0 {
-                    return Err(ParamError::new("c", c, "the conservative SLIP has no damping: use --c 0, or --model dissipative-slip"));
+                    return Err(ParamError::new(
+                        "c",
+                        c,
+                        "the conservative SLIP has no damping: use --c 0, or --model dissipative-slip",
+                    ));
                 }
                 Model::Slip(Slip { leg })
             }
             ModelKind::DissipativeSlip => {
                 if c == 0.0 {
-                    return Err(ParamError::new("c", c, "the dissipative SLIP needs damping c > 0 (paper 2 uses 0.96); use --model slip for c = 0"));
+                    return Err(ParamError::new(
+                        "c",
+                        c,
+                        "the dissipative SLIP needs damping c > 0 (paper 2 uses 0.96); use --model slip for c = 0",
+                    ));
                 }
                 Model::Slip(Slip { leg })
             }
@@ -278,11 +275,7 @@ pub(crate) fn stance_fall(x: &Polar) -> Fall {
 }
 
 /// Samples a closed-form stance every `dt` up to `t_end` (inclusive of the end point).
-pub(crate) fn sample_closed_form(
-    out: &mut StanceSamples,
-    t_end: f64,
-    eval: impl Fn(f64) -> StanceSample,
-) {
+pub(crate) fn sample_closed_form(out: &mut StanceSamples, t_end: f64, eval: impl Fn(f64) -> StanceSample) {
     if out.dt > 0.0 {
         let mut n = 0;
         while (n as f64) * out.dt < t_end {

@@ -13,12 +13,9 @@
 //! through zero (for c = 0: r = 1 with rdot > 0); a fall when the body reaches the toe's height.
 
 use super::flight::{to_cartesian, to_polar, Cartesian};
-use super::{
-    Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX,
-};
+use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
 use crate::hybrid::{
-    dop853::Dop853, integrate, Dense, Direction, GuardSpec, NoObserver, OnStep, Phase, PhaseEnd,
-    Settings,
+    dop853::Dop853, integrate, Dense, Direction, GuardSpec, NoObserver, OnStep, Phase, PhaseEnd, Settings,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,22 +50,14 @@ impl<F: Fn(f64) -> f64> Phase<4, 2> for SlipStance<F> {
         let (f, inv_r) = self.leg_force(x);
         let radial = f * inv_r;
         let tangential = (self.torque)(t) * inv_r * inv_r;
-        [
-            x[2],
-            x[3],
-            radial * x[0] - tangential * x[1],
-            radial * x[1] + tangential * x[0] - 1.0,
-        ]
+        [x[2], x[3], radial * x[0] - tangential * x[1], radial * x[1] + tangential * x[0] - 1.0]
     }
     #[inline]
     fn guards(&self, _t: f64, x: &[f64; 4]) -> [f64; 2] {
         [self.leg_force(x).0, x[1]]
     }
     fn guard_specs(&self) -> [GuardSpec; 2] {
-        [
-            GuardSpec::terminal(Direction::Falling),
-            GuardSpec::terminal(Direction::Falling),
-        ]
+        [GuardSpec::terminal(Direction::Falling), GuardSpec::terminal(Direction::Falling)]
     }
 }
 
@@ -78,16 +67,7 @@ fn cartesian(x: &Polar) -> [f64; 4] {
 }
 
 fn polar(x: &[f64; 4]) -> Polar {
-    to_polar(
-        &Cartesian {
-            y: x[0],
-            z: x[1],
-            ydot: x[2],
-            zdot: x[3],
-        },
-        0.0,
-        0.0,
-    )
+    to_polar(&Cartesian { y: x[0], z: x[1], ydot: x[2], zdot: x[3] }, 0.0, 0.0)
 }
 
 /// Integrates a SLIP-type stance from touchdown to liftoff.
@@ -99,61 +79,32 @@ pub(crate) fn integrate_stance<F: Fn(f64) -> f64>(
 ) -> Result<Liftoff, Fall> {
     let x0 = cartesian(&x_td);
     let end = match samples {
-        None => integrate::<Dop853<4>, _, _, 4, 2>(
-            phase,
-            0.0,
-            x0,
-            T_STANCE_MAX,
-            settings,
-            &mut NoObserver,
-        )?,
+        None => integrate::<Dop853<4>, _, _, 4, 2>(phase, 0.0, x0, T_STANCE_MAX, settings, &mut NoObserver)?,
         Some(out) => {
             let dt = out.dt;
-            let mut sample =
-                |d: &<Dop853<4> as crate::hybrid::Method<4>>::Dense, ta: f64, tb: f64| {
-                    if dt <= 0.0 {
-                        return;
-                    }
-                    let mut n = (ta / dt).ceil() as usize;
-                    while (n as f64) * dt <= tb {
-                        let t = n as f64 * dt;
-                        out.samples.push(StanceSample {
-                            t,
-                            x: polar(&d.eval(t)),
-                            torque: (phase.torque)(t),
-                            dr_act: 0.0,
-                        });
-                        n += 1;
-                    }
-                };
-            let end = integrate::<Dop853<4>, _, _, 4, 2>(
-                phase,
-                0.0,
-                x0,
-                T_STANCE_MAX,
-                settings,
-                &mut OnStep(&mut sample),
-            )?;
+            let mut sample = |d: &<Dop853<4> as crate::hybrid::Method<4>>::Dense, ta: f64, tb: f64| {
+                if dt <= 0.0 {
+                    return;
+                }
+                let mut n = (ta / dt).ceil() as usize;
+                while (n as f64) * dt <= tb {
+                    let t = n as f64 * dt;
+                    out.samples.push(StanceSample { t, x: polar(&d.eval(t)), torque: (phase.torque)(t), dr_act: 0.0 });
+                    n += 1;
+                }
+            };
+            let end =
+                integrate::<Dop853<4>, _, _, 4, 2>(phase, 0.0, x0, T_STANCE_MAX, settings, &mut OnStep(&mut sample))?;
             if let PhaseEnd::Event(e) = &end {
-                out.samples.push(StanceSample {
-                    t: e.t,
-                    x: polar(&e.x),
-                    torque: (phase.torque)(e.t),
-                    dr_act: 0.0,
-                });
+                out.samples.push(StanceSample { t: e.t, x: polar(&e.x), torque: (phase.torque)(e.t), dr_act: 0.0 });
             }
             end
         }
     };
     match end {
-        PhaseEnd::Event(e) if e.guard == LIFTOFF => Ok(Liftoff {
-            t: e.t,
-            x: polar(&e.x),
-        }),
+        PhaseEnd::Event(e) if e.guard == LIFTOFF => Ok(Liftoff { t: e.t, x: polar(&e.x) }),
         PhaseEnd::Event(e) => Err(super::stance_fall(&polar(&e.x))),
-        PhaseEnd::TimeLimit { .. } => Err(Fall::NoLiftoff {
-            t_max: T_STANCE_MAX,
-        }),
+        PhaseEnd::TimeLimit { .. } => Err(Fall::NoLiftoff { t_max: T_STANCE_MAX }),
     }
 }
 
@@ -168,11 +119,7 @@ impl Stance for Slip {
         settings: &Settings,
         samples: Option<&mut StanceSamples>,
     ) -> Result<Liftoff, Fall> {
-        let phase = SlipStance {
-            k: self.leg.k,
-            c: self.leg.c,
-            torque: |_| 0.0,
-        };
+        let phase = SlipStance { k: self.leg.k, c: self.leg.c, torque: |_| 0.0 };
         integrate_stance(&phase, x_td, settings, samples)
     }
 }

@@ -42,12 +42,7 @@ impl TdSlip {
     }
 
     /// Solves t_f = T_lo(t_f); returns t_f and the liftoff of that stance.
-    pub fn consistent_tf(
-        &self,
-        x_td: Polar,
-        tau0: f64,
-        settings: &Settings,
-    ) -> Result<(f64, Liftoff), Fall> {
+    pub fn consistent_tf(&self, x_td: Polar, tau0: f64, settings: &Settings) -> Result<(f64, Liftoff), Fall> {
         // Start from the unactuated stance time, then secant on h(t_f) = T_lo(t_f) - t_f.
         let t0 = self.liftoff_with(x_td, 0.0, 1.0, settings, None)?.t;
         let eval = |tf: f64| -> Result<(f64, Liftoff), Fall> {
@@ -66,24 +61,14 @@ impl TdSlip {
                 return Ok((b, lo));
             }
             let denom = hb - ha;
-            let next = if denom != 0.0 {
-                b - hb * (b - a) / denom
-            } else {
-                b + hb
-            };
-            let next = if next.is_finite() && next > 0.0 {
-                next
-            } else {
-                b + hb
-            };
+            let next = if denom != 0.0 { b - hb * (b - a) / denom } else { b + hb };
+            let next = if next.is_finite() && next > 0.0 { next } else { b + hb };
             a = b;
             ha = hb;
             b = next;
             (hb, lo) = eval(b)?;
         }
-        Err(Fall::SingularControl {
-            why: "TD-SLIP: t_f = liftoff time did not converge",
-        })
+        Err(Fall::SingularControl { why: "TD-SLIP: t_f = liftoff time did not converge" })
     }
 }
 
@@ -100,9 +85,7 @@ impl Stance for TdSlip {
     ) -> Result<Liftoff, Fall> {
         let thd_td = x_td[3];
         if thd_td == 0.0 {
-            return Err(Fall::SingularControl {
-                why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0",
-            });
+            return Err(Fall::SingularControl { why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0" });
         }
         let tau0 = control.alpha / thd_td;
         if tau0 == 0.0 {

@@ -8,10 +8,7 @@ use crate::models::md_slip::{symmetric_times, MdStance};
 use crate::models::{stance_energy, Leg, Model, ModelKind};
 
 fn reference() -> serde_json::Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tests/data/reference-values.json"
-    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/reference-values.json");
     serde_json::from_str(&std::fs::read_to_string(path).expect("reference values")).unwrap()
 }
 
@@ -31,19 +28,9 @@ fn slip_apex_map_matches_reference_values() {
     let mut worst = 0.0f64;
     for row in rows {
         let f = |k: &str| row[k].as_f64().unwrap();
-        let kind = if f("c") == 0.0 {
-            ModelKind::Slip
-        } else {
-            ModelKind::DissipativeSlip
-        };
+        let kind = if f("c") == 0.0 { ModelKind::Slip } else { ModelKind::DissipativeSlip };
         let model = Model::new(kind, f("k"), f("c")).unwrap();
-        let s = one(
-            &model,
-            f("za0"),
-            f("yd0"),
-            Control::slip(f("theta_td")),
-            &tight(),
-        );
+        let s = one(&model, f("za0"), f("yd0"), Control::slip(f("theta_td")), &tight());
         let status = match &s.next {
             Ok(_) => "ok",
             Err(fall) => fall.code(),
@@ -127,15 +114,8 @@ fn dissipative_slip_loses_exactly_the_damper_work() {
     let s = one(&model, 1.5, 1.5, Control::slip(0.4), &tight());
     let td = s.touchdown.unwrap();
     let x0 = [td.r, td.theta, td.rdot, td.thetadot, 0.0];
-    let end = integrate::<Dop853<5>, _, _, 5, 1>(
-        &Dissipation { k, c },
-        0.0,
-        x0,
-        20.0,
-        &tight(),
-        &mut NoObserver,
-    )
-    .unwrap();
+    let end =
+        integrate::<Dop853<5>, _, _, 5, 1>(&Dissipation { k, c }, 0.0, x0, 20.0, &tight(), &mut NoObserver).unwrap();
     let PhaseEnd::Event(e) = end else { panic!() };
     let lost = s.start.energy() - s.next.unwrap().energy();
     // At liftoff k (1 - r) = c rdot > 0: the massless leg leaves with its spring still
@@ -143,42 +123,29 @@ fn dissipative_slip_loses_exactly_the_damper_work() {
     let r_lo = s.liftoff.unwrap().r;
     assert!(r_lo < 1.0);
     let spring = 0.5 * k * (1.0 - r_lo).powi(2);
-    assert!(
-        (lost - e.x[4] - spring).abs() < 1e-10,
-        "lost {lost} vs damper {} + spring {spring}",
-        e.x[4]
-    );
+    assert!((lost - e.x[4] - spring).abs() < 1e-10, "lost {lost} vs damper {} + spring {spring}", e.x[4]);
 }
 
 #[test]
 fn event_times_agree_with_a_1e_13_tolerance_run() {
-    let model = Model::new(ModelKind::DissipativeSlip, 36.0, 0.96).unwrap();
-    for (z, vy, th) in [(1.1, 0.5, 0.1), (1.5, 1.5, 0.4), (2.0, 3.0, 0.4)] {
-        let loose = one(
-            &model,
-            z,
-            vy,
-            Control::slip(th),
-            &Settings::with_tolerance(1e-10, 1e-10),
-        );
-        let fine = one(
-            &model,
-            z,
-            vy,
-            Control::slip(th),
-            &Settings::with_tolerance(1e-13, 1e-14),
-        );
-        for (a, b) in [
-            (loose.touchdown.unwrap().t, fine.touchdown.unwrap().t),
-            (loose.liftoff.unwrap().t, fine.liftoff.unwrap().t),
-        ] {
-            assert!(
-                (a - b).abs() <= 1e-10,
-                "z {z} vy {vy}: {a} vs {b}, {:e}",
-                (a - b).abs()
-            );
+    let mut worst = 0.0f64;
+    for (kind, c) in [(ModelKind::Slip, 0.0), (ModelKind::DissipativeSlip, 0.96), (ModelKind::TdSlip, 0.96)] {
+        let model = Model::new(kind, 36.0, c).unwrap();
+        let alpha = if kind == ModelKind::TdSlip { 0.3 } else { 0.0 };
+        for (z, vy, th) in [(1.1, 0.5, 0.1), (1.5, 1.5, 0.4), (2.0, 3.0, 0.4), (1.02, 2.3, 0.4349372362269446)] {
+            let control = Control { theta_td: th, alpha, ..Control::default() };
+            let loose = one(&model, z, vy, control, &Settings::with_tolerance(1e-10, 1e-10));
+            let fine = one(&model, z, vy, control, &Settings::with_tolerance(1e-13, 1e-14));
+            for (a, b) in [
+                (loose.touchdown.unwrap().t, fine.touchdown.unwrap().t),
+                (loose.liftoff.unwrap().t, fine.liftoff.unwrap().t),
+            ] {
+                assert!((a - b).abs() <= 1e-10, "{kind:?} z {z} vy {vy}: {a} vs {b}, {:e}", (a - b).abs());
+                worst = worst.max((a - b).abs());
+            }
         }
     }
+    eprintln!("event times at rtol 1e-10 vs 1e-13: worst difference {worst:.2e}");
 }
 
 /// MD-SLIP stance by numerical integration of eqs. 11-12 under laws 13 and 21.
@@ -219,17 +186,15 @@ fn max_md_difference(control: Control, z: f64, vy: f64) -> f64 {
         td.polar(),
         t_lo,
         &Settings::with_tolerance(1e-13, 1e-14),
-        &mut OnStep(
-            |d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
-                for j in 0..=4 {
-                    let t = ta + (tb - ta) * j as f64 / 4.0;
-                    let (a, b) = (crate::hybrid::Dense::eval(d, t), st.state(t));
-                    for i in 0..4 {
-                        worst = worst.max((a[i] - b[i]).abs());
-                    }
+        &mut OnStep(|d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
+            for j in 0..=4 {
+                let t = ta + (tb - ta) * j as f64 / 4.0;
+                let (a, b) = (crate::hybrid::Dense::eval(d, t), st.state(t));
+                for i in 0..4 {
+                    worst = worst.max((a[i] - b[i]).abs());
                 }
-            },
-        ),
+            }
+        }),
     )
     .unwrap();
     worst
@@ -237,24 +202,8 @@ fn max_md_difference(control: Control, z: f64, vy: f64) -> f64 {
 
 #[test]
 fn md_slip_closed_form_matches_integration_of_eqs_11_12() {
-    let sym = max_md_difference(
-        Control {
-            theta_td: 0.49531462848264696,
-            ..Control::default()
-        },
-        1.02,
-        2.3,
-    );
-    let asym = max_md_difference(
-        Control {
-            theta_td: 0.45,
-            c0: 0.3,
-            c1: -0.1,
-            alpha: 0.0,
-        },
-        1.3,
-        1.8,
-    );
+    let sym = max_md_difference(Control { theta_td: 0.49531462848264696, ..Control::default() }, 1.02, 2.3);
+    let asym = max_md_difference(Control { theta_td: 0.45, c0: 0.3, c1: -0.1, alpha: 0.0 }, 1.3, 1.8);
     eprintln!("MD-SLIP closed form vs integration: symmetric {sym:.2e}, asymmetric {asym:.2e}");
     assert!(sym <= 1e-9 && asym <= 1e-9, "{sym:e} {asym:e}");
 }
@@ -265,25 +214,12 @@ fn md_slip_symmetric_fixed_point_matches_reference() {
     let row = &refv["md_slip_symmetric_fixed_points"]["rows"][0];
     let f = |k: &str| row[k].as_f64().unwrap();
     let model = Model::new(ModelKind::MdSlip, f("k"), 0.96).unwrap();
-    let s = one(
-        &model,
-        f("za"),
-        f("yd"),
-        Control {
-            theta_td: f("theta_td"),
-            ..Control::default()
-        },
-        &tight(),
-    );
+    let s = one(&model, f("za"), f("yd"), Control { theta_td: f("theta_td"), ..Control::default() }, &tight());
     let a = s.next.as_ref().unwrap();
-    assert!(
-        (a.z - f("za")).abs() < 1e-9 && (a.vy - f("yd")).abs() < 1e-9,
-        "{a:?}"
-    );
+    assert!((a.z - f("za")).abs() < 1e-9 && (a.vy - f("yd")).abs() < 1e-9, "{a:?}");
     assert!((s.stance_time().unwrap() - f("t_stance")).abs() < 1e-9);
     // eq. 36: t_b = t_theta0 = t_s / 2 at the symmetric fixed point.
-    let (t_b, t_th0) =
-        symmetric_times(Leg::new(36.0, 0.96).unwrap(), &s.touchdown.unwrap().polar()).unwrap();
+    let (t_b, t_th0) = symmetric_times(Leg::new(36.0, 0.96).unwrap(), &s.touchdown.unwrap().polar()).unwrap();
     assert!((t_b - t_th0).abs() < 1e-9 && (2.0 * t_b - f("t_stance")).abs() < 1e-9);
     // Symmetric: liftoff angle mirrors touchdown.
     assert!((s.liftoff.unwrap().theta + f("theta_td")).abs() < 1e-9);
@@ -296,24 +232,14 @@ fn md_slip_damping_cancels() {
         &Model::new(ModelKind::MdSlip, 36.0, 0.0).unwrap(),
         1.3,
         1.8,
-        Control {
-            theta_td: 0.45,
-            c0: 0.3,
-            c1: -0.1,
-            alpha: 0.0,
-        },
+        Control { theta_td: 0.45, c0: 0.3, c1: -0.1, alpha: 0.0 },
         &tight(),
     );
     let b = one(
         &Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap(),
         1.3,
         1.8,
-        Control {
-            theta_td: 0.45,
-            c0: 0.3,
-            c1: -0.1,
-            alpha: 0.0,
-        },
+        Control { theta_td: 0.45, c0: 0.3, c1: -0.1, alpha: 0.0 },
         &tight(),
     );
     assert_eq!(a.next.unwrap(), b.next.unwrap());
@@ -348,10 +274,7 @@ fn active_slip_closed_form_matches_integration_and_map_is_identity() {
     let s = one(&model, 1.3, 1.5, Control::slip(0.35), &tight());
     let a = s.next.as_ref().unwrap();
     // Sect. 4.1: the active SLIP enforces a symmetric gait, so its apex map is the identity.
-    assert!(
-        (a.z - 1.3).abs() < 1e-12 && (a.vy - 1.5).abs() < 1e-12,
-        "{a:?}"
-    );
+    assert!((a.z - 1.3).abs() < 1e-12 && (a.vy - 1.5).abs() < 1e-12, "{a:?}");
     let td = s.touchdown.unwrap();
     let st = ActiveStance::new(leg, &td.polar()).unwrap();
     let t_lo = s.stance_time().unwrap();
@@ -362,17 +285,15 @@ fn active_slip_closed_form_matches_integration_and_map_is_identity() {
         td.polar(),
         t_lo,
         &Settings::with_tolerance(1e-13, 1e-14),
-        &mut OnStep(
-            |d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
-                for j in 0..=4 {
-                    let t = ta + (tb - ta) * j as f64 / 4.0;
-                    let (x, y) = (crate::hybrid::Dense::eval(d, t), st.state(t));
-                    for i in 0..4 {
-                        worst = worst.max((x[i] - y[i]).abs());
-                    }
+        &mut OnStep(|d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
+            for j in 0..=4 {
+                let t = ta + (tb - ta) * j as f64 / 4.0;
+                let (x, y) = (crate::hybrid::Dense::eval(d, t), st.state(t));
+                for i in 0..4 {
+                    worst = worst.max((x[i] - y[i]).abs());
                 }
-            },
-        ),
+            }
+        }),
     )
     .unwrap();
     eprintln!("active SLIP closed form vs integration: {worst:.2e}");
@@ -383,10 +304,7 @@ fn active_slip_closed_form_matches_integration_and_map_is_identity() {
 fn td_slip_torque_vanishes_at_liftoff_and_alpha_zero_is_dissipative_slip() {
     let td_model = Model::new(ModelKind::TdSlip, 36.0, 0.96).unwrap();
     let dslip = Model::new(ModelKind::DissipativeSlip, 36.0, 0.96).unwrap();
-    let c0 = Control {
-        theta_td: 0.4,
-        ..Control::default()
-    };
+    let c0 = Control { theta_td: 0.4, ..Control::default() };
     let a = one(&td_model, 1.5, 1.5, c0, &tight()).next.unwrap();
     let b = one(&dslip, 1.5, 1.5, c0, &tight()).next.unwrap();
     assert_eq!(a, b);
@@ -395,9 +313,7 @@ fn td_slip_torque_vanishes_at_liftoff_and_alpha_zero_is_dissipative_slip() {
     let s = one(&td_model, 1.5, 1.5, ca, &tight());
     assert!(s.next.as_ref().unwrap().energy() > b.energy());
     // t_f equals the stance's own liftoff time.
-    let crate::models::Model::TdSlip(m) = td_model else {
-        unreachable!()
-    };
+    let crate::models::Model::TdSlip(m) = td_model else { unreachable!() };
     let x_td = s.touchdown.unwrap().polar();
     let (tf, _) = m.consistent_tf(x_td, 0.5 / x_td[3], &tight()).unwrap();
     assert!((tf - s.stance_time().unwrap()).abs() < 1e-11);
@@ -406,29 +322,14 @@ fn td_slip_torque_vanishes_at_liftoff_and_alpha_zero_is_dissipative_slip() {
 #[test]
 fn falls_are_typed() {
     let slip = Model::new(ModelKind::Slip, 36.0, 0.0).unwrap();
-    assert_eq!(
-        one(&slip, 0.9, 1.0, Control::slip(0.2), &tight()).next,
-        Err(Fall::NoTouchdown)
-    );
-    assert_eq!(
-        one(&slip, 1.1, 3.0, Control::slip(0.1), &tight()).next,
-        Err(Fall::NoAscent)
-    );
-    assert_eq!(
-        one(&slip, 1.1, 0.5, Control::slip(0.4), &tight()).next,
-        Err(Fall::Backward)
-    );
+    assert_eq!(one(&slip, 0.9, 1.0, Control::slip(0.2), &tight()).next, Err(Fall::NoTouchdown));
+    assert_eq!(one(&slip, 1.1, 3.0, Control::slip(0.1), &tight()).next, Err(Fall::NoAscent));
+    assert_eq!(one(&slip, 1.1, 0.5, Control::slip(0.4), &tight()).next, Err(Fall::Backward));
     // Very soft leg: hopping in place the body reaches the ground; running, the leg is
     // swept past the horizontal first.
     let soft = Model::new(ModelKind::Slip, 2.0, 0.0).unwrap();
-    assert_eq!(
-        one(&soft, 1.5, 0.0, Control::slip(0.0), &tight()).next,
-        Err(Fall::FallGround)
-    );
-    assert_eq!(
-        one(&soft, 1.5, 1.0, Control::slip(0.3), &tight()).next,
-        Err(Fall::LegPastHorizontal)
-    );
+    assert_eq!(one(&soft, 1.5, 0.0, Control::slip(0.0), &tight()).next, Err(Fall::FallGround));
+    assert_eq!(one(&soft, 1.5, 1.0, Control::slip(0.3), &tight()).next, Err(Fall::LegPastHorizontal));
 }
 
 /// The paper's polar stance equations 5-6, as printed (with the liftoff guard).
@@ -439,12 +340,7 @@ struct PolarSlip {
 impl Phase<4, 1> for PolarSlip {
     fn derivative(&self, _t: f64, x: &[f64; 4]) -> [f64; 4] {
         let [r, th, rd, thd] = *x;
-        [
-            rd,
-            thd,
-            r * thd * thd + self.k * (1.0 - r) - th.cos() - self.c * rd,
-            (th.sin() - 2.0 * rd * thd) / r,
-        ]
+        [rd, thd, r * thd * thd + self.k * (1.0 - r) - th.cos() - self.c * rd, (th.sin() - 2.0 * rd * thd) / r]
     }
     fn guards(&self, _t: f64, x: &[f64; 4]) -> [f64; 1] {
         [self.k * (1.0 - x[0]) - self.c * x[2]]
@@ -456,23 +352,9 @@ impl Phase<4, 1> for PolarSlip {
 
 #[test]
 fn cartesian_stance_agrees_with_the_polar_equations_5_6() {
-    for (c, z, vy, th) in [
-        (0.0, 1.1, 0.5, 0.1),
-        (0.96, 1.5, 1.5, 0.4),
-        (0.96, 2.0, 3.0, 0.4),
-    ] {
-        let kind = if c == 0.0 {
-            ModelKind::Slip
-        } else {
-            ModelKind::DissipativeSlip
-        };
-        let s = one(
-            &Model::new(kind, 36.0, c).unwrap(),
-            z,
-            vy,
-            Control::slip(th),
-            &tight(),
-        );
+    for (c, z, vy, th) in [(0.0, 1.1, 0.5, 0.1), (0.96, 1.5, 1.5, 0.4), (0.96, 2.0, 3.0, 0.4)] {
+        let kind = if c == 0.0 { ModelKind::Slip } else { ModelKind::DissipativeSlip };
+        let s = one(&Model::new(kind, 36.0, c).unwrap(), z, vy, Control::slip(th), &tight());
         let (td, lo) = (s.touchdown.unwrap(), s.liftoff.unwrap());
         let end = integrate::<Dop853<4>, _, _, 4, 1>(
             &PolarSlip { k: 36.0, c },
@@ -484,12 +366,7 @@ fn cartesian_stance_agrees_with_the_polar_equations_5_6() {
         )
         .unwrap();
         let PhaseEnd::Event(e) = end else { panic!() };
-        assert!(
-            (e.t - (lo.t - td.t)).abs() < 1e-10,
-            "stance time {} vs {}",
-            e.t,
-            lo.t - td.t
-        );
+        assert!((e.t - (lo.t - td.t)).abs() < 1e-10, "stance time {} vs {}", e.t, lo.t - td.t);
         for (a, b) in e.x.iter().zip(lo.polar()) {
             assert!((a - b).abs() < 1e-10, "{:?} vs {:?}", e.x, lo.polar());
         }
