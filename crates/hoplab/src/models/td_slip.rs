@@ -13,7 +13,8 @@ pub struct TdSlip {
     pub leg: Leg,
 }
 
-/// Tolerance on |T_lo(t_f) - t_f|: the integrator's own accuracy, and at least 1e-14.
+/// Tolerance on |T_lo(t_f) - t_f|: the integrator's own accuracy (the torque profile, and so the
+/// stance, depends on t_f to first order), and at least 1e-14.
 fn tf_tol(settings: &Settings) -> f64 {
     settings.rtol.max(1e-14)
 }

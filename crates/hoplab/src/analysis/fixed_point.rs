@@ -1,0 +1,489 @@
+//! Periodic gaits: fixed points w* = F_a^a(w*) of the apex map (paper 2, eq. 37) on flat ground,
+//! for the control parameters each model leaves free, with their stability (eqs. 38-42).
+//!
+//! - Conservative SLIP: theta_td. Energy is conserved, so ydot_a1 = ydot* implies z_a1 = z*;
+//!   hoplab solves the ydot equation (it is defined wherever the stride reaches an apex, and the z
+//!   equation then holds to the integration error), then checks both.
+//! - TD-SLIP: theta_td and alpha. For each theta, alpha restores the apex energy (a monotone 1-D
+//!   problem); then theta solves the ydot equation.
+//! - MD-SLIP symmetric (C0 = C1 = 0): theta_td from t_b = t_theta0 (eqs. 34-36), checked against
+//!   the full map.
+//! - MD-SLIP with theta_td given: C0 and C1 by damped Newton iteration (the paper's Sect. 4.2:
+//!   "the touchdown angle is chosen appropriately by adjusting C0 and C1").
+//!
+//! One-dimensional unknowns are bracketed on a grid and refined with Brent's method, so that every
+//! fixed point in the searched range is reported; none found is a typed outcome.
+
+use super::apex_map::{stride, Apex, Stride};
+use super::stability::{apex_jacobian, classify, eigenvalues, Difference, Stability};
+use crate::ground::Flat;
+use crate::hybrid::{root::brent, Settings};
+use crate::models::md_slip::symmetric_times;
+use crate::models::{Control, Fall, Model, Polar, Stance};
+
+/// The apex state a periodic gait returns to.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Target {
+    pub z: f64,
+    pub vy: f64,
+}
+
+/// Which control parameters are solved for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Unknowns {
+    /// Conservative SLIP: theta_td.
+    Theta,
+    /// TD-SLIP: theta_td and alpha.
+    ThetaAlpha,
+    /// MD-SLIP, C0 = C1 = 0: theta_td.
+    MdSymmetric,
+    /// MD-SLIP with the given theta_td: C0 and C1.
+    MdC0C1 { theta: f64 },
+}
+
+impl Unknowns {
+    /// The natural unknowns of a model (MD-SLIP: the symmetric gait).
+    pub fn natural(model: &Model) -> Result<Self, FixedPointError> {
+        match model {
+            Model::Slip(s) if s.leg.c == 0.0 => Ok(Unknowns::Theta),
+            Model::Slip(_) => Err(FixedPointError::NoFixedPoint(
+                "the dissipative SLIP loses energy every stride and has no actuator to restore it: it has no periodic gait (use td-slip or md-slip)".into(),
+            )),
+            Model::ActiveSlip(_) => Err(FixedPointError::NoFixedPoint(
+                "the active SLIP enforces a symmetric stance: every touchdown angle is periodic and the apex-map Jacobian is the identity, so the linearization is inconclusive (paper 2, Sect. 4.1)".into(),
+            )),
+            Model::TdSlip(_) => Ok(Unknowns::ThetaAlpha),
+            Model::MdSlip(_) => Ok(Unknowns::MdSymmetric),
+        }
+    }
+}
+
+/// A periodic gait and its stability.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FixedPoint {
+    pub control: Control,
+    /// One application of the map from the target.
+    pub next: Apex,
+    /// max(|z_a1 - z*|, |ydot_a1 - ydot*|).
+    pub residual: f64,
+    pub jacobian: [[f64; 2]; 2],
+    pub stability: Stability,
+    pub stance_time: f64,
+    pub theta_lo: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FixedPointError {
+    #[error("no fixed point: {0}")]
+    NoFixedPoint(String),
+    #[error("invalid target: {0}")]
+    InvalidTarget(String),
+}
+
+/// Search settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    pub settings: Settings,
+    /// Finite-difference step of the Jacobian (paper: 1e-5).
+    pub jacobian_step: f64,
+    pub scheme: Difference,
+    /// Touchdown angles searched, and grid points for bracketing.
+    pub theta_min: f64,
+    pub theta_max: f64,
+    pub theta_samples: usize,
+    /// A fixed point is accepted when one map application returns to within this.
+    pub accept: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            settings: Settings::with_tolerance(1e-12, 1e-13),
+            jacobian_step: 1e-5,
+            scheme: Difference::Forward,
+            theta_min: 0.002,
+            theta_max: 1.0,
+            theta_samples: 96,
+            accept: 1e-9,
+        }
+    }
+}
+
+fn apex(t: &Target) -> Apex {
+    Apex { t: 0.0, y: 0.0, z: t.z, vy: t.vy }
+}
+
+fn run(model: &Model, target: &Target, control: &Control, s: &Settings) -> Stride {
+    stride(model, &Flat, apex(target), control, s, None)
+}
+
+/// Touchdown polar state on flat ground from the target apex.
+pub fn touchdown_state(target: &Target, theta: f64) -> Option<Polar> {
+    let drop = target.z - theta.cos();
+    if drop <= 0.0 {
+        return None;
+    }
+    let zd = -(2.0 * drop).sqrt();
+    let (s, c) = theta.sin_cos();
+    Some([1.0, theta, -target.vy * s + zd * c, -(target.vy * c + zd * s)])
+}
+
+/// Brackets the sign changes of `g` on a grid of `n` points over [a, b] (NaN where undefined) and
+/// refines each with Brent's method.
+fn all_roots(g: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, n: usize) -> Vec<f64> {
+    let mut roots = Vec::new();
+    let mut prev: Option<(f64, f64)> = None;
+    for i in 0..n {
+        let x = a + (b - a) * i as f64 / (n - 1) as f64;
+        let gx = g(x);
+        if !gx.is_finite() {
+            prev = None;
+            continue;
+        }
+        if let Some((xp, gp)) = prev {
+            if gp.signum() != gx.signum() || gx == 0.0 {
+                if let Some(r) = brent(&mut *g, xp, x, gp, gx, 1e-14) {
+                    if roots.last().is_none_or(|&l: &f64| (r - l).abs() > 1e-10) {
+                        roots.push(r);
+                    }
+                }
+            }
+        }
+        prev = Some((x, gx));
+    }
+    roots
+}
+
+/// Completes a candidate: one map application, residual, Jacobian and verdict.
+pub fn assess(model: &Model, target: &Target, control: Control, family: bool, o: &Options) -> Result<FixedPoint, Fall> {
+    let s = run(model, target, &control, &o.settings);
+    let next = s.next.clone()?;
+    let residual = (next.z - target.z).abs().max((next.vy - target.vy).abs());
+    let jacobian = apex_jacobian(model, target.z, target.vy, &control, &o.settings, o.jacobian_step, o.scheme)?;
+    let stability = classify(eigenvalues(&jacobian), family);
+    Ok(FixedPoint {
+        control,
+        next,
+        residual,
+        jacobian,
+        stability,
+        stance_time: s.stance_time().unwrap_or(f64::NAN),
+        theta_lo: s.liftoff.map(|l| l.theta).unwrap_or(f64::NAN),
+    })
+}
+
+/// The energy-restoring alpha of TD-SLIP for a touchdown angle (NaN when none). The apex energy
+/// is nearly linear in alpha (the torque's work is), so a secant iteration converges in a few
+/// strides, started from `guess` (the alpha of a nearby touchdown angle) or from alpha = 0;
+/// Brent's method on the bracket takes over if it does not.
+fn td_alpha(model: &Model, target: &Target, theta: f64, s: &Settings, guess: Option<f64>) -> (f64, f64) {
+    let e_star = 0.5 * target.vy * target.vy + target.z;
+    // The apex speed of the last stride run, so that the caller needs no extra stride.
+    let last_vy = std::cell::Cell::new(f64::NAN);
+    let last_alpha = std::cell::Cell::new(f64::NAN);
+    let e = |alpha: f64| -> f64 {
+        last_alpha.set(alpha);
+        match run(model, target, &Control { theta_td: theta, alpha, ..Control::default() }, s).next {
+            Ok(a) => {
+                last_vy.set(a.vy);
+                a.energy() - e_star
+            }
+            Err(_) => {
+                last_vy.set(f64::NAN);
+                f64::NAN
+            }
+        }
+    };
+    let alpha = td_alpha_root(&e, e_star, guess);
+    if alpha.is_finite() && (last_alpha.get() == alpha || e(alpha).is_finite()) && last_vy.get().is_finite() {
+        (alpha, last_vy.get())
+    } else if guess.is_some() {
+        td_alpha(model, target, theta, s, None)
+    } else {
+        (f64::NAN, f64::NAN)
+    }
+}
+
+fn td_alpha_root(e: &dyn Fn(f64) -> f64, e_star: f64, guess: Option<f64>) -> f64 {
+    let tol = 1e-13 * e_star;
+    let start = guess.filter(|g| g.is_finite() && *g > 0.0);
+    let (mut a0, mut e0) = match start {
+        Some(g) => (g, e(g)),
+        None => (0.0, e(0.0)),
+    };
+    if start.is_none() && (!e0.is_finite() || e0 > 0.0) {
+        return f64::NAN; // energy grows without torque: not a TD-SLIP gait
+    }
+    let (mut a1, mut e1) = match start {
+        Some(g) => (1.02 * g, e(1.02 * g)),
+        None => (0.25, e(0.25)),
+    };
+    // Bracket [lo, hi] with e(lo) < 0 < e(hi), kept for the fallback.
+    let (mut lo, mut e_lo, mut hi, mut e_hi) = (0.0, f64::NAN, f64::NAN, f64::NAN);
+    for (a, ea) in [(a0, e0), (a1, e1)] {
+        if ea.is_finite() && ea < 0.0 && a >= lo {
+            (lo, e_lo) = (a, ea);
+        }
+        if ea.is_finite() && ea > 0.0 && (hi.is_nan() || a < hi) {
+            (hi, e_hi) = (a, ea);
+        }
+    }
+    for _ in 0..12 {
+        if !e1.is_finite() {
+            break;
+        }
+        if e1.abs() <= tol {
+            return a1;
+        }
+        if e1 < 0.0 && a1 > lo {
+            (lo, e_lo) = (a1, e1);
+        }
+        if e1 > 0.0 && (hi.is_nan() || a1 < hi) {
+            (hi, e_hi) = (a1, e1);
+        }
+        let next = if e1 != e0 { a1 - e1 * (a1 - a0) / (e1 - e0) } else { 2.0 * a1 };
+        let next = if next.is_finite() && next >= 0.0 { next.min(4.0 * a1.max(0.25)) } else { 2.0 * a1 };
+        (a0, e0) = (a1, e1);
+        a1 = next;
+        e1 = e(a1);
+    }
+    if hi.is_finite() && e_lo.is_finite() {
+        return brent(e, lo, hi, e_lo, e_hi, 1e-14).unwrap_or(f64::NAN);
+    }
+    f64::NAN
+}
+
+/// Damped Newton iteration on two unknowns with a forward-difference Jacobian.
+pub fn newton2(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x0: [f64; 2], tol: f64) -> Option<[f64; 2]> {
+    let norm = |r: [f64; 2]| r[0].abs().max(r[1].abs());
+    let mut x = x0;
+    let mut r = f(x)?;
+    for _ in 0..40 {
+        if norm(r) <= tol {
+            return Some(x);
+        }
+        let h = 1e-7;
+        let c0 = f([x[0] + h, x[1]])?;
+        let c1 = f([x[0], x[1] + h])?;
+        let j = [[(c0[0] - r[0]) / h, (c1[0] - r[0]) / h], [(c0[1] - r[1]) / h, (c1[1] - r[1]) / h]];
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let dx = [(j[1][1] * r[0] - j[0][1] * r[1]) / det, (-j[1][0] * r[0] + j[0][0] * r[1]) / det];
+        // Halve the step until the residual decreases.
+        let mut lambda = 1.0;
+        loop {
+            let xn = [x[0] - lambda * dx[0], x[1] - lambda * dx[1]];
+            if let Some(rn) = f(xn) {
+                if norm(rn) < norm(r) {
+                    x = xn;
+                    r = rn;
+                    break;
+                }
+            }
+            lambda *= 0.5;
+            if lambda < 1e-4 {
+                return None;
+            }
+        }
+    }
+    (norm(r) <= tol).then_some(x)
+}
+
+/// All fixed points for `target` with the given unknowns, each checked to `o.accept`.
+pub fn fixed_points(
+    model: &Model,
+    target: Target,
+    unknowns: Unknowns,
+    o: &Options,
+) -> Result<Vec<FixedPoint>, FixedPointError> {
+    if !(target.z.is_finite() && target.z >= 1.0) {
+        return Err(FixedPointError::InvalidTarget(format!(
+            "z = {}: the apex height of a periodic gait must be at least the leg rest length 1",
+            target.z
+        )));
+    }
+    if !(target.vy.is_finite() && target.vy >= 0.0) {
+        return Err(FixedPointError::InvalidTarget(format!(
+            "vy = {}: the apex speed must be finite and >= 0",
+            target.vy
+        )));
+    }
+    let s = &o.settings;
+    let (candidates, family): (Vec<Control>, bool) = match unknowns {
+        Unknowns::Theta => {
+            let mut g = |th: f64| match run(model, &target, &Control::slip(th), s).next {
+                Ok(a) => a.vy - target.vy,
+                Err(_) => f64::NAN,
+            };
+            (
+                all_roots(&mut g, o.theta_min, o.theta_max, o.theta_samples).into_iter().map(Control::slip).collect(),
+                true,
+            )
+        }
+        Unknowns::MdSymmetric => {
+            let leg = model_leg(model);
+            let mut g = |th: f64| match touchdown_state(&target, th).map(|x| symmetric_times(leg, &x)) {
+                Some(Ok((t_b, t_th0))) => t_b - t_th0,
+                _ => f64::NAN,
+            };
+            (
+                all_roots(&mut g, o.theta_min, o.theta_max, o.theta_samples).into_iter().map(Control::slip).collect(),
+                true,
+            )
+        }
+        Unknowns::ThetaAlpha => {
+            // alpha of the last evaluated touchdown angle warm-starts the next one; every
+            // (theta, alpha) evaluated is kept, since Brent's roots are evaluated points.
+            let evaluated = std::cell::RefCell::new(Vec::<(f64, f64)>::new());
+            let mut g = |th: f64| {
+                let guess = evaluated.borrow().last().map(|p| p.1).filter(|a| a.is_finite());
+                let (alpha, vy1) = td_alpha(model, &target, th, s, guess);
+                evaluated.borrow_mut().push((th, alpha));
+                vy1 - target.vy
+            };
+            let roots = all_roots(&mut g, o.theta_min, o.theta_max, (o.theta_samples / 4).max(8));
+            let ev = evaluated.borrow();
+            let controls = roots
+                .into_iter()
+                .filter_map(|th| {
+                    ev.iter().find(|p| p.0 == th).map(|p| Control { theta_td: th, alpha: p.1, ..Control::default() })
+                })
+                .collect();
+            (controls, false)
+        }
+        Unknowns::MdC0C1 { theta } => {
+            let f = |c: [f64; 2]| -> Option<[f64; 2]> {
+                let a =
+                    run(model, &target, &Control { theta_td: theta, c0: c[0], c1: c[1], alpha: 0.0 }, s).next.ok()?;
+                Some([a.z - target.z, a.vy - target.vy])
+            };
+            let sol = newton2(&f, [0.0, 0.0], 0.1 * o.accept);
+            let controls: Vec<Control> =
+                sol.into_iter().map(|c| Control { theta_td: theta, c0: c[0], c1: c[1], alpha: 0.0 }).collect();
+            let family = controls.iter().all(|c| c.c0.abs() < 1e-9 && c.c1.abs() < 1e-9);
+            (controls, family)
+        }
+    };
+    let found: Vec<FixedPoint> = candidates
+        .into_iter()
+        .filter_map(|c| assess(model, &target, c, family, o).ok())
+        .filter(|fp| fp.residual <= o.accept)
+        .collect();
+    if found.is_empty() {
+        return Err(FixedPointError::NoFixedPoint(format!(
+            "no control in the searched range makes (z = {}, vy = {}) periodic",
+            target.z, target.vy
+        )));
+    }
+    Ok(found)
+}
+
+fn model_leg(model: &Model) -> crate::models::Leg {
+    model.leg()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::ModelKind;
+
+    fn reference() -> serde_json::Value {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/reference-values.json");
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn slip_fixed_points_match_reference_angles_and_eigenvalues() {
+        let refv = reference();
+        let model = Model::new(ModelKind::Slip, 36.0, 0.0).unwrap();
+        for row in refv["slip_fixed_points"]["rows"].as_array().unwrap() {
+            let f = |k: &str| row[k].as_f64().unwrap();
+            let fps =
+                fixed_points(&model, Target { z: f("za"), vy: f("yd") }, Unknowns::Theta, &Options::default()).unwrap();
+            let fp = fps
+                .iter()
+                .min_by(|a, b| {
+                    (a.control.theta_td - f("theta_td")).abs().total_cmp(&(b.control.theta_td - f("theta_td")).abs())
+                })
+                .unwrap();
+            assert!((fp.control.theta_td - f("theta_td")).abs() < 1e-9, "{row}: {:?}", fp.control);
+            assert!(fp.residual <= 1e-9);
+            let i = 1 - fp.stability.trivial.unwrap();
+            let lam = fp.stability.eigenvalues[i];
+            assert!((lam.re - f("nontrivial_eigenvalue")).abs() < 1e-4, "{row}: {lam:?}");
+            assert_eq!(fp.stability.stable, row["stable"].as_bool().unwrap());
+            // the trivial eigenvalue is 1
+            let t = fp.stability.eigenvalues[fp.stability.trivial.unwrap()];
+            assert!((t.re - 1.0).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn md_slip_symmetric_fixed_point_matches_reference() {
+        let refv = reference();
+        let row = &refv["md_slip_symmetric_fixed_points"]["rows"][0];
+        let f = |k: &str| row[k].as_f64().unwrap();
+        let model = Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap();
+        let fps = fixed_points(&model, Target { z: f("za"), vy: f("yd") }, Unknowns::MdSymmetric, &Options::default())
+            .unwrap();
+        assert_eq!(fps.len(), 1);
+        let fp = &fps[0];
+        assert!((fp.control.theta_td - f("theta_td")).abs() < 1e-9);
+        assert!(fp.residual < 1e-9);
+        let i = 1 - fp.stability.trivial.unwrap();
+        assert!((fp.stability.eigenvalues[i].re - f("nontrivial_eigenvalue")).abs() < 1e-4);
+    }
+
+    #[test]
+    fn td_slip_fixed_point_returns_to_the_target() {
+        let model = Model::new(ModelKind::TdSlip, 36.0, 0.96).unwrap();
+        let fps = fixed_points(&model, Target { z: 1.3, vy: 1.5 }, Unknowns::ThetaAlpha, &Options::default()).unwrap();
+        for fp in &fps {
+            assert!(fp.residual <= 1e-9 && fp.control.alpha > 0.0, "{fp:?}");
+            assert!(fp.stability.trivial.is_none());
+        }
+    }
+
+    #[test]
+    fn md_slip_c0_c1_for_a_given_touchdown_angle() {
+        let model = Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap();
+        let t = Target { z: 1.02, vy: 2.3 };
+        let fps = fixed_points(&model, t, Unknowns::MdC0C1 { theta: 0.52 }, &Options::default()).unwrap();
+        let fp = &fps[0];
+        assert!(fp.residual <= 1e-9);
+        assert!(fp.control.c0.abs() + fp.control.c1.abs() > 1e-6, "asymmetric: {:?}", fp.control);
+        // At the symmetric angle the solution is C0 = C1 = 0.
+        let sym =
+            fixed_points(&model, t, Unknowns::MdC0C1 { theta: 0.49531462848264696 }, &Options::default()).unwrap();
+        assert!(sym[0].control.c0.abs() < 1e-7 && sym[0].control.c1.abs() < 1e-7, "{:?}", sym[0].control);
+    }
+
+    #[test]
+    fn no_fixed_point_is_a_typed_outcome() {
+        let d = Model::new(ModelKind::DissipativeSlip, 36.0, 0.96).unwrap();
+        assert!(matches!(Unknowns::natural(&d), Err(FixedPointError::NoFixedPoint(_))));
+        let slip = Model::new(ModelKind::Slip, 36.0, 0.0).unwrap();
+        assert!(matches!(
+            fixed_points(&slip, Target { z: 0.9, vy: 1.0 }, Unknowns::Theta, &Options::default()),
+            Err(FixedPointError::InvalidTarget(_))
+        ));
+    }
+
+    #[test]
+    fn jacobian_step_and_scheme_do_not_change_eigenvalues_to_1e_4() {
+        let model = Model::new(ModelKind::Slip, 36.0, 0.0).unwrap();
+        let t = Target { z: 1.02, vy: 2.3 };
+        let base = fixed_points(&model, t, Unknowns::Theta, &Options::default()).unwrap();
+        let fp = base.iter().find(|f| (f.control.theta_td - 0.4349).abs() < 1e-3).unwrap();
+        for (h, scheme) in [(1e-4, Difference::Forward), (1e-5, Difference::Central), (1e-6, Difference::Central)] {
+            let o = Options { jacobian_step: h, scheme, ..Options::default() };
+            let other = assess(&model, &t, fp.control, true, &o).unwrap();
+            for i in 0..2 {
+                let (a, b) = (fp.stability.eigenvalues[i], other.stability.eigenvalues[i]);
+                assert!((a.re - b.re).abs() < 1e-4 && (a.im - b.im).abs() < 1e-4, "h {h} {scheme:?}: {a:?} vs {b:?}");
+            }
+        }
+    }
+}

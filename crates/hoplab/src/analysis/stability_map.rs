@@ -1,0 +1,153 @@
+//! Maps over a grid of apex states (paper 2, Figs. 5-7): for every cell (z_a, ydot_a), the
+//! periodic gait of a model and its stability. Cells are independent and computed in parallel
+//! with rayon; results are collected in cell order, so the map is bit-identical for any number of
+//! threads.
+
+use super::fixed_point::{fixed_points, FixedPoint, FixedPointError, Options, Target, Unknowns};
+use crate::models::Model;
+use rayon::prelude::*;
+
+/// A regular grid over apex height and speed (both ends included).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Grid {
+    pub z_min: f64,
+    pub z_max: f64,
+    pub nz: usize,
+    pub vy_min: f64,
+    pub vy_max: f64,
+    pub nvy: usize,
+}
+
+impl Grid {
+    /// Paper 2, Sect. 4: z_a in [1, 2], ydot_a in [0, 3.2].
+    pub fn paper(nz: usize, nvy: usize) -> Self {
+        Self { z_min: 1.0, z_max: 2.0, nz, vy_min: 0.0, vy_max: 3.2, nvy }
+    }
+    pub fn validate(&self) -> Result<(), String> {
+        if self.nz == 0 || self.nvy == 0 {
+            return Err(format!("grid {}x{} has no cells: give at least 1x1 (for example 100x100)", self.nz, self.nvy));
+        }
+        if !(self.z_min.is_finite() && self.z_max.is_finite() && self.vy_min.is_finite() && self.vy_max.is_finite()) {
+            return Err("grid bounds must be finite".into());
+        }
+        if self.z_min < 1.0 {
+            return Err(format!(
+                "z_min = {}: apex heights of periodic gaits start at the leg rest length 1 (paper 2 uses z_a in [1, 2])",
+                self.z_min
+            ));
+        }
+        if self.z_max < self.z_min || self.vy_max < self.vy_min || self.vy_min < 0.0 {
+            return Err("grid bounds must satisfy 1 <= z_min <= z_max and 0 <= vy_min <= vy_max".into());
+        }
+        Ok(())
+    }
+    fn axis(lo: f64, hi: f64, n: usize, i: usize) -> f64 {
+        if n == 1 {
+            lo
+        } else {
+            lo + (hi - lo) * i as f64 / (n - 1) as f64
+        }
+    }
+    pub fn z(&self, i: usize) -> f64 {
+        Self::axis(self.z_min, self.z_max, self.nz, i)
+    }
+    pub fn vy(&self, j: usize) -> f64 {
+        Self::axis(self.vy_min, self.vy_max, self.nvy, j)
+    }
+    pub fn cells(&self) -> usize {
+        self.nz * self.nvy
+    }
+}
+
+/// One cell of a map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    pub iz: usize,
+    pub ivy: usize,
+    pub z: f64,
+    pub vy: f64,
+    /// The reported gait: the stable one with the smallest decisive eigenvalue magnitude if any
+    /// is stable, otherwise the one with the smallest magnitude.
+    pub gait: Result<FixedPoint, String>,
+    /// How many periodic gaits the search found.
+    pub n_gaits: usize,
+}
+
+impl Cell {
+    pub fn stable(&self) -> bool {
+        self.gait.as_ref().is_ok_and(|g| g.stability.stable)
+    }
+}
+
+/// Computes the map; `tick` is called once per finished cell (for progress bars).
+pub fn stability_map(
+    model: &Model,
+    unknowns: Unknowns,
+    grid: &Grid,
+    options: &Options,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<Cell>, String> {
+    grid.validate()?;
+    let cells = (0..grid.cells())
+        .into_par_iter()
+        .map(|k| {
+            let (iz, ivy) = (k / grid.nvy, k % grid.nvy);
+            let (z, vy) = (grid.z(iz), grid.vy(ivy));
+            let found = fixed_points(model, Target { z, vy }, unknowns, options);
+            let (gait, n_gaits) = match found {
+                Ok(fps) => {
+                    let n = fps.len();
+                    let best = fps
+                        .into_iter()
+                        .min_by(|a, b| {
+                            (!a.stability.stable, a.stability.max_abs)
+                                .partial_cmp(&(!b.stability.stable, b.stability.max_abs))
+                                .unwrap_or(std::cmp::Ordering::Equal)
+                        })
+                        .ok_or_else(|| "no gait".to_string());
+                    (best, n)
+                }
+                Err(FixedPointError::NoFixedPoint(why)) | Err(FixedPointError::InvalidTarget(why)) => (Err(why), 0),
+            };
+            tick();
+            Cell { iz, ivy, z, vy, gait, n_gaits }
+        })
+        .collect();
+    Ok(cells)
+}
+
+/// Share of the grid's cells that are stable.
+pub fn stable_share(cells: &[Cell]) -> f64 {
+    if cells.is_empty() {
+        return 0.0;
+    }
+    cells.iter().filter(|c| c.stable()).count() as f64 / cells.len() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::ModelKind;
+
+    #[test]
+    fn map_is_bit_identical_for_any_thread_count() {
+        let model = Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap();
+        let grid = Grid::paper(4, 5);
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| stability_map(&model, Unknowns::MdSymmetric, &grid, &Options::default(), &|| {}).unwrap())
+        };
+        let (a, b) = (run(1), run(2));
+        assert_eq!(a.len(), 20);
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(x, y);
+        }
+    }
+
+    #[test]
+    fn empty_or_low_grids_are_rejected() {
+        assert!(Grid::paper(0, 10).validate().unwrap_err().contains("no cells"));
+        let low = Grid { z_min: 0.9, ..Grid::paper(3, 3) };
+        assert!(low.validate().unwrap_err().contains("z_min = 0.9"));
+    }
+}
