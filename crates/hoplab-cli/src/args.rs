@@ -32,10 +32,10 @@ impl From<ModelName> for ModelKind {
     }
 }
 
-/// Model and control flags. All quantities are non-dimensional (paper 2, Table 1): lengths in
-/// leg rest lengths r0, time in sqrt(r0/g), speeds in sqrt(g r0).
+/// The model and its leg: all quantities non-dimensional (paper 2, Table 1): lengths in leg rest
+/// lengths r0, time in sqrt(r0/g), speeds in sqrt(g r0).
 #[derive(Debug, Clone, Args)]
-pub struct ModelArgs {
+pub struct LegArgs {
     /// Spring-mass template.
     #[arg(long, value_enum)]
     pub model: ModelName,
@@ -46,6 +46,32 @@ pub struct ModelArgs {
     /// ratio 0.08, as in paper 2 Sect. 4.1) for dissipative-slip, td-slip and md-slip.
     #[arg(long, allow_negative_numbers = true)]
     pub c: Option<f64>,
+    /// Relative and absolute tolerance of the stance integrator.
+    #[arg(long, default_value_t = 1e-12)]
+    pub rtol: f64,
+}
+
+impl LegArgs {
+    /// The model, its damping and the integrator settings, validated.
+    pub fn build(&self) -> Result<(ModelKind, Model, f64, hoplab::hybrid::Settings)> {
+        let kind: ModelKind = self.model.into();
+        let c = self.c.unwrap_or(match kind {
+            ModelKind::Slip | ModelKind::ActiveSlip => 0.0,
+            _ => 0.96,
+        });
+        let model = Model::new(kind, self.k, c).map_err(|e| anyhow::anyhow!("--{e}"))?;
+        if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1e-2) {
+            bail!("--rtol = {}: must be a tolerance between 0 and 1e-2 (for example 1e-10)", self.rtol);
+        }
+        Ok((kind, model, c, hoplab::hybrid::Settings::with_tolerance(self.rtol, self.rtol)))
+    }
+}
+
+/// Model, initial apex and control flags.
+#[derive(Debug, Clone, Args)]
+pub struct ModelArgs {
+    #[command(flatten)]
+    pub leg: LegArgs,
     /// Initial apex height z_a above the ground (leg rest length is 1).
     #[arg(long, allow_negative_numbers = true)]
     pub z: f64,
@@ -65,9 +91,6 @@ pub struct ModelArgs {
     /// MD-SLIP angular control parameter C1 (eq. 20).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub c1: f64,
-    /// Relative and absolute tolerance of the stance integrator.
-    #[arg(long, default_value_t = 1e-12)]
-    pub rtol: f64,
 }
 
 /// A validated run set-up.
@@ -83,12 +106,7 @@ pub struct Setup {
 
 impl ModelArgs {
     pub fn setup(&self) -> Result<Setup> {
-        let kind: ModelKind = self.model.into();
-        let c = self.c.unwrap_or(match kind {
-            ModelKind::Slip | ModelKind::ActiveSlip => 0.0,
-            _ => 0.96,
-        });
-        let model = Model::new(kind, self.k, c).map_err(|e| anyhow::anyhow!("--{e}"))?;
+        let (kind, model, c, settings) = self.leg.build()?;
         let control = Control { theta_td: self.theta, alpha: self.alpha, c0: self.c0, c1: self.c1 };
         control.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
         let apex = Apex::new(self.z, self.vy).map_err(|e| anyhow::anyhow!("--{e}"))?;
@@ -105,10 +123,6 @@ impl ModelArgs {
                 self.z
             );
         }
-        if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1e-2) {
-            bail!("--rtol = {}: must be a tolerance between 0 and 1e-2 (for example 1e-10)", self.rtol);
-        }
-        let settings = hoplab::hybrid::Settings::with_tolerance(self.rtol, self.rtol);
-        Ok(Setup { kind, model, control, apex, k: self.k, c, settings })
+        Ok(Setup { kind, model, control, apex, k: self.leg.k, c, settings })
     }
 }

@@ -21,6 +21,7 @@ mod args;
 mod commands;
 mod output;
 mod plot;
+mod table;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -44,6 +45,12 @@ enum Cmd {
     /// Sampled multi-stride trajectory as CSV, and a plot of the body path with the leg at
     /// touchdown and liftoff (paper 2, Figs. 2-3).
     Trajectory(commands::trajectory::TrajectoryArgs),
+    /// Periodic gaits through an apex state (fixed points of the apex map, paper 2, eq. 37) with
+    /// the eigenvalues of the map's Jacobian and the stability verdict (eqs. 38-42).
+    FixedPoint(commands::fixed_point::FixedPointArgs),
+    /// Stability of the periodic gaits over a grid of apex states (paper 2, Figs. 5-7), optionally
+    /// against a second model: CSV and Parquet per cell, PNG and SVG maps.
+    StabilityMap(commands::stability_map::StabilityMapArgs),
     /// Reproduce the papers' figures and tables into DIR/report.md (quick by default).
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Strides per second of every model, against SciPy's solve_ivp in the same run.
@@ -55,6 +62,8 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Cmd::Apex(a) => commands::apex::run(a),
         Cmd::Trajectory(a) => commands::trajectory::run(a),
+        Cmd::FixedPoint(a) => commands::fixed_point::run(a),
+        Cmd::StabilityMap(a) => commands::stability_map::run(a),
         Cmd::Reproduce(a) => commands::reproduce::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
     };

@@ -171,3 +171,105 @@ pub fn save(dir: &Path, stem: &str, panels: &[Panel], cols: usize, size: (u32, u
         .with_context(|| format!("writing {}", svg.display()))?;
     Ok(vec![png, svg])
 }
+
+/// A colour scale for a colour bar: value range, label, and the map from [0, 1] to colour.
+#[derive(Debug, Clone)]
+pub struct ColorBar {
+    pub min: f64,
+    pub max: f64,
+    pub label: String,
+}
+
+/// Viridis-like colour map on [0, 1] (piecewise linear between its anchor colours).
+pub fn viridis(t: f64) -> RGBColor {
+    const ANCHORS: [(f64, f64, f64); 5] =
+        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let x = t * (ANCHORS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(ANCHORS.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (ANCHORS[i], ANCHORS[i + 1]);
+    let mix = |p: f64, q: f64| (p + (q - p) * f).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// A map over a rectangular grid: one coloured rectangle per cell, with a categorical legend
+/// and/or a colour bar beside it.
+#[derive(Debug, Clone, Default)]
+pub struct Heatmap {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub x_range: (f64, f64),
+    pub y_range: (f64, f64),
+    /// (x0, x1, y0, y1, colour)
+    pub cells: Vec<(f64, f64, f64, f64, RGBColor)>,
+    pub legend: Vec<(String, RGBColor)>,
+    pub colorbar: Option<ColorBar>,
+}
+
+fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("plot: {e}");
+    root.fill(&WHITE).map_err(err)?;
+    let (w, _) = root.dim_in_pixel();
+    let (main, side) = root.split_horizontally(w as i32 - 230);
+    let mut chart = ChartBuilder::on(&main)
+        .caption(&h.title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(h.x_range.0..h.x_range.1, h.y_range.0..h.y_range.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(&h.x_label)
+        .y_desc(&h.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    chart
+        .draw_series(h.cells.iter().map(|&(x0, x1, y0, y1, c)| Rectangle::new([(x0, y0), (x1, y1)], c.filled())))
+        .map_err(err)?;
+    let font = ("sans-serif", 14).into_font();
+    let mut y = 60;
+    for (label, c) in &h.legend {
+        side.draw(&Rectangle::new([(10, y), (28, y + 18)], c.filled())).map_err(err)?;
+        side.draw(&Rectangle::new([(10, y), (28, y + 18)], BLACK.stroke_width(1))).map_err(err)?;
+        side.draw(&Text::new(label.clone(), (36, y + 2), font.clone())).map_err(err)?;
+        y += 28;
+    }
+    if let Some(cb) = &h.colorbar {
+        let (top, bottom) = (y + 30, y + 330);
+        side.draw(&Text::new(cb.label.clone(), (10, y + 6), font.clone())).map_err(err)?;
+        for k in top..bottom {
+            let t = 1.0 - (k - top) as f64 / (bottom - top) as f64;
+            side.draw(&Rectangle::new([(10, k), (34, k + 1)], viridis(t).filled())).map_err(err)?;
+        }
+        for i in 0..=4 {
+            let t = i as f64 / 4.0;
+            let v = cb.min + (cb.max - cb.min) * t;
+            let k = bottom - ((bottom - top) as f64 * t) as i32;
+            side.draw(&Text::new(format!("{v:.3}"), (40, k - 7), font.clone())).map_err(err)?;
+        }
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Writes `dir/stem.png` and `dir/stem.svg` of a heat map.
+pub fn save_heatmap(dir: &Path, stem: &str, h: &Heatmap, size: (u32, u32)) -> Result<Vec<PathBuf>> {
+    register_font();
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    draw_heatmap(BitMapBackend::new(&png, size).into_drawing_area(), h)
+        .with_context(|| format!("writing {}", png.display()))?;
+    draw_heatmap(SVGBackend::new(&svg, size).into_drawing_area(), h)
+        .with_context(|| format!("writing {}", svg.display()))?;
+    Ok(vec![png, svg])
+}

@@ -1,4 +1,6 @@
 pub mod apex;
 pub mod bench;
+pub mod fixed_point;
 pub mod reproduce;
+pub mod stability_map;
 pub mod trajectory;

@@ -1,0 +1,269 @@
+//! `hoplab stability-map`: periodic gaits and their stability over a grid of apex states
+//! (paper 2, Figs. 5-7), as CSV/Parquet tables and PNG/SVG maps.
+
+use crate::args::{LegArgs, ModelName};
+use crate::plot::{self, ColorBar, Heatmap};
+use crate::table::{Column, Table};
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use hoplab::analysis::fixed_point::{Options, Unknowns};
+use hoplab::analysis::stability_map::{stability_map, stable_share, Cell, Grid};
+use hoplab::models::{Model, ModelKind};
+use plotters::style::RGBColor;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct StabilityMapArgs {
+    #[command(flatten)]
+    pub leg: LegArgs,
+    /// A second model to compare with, cell by cell (paper 2, Fig. 6: slip vs md-slip; Fig. 7:
+    /// td-slip vs md-slip). It uses the same k, and its own default damping unless --c is given.
+    #[arg(long, value_enum)]
+    pub versus: Option<ModelName>,
+    /// Grid as NZxNVY: NZ apex heights in [z-min, z-max] by NVY apex speeds in [vy-min, vy-max].
+    #[arg(long, default_value = "100x100")]
+    pub grid: String,
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub z_min: f64,
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub z_max: f64,
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub vy_min: f64,
+    #[arg(long, default_value_t = 3.2, allow_negative_numbers = true)]
+    pub vy_max: f64,
+    /// Worker threads (default: all cores). The result does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Parses "100x100".
+pub fn parse_grid(s: &str) -> Result<(usize, usize)> {
+    let (a, b) =
+        s.split_once(['x', 'X']).with_context(|| format!("--grid {s:?}: write it as NZxNVY, for example 100x100"))?;
+    let parse =
+        |t: &str| t.trim().parse::<usize>().with_context(|| format!("--grid {s:?}: {t:?} is not a whole number"));
+    let (nz, nvy) = (parse(a)?, parse(b)?);
+    if nz == 0 || nvy == 0 {
+        bail!("--grid {s}: the grid has no cells; give at least 1x1 (for example 100x100)");
+    }
+    Ok((nz, nvy))
+}
+
+/// One computed map.
+pub struct ModelMap {
+    pub kind: ModelKind,
+    pub c: f64,
+    pub cells: Vec<Cell>,
+    pub seconds: f64,
+}
+
+/// Computes a model's map with a progress bar on stderr.
+pub fn compute(kind: ModelKind, model: &Model, c: f64, grid: &Grid, options: &Options) -> Result<ModelMap> {
+    let unknowns = Unknowns::natural(model).map_err(|e| anyhow::anyhow!("--model {}: {e}", kind.name()))?;
+    let bar = indicatif::ProgressBar::new(grid.cells() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg:>16} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message(kind.name());
+    let t0 = Instant::now();
+    let cells = stability_map(model, unknowns, grid, options, &|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
+    bar.finish_and_clear();
+    let seconds = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "{}: {} cells in {seconds:.2} s ({:.3} ms per cell)",
+        kind.name(),
+        cells.len(),
+        seconds * 1e3 / cells.len() as f64
+    );
+    Ok(ModelMap { kind, c, cells, seconds })
+}
+
+/// The map's rows: one per cell.
+pub fn table(m: &ModelMap) -> Table {
+    let g = |f: &dyn Fn(&hoplab::analysis::fixed_point::FixedPoint) -> f64| -> Column {
+        Column::F64(m.cells.iter().map(|c| c.gait.as_ref().map(f).unwrap_or(f64::NAN)).collect())
+    };
+    let mut t = Table::default();
+    t.push("z_a", Column::F64(m.cells.iter().map(|c| c.z).collect()));
+    t.push("ydot_a", Column::F64(m.cells.iter().map(|c| c.vy).collect()));
+    t.push("theta_td", g(&|f| f.control.theta_td));
+    t.push("alpha", g(&|f| f.control.alpha));
+    t.push("c0", g(&|f| f.control.c0));
+    t.push("c1", g(&|f| f.control.c1));
+    t.push("theta_lo", g(&|f| f.theta_lo));
+    t.push("stance_time", g(&|f| f.stance_time));
+    t.push("eig1_re", g(&|f| f.stability.eigenvalues[0].re));
+    t.push("eig1_im", g(&|f| f.stability.eigenvalues[0].im));
+    t.push("eig2_re", g(&|f| f.stability.eigenvalues[1].re));
+    t.push("eig2_im", g(&|f| f.stability.eigenvalues[1].im));
+    t.push("max_abs_eigenvalue", g(&|f| f.stability.max_abs));
+    t.push("residual", g(&|f| f.residual));
+    t.push("stable", Column::Bool(m.cells.iter().map(|c| c.stable()).collect()));
+    t.push("n_gaits", Column::U64(m.cells.iter().map(|c| c.n_gaits as u64).collect()));
+    t.push("reason", Column::Str(m.cells.iter().map(|c| c.gait.as_ref().err().cloned()).collect()));
+    t
+}
+
+pub const STABLE: RGBColor = RGBColor(44, 160, 44);
+pub const UNSTABLE: RGBColor = RGBColor(214, 39, 40);
+pub const ONLY_FIRST: RGBColor = RGBColor(31, 119, 180);
+pub const ONLY_SECOND: RGBColor = RGBColor(30, 30, 30);
+pub const NO_GAIT: RGBColor = RGBColor(215, 215, 215);
+
+fn rects(grid: &Grid, cells: &[Cell], colour: impl Fn(usize) -> RGBColor) -> Vec<(f64, f64, f64, f64, RGBColor)> {
+    let dz = if grid.nz > 1 { (grid.z_max - grid.z_min) / (grid.nz - 1) as f64 } else { 1.0 };
+    let dv = if grid.nvy > 1 { (grid.vy_max - grid.vy_min) / (grid.nvy - 1) as f64 } else { 1.0 };
+    cells
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.vy - dv / 2.0, c.vy + dv / 2.0, c.z - dz / 2.0, c.z + dz / 2.0, colour(i)))
+        .collect()
+}
+
+fn frame(grid: &Grid, title: String) -> Heatmap {
+    let dz = if grid.nz > 1 { (grid.z_max - grid.z_min) / (grid.nz - 1) as f64 } else { 1.0 };
+    let dv = if grid.nvy > 1 { (grid.vy_max - grid.vy_min) / (grid.nvy - 1) as f64 } else { 1.0 };
+    Heatmap {
+        title,
+        x_label: "apex speed ydot_a [sqrt(g r0)]".into(),
+        y_label: "apex height z_a [r0]".into(),
+        x_range: (grid.vy_min - dv / 2.0, grid.vy_max + dv / 2.0),
+        y_range: (grid.z_min - dz / 2.0, grid.z_max + dz / 2.0),
+        ..Heatmap::default()
+    }
+}
+
+/// Stable / unstable / no gait for one model.
+pub fn stability_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
+    let mut h = frame(
+        grid,
+        format!(
+            "{} (k = 36, c = {}): stability of the periodic gait, {:.1}% stable",
+            m.kind.name(),
+            m.c,
+            100.0 * stable_share(&m.cells)
+        ),
+    );
+    h.cells = rects(grid, &m.cells, |i| match &m.cells[i].gait {
+        Ok(g) if g.stability.stable => STABLE,
+        Ok(_) => UNSTABLE,
+        Err(_) => NO_GAIT,
+    });
+    h.legend = vec![("stable".into(), STABLE), ("unstable".into(), UNSTABLE), ("no periodic gait".into(), NO_GAIT)];
+    h
+}
+
+/// The touchdown angle of the periodic gait (paper 2, Fig. 5 for MD-SLIP).
+pub fn theta_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
+    let thetas: Vec<f64> = m.cells.iter().filter_map(|c| c.gait.as_ref().ok().map(|g| g.control.theta_td)).collect();
+    let (lo, hi) = thetas.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &t| (a.0.min(t), a.1.max(t)));
+    let (lo, hi) = if lo.is_finite() { (lo, hi.max(lo + 1e-9)) } else { (0.0, 1.0) };
+    let mut h = frame(grid, format!("{}: touchdown angle of the periodic gait", m.kind.name()));
+    h.cells = rects(grid, &m.cells, |i| match &m.cells[i].gait {
+        Ok(g) => plot::viridis((g.control.theta_td - lo) / (hi - lo)),
+        Err(_) => NO_GAIT,
+    });
+    h.legend = vec![("no periodic gait".into(), NO_GAIT)];
+    h.colorbar = Some(ColorBar { min: lo, max: hi, label: "theta_td [rad]".into() });
+    h
+}
+
+/// Cell-by-cell comparison of two models (paper 2, Figs. 6-7).
+pub fn versus_heatmap(grid: &Grid, a: &ModelMap, b: &ModelMap) -> Heatmap {
+    let mut h = frame(
+        grid,
+        format!(
+            "{} vs {}: stable {:.1}% vs {:.1}%",
+            a.kind.name(),
+            b.kind.name(),
+            100.0 * stable_share(&a.cells),
+            100.0 * stable_share(&b.cells)
+        ),
+    );
+    h.cells = rects(grid, &a.cells, |i| match (a.cells[i].stable(), b.cells[i].stable()) {
+        (true, true) => STABLE,
+        (true, false) => ONLY_FIRST,
+        (false, true) => ONLY_SECOND,
+        (false, false) => UNSTABLE,
+    });
+    h.legend = vec![
+        ("both stable".into(), STABLE),
+        (format!("only {}", a.kind.name()), ONLY_FIRST),
+        (format!("only {}", b.kind.name()), ONLY_SECOND),
+        ("neither".into(), UNSTABLE),
+    ];
+    h
+}
+
+/// Writes the map's table (CSV, Parquet) and its plots; returns the files.
+pub fn write(dir: &Path, grid: &Grid, m: &ModelMap) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let name = m.kind.name();
+    let t = table(m);
+    let (csv, pq) = (dir.join(format!("{name}.csv")), dir.join(format!("{name}.parquet")));
+    t.write_csv(&csv)?;
+    t.write_parquet(&pq)?;
+    let mut files = vec![csv, pq];
+    files.extend(plot::save_heatmap(dir, &format!("{name}-stability"), &stability_heatmap(grid, m), (1000, 650))?);
+    files.extend(plot::save_heatmap(dir, &format!("{name}-theta"), &theta_heatmap(grid, m), (1000, 650))?);
+    Ok(files)
+}
+
+pub fn run(args: &StabilityMapArgs) -> Result<()> {
+    let (nz, nvy) = parse_grid(&args.grid)?;
+    let grid = Grid { z_min: args.z_min, z_max: args.z_max, nz, vy_min: args.vy_min, vy_max: args.vy_max, nvy };
+    grid.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (kind, model, c, settings) = args.leg.build()?;
+    // Fail on an unwritable folder before the long computation.
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("--out {}: cannot create the folder", args.out.display()))?;
+    let probe = args.out.join(".hoplab-write-test");
+    std::fs::write(&probe, b"").with_context(|| format!("--out {}: the folder is not writable", args.out.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    let options = Options { settings, ..Options::default() };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0)).build()?;
+    let versus = match args.versus {
+        Some(v) => {
+            let vk: ModelKind = v.into();
+            let vc = match (vk, args.leg.c) {
+                (ModelKind::Slip | ModelKind::ActiveSlip, _) => 0.0,
+                (_, Some(c)) => c,
+                _ => 0.96,
+            };
+            Some((vk, Model::new(vk, args.leg.k, vc).map_err(|e| anyhow::anyhow!("--versus: {e}"))?, vc))
+        }
+        None => None,
+    };
+    let first = pool.install(|| compute(kind, &model, c, &grid, &options))?;
+    let mut files = write(&args.out, &grid, &first)?;
+    outln!(
+        "{}: {:.1}% of {} cells stable ({:.2} s)",
+        kind.name(),
+        100.0 * stable_share(&first.cells),
+        first.cells.len(),
+        first.seconds
+    );
+    if let Some((vk, vm, vc)) = versus {
+        let second = pool.install(|| compute(vk, &vm, vc, &grid, &options))?;
+        files.extend(write(&args.out, &grid, &second)?);
+        outln!(
+            "{}: {:.1}% of {} cells stable ({:.2} s)",
+            vk.name(),
+            100.0 * stable_share(&second.cells),
+            second.cells.len(),
+            second.seconds
+        );
+        let stem = format!("{}-vs-{}", kind.name(), vk.name());
+        files.extend(plot::save_heatmap(&args.out, &stem, &versus_heatmap(&grid, &first, &second), (1000, 650))?);
+    }
+    for f in files {
+        outln!("  {}", f.display());
+    }
+    Ok(())
+}
