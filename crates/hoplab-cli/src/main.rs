@@ -1,19 +1,33 @@
 //! The `hoplab` command line. It parses flags, runs the library, writes files and plots; it never
 //! integrates anything itself.
 
-/// Prints a line to stdout; a closed pipe (`hoplab ... | head`) ends the program quietly
-/// instead of panicking.
+/// Prints a line to stdout. A closed pipe (`hoplab ... | head`) silences further output but does
+/// not stop the command, so files it is writing are still finished.
 macro_rules! outln {
     ($($t:tt)*) => {
         $crate::emit(&format!($($t)*))
     };
 }
 
+/// Prints a line to stderr (progress notes, errors); a closed stderr is ignored.
+macro_rules! errln {
+    ($($t:tt)*) => {{
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr().lock(), $($t)*);
+    }};
+}
+
+static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 pub(crate) fn emit(line: &str) {
     use std::io::Write;
+    use std::sync::atomic::Ordering;
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
     let mut out = std::io::stdout().lock();
     if writeln!(out, "{line}").is_err() {
-        std::process::exit(0);
+        STDOUT_CLOSED.store(true, Ordering::Relaxed);
     }
 }
 
@@ -70,7 +84,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            errln!("error: {e:#}");
             ExitCode::from(2)
         }
     }

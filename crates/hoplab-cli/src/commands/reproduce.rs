@@ -2,10 +2,13 @@
 //! DIR/report.md with the figures beside it. Each entry states the paper's item, the parameters,
 //! our numbers, and the paper's numbers or claims where it states them.
 
+use crate::commands::stability_map::{self as sm, ModelMap};
 use crate::commands::trajectory::path_panel;
 use crate::plot::{self, Panel, Series};
 use anyhow::{Context, Result};
 use clap::Args;
+use hoplab::analysis::fixed_point::Options as FpOptions;
+use hoplab::analysis::stability_map::{stable_share, Grid};
 use hoplab::analysis::trajectory::{simulate, PhaseName, Trajectory};
 use hoplab::analysis::Apex;
 use hoplab::ground::Flat;
@@ -83,6 +86,24 @@ pub fn registry() -> Vec<Entry> {
             item: "Paper 2, Sect. 3.2-3.3 (eqs. 13-27)",
             title: "An asymmetric MD-SLIP stride (C0, C1 != 0)",
             run: md_asymmetric,
+        },
+        Entry {
+            id: "paper2-fig5",
+            item: "Paper 2, Fig. 5",
+            title: "Touchdown angle of the symmetric MD-SLIP periodic gait over the apex grid",
+            run: fig5,
+        },
+        Entry {
+            id: "paper2-fig6",
+            item: "Paper 2, Fig. 6",
+            title: "Stability regions: SLIP vs MD-SLIP (k = 36)",
+            run: fig6,
+        },
+        Entry {
+            id: "paper2-fig7",
+            item: "Paper 2, Fig. 7",
+            title: "Stability regions: TD-SLIP vs MD-SLIP (k = 36, c = 0.96)",
+            run: fig7,
         },
     ]
 }
@@ -275,6 +296,146 @@ fn md_asymmetric(ctx: &Ctx) -> Result<Outcome> {
     })
 }
 
+/// Grid of the stability maps: 20 x 20 in quick mode, the paper's 100 x 100 in full mode.
+fn map_grid(ctx: &Ctx) -> Grid {
+    let n = if ctx.full { 100 } else { 20 };
+    Grid::paper(n, n)
+}
+
+fn map_of(kind: ModelKind, c: f64, grid: &Grid) -> Result<ModelMap> {
+    let model = Model::new(kind, 36.0, c)?;
+    sm::compute(kind, &model, c, grid, &FpOptions::default())
+}
+
+fn grid_text(g: &Grid) -> String {
+    format!("grid {} x {}: z_a in [{}, {}], ydot_a in [{}, {}]", g.nz, g.nvy, g.z_min, g.z_max, g.vy_min, g.vy_max)
+}
+
+fn fig5(ctx: &Ctx) -> Result<Outcome> {
+    let grid = map_grid(ctx);
+    let md = map_of(ModelKind::MdSlip, 0.96, &grid)?;
+    let files = plot::save_heatmap(&ctx.dir, "paper2-fig5", &sm::theta_heatmap(&grid, &md), (1000, 650))?;
+    // Proportionality of theta_td to ydot_a: correlation over the cells with a gait.
+    let pts: Vec<(f64, f64)> =
+        md.cells.iter().filter_map(|c| c.gait.as_ref().ok().map(|g| (c.vy, g.control.theta_td))).collect();
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let cov: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let (vx, vy): (f64, f64) =
+        (pts.iter().map(|p| (p.0 - mx).powi(2)).sum(), pts.iter().map(|p| (p.1 - my).powi(2)).sum());
+    let r = cov / (vx * vy).sqrt();
+    let no_gait = md.cells.len() - pts.len();
+    Ok(Outcome {
+        parameters: format!("MD-SLIP, k = 36, c = 0.96, C0 = C1 = 0 (theta_td from t_b = t_theta0, eqs. 34-36); {}", grid_text(&grid)),
+        body: format!("{} cells with a periodic gait, {no_gait} without (ydot_a = 0: hopping in place makes eq. 22 singular). Data: `md-slip` columns of the stability-map tables (`hoplab stability-map --model md-slip --grid {}x{} --out DIR`).\n", pts.len(), grid.nz, grid.nvy),
+        figures: names(&files),
+        checks: vec![check(
+            "theta_td against ydot_a",
+            format!("correlation {r:.4}"),
+            "theta_td is more or less proportional to ydot_a (Sect. 4.1)",
+            r > 0.95,
+        )],
+    })
+}
+
+fn versus_entry(
+    ctx: &Ctx,
+    stem: &str,
+    other: ModelKind,
+    other_c: f64,
+    claims: &dyn Fn(&ModelMap, &ModelMap, &Grid) -> Vec<Check>,
+) -> Result<Outcome> {
+    let grid = map_grid(ctx);
+    let md = map_of(ModelKind::MdSlip, 0.96, &grid)?;
+    let ot = map_of(other, other_c, &grid)?;
+    let mut files = plot::save_heatmap(&ctx.dir, stem, &sm::versus_heatmap(&grid, &md, &ot), (1000, 650))?;
+    files.extend(
+        sm::write(&ctx.dir.join(format!("{stem}-data")), &grid, &ot)?
+            .into_iter()
+            .filter(|f| f.extension().is_some_and(|e| e == "csv")),
+    );
+    let share = |m: &ModelMap| 100.0 * stable_share(&m.cells);
+    let n = md.cells.len() as f64;
+    let count = |f: &dyn Fn(usize) -> bool| (0..md.cells.len()).filter(|&i| f(i)).count();
+    let both = count(&|i| md.cells[i].stable() && ot.cells[i].stable());
+    let only_md = count(&|i| md.cells[i].stable() && !ot.cells[i].stable());
+    let only_ot = count(&|i| !md.cells[i].stable() && ot.cells[i].stable());
+    let body = format!(
+        "| | cells | share |\n|---|---|---|\n| stable MD-SLIP | {} | {:.1}% |\n| stable {} | {} | {:.1}% |\n| both stable | {both} | {:.1}% |\n| only MD-SLIP | {only_md} | {:.1}% |\n| only {} | {only_ot} | {:.1}% |\n| neither | {} | {:.1}% |\n\nMap timing: MD-SLIP {:.2} s, {} {:.2} s (all cores).\n",
+        count(&|i| md.cells[i].stable()),
+        share(&md),
+        other.name(),
+        count(&|i| ot.cells[i].stable()),
+        share(&ot),
+        100.0 * both as f64 / n,
+        100.0 * only_md as f64 / n,
+        other.name(),
+        100.0 * only_ot as f64 / n,
+        md.cells.len() - both - only_md - only_ot,
+        100.0 * (md.cells.len() - both - only_md - only_ot) as f64 / n,
+        md.seconds,
+        other.name(),
+        ot.seconds
+    );
+    Ok(Outcome {
+        parameters: format!("k = 36; MD-SLIP c = 0.96 with C0 = C1 = 0; {} c = {other_c}; {}; colours as in the paper: green both stable, blue only MD-SLIP, black only the other model, red neither (cells without a periodic gait count as unstable)", other.name(), grid_text(&grid)),
+        body,
+        figures: names(&files),
+        checks: claims(&md, &ot, &grid),
+    })
+}
+
+fn fig6(ctx: &Ctx) -> Result<Outcome> {
+    versus_entry(ctx, "paper2-fig6", ModelKind::Slip, 0.0, &|md, sl, _| {
+        let (a, b) = (stable_share(&md.cells), stable_share(&sl.cells));
+        let only_slip = (0..md.cells.len()).filter(|&i| !md.cells[i].stable() && sl.cells[i].stable()).count();
+        vec![
+            check(
+                "MD-SLIP enlarges the stable region",
+                format!("stable {:.1}% (MD-SLIP) vs {:.1}% (SLIP)", 100.0 * a, 100.0 * b),
+                "MD-SLIP increases the stable region (Fig. 6)",
+                a > b,
+            ),
+            check(
+                "SLIP-only stable cells",
+                format!("{only_slip}"),
+                "none shown in Fig. 6",
+                only_slip as f64 <= 0.01 * md.cells.len() as f64,
+            ),
+        ]
+    })
+}
+
+fn fig7(ctx: &Ctx) -> Result<Outcome> {
+    versus_entry(ctx, "paper2-fig7", ModelKind::TdSlip, 0.96, &|md, td, _| {
+        let (a, b) = (stable_share(&md.cells), stable_share(&td.cells));
+        let only_td: Vec<&hoplab::analysis::stability_map::Cell> = (0..md.cells.len())
+            .filter(|&i| !md.cells[i].stable() && td.cells[i].stable())
+            .map(|i| &td.cells[i])
+            .collect();
+        let corner = only_td.iter().all(|c| c.z < 1.25 && c.vy < 1.0);
+        vec![
+            check(
+                "MD-SLIP enlarges the stable region",
+                format!("stable {:.1}% (MD-SLIP) vs {:.1}% (TD-SLIP)", 100.0 * a, 100.0 * b),
+                "MD-SLIP increases the region of stable motion (Fig. 7)",
+                a > b,
+            ),
+            check(
+                "TD-SLIP-only stable cells",
+                format!(
+                    "{} cells ({:.1}%), {}",
+                    only_td.len(),
+                    100.0 * only_td.len() as f64 / md.cells.len() as f64,
+                    if corner { "all at z_a < 1.25, ydot_a < 1" } else { "some outside the corner" }
+                ),
+                "a very small portion with heights very close to the leg length and very small speeds (Sect. 4.1)",
+                corner && (only_td.len() as f64) < 0.03 * md.cells.len() as f64,
+            ),
+        ]
+    })
+}
+
 fn names(paths: &[PathBuf]) -> Vec<String> {
     paths.iter().filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect()
 }
@@ -344,11 +505,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             Ok(o) => {
                 let pass = o.checks.iter().filter(|c| c.pass).count();
                 failed += o.checks.len() - pass;
-                eprintln!("{:<28} {}/{} checks pass  ({secs:.2} s)", e.id, pass, o.checks.len());
+                errln!("{:<28} {}/{} checks pass  ({secs:.2} s)", e.id, pass, o.checks.len());
             }
             Err(err) => {
                 failed += 1;
-                eprintln!("{:<28} ERROR {err:#}", e.id);
+                errln!("{:<28} ERROR {err:#}", e.id);
             }
         }
         done.push((e, r, secs));

@@ -75,7 +75,7 @@ pub fn compute(kind: ModelKind, model: &Model, c: f64, grid: &Grid, options: &Op
     let cells = stability_map(model, unknowns, grid, options, &|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();
     let seconds = t0.elapsed().as_secs_f64();
-    eprintln!(
+    errln!(
         "{}: {} cells in {seconds:.2} s ({:.3} ms per cell)",
         kind.name(),
         cells.len(),
