@@ -207,3 +207,99 @@ fn reproduce_quick_writes_a_passing_report() {
     }
     assert!(!md.contains("FAIL") && !md.contains("ERROR"));
 }
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = hoplab(args);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn fixed_point_json_gaits_return_to_the_target() {
+    let refv = reference();
+    for row in refv["slip_fixed_points"]["rows"].as_array().unwrap() {
+        let f = |k: &str| row[k].as_f64().unwrap().to_string();
+        let j = json(&["fixed-point", "--model", "slip", "--z", &f("za"), "--vy", &f("yd"), "--json"]);
+        let gaits = j["fixed_points"].as_array().unwrap();
+        let want = row["theta_td"].as_f64().unwrap();
+        let g =
+            gaits.iter().find(|g| (g["theta"].as_f64().unwrap() - want).abs() < 1e-9).expect("reference gait found");
+        assert!(g["residual"].as_f64().unwrap() <= 1e-9);
+        assert_eq!(g["stable"], row["stable"]);
+        assert_eq!(g["eigenvalues"].as_array().unwrap().len(), 2);
+        assert!(g["eigenvalues"][0][1].is_number());
+    }
+    let md = json(&["fixed-point", "--model", "md-slip", "--z", "1.02", "--vy", "2.3", "--json"]);
+    let g = &md["fixed_points"][0];
+    assert!((g["theta"].as_f64().unwrap() - 0.49531462848264696).abs() < 1e-9);
+    assert_eq!(g["c0"], 0.0);
+    let td = json(&["fixed-point", "--model", "td-slip", "--z", "1.3", "--vy", "1.5", "--json"]);
+    for g in td["fixed_points"].as_array().unwrap() {
+        assert!(g["alpha"].as_f64().unwrap() > 0.0 && g["residual"].as_f64().unwrap() <= 1e-9);
+    }
+    let asym = json(&["fixed-point", "--model", "md-slip", "--z", "1.02", "--vy", "2.3", "--theta", "0.52", "--json"]);
+    assert!(asym["fixed_points"][0]["residual"].as_f64().unwrap() <= 1e-9);
+    // No periodic gait is an answer with a reason, not an error.
+    let none = json(&["fixed-point", "--model", "dissipative-slip", "--z", "1.02", "--vy", "2.3", "--json"]);
+    assert_eq!(none["fixed_points"].as_array().unwrap().len(), 0);
+    assert!(none["reason"].as_str().unwrap().contains("loses energy"));
+}
+
+#[test]
+fn stability_map_writes_tables_and_plots() {
+    let dir = tmp("map");
+    let out = hoplab(&[
+        "stability-map",
+        "--model",
+        "md-slip",
+        "--versus",
+        "slip",
+        "--grid",
+        "5x6",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in [
+        "md-slip.csv",
+        "md-slip.parquet",
+        "slip.csv",
+        "slip.parquet",
+        "md-slip-stability.png",
+        "md-slip-theta.svg",
+        "md-slip-vs-slip.png",
+        "md-slip-vs-slip.svg",
+    ] {
+        assert!(std::fs::metadata(dir.join(f)).map(|m| m.len() > 100).unwrap_or(false), "{f}");
+    }
+    let mut rdr = csv::Reader::from_path(dir.join("md-slip.csv")).unwrap();
+    let headers = rdr.headers().unwrap().clone();
+    for h in ["z_a", "ydot_a", "theta_td", "eig1_re", "eig2_im", "stable", "reason"] {
+        assert!(headers.iter().any(|x| x == h), "{h}");
+    }
+    assert_eq!(rdr.records().count(), 30);
+    // Parquet magic bytes at both ends.
+    let pq = std::fs::read(dir.join("md-slip.parquet")).unwrap();
+    assert_eq!(&pq[..4], b"PAR1");
+    assert_eq!(&pq[pq.len() - 4..], b"PAR1");
+}
+
+#[test]
+fn bad_map_and_fixed_point_requests_give_clear_errors() {
+    let out = tmp("badmap");
+    let o = out.to_str().unwrap();
+    assert_clean_error(&["stability-map", "--model", "slip", "--grid", "0x10", "--out", o], "no cells");
+    assert_clean_error(&["stability-map", "--model", "slip", "--grid", "ten", "--out", o], "NZxNVY");
+    assert_clean_error(
+        &["stability-map", "--model", "slip", "--grid", "3x3", "--z-min", "0.5", "--out", o],
+        "z_min = 0.5",
+    );
+    assert_clean_error(&["stability-map", "--model", "unicycle", "--grid", "3x3", "--out", o], "invalid value");
+    assert_clean_error(&["stability-map", "--model", "slip", "--grid", "3x3", "--out", "/proc/forbidden"], "--out");
+    assert_clean_error(
+        &["stability-map", "--model", "dissipative-slip", "--grid", "3x3", "--out", o],
+        "no periodic gait",
+    );
+    assert_clean_error(&["fixed-point", "--model", "slip", "--z", "0.9", "--vy", "1"], "at least the leg rest length");
+    assert_clean_error(&["fixed-point", "--model", "slip", "--z", "1.2", "--vy", "1", "--theta", "0.3"], "--theta");
+}

@@ -130,7 +130,7 @@ pub fn touchdown_state(target: &Target, theta: f64) -> Option<Polar> {
 
 /// Brackets the sign changes of `g` on a grid of `n` points over [a, b] (NaN where undefined) and
 /// refines each with Brent's method.
-fn all_roots(g: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, n: usize) -> Vec<f64> {
+fn all_roots(g: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, n: usize, xtol: f64) -> Vec<f64> {
     let mut roots = Vec::new();
     let mut prev: Option<(f64, f64)> = None;
     for i in 0..n {
@@ -142,7 +142,7 @@ fn all_roots(g: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, n: usize) -> Vec<f64
         }
         if let Some((xp, gp)) = prev {
             if gp.signum() != gx.signum() || gx == 0.0 {
-                if let Some(r) = brent(&mut *g, xp, x, gp, gx, 1e-14) {
+                if let Some(r) = brent(&mut *g, xp, x, gp, gx, xtol) {
                     if roots.last().is_none_or(|&l: &f64| (r - l).abs() > 1e-10) {
                         roots.push(r);
                     }
@@ -205,7 +205,7 @@ fn td_alpha(model: &Model, target: &Target, theta: f64, s: &Settings, guess: Opt
 }
 
 fn td_alpha_root(e: &dyn Fn(f64) -> f64, e_star: f64, guess: Option<f64>) -> f64 {
-    let tol = 1e-13 * e_star;
+    let tol = 1e-12 * e_star;
     let start = guess.filter(|g| g.is_finite() && *g > 0.0);
     let (mut a0, mut e0) = match start {
         Some(g) => (g, e(g)),
@@ -318,7 +318,10 @@ pub fn fixed_points(
                 Err(_) => f64::NAN,
             };
             (
-                all_roots(&mut g, o.theta_min, o.theta_max, o.theta_samples).into_iter().map(Control::slip).collect(),
+                all_roots(&mut g, o.theta_min, o.theta_max, o.theta_samples, 1e-14)
+                    .into_iter()
+                    .map(Control::slip)
+                    .collect(),
                 true,
             )
         }
@@ -329,7 +332,10 @@ pub fn fixed_points(
                 _ => f64::NAN,
             };
             (
-                all_roots(&mut g, o.theta_min, o.theta_max, o.theta_samples).into_iter().map(Control::slip).collect(),
+                all_roots(&mut g, o.theta_min, o.theta_max, o.theta_samples, 1e-14)
+                    .into_iter()
+                    .map(Control::slip)
+                    .collect(),
                 true,
             )
         }
@@ -343,7 +349,8 @@ pub fn fixed_points(
                 evaluated.borrow_mut().push((th, alpha));
                 vy1 - target.vy
             };
-            let roots = all_roots(&mut g, o.theta_min, o.theta_max, (o.theta_samples / 4).max(8));
+            // Each evaluation is a nested alpha solve: refine theta to 1e-12 only (ample for 1e-9).
+            let roots = all_roots(&mut g, o.theta_min, o.theta_max, (o.theta_samples / 4).max(8), 1e-12);
             let ev = evaluated.borrow();
             let controls = roots
                 .into_iter()
