@@ -20,4 +20,5 @@ pub mod ground;
 pub mod hybrid;
 pub mod models;
 pub mod params;
+pub mod real;
 pub mod units;

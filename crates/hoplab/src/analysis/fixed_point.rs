@@ -494,3 +494,41 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod closed_form_jacobian {
+    use super::*;
+    use crate::analysis::stability::{classify, eigenvalues};
+    use crate::models::md_slip::{symmetric_apex_map, symmetric_jacobian};
+    use crate::models::ModelKind;
+
+    /// Paper 2, Sect. 4.1: closed-form and numerical Jacobians of the symmetric MD-SLIP gait give
+    /// eigenvalues within 0.1% of each other.
+    #[test]
+    fn closed_form_and_numerical_eigenvalues_agree_to_0_1_percent() {
+        let model = Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap();
+        let leg = model.leg();
+        let mut worst = 0.0f64;
+        for (z, vy) in [(1.02, 2.3), (1.2, 1.0), (1.5, 2.0), (1.9, 3.0), (1.05, 0.6)] {
+            let t = Target { z, vy };
+            let fp = &fixed_points(&model, t, Unknowns::MdSymmetric, &Options::default()).unwrap()[0];
+            let th = fp.control.theta_td;
+            // The closed-form map returns the gait, as the full map does.
+            let (z1, v1) = symmetric_apex_map(leg, th, z, vy).unwrap();
+            assert!((z1 - z).abs() < 1e-9 && (v1 - vy).abs() < 1e-9);
+            let closed = classify(eigenvalues(&symmetric_jacobian(leg, th, z, vy).unwrap()), true);
+            for (a, b) in [
+                (closed.eigenvalues[0], fp.stability.eigenvalues[0]),
+                (closed.eigenvalues[1], fp.stability.eigenvalues[1]),
+            ] {
+                let rel = (a.re - b.re).hypot(a.im - b.im) / b.abs();
+                worst = worst.max(rel);
+                assert!(rel < 1e-3, "({z}, {vy}): closed {a:?} vs numerical {b:?}, {rel:e}");
+            }
+            assert_eq!(closed.stable, fp.stability.stable);
+        }
+        eprintln!(
+            "MD-SLIP symmetric gait: closed-form vs numerical eigenvalues, worst relative difference {worst:.2e}"
+        );
+    }
+}

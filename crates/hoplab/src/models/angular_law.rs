@@ -9,56 +9,61 @@
 //! cuts. It is checked against eq. 27 (as corrected in docs/paper-deviations.md) and against
 //! numerical integration in the tests.
 
-/// thetadot = b0 cos(theta + c1) + b1, started at theta_td at t = 0.
+use crate::real::Real;
+
+/// thetadot = b0 cos(theta + c1) + b1, started at theta_td at t = 0. Generic over the scalar so
+/// that the same formulas give exact derivatives with dual numbers (`crate::real`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AngularLaw {
-    pub b0: f64,
-    pub b1: f64,
+pub struct AngularLaw<R: Real = f64> {
+    pub b0: R,
+    pub b1: R,
     pub c1: f64,
     pub theta_td: f64,
     // Riccati flow constants: a, b, u0 = tan((theta_td + c1)/2), w^2 = |a b|.
-    a: f64,
-    b: f64,
+    a: R,
+    b: R,
     u0: f64,
-    lam: f64,
-    w: f64,
+    lam: R,
+    w: R,
 }
 
-impl AngularLaw {
+impl<R: Real> AngularLaw<R> {
     /// The law through (theta_td, thetadot_td) with the touchdown slope fixed by b0.
-    pub fn through(theta_td: f64, thetadot_td: f64, b0: f64, c1: f64) -> Self {
-        let b1 = thetadot_td - b0 * (theta_td + c1).cos(); // eq. 23
-        let (a, b) = (0.5 * (b0 + b1), 0.5 * (b1 - b0));
+    pub fn through(theta_td: f64, thetadot_td: R, b0: R, c1: f64) -> Self {
+        let b1 = thetadot_td - b0.scale((theta_td + c1).cos()); // eq. 23
+        let (a, b) = ((b0 + b1).scale(0.5), (b1 - b0).scale(0.5));
         let lam = a * b;
-        Self { b0, b1, c1, theta_td, a, b, u0: (0.5 * (theta_td + c1)).tan(), lam, w: lam.abs().sqrt() }
+        let w = if lam.value() < 0.0 { (-lam).sqrt() } else { lam.sqrt() };
+        Self { b0, b1, c1, theta_td, a, b, u0: (0.5 * (theta_td + c1)).tan(), lam, w }
     }
 
-    pub fn thetadot_at(&self, theta: f64) -> f64 {
-        self.b0 * (theta + self.c1).cos() + self.b1
+    pub fn thetadot_at(&self, theta: R) -> R {
+        self.b0 * (theta + R::constant(self.c1)).cos() + self.b1
     }
 
     /// theta(t), exact.
-    pub fn theta(&self, t: f64) -> f64 {
+    pub fn theta(&self, t: R) -> R {
         let w = self.w;
-        let (cc, ss) = if self.lam > 0.0 {
+        let one = R::constant(1.0);
+        let (cc, ss) = if self.lam.value() > 0.0 {
             let (s, c) = (w * t).sin_cos();
             (c, s / w)
-        } else if self.lam < 0.0 {
+        } else if self.lam.value() < 0.0 {
             // cosh and sinh from one exponential
             let e = (w * t).exp();
-            let ei = 1.0 / e;
-            (0.5 * (e + ei), 0.5 * (e - ei) / w)
+            let ei = one / e;
+            ((e + ei).scale(0.5), (e - ei).scale(0.5) / w)
         } else {
-            (1.0, t)
+            (one, t)
         };
-        let p = self.u0 * cc + self.a * ss;
-        let q = cc - self.b * self.u0 * ss;
-        2.0 * p.atan2(q) - self.c1
+        let p = cc.scale(self.u0) + self.a * ss;
+        let q = cc - (self.b * ss).scale(self.u0);
+        p.atan2(q).scale(2.0) - R::constant(self.c1)
     }
 
     /// thetaddot on the law: -B0 sin(theta + C1) thetadot.
-    pub fn thetaddot_at(&self, theta: f64) -> f64 {
-        -self.b0 * (theta + self.c1).sin() * self.thetadot_at(theta)
+    pub fn thetaddot_at(&self, theta: R) -> R {
+        -(self.b0 * (theta + R::constant(self.c1)).sin() * self.thetadot_at(theta))
     }
 }
 

@@ -19,6 +19,7 @@ use super::{
     T_STANCE_MAX,
 };
 use crate::hybrid::{root::brent, Settings};
+use crate::real::Real;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MdSlip {
@@ -27,40 +28,59 @@ pub struct MdSlip {
 
 /// The closed-form stance of one touchdown.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MdStance {
+pub struct MdStance<R: Real = f64> {
     pub k: f64,
     pub c: f64,
     pub w: f64,
-    pub a0: f64,
-    pub a1: f64,
+    pub a0: R,
+    pub a1: R,
     pub c0: f64,
-    pub angular: AngularLaw,
+    pub angular: AngularLaw<R>,
 }
 
-impl MdStance {
-    pub fn new(leg: Leg, x_td: &Polar, control: &Control) -> Result<Self, Fall> {
-        let [_r, th, rd, thd] = *x_td;
+impl<R: Real> MdStance<R> {
+    /// The closed form from the touchdown angle and rates (r_td = 1); generic so that dual numbers
+    /// carry derivatives through it.
+    pub fn from_touchdown(leg: Leg, theta_td: f64, rd: R, thd: R, control: &Control) -> Result<Self, Fall> {
         let k = leg.k;
         let w = k.sqrt();
-        let a0 = (th.cos() - thd * thd) / k; // eq. 14 with r_td = 1
-        let a1 = (rd - control.c0) / w; // eq. 18
-        let den = (th + control.c1).sin() * thd;
-        if den == 0.0 || !den.is_finite() {
+        let a0 = (R::constant(theta_td.cos()) - thd * thd).scale(1.0 / k); // eq. 14 with r_td = 1
+        let a1 = (rd - R::constant(control.c0)).scale(1.0 / w); // eq. 18
+        let den = thd.scale((theta_td + control.c1).sin());
+        if den.value() == 0.0 || !den.value().is_finite() {
             return Err(Fall::SingularControl {
                 why: "MD-SLIP: B0 of eq. 22 divides by sin(theta_td + C1) thetadot_td = 0",
             });
         }
-        let b0 = (2.0 * rd * thd - th.sin()) / den; // eq. 22
-        Ok(Self { k, c: leg.c, w, a0, a1, c0: control.c0, angular: AngularLaw::through(th, thd, b0, control.c1) })
+        let b0 = ((rd * thd).scale(2.0) - R::constant(theta_td.sin())) / den; // eq. 22
+        Ok(Self { k, c: leg.c, w, a0, a1, c0: control.c0, angular: AngularLaw::through(theta_td, thd, b0, control.c1) })
     }
 
     /// Polar state at time t after touchdown (eqs. 17, 19, 20, 24/27).
-    pub fn state(&self, t: f64) -> Polar {
-        let (s, c) = (self.w * t).sin_cos();
-        let r = 1.0 - self.a0 + self.a0 * c + self.a1 * s + self.c0 * t;
-        let rd = self.a1 * self.w * c - self.a0 * self.w * s + self.c0;
+    pub fn state_at(&self, t: R) -> [R; 4] {
+        let (s, c) = t.scale(self.w).sin_cos();
+        let one = R::constant(1.0);
+        let r = one - self.a0 + self.a0 * c + self.a1 * s + t.scale(self.c0);
+        let rd = (self.a1 * c - self.a0 * s).scale(self.w) + R::constant(self.c0);
         let th = self.angular.theta(t);
         [r, th, rd, self.angular.thetadot_at(th)]
+    }
+
+    /// Bottom time of the symmetric gait, eq. 34.
+    pub fn bottom_time(&self) -> R {
+        let ratio = self.a0 / (self.a0 * self.a0 + self.a1 * self.a1).sqrt();
+        (R::constant(std::f64::consts::PI) - ratio.acos()).scale(1.0 / self.w)
+    }
+}
+
+impl MdStance {
+    pub fn new(leg: Leg, x_td: &Polar, control: &Control) -> Result<Self, Fall> {
+        Self::from_touchdown(leg, x_td[1], x_td[2], x_td[3], control)
+    }
+
+    /// Polar state at time t after touchdown.
+    pub fn state(&self, t: f64) -> Polar {
+        self.state_at(t)
     }
 
     /// Leg force along the leg, eq. 33 rearranged (damping cancels).
@@ -152,9 +172,8 @@ impl Stance for MdSlip {
 /// and stance time 2 t_b (eq. 36).
 pub fn symmetric_times(leg: Leg, x_td: &Polar) -> Result<(f64, f64), Fall> {
     let st = MdStance::new(leg, x_td, &Control { theta_td: x_td[1], ..Control::default() })?;
-    let (a0, a1) = (st.a0, st.a1);
-    let t_b = (std::f64::consts::PI - (a0 / a0.hypot(a1)).acos()) / st.w; // eq. 34
-                                                                          // theta(t) is monotone (thetadot < 0): bracket its zero.
+    let t_b = st.bottom_time(); // eq. 34
+                                // theta(t) is monotone (thetadot < 0): bracket its zero.
     let th = |t: f64| st.angular.theta(t);
     let mut hi = t_b.max(1e-3);
     while th(hi) > 0.0 {
@@ -165,4 +184,33 @@ pub fn symmetric_times(leg: Leg, x_td: &Polar) -> Result<(f64, f64), Fall> {
     }
     let t_th0 = brent(th, 0.0, hi, th(0.0), th(hi), 1e-15).ok_or(Fall::StanceReversed)?;
     Ok((t_b, t_th0))
+}
+
+/// The symmetric MD-SLIP apex map (C0 = C1 = 0) entirely in closed form, with the stance time
+/// t_s = 2 t_b of eqs. 34 and 36 in place of the liftoff root of eq. 33: the map the paper
+/// differentiates symbolically for its analytic Jacobian (Sect. 4.1). Generic over the scalar:
+/// with dual numbers it returns exact derivatives. At a symmetric periodic gait it agrees with
+/// the full map; away from one it is the paper's approximation.
+pub fn symmetric_apex_map<R: Real>(leg: Leg, theta_td: f64, z: R, vy: R) -> Result<(R, R), Fall> {
+    let (s, c) = theta_td.sin_cos();
+    let drop = z - R::constant(c);
+    if drop.value() <= 0.0 {
+        return Err(Fall::NoTouchdown);
+    }
+    let zd = -drop.scale(2.0).sqrt(); // F_a^td, eq. 28
+    let rd = zd.scale(c) - vy.scale(s); // R_td
+    let thd = -(vy.scale(c) + zd.scale(s));
+    let st = MdStance::from_touchdown(leg, theta_td, rd, thd, &Control::slip(theta_td))?;
+    let [r, th, rd_lo, thd_lo] = st.state_at(st.bottom_time().scale(2.0)); // eqs. 19, 27, 36
+    let (sl, cl) = th.sin_cos(); // R_lo
+    let ydot = -(rd_lo * sl) - r * cl * thd_lo;
+    let zdot = rd_lo * cl - r * sl * thd_lo;
+    Ok((r * cl + (zdot * zdot).scale(0.5), ydot)) // F_lo^a, eq. 30
+}
+
+/// The Jacobian d(z_a1, ydot_a1)/d(z_a0, ydot_a0) of `symmetric_apex_map`, exact (dual numbers).
+pub fn symmetric_jacobian(leg: Leg, theta_td: f64, z: f64, vy: f64) -> Result<[[f64; 2]; 2], Fall> {
+    use crate::real::Dual;
+    let (z1, v1) = symmetric_apex_map(leg, theta_td, Dual::<2>::variable(z, 0), Dual::<2>::variable(vy, 1))?;
+    Ok([[z1.d[0], z1.d[1]], [v1.d[0], v1.d[1]]])
 }
