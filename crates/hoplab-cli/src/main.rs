@@ -65,6 +65,10 @@ enum Cmd {
     /// Stability of the periodic gaits over a grid of apex states (paper 2, Figs. 5-7), optionally
     /// against a second model: CSV and Parquet per cell, PNG and SVG maps.
     StabilityMap(commands::stability_map::StabilityMapArgs),
+    /// Asymmetric MD-SLIP gaits (paper 2, Sect. 4.2, eq. 43): eigenvalues against the touchdown
+    /// angle at one apex (Fig. 8), or the largest stable touchdown angle and its angle bisector
+    /// over a grid (Figs. 9-10).
+    OptimizeGait(commands::optimize_gait::OptimizeGaitArgs),
     /// Reproduce the papers' figures and tables into DIR/report.md (quick by default).
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Strides per second of every model, against SciPy's solve_ivp in the same run.
@@ -78,6 +82,7 @@ fn main() -> ExitCode {
         Cmd::Trajectory(a) => commands::trajectory::run(a),
         Cmd::FixedPoint(a) => commands::fixed_point::run(a),
         Cmd::StabilityMap(a) => commands::stability_map::run(a),
+        Cmd::OptimizeGait(a) => commands::optimize_gait::run(a),
         Cmd::Reproduce(a) => commands::reproduce::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
     };

@@ -303,3 +303,25 @@ fn bad_map_and_fixed_point_requests_give_clear_errors() {
     assert_clean_error(&["fixed-point", "--model", "slip", "--z", "0.9", "--vy", "1"], "at least the leg rest length");
     assert_clean_error(&["fixed-point", "--model", "slip", "--z", "1.2", "--vy", "1", "--theta", "0.3"], "--theta");
 }
+
+#[test]
+fn optimize_gait_follows_the_family_and_rejects_other_models() {
+    let dir = tmp("opt");
+    let out =
+        hoplab(&["optimize-gait", "--model", "md-slip", "--z", "1.02", "--vy", "2.3", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("eq. 43 optimum") && text.contains("largest stable theta_td"), "{text}");
+    for f in ["md-slip-family.csv", "md-slip-family.parquet", "md-slip-family.png", "md-slip-family.svg"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    assert_clean_error(
+        &["optimize-gait", "--model", "slip", "--z", "1.02", "--vy", "2.3", "--out", dir.to_str().unwrap()],
+        "md-slip",
+    );
+    assert_clean_error(&["optimize-gait", "--model", "md-slip", "--out", dir.to_str().unwrap()], "--grid");
+    assert_clean_error(
+        &["optimize-gait", "--model", "md-slip", "--grid", "0x3", "--out", dir.to_str().unwrap()],
+        "no cells",
+    );
+}

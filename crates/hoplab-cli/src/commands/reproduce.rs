@@ -2,12 +2,13 @@
 //! DIR/report.md with the figures beside it. Each entry states the paper's item, the parameters,
 //! our numbers, and the paper's numbers or claims where it states them.
 
+use crate::commands::optimize_gait as og;
 use crate::commands::stability_map::{self as sm, ModelMap};
 use crate::commands::trajectory::path_panel;
 use crate::plot::{self, Panel, Series};
 use anyhow::{Context, Result};
 use clap::Args;
-use hoplab::analysis::fixed_point::Options as FpOptions;
+use hoplab::analysis::fixed_point::{Options as FpOptions, Target};
 use hoplab::analysis::stability_map::{stable_share, Grid};
 use hoplab::analysis::trajectory::{simulate, PhaseName, Trajectory};
 use hoplab::analysis::Apex;
@@ -104,6 +105,24 @@ pub fn registry() -> Vec<Entry> {
             item: "Paper 2, Fig. 7",
             title: "Stability regions: TD-SLIP vs MD-SLIP (k = 36, c = 0.96)",
             run: fig7,
+        },
+        Entry {
+            id: "paper2-fig8",
+            item: "Paper 2, Fig. 8 and eq. 43",
+            title: "Eigenvalue magnitudes against the touchdown angle (C0, C1 solved), z* = 1.02, ydot* = 2.3",
+            run: fig8,
+        },
+        Entry {
+            id: "paper2-fig9",
+            item: "Paper 2, Fig. 9",
+            title: "Largest touchdown angle with a stable MD-SLIP gait (C0, C1 optimized) over the apex grid",
+            run: fig9,
+        },
+        Entry {
+            id: "paper2-fig10",
+            item: "Paper 2, Fig. 10",
+            title: "Angle bisector of touchdown and liftoff angles at the largest stable touchdown angle",
+            run: fig10,
         },
     ]
 }
@@ -433,6 +452,104 @@ fn fig7(ctx: &Ctx) -> Result<Outcome> {
                 corner && (only_td.len() as f64) < 0.03 * md.cells.len() as f64,
             ),
         ]
+    })
+}
+
+fn md_model() -> Result<Model> {
+    Ok(Model::new(ModelKind::MdSlip, 36.0, 0.96)?)
+}
+
+fn fig8(ctx: &Ctx) -> Result<Outcome> {
+    let model = md_model()?;
+    let target = Target { z: 1.02, vy: 2.3 };
+    let s = og::sweep(&model, target, 0.01, &FpOptions::default())?;
+    let files = plot::save(&ctx.dir, "paper2-fig8", &[og::sweep_panel(&s, target)], 1, (1000, 600))?;
+    let at_sym = s
+        .gaits
+        .iter()
+        .filter_map(|(t, g)| g.map(|g| (*t, g)))
+        .min_by(|a, b| (a.0 - s.theta_sym).abs().total_cmp(&(b.0 - s.theta_sym).abs()));
+    let below_unstable =
+        s.gaits.iter().filter(|(t, _)| *t < s.theta_sym - 1e-3).all(|(_, g)| g.is_none_or(|g| !g.stability.stable));
+    let top = s.top.context("no stable asymmetric gait")?;
+    let best = s.best.context("eq. 43 found no optimum")?;
+    let mut body = format!(
+        "symmetric gait theta* = {:.6}; stable for theta_td in ({:.6}, {:.6}] ({:.2} deg wide); eq. 43 optimum theta_td = {:.6}, C0 = {:.6}, C1 = {:.6}, max |lambda| = {:.6} (argmin's Brent method over the stable range).\n",
+        s.theta_sym,
+        s.theta_sym,
+        top.control.theta_td,
+        (top.control.theta_td - s.theta_sym).to_degrees(),
+        best.control.theta_td,
+        best.control.c0,
+        best.control.c1,
+        best.stability.max_abs
+    );
+    if let Some((t, g)) = at_sym {
+        body += &format!(
+            "At theta_td = {t:.4} (nearest sample to theta*) |lambda| = {:.4}, {:.4}.\n",
+            g.stability.eigenvalues[0].abs(),
+            g.stability.eigenvalues[1].abs()
+        );
+    }
+    let one_at_sym = at_sym.is_some_and(|(_, g)| {
+        (g.stability.eigenvalues[0].abs() - 1.0).abs() < 0.01 || (g.stability.eigenvalues[1].abs() - 1.0).abs() < 0.01
+    });
+    Ok(Outcome {
+        parameters: "MD-SLIP, k = 36, c = 0.96, w* = (1.02, 2.3); for each theta_td, C0 and C1 solved by Newton's method (continuation from C0 = C1 = 0 at theta*); Jacobian by forward differences, step 1e-5".into(),
+        body,
+        figures: names(&files),
+        checks: vec![
+            check("an eigenvalue crosses 1 at the symmetric gait", if one_at_sym { "yes".into() } else { "no".into() }, "the symmetric gait has the trivial eigenvalue 1 (Sect. 4.1)", one_at_sym),
+            check("smallest stable touchdown angle", format!("theta* = {:.4}; all sampled gaits below it unstable: {below_unstable}", s.theta_sym), "minimizing theta_td within the unit circle gives C0 = C1 = 0 (Sect. 4.2)", below_unstable),
+            check("eq. 43 optimum inside the stable range", format!("max |lambda| = {:.4} at theta_td = {:.4}", best.stability.max_abs, best.control.theta_td), "C0, C1 != 0 improve the stability measure (Sect. 4.2)", best.stability.max_abs < 1.0 && best.control.theta_td > s.theta_sym),
+        ],
+    })
+}
+
+fn optimized(ctx: &Ctx) -> Result<og::Optimized> {
+    og::optimize_grid(&md_model()?, map_grid(ctx), 0.01, &FpOptions::default())
+}
+
+fn fig9(ctx: &Ctx) -> Result<Outcome> {
+    let r = optimized(ctx)?;
+    let files = plot::save_heatmap(&ctx.dir, "paper2-fig9", &og::fig9_heatmap(&r), (1000, 650))?;
+    let (gain, z, vy) = og::max_gain_deg(&r).context("no stable asymmetric gait on the grid")?;
+    let gains: Vec<f64> = r.cells.iter().filter_map(|c| Some((c.3?.control.theta_td - c.2?).to_degrees())).collect();
+    let mean = gains.iter().sum::<f64>() / gains.len().max(1) as f64;
+    Ok(Outcome {
+        parameters: format!("MD-SLIP, k = 36, c = 0.96; from the symmetric theta* upwards in steps of 0.01 rad while the gait (C0, C1 solved) is stable, then bisection to 1e-4 rad; {}", grid_text(&r.grid)),
+        body: format!("{} of {} cells have a stable asymmetric gait; gain of the largest stable touchdown angle over the symmetric one: mean {mean:.2} deg, largest {gain:.2} deg (at z_a = {z:.3}, ydot_a = {vy:.3}). Computed in {:.2} s.\n", gains.len(), r.cells.len(), r.seconds),
+        figures: names(&files),
+        checks: vec![check(
+            "widening of the stable touchdown-angle range",
+            format!("up to {gain:.1} deg"),
+            "the range for stable touchdown angle can go up to 10 degrees (Figs. 5 and 9)",
+            (5.0..=15.0).contains(&gain),
+        )],
+    })
+}
+
+fn fig10(ctx: &Ctx) -> Result<Outcome> {
+    let r = optimized(ctx)?;
+    let files = plot::save_heatmap(&ctx.dir, "paper2-fig10", &og::fig10_heatmap(&r), (1000, 650))?;
+    let pts: Vec<(f64, f64)> = r.cells.iter().filter_map(|c| c.3.map(|g| (g.control.theta_td, g.bisector))).collect();
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let cov: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let (vx, vy): (f64, f64) =
+        (pts.iter().map(|p| (p.0 - mx).powi(2)).sum(), pts.iter().map(|p| (p.1 - my).powi(2)).sum());
+    let corr = cov / (vx * vy).sqrt();
+    let max_b = pts.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+    Ok(Outcome {
+        parameters: format!("MD-SLIP, k = 36, c = 0.96, the gaits of Fig. 9; bisector (theta_td + theta_lo)/2 (0 for a symmetric gait in hoplab's angle convention); {}", grid_text(&r.grid)),
+        body: format!("largest |bisector| {max_b:.4} rad ({:.2} deg); correlation of the bisector with the touchdown angle over the grid {corr:.3}.\n", max_b.to_degrees()),
+        figures: names(&files),
+        checks: vec![check(
+            "asymmetry grows with the touchdown angle",
+            format!("correlation {corr:.3}"),
+            "maximum values of the angle bisector around maximum touchdown angles (Sect. 4.2)",
+            corr > 0.5,
+        )],
     })
 }
 

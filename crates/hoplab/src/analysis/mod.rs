@@ -2,6 +2,7 @@
 
 pub mod apex_map;
 pub mod fixed_point;
+pub mod gait_optimization;
 pub mod stability;
 pub mod stability_map;
 pub mod trajectory;

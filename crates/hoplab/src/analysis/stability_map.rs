@@ -79,6 +79,24 @@ impl Cell {
     }
 }
 
+/// Evaluates `f(z, ydot)` on every cell of the grid in parallel, in cell order (row-major in z),
+/// so the result does not depend on the number of threads; `tick` is called per finished cell.
+pub fn grid_map<T: Send>(
+    grid: &Grid,
+    f: &(dyn Fn(f64, f64) -> T + Sync),
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<T>, String> {
+    grid.validate()?;
+    Ok((0..grid.cells())
+        .into_par_iter()
+        .map(|k| {
+            let v = f(grid.z(k / grid.nvy), grid.vy(k % grid.nvy));
+            tick();
+            v
+        })
+        .collect())
+}
+
 /// Computes the map; `tick` is called once per finished cell (for progress bars).
 pub fn stability_map(
     model: &Model,
@@ -87,12 +105,9 @@ pub fn stability_map(
     options: &Options,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<Cell>, String> {
-    grid.validate()?;
-    let cells = (0..grid.cells())
-        .into_par_iter()
-        .map(|k| {
-            let (iz, ivy) = (k / grid.nvy, k % grid.nvy);
-            let (z, vy) = (grid.z(iz), grid.vy(ivy));
+    grid_map(
+        grid,
+        &|z, vy| {
             let found = fixed_points(model, Target { z, vy }, unknowns, options);
             let (gait, n_gaits) = match found {
                 Ok(fps) => {
@@ -109,11 +124,16 @@ pub fn stability_map(
                 }
                 Err(FixedPointError::NoFixedPoint(why)) | Err(FixedPointError::InvalidTarget(why)) => (Err(why), 0),
             };
-            tick();
-            Cell { iz, ivy, z, vy, gait, n_gaits }
-        })
-        .collect();
-    Ok(cells)
+            (z, vy, gait, n_gaits)
+        },
+        tick,
+    )
+    .map(|v| {
+        v.into_iter()
+            .enumerate()
+            .map(|(k, (z, vy, gait, n_gaits))| Cell { iz: k / grid.nvy, ivy: k % grid.nvy, z, vy, gait, n_gaits })
+            .collect()
+    })
 }
 
 /// Share of the grid's cells that are stable.

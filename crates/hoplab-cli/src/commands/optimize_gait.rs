@@ -1,0 +1,271 @@
+//! `hoplab optimize-gait`: asymmetric MD-SLIP gaits (paper 2, Sect. 4.2): at one apex the
+//! eigenvalues along the family of gaits against the touchdown angle and the optimum of eq. 43
+//! (Fig. 8); over a grid the largest stable touchdown angle (Fig. 9) and the angle bisector of
+//! that gait (Fig. 10).
+
+use crate::args::LegArgs;
+use crate::commands::stability_map::{parse_grid, NO_GAIT};
+use crate::plot::{self, ColorBar, Heatmap, Panel, Series, Style};
+use crate::table::{Column, Table};
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use hoplab::analysis::fixed_point::{Options, Target};
+use hoplab::analysis::gait_optimization::{
+    family, max_stable_theta, minimize_max_eigenvalue, symmetric_theta, FamilyGait,
+};
+use hoplab::analysis::stability_map::{grid_map, Grid};
+use hoplab::models::{Model, ModelKind};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct OptimizeGaitArgs {
+    #[command(flatten)]
+    pub leg: LegArgs,
+    /// Target apex height z* (one-apex mode, Fig. 8).
+    #[arg(long, allow_negative_numbers = true, requires = "vy", conflicts_with = "grid")]
+    pub z: Option<f64>,
+    /// Target apex speed ydot* (one-apex mode, Fig. 8).
+    #[arg(long, allow_negative_numbers = true, requires = "z")]
+    pub vy: Option<f64>,
+    /// Grid mode (Figs. 9-10): NZxNVY over z_a in [1, 2], ydot_a in [0, 3.2].
+    #[arg(long)]
+    pub grid: Option<String>,
+    /// Step of the march in touchdown angle [rad].
+    #[arg(long, default_value_t = 0.01)]
+    pub step: f64,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Fig. 8 data at one apex.
+pub struct Sweep {
+    pub theta_sym: f64,
+    pub gaits: Vec<(f64, Option<FamilyGait>)>,
+    pub top: Option<FamilyGait>,
+    pub best: Option<FamilyGait>,
+}
+
+pub fn sweep(model: &Model, target: Target, step: f64, o: &Options) -> Result<Sweep> {
+    let theta_sym = symmetric_theta(model, target, o)
+        .with_context(|| format!("no symmetric MD-SLIP gait at z* = {}, ydot* = {}", target.z, target.vy))?;
+    let thetas: Vec<f64> = (0..=160).map(|i| theta_sym - 0.1 + 0.35 * i as f64 / 160.0).collect();
+    let fam = family(model, target, &thetas, o);
+    let top = max_stable_theta(model, target, step, o);
+    let best = top.and_then(|t| minimize_max_eigenvalue(model, target, theta_sym, t.control.theta_td, [0.0, 0.0], o));
+    Ok(Sweep { theta_sym, gaits: thetas.into_iter().zip(fam).collect(), top, best })
+}
+
+pub fn sweep_panel(s: &Sweep, target: Target) -> Panel {
+    let mag = |i: usize| -> Vec<(f64, f64)> {
+        s.gaits.iter().filter_map(|(t, g)| g.map(|g| (*t, g.stability.eigenvalues[i].abs()))).collect()
+    };
+    let (lo, hi) = (s.gaits.first().map(|g| g.0).unwrap_or(0.0), s.gaits.last().map(|g| g.0).unwrap_or(1.0));
+    let mut series = vec![
+        Series::line("|lambda_1|", plot::GREEN, mag(0)),
+        Series::line("|lambda_2|", plot::BLUE, mag(1)),
+        Series {
+            label: Some("stability boundary".into()),
+            ..Series::unlabelled(plot::RED, Style::Dashed, vec![(lo, 1.0), (hi, 1.0)])
+        },
+        Series {
+            label: Some("symmetric gait (C0 = C1 = 0)".into()),
+            ..Series::unlabelled(plot::GRAY, Style::Dashed, vec![(s.theta_sym, 0.0), (s.theta_sym, 1.5)])
+        },
+    ];
+    if let Some(t) = s.top {
+        series.push(Series {
+            label: Some("largest stable theta_td".into()),
+            ..Series::unlabelled(
+                plot::ORANGE,
+                Style::Dashed,
+                vec![(t.control.theta_td, 0.0), (t.control.theta_td, 1.5)],
+            )
+        });
+    }
+    if let Some(b) = s.best {
+        series.push(Series {
+            label: Some("eq. 43 optimum".into()),
+            width: 2,
+            ..Series::unlabelled(plot::BLACK_RGB, Style::Points, vec![(b.control.theta_td, b.stability.max_abs)])
+        });
+    }
+    Panel {
+        title: format!("MD-SLIP eigenvalue magnitudes along the gait family, z* = {}, ydot* = {}", target.z, target.vy),
+        x_label: "touchdown angle theta_td [rad] (C0, C1 solved)".into(),
+        y_label: "|lambda|".into(),
+        series,
+        equal_aspect: false,
+    }
+}
+
+fn sweep_table(s: &Sweep) -> Table {
+    let col = |f: &dyn Fn(&FamilyGait) -> f64| {
+        Column::F64(s.gaits.iter().map(|(_, g)| g.as_ref().map(f).unwrap_or(f64::NAN)).collect())
+    };
+    let mut t = Table::default();
+    t.push("theta_td", Column::F64(s.gaits.iter().map(|g| g.0).collect()));
+    t.push("c0", col(&|g| g.control.c0));
+    t.push("c1", col(&|g| g.control.c1));
+    t.push("abs_lambda1", col(&|g| g.stability.eigenvalues[0].abs()));
+    t.push("abs_lambda2", col(&|g| g.stability.eigenvalues[1].abs()));
+    t.push("theta_lo", col(&|g| g.theta_lo));
+    t.push("bisector", col(&|g| g.bisector));
+    t.push("stable", Column::Bool(s.gaits.iter().map(|(_, g)| g.is_some_and(|g| g.stability.stable)).collect()));
+    t
+}
+
+/// Figs. 9-10 over a grid: (theta*, largest stable gait) per cell.
+pub struct Optimized {
+    pub grid: Grid,
+    pub cells: Vec<(f64, f64, Option<f64>, Option<FamilyGait>)>,
+    pub seconds: f64,
+}
+
+pub fn optimize_grid(model: &Model, grid: Grid, step: f64, o: &Options) -> Result<Optimized> {
+    let bar = indicatif::ProgressBar::new(grid.cells() as u64);
+    let t0 = Instant::now();
+    let cells = grid_map(
+        &grid,
+        &|z, vy| {
+            let t = Target { z, vy };
+            (z, vy, symmetric_theta(model, t, o), max_stable_theta(model, t, step, o))
+        },
+        &|| bar.inc(1),
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    bar.finish_and_clear();
+    Ok(Optimized { grid, cells, seconds: t0.elapsed().as_secs_f64() })
+}
+
+fn frame(grid: &Grid, title: String, label: &str, values: &[Option<f64>]) -> Heatmap {
+    let (lo, hi) = values.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| (a.0.min(v), a.1.max(v)));
+    let (lo, hi) = if lo.is_finite() { (lo, hi.max(lo + 1e-9)) } else { (0.0, 1.0) };
+    let dz = if grid.nz > 1 { (grid.z_max - grid.z_min) / (grid.nz - 1) as f64 } else { 1.0 };
+    let dv = if grid.nvy > 1 { (grid.vy_max - grid.vy_min) / (grid.nvy - 1) as f64 } else { 1.0 };
+    let cells = (0..grid.cells())
+        .map(|k| {
+            let (z, v) = (grid.z(k / grid.nvy), grid.vy(k % grid.nvy));
+            let c = values[k].map(|x| plot::viridis((x - lo) / (hi - lo))).unwrap_or(NO_GAIT);
+            (v - dv / 2.0, v + dv / 2.0, z - dz / 2.0, z + dz / 2.0, c)
+        })
+        .collect();
+    Heatmap {
+        title,
+        x_label: "apex speed ydot_a [sqrt(g r0)]".into(),
+        y_label: "apex height z_a [r0]".into(),
+        x_range: (grid.vy_min - dv / 2.0, grid.vy_max + dv / 2.0),
+        y_range: (grid.z_min - dz / 2.0, grid.z_max + dz / 2.0),
+        cells,
+        legend: vec![("no stable asymmetric gait".into(), NO_GAIT)],
+        colorbar: Some(ColorBar { min: lo, max: hi, label: label.into() }),
+    }
+}
+
+pub fn fig9_heatmap(r: &Optimized) -> Heatmap {
+    let v: Vec<Option<f64>> = r.cells.iter().map(|c| c.3.map(|g| g.control.theta_td)).collect();
+    frame(
+        &r.grid,
+        "MD-SLIP: largest touchdown angle with a stable periodic gait (C0, C1 optimized)".into(),
+        "theta_td [rad]",
+        &v,
+    )
+}
+
+pub fn fig10_heatmap(r: &Optimized) -> Heatmap {
+    let v: Vec<Option<f64>> = r.cells.iter().map(|c| c.3.map(|g| g.bisector)).collect();
+    frame(&r.grid, "MD-SLIP: angle bisector (theta_td + theta_lo)/2 of that gait".into(), "bisector [rad]", &v)
+}
+
+pub fn grid_table(r: &Optimized) -> Table {
+    let g = |f: &dyn Fn(&FamilyGait) -> f64| {
+        Column::F64(r.cells.iter().map(|c| c.3.as_ref().map(f).unwrap_or(f64::NAN)).collect())
+    };
+    let mut t = Table::default();
+    t.push("z_a", Column::F64(r.cells.iter().map(|c| c.0).collect()));
+    t.push("ydot_a", Column::F64(r.cells.iter().map(|c| c.1).collect()));
+    t.push("theta_symmetric", Column::F64(r.cells.iter().map(|c| c.2.unwrap_or(f64::NAN)).collect()));
+    t.push("theta_max_stable", g(&|f| f.control.theta_td));
+    t.push("c0", g(&|f| f.control.c0));
+    t.push("c1", g(&|f| f.control.c1));
+    t.push("theta_lo", g(&|f| f.theta_lo));
+    t.push("bisector", g(&|f| f.bisector));
+    t.push("max_abs_eigenvalue", g(&|f| f.stability.max_abs));
+    t
+}
+
+/// Largest gain of the stable touchdown angle over the symmetric one, in degrees, and where.
+pub fn max_gain_deg(r: &Optimized) -> Option<(f64, f64, f64)> {
+    r.cells
+        .iter()
+        .filter_map(|c| Some(((c.3?.control.theta_td - c.2?).to_degrees(), c.0, c.1)))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+fn write_all(dir: &Path, stem: &str, t: &Table) -> Result<Vec<PathBuf>> {
+    let (csv, pq) = (dir.join(format!("{stem}.csv")), dir.join(format!("{stem}.parquet")));
+    t.write_csv(&csv)?;
+    t.write_parquet(&pq)?;
+    Ok(vec![csv, pq])
+}
+
+pub fn run(args: &OptimizeGaitArgs) -> Result<()> {
+    let (kind, model, _c, settings) = args.leg.build()?;
+    if kind != ModelKind::MdSlip {
+        bail!("--model {}: eq. 43 optimizes the MD-SLIP control parameters C0, C1; use --model md-slip", kind.name());
+    }
+    if !(args.step.is_finite() && args.step > 0.0 && args.step < 0.2) {
+        bail!("--step = {}: the touchdown-angle step must be in (0, 0.2) rad", args.step);
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("--out {}: cannot create the folder", args.out.display()))?;
+    let o = Options { settings, ..Options::default() };
+    let mut files = Vec::new();
+    match (&args.grid, args.z, args.vy) {
+        (Some(g), None, None) => {
+            let (nz, nvy) = parse_grid(g)?;
+            let grid = Grid::paper(nz, nvy);
+            let r = optimize_grid(&model, grid, args.step, &o)?;
+            files.extend(write_all(&args.out, "md-slip-optimized", &grid_table(&r))?);
+            files.extend(plot::save_heatmap(&args.out, "md-slip-max-stable-theta", &fig9_heatmap(&r), (1000, 650))?);
+            files.extend(plot::save_heatmap(&args.out, "md-slip-bisector", &fig10_heatmap(&r), (1000, 650))?);
+            if let Some((gain, z, vy)) = max_gain_deg(&r) {
+                outln!("largest gain of the stable touchdown angle over the symmetric gait: {gain:.2} deg (z_a = {z:.3}, ydot_a = {vy:.3}); {:.2} s", r.seconds);
+            }
+        }
+        (None, Some(z), Some(vy)) => {
+            if !(z.is_finite() && z >= 1.0 && vy.is_finite() && vy > 0.0) {
+                bail!("--z {z} --vy {vy}: the target apex needs z >= 1 (the leg rest length) and ydot > 0");
+            }
+            let t = Target { z, vy };
+            let s = sweep(&model, t, args.step, &o)?;
+            files.extend(write_all(&args.out, "md-slip-family", &sweep_table(&s))?);
+            files.extend(plot::save(&args.out, "md-slip-family", &[sweep_panel(&s, t)], 1, (1000, 600))?);
+            outln!("symmetric gait: theta_td = {:.6}", s.theta_sym);
+            if let Some(top) = s.top {
+                outln!(
+                    "largest stable theta_td = {:.6} (C0 = {:.6}, C1 = {:.6}), {:.2} deg above the symmetric one",
+                    top.control.theta_td,
+                    top.control.c0,
+                    top.control.c1,
+                    (top.control.theta_td - s.theta_sym).to_degrees()
+                );
+            }
+            if let Some(b) = s.best {
+                outln!(
+                    "eq. 43 optimum: theta_td = {:.6}, C0 = {:.6}, C1 = {:.6}, max |lambda| = {:.6}",
+                    b.control.theta_td,
+                    b.control.c0,
+                    b.control.c1,
+                    b.stability.max_abs
+                );
+            }
+        }
+        _ => bail!("give either --z and --vy (one apex, Fig. 8) or --grid NZxNVY (Figs. 9-10)"),
+    }
+    for f in files {
+        outln!("  {}", f.display());
+    }
+    Ok(())
+}
