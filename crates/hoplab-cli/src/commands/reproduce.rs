@@ -577,15 +577,10 @@ fn write_report(dir: &Path, full: bool, done: &[(Entry, Result<Outcome>, f64)]) 
                 writeln!(md, "Parameters: {}\n", o.parameters)?;
                 writeln!(md, "{}", o.body)?;
                 writeln!(md, "| check | ours | paper | verdict |\n|---|---|---|---|")?;
+                let cell = |t: &str| t.replace('|', "\\|");
                 for c in &o.checks {
-                    writeln!(
-                        md,
-                        "| {} | {} | {} | {} |",
-                        c.what,
-                        c.ours,
-                        c.paper,
-                        if c.pass { "pass" } else { "FAIL" }
-                    )?;
+                    let verdict = if c.pass { "pass" } else { "FAIL" };
+                    writeln!(md, "| {} | {} | {} | {verdict} |", cell(&c.what), cell(&c.ours), cell(&c.paper))?;
                 }
                 for f in o.figures.iter().filter(|f| f.ends_with(".png")) {
                     writeln!(md, "\n![{}]({})", e.id, f)?;
