@@ -4,7 +4,7 @@
 //! that gait (Fig. 10).
 
 use crate::args::LegArgs;
-use crate::commands::stability_map::{parse_grid, NO_GAIT};
+use crate::commands::stability_map::{grid_frame, grid_rects, parse_grid, NO_GAIT};
 use crate::plot::{self, ColorBar, Heatmap, Panel, Series, Style};
 use crate::table::{Column, Table};
 use anyhow::{bail, Context, Result};
@@ -142,25 +142,11 @@ pub fn optimize_grid(model: &Model, grid: Grid, step: f64, o: &Options) -> Resul
 fn frame(grid: &Grid, title: String, label: &str, values: &[Option<f64>]) -> Heatmap {
     let (lo, hi) = values.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| (a.0.min(v), a.1.max(v)));
     let (lo, hi) = if lo.is_finite() { (lo, hi.max(lo + 1e-9)) } else { (0.0, 1.0) };
-    let dz = if grid.nz > 1 { (grid.z_max - grid.z_min) / (grid.nz - 1) as f64 } else { 1.0 };
-    let dv = if grid.nvy > 1 { (grid.vy_max - grid.vy_min) / (grid.nvy - 1) as f64 } else { 1.0 };
-    let cells = (0..grid.cells())
-        .map(|k| {
-            let (z, v) = (grid.z(k / grid.nvy), grid.vy(k % grid.nvy));
-            let c = values[k].map(|x| plot::viridis((x - lo) / (hi - lo))).unwrap_or(NO_GAIT);
-            (v - dv / 2.0, v + dv / 2.0, z - dz / 2.0, z + dz / 2.0, c)
-        })
-        .collect();
-    Heatmap {
-        title,
-        x_label: "apex speed ydot_a [sqrt(g r0)]".into(),
-        y_label: "apex height z_a [r0]".into(),
-        x_range: (grid.vy_min - dv / 2.0, grid.vy_max + dv / 2.0),
-        y_range: (grid.z_min - dz / 2.0, grid.z_max + dz / 2.0),
-        cells,
-        legend: vec![("no stable asymmetric gait".into(), NO_GAIT)],
-        colorbar: Some(ColorBar { min: lo, max: hi, label: label.into() }),
-    }
+    let mut h = grid_frame(grid, title);
+    h.cells = grid_rects(grid, |k| values[k].map(|x| plot::viridis((x - lo) / (hi - lo))).unwrap_or(NO_GAIT));
+    h.legend = vec![("no stable asymmetric gait".into(), NO_GAIT)];
+    h.colorbar = Some(ColorBar { min: lo, max: hi, label: label.into() });
+    h
 }
 
 pub fn fig9_heatmap(r: &Optimized) -> Heatmap {

@@ -337,12 +337,7 @@ fn fig5(ctx: &Ctx) -> Result<Outcome> {
     // Proportionality of theta_td to ydot_a: correlation over the cells with a gait.
     let pts: Vec<(f64, f64)> =
         md.cells.iter().filter_map(|c| c.gait.as_ref().ok().map(|g| (c.vy, g.control.theta_td))).collect();
-    let n = pts.len() as f64;
-    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
-    let cov: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let (vx, vy): (f64, f64) =
-        (pts.iter().map(|p| (p.0 - mx).powi(2)).sum(), pts.iter().map(|p| (p.1 - my).powi(2)).sum());
-    let r = cov / (vx * vy).sqrt();
+    let r = correlation(&pts);
     let no_gait = md.cells.len() - pts.len();
     Ok(Outcome {
         parameters: format!("MD-SLIP, k = 36, c = 0.96, C0 = C1 = 0 (theta_td from t_b = t_theta0, eqs. 34-36); {}", grid_text(&grid)),
@@ -533,12 +528,7 @@ fn fig10(ctx: &Ctx) -> Result<Outcome> {
     let r = optimized(ctx)?;
     let files = plot::save_heatmap(&ctx.dir, "paper2-fig10", &og::fig10_heatmap(&r), (1000, 650))?;
     let pts: Vec<(f64, f64)> = r.cells.iter().filter_map(|c| c.3.map(|g| (g.control.theta_td, g.bisector))).collect();
-    let n = pts.len() as f64;
-    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
-    let cov: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let (vx, vy): (f64, f64) =
-        (pts.iter().map(|p| (p.0 - mx).powi(2)).sum(), pts.iter().map(|p| (p.1 - my).powi(2)).sum());
-    let corr = cov / (vx * vy).sqrt();
+    let corr = correlation(&pts);
     let max_b = pts.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
     Ok(Outcome {
         parameters: format!("MD-SLIP, k = 36, c = 0.96, the gaits of Fig. 9; bisector (theta_td + theta_lo)/2 (0 for a symmetric gait in hoplab's angle convention); {}", grid_text(&r.grid)),
@@ -551,6 +541,16 @@ fn fig10(ctx: &Ctx) -> Result<Outcome> {
             corr > 0.5,
         )],
     })
+}
+
+/// Pearson correlation of (x, y) pairs.
+fn correlation(pts: &[(f64, f64)]) -> f64 {
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let cov: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let vx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let vy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
+    cov / (vx * vy).sqrt()
 }
 
 fn names(paths: &[PathBuf]) -> Vec<String> {

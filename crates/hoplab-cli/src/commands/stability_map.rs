@@ -116,19 +116,26 @@ pub const ONLY_FIRST: RGBColor = RGBColor(31, 119, 180);
 pub const ONLY_SECOND: RGBColor = RGBColor(30, 30, 30);
 pub const NO_GAIT: RGBColor = RGBColor(215, 215, 215);
 
-fn rects(grid: &Grid, cells: &[Cell], colour: impl Fn(usize) -> RGBColor) -> Vec<(f64, f64, f64, f64, RGBColor)> {
+fn spacing(grid: &Grid) -> (f64, f64) {
     let dz = if grid.nz > 1 { (grid.z_max - grid.z_min) / (grid.nz - 1) as f64 } else { 1.0 };
     let dv = if grid.nvy > 1 { (grid.vy_max - grid.vy_min) / (grid.nvy - 1) as f64 } else { 1.0 };
-    cells
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.vy - dv / 2.0, c.vy + dv / 2.0, c.z - dz / 2.0, c.z + dz / 2.0, colour(i)))
+    (dz, dv)
+}
+
+/// One rectangle per grid cell (row-major in z, as the maps' cells), coloured by cell index.
+pub fn grid_rects(grid: &Grid, colour: impl Fn(usize) -> RGBColor) -> Vec<(f64, f64, f64, f64, RGBColor)> {
+    let (dz, dv) = spacing(grid);
+    (0..grid.cells())
+        .map(|k| {
+            let (z, v) = (grid.z(k / grid.nvy), grid.vy(k % grid.nvy));
+            (v - dv / 2.0, v + dv / 2.0, z - dz / 2.0, z + dz / 2.0, colour(k))
+        })
         .collect()
 }
 
-fn frame(grid: &Grid, title: String) -> Heatmap {
-    let dz = if grid.nz > 1 { (grid.z_max - grid.z_min) / (grid.nz - 1) as f64 } else { 1.0 };
-    let dv = if grid.nvy > 1 { (grid.vy_max - grid.vy_min) / (grid.nvy - 1) as f64 } else { 1.0 };
+/// Axes of a map over the apex grid: speed across, height up.
+pub fn grid_frame(grid: &Grid, title: String) -> Heatmap {
+    let (dz, dv) = spacing(grid);
     Heatmap {
         title,
         x_label: "apex speed ydot_a [sqrt(g r0)]".into(),
@@ -141,7 +148,7 @@ fn frame(grid: &Grid, title: String) -> Heatmap {
 
 /// Stable / unstable / no gait for one model.
 pub fn stability_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
-    let mut h = frame(
+    let mut h = grid_frame(
         grid,
         format!(
             "{} (k = 36, c = {}): stability of the periodic gait, {:.1}% stable",
@@ -150,7 +157,7 @@ pub fn stability_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
             100.0 * stable_share(&m.cells)
         ),
     );
-    h.cells = rects(grid, &m.cells, |i| match &m.cells[i].gait {
+    h.cells = grid_rects(grid, |i| match &m.cells[i].gait {
         Ok(g) if g.stability.stable => STABLE,
         Ok(_) => UNSTABLE,
         Err(_) => NO_GAIT,
@@ -164,8 +171,8 @@ pub fn theta_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
     let thetas: Vec<f64> = m.cells.iter().filter_map(|c| c.gait.as_ref().ok().map(|g| g.control.theta_td)).collect();
     let (lo, hi) = thetas.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &t| (a.0.min(t), a.1.max(t)));
     let (lo, hi) = if lo.is_finite() { (lo, hi.max(lo + 1e-9)) } else { (0.0, 1.0) };
-    let mut h = frame(grid, format!("{}: touchdown angle of the periodic gait", m.kind.name()));
-    h.cells = rects(grid, &m.cells, |i| match &m.cells[i].gait {
+    let mut h = grid_frame(grid, format!("{}: touchdown angle of the periodic gait", m.kind.name()));
+    h.cells = grid_rects(grid, |i| match &m.cells[i].gait {
         Ok(g) => plot::viridis((g.control.theta_td - lo) / (hi - lo)),
         Err(_) => NO_GAIT,
     });
@@ -176,7 +183,7 @@ pub fn theta_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
 
 /// Cell-by-cell comparison of two models (paper 2, Figs. 6-7).
 pub fn versus_heatmap(grid: &Grid, a: &ModelMap, b: &ModelMap) -> Heatmap {
-    let mut h = frame(
+    let mut h = grid_frame(
         grid,
         format!(
             "{} vs {}: stable {:.1}% vs {:.1}%",
@@ -186,7 +193,7 @@ pub fn versus_heatmap(grid: &Grid, a: &ModelMap, b: &ModelMap) -> Heatmap {
             100.0 * stable_share(&b.cells)
         ),
     );
-    h.cells = rects(grid, &a.cells, |i| match (a.cells[i].stable(), b.cells[i].stable()) {
+    h.cells = grid_rects(grid, |i| match (a.cells[i].stable(), b.cells[i].stable()) {
         (true, true) => STABLE,
         (true, false) => ONLY_FIRST,
         (false, true) => ONLY_SECOND,

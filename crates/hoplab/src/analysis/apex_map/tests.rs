@@ -148,6 +148,36 @@ fn event_times_agree_with_a_1e_13_tolerance_run() {
     eprintln!("event times at rtol 1e-10 vs 1e-13: worst difference {worst:.2e}");
 }
 
+/// Integrates `phase` at rtol 1e-13 over [0, t_end] and returns the largest difference to the
+/// closed form `exact(t)`, sampled five times per step.
+fn max_difference_to_closed_form<P: Phase<4, 0>>(
+    phase: &P,
+    x0: [f64; 4],
+    t_end: f64,
+    exact: impl Fn(f64) -> [f64; 4],
+) -> f64 {
+    let mut worst = 0.0f64;
+    let mut compare = |d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
+        for j in 0..=4 {
+            let t = ta + (tb - ta) * j as f64 / 4.0;
+            let (a, b) = (crate::hybrid::Dense::eval(d, t), exact(t));
+            for i in 0..4 {
+                worst = worst.max((a[i] - b[i]).abs());
+            }
+        }
+    };
+    integrate::<Dop853<4>, _, _, 4, 0>(
+        phase,
+        0.0,
+        x0,
+        t_end,
+        &Settings::with_tolerance(1e-13, 1e-14),
+        &mut OnStep(&mut compare),
+    )
+    .unwrap();
+    worst
+}
+
 /// MD-SLIP stance by numerical integration of eqs. 11-12 under laws 13 and 21.
 struct MdNumeric(MdStance);
 impl Phase<4, 0> for MdNumeric {
@@ -178,25 +208,7 @@ fn max_md_difference(control: Control, z: f64, vy: f64) -> f64 {
     let td = s.touchdown.unwrap();
     let st = MdStance::new(leg, &td.polar(), &control).unwrap();
     let t_lo = s.stance_time().unwrap();
-    let mut worst = 0.0f64;
-    let num = MdNumeric(st);
-    integrate::<Dop853<4>, _, _, 4, 0>(
-        &num,
-        0.0,
-        td.polar(),
-        t_lo,
-        &Settings::with_tolerance(1e-13, 1e-14),
-        &mut OnStep(|d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
-            for j in 0..=4 {
-                let t = ta + (tb - ta) * j as f64 / 4.0;
-                let (a, b) = (crate::hybrid::Dense::eval(d, t), st.state(t));
-                for i in 0..4 {
-                    worst = worst.max((a[i] - b[i]).abs());
-                }
-            }
-        }),
-    )
-    .unwrap();
+    let worst = max_difference_to_closed_form(&MdNumeric(st), td.polar(), t_lo, |t| st.state(t));
     worst
 }
 
@@ -278,24 +290,7 @@ fn active_slip_closed_form_matches_integration_and_map_is_identity() {
     let td = s.touchdown.unwrap();
     let st = ActiveStance::new(leg, &td.polar()).unwrap();
     let t_lo = s.stance_time().unwrap();
-    let mut worst = 0.0f64;
-    integrate::<Dop853<4>, _, _, 4, 0>(
-        &ActiveNumeric(st),
-        0.0,
-        td.polar(),
-        t_lo,
-        &Settings::with_tolerance(1e-13, 1e-14),
-        &mut OnStep(|d: &crate::hybrid::dop853::Dop853Dense<4>, ta: f64, tb: f64| {
-            for j in 0..=4 {
-                let t = ta + (tb - ta) * j as f64 / 4.0;
-                let (x, y) = (crate::hybrid::Dense::eval(d, t), st.state(t));
-                for i in 0..4 {
-                    worst = worst.max((x[i] - y[i]).abs());
-                }
-            }
-        }),
-    )
-    .unwrap();
+    let worst = max_difference_to_closed_form(&ActiveNumeric(st), td.polar(), t_lo, |t| st.state(t));
     eprintln!("active SLIP closed form vs integration: {worst:.2e}");
     assert!(worst < 1e-9, "{worst:e}");
 }
