@@ -208,8 +208,7 @@ fn max_md_difference(control: Control, z: f64, vy: f64) -> f64 {
     let td = s.touchdown.unwrap();
     let st = MdStance::new(leg, &td.polar(), &control).unwrap();
     let t_lo = s.stance_time().unwrap();
-    let worst = max_difference_to_closed_form(&MdNumeric(st), td.polar(), t_lo, |t| st.state(t));
-    worst
+    max_difference_to_closed_form(&MdNumeric(st), td.polar(), t_lo, |t| st.state(t))
 }
 
 #[test]
