@@ -206,51 +206,91 @@ fn td_alpha(model: &Model, target: &Target, theta: f64, s: &Settings, guess: Opt
 
 fn td_alpha_root(e: &dyn Fn(f64) -> f64, e_star: f64, guess: Option<f64>) -> f64 {
     let tol = 1e-12 * e_star;
-    let start = guess.filter(|g| g.is_finite() && *g > 0.0);
-    let (mut a0, mut e0) = match start {
-        Some(g) => (g, e(g)),
-        None => (0.0, e(0.0)),
+    let (mut a0, mut a1) = match guess.filter(|g| g.is_finite() && *g > 0.0) {
+        Some(g) => (g, 1.02 * g),
+        None => (0.0, 0.25),
     };
-    if start.is_none() && (!e0.is_finite() || e0 > 0.0) {
-        return f64::NAN; // energy grows without torque: not a TD-SLIP gait
+    let mut e0 = e(a0);
+    if !e0.is_finite() {
+        // Without a neighbour's alpha the search starts unactuated; where that stride falls it
+        // gives up (the warm start from a neighbouring touchdown angle follows a gait family into
+        // such regions).
+        return f64::NAN;
     }
-    let (mut a1, mut e1) = match start {
-        Some(g) => (1.02 * g, e(1.02 * g)),
-        None => (0.25, e(0.25)),
-    };
-    // Bracket [lo, hi] with e(lo) < 0 < e(hi), kept for the fallback.
-    let (mut lo, mut e_lo, mut hi, mut e_hi) = (0.0, f64::NAN, f64::NAN, f64::NAN);
-    for (a, ea) in [(a0, e0), (a1, e1)] {
-        if ea.is_finite() && ea < 0.0 && a >= lo {
-            (lo, e_lo) = (a, ea);
-        }
-        if ea.is_finite() && ea > 0.0 && (hi.is_nan() || a < hi) {
-            (hi, e_hi) = (a, ea);
-        }
-    }
-    for _ in 0..12 {
-        if !e1.is_finite() {
-            break;
-        }
-        if e1.abs() <= tol {
+    let mut e1 = e(a1);
+    // The tightest bracket seen: e(lo) < 0 < e(hi).
+    let mut br = Bracket::default();
+    br.record(a0, e0);
+    br.record(a1, e1);
+    for _ in 0..30 {
+        if e1.is_finite() && e1.abs() <= tol {
             return a1;
         }
-        if e1 < 0.0 && a1 > lo {
-            (lo, e_lo) = (a1, e1);
+        let next = if e0.is_finite() && e1.is_finite() && e1 != e0 {
+            let n = a1 - e1 * (a1 - a0) / (e1 - e0); // secant
+            if n.is_finite() && n >= 0.0 {
+                n.min(4.0 * a1.max(0.25))
+            } else {
+                2.0 * a1.max(0.25)
+            }
+        } else if !e1.is_finite() {
+            // The last trial fell: go back half way towards the last good point.
+            let good = if e0.is_finite() {
+                a0
+            } else if br.lo.is_finite() {
+                br.lo
+            } else {
+                0.0
+            };
+            0.5 * (good + a1)
+        } else {
+            2.0 * a1.max(0.25)
+        };
+        // Stay inside a known bracket.
+        let next = if br.complete() && !(next > br.lo.min(br.hi) && next < br.lo.max(br.hi)) {
+            0.5 * (br.lo + br.hi)
+        } else {
+            next
+        };
+        if e1.is_finite() {
+            (a0, e0) = (a1, e1);
         }
-        if e1 > 0.0 && (hi.is_nan() || a1 < hi) {
-            (hi, e_hi) = (a1, e1);
-        }
-        let next = if e1 != e0 { a1 - e1 * (a1 - a0) / (e1 - e0) } else { 2.0 * a1 };
-        let next = if next.is_finite() && next >= 0.0 { next.min(4.0 * a1.max(0.25)) } else { 2.0 * a1 };
-        (a0, e0) = (a1, e1);
         a1 = next;
         e1 = e(a1);
+        br.record(a1, e1);
     }
-    if hi.is_finite() && e_lo.is_finite() {
-        return brent(e, lo, hi, e_lo, e_hi, 1e-14).unwrap_or(f64::NAN);
+    if br.complete() {
+        return brent(e, br.lo, br.hi, br.e_lo, br.e_hi, 1e-14).unwrap_or(f64::NAN);
     }
     f64::NAN
+}
+
+/// The tightest sign bracket seen by an iteration: e(lo) < 0 < e(hi).
+struct Bracket {
+    lo: f64,
+    e_lo: f64,
+    hi: f64,
+    e_hi: f64,
+}
+
+impl Default for Bracket {
+    fn default() -> Self {
+        Self { lo: f64::NAN, e_lo: f64::NAN, hi: f64::NAN, e_hi: f64::NAN }
+    }
+}
+
+impl Bracket {
+    fn record(&mut self, a: f64, ea: f64) {
+        if ea.is_finite() && ea < 0.0 && (self.lo.is_nan() || a > self.lo) {
+            (self.lo, self.e_lo) = (a, ea);
+        }
+        if ea.is_finite() && ea > 0.0 && (self.hi.is_nan() || a < self.hi) {
+            (self.hi, self.e_hi) = (a, ea);
+        }
+    }
+    fn complete(&self) -> bool {
+        self.lo.is_finite() && self.hi.is_finite()
+    }
 }
 
 /// Damped Newton iteration on two unknowns with a forward-difference Jacobian.
