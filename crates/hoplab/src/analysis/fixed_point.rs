@@ -392,11 +392,18 @@ pub fn fixed_points(
             // Each evaluation is a nested alpha solve: refine theta to 1e-12 only (ample for 1e-9).
             let roots = all_roots(&mut g, o.theta_min, o.theta_max, (o.theta_samples / 4).max(8), 1e-12);
             let ev = evaluated.borrow();
+            // Polish each (theta, alpha) on both equations with Newton's method: the nested
+            // solve can leave residuals of a few 1e-9; Newton takes them below 1e-10.
+            let residual = |x: [f64; 2]| -> Option<[f64; 2]> {
+                let a =
+                    run(model, &target, &Control { theta_td: x[0], alpha: x[1], ..Control::default() }, s).next.ok()?;
+                Some([a.z - target.z, a.vy - target.vy])
+            };
             let controls = roots
                 .into_iter()
-                .filter_map(|th| {
-                    ev.iter().find(|p| p.0 == th).map(|p| Control { theta_td: th, alpha: p.1, ..Control::default() })
-                })
+                .filter_map(|th| ev.iter().find(|p| p.0 == th).map(|p| [th, p.1]))
+                .map(|x| newton2(&residual, x, 0.1 * o.accept).unwrap_or(x))
+                .map(|x| Control { theta_td: x[0], alpha: x[1], ..Control::default() })
                 .collect();
             (controls, false)
         }
