@@ -99,6 +99,18 @@ pub fn max_stable_theta(model: &Model, target: Target, step: f64, o: &Options) -
             }
         }
     }
+    // A stable band thinner than `step` above theta*: look closer before giving up.
+    if last_stable.is_none() {
+        let mut h = step;
+        for _ in 0..6 {
+            h *= 0.5;
+            if let Some(g) = solve(model, &target, th_sym + h, [0.0, 0.0], o).filter(|g| g.stability.stable) {
+                last_stable = Some(g);
+                first_bad = Some(th_sym + 2.0 * h);
+                break;
+            }
+        }
+    }
     let mut good = last_stable?;
     if let Some(mut bad) = first_bad {
         while bad - good.control.theta_td > 1e-4 {
