@@ -24,12 +24,16 @@ pub struct StabilityMapArgs {
     /// Grid as NZxNVY: NZ apex heights in [z-min, z-max] by NVY apex speeds in [vy-min, vy-max].
     #[arg(long, default_value = "100x100")]
     pub grid: String,
+    /// Lowest apex height z_a of the grid, in leg rest lengths (at least 1; paper 2 uses [1, 2]).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub z_min: f64,
+    /// Highest apex height z_a of the grid.
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub z_max: f64,
+    /// Lowest apex speed ydot_a of the grid, in sqrt(g r0) (paper 2 uses [0, 3.2]).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub vy_min: f64,
+    /// Highest apex speed ydot_a of the grid.
     #[arg(long, default_value_t = 3.2, allow_negative_numbers = true)]
     pub vy_max: f64,
     /// Worker threads (default: all cores). The result does not depend on it.
