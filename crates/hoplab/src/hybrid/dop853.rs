@@ -5,7 +5,7 @@
 //! method of hoplab's smooth stance phases: at tolerances of 1e-10 and below it takes about a
 //! quarter of the steps of Dopri5 (docs/integrator.md).
 
-use super::{Dense, Method, Phase, Trial};
+use super::{Dense, Method, Phase, RkStages, Trial};
 
 /// Nodes c_i of the 16 stages (12 for the step, FSAL stage 12 at c = 1, 3 for dense output).
 const C: [f64; 16] = [
@@ -198,17 +198,12 @@ const D3: [(usize, f64); 12] = [
 /// DOP853 with the stages of its last trial.
 #[derive(Debug, Clone)]
 pub struct Dop853<const N: usize> {
-    t: f64,
-    h: f64,
-    x: [f64; N],
-    x_new: [f64; N],
-    k: [[f64; N]; 16],
-    fsal: bool,
+    s: RkStages<N, 16>,
 }
 
 impl<const N: usize> Default for Dop853<N> {
     fn default() -> Self {
-        Self { t: f64::NAN, h: 0.0, x: [0.0; N], x_new: [0.0; N], k: [[0.0; N]; 16], fsal: false }
+        Self { s: RkStages::default() }
     }
 }
 
@@ -296,7 +291,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
     }
 
     fn reset(&mut self) {
-        self.fsal = false;
+        self.s.fsal = false;
     }
 
     fn try_step<P: Phase<N, G>, const G: usize>(
@@ -308,17 +303,10 @@ impl<const N: usize> Method<N> for Dop853<N> {
         rtol: f64,
         atol: f64,
     ) -> Trial<N> {
-        if self.fsal && self.t + self.h == t && self.x_new == *x {
-            self.k[0] = self.k[12];
-        } else if !(self.t == t && self.x == *x) {
-            self.k[0] = phase.derivative(t, x);
-        }
-        self.t = t;
-        self.h = h;
-        self.x = *x;
+        self.s.begin(phase, t, x, h, 12);
         macro_rules! stage {
             ($i:expr, $a:expr) => {
-                self.k[$i] = phase.derivative(t + C[$i] * h, &combine(x, h, &self.k, &$a));
+                self.s.k[$i] = phase.derivative(t + C[$i] * h, &combine(x, h, &self.s.k, &$a));
             };
         }
         stage!(1, A1);
@@ -332,18 +320,18 @@ impl<const N: usize> Method<N> for Dop853<N> {
         stage!(9, A9);
         stage!(10, A10);
         stage!(11, A11);
-        let x_new = combine(x, h, &self.k, &A12);
-        self.k[12] = phase.derivative(t + h, &x_new);
-        self.x_new = x_new;
-        self.fsal = true;
-        let (e3, e5) = (weighted(&self.k, &E3), weighted(&self.k, &E5));
+        let x_new = combine(x, h, &self.s.k, &A12);
+        self.s.k[12] = phase.derivative(t + h, &x_new);
+        self.s.x_new = x_new;
+        self.s.fsal = true;
+        let (e3, e5) = (weighted(&self.s.k, &E3), weighted(&self.s.k, &E5));
         let (mut n3, mut n5) = (0.0, 0.0);
         let mut finite = true;
         for i in 0..N {
             let sc = atol + rtol * x[i].abs().max(x_new[i].abs());
             n3 += (e3[i] / sc).powi(2);
             n5 += (e5[i] / sc).powi(2);
-            finite &= x_new[i].is_finite() && self.k[12][i].is_finite();
+            finite &= x_new[i].is_finite() && self.s.k[12][i].is_finite();
         }
         // Hairer's combined estimate: |h| n5 / sqrt(N (n5 + 0.01 n3)).
         let den = n5 + 0.01 * n3;
@@ -352,21 +340,22 @@ impl<const N: usize> Method<N> for Dop853<N> {
     }
 
     fn end_slopes(&self) -> (&[f64; N], &[f64; N]) {
-        (&self.k[0], &self.k[12])
+        (&self.s.k[0], &self.s.k[12])
     }
 
     fn dense<P: Phase<N, G>, const G: usize>(&mut self, phase: &P) -> Dop853Dense<N> {
-        let (t, h, x) = (self.t, self.h, self.x);
-        self.k[13] = phase.derivative(t + C[13] * h, &combine(&x, h, &self.k, &A13));
-        self.k[14] = phase.derivative(t + C[14] * h, &combine(&x, h, &self.k, &A14));
-        self.k[15] = phase.derivative(t + C[15] * h, &combine(&x, h, &self.k, &A15));
+        let (t, h, x) = (self.s.t, self.s.h, self.s.x);
+        self.s.k[13] = phase.derivative(t + C[13] * h, &combine(&x, h, &self.s.k, &A13));
+        self.s.k[14] = phase.derivative(t + C[14] * h, &combine(&x, h, &self.s.k, &A14));
+        self.s.k[15] = phase.derivative(t + C[15] * h, &combine(&x, h, &self.s.k, &A15));
         let mut f = [[0.0; N]; 7];
-        let d = [weighted(&self.k, &D0), weighted(&self.k, &D1), weighted(&self.k, &D2), weighted(&self.k, &D3)];
+        let d =
+            [weighted(&self.s.k, &D0), weighted(&self.s.k, &D1), weighted(&self.s.k, &D2), weighted(&self.s.k, &D3)];
         for i in 0..N {
-            let dy = self.x_new[i] - x[i];
+            let dy = self.s.x_new[i] - x[i];
             f[0][i] = dy;
-            f[1][i] = h * self.k[0][i] - dy;
-            f[2][i] = 2.0 * dy - h * (self.k[12][i] + self.k[0][i]);
+            f[1][i] = h * self.s.k[0][i] - dy;
+            f[2][i] = 2.0 * dy - h * (self.s.k[12][i] + self.s.k[0][i]);
             for r in 0..4 {
                 f[3 + r][i] = h * d[r][i];
             }

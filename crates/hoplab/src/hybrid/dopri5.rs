@@ -2,7 +2,7 @@
 //! on fixed-size arrays: no heap allocation per step. Coefficients from Hairer, Norsett & Wanner,
 //! *Solving ODEs I*, Table 5.2 and the `dopri5` dense-output coefficients.
 
-use super::{Dense, Method, Phase, Trial};
+use super::{Dense, Method, Phase, RkStages, Trial};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -46,18 +46,12 @@ const D7: f64 = 69997945.0 / 29380423.0;
 /// Dormand-Prince 5(4). Keeps the stages of its last trial for dense output and FSAL.
 #[derive(Debug, Clone)]
 pub struct Dopri5<const N: usize> {
-    t: f64,
-    h: f64,
-    x: [f64; N],
-    x_new: [f64; N],
-    k: [[f64; N]; 7],
-    /// Whether k[6] = f(t + h, x_new) may serve as the first stage of the next step.
-    fsal: bool,
+    s: RkStages<N, 7>,
 }
 
 impl<const N: usize> Default for Dopri5<N> {
     fn default() -> Self {
-        Self { t: f64::NAN, h: 0.0, x: [0.0; N], x_new: [0.0; N], k: [[0.0; N]; 7], fsal: false }
+        Self { s: RkStages::default() }
     }
 }
 
@@ -105,7 +99,7 @@ impl<const N: usize> Method<N> for Dopri5<N> {
     const ORDER: f64 = 5.0;
 
     fn reset(&mut self) {
-        self.fsal = false;
+        self.s.fsal = false;
     }
 
     fn try_step<P: Phase<N, G>, const G: usize>(
@@ -117,16 +111,8 @@ impl<const N: usize> Method<N> for Dopri5<N> {
         rtol: f64,
         atol: f64,
     ) -> Trial<N> {
-        // First stage: reuse f at the start of this step if the last trial ended or started here.
-        if self.fsal && self.t + self.h == t && self.x_new == *x {
-            self.k[0] = self.k[6];
-        } else if !(self.t == t && self.x == *x) {
-            self.k[0] = phase.derivative(t, x);
-        }
-        self.t = t;
-        self.h = h;
-        self.x = *x;
-        let k = &mut self.k;
+        self.s.begin(phase, t, x, h, 6);
+        let k = &mut self.s.k;
         k[1] = phase.derivative(t + C2 * h, &stage(x, h, k, [(0, A21)]));
         k[2] = phase.derivative(t + C3 * h, &stage(x, h, k, [(0, A31), (1, A32)]));
         k[3] = phase.derivative(t + C4 * h, &stage(x, h, k, [(0, A41), (1, A42), (2, A43)]));
@@ -134,8 +120,8 @@ impl<const N: usize> Method<N> for Dopri5<N> {
         k[5] = phase.derivative(t + h, &stage(x, h, k, [(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)]));
         let x_new = stage(x, h, k, [(0, A71), (2, A73), (3, A74), (4, A75), (5, A76)]);
         k[6] = phase.derivative(t + h, &x_new);
-        self.x_new = x_new;
-        self.fsal = true;
+        self.s.x_new = x_new;
+        self.s.fsal = true;
         let mut err2 = 0.0;
         let mut finite = true;
         for i in 0..N {
@@ -149,21 +135,21 @@ impl<const N: usize> Method<N> for Dopri5<N> {
     }
 
     fn end_slopes(&self) -> (&[f64; N], &[f64; N]) {
-        (&self.k[0], &self.k[6])
+        (&self.s.k[0], &self.s.k[6])
     }
 
     fn dense<P: Phase<N, G>, const G: usize>(&mut self, _phase: &P) -> Dopri5Dense<N> {
-        let (k, h) = (&self.k, self.h);
+        let (k, h) = (&self.s.k, self.s.h);
         let mut r = [[0.0; N]; 5];
         for i in 0..N {
-            let dy = self.x_new[i] - self.x[i];
+            let dy = self.s.x_new[i] - self.s.x[i];
             let bspl = h * k[0][i] - dy;
-            r[0][i] = self.x[i];
+            r[0][i] = self.s.x[i];
             r[1][i] = dy;
             r[2][i] = bspl;
             r[3][i] = dy - h * k[6][i] - bspl;
             r[4][i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
         }
-        Dopri5Dense { t0: self.t, h, r }
+        Dopri5Dense { t0: self.s.t, h, r }
     }
 }

@@ -104,6 +104,41 @@ pub trait Method<const N: usize>: Default {
     fn dense<P: Phase<N, G>, const G: usize>(&mut self, phase: &P) -> Self::Dense;
 }
 
+/// The stages of an explicit Runge-Kutta method's last trial, kept for dense output, with the
+/// first stage reused from the previous trial (first same as last) where possible.
+#[derive(Debug, Clone)]
+pub(crate) struct RkStages<const N: usize, const S: usize> {
+    pub t: f64,
+    pub h: f64,
+    pub x: [f64; N],
+    pub x_new: [f64; N],
+    pub k: [[f64; N]; S],
+    /// Whether k[last] = f(t + h, x_new) may serve as the first stage of the next trial.
+    pub fsal: bool,
+}
+
+impl<const N: usize, const S: usize> Default for RkStages<N, S> {
+    fn default() -> Self {
+        Self { t: f64::NAN, h: 0.0, x: [0.0; N], x_new: [0.0; N], k: [[0.0; N]; S], fsal: false }
+    }
+}
+
+impl<const N: usize, const S: usize> RkStages<N, S> {
+    /// Starts a trial from (t, x) with step h: k[0] = f(t, x), taken from the end of the last
+    /// accepted trial (stage `last`) or from the start of a rejected one when it is the same point.
+    #[inline]
+    pub fn begin<P: Phase<N, G>, const G: usize>(&mut self, phase: &P, t: f64, x: &[f64; N], h: f64, last: usize) {
+        if self.fsal && self.t + self.h == t && self.x_new == *x {
+            self.k[0] = self.k[last];
+        } else if !(self.t == t && self.x == *x) {
+            self.k[0] = phase.derivative(t, x);
+        }
+        self.t = t;
+        self.h = h;
+        self.x = *x;
+    }
+}
+
 /// Watches an integration: accepted steps (with dense output, if it wants it) and non-terminal
 /// events. Generic, so the no-op observer costs nothing.
 pub trait Observer<const N: usize, D> {
