@@ -5,7 +5,7 @@
 use crate::commands::optimize_gait as og;
 use crate::commands::stability_map::{self as sm, ModelMap};
 use crate::commands::trajectory::path_panel;
-use crate::plot::{self, Panel, Series};
+use crate::plot::{self, Panel, Series, Style};
 use anyhow::{Context, Result};
 use clap::Args;
 use hoplab::analysis::fixed_point::{Options as FpOptions, Target};
@@ -117,6 +117,12 @@ pub fn registry() -> Vec<Entry> {
             item: "Paper 2, Fig. 9",
             title: "Largest touchdown angle with a stable MD-SLIP gait (C0, C1 optimized) over the apex grid",
             run: fig9,
+        },
+        Entry {
+            id: "paper2-fig11-table3",
+            item: "Paper 2, Fig. 11 and Table 3",
+            title: "The seven terrains and their mean, variance and average power",
+            run: fig11_table3,
         },
         Entry {
             id: "paper2-fig10",
@@ -540,6 +546,52 @@ fn fig10(ctx: &Ctx) -> Result<Outcome> {
             "maximum values of the angle bisector around maximum touchdown angles (Sect. 4.2)",
             corr > 0.5,
         )],
+    })
+}
+
+fn fig11_table3(ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::ground::profiles::{Profile, PAPER_PERIOD, TABLE_3};
+    use hoplab::ground::Terrain;
+    let mut body = String::from("| terrain | mean (ours / paper) | variance (ours / paper) | average power (ours / paper) |\n|---|---|---|---|\n");
+    let mut series = Vec::new();
+    let mut worst: f64 = 0.0;
+    let colours = [plot::GRAY, plot::BLUE, plot::BLUE, plot::ORANGE, plot::ORANGE, plot::GREEN, plot::GREEN];
+    for i in 1..=7 {
+        let p = Profile::paper(i)?;
+        let (m, v, pw) = p.statistics(20_000);
+        let (rm, rv, rp) = TABLE_3[i - 1];
+        body += &format!("| {i} | {m:.5} / {rm:.5} | {v:.5} / {rv:.5} | {pw:.5} / {rp:.5} |\n");
+        worst = worst.max((m - rm).abs()).max((v - rv).abs());
+        if i != 3 {
+            worst = worst.max((pw - rp).abs());
+        }
+        let pts = (0..=1000).map(|k| {
+            let y = PAPER_PERIOD * k as f64 / 1000.0;
+            (y, p.height(y) - 0.6 * (i - 1) as f64)
+        });
+        let style = if i % 2 == 1 && i > 1 { Style::Dashed } else { Style::Line };
+        series.push(Series {
+            label: Some(format!("terrain {i} (offset -{:.1})", 0.6 * (i - 1) as f64)),
+            points: pts.collect(),
+            color: colours[i - 1],
+            style,
+            width: 2,
+        });
+    }
+    body += "\nTerrain 3's average power in Table 3 (0.02322) disagrees with its own mean and variance: 0.03438^2 + 0.02207 = 0.02325; hoplab keeps the mean and variance (docs/paper-deviations.md).\n";
+    let panel = Panel {
+        title: "Paper 2 terrains over one period (terrains 3, 5, 7 dashed: 2, 4, 6 scaled by two)".into(),
+        x_label: "y [r0]".into(),
+        y_label: "height (offset per terrain) [r0]".into(),
+        series,
+        equal_aspect: false,
+    };
+    let files = plot::save(&ctx.dir, "paper2-fig11", &[panel], 1, (1000, 700))?;
+    Ok(Outcome {
+        parameters: format!("period {PAPER_PERIOD} leg lengths; terrains 2, 4, 6: four harmonics each (shapes in `ground/profiles.rs`); 3, 5, 7 = 2 x (2, 4, 6); statistics over one period, 20000 points"),
+        body,
+        figures: names(&files),
+        checks: vec![check("Table 3 to its printed digits", format!("largest deviation {worst:.1e}"), "mean, variance, average power of Table 3", worst <= 5.0e-6 + 1e-12)],
     })
 }
 

@@ -4,7 +4,11 @@
 //! Compliant contact laws and ground memory (paper 1, Sect. 3) live beside this module in later
 //! work; the apex map only needs the height profile.
 
+pub mod profiles;
+
 use crate::hybrid::root::brent;
+
+pub use profiles::Profile;
 
 /// A height profile under the foot. Apex heights are measured from the flat datum z = 0.
 pub trait Terrain: Sync {
@@ -19,31 +23,35 @@ pub trait Terrain: Sync {
     /// time the foot meets the ground, or `None` if the foot never reaches it (it is at or
     /// below the ground already).
     fn touchdown_time(&self, y0: f64, z0: f64, vy: f64, theta: f64) -> Option<f64> {
-        let (s, c) = theta.sin_cos();
-        let clearance = |t: f64| z0 - 0.5 * t * t - c - self.height(y0 + vy * t + s);
-        let g0 = clearance(0.0);
-        if g0 <= 0.0 {
+        scan_touchdown(self, y0, z0, vy, theta)
+    }
+}
+
+/// The first time the falling foot meets the terrain, by a scan finer than both a terrain feature
+/// and a tenth of the remaining clearance, refined with Brent's method.
+pub fn scan_touchdown<T: Terrain + ?Sized>(terrain: &T, y0: f64, z0: f64, vy: f64, theta: f64) -> Option<f64> {
+    let (s, c) = theta.sin_cos();
+    let clearance = |t: f64| z0 - 0.5 * t * t - c - terrain.height(y0 + vy * t + s);
+    let g0 = clearance(0.0);
+    if g0 <= 0.0 {
+        return None;
+    }
+    let mut t = 0.0;
+    let mut g = g0;
+    loop {
+        let dt_feature = 0.25 * terrain.feature_length() / vy.abs().max(1e-12);
+        let dt_fall = if t > 0.0 { (0.1 * g / t).max(1e-9) } else { (0.2 * g).sqrt() };
+        let dt = dt_feature.min(dt_fall).max(1e-9);
+        let t_next = t + dt;
+        let g_next = clearance(t_next);
+        if g_next <= 0.0 {
+            return brent(clearance, t, t_next, g, g_next, 1e-15);
+        }
+        if t_next > 1e6 {
             return None;
         }
-        // The foot falls at least to the lowest ground within reach: scan in steps shorter
-        // than both a feature and a fall of a tenth of the current clearance.
-        let mut t = 0.0;
-        let mut g = g0;
-        loop {
-            let dt_feature = 0.25 * self.feature_length() / vy.abs().max(1e-12);
-            let dt_fall = if t > 0.0 { (0.1 * g / t).max(1e-9) } else { (0.2 * g).sqrt() };
-            let dt = dt_feature.min(dt_fall).max(1e-9);
-            let t_next = t + dt;
-            let g_next = clearance(t_next);
-            if g_next <= 0.0 {
-                return brent(clearance, t, t_next, g, g_next, 1e-15);
-            }
-            if t_next > 1e6 {
-                return None;
-            }
-            t = t_next;
-            g = g_next;
-        }
+        t = t_next;
+        g = g_next;
     }
 }
 

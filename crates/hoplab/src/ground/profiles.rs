@@ -1,0 +1,277 @@
+//! Rough terrains under the foot (paper 2, Sect. 5.1, Fig. 11, Table 3), as values: a flat
+//! ground, a periodic sum of sinusoids, or a table of (y, height) with linear interpolation.
+//!
+//! The paper gives only the statistics of its terrains (Table 3: mean, variance, average power
+//! over a period; average power = mean^2 + variance). hoplab's terrains 2, 4 and 6 are fixed sums of
+//! sinusoids over a period of 10 leg lengths whose mean and variance equal the table's exactly;
+//! terrains 3, 5 and 7 are terrains 2, 4 and 6 scaled by two, as the table shows them to be
+//! (docs/paper-deviations.md, "Terrains").
+
+use super::Terrain;
+use crate::params::ParamError;
+use std::f64::consts::TAU;
+
+/// A periodic profile mean + sum_i A_i sin(2 pi n_i y / period + phase_i).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Harmonics {
+    pub mean: f64,
+    pub period: f64,
+    /// (harmonic number n, amplitude A, phase [rad])
+    pub terms: Vec<(u32, f64, f64)>,
+}
+
+/// A table of heights at increasing y, linearly interpolated; repeated with its own length when
+/// `periodic`, held constant beyond its ends otherwise.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Table {
+    pub y: Vec<f64>,
+    pub height: Vec<f64>,
+    pub periodic: bool,
+}
+
+/// A terrain as data.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Profile {
+    Flat,
+    Harmonics(Harmonics),
+    Table(Table),
+}
+
+/// Relative amplitudes and phases of the three terrain shapes (harmonics of the period).
+const SHAPES: [[(u32, f64, f64); 4]; 3] = [
+    [(1, 1.0, 0.0), (3, 0.6, 1.1), (7, 0.35, 2.3), (13, 0.2, 0.4)],
+    [(2, 1.0, 0.7), (5, 0.8, 0.0), (11, 0.5, 1.9), (17, 0.25, 2.8)],
+    [(1, 0.5, 1.5), (4, 1.0, 0.3), (9, 0.7, 2.2), (19, 0.3, 1.0)],
+];
+
+/// Paper 2, Table 3: (mean, variance, average power) of terrains 1-7.
+pub const TABLE_3: [(f64, f64, f64); 7] = [
+    (0.0, 0.0, 0.0),
+    (-0.01719, 0.00552, 0.00581),
+    (-0.03438, 0.02207, 0.02322),
+    (0.06568, 0.00228, 0.00659),
+    (0.13136, 0.00911, 0.02636),
+    (-0.07099, 0.00112, 0.00616),
+    (-0.14199, 0.00449, 0.02465),
+];
+
+/// Mean and variance of the base terrains 2, 4, 6, chosen so that they and their doubles
+/// (terrains 3, 5, 7: mean x 2, variance x 4) all round to Table 3's four digits (for example
+/// 0.0055175: 0.00552 for terrain 2 and 4 x 0.0055175 = 0.02207 for terrain 3).
+const BASE_STATISTICS: [(f64, f64); 3] = [(-0.01719, 0.0055175), (0.06568, 0.002277), (-0.070994, 0.0011225)];
+
+/// Period of the paper terrains, in leg rest lengths.
+pub const PAPER_PERIOD: f64 = 10.0;
+
+impl Harmonics {
+    /// A profile with the given mean and variance over its period, of shape `shape`.
+    fn with_statistics(mean: f64, variance: f64, shape: &[(u32, f64, f64)]) -> Self {
+        let norm: f64 = shape.iter().map(|t| t.1 * t.1 / 2.0).sum();
+        let scale = (variance / norm).sqrt();
+        Self { mean, period: PAPER_PERIOD, terms: shape.iter().map(|&(n, a, p)| (n, a * scale, p)).collect() }
+    }
+}
+
+impl Profile {
+    /// Terrain `i` (1-7) of paper 2.
+    pub fn paper(i: usize) -> Result<Self, ParamError> {
+        if !(1..=7).contains(&i) {
+            return Err(ParamError::new("terrain", i as f64, "paper 2 has terrains 1 to 7"));
+        }
+        if i == 1 {
+            return Ok(Profile::Flat);
+        }
+        // 2, 4, 6 have their own shapes; 3, 5, 7 are them scaled by two.
+        let base = 2 * ((i - 2) / 2) + 2;
+        let (mean, var) = BASE_STATISTICS[(base - 2) / 2];
+        let h = Harmonics::with_statistics(mean, var, &SHAPES[(base - 2) / 2]);
+        Ok(Profile::Harmonics(if i == base { h } else { h.scaled(2.0) }))
+    }
+
+    /// Validates a user profile: finite numbers, increasing table abscissae.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        match self {
+            Profile::Flat => Ok(()),
+            Profile::Harmonics(h) => {
+                crate::params::positive("period", h.period)?;
+                crate::params::finite("mean", h.mean)?;
+                for &(n, a, p) in &h.terms {
+                    if n == 0 {
+                        return Err(ParamError::new(
+                            "terms.n",
+                            0.0,
+                            "harmonic numbers start at 1 (the mean is given apart)",
+                        ));
+                    }
+                    crate::params::finite("terms.amplitude", a)?;
+                    crate::params::finite("terms.phase", p)?;
+                }
+                Ok(())
+            }
+            Profile::Table(t) => {
+                if t.y.len() < 2 || t.y.len() != t.height.len() {
+                    return Err(ParamError::new(
+                        "y",
+                        t.y.len() as f64,
+                        "a terrain table needs at least two (y, height) rows of equal length",
+                    ));
+                }
+                for w in t.y.windows(2) {
+                    if !(w[1] > w[0]) {
+                        return Err(ParamError::new("y", w[1], "table abscissae must increase strictly"));
+                    }
+                }
+                t.height.iter().try_for_each(|&h| crate::params::finite("height", h).map(|_| ()))
+            }
+        }
+    }
+
+    /// Mean, variance and average power over one period (or the table's span), by the
+    /// trapezoidal rule on `n` points.
+    pub fn statistics(&self, n: usize) -> (f64, f64, f64) {
+        let (a, b) = match self {
+            Profile::Flat => (0.0, 1.0),
+            Profile::Harmonics(h) => (0.0, h.period),
+            Profile::Table(t) => (t.y[0], t.y[t.y.len() - 1]),
+        };
+        let (mut s1, mut s2) = (0.0, 0.0);
+        for i in 0..n {
+            let y = a + (b - a) * i as f64 / n as f64; // periodic: n equal panels
+            let h = self.height(y);
+            s1 += h;
+            s2 += h * h;
+        }
+        let mean = s1 / n as f64;
+        let power = s2 / n as f64;
+        (mean, power - mean * mean, power)
+    }
+}
+
+impl Harmonics {
+    /// The profile scaled by `f` (mean and amplitudes).
+    pub fn scaled(&self, f: f64) -> Self {
+        Self {
+            mean: self.mean * f,
+            period: self.period,
+            terms: self.terms.iter().map(|&(n, a, p)| (n, a * f, p)).collect(),
+        }
+    }
+}
+
+impl Terrain for Profile {
+    fn height(&self, y: f64) -> f64 {
+        match self {
+            Profile::Flat => 0.0,
+            Profile::Harmonics(h) => {
+                let x = TAU * y / h.period;
+                h.mean + h.terms.iter().map(|&(n, a, p)| a * (n as f64 * x + p).sin()).sum::<f64>()
+            }
+            Profile::Table(t) => {
+                let (y0, y1) = (t.y[0], t.y[t.y.len() - 1]);
+                let y = if t.periodic { y0 + (y - y0).rem_euclid(y1 - y0) } else { y.clamp(y0, y1) };
+                let i = t.y.partition_point(|&v| v <= y).clamp(1, t.y.len() - 1);
+                let (xa, xb, ha, hb) = (t.y[i - 1], t.y[i], t.height[i - 1], t.height[i]);
+                ha + (hb - ha) * (y - xa) / (xb - xa)
+            }
+        }
+    }
+    fn feature_length(&self) -> f64 {
+        match self {
+            Profile::Flat => f64::INFINITY,
+            Profile::Harmonics(h) => h.period / (4.0 * h.terms.iter().map(|t| t.0).max().unwrap_or(1) as f64),
+            Profile::Table(t) => t.y.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min),
+        }
+    }
+    fn touchdown_time(&self, y0: f64, z0: f64, vy: f64, theta: f64) -> Option<f64> {
+        match self {
+            Profile::Flat => super::Flat.touchdown_time(y0, z0, vy, theta),
+            _ => super::scan_touchdown(self, y0, z0, vy, theta),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Table 3 to its five printed decimals, and terrains 3, 5, 7 = 2 x terrains 2, 4, 6.
+    #[test]
+    fn paper_terrains_have_the_statistics_of_table_3() {
+        for i in 1..=7 {
+            let p = Profile::paper(i).unwrap();
+            let (m, v, pw) = p.statistics(20_000);
+            let (rm, rv, rp) = TABLE_3[i - 1];
+            // To the table's printed precision (five decimals): the table's value is ours rounded.
+            let rounds_to = |ours: f64, table: f64| (ours - table).abs() <= 0.5e-5 + 1e-12;
+            assert!(rounds_to(m, rm) && rounds_to(v, rv), "terrain {i}: mean {m} var {v} vs {rm} {rv}");
+            assert!((pw - (m * m + v)).abs() < 1e-12);
+            // Average power = mean^2 + variance; Table 3's terrain 3 power (0.02322) disagrees with its
+            // own mean and variance (0.03438^2 + 0.02207 = 0.02325): a typo in the paper.
+            if i != 3 {
+                assert!(rounds_to(pw, rp), "terrain {i}: power {pw} vs {rp}");
+            } else {
+                assert!((pw - 0.02325).abs() < 5e-6);
+            }
+        }
+        for (a, b) in [(2, 3), (4, 5), (6, 7)] {
+            let (pa, pb) = (Profile::paper(a).unwrap(), Profile::paper(b).unwrap());
+            for k in 0..50 {
+                let y = 0.37 * k as f64;
+                assert!((2.0 * pa.height(y) - pb.height(y)).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn table_terrain_interpolates_and_repeats() {
+        let t = Profile::Table(Table { y: vec![0.0, 1.0, 2.0], height: vec![0.0, 0.1, 0.0], periodic: true });
+        t.validate().unwrap();
+        assert!((t.height(0.5) - 0.05).abs() < 1e-15);
+        assert!((t.height(2.5) - 0.05).abs() < 1e-15);
+        assert!((t.height(-0.5) - 0.05).abs() < 1e-15);
+        let bad = Profile::Table(Table { y: vec![0.0, 0.0], height: vec![0.0, 0.1], periodic: false });
+        assert_eq!(bad.validate().unwrap_err().field, "y");
+        assert_eq!(Profile::paper(8).unwrap_err().field, "terrain");
+    }
+}
+
+#[cfg(test)]
+mod stride_tests {
+    use super::*;
+    use crate::analysis::{run_strides, stride, Apex};
+    use crate::hybrid::Settings;
+    use crate::models::{Control, Model, ModelKind};
+
+    #[test]
+    fn strides_land_on_the_terrain_surface() {
+        let model = Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap();
+        let terrain = Profile::paper(2).unwrap();
+        let control = Control::slip(0.49531462848264696);
+        let strides = run_strides(&model, &terrain, Apex::new(1.02, 2.3).unwrap(), &control, 20, &Settings::default());
+        assert!(strides.len() >= 3);
+        for s in &strides {
+            if let Some((y, z)) = s.toe {
+                assert!((z - terrain.height(y)).abs() < 1e-12, "toe {z} vs ground {}", terrain.height(y));
+            }
+        }
+        // The flat profile is the flat ground.
+        let a = stride(
+            &model,
+            &Profile::Flat,
+            Apex::new(1.3, 1.5).unwrap(),
+            &Control::slip(0.4),
+            &Settings::default(),
+            None,
+        );
+        let b = stride(
+            &model,
+            &crate::ground::Flat,
+            Apex::new(1.3, 1.5).unwrap(),
+            &Control::slip(0.4),
+            &Settings::default(),
+            None,
+        );
+        assert_eq!(a.next, b.next);
+    }
+}
