@@ -118,7 +118,7 @@ impl Profile {
                     ));
                 }
                 for w in t.y.windows(2) {
-                    if !(w[1] > w[0]) {
+                    if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
                         return Err(ParamError::new("y", w[1], "table abscissae must increase strictly"));
                     }
                 }
