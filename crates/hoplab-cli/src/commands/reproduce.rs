@@ -125,6 +125,12 @@ pub fn registry() -> Vec<Entry> {
             run: fig11_table3,
         },
         Entry {
+            id: "paper2-fig12",
+            item: "Paper 2, Fig. 12",
+            title: "Power spectral density of terrains 2-7 (Welch's method)",
+            run: fig12,
+        },
+        Entry {
             id: "paper2-fig10",
             item: "Paper 2, Fig. 10",
             title: "Angle bisector of touchdown and liftoff angles at the largest stable touchdown angle",
@@ -592,6 +598,58 @@ fn fig11_table3(ctx: &Ctx) -> Result<Outcome> {
         body,
         figures: names(&files),
         checks: vec![check("Table 3 to its printed digits", format!("largest deviation {worst:.1e}"), "mean, variance, average power of Table 3", worst <= 5.0e-6 + 1e-12)],
+    })
+}
+
+fn fig12(ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::ground::profiles::{Profile, PAPER_PERIOD};
+    use hoplab::ground::spectrum::welch;
+    use hoplab::ground::Terrain;
+    // 64 periods sampled at 0.01 leg lengths; segments of 2048 samples (20.48 leg lengths).
+    let (dx, n, nseg) = (0.01, 64_000usize, 2048usize);
+    let colours = [plot::BLUE, plot::BLUE, plot::ORANGE, plot::ORANGE, plot::GREEN, plot::GREEN];
+    let mut series = Vec::new();
+    let mut body = String::from("| terrain | variance | integral of the PSD | peak at [1/r0] |\n|---|---|---|---|\n");
+    let mut worst: f64 = 0.0;
+    for i in 2..=7 {
+        let p = Profile::paper(i)?;
+        let x: Vec<f64> = (0..n).map(|k| p.height(k as f64 * dx)).collect();
+        let psd = welch(&x, dx, nseg).map_err(|e| anyhow::anyhow!(e))?;
+        let df = psd.frequency[1] - psd.frequency[0];
+        let integral: f64 = psd.density.iter().sum::<f64>() * df;
+        let (_, var, _) = p.statistics(20_000);
+        let k = (1..psd.density.len()).max_by(|&a, &b| psd.density[a].total_cmp(&psd.density[b])).unwrap_or(1);
+        body += &format!("| {i} | {var:.5} | {integral:.5} | {:.3} |\n", psd.frequency[k]);
+        worst = worst.max((integral - var).abs() / var);
+        let pts = psd
+            .frequency
+            .iter()
+            .zip(&psd.density)
+            .filter(|(f, d)| **f > 0.0 && **f <= 2.5 && **d > 0.0)
+            .map(|(f, d)| (*f, d.log10()))
+            .collect();
+        let style = if i % 2 == 1 { Style::Dashed } else { Style::Line };
+        series.push(Series {
+            label: Some(format!("terrain {i}")),
+            points: pts,
+            color: colours[i - 2],
+            style,
+            width: 2,
+        });
+    }
+    let panel = Panel {
+        title: "Welch PSD of terrains 2-7 (Hann, 2048-sample segments, 50% overlap)".into(),
+        x_label: "spatial frequency [1/r0]".into(),
+        y_label: "log10 PSD [r0^2 / (1/r0)]".into(),
+        series,
+        equal_aspect: false,
+    };
+    let files = plot::save(&ctx.dir, "paper2-fig12", &[panel], 1, (1000, 600))?;
+    Ok(Outcome {
+        parameters: format!("terrains of Fig. 11 (period {PAPER_PERIOD}), sampled every {dx} over {} leg lengths; Welch's method (ground::spectrum, FFT by rustfft)", n as f64 * dx),
+        body,
+        figures: names(&files),
+        checks: vec![check("Parseval: the PSD integrates to the variance", format!("largest relative difference {worst:.1e}"), "PSD by Welch's method (Fig. 12)", worst < 0.02)],
     })
 }
 

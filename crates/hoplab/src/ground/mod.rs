@@ -5,6 +5,7 @@
 //! work; the apex map only needs the height profile.
 
 pub mod profiles;
+pub mod spectrum;
 
 use crate::hybrid::root::brent;
 
