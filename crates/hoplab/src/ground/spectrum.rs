@@ -48,7 +48,7 @@ pub fn welch(x: &[f64], dx: f64, nseg: usize) -> Result<Psd, String> {
         .iter()
         .enumerate()
         .map(|(k, a)| {
-            let one_sided = if k == 0 || (nseg % 2 == 0 && k == n_bins - 1) { 1.0 } else { 2.0 };
+            let one_sided = if k == 0 || (nseg.is_multiple_of(2) && k == n_bins - 1) { 1.0 } else { 2.0 };
             one_sided * a / (segments as f64 * fs * w2)
         })
         .collect();
