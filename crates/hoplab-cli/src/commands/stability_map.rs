@@ -251,25 +251,18 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
         }
         None => None,
     };
-    let first = pool.install(|| compute(kind, &model, c, &grid, &options))?;
-    let mut files = write(&args.out, &grid, &first)?;
-    outln!(
-        "{}: {:.1}% of {} cells stable ({:.2} s)",
-        kind.name(),
-        100.0 * stable_share(&first.cells),
-        first.cells.len(),
-        first.seconds
-    );
+    let mut files = Vec::new();
+    // Compute, write and report one model's map.
+    let mut map_of = |kind: ModelKind, model: &Model, c: f64| -> Result<ModelMap> {
+        let m = pool.install(|| compute(kind, model, c, &grid, &options))?;
+        files.extend(write(&args.out, &grid, &m)?);
+        let (share, n) = (100.0 * stable_share(&m.cells), m.cells.len());
+        outln!("{}: {share:.1}% of {n} cells stable ({:.2} s)", kind.name(), m.seconds);
+        Ok(m)
+    };
+    let first = map_of(kind, &model, c)?;
     if let Some((vk, vm, vc)) = versus {
-        let second = pool.install(|| compute(vk, &vm, vc, &grid, &options))?;
-        files.extend(write(&args.out, &grid, &second)?);
-        outln!(
-            "{}: {:.1}% of {} cells stable ({:.2} s)",
-            vk.name(),
-            100.0 * stable_share(&second.cells),
-            second.cells.len(),
-            second.seconds
-        );
+        let second = map_of(vk, &vm, vc)?;
         let stem = format!("{}-vs-{}", kind.name(), vk.name());
         files.extend(plot::save_heatmap(&args.out, &stem, &versus_heatmap(&grid, &first, &second), (1000, 650))?);
     }

@@ -331,6 +331,17 @@ pub fn newton2(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x0: [f64; 2], tol: f64)
     (norm(r) <= tol).then_some(x)
 }
 
+/// MD-SLIP with the touchdown angle `theta` given: the (C0, C1) that make `target` periodic, by
+/// damped Newton iteration from `guess` (paper 2, Sect. 4.2).
+pub fn md_c0_c1(model: &Model, target: &Target, theta: f64, guess: [f64; 2], o: &Options) -> Option<Control> {
+    let control = |c: [f64; 2]| Control { theta_td: theta, c0: c[0], c1: c[1], alpha: 0.0 };
+    let f = |c: [f64; 2]| -> Option<[f64; 2]> {
+        let a = run(model, target, &control(c), &o.settings).next.ok()?;
+        Some([a.z - target.z, a.vy - target.vy])
+    };
+    newton2(&f, guess, 0.1 * o.accept).map(control)
+}
+
 /// All fixed points for `target` with the given unknowns, each checked to `o.accept`.
 pub fn fixed_points(
     model: &Model,
@@ -366,7 +377,7 @@ pub fn fixed_points(
             )
         }
         Unknowns::MdSymmetric => {
-            let leg = model_leg(model);
+            let leg = model.leg();
             let mut g = |th: f64| match touchdown_state(&target, th).map(|x| symmetric_times(leg, &x)) {
                 Some(Ok((t_b, t_th0))) => t_b - t_th0,
                 _ => f64::NAN,
@@ -408,14 +419,7 @@ pub fn fixed_points(
             (controls, false)
         }
         Unknowns::MdC0C1 { theta } => {
-            let f = |c: [f64; 2]| -> Option<[f64; 2]> {
-                let a =
-                    run(model, &target, &Control { theta_td: theta, c0: c[0], c1: c[1], alpha: 0.0 }, s).next.ok()?;
-                Some([a.z - target.z, a.vy - target.vy])
-            };
-            let sol = newton2(&f, [0.0, 0.0], 0.1 * o.accept);
-            let controls: Vec<Control> =
-                sol.into_iter().map(|c| Control { theta_td: theta, c0: c[0], c1: c[1], alpha: 0.0 }).collect();
+            let controls: Vec<Control> = md_c0_c1(model, &target, theta, [0.0, 0.0], o).into_iter().collect();
             let family = controls.iter().all(|c| c.c0.abs() < 1e-9 && c.c1.abs() < 1e-9);
             (controls, family)
         }
@@ -432,10 +436,6 @@ pub fn fixed_points(
         )));
     }
     Ok(found)
-}
-
-fn model_leg(model: &Model) -> crate::models::Leg {
-    model.leg()
 }
 
 #[cfg(test)]

@@ -7,9 +7,8 @@
 //! - Fig. 10: the angle bisector (theta_td + theta_lo)/2 of that gait;
 //! - eq. 43: min over theta_td (C0, C1 solved) of max |lambda|, by Brent's method from `argmin`.
 
-use super::fixed_point::{assess, fixed_points, newton2, Options, Target, Unknowns};
+use super::fixed_point::{assess, fixed_points, md_c0_c1, Options, Target, Unknowns};
 use super::stability::Stability;
-use crate::ground::Flat;
 use crate::models::{Control, Model};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::brent::BrentOpt;
@@ -25,22 +24,8 @@ pub struct FamilyGait {
 }
 
 fn solve(model: &Model, target: &Target, theta: f64, guess: [f64; 2], o: &Options) -> Option<FamilyGait> {
-    let f = |c: [f64; 2]| -> Option<[f64; 2]> {
-        let ctl = Control { theta_td: theta, c0: c[0], c1: c[1], alpha: 0.0 };
-        let a = super::apex_map::stride(
-            model,
-            &Flat,
-            super::apex_map::Apex { t: 0.0, y: 0.0, z: target.z, vy: target.vy },
-            &ctl,
-            &o.settings,
-            None,
-        )
-        .next
-        .ok()?;
-        Some([a.z - target.z, a.vy - target.vy])
-    };
-    let c = newton2(&f, guess, 0.1 * o.accept)?;
-    let fp = assess(model, target, Control { theta_td: theta, c0: c[0], c1: c[1], alpha: 0.0 }, false, o).ok()?;
+    let control = md_c0_c1(model, target, theta, guess, o)?;
+    let fp = assess(model, target, control, false, o).ok()?;
     (fp.residual <= o.accept).then_some(FamilyGait {
         control: fp.control,
         stability: fp.stability,
