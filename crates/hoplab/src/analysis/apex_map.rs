@@ -96,6 +96,16 @@ pub fn stride<S: Stance, T: Terrain>(
         out.next = Err(Fall::NoCompression);
         return out;
     }
+    // The body during the descent: it is above and behind the foot; only a steep rise can reach it.
+    let bounds = terrain.bounds();
+    let safe_angle = bounds.safe_leg_angle();
+    if b_td.z <= bounds.max_height
+        && th.abs() >= safe_angle
+        && terrain.first_contact(start.y, start.z, start.vy, 0.0, t_desc).is_some()
+    {
+        out.next = Err(Fall::BodyHitsTerrain);
+        return out;
+    }
     // F_td^lo: the model's stance (eq. 29).
     let lo = match model.stance(x_td, control, settings, samples) {
         Ok(lo) => lo,
@@ -112,11 +122,41 @@ pub fn stride<S: Stance, T: Terrain>(
         Err(Fall::Backward)
     } else if b_lo.zdot <= 0.0 {
         Err(Fall::NoAscent)
+    } else if lo.x[1].abs().max(th.abs()) >= safe_angle
+        && body_meets_terrain_in_stance(model, terrain, x_td, control, settings, toe, lo.t)
+        || b_lo.z <= bounds.max_height
+            && terrain.first_contact(b_lo.y, b_lo.z, b_lo.ydot, b_lo.zdot, b_lo.zdot).is_some()
+    {
+        Err(Fall::BodyHitsTerrain)
     } else {
         let a = b_lo.ballistic(b_lo.zdot);
         Ok(Apex { t: t_lo + b_lo.zdot, y: a.y, z: a.z, vy: a.ydot })
     };
     out
+}
+
+/// Samples per stance for the body-clearance check on steep ground.
+const CLEARANCE_SAMPLES: f64 = 64.0;
+
+/// Whether the body meets the terrain during a stance whose leg swept beyond the safe angle of the
+/// ground's slope bound: the stance is re-run with samples and the body checked at each.
+fn body_meets_terrain_in_stance<S: Stance, T: Terrain>(
+    model: &S,
+    terrain: &T,
+    x_td: Polar,
+    control: &Control,
+    settings: &Settings,
+    toe: (f64, f64),
+    t_stance: f64,
+) -> bool {
+    let mut rec = StanceSamples { dt: t_stance / CLEARANCE_SAMPLES, samples: Vec::new() };
+    if model.stance(x_td, control, settings, Some(&mut rec)).is_err() {
+        return false;
+    }
+    rec.samples.iter().any(|p| {
+        let (s, c) = p.x[1].sin_cos();
+        toe.1 + p.x[0] * c <= terrain.height(toe.0 - p.x[0] * s)
+    })
 }
 
 /// Up to `n` strides, stopping at the first fall. The last stride holds the fall, if any.

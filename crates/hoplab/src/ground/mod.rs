@@ -11,49 +11,114 @@ use crate::hybrid::root::brent;
 
 pub use profiles::Profile;
 
+/// Global bounds of a profile, over all y: what a contact search and the body-clearance checks
+/// may rely on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// max h(y).
+    pub max_height: f64,
+    /// max |h'(y)| (a Lipschitz constant).
+    pub max_slope: f64,
+    /// max |h''(y)|; infinite for profiles with kinks (tables).
+    pub max_curvature: f64,
+}
+
+impl Bounds {
+    /// The leg angle below which the body cannot meet the ground while its foot is on it: the body
+    /// is r cos(theta) above the foot and r |sin(theta)| beside it, where the ground rises at most
+    /// max_slope r |sin(theta)|, so |theta| < atan(1 / max_slope) keeps the body clear.
+    pub fn safe_leg_angle(&self) -> f64 {
+        (1.0 / self.max_slope).atan()
+    }
+}
+
 /// A height profile under the foot. Apex heights are measured from the flat datum z = 0.
 pub trait Terrain: Sync {
     fn height(&self, y: f64) -> f64;
 
-    /// The shortest horizontal length over which the profile changes shape (a bump width, a
-    /// step): touchdown search samples the foot path at least this finely.
-    fn feature_length(&self) -> f64;
+    /// h(y) and h'(y).
+    fn height_slope(&self, y: f64) -> (f64, f64);
 
-    /// Touchdown from an apex: body at (y0, z0) moving with (vy, 0), leg held at angle
-    /// `theta` (foot ahead of the hip by sin(theta), below it by cos(theta)). Returns the first
-    /// time the foot meets the ground, or `None` if the foot never reaches it (it is at or
-    /// below the ground already).
+    fn bounds(&self) -> Bounds;
+
+    /// The first time t in (0, t_max] at which a point in free fall from (y0, z0) with velocity
+    /// (vy, vz) meets the ground, or `None` if it does not (or starts on or below it).
+    fn first_contact(&self, y0: f64, z0: f64, vy: f64, vz: f64, t_max: f64) -> Option<f64> {
+        bounded_first_contact(self, y0, z0, vy, vz, t_max)
+    }
+
+    /// Touchdown from an apex: body at (y0, z0) moving with (vy, 0), leg held at angle `theta`
+    /// (foot ahead of the hip by sin(theta), below it by cos(theta)): the first time the foot meets
+    /// the ground, or `None` if it is on or below the ground already.
     fn touchdown_time(&self, y0: f64, z0: f64, vy: f64, theta: f64) -> Option<f64> {
-        scan_touchdown(self, y0, z0, vy, theta)
+        let (s, c) = theta.sin_cos();
+        self.first_contact(y0 + s, z0 - c, vy, 0.0, f64::INFINITY)
     }
 }
 
-/// The first time the falling foot meets the terrain, by a scan finer than both a terrain feature
-/// and a tenth of the remaining clearance, refined with Brent's method.
-pub fn scan_touchdown<T: Terrain + ?Sized>(terrain: &T, y0: f64, z0: f64, vy: f64, theta: f64) -> Option<f64> {
-    let (s, c) = theta.sin_cos();
-    let clearance = |t: f64| z0 - 0.5 * t * t - c - terrain.height(y0 + vy * t + s);
-    let g0 = clearance(0.0);
-    if g0 <= 0.0 {
+/// Iterations after which a grazing approach (clearance and its rate both vanishing) is taken as
+/// the contact.
+const MAX_CONTACT_STEPS: usize = 400;
+
+/// First contact of a ballistic point with the profile, without missed crossings: the clearance
+/// g(t) = z0 + vz t - t^2/2 - h(y0 + vy t) has |g''| <= K = 1 + vy^2 max|h''|, so from any t the
+/// quadratic g + g' tau - K tau^2/2 is a lower bound and its positive root is a step that cannot
+/// cross the ground. The steps converge quadratically on a transversal crossing. Profiles with
+/// kinks (infinite curvature bound) use the slope bound instead, with a Newton probe that is
+/// refined by Brent's method once it lands below the ground.
+pub fn bounded_first_contact<T: Terrain + ?Sized>(
+    terrain: &T,
+    y0: f64,
+    z0: f64,
+    vy: f64,
+    vz: f64,
+    t_max: f64,
+) -> Option<f64> {
+    let b = terrain.bounds();
+    let clearance = |t: f64| {
+        let (h, dh) = terrain.height_slope(y0 + vy * t);
+        (z0 + vz * t - 0.5 * t * t - h, vz - t - vy * dh)
+    };
+    let (mut g, mut gp) = clearance(0.0);
+    if g <= 0.0 {
         return None;
     }
+    // Quit once the point is this close above the ground (a few ulps of the height).
+    let eps = 4.0 * f64::EPSILON * (1.0 + z0.abs() + b.max_height.abs());
+    let smooth = b.max_curvature.is_finite();
+    let k = 1.0 + vy * vy * if smooth { b.max_curvature } else { 0.0 };
     let mut t = 0.0;
-    let mut g = g0;
-    loop {
-        let dt_feature = 0.25 * terrain.feature_length() / vy.abs().max(1e-12);
-        let dt_fall = if t > 0.0 { (0.1 * g / t).max(1e-9) } else { (0.2 * g).sqrt() };
-        let dt = dt_feature.min(dt_fall).max(1e-9);
-        let t_next = t + dt;
-        let g_next = clearance(t_next);
-        if g_next <= 0.0 {
-            return brent(clearance, t, t_next, g, g_next, 1e-15);
+    for _ in 0..MAX_CONTACT_STEPS {
+        if g <= eps {
+            return Some(t);
         }
-        if t_next > 1e6 {
+        let tau = if smooth {
+            (gp + (gp * gp + 2.0 * k * g).sqrt()) / k
+        } else {
+            let a = vz - t - vy.abs() * b.max_slope;
+            a + (a * a + 2.0 * g).sqrt()
+        };
+        if !smooth && gp < 0.0 {
+            // Newton probe past the linearised crossing (the slope bound alone converges slowly).
+            let probe = (t + 2.0 * g / -gp).min(t_max);
+            let (g_probe, _) = clearance(probe);
+            if g_probe <= 0.0 {
+                return brent(|s| clearance(s).0, t, probe, g, g_probe, 1e-15);
+            }
+        }
+        // Safe: no crossing in (t, t + tau).
+        let t_next = (t + tau).min(t_max);
+        let (g_next, gp_next) = clearance(t_next);
+        if g_next <= 0.0 {
+            return brent(|s| clearance(s).0, t, t_next, g, g_next, 1e-15);
+        }
+        if t_next >= t_max {
             return None;
         }
-        t = t_next;
-        g = g_next;
+        (t, g, gp) = (t_next, g_next, gp_next);
     }
+    // A grazing approach: the point is within the bound's resolution of the ground.
+    Some(t)
 }
 
 /// Flat ground at height 0: touchdown in closed form.
@@ -64,8 +129,19 @@ impl Terrain for Flat {
     fn height(&self, _y: f64) -> f64 {
         0.0
     }
-    fn feature_length(&self) -> f64 {
-        f64::INFINITY
+    fn height_slope(&self, _y: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+    fn bounds(&self) -> Bounds {
+        Bounds { max_height: 0.0, max_slope: 0.0, max_curvature: 0.0 }
+    }
+    fn first_contact(&self, _y0: f64, z0: f64, _vy: f64, vz: f64, t_max: f64) -> Option<f64> {
+        // z0 + vz t - t^2/2 = 0, positive root.
+        if z0 <= 0.0 {
+            return None;
+        }
+        let t = vz + (vz * vz + 2.0 * z0).sqrt();
+        (t <= t_max).then_some(t)
     }
     fn touchdown_time(&self, _y0: f64, z0: f64, _vy: f64, theta: f64) -> Option<f64> {
         let drop = z0 - theta.cos();
@@ -84,10 +160,16 @@ mod tests {
     }
     impl Terrain for Waves {
         fn height(&self, y: f64) -> f64 {
-            self.amp * (2.0 * std::f64::consts::PI * y / self.wavelength).sin()
+            self.height_slope(y).0
         }
-        fn feature_length(&self) -> f64 {
-            self.wavelength / 4.0
+        fn height_slope(&self, y: f64) -> (f64, f64) {
+            let k = std::f64::consts::TAU / self.wavelength;
+            let (s, c) = (k * y).sin_cos();
+            (self.amp * s, self.amp * k * c)
+        }
+        fn bounds(&self) -> Bounds {
+            let k = std::f64::consts::TAU / self.wavelength;
+            Bounds { max_height: self.amp, max_slope: self.amp * k, max_curvature: self.amp * k * k }
         }
     }
 
@@ -105,8 +187,11 @@ mod tests {
             fn height(&self, _y: f64) -> f64 {
                 0.0
             }
-            fn feature_length(&self) -> f64 {
-                0.1
+            fn height_slope(&self, _y: f64) -> (f64, f64) {
+                (0.0, 0.0)
+            }
+            fn bounds(&self) -> Bounds {
+                Bounds { max_height: 0.0, max_slope: 0.0, max_curvature: 0.0 }
             }
         }
         for (z, th) in [(1.1, 0.1), (2.0, 0.5), (1.0001, 0.0)] {
@@ -116,6 +201,37 @@ mod tests {
         }
     }
 
+    /// The first time the clearance of a ballistic point is <= 0, by brute force at step `dt`.
+    fn brute_force<T: Terrain>(t: &T, y0: f64, z0: f64, vy: f64, vz: f64, dt: f64) -> f64 {
+        (0..).map(|i| i as f64 * dt).find(|&s| z0 + vz * s - 0.5 * s * s - t.height(y0 + vy * s) <= 0.0).unwrap()
+    }
+
+    #[test]
+    fn paper_and_table_terrains_contact_agrees_with_brute_force() {
+        let table = Profile::Table(profiles::Table {
+            y: vec![0.0, 0.3, 0.35, 0.4, 1.0, 2.0],
+            height: vec![0.0, 0.05, 0.4, 0.05, -0.1, 0.0],
+            periodic: true,
+        });
+        let mut worst: f64 = 0.0;
+        for terrain in [Profile::paper(3).unwrap(), Profile::paper(5).unwrap(), Profile::paper(6).unwrap(), table] {
+            for (k, &(y0, z0, vy, vz)) in
+                [(0.0, 0.9, 3.0, 0.0), (1.3, 0.6, 0.5, 0.8), (4.1, 0.5, -1.0, 0.2), (7.7, 0.45, 2.2, 1.5)]
+                    .iter()
+                    .enumerate()
+            {
+                let t = terrain.first_contact(y0, z0, vy, vz, f64::INFINITY).unwrap();
+                let dt = 1e-6;
+                let first = brute_force(&terrain, y0, z0, vy, vz, dt);
+                assert!(t <= first + 1e-12 && t > first - dt - 1e-12, "case {k}: {t} vs brute force {first}");
+                worst = worst.max((t - first).abs());
+                // Bounded horizon: nothing before t/2.
+                assert_eq!(terrain.first_contact(y0, z0, vy, vz, 0.5 * t), None);
+            }
+        }
+        println!("worst first-contact difference vs a 1e-6 brute-force scan: {worst:.2e}");
+    }
+
     #[test]
     fn narrow_bumps_are_not_missed() {
         // Wavelength 0.05 with amplitude 0.02: compare with a brute-force scan at 1e-6.
@@ -123,7 +239,7 @@ mod tests {
         let (y0, z0, vy, th) = (0.0, 1.3, 3.0, 0.4);
         let t = w.touchdown_time(y0, z0, vy, th).unwrap();
         let clearance = |t: f64| z0 - 0.5 * t * t - th.cos() - w.height(y0 + vy * t + th.sin());
-        let first = (0..2_000_000).map(|i| i as f64 * 1e-6).find(|&t| clearance(t) <= 0.0).unwrap();
+        let first = brute_force(&w, y0 + th.sin(), z0 - th.cos(), vy, 0.0, 1e-6);
         assert!((t - first).abs() < 2e-6, "{t} vs brute force {first}");
         assert!(clearance(t).abs() < 1e-12);
     }

@@ -7,7 +7,7 @@
 //! terrains 3, 5 and 7 are terrains 2, 4 and 6 scaled by two, as the table shows them to be
 //! (docs/paper-deviations.md, "Terrains").
 
-use super::Terrain;
+use super::{Bounds, Flat, Terrain};
 use crate::params::ParamError;
 use std::f64::consts::TAU;
 
@@ -167,26 +167,56 @@ impl Terrain for Profile {
                 let x = TAU * y / h.period;
                 h.mean + h.terms.iter().map(|&(n, a, p)| a * (n as f64 * x + p).sin()).sum::<f64>()
             }
+            Profile::Table(_) => self.height_slope(y).0,
+        }
+    }
+    fn height_slope(&self, y: f64) -> (f64, f64) {
+        match self {
+            Profile::Flat => (0.0, 0.0),
+            Profile::Harmonics(h) => {
+                let w = TAU / h.period;
+                let x = w * y;
+                h.terms.iter().fold((h.mean, 0.0), |(v, d), &(n, a, p)| {
+                    let (s, c) = (n as f64 * x + p).sin_cos();
+                    (v + a * s, d + a * n as f64 * w * c)
+                })
+            }
             Profile::Table(t) => {
                 let (y0, y1) = (t.y[0], t.y[t.y.len() - 1]);
+                let inside = t.periodic || (y0..=y1).contains(&y);
                 let y = if t.periodic { y0 + (y - y0).rem_euclid(y1 - y0) } else { y.clamp(y0, y1) };
                 let i = t.y.partition_point(|&v| v <= y).clamp(1, t.y.len() - 1);
                 let (xa, xb, ha, hb) = (t.y[i - 1], t.y[i], t.height[i - 1], t.height[i]);
-                ha + (hb - ha) * (y - xa) / (xb - xa)
+                let m = (hb - ha) / (xb - xa);
+                (ha + m * (y - xa), if inside { m } else { 0.0 })
             }
         }
     }
-    fn feature_length(&self) -> f64 {
+    fn bounds(&self) -> Bounds {
         match self {
-            Profile::Flat => f64::INFINITY,
-            Profile::Harmonics(h) => h.period / (4.0 * h.terms.iter().map(|t| t.0).max().unwrap_or(1) as f64),
-            Profile::Table(t) => t.y.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min),
+            Profile::Flat => Flat.bounds(),
+            Profile::Harmonics(h) => {
+                let w = TAU / h.period;
+                let sum = |p: i32| h.terms.iter().map(|&(n, a, _)| a.abs() * (n as f64 * w).powi(p)).sum::<f64>();
+                Bounds { max_height: h.mean + sum(0), max_slope: sum(1), max_curvature: sum(2) }
+            }
+            Profile::Table(t) => Bounds {
+                max_height: t.height.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                max_slope: t
+                    .y
+                    .windows(2)
+                    .zip(t.height.windows(2))
+                    .map(|(y, h)| ((h[1] - h[0]) / (y[1] - y[0])).abs())
+                    .fold(0.0, f64::max),
+                // Piecewise linear: kinks at the rows.
+                max_curvature: f64::INFINITY,
+            },
         }
     }
-    fn touchdown_time(&self, y0: f64, z0: f64, vy: f64, theta: f64) -> Option<f64> {
+    fn first_contact(&self, y0: f64, z0: f64, vy: f64, vz: f64, t_max: f64) -> Option<f64> {
         match self {
-            Profile::Flat => super::Flat.touchdown_time(y0, z0, vy, theta),
-            _ => super::scan_touchdown(self, y0, z0, vy, theta),
+            Profile::Flat => Flat.first_contact(y0, z0, vy, vz, t_max),
+            _ => super::bounded_first_contact(self, y0, z0, vy, vz, t_max),
         }
     }
 }

@@ -81,6 +81,8 @@ pub enum Fall {
     NoCompression,
     #[error("the body reached the ground during stance")]
     FallGround,
+    #[error("the body met the terrain (rough ground rising under it)")]
+    BodyHitsTerrain,
     #[error("the leg swept past the horizontal during stance")]
     LegPastHorizontal,
     #[error("no liftoff before t = {t_max} after touchdown")]
@@ -106,6 +108,7 @@ impl Fall {
             Fall::NoTouchdown => "no_touchdown",
             Fall::NoCompression => "no_compression",
             Fall::FallGround => "fall_ground",
+            Fall::BodyHitsTerrain => "body_hits_terrain",
             Fall::LegPastHorizontal => "leg_past_horizontal",
             Fall::NoLiftoff { .. } => "no_liftoff",
             Fall::NoAscent => "no_ascent",

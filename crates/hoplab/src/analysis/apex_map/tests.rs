@@ -366,3 +366,28 @@ fn cartesian_stance_agrees_with_the_polar_equations_5_6() {
         }
     }
 }
+
+#[test]
+fn a_wall_ahead_of_the_toe_stops_the_body() {
+    use crate::ground::profiles::{Profile, Table};
+    let model = Model::new(ModelKind::Slip, 36.0, 0.0).unwrap();
+    let (start, control) = (Apex::new(1.2, 2.0).unwrap(), Control::slip(0.4));
+    let flat = stride(&model, &Flat, start, &control, &tight(), None);
+    let (y_toe, _) = flat.toe.unwrap();
+    let y_lo = flat.liftoff.unwrap().y;
+    assert!(flat.next.is_ok());
+    // A step 1.2 high between the toe and the body's liftoff position.
+    let wall = y_toe + 0.5 * (y_lo - y_toe);
+    let terrain = Profile::Table(Table {
+        y: vec![-10.0, wall - 0.01, wall, 20.0],
+        height: vec![0.0, 0.0, 1.2, 1.2],
+        periodic: false,
+    });
+    let s = stride(&model, &terrain, start, &control, &tight(), None);
+    assert_eq!(s.next, Err(Fall::BodyHitsTerrain));
+    // The same wall far behind the hopper changes nothing.
+    let behind =
+        Profile::Table(Table { y: vec![-10.0, -5.01, -5.0, 20.0], height: vec![0.8, 0.8, 0.0, 0.0], periodic: false });
+    let (a, b) = (stride(&model, &behind, start, &control, &tight(), None).next.unwrap(), flat.next.unwrap());
+    assert!((a.z - b.z).abs() < 1e-12 && (a.vy - b.vy).abs() < 1e-12, "{a:?} vs {b:?}");
+}
