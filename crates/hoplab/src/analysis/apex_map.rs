@@ -6,7 +6,7 @@
 use crate::ground::Terrain;
 use crate::hybrid::Settings;
 use crate::models::flight::{to_cartesian, Cartesian};
-use crate::models::{Control, Fall, Polar, Stance, StanceSamples};
+use crate::models::{Control, Fall, Polar, Stance, StanceSamples, WarmStart};
 use crate::params::{finite, positive, ParamError};
 
 /// An apex: time, horizontal position, height above the datum z = 0, horizontal speed.
@@ -77,6 +77,30 @@ pub fn stride<S: Stance, T: Terrain>(
     settings: &Settings,
     samples: Option<&mut StanceSamples>,
 ) -> Stride {
+    stride_with(model, terrain, start, control, settings, samples, None)
+}
+
+/// One stride of a run, its stance warm-started from the previous one's (long sweeps).
+pub fn stride_warm<S: Stance, T: Terrain>(
+    model: &S,
+    terrain: &T,
+    start: Apex,
+    control: &Control,
+    settings: &Settings,
+    warm: &mut WarmStart,
+) -> Stride {
+    stride_with(model, terrain, start, control, settings, None, Some(warm))
+}
+
+fn stride_with<S: Stance, T: Terrain>(
+    model: &S,
+    terrain: &T,
+    start: Apex,
+    control: &Control,
+    settings: &Settings,
+    samples: Option<&mut StanceSamples>,
+    warm: Option<&mut WarmStart>,
+) -> Stride {
     let mut out = Stride { start, touchdown: None, liftoff: None, toe: None, next: Err(Fall::NoTouchdown) };
     let th = control.theta_td;
     // F_a^td: ballistic descent to the first contact of the foot (eq. 28).
@@ -107,7 +131,11 @@ pub fn stride<S: Stance, T: Terrain>(
         return out;
     }
     // F_td^lo: the model's stance (eq. 29).
-    let lo = match model.stance(x_td, control, settings, samples) {
+    let stance = match warm {
+        Some(w) => model.stance_warm(x_td, control, settings, w),
+        None => model.stance(x_td, control, settings, samples),
+    };
+    let lo = match stance {
         Ok(lo) => lo,
         Err(f) => {
             out.next = Err(f);

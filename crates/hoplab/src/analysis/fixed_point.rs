@@ -438,6 +438,32 @@ pub fn fixed_points(
     Ok(found)
 }
 
+/// The gait a map or a sweep uses for `target`, with the number of gaits found: the stable one
+/// with the smallest decisive eigenvalue magnitude if any is stable, otherwise the one with the
+/// smallest magnitude.
+pub fn preferred_gait(
+    model: &Model,
+    target: Target,
+    unknowns: Unknowns,
+    o: &Options,
+) -> (Result<FixedPoint, String>, usize) {
+    match fixed_points(model, target, unknowns, o) {
+        Ok(fps) => {
+            let n = fps.len();
+            let best = fps
+                .into_iter()
+                .min_by(|a, b| {
+                    (!a.stability.stable, a.stability.max_abs)
+                        .partial_cmp(&(!b.stability.stable, b.stability.max_abs))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .ok_or_else(|| "no gait".to_string());
+            (best, n)
+        }
+        Err(FixedPointError::NoFixedPoint(why)) | Err(FixedPointError::InvalidTarget(why)) => (Err(why), 0),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,10 +1,12 @@
 //! Analyses built on the models: the apex-to-apex return map and sampled trajectories.
 
 pub mod apex_map;
+pub mod deadbeat;
 pub mod fixed_point;
 pub mod gait_optimization;
+pub mod rough_terrain;
 pub mod stability;
 pub mod stability_map;
 pub mod trajectory;
 
-pub use apex_map::{run_strides, stride, Apex, LegEvent, Stride};
+pub use apex_map::{run_strides, stride, stride_warm, Apex, LegEvent, Stride};

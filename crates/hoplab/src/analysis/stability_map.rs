@@ -3,7 +3,7 @@
 //! with rayon; results are collected in cell order, so the map is bit-identical for any number of
 //! threads.
 
-use super::fixed_point::{fixed_points, FixedPoint, FixedPointError, Options, Target, Unknowns};
+use super::fixed_point::{preferred_gait, FixedPoint, Options, Target, Unknowns};
 use crate::models::Model;
 use rayon::prelude::*;
 
@@ -108,22 +108,7 @@ pub fn stability_map(
     grid_map(
         grid,
         &|z, vy| {
-            let found = fixed_points(model, Target { z, vy }, unknowns, options);
-            let (gait, n_gaits) = match found {
-                Ok(fps) => {
-                    let n = fps.len();
-                    let best = fps
-                        .into_iter()
-                        .min_by(|a, b| {
-                            (!a.stability.stable, a.stability.max_abs)
-                                .partial_cmp(&(!b.stability.stable, b.stability.max_abs))
-                                .unwrap_or(std::cmp::Ordering::Equal)
-                        })
-                        .ok_or_else(|| "no gait".to_string());
-                    (best, n)
-                }
-                Err(FixedPointError::NoFixedPoint(why)) | Err(FixedPointError::InvalidTarget(why)) => (Err(why), 0),
-            };
+            let (gait, n_gaits) = preferred_gait(model, Target { z, vy }, unknowns, options);
             (z, vy, gait, n_gaits)
         },
         tick,

@@ -155,6 +155,14 @@ pub struct Liftoff {
 /// Longest stance the models integrate before reporting `NoLiftoff`.
 pub const T_STANCE_MAX: f64 = 20.0;
 
+/// What a stance passes on to the next stance of the same run, to start its iterations close to
+/// the answer (TD-SLIP: the torque duration t_f of eq. 10). Results agree with a cold start to the
+/// iteration's tolerance.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WarmStart {
+    pub t_f: Option<f64>,
+}
+
 /// A stance model: from the touchdown state (r = 1) to liftoff, or a fall.
 pub trait Stance {
     fn leg(&self) -> Leg;
@@ -165,6 +173,16 @@ pub trait Stance {
         settings: &Settings,
         samples: Option<&mut StanceSamples>,
     ) -> Result<Liftoff, Fall>;
+    /// The stance started from (and updating) `warm`; models without iterations ignore it.
+    fn stance_warm(
+        &self,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        _warm: &mut WarmStart,
+    ) -> Result<Liftoff, Fall> {
+        self.stance(x_td, control, settings, None)
+    }
 }
 
 /// The five templates of paper 2 as one value, for the CLI and the analyses.
@@ -256,6 +274,18 @@ impl Stance for Model {
             Model::ActiveSlip(m) => m.stance(x_td, control, settings, samples),
             Model::TdSlip(m) => m.stance(x_td, control, settings, samples),
             Model::MdSlip(m) => m.stance(x_td, control, settings, samples),
+        }
+    }
+    fn stance_warm(
+        &self,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        warm: &mut WarmStart,
+    ) -> Result<Liftoff, Fall> {
+        match self {
+            Model::TdSlip(m) => m.stance_warm(x_td, control, settings, warm),
+            _ => self.stance(x_td, control, settings, None),
         }
     }
 }

@@ -5,7 +5,7 @@
 //! torque vanishes at liftoff.
 
 use super::slip::{integrate_stance, SlipStance};
-use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSamples};
+use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSamples, WarmStart};
 use crate::hybrid::Settings;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,10 +42,20 @@ impl TdSlip {
         integrate_stance(&phase, x_td, settings, samples)
     }
 
-    /// Solves t_f = T_lo(t_f); returns t_f and the liftoff of that stance.
-    pub fn consistent_tf(&self, x_td: Polar, tau0: f64, settings: &Settings) -> Result<(f64, Liftoff), Fall> {
-        // Start from the unactuated stance time, then secant on h(t_f) = T_lo(t_f) - t_f.
-        let t0 = self.liftoff_with(x_td, 0.0, 1.0, settings, None)?.t;
+    /// Solves t_f = T_lo(t_f), starting from `guess` (or else the unactuated stance time); returns
+    /// t_f and the liftoff of that stance.
+    pub fn consistent_tf(
+        &self,
+        x_td: Polar,
+        tau0: f64,
+        settings: &Settings,
+        guess: Option<f64>,
+    ) -> Result<(f64, Liftoff), Fall> {
+        // Secant on h(t_f) = T_lo(t_f) - t_f.
+        let t0 = match guess.filter(|g| g.is_finite() && *g > 0.0) {
+            Some(g) => g,
+            None => self.liftoff_with(x_td, 0.0, 1.0, settings, None)?.t,
+        };
         let eval = |tf: f64| -> Result<(f64, Liftoff), Fall> {
             let lo = self.liftoff_with(x_td, tau0, tf, settings, None)?;
             Ok((lo.t - tf, lo))
@@ -73,6 +83,28 @@ impl TdSlip {
     }
 }
 
+impl TdSlip {
+    /// tau0, the consistent t_f and the liftoff of a stance (no torque: tau0 = 0, t_f = 1).
+    fn solve(
+        &self,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        guess: Option<f64>,
+    ) -> Result<(f64, f64, Liftoff), Fall> {
+        let thd_td = x_td[3];
+        if thd_td == 0.0 {
+            return Err(Fall::SingularControl { why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0" });
+        }
+        let tau0 = control.alpha / thd_td;
+        if tau0 == 0.0 {
+            return Ok((0.0, 1.0, self.liftoff_with(x_td, 0.0, 1.0, settings, None)?));
+        }
+        let (t_f, lo) = self.consistent_tf(x_td, tau0, settings, guess)?;
+        Ok((tau0, t_f, lo))
+    }
+}
+
 impl Stance for TdSlip {
     fn leg(&self) -> Leg {
         self.leg
@@ -84,18 +116,23 @@ impl Stance for TdSlip {
         settings: &Settings,
         samples: Option<&mut StanceSamples>,
     ) -> Result<Liftoff, Fall> {
-        let thd_td = x_td[3];
-        if thd_td == 0.0 {
-            return Err(Fall::SingularControl { why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0" });
-        }
-        let tau0 = control.alpha / thd_td;
-        if tau0 == 0.0 {
-            return self.liftoff_with(x_td, 0.0, 1.0, settings, samples);
-        }
-        let (t_f, lo) = self.consistent_tf(x_td, tau0, settings)?;
+        let (tau0, t_f, lo) = self.solve(x_td, control, settings, None)?;
         match samples {
             None => Ok(lo),
             Some(out) => self.liftoff_with(x_td, tau0, t_f, settings, Some(out)),
         }
+    }
+    fn stance_warm(
+        &self,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        warm: &mut WarmStart,
+    ) -> Result<Liftoff, Fall> {
+        let (tau0, t_f, lo) = self.solve(x_td, control, settings, warm.t_f)?;
+        if tau0 != 0.0 {
+            warm.t_f = Some(t_f);
+        }
+        Ok(lo)
     }
 }

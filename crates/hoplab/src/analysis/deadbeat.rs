@@ -1,0 +1,331 @@
+//! Deadbeat control by the inverse of the apex map (paper 2, Sect. 5.2, Fig. 13): at every apex
+//! w_i the controller solves F_a^a(w_i, u) = w^d for the model's control u on flat ground (the
+//! controller does not know the terrain, as in the paper), applies u for one stride on the real
+//! terrain, and repeats. Tracking errors P_z, P_ydot, P_a of eqs. 44-46.
+//!
+//! Inputs: SLIP u = theta_td (one input, two targets: the least-squares solution; the
+//! conservative SLIP keeps its energy, so both targets are met together when they share it);
+//! TD-SLIP u = (theta_td, alpha) (square); MD-SLIP u = (theta_td, C0, C1) (one more input than
+//! targets: the minimum-norm Gauss-Newton step, so the solution chosen is the one nearest the
+//! previous stride's control, starting from the flat-ground gait).
+//!
+//! The residual is relative, r = ((z_a1 - z^d)/z^d, (ydot_a1 - ydot^d)/ydot^d), as in eq. 46.
+//! Newton steps use a Jacobian from forward differences, kept between strides and refreshed by
+//! Broyden's update; a step is halved until the residual decreases.
+
+use super::apex_map::{stride_warm, Apex};
+use super::fixed_point::Target;
+use crate::ground::{Flat, Terrain};
+use crate::hybrid::Settings;
+use crate::models::{Control, Model, WarmStart};
+
+/// Largest number of inputs (MD-SLIP).
+const M: usize = 3;
+
+/// Residual below which the inverse map counts as solved (relative; far below the tracking
+/// errors measured, which are 1e-4 and up).
+pub const SOLVE_TOLERANCE: f64 = 1e-9;
+
+/// Below this residual a step that does not decrease it is the integration's noise floor (or, for
+/// the one-input SLIP, the least-squares minimum): the solve stops there.
+const NOISE_FLOOR: f64 = 1e-7;
+
+const MAX_ITERATIONS: usize = 12;
+const FD_STEP: f64 = 1e-7;
+
+/// The deadbeat controller of one run.
+#[derive(Debug, Clone)]
+pub struct Deadbeat<'a> {
+    model: &'a Model,
+    desired: Target,
+    settings: Settings,
+    /// Number of inputs used: 1, 2 or 3.
+    m: usize,
+    jacobian: Option<[[f64; M]; 2]>,
+    warm: WarmStart,
+    /// Map evaluations so far (cost accounting).
+    pub evaluations: usize,
+}
+
+impl<'a> Deadbeat<'a> {
+    pub fn new(model: &'a Model, desired: Target, settings: Settings) -> Result<Self, String> {
+        let m = match model {
+            Model::Slip(s) if s.leg.c == 0.0 => 1,
+            Model::TdSlip(_) => 2,
+            Model::MdSlip(_) => 3,
+            _ => {
+                return Err(
+                    "deadbeat control needs the model's control inputs: slip (theta), td-slip (theta, alpha) or md-slip (theta, C0, C1)"
+                        .into(),
+                )
+            }
+        };
+        if !(desired.z > 0.0 && desired.vy > 0.0 && desired.z.is_finite() && desired.vy.is_finite()) {
+            return Err(format!(
+                "desired apex (z = {}, vy = {}): both must be positive and finite (eqs. 44-46 divide by them)",
+                desired.z, desired.vy
+            ));
+        }
+        Ok(Self { model, desired, settings, m, jacobian: None, warm: WarmStart::default(), evaluations: 0 })
+    }
+
+    /// The control with the inputs `u` (the others as in `base`).
+    fn control_of(&self, base: &Control, u: &[f64; M]) -> Control {
+        match self.m {
+            1 => Control { theta_td: u[0], ..*base },
+            2 => Control { theta_td: u[0], alpha: u[1], ..*base },
+            _ => Control { theta_td: u[0], c0: u[1], c1: u[2], ..*base },
+        }
+    }
+    fn inputs_of(&self, c: &Control) -> [f64; M] {
+        match self.m {
+            1 => [c.theta_td, 0.0, 0.0],
+            2 => [c.theta_td, c.alpha, 0.0],
+            _ => [c.theta_td, c.c0, c.c1],
+        }
+    }
+
+    /// The relative residual of one flat-ground stride from `apex` with inputs `u`.
+    fn residual(&mut self, apex: Apex, base: &Control, u: &[f64; M]) -> Option<[f64; 2]> {
+        self.evaluations += 1;
+        let c = self.control_of(base, u);
+        if c.validate().is_err() {
+            return None;
+        }
+        let a = stride_warm(self.model, &Flat, apex, &c, &self.settings, &mut self.warm).next.ok()?;
+        Some([(a.z - self.desired.z) / self.desired.z, (a.vy - self.desired.vy) / self.desired.vy])
+    }
+
+    fn fd_jacobian(&mut self, apex: Apex, base: &Control, u: &[f64; M], r: [f64; 2]) -> Option<[[f64; M]; 2]> {
+        let mut j = [[0.0; M]; 2];
+        for k in 0..self.m {
+            let mut up = *u;
+            up[k] += FD_STEP;
+            let rp = self.residual(apex, base, &up)?;
+            j[0][k] = (rp[0] - r[0]) / FD_STEP;
+            j[1][k] = (rp[1] - r[1]) / FD_STEP;
+        }
+        Some(j)
+    }
+
+    /// Gauss-Newton step -J^+ r: least squares for one input, minimum norm for more.
+    fn step(&self, j: &[[f64; M]; 2], r: [f64; 2]) -> Option<[f64; M]> {
+        let m = self.m;
+        let mut du = [0.0; M];
+        if m == 1 {
+            let jtj = j[0][0] * j[0][0] + j[1][0] * j[1][0];
+            if jtj == 0.0 {
+                return None;
+            }
+            du[0] = -(j[0][0] * r[0] + j[1][0] * r[1]) / jtj;
+            return Some(du);
+        }
+        // J J^T (2 x 2) y = r, du = -J^T y.
+        let dot = |a: usize, b: usize| (0..m).map(|k| j[a][k] * j[b][k]).sum::<f64>();
+        let (a, b, d) = (dot(0, 0), dot(0, 1), dot(1, 1));
+        let det = a * d - b * b;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let y = [(d * r[0] - b * r[1]) / det, (-b * r[0] + a * r[1]) / det];
+        for (k, v) in du.iter_mut().enumerate().take(m) {
+            *v = -(j[0][k] * y[0] + j[1][k] * y[1]);
+        }
+        Some(du)
+    }
+
+    /// The control that takes `apex` to the desired apex on flat ground, starting from `prev`.
+    /// Never fails: when the inverse map has no solution it returns the best control it found.
+    pub fn control(&mut self, apex: Apex, prev: &Control) -> Control {
+        let norm = |r: [f64; 2]| r[0].abs().max(r[1].abs());
+        let mut u = self.inputs_of(prev);
+        let Some(mut r) = self.residual(apex, prev, &u) else {
+            return *prev;
+        };
+        let mut refreshed = false;
+        for _ in 0..MAX_ITERATIONS {
+            if norm(r) <= SOLVE_TOLERANCE {
+                break;
+            }
+            let j = match self.jacobian {
+                Some(j) => j,
+                None => match self.fd_jacobian(apex, prev, &u, r) {
+                    Some(j) => {
+                        refreshed = true;
+                        j
+                    }
+                    None => break,
+                },
+            };
+            self.jacobian = Some(j);
+            let Some(du) = self.step(&j, r) else {
+                self.jacobian = None;
+                if refreshed {
+                    break;
+                }
+                continue;
+            };
+            if (0..self.m).all(|k| du[k].abs() <= 1e-13 * (1.0 + u[k].abs())) {
+                break; // the least-squares minimum
+            }
+            let mut lambda = 1.0;
+            let mut accepted = false;
+            while lambda > 1.0 / 64.0 {
+                let mut un = u;
+                for k in 0..self.m {
+                    un[k] += lambda * du[k];
+                }
+                if let Some(rn) = self.residual(apex, prev, &un) {
+                    if norm(rn) < norm(r) {
+                        // Broyden's update of J with the step taken.
+                        let s: Vec<f64> = (0..self.m).map(|k| un[k] - u[k]).collect();
+                        let ss: f64 = s.iter().map(|v| v * v).sum();
+                        let mut jn = j;
+                        for i in 0..2 {
+                            let js: f64 = (0..self.m).map(|k| j[i][k] * s[k]).sum();
+                            let y = rn[i] - r[i] - js;
+                            for k in 0..self.m {
+                                jn[i][k] += y * s[k] / ss;
+                            }
+                        }
+                        self.jacobian = Some(jn);
+                        (u, r, accepted) = (un, rn, true);
+                        break;
+                    }
+                }
+                lambda *= 0.5;
+            }
+            if !accepted {
+                // A stale Jacobian: refresh it once, else stop at the best point.
+                if refreshed || norm(r) < NOISE_FLOOR {
+                    break;
+                }
+                self.jacobian = None;
+            }
+        }
+        self.control_of(prev, &u)
+    }
+}
+
+/// A closed-loop run and its tracking errors (eqs. 44-46, in percent, over the apexes reached).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClosedLoop {
+    pub steps: usize,
+    pub fall: Option<&'static str>,
+    pub p_z: f64,
+    pub p_vy: f64,
+    pub p_a: f64,
+    /// Inverse-map evaluations per stride.
+    pub evaluations_per_step: f64,
+}
+
+/// Up to `steps` strides on `terrain` under deadbeat control towards `desired`, starting at the
+/// desired apex with the flat-ground gait's control `start_control`.
+pub fn closed_loop<T: Terrain>(
+    model: &Model,
+    terrain: &T,
+    desired: Target,
+    start_control: &Control,
+    steps: usize,
+    settings: &Settings,
+    mut on_apex: impl FnMut(&Apex, &Control),
+) -> Result<ClosedLoop, String> {
+    let mut db = Deadbeat::new(model, desired, *settings)?;
+    let mut apex = Apex { t: 0.0, y: 0.0, z: desired.z, vy: desired.vy };
+    let mut u = *start_control;
+    let mut warm = WarmStart::default();
+    let (mut sz, mut sv, mut n) = (0.0, 0.0, 0usize);
+    let mut fall = None;
+    for _ in 0..steps {
+        u = db.control(apex, &u);
+        match stride_warm(model, terrain, apex, &u, settings, &mut warm).next {
+            Ok(a) => {
+                apex = a;
+                on_apex(&apex, &u);
+                let ez = (a.z - desired.z) / desired.z;
+                let ev = (a.vy - desired.vy) / desired.vy;
+                sz += ez * ez;
+                sv += ev * ev;
+                n += 1;
+            }
+            Err(f) => {
+                fall = Some(f.code());
+                break;
+            }
+        }
+    }
+    let p = |s: f64| if n == 0 { f64::NAN } else { 100.0 * (s / n as f64).sqrt() };
+    Ok(ClosedLoop {
+        steps: n,
+        fall,
+        p_z: p(sz),
+        p_vy: p(sv),
+        p_a: p(sz + sv),
+        evaluations_per_step: db.evaluations as f64 / n.max(1) as f64,
+    })
+}
+
+/// Mean and (population) standard deviation.
+pub fn mean_std(v: &[f64]) -> (f64, f64) {
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    (mean, var.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::rough_terrain::gait_for;
+    use crate::analysis::fixed_point::Options;
+    use crate::ground::Profile;
+    use crate::models::ModelKind;
+
+    fn s() -> Settings {
+        Settings::with_tolerance(1e-10, 1e-10)
+    }
+
+    /// On flat ground the inverse map is exact: from any reachable apex, one stride lands on the
+    /// desired one.
+    #[test]
+    fn deadbeat_reaches_the_desired_apex_in_one_flat_stride() {
+        for (kind, c) in [(ModelKind::TdSlip, 0.96), (ModelKind::MdSlip, 0.96)] {
+            let model = Model::new(kind, 36.0, c).unwrap();
+            let desired = Target { z: 1.4, vy: 2.0 };
+            let gait = gait_for(&model, desired, &Options { settings: s(), ..Options::default() }).unwrap();
+            let mut db = Deadbeat::new(&model, desired, s()).unwrap();
+            // Start off the gait: a different apex.
+            let start = Apex::new(1.35, 2.05).unwrap();
+            let u = db.control(start, &gait.control);
+            let a = stride_warm(&model, &Flat, start, &u, &s(), &mut WarmStart::default()).next.unwrap();
+            assert!(
+                (a.z - desired.z).abs() < 1e-8 && (a.vy - desired.vy).abs() < 1e-8,
+                "{kind:?}: {a:?} with {u:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn md_slip_tracks_better_than_slip_on_terrain_3() {
+        let desired = Target { z: 1.5, vy: 3.2 };
+        let terrain = Profile::paper(3).unwrap();
+        let run = |kind, c| {
+            let model = Model::new(kind, 36.0, c).unwrap();
+            let gait = gait_for(&model, desired, &Options { settings: s(), ..Options::default() }).unwrap();
+            closed_loop(&model, &terrain, desired, &gait.control, 40, &s(), |_, _| {}).unwrap()
+        };
+        let (slip, md) = (run(ModelKind::Slip, 0.0), run(ModelKind::MdSlip, 0.96));
+        assert_eq!((slip.fall, md.fall), (None, None));
+        assert!(md.p_a < slip.p_a, "MD {md:?} vs SLIP {slip:?}");
+        assert!(md.p_a > 0.0 && md.p_a < 5.0);
+    }
+
+    #[test]
+    fn mean_std_of_a_known_sample() {
+        let (m, sd) = mean_std(&[1.0, 2.0, 3.0, 4.0]);
+        assert!((m - 2.5).abs() < 1e-15 && (sd - 1.25f64.sqrt()).abs() < 1e-15);
+    }
+}
