@@ -126,3 +126,129 @@ impl ModelArgs {
         Ok(Setup { kind, model, control, apex, k: self.leg.k, c, settings })
     }
 }
+
+/// Flags of the rough-terrain sweeps (`rough-sweep`, `deadbeat`): paper 2, Sect. 5.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// Models, comma-separated: slip (c = 0), td-slip and md-slip (damping --c).
+    #[arg(long, default_value = "slip,td-slip,md-slip")]
+    pub models: String,
+    /// Terrains of paper 2 (Fig. 11, Table 3): a range "1-7", a list "2,3,5" or one number.
+    #[arg(long, default_value = "1-7")]
+    pub terrains: String,
+    /// Initial conditions as NZxNVY: z_a in [1.01, 2] by ydot_a in [0.032, 3.2] (paper: 100x100).
+    #[arg(long, default_value = "100x100")]
+    pub grid: String,
+    /// Strides on each terrain (paper: 1000).
+    #[arg(long, default_value_t = 1000)]
+    pub steps: usize,
+    /// Leg stiffness k (paper 2, Sect. 5.1: 36).
+    #[arg(long, default_value_t = 36.0, allow_negative_numbers = true)]
+    pub k: f64,
+    /// Leg damping c of td-slip and md-slip (paper 2, Sect. 5.1: 0.96); slip is conservative.
+    #[arg(long, default_value_t = 0.96, allow_negative_numbers = true)]
+    pub c: f64,
+    /// Integrator tolerance (relative and absolute), used for the gaits and the runs alike.
+    #[arg(long, default_value_t = 1e-10)]
+    pub rtol: f64,
+    /// Output folder (chunks/, sweep.json, tables, plots).
+    #[arg(long)]
+    pub out: std::path::PathBuf,
+    /// Continue an interrupted sweep in --out (or merge the chunks of finished shards).
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only shard i of N (0 <= i < N), e.g. a Slurm array task: --shard $SLURM_ARRAY_TASK_ID/N.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Initial conditions per chunk file.
+    #[arg(long, default_value_t = 50)]
+    pub chunk: usize,
+    /// Worker threads (default: all cores). The result does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parses "1-7", "2,3,5" or "4" into terrain numbers of paper 2.
+pub fn parse_terrains(s: &str) -> Result<Vec<usize>> {
+    let mut out = Vec::new();
+    for part in s.split(',') {
+        let part = part.trim();
+        let num = |t: &str| -> Result<usize> {
+            t.trim().parse().map_err(|_| anyhow::anyhow!("--terrains {s:?}: {t:?} is not a terrain number (1-7)"))
+        };
+        let (a, b) = match part.split_once('-') {
+            Some((a, b)) => (num(a)?, num(b)?),
+            None => (num(part)?, num(part)?),
+        };
+        if !(1..=7).contains(&a) || !(1..=7).contains(&b) || a > b {
+            bail!("--terrains {s:?}: paper 2 has terrains 1 to 7; write a range like 1-7 or a list like 2,3");
+        }
+        out.extend(a..=b);
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
+}
+
+/// Parses "slip,td-slip,md-slip".
+pub fn parse_models(s: &str) -> Result<Vec<ModelKind>> {
+    let mut out = Vec::new();
+    for name in s.split(',').map(str::trim) {
+        let kind = match name {
+            "slip" => ModelKind::Slip,
+            "td-slip" => ModelKind::TdSlip,
+            "md-slip" => ModelKind::MdSlip,
+            _ => bail!("--models: {name:?} is not one of slip, td-slip, md-slip (the models of paper 2, Sect. 5)"),
+        };
+        if !out.contains(&kind) {
+            out.push(kind);
+        }
+    }
+    Ok(out)
+}
+
+/// A validated sweep set-up.
+pub struct SweepSetup {
+    pub models: Vec<(ModelKind, Model)>,
+    pub terrains: Vec<usize>,
+    pub grid: hoplab::analysis::stability_map::Grid,
+    pub settings: hoplab::hybrid::Settings,
+    pub shard: Option<crate::sweep_store::Shard>,
+}
+
+impl SweepArgs {
+    pub fn setup(&self) -> Result<SweepSetup> {
+        let models = parse_models(&self.models)?
+            .into_iter()
+            .map(|kind| {
+                let c = if kind == ModelKind::Slip { 0.0 } else { self.c };
+                Model::new(kind, self.k, c).map(|m| (kind, m)).map_err(|e| anyhow::anyhow!("--{e}"))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let (nz, nvy) = crate::commands::stability_map::parse_grid(&self.grid)?;
+        if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1e-2) {
+            bail!("--rtol = {}: must be a tolerance between 0 and 1e-2 (for example 1e-10)", self.rtol);
+        }
+        if self.steps == 0 {
+            bail!("--steps 0: give at least one stride (paper: 1000)");
+        }
+        if self.chunk == 0 {
+            bail!("--chunk 0: give at least one initial condition per chunk");
+        }
+        if let Some(t) = self.threads {
+            if t == 0 {
+                bail!("--threads 0: give at least one thread");
+            }
+        }
+        Ok(SweepSetup {
+            models,
+            terrains: parse_terrains(&self.terrains)?,
+            grid: hoplab::analysis::rough_terrain::paper_grid(nz, nvy),
+            settings: hoplab::hybrid::Settings::with_tolerance(self.rtol, self.rtol),
+            shard: self.shard.as_deref().map(crate::sweep_store::parse_shard).transpose()?,
+        })
+    }
+}

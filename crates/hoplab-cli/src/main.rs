@@ -35,6 +35,7 @@ mod args;
 mod commands;
 mod output;
 mod plot;
+mod sweep_store;
 mod table;
 
 use clap::{Parser, Subcommand};
@@ -69,6 +70,10 @@ enum Cmd {
     /// angle at one apex (Fig. 8), or the largest stable touchdown angle and its angle bisector
     /// over a grid (Figs. 9-10).
     OptimizeGait(commands::optimize_gait::OptimizeGaitArgs),
+    /// Open-loop robustness on the seven terrains of paper 2 (Sect. 5.1, Tables 4-6): every
+    /// initial apex runs with its flat-ground gait's control on each terrain, then on flat ground.
+    /// Chunked, resumable (--resume) and shardable (--shard i/N).
+    RoughSweep(commands::rough_sweep::RoughSweepArgs),
     /// Reproduce the papers' figures and tables into DIR/report.md (quick by default).
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Strides per second of every model, against SciPy's solve_ivp in the same run.
@@ -84,6 +89,7 @@ fn main() -> ExitCode {
         Cmd::StabilityMap(a) => commands::stability_map::run(a),
         Cmd::OptimizeGait(a) => commands::optimize_gait::run(a),
         Cmd::Reproduce(a) => commands::reproduce::run(a),
+        Cmd::RoughSweep(a) => commands::rough_sweep::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
     };
     match result {

@@ -279,8 +279,8 @@ pub fn mean_std(v: &[f64]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::rough_terrain::gait_for;
     use crate::analysis::fixed_point::Options;
+    use crate::analysis::rough_terrain::gait_for;
     use crate::ground::Profile;
     use crate::models::ModelKind;
 
@@ -301,10 +301,7 @@ mod tests {
             let start = Apex::new(1.35, 2.05).unwrap();
             let u = db.control(start, &gait.control);
             let a = stride_warm(&model, &Flat, start, &u, &s(), &mut WarmStart::default()).next.unwrap();
-            assert!(
-                (a.z - desired.z).abs() < 1e-8 && (a.vy - desired.vy).abs() < 1e-8,
-                "{kind:?}: {a:?} with {u:?}"
-            );
+            assert!((a.z - desired.z).abs() < 1e-8 && (a.vy - desired.vy).abs() < 1e-8, "{kind:?}: {a:?} with {u:?}");
         }
     }
 
@@ -329,3 +326,23 @@ mod tests {
         assert!((m - 2.5).abs() < 1e-15 && (sd - 1.25f64.sqrt()).abs() < 1e-15);
     }
 }
+
+/// Paper 2, Table 7: (mean, std) of P_z, P_ydot, P_a [%] for terrains 2-7; index
+/// [model: SLIP, TD-SLIP, MD-SLIP][metric: z, ydot, a][terrain - 2].
+pub const PAPER_TABLE_7: [[[(f64, f64); 6]; 3]; 3] = [
+    [
+        [(0.694, 0.923), (1.21, 1.58), (0.724, 0.932), (1.27, 1.58), (0.409, 0.551), (0.722, 0.965)],
+        [(0.229, 0.125), (0.437, 0.224), (0.267, 0.135), (0.508, 0.246), (0.138, 0.0719), (0.256, 0.127)],
+        [(0.771, 0.899), (1.37, 1.53), (0.826, 0.894), (1.47, 1.51), (0.460, 0.533), (0.820, 0.928)],
+    ],
+    [
+        [(1.31, 0.948), (2.42, 1.60), (1.40, 0.921), (2.54, 1.53), (0.779, 0.551), (1.48, 0.967)],
+        [(1.36, 1.36), (2.88, 2.75), (1.72, 2.13), (3.49, 4.23), (0.870, 1.04), (1.82, 2.11)],
+        [(2.24, 1.12), (4.41, 2.20), (2.64, 1.82), (5.08, 3.63), (1.40, 0.894), (2.76, 1.80)],
+    ],
+    [
+        [(0.107, 0.115), (0.200, 0.166), (0.122, 0.154), (0.193, 0.204), (0.0699, 0.0874), (0.132, 0.142)],
+        [(0.171, 0.0861), (0.350, 0.168), (0.178, 0.0886), (0.361, 0.151), (0.0925, 0.0484), (0.187, 0.0838)],
+        [(0.215, 0.122), (0.414, 0.217), (0.241, 0.143), (0.438, 0.200), (0.128, 0.0835), (0.246, 0.139)],
+    ],
+];

@@ -26,8 +26,16 @@ pub struct Run {
     pub steps: usize,
     /// The fall that ended it early, if any.
     pub fall: Option<&'static str>,
-    /// The last apex reached.
+    /// The last apex reached, and the one before it (equal to `last` after fewer than 2 strides).
     pub last: Apex,
+    pub previous: Apex,
+}
+
+impl Run {
+    /// ||w_n - w_(n-1)||: how far the run is from a periodic gait at its end.
+    pub fn last_step(&self) -> f64 {
+        (self.last.z - self.previous.z).hypot(self.last.vy - self.previous.vy)
+    }
 }
 
 /// Up to `n` strides on `terrain` from `start` with a fixed control, without storing them.
@@ -40,14 +48,14 @@ pub fn run_fixed<T: Terrain>(
     settings: &Settings,
 ) -> Run {
     let mut warm = WarmStart::default();
-    let mut apex = start;
+    let (mut apex, mut previous) = (start, start);
     for i in 0..n {
         match stride_warm(model, terrain, apex, control, settings, &mut warm).next {
-            Ok(a) => apex = a,
-            Err(f) => return Run { steps: i, fall: Some(f.code()), last: apex },
+            Ok(a) => (previous, apex) = (apex, a),
+            Err(f) => return Run { steps: i, fall: Some(f.code()), last: apex, previous },
         }
     }
-    Run { steps: n, fall: None, last: apex }
+    Run { steps: n, fall: None, last: apex, previous }
 }
 
 /// One initial condition on one terrain.
@@ -69,9 +77,14 @@ impl OpenLoop {
     pub fn failed_after_flat(&self) -> bool {
         self.failed_rough() || self.flat.is_none_or(|f| f.fall.is_some())
     }
-    /// Table 6: returned to the initial apex.
+    /// Table 6 as its text defines it: returned to the initial apex.
     pub fn returned(&self) -> bool {
         self.distance.is_some_and(|d| d < RETURN_TOLERANCE)
+    }
+    /// Table 6 as its title reads ("accepted as fixed point periodic gaits"): the last two apexes
+    /// of the flat continuation agree to the same threshold.
+    pub fn periodic(&self) -> bool {
+        self.flat.is_some_and(|f| f.fall.is_none() && f.last_step() < RETURN_TOLERANCE)
     }
 }
 
@@ -155,3 +168,32 @@ mod tests {
         assert!(r.failed_rough() && r.rough.steps < 1000, "{r:?}");
     }
 }
+
+/// Paper 2, Tables 4-6 (percent; rows terrains 1-7, columns SLIP, TD-SLIP, MD-SLIP).
+pub const PAPER_TABLE_4: [[f64; 3]; 7] = [
+    [77.67, 35.29, 2.74],
+    [83.35, 64.40, 21.20],
+    [90.58, 71.20, 37.50],
+    [90.99, 56.67, 20.50],
+    [95.81, 68.37, 36.21],
+    [65.44, 40.15, 10.95],
+    [77.24, 48.19, 20.03],
+];
+pub const PAPER_TABLE_5: [[f64; 3]; 7] = [
+    [78.38, 35.37, 2.79],
+    [85.96, 64.54, 21.26],
+    [91.70, 71.28, 37.58],
+    [90.99, 56.67, 20.50],
+    [95.81, 68.41, 36.21],
+    [70.78, 41.76, 15.84],
+    [82.69, 50.11, 26.00],
+];
+pub const PAPER_TABLE_6: [[f64; 3]; 7] = [
+    [22.08, 17.80, 95.18],
+    [14.52, 16.69, 78.74],
+    [8.86, 15.16, 62.42],
+    [9.07, 17.16, 79.50],
+    [4.20, 16.21, 63.79],
+    [15.85, 17.09, 84.16],
+    [10.21, 16.16, 74.00],
+];
