@@ -133,9 +133,10 @@ pub struct SweepArgs {
     /// Models, comma-separated: slip (c = 0), td-slip and md-slip (damping --c).
     #[arg(long, default_value = "slip,td-slip,md-slip")]
     pub models: String,
-    /// Terrains of paper 2 (Fig. 11, Table 3): a range "1-7", a list "2,3,5" or one number.
-    #[arg(long, default_value = "1-7")]
-    pub terrains: String,
+    /// Terrains of paper 2 (Fig. 11, Table 3): a range "1-7", a list "2,3,5" or one number
+    /// (default: 1-7 for rough-sweep, 2-7 for deadbeat, as in Tables 4-7).
+    #[arg(long)]
+    pub terrains: Option<String>,
     /// Initial conditions as NZxNVY: z_a in [1.01, 2] by ydot_a in [0.032, 3.2] (paper: 100x100).
     #[arg(long, default_value = "100x100")]
     pub grid: String,
@@ -220,7 +221,7 @@ pub struct SweepSetup {
 }
 
 impl SweepArgs {
-    pub fn setup(&self) -> Result<SweepSetup> {
+    pub fn setup(&self, default_terrains: &str) -> Result<SweepSetup> {
         let models = parse_models(&self.models)?
             .into_iter()
             .map(|kind| {
@@ -245,7 +246,7 @@ impl SweepArgs {
         }
         Ok(SweepSetup {
             models,
-            terrains: parse_terrains(&self.terrains)?,
+            terrains: parse_terrains(self.terrains.as_deref().unwrap_or(default_terrains))?,
             grid: hoplab::analysis::rough_terrain::paper_grid(nz, nvy),
             settings: hoplab::hybrid::Settings::with_tolerance(self.rtol, self.rtol),
             shard: self.shard.as_deref().map(crate::sweep_store::parse_shard).transpose()?,

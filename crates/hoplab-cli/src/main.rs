@@ -74,6 +74,11 @@ enum Cmd {
     /// initial apex runs with its flat-ground gait's control on each terrain, then on flat ground.
     /// Chunked, resumable (--resume) and shardable (--shard i/N).
     RoughSweep(commands::rough_sweep::RoughSweepArgs),
+    /// Closed-loop apex tracking on the terrains of paper 2 with the deadbeat controller (Sect.
+    /// 5.2, Fig. 13, Table 7): P_z, P_ydot, P_a (eqs. 44-46) per initial apex, mean and std.
+    Deadbeat(commands::deadbeat::DeadbeatArgs),
+    /// Statistics (Table 3), profile (Fig. 11) and Welch PSD (Fig. 12) of a terrain of paper 2.
+    Terrain(commands::terrain::TerrainArgs),
     /// Reproduce the papers' figures and tables into DIR/report.md (quick by default).
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Strides per second of every model, against SciPy's solve_ivp in the same run.
@@ -90,6 +95,8 @@ fn main() -> ExitCode {
         Cmd::OptimizeGait(a) => commands::optimize_gait::run(a),
         Cmd::Reproduce(a) => commands::reproduce::run(a),
         Cmd::RoughSweep(a) => commands::rough_sweep::run(a),
+        Cmd::Deadbeat(a) => commands::deadbeat::run(a),
+        Cmd::Terrain(a) => commands::terrain::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
     };
     match result {

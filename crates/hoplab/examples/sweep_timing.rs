@@ -25,6 +25,7 @@ fn main() {
             let r = open_loop(&m, &terrain, target, &gait.control, steps, steps, &s);
             t_open += t0.elapsed().as_secs_f64();
             strides += r.rough.steps + r.flat.map_or(0, |f| f.steps);
+
             let t0 = std::time::Instant::now();
             let d = closed_loop(&m, &terrain, target, &gait.control, steps, &s, |_, _| {}).unwrap();
             t_db += t0.elapsed().as_secs_f64();

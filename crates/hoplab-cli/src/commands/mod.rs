@@ -1,8 +1,10 @@
 pub mod apex;
 pub mod bench;
+pub mod deadbeat;
 pub mod fixed_point;
 pub mod optimize_gait;
 pub mod reproduce;
 pub mod rough_sweep;
 pub mod stability_map;
+pub mod terrain;
 pub mod trajectory;

@@ -603,18 +603,14 @@ fn fig11_table3(ctx: &Ctx) -> Result<Outcome> {
 
 fn fig12(ctx: &Ctx) -> Result<Outcome> {
     use hoplab::ground::profiles::{Profile, PAPER_PERIOD};
-    use hoplab::ground::spectrum::welch;
-    use hoplab::ground::Terrain;
-    // 64 periods sampled at 0.01 leg lengths; segments of 2048 samples (20.48 leg lengths).
-    let (dx, n, nseg) = (0.01, 64_000usize, 2048usize);
+    use hoplab::ground::spectrum::{terrain_psd, TERRAIN_DX as dx, TERRAIN_SAMPLES as n};
     let colours = [plot::BLUE, plot::BLUE, plot::ORANGE, plot::ORANGE, plot::GREEN, plot::GREEN];
     let mut series = Vec::new();
     let mut body = String::from("| terrain | variance | integral of the PSD | peak at [1/r0] |\n|---|---|---|---|\n");
     let mut worst: f64 = 0.0;
     for i in 2..=7 {
         let p = Profile::paper(i)?;
-        let x: Vec<f64> = (0..n).map(|k| p.height(k as f64 * dx)).collect();
-        let psd = welch(&x, dx, nseg).map_err(|e| anyhow::anyhow!(e))?;
+        let psd = terrain_psd(&p).map_err(|e| anyhow::anyhow!(e))?;
         let df = psd.frequency[1] - psd.frequency[0];
         let integral: f64 = psd.density.iter().sum::<f64>() * df;
         let (_, var, _) = p.statistics(20_000);

@@ -173,7 +173,7 @@ fn compute_unit(
 
 pub fn run(args: &RoughSweepArgs) -> Result<()> {
     let a = &args.sweep;
-    let setup = a.setup()?;
+    let setup = a.setup("1-7")?;
     let flat_steps = args.flat_steps.unwrap_or(a.steps);
     let terrains: Vec<(usize, Profile)> =
         setup.terrains.iter().map(|&i| Profile::paper(i).map(|p| (i, p))).collect::<Result<_, _>>()?;

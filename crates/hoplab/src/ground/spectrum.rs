@@ -12,6 +12,18 @@ pub struct Psd {
     pub density: Vec<f64>,
 }
 
+/// Sampling of a terrain for its PSD (Fig. 12): every 0.01 leg lengths over 640 leg lengths (64
+/// periods of the paper terrains), in segments of 2048 samples (20.48 leg lengths).
+pub const TERRAIN_DX: f64 = 0.01;
+pub const TERRAIN_SAMPLES: usize = 64_000;
+pub const TERRAIN_SEGMENT: usize = 2048;
+
+/// Welch's PSD of a terrain profile with the sampling above.
+pub fn terrain_psd<T: crate::ground::Terrain>(terrain: &T) -> Result<Psd, String> {
+    let x: Vec<f64> = (0..TERRAIN_SAMPLES).map(|k| terrain.height(k as f64 * TERRAIN_DX)).collect();
+    welch(&x, TERRAIN_DX, TERRAIN_SEGMENT)
+}
+
 /// Welch's PSD of `x` sampled every `dx`, with segments of `nseg` samples (50% overlap, Hann).
 pub fn welch(x: &[f64], dx: f64, nseg: usize) -> Result<Psd, String> {
     if nseg < 8 || x.len() < nseg {

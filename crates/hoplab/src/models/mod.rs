@@ -161,6 +161,8 @@ pub const T_STANCE_MAX: f64 = 20.0;
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct WarmStart {
     pub t_f: Option<f64>,
+    /// d(T_lo(t_f) - t_f)/dt_f at the previous solution.
+    pub slope: Option<f64>,
 }
 
 /// A stance model: from the touchdown state (r = 1) to liftoff, or a fall.

@@ -2,7 +2,9 @@
 //! tau(t) = tau0 (1 - t/t_f) for t <= t_f, 0 after (eq. 10), tau0 = alpha / thetadot_td.
 //! t_f is the stance's own liftoff time: the fixed point t_f = T_lo(t_f) is solved by secant
 //! iteration (with plain iteration as fallback) to the integrator's tolerance, so that the
-//! torque vanishes at liftoff.
+//! torque vanishes at liftoff. The iterations apply the linear law beyond t_f as well: at the
+//! solution the stance never reaches t_f's far side, and without the kink of eq. 10 each
+//! integration is 2.4x cheaper (docs/performance.md); a test checks the liftoff against eq. 10.
 
 use super::slip::{integrate_stance, SlipStance};
 use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSamples, WarmStart};
@@ -31,28 +33,25 @@ impl TdSlip {
         let phase = SlipStance {
             k: self.leg.k,
             c: self.leg.c,
-            torque: move |t: f64| {
-                if t <= t_f {
-                    tau0 * (1.0 - t / t_f)
-                } else {
-                    0.0
-                }
-            },
+            // Eq. 10 is zero after t_f; at the solution t_f = T_lo that part is never reached, so the
+            // iterations use the linear law throughout: the same root, without a kink to step over.
+            torque: move |t: f64| tau0 * (1.0 - t / t_f),
         };
         integrate_stance(&phase, x_td, settings, samples)
     }
 
-    /// Solves t_f = T_lo(t_f), starting from `guess` (or else the unactuated stance time); returns
-    /// t_f and the liftoff of that stance.
+    /// Solves t_f = T_lo(t_f) by secant iteration on h(t_f) = T_lo(t_f) - t_f, starting from
+    /// `warm` (the previous stance's t_f and slope dh/dt_f, for a Newton first step) or else from
+    /// the unactuated stance time and a plain iteration. Returns t_f, the last secant slope and the
+    /// liftoff of that stance.
     pub fn consistent_tf(
         &self,
         x_td: Polar,
         tau0: f64,
         settings: &Settings,
-        guess: Option<f64>,
-    ) -> Result<(f64, Liftoff), Fall> {
-        // Secant on h(t_f) = T_lo(t_f) - t_f.
-        let t0 = match guess.filter(|g| g.is_finite() && *g > 0.0) {
+        warm: WarmStart,
+    ) -> Result<(f64, Option<f64>, Liftoff), Fall> {
+        let t0 = match warm.t_f.filter(|g| g.is_finite() && *g > 0.0) {
             Some(g) => g,
             None => self.liftoff_with(x_td, 0.0, 1.0, settings, None)?.t,
         };
@@ -63,15 +62,23 @@ impl TdSlip {
         let tol = tf_tol(settings);
         let (mut a, (mut ha, lo)) = (t0, eval(t0)?);
         if ha.abs() <= tol {
-            return Ok((a, lo));
+            return Ok((a, warm.slope, lo));
         }
-        let mut b = a + ha; // one plain iteration
+        let first = match warm.slope.filter(|s| s.is_finite() && *s != 0.0) {
+            Some(slope) => a - ha / slope,
+            None => a + ha, // a plain iteration
+        };
+        let mut b = if first.is_finite() && first > 0.0 { first } else { a + ha };
         let (mut hb, mut lo) = eval(b)?;
+        let mut slope = warm.slope;
         for _ in 0..30 {
             if hb.abs() <= tol {
-                return Ok((b, lo));
+                return Ok((b, slope, lo));
             }
             let denom = hb - ha;
+            if denom != 0.0 && b != a {
+                slope = Some(denom / (b - a));
+            }
             let next = if denom != 0.0 { b - hb * (b - a) / denom } else { b + hb };
             let next = if next.is_finite() && next > 0.0 { next } else { b + hb };
             a = b;
@@ -90,18 +97,18 @@ impl TdSlip {
         x_td: Polar,
         control: &Control,
         settings: &Settings,
-        guess: Option<f64>,
-    ) -> Result<(f64, f64, Liftoff), Fall> {
+        warm: WarmStart,
+    ) -> Result<(f64, f64, Liftoff, Option<f64>), Fall> {
         let thd_td = x_td[3];
         if thd_td == 0.0 {
             return Err(Fall::SingularControl { why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0" });
         }
         let tau0 = control.alpha / thd_td;
         if tau0 == 0.0 {
-            return Ok((0.0, 1.0, self.liftoff_with(x_td, 0.0, 1.0, settings, None)?));
+            return Ok((0.0, 1.0, self.liftoff_with(x_td, 0.0, 1.0, settings, None)?, None));
         }
-        let (t_f, lo) = self.consistent_tf(x_td, tau0, settings, guess)?;
-        Ok((tau0, t_f, lo))
+        let (t_f, slope, lo) = self.consistent_tf(x_td, tau0, settings, warm)?;
+        Ok((tau0, t_f, lo, slope))
     }
 }
 
@@ -116,7 +123,7 @@ impl Stance for TdSlip {
         settings: &Settings,
         samples: Option<&mut StanceSamples>,
     ) -> Result<Liftoff, Fall> {
-        let (tau0, t_f, lo) = self.solve(x_td, control, settings, None)?;
+        let (tau0, t_f, lo, _) = self.solve(x_td, control, settings, WarmStart::default())?;
         match samples {
             None => Ok(lo),
             Some(out) => self.liftoff_with(x_td, tau0, t_f, settings, Some(out)),
@@ -129,10 +136,60 @@ impl Stance for TdSlip {
         settings: &Settings,
         warm: &mut WarmStart,
     ) -> Result<Liftoff, Fall> {
-        let (tau0, t_f, lo) = self.solve(x_td, control, settings, warm.t_f)?;
+        let (tau0, t_f, lo, slope) = self.solve(x_td, control, settings, *warm)?;
         if tau0 != 0.0 {
-            warm.t_f = Some(t_f);
+            *warm = WarmStart { t_f: Some(t_f), slope };
         }
         Ok(lo)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::{run_strides, stride_warm, Apex};
+    use crate::ground::Profile;
+    use crate::models::{Model, ModelKind};
+
+    fn tight() -> Settings {
+        Settings::with_tolerance(1e-12, 1e-12)
+    }
+
+    /// The solved stance, integrated again with eq. 10 as written (zero torque after t_f), lifts
+    /// off at the same time and state.
+    #[test]
+    fn liftoff_agrees_with_eq_10_as_written() {
+        let m = TdSlip { leg: Leg::new(36.0, 0.96).unwrap() };
+        let x_td = [1.0, 0.45, -1.2, -2.4];
+        let tau0 = 0.6 / x_td[3];
+        let (t_f, _, lo) = m.consistent_tf(x_td, tau0, &tight(), WarmStart::default()).unwrap();
+        let eq10 =
+            SlipStance { k: 36.0, c: 0.96, torque: move |t: f64| if t <= t_f { tau0 * (1.0 - t / t_f) } else { 0.0 } };
+        let lo10 = integrate_stance(&eq10, x_td, &tight(), None).unwrap();
+        assert!((lo.t - t_f).abs() < 1e-11, "t_f {t_f} vs liftoff {}", lo.t);
+        assert!((lo10.t - lo.t).abs() < 1e-10);
+        for i in 0..4 {
+            assert!((lo10.x[i] - lo.x[i]).abs() < 1e-9, "{:?} vs {:?}", lo10.x, lo.x);
+        }
+    }
+
+    /// Warm-started strides agree with cold ones to the iteration tolerance.
+    #[test]
+    fn warm_start_agrees_with_cold_start() {
+        let model = Model::new(ModelKind::TdSlip, 36.0, 0.96).unwrap();
+        let terrain = Profile::paper(2).unwrap();
+        let control = Control { theta_td: 0.431014488625, alpha: 1.120682074711, ..Control::default() };
+        let start = Apex::new(1.3, 1.5).unwrap();
+        let cold = run_strides(&model, &terrain, start, &control, 30, &tight());
+        let mut warm = WarmStart::default();
+        let mut apex = start;
+        let mut worst: f64 = 0.0;
+        for s in &cold {
+            let Ok(c) = s.next.clone() else { break };
+            let w = stride_warm(&model, &terrain, apex, &control, &tight(), &mut warm).next.unwrap();
+            worst = worst.max((w.z - c.z).abs()).max((w.vy - c.vy).abs());
+            apex = c;
+        }
+        assert!(cold.len() > 5 && worst < 1e-9, "{} strides, worst {worst:e}", cold.len());
     }
 }

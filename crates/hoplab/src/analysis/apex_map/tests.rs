@@ -309,7 +309,7 @@ fn td_slip_torque_vanishes_at_liftoff_and_alpha_zero_is_dissipative_slip() {
     // t_f equals the stance's own liftoff time.
     let crate::models::Model::TdSlip(m) = td_model else { unreachable!() };
     let x_td = s.touchdown.unwrap().polar();
-    let (tf, _) = m.consistent_tf(x_td, 0.5 / x_td[3], &tight(), None).unwrap();
+    let (tf, _, _) = m.consistent_tf(x_td, 0.5 / x_td[3], &tight(), Default::default()).unwrap();
     assert!((tf - s.stance_time().unwrap()).abs() < 1e-11);
 }
 

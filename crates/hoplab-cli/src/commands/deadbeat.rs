@@ -1,0 +1,261 @@
+//! `hoplab deadbeat`: closed-loop apex tracking on rough terrain with the deadbeat controller of
+//! paper 2, Sect. 5.2 (Fig. 13, Table 7). Every initial apex of the grid is also the desired apex
+//! of its run; the controller inverts the flat-ground apex map at every apex.
+
+use crate::args::SweepArgs;
+use crate::sweep_store::{self, Outcome, Spec};
+use crate::table::{Column, Table};
+use anyhow::Result;
+use clap::Args;
+use hoplab::analysis::deadbeat::{closed_loop, mean_std, PAPER_TABLE_7};
+use hoplab::analysis::fixed_point::{Options, Target};
+use hoplab::analysis::rough_terrain::gait_for;
+use hoplab::ground::Profile;
+use hoplab::models::{Model, ModelKind};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct DeadbeatArgs {
+    #[command(flatten)]
+    pub sweep: SweepArgs,
+}
+
+/// One closed-loop run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeadbeatRow {
+    pub model: String,
+    pub terrain: usize,
+    pub iz: usize,
+    pub ivy: usize,
+    pub z: f64,
+    pub vy: f64,
+    pub gait: bool,
+    pub steps: usize,
+    pub fall: Option<String>,
+    pub p_z: Option<f64>,
+    pub p_ydot: Option<f64>,
+    pub p_a: Option<f64>,
+    pub evaluations_per_step: Option<f64>,
+}
+
+/// Mean and standard deviation of a metric.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Stat {
+    pub mean: f64,
+    pub std: f64,
+}
+
+/// Table 7 for one model and terrain: over the runs that finished all strides.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Tracking {
+    pub p_z: Stat,
+    pub p_ydot: Stat,
+    pub p_a: Stat,
+    pub runs: usize,
+    pub falls: usize,
+    pub no_gait: usize,
+}
+
+pub type Summary = BTreeMap<String, BTreeMap<String, Tracking>>;
+
+pub fn summarize(models: &[(ModelKind, Model)], terrains: &[usize], rows: &[DeadbeatRow]) -> Summary {
+    let mut out = Summary::new();
+    for (kind, _) in models {
+        let mut per = BTreeMap::new();
+        for &t in terrains {
+            let sel: Vec<&DeadbeatRow> = rows.iter().filter(|r| r.model == kind.name() && r.terrain == t).collect();
+            let done: Vec<&&DeadbeatRow> = sel.iter().filter(|r| r.gait && r.fall.is_none()).collect();
+            let stat = |g: &dyn Fn(&DeadbeatRow) -> Option<f64>| {
+                let v: Vec<f64> = done.iter().filter_map(|r| g(r)).collect();
+                let (mean, std) = mean_std(&v);
+                Stat { mean, std }
+            };
+            per.insert(
+                t.to_string(),
+                Tracking {
+                    p_z: stat(&|r| r.p_z),
+                    p_ydot: stat(&|r| r.p_ydot),
+                    p_a: stat(&|r| r.p_a),
+                    runs: done.len(),
+                    falls: sel.iter().filter(|r| r.gait && r.fall.is_some()).count(),
+                    no_gait: sel.iter().filter(|r| !r.gait).count(),
+                },
+            );
+        }
+        out.insert(kind.name().to_string(), per);
+    }
+    out
+}
+
+/// Table 7 as markdown: "ours mean ± std / paper mean ± std" per model, metric and terrain.
+pub fn table7_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Summary) -> String {
+    let mut md = String::from(
+        "**Table 7: tracking error [%] of the apex states, mean ± std (hoplab / paper)**\n\n| model | metric |",
+    );
+    for t in terrains {
+        let _ = write!(md, " terrain {t} |");
+    }
+    md.push_str("\n|---|---|");
+    for _ in terrains {
+        md.push_str("---|");
+    }
+    md.push('\n');
+    let g3 = |v: f64| format!("{v:.3}");
+    for (kind, _) in models {
+        let col = crate::commands::rough_sweep::paper_column(*kind);
+        for (mi, (name, get)) in [
+            ("P_z", (|t: &Tracking| t.p_z) as fn(&Tracking) -> Stat),
+            ("P_ydot", |t: &Tracking| t.p_ydot),
+            ("P_a", |t: &Tracking| t.p_a),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let _ = write!(md, "| {} | {name} |", kind.name());
+            for &t in terrains {
+                let ours = get(&s[kind.name()][&t.to_string()]);
+                let paper = match (col, t) {
+                    (Some(c), 2..=7) => {
+                        let (m, sd) = PAPER_TABLE_7[c][mi][t - 2];
+                        format!("{m} ± {sd}")
+                    }
+                    _ => "-".into(),
+                };
+                let _ = write!(md, " {} ± {} / {paper} |", g3(ours.mean), g3(ours.std));
+            }
+            md.push('\n');
+        }
+    }
+    md.push_str("\nRuns per cell: those with a flat-ground gait that finished every stride; falls and cells without a gait are counted apart:\n\n| model | terrain | runs | falls | no gait |\n|---|---|---|---|---|\n");
+    for (kind, _) in models {
+        for &t in terrains {
+            let r = &s[kind.name()][&t.to_string()];
+            let _ = writeln!(md, "| {} | {t} | {} | {} | {} |", kind.name(), r.runs, r.falls, r.no_gait);
+        }
+    }
+    md
+}
+
+pub fn run(args: &DeadbeatArgs) -> Result<()> {
+    let a = &args.sweep;
+    let setup = a.setup("2-7")?;
+    let terrains: Vec<(usize, Profile)> =
+        setup.terrains.iter().map(|&i| Profile::paper(i).map(|p| (i, p))).collect::<Result<_, _>>()?;
+    let options = Options { settings: setup.settings, ..Options::default() };
+    let grid = setup.grid;
+    let spec = Spec {
+        name: "deadbeat",
+        out: a.out.clone(),
+        manifest: serde_json::json!({
+            "command": "deadbeat",
+            "hoplab": env!("CARGO_PKG_VERSION"),
+            "models": setup.models.iter().map(|m| m.0.name()).collect::<Vec<_>>(),
+            "terrains": setup.terrains,
+            "grid": grid,
+            "steps": a.steps,
+            "k": a.k,
+            "c": a.c,
+            "rtol": a.rtol,
+            "chunk": a.chunk,
+        }),
+        units: setup.models.len() * grid.cells(),
+        chunk: a.chunk,
+        resume: a.resume,
+        shard: setup.shard,
+    };
+    let t0 = Instant::now();
+    let outcome = sweep_store::run_with_progress(&spec, a.threads, "deadbeat", |u| {
+        let (kind, model) = &setup.models[u / grid.cells()];
+        let cell = u % grid.cells();
+        let (iz, ivy) = (cell / grid.nvy, cell % grid.nvy);
+        let desired = Target { z: grid.z(iz), vy: grid.vy(ivy) };
+        let gait = gait_for(model, desired, &options);
+        terrains
+            .iter()
+            .map(|(id, terrain)| {
+                let mut row = DeadbeatRow {
+                    model: kind.name().into(),
+                    terrain: *id,
+                    iz,
+                    ivy,
+                    z: desired.z,
+                    vy: desired.vy,
+                    gait: gait.is_ok(),
+                    steps: 0,
+                    fall: Some("no_gait".into()),
+                    p_z: None,
+                    p_ydot: None,
+                    p_a: None,
+                    evaluations_per_step: None,
+                };
+                if let Ok(g) = &gait {
+                    if let Ok(r) = closed_loop(model, terrain, desired, &g.control, a.steps, &setup.settings, |_, _| {})
+                    {
+                        row.steps = r.steps;
+                        row.fall = r.fall.map(Into::into);
+                        let some = |v: f64| v.is_finite().then_some(v);
+                        (row.p_z, row.p_ydot, row.p_a) = (some(r.p_z), some(r.p_vy), some(r.p_a));
+                        row.evaluations_per_step = Some(r.evaluations_per_step);
+                    }
+                }
+                row
+            })
+            .collect()
+    })?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let rows: Vec<DeadbeatRow> = match outcome {
+        Outcome::Complete(rows) => rows,
+        Outcome::Partial { present, total } => {
+            errln!(
+                "shard done in {seconds:.1} s: {present} of {total} chunks present in {}; when all shards have finished, run the same command with --resume and without --shard there to merge",
+                a.out.display()
+            );
+            return Ok(());
+        }
+    };
+    let summary = summarize(&setup.models, &setup.terrains, &rows);
+    let mut t = Table::default();
+    let f =
+        |g: &dyn Fn(&DeadbeatRow) -> Option<f64>| Column::F64(rows.iter().map(|r| g(r).unwrap_or(f64::NAN)).collect());
+    let u = |g: &dyn Fn(&DeadbeatRow) -> usize| Column::U64(rows.iter().map(|r| g(r) as u64).collect());
+    t.push("model", Column::Str(rows.iter().map(|r| Some(r.model.clone())).collect()));
+    t.push("terrain", u(&|r| r.terrain));
+    t.push("iz", u(&|r| r.iz));
+    t.push("ivy", u(&|r| r.ivy));
+    t.push("z", f(&|r| Some(r.z)));
+    t.push("vy", f(&|r| Some(r.vy)));
+    t.push("gait", Column::Bool(rows.iter().map(|r| r.gait).collect()));
+    t.push("steps", u(&|r| r.steps));
+    t.push("fall", Column::Str(rows.iter().map(|r| r.fall.clone()).collect()));
+    t.push("p_z", f(&|r| r.p_z));
+    t.push("p_ydot", f(&|r| r.p_ydot));
+    t.push("p_a", f(&|r| r.p_a));
+    t.push("evaluations_per_step", f(&|r| r.evaluations_per_step));
+    let csv = a.out.join("deadbeat.csv");
+    let parquet = a.out.join("deadbeat.parquet");
+    t.write_csv(&csv)?;
+    t.write_parquet(&parquet)?;
+    let md = format!(
+        "# Deadbeat control on rough terrain (paper 2, Sect. 5.2)\n\n{} x {} desired apexes, {} strides per run, merged in {seconds:.1} s.\n\n{}",
+        grid.nz,
+        grid.nvy,
+        a.steps,
+        table7_markdown(&setup.models, &setup.terrains, &summary)
+    );
+    let tables = a.out.join("table7.md");
+    sweep_store::write_atomic(&tables, md.as_bytes())?;
+    let json = a.out.join("summary.json");
+    sweep_store::write_atomic(&json, serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        outln!("{md}");
+        for p in [csv, parquet, tables, json] {
+            outln!("  {}", p.display());
+        }
+    }
+    Ok(())
+}

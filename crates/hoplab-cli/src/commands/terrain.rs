@@ -1,0 +1,93 @@
+//! `hoplab terrain`: one terrain of paper 2 (Sect. 5.1): its statistics beside Table 3, its
+//! profile (Fig. 11) and its Welch PSD (Fig. 12), and its bounds (slope, curvature) that the
+//! contact search and the body-clearance checks use.
+
+use crate::plot::{self, Panel, Series};
+use anyhow::Result;
+use clap::Args;
+use hoplab::ground::profiles::{Profile, PAPER_PERIOD, TABLE_3};
+use hoplab::ground::spectrum::terrain_psd;
+use hoplab::ground::Terrain;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct TerrainArgs {
+    /// Terrain number of paper 2 (1 flat, 2-7 rough; Fig. 11).
+    #[arg(long)]
+    pub id: usize,
+    /// Write the profile and PSD plots (PNG and SVG) and the profile as CSV into this folder.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &TerrainArgs) -> Result<()> {
+    let p = Profile::paper(args.id).map_err(|e| anyhow::anyhow!("--id = {}: {}", args.id, e.why))?;
+    let (mean, variance, power) = p.statistics(20_000);
+    let (pm, pv, pp) = TABLE_3[args.id - 1];
+    let b = p.bounds();
+    let summary = serde_json::json!({
+        "id": args.id,
+        "mean": mean,
+        "variance": variance,
+        "average_power": power,
+        "period": if args.id == 1 { serde_json::Value::Null } else { PAPER_PERIOD.into() },
+        "paper_table_3": {"mean": pm, "variance": pv, "average_power": pp},
+        "max_height": b.max_height,
+        "max_slope": b.max_slope,
+        "max_curvature": b.max_curvature,
+        "profile": p,
+    });
+    if let Some(dir) = &args.plot {
+        std::fs::create_dir_all(dir)?;
+        let pts: Vec<(f64, f64)> = (0..=2000)
+            .map(|k| {
+                let y = PAPER_PERIOD * k as f64 / 2000.0;
+                (y, p.height(y))
+            })
+            .collect();
+        let mut csv = String::from("y,height\n");
+        for (y, h) in &pts {
+            csv += &format!("{y},{h}\n");
+        }
+        crate::sweep_store::write_atomic(&dir.join(format!("terrain-{}.csv", args.id)), csv.as_bytes())?;
+        let mut panels = vec![Panel {
+            title: format!("Terrain {} of paper 2 (Fig. 11): one period", args.id),
+            x_label: "y [r0]".into(),
+            y_label: "height [r0]".into(),
+            series: vec![Series::line("height", plot::BLUE, pts)],
+            equal_aspect: false,
+        }];
+        if args.id > 1 {
+            let psd = terrain_psd(&p).map_err(|e| anyhow::anyhow!(e))?;
+            let pts = psd
+                .frequency
+                .iter()
+                .zip(&psd.density)
+                .filter(|(f, d)| **f > 0.0 && **f <= 2.5 && **d > 0.0)
+                .map(|(f, d)| (*f, d.log10()))
+                .collect();
+            panels.push(Panel {
+                title: "Welch PSD (Fig. 12)".into(),
+                x_label: "spatial frequency [1/r0]".into(),
+                y_label: "log10 PSD [r0^2 / (1/r0)]".into(),
+                series: vec![Series::line("PSD", plot::ORANGE, pts)],
+                equal_aspect: false,
+            });
+        }
+        let files = plot::save(dir, &format!("terrain-{}", args.id), &panels, 1, (1000, 900))?;
+        if !args.json {
+            for f in files {
+                outln!("wrote {}", f.display());
+            }
+        }
+    }
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        outln!("terrain {}: mean {mean:.5} (Table 3: {pm:.5}), variance {variance:.5} ({pv:.5}), average power {power:.5} ({pp:.5}); period {PAPER_PERIOD}; max slope {:.3}", args.id, b.max_slope);
+    }
+    Ok(())
+}
