@@ -139,7 +139,31 @@ pub fn table7_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Su
     md
 }
 
+/// A finished deadbeat sweep.
+pub struct Finished {
+    pub summary: Summary,
+    pub terrains: Vec<usize>,
+    pub markdown: String,
+    pub files: Vec<std::path::PathBuf>,
+}
+
 pub fn run(args: &DeadbeatArgs) -> Result<()> {
+    let Some(f) = execute(args)? else {
+        return Ok(());
+    };
+    if args.sweep.json {
+        outln!("{}", serde_json::to_string_pretty(&f.summary)?);
+    } else {
+        outln!("{}", f.markdown);
+        for p in f.files {
+            outln!("  {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+/// Runs (or resumes, or merges) the sweep; `None` when this shard is done but others are missing.
+pub fn execute(args: &DeadbeatArgs) -> Result<Option<Finished>> {
     let a = &args.sweep;
     let setup = a.setup("2-7")?;
     let terrains: Vec<(usize, Profile)> =
@@ -213,7 +237,7 @@ pub fn run(args: &DeadbeatArgs) -> Result<()> {
                 "shard done in {seconds:.1} s: {present} of {total} chunks present in {}; when all shards have finished, run the same command with --resume and without --shard there to merge",
                 a.out.display()
             );
-            return Ok(());
+            return Ok(None);
         }
     };
     let summary = summarize(&setup.models, &setup.terrains, &rows);
@@ -249,13 +273,5 @@ pub fn run(args: &DeadbeatArgs) -> Result<()> {
     sweep_store::write_atomic(&tables, md.as_bytes())?;
     let json = a.out.join("summary.json");
     sweep_store::write_atomic(&json, serde_json::to_string_pretty(&summary)?.as_bytes())?;
-    if a.json {
-        outln!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        outln!("{md}");
-        for p in [csv, parquet, tables, json] {
-            outln!("  {}", p.display());
-        }
-    }
-    Ok(())
+    Ok(Some(Finished { summary, terrains: setup.terrains, markdown: md, files: vec![csv, parquet, tables, json] }))
 }

@@ -131,6 +131,24 @@ pub fn registry() -> Vec<Entry> {
             run: fig12,
         },
         Entry {
+            id: "paper2-tables4-6",
+            item: "Paper 2, Tables 4, 5 and 6",
+            title: "Open-loop robustness on the seven terrains: failures, failures after flat ground, returns",
+            run: tables4_6,
+        },
+        Entry {
+            id: "paper2-fig14",
+            item: "Paper 2, Figs. 13-14",
+            title: "Deadbeat control, five strides on terrain 3 towards z_a = 1.5, ydot_a = 3.2",
+            run: fig14,
+        },
+        Entry {
+            id: "paper2-table7",
+            item: "Paper 2, Table 7 (eqs. 44-46)",
+            title: "Deadbeat tracking errors P_z, P_ydot, P_a on terrains 2-7",
+            run: table7,
+        },
+        Entry {
             id: "paper2-fig10",
             item: "Paper 2, Fig. 10",
             title: "Angle bisector of touchdown and liftoff angles at the largest stable touchdown angle",
@@ -657,6 +675,204 @@ fn correlation(pts: &[(f64, f64)]) -> f64 {
     let vx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
     let vy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
     cov / (vx * vy).sqrt()
+}
+
+/// The sweep flags of Sect. 5 for a reproduction: the paper's grid and strides in full mode, a
+/// 10 x 10 grid and 100 strides in quick mode. Sweeps resume in DIR/SUBDIR, so an interrupted
+/// full reproduction continues where it stopped.
+fn sweep_args(ctx: &Ctx, subdir: &str) -> crate::args::SweepArgs {
+    let mode = if ctx.full { "full" } else { "quick" };
+    crate::args::SweepArgs {
+        models: "slip,td-slip,md-slip".into(),
+        terrains: None,
+        grid: if ctx.full { "100x100" } else { "10x10" }.into(),
+        steps: if ctx.full { 1000 } else { 100 },
+        k: 36.0,
+        c: 0.96,
+        rtol: 1e-10,
+        out: ctx.dir.join(format!("{subdir}-{mode}")),
+        resume: true,
+        shard: None,
+        chunk: 50,
+        threads: None,
+        json: false,
+    }
+}
+
+/// Figure names under a sub-folder of the report.
+fn names_in(sub: &Path, paths: &[PathBuf]) -> Vec<String> {
+    names(paths)
+        .into_iter()
+        .map(|n| format!("{}/{n}", sub.file_name().map(|s| s.to_string_lossy()).unwrap_or_default()))
+        .collect()
+}
+
+fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
+    use crate::commands::rough_sweep::{execute, paper_column, tables_markdown, RoughSweepArgs};
+    use hoplab::analysis::rough_terrain::PAPER_TABLE_4;
+    let args = RoughSweepArgs { sweep: sweep_args(ctx, "rough-sweep"), flat_steps: None };
+    let f = execute(&args)?.context("the sweep did not complete")?;
+    let s = &f.summary;
+    let get = |m: &str, t: usize| s[m][&t.to_string()];
+    let md_least = |pick: fn(&crate::commands::rough_sweep::Rates) -> f64| {
+        f.terrains.iter().all(|&t| pick(&get("md-slip", t)) < pick(&get("slip", t)).min(pick(&get("td-slip", t))))
+    };
+    let worst_md = f.terrains.iter().map(|&t| get("md-slip", t).fail_pct).fold(0.0, f64::max);
+    let mut checks = vec![
+        check(
+            "MD-SLIP fails least on every terrain (Table 4)",
+            format!("MD-SLIP at most {worst_md:.2}% failed"),
+            "MD-SLIP outperforms SLIP and TD-SLIP on all seven terrains",
+            md_least(|r| r.fail_pct),
+        ),
+        check(
+            "MD-SLIP fails least after the flat continuation (Table 5)",
+            "see Table 5 above".into(),
+            "MD-SLIP outperforms the other models",
+            md_least(|r| r.fail_after_flat_pct),
+        ),
+    ];
+    if ctx.full {
+        for (kind, _) in &f.models {
+            let (ours, theirs) =
+                (get(kind.name(), 1).fail_pct, paper_column(*kind).map(|c| PAPER_TABLE_4[0][c]).unwrap_or(f64::NAN));
+            checks.push(check(
+                &format!("Table 4, flat ground (terrain 1), {}: within 2 percentage points", kind.name()),
+                format!("{ours:.2}%"),
+                &format!("{theirs:.2}%"),
+                (ours - theirs).abs() <= 2.0,
+            ));
+        }
+    }
+    let mut body = tables_markdown(&f.models, &f.terrains, s);
+    let _ = writeln!(body, "{} strides in {:.1} s. Data: `{}` (CSV, Parquet), per cell and terrain; failure maps below: colour = number of terrains finished, grey = no flat-ground gait.", f.strides, f.seconds, args.sweep.out.display());
+    let figures = names_in(
+        &args.sweep.out,
+        &f.files.iter().filter(|p| p.extension().is_some_and(|e| e == "png")).cloned().collect::<Vec<_>>(),
+    );
+    Ok(Outcome {
+        parameters: format!("models slip (c = 0), td-slip and md-slip (k = 36, c = 0.96); grid {} of z_a in [1.01, 2] x ydot_a in [0.032, 3.2]; {} strides on each terrain, then {} on flat ground; control of each cell's flat-ground gait (`rough_terrain::gait_for`); rtol 1e-10", args.sweep.grid, args.sweep.steps, args.sweep.steps),
+        body,
+        figures,
+        checks,
+    })
+}
+
+fn table7(ctx: &Ctx) -> Result<Outcome> {
+    use crate::commands::deadbeat::{execute, DeadbeatArgs};
+    let args = DeadbeatArgs { sweep: sweep_args(ctx, "deadbeat") };
+    let f = execute(&args)?.context("the sweep did not complete")?;
+    let s = &f.summary;
+    let pa = |m: &str, t: usize| s[m][&t.to_string()].p_a.mean;
+    let best = f.terrains.iter().all(|&t| pa("md-slip", t) < pa("slip", t).min(pa("td-slip", t)));
+    let worst = f.terrains.iter().map(|&t| pa("md-slip", t)).fold(0.0, f64::max);
+    Ok(Outcome {
+        parameters: format!("desired apex = initial apex of each cell, grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::deadbeat`), rtol 1e-10", args.sweep.grid, args.sweep.steps),
+        body: f.markdown.clone(),
+        figures: vec![],
+        checks: vec![check(
+            "MD-SLIP tracks best on every terrain (mean P_a)",
+            format!("MD-SLIP mean P_a at most {worst:.3}%"),
+            "MD-SLIP outperforms TD-SLIP and SLIP (Table 7)",
+            best,
+        )],
+    })
+}
+
+fn fig14(ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::analysis::deadbeat::closed_loop;
+    use hoplab::analysis::rough_terrain::gait_for;
+    use hoplab::ground::profiles::Profile;
+    use hoplab::ground::Terrain;
+    let terrain = Profile::paper(3)?;
+    let desired = Target { z: 1.5, vy: 3.2 };
+    let settings = Settings::with_tolerance(1e-10, 1e-10);
+    let options = FpOptions { settings, ..FpOptions::default() };
+    let mut series = Vec::new();
+    let mut body = String::from(
+        "| model | strides | P_z [%] | P_ydot [%] | P_a [%] | apex heights |\n|---|---|---|---|---|---|\n",
+    );
+    let mut pa = Vec::new();
+    let mut y_end: f64 = 0.0;
+    for (kind, c, colour, style) in [
+        (ModelKind::Slip, 0.0, plot::BLUE, Style::Dashed),
+        (ModelKind::TdSlip, 0.96, plot::ORANGE, Style::Dashed),
+        (ModelKind::MdSlip, 0.96, plot::RED, Style::Line),
+    ] {
+        let model = Model::new(kind, 36.0, c)?;
+        let gait = gait_for(&model, desired, &options).map_err(|e| anyhow::anyhow!("{}: {e}", kind.name()))?;
+        let mut steps: Vec<(Apex, Control)> = Vec::new();
+        let mut apex = Apex::new(desired.z, desired.vy)?;
+        let r = closed_loop(&model, &terrain, desired, &gait.control, 5, &settings, |a, u| {
+            steps.push((apex, *u));
+            apex = *a;
+        })
+        .map_err(|e| anyhow::anyhow!(e))?;
+        let mut path = Vec::new();
+        let mut apexes = vec![(0.0, desired.z)];
+        for (a, u) in &steps {
+            let t = simulate(&model, &terrain, *a, u, 1, 0.01, &settings);
+            path.extend(t.samples.iter().map(|p| (p.y, p.z)));
+            if let Some(Ok(n)) = t.strides.last().map(|s| s.next.clone()) {
+                apexes.push((n.y, n.z));
+            }
+        }
+        y_end = y_end.max(path.last().map_or(0.0, |p| p.0));
+        let _ = writeln!(
+            body,
+            "| {} | {} | {:.4} | {:.4} | {:.4} | {} |",
+            kind.name(),
+            r.steps,
+            r.p_z,
+            r.p_vy,
+            r.p_a,
+            apexes.iter().skip(1).map(|p| format!("{:.4}", p.1)).collect::<Vec<_>>().join(", ")
+        );
+        pa.push((kind, r.p_a, r.fall));
+        series.push(Series { label: Some(kind.name().into()), points: path, color: colour, style, width: 2 });
+        series.push(Series { label: None, points: apexes, color: colour, style: Style::Points, width: 4 });
+    }
+    let ground: Vec<(f64, f64)> = (0..=2000)
+        .map(|k| {
+            let y = y_end * k as f64 / 2000.0;
+            (y, terrain.height(y))
+        })
+        .collect();
+    series.push(Series {
+        label: Some("terrain 3".into()),
+        points: ground,
+        color: plot::BLACK_RGB,
+        style: Style::Line,
+        width: 2,
+    });
+    series.push(Series {
+        label: Some("desired apex height".into()),
+        points: vec![(0.0, desired.z), (y_end, desired.z)],
+        color: plot::BLACK_RGB,
+        style: Style::Dashed,
+        width: 1,
+    });
+    let panel = Panel {
+        title: "Deadbeat control on terrain 3: desired z_a = 1.5, ydot_a = 3.2 (Fig. 14)".into(),
+        x_label: "y [r0]".into(),
+        y_label: "z [r0]".into(),
+        series,
+        equal_aspect: false,
+    };
+    let files = plot::save(&ctx.dir, "paper2-fig14", &[panel], 1, (1200, 500))?;
+    let md = pa.iter().find(|p| p.0 == ModelKind::MdSlip).map_or(f64::NAN, |p| p.1);
+    let others = pa.iter().filter(|p| p.0 != ModelKind::MdSlip).map(|p| p.1).fold(f64::INFINITY, f64::min);
+    Ok(Outcome {
+        parameters: "k = 36; c = 0 (slip), 0.96 (td-slip, md-slip); start at the desired apex with the flat-ground gait's control; 5 strides; rtol 1e-10".into(),
+        body,
+        figures: names(&files),
+        checks: vec![check(
+            "MD-SLIP holds the desired apex best over the five strides",
+            format!("P_a: md-slip {md:.4}%, best other {others:.4}%"),
+            "MD-SLIP preserves the desired apex states with a negligible error compared to TD-SLIP and SLIP",
+            md < others && pa.iter().all(|p| p.2.is_none()),
+        )],
+    })
 }
 
 fn names(paths: &[PathBuf]) -> Vec<String> {

@@ -171,7 +171,18 @@ fn compute_unit(
         .collect()
 }
 
-pub fn run(args: &RoughSweepArgs) -> Result<()> {
+/// A finished sweep: its summary (Tables 4-6), the files written, and what it took.
+pub struct Finished {
+    pub summary: Summary,
+    pub models: Vec<(ModelKind, Model)>,
+    pub terrains: Vec<usize>,
+    pub files: Vec<PathBuf>,
+    pub seconds: f64,
+    pub strides: usize,
+}
+
+/// Runs (or resumes, or merges) the sweep; `None` when this shard is done but others are missing.
+pub fn execute(args: &RoughSweepArgs) -> Result<Option<Finished>> {
     let a = &args.sweep;
     let setup = a.setup("1-7")?;
     let flat_steps = args.flat_steps.unwrap_or(a.steps);
@@ -212,25 +223,32 @@ pub fn run(args: &RoughSweepArgs) -> Result<()> {
                 "shard done in {seconds:.1} s: {present} of {total} chunks present in {}; when all shards have finished, run the same command with --resume and without --shard there to merge",
                 a.out.display()
             );
-            return Ok(());
+            return Ok(None);
         }
     };
     let strides: usize = rows.iter().map(|r| r.steps_rough + r.steps_flat.unwrap_or(0)).sum();
     let summary = summarize(&setup.models, &setup.terrains, &rows);
     let files = write_outputs(&a.out, &setup.models, &setup.terrains, &grid, &rows, &summary, seconds, strides)?;
-    if a.json {
-        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    Ok(Some(Finished { summary, models: setup.models, terrains: setup.terrains, files, seconds, strides }))
+}
+
+pub fn run(args: &RoughSweepArgs) -> Result<()> {
+    let Some(f) = execute(args)? else {
+        return Ok(());
+    };
+    if args.sweep.json {
+        outln!("{}", serde_json::to_string_pretty(&f.summary)?);
     } else {
-        outln!("{}", tables_markdown(&setup.models, &setup.terrains, &summary));
-        outln!("{strides} strides in {seconds:.1} s (this run); files:");
-        for f in files {
-            outln!("  {}", f.display());
+        outln!("{}", tables_markdown(&f.models, &f.terrains, &f.summary));
+        outln!("{} strides in {:.1} s (this run); files:", f.strides, f.seconds);
+        for p in f.files {
+            outln!("  {}", p.display());
         }
     }
     Ok(())
 }
 
-type Summary = BTreeMap<String, BTreeMap<String, Rates>>;
+pub type Summary = BTreeMap<String, BTreeMap<String, Rates>>;
 
 pub fn summarize(models: &[(ModelKind, Model)], terrains: &[usize], rows: &[RoughRow]) -> Summary {
     let mut out = Summary::new();

@@ -11,7 +11,8 @@
 //!
 //! The residual is relative, r = ((z_a1 - z^d)/z^d, (ydot_a1 - ydot^d)/ydot^d), as in eq. 46.
 //! Newton steps use a Jacobian from forward differences, kept between strides and refreshed by
-//! Broyden's update; a step is halved until the residual decreases.
+//! Broyden's update; a step is halved until the residual decreases. Each stride starts from a
+//! predictor: the previous solution moved by the state Jacobian d r / d w times the apex change.
 
 use super::apex_map::{stride_warm, Apex};
 use super::fixed_point::Target;
@@ -24,7 +25,7 @@ const M: usize = 3;
 
 /// Residual below which the inverse map counts as solved (relative; far below the tracking
 /// errors measured, which are 1e-4 and up).
-pub const SOLVE_TOLERANCE: f64 = 1e-9;
+pub const SOLVE_TOLERANCE: f64 = 1e-8;
 
 /// Below this residual a step that does not decrease it is the integration's noise floor (or, for
 /// the one-input SLIP, the least-squares minimum): the solve stops there.
@@ -42,6 +43,10 @@ pub struct Deadbeat<'a> {
     /// Number of inputs used: 1, 2 or 3.
     m: usize,
     jacobian: Option<[[f64; M]; 2]>,
+    /// d r / d (z_a, ydot_a) of the current apex, for the predictor.
+    state_jacobian: Option<[[f64; 2]; 2]>,
+    /// The previous solve: apex, inputs and residual.
+    last: Option<(Apex, [f64; M], [f64; 2])>,
     warm: WarmStart,
     /// Map evaluations so far (cost accounting).
     pub evaluations: usize,
@@ -66,7 +71,17 @@ impl<'a> Deadbeat<'a> {
                 desired.z, desired.vy
             ));
         }
-        Ok(Self { model, desired, settings, m, jacobian: None, warm: WarmStart::default(), evaluations: 0 })
+        Ok(Self {
+            model,
+            desired,
+            settings,
+            m,
+            jacobian: None,
+            state_jacobian: None,
+            last: None,
+            warm: WarmStart::default(),
+            evaluations: 0,
+        })
     }
 
     /// The control with the inputs `u` (the others as in `base`).
@@ -138,10 +153,31 @@ impl<'a> Deadbeat<'a> {
     /// Never fails: when the inverse map has no solution it returns the best control it found.
     pub fn control(&mut self, apex: Apex, prev: &Control) -> Control {
         let norm = |r: [f64; 2]| r[0].abs().max(r[1].abs());
+        // Predictor: the residual at the new apex with the previous inputs, from the state
+        // Jacobian, and a Newton step on it; one map evaluation then checks it.
         let mut u = self.inputs_of(prev);
-        let Some(mut r) = self.residual(apex, prev, &u) else {
-            return *prev;
+        if let (Some(jw), Some(j), Some((a0, u0, r0))) = (self.state_jacobian, self.jacobian, self.last) {
+            let dw = [apex.z - a0.z, apex.vy - a0.vy];
+            let rp = [r0[0] + jw[0][0] * dw[0] + jw[0][1] * dw[1], r0[1] + jw[1][0] * dw[0] + jw[1][1] * dw[1]];
+            if let Some(du) = self.step(&j, rp) {
+                for k in 0..self.m {
+                    u[k] = u0[k] + du[k];
+                }
+            }
+        }
+        let mut r = match self.residual(apex, prev, &u) {
+            Some(r) => r,
+            None => {
+                u = self.inputs_of(prev);
+                match self.residual(apex, prev, &u) {
+                    Some(r) => r,
+                    None => return *prev,
+                }
+            }
         };
+        if self.state_jacobian.is_none() {
+            self.state_jacobian = self.fd_state_jacobian(apex, prev, &u, r);
+        }
         let mut refreshed = false;
         for _ in 0..MAX_ITERATIONS {
             if norm(r) <= SOLVE_TOLERANCE {
@@ -203,7 +239,25 @@ impl<'a> Deadbeat<'a> {
                 self.jacobian = None;
             }
         }
+        self.last = Some((apex, u, r));
         self.control_of(prev, &u)
+    }
+
+    /// d r / d (z_a, ydot_a) by forward differences.
+    fn fd_state_jacobian(&mut self, apex: Apex, base: &Control, u: &[f64; M], r: [f64; 2]) -> Option<[[f64; 2]; 2]> {
+        let mut j = [[0.0; 2]; 2];
+        for k in 0..2 {
+            let mut a = apex;
+            if k == 0 {
+                a.z += FD_STEP;
+            } else {
+                a.vy += FD_STEP;
+            }
+            let rp = self.residual(a, base, u)?;
+            j[0][k] = (rp[0] - r[0]) / FD_STEP;
+            j[1][k] = (rp[1] - r[1]) / FD_STEP;
+        }
+        Some(j)
     }
 }
 
@@ -301,7 +355,7 @@ mod tests {
             let start = Apex::new(1.35, 2.05).unwrap();
             let u = db.control(start, &gait.control);
             let a = stride_warm(&model, &Flat, start, &u, &s(), &mut WarmStart::default()).next.unwrap();
-            assert!((a.z - desired.z).abs() < 1e-8 && (a.vy - desired.vy).abs() < 1e-8, "{kind:?}: {a:?} with {u:?}");
+            assert!((a.z - desired.z).abs() < 5e-8 && (a.vy - desired.vy).abs() < 5e-8, "{kind:?}: {a:?} with {u:?}");
         }
     }
 

@@ -1,0 +1,174 @@
+//! Sweeps end to end: an interrupted (killed) sweep resumed gives the same files as an
+//! uninterrupted one; three shards merged give the same tables as one run; the thread count does
+//! not change a byte; the summaries have the fields the issue names.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn hoplab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hoplab")).args(args).output().expect("run hoplab")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hoplab-sweep-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A small sweep: 3 models x 6x6 initial conditions x terrains 1-3, 60 + 60 strides.
+fn small(out: &Path, extra: &[&str]) -> Vec<String> {
+    let mut v: Vec<String> = ["rough-sweep", "--grid", "6x6", "--steps", "60", "--terrains", "1-3", "--chunk", "2"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    v.push("--out".into());
+    v.push(out.display().to_string());
+    v.extend(extra.iter().map(|s| s.to_string()));
+    v
+}
+
+fn run_ok(args: &[String]) -> Output {
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = hoplab(&a);
+    assert!(out.status.success(), "{:?}: {}", a, String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn killed_sweep_resumes_to_identical_files() {
+    let whole = tmp("whole");
+    run_ok(&small(&whole, &["--threads", "2"]));
+    // The same sweep, killed once some chunks are on disk, then resumed on one thread.
+    let cut = tmp("cut");
+    let args = small(&cut, &["--threads", "1"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hoplab"))
+        .args(&args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let chunks = cut.join("chunks");
+    let t0 = Instant::now();
+    let count = || {
+        std::fs::read_dir(&chunks)
+            .map(|d| d.flatten().filter(|e| !e.file_name().to_string_lossy().starts_with('.')).count())
+            .unwrap_or(0)
+    };
+    while count() < 3 && t0.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let killed_with = count();
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    assert!(killed_with >= 3, "no chunk written within a minute");
+    eprintln!("killed with {killed_with} of 54 chunks on disk (exit {status:?})");
+    // A plain rerun is refused: the folder holds a sweep.
+    let refused = hoplab(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--resume"));
+    let mut resume = args.clone();
+    resume.push("--resume".into());
+    run_ok(&resume);
+    for f in ["rough-sweep.csv", "rough-sweep.parquet", "tables.md", "summary.json"] {
+        if f == "tables.md" {
+            // Its first lines carry the run's wall time.
+            let strip = |b: Vec<u8>| String::from_utf8(b).unwrap().lines().skip(3).collect::<Vec<_>>().join("\n");
+            assert_eq!(strip(read(&whole.join(f))), strip(read(&cut.join(f))), "{f}");
+        } else {
+            assert_eq!(read(&whole.join(f)), read(&cut.join(f)), "{f} differs after resume");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&whole);
+    let _ = std::fs::remove_dir_all(&cut);
+}
+
+#[test]
+fn three_shards_merge_to_the_tables_of_one_run() {
+    let one = tmp("one");
+    let j: serde_json::Value = serde_json::from_slice(&run_ok(&small(&one, &["--json"])).stdout).unwrap();
+    // Summary fields of the issue, for every model and terrain.
+    for m in ["slip", "td-slip", "md-slip"] {
+        for t in ["1", "2", "3"] {
+            for k in ["fail_pct", "fail_after_flat_pct", "returned_pct"] {
+                assert!(j[m][t][k].is_number(), "{m} {t} {k}: {}", j[m][t]);
+            }
+        }
+    }
+    let sharded = tmp("sharded");
+    for i in 0..3 {
+        let shard = format!("{i}/3");
+        let out = run_ok(&small(&sharded, &["--shard", &shard]));
+        // Only the last shard completes the set and merges.
+        assert_eq!(
+            sharded.join("summary.json").exists(),
+            i == 2,
+            "after shard {i}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let merged: serde_json::Value =
+        serde_json::from_slice(&run_ok(&small(&sharded, &["--resume", "--json"])).stdout).unwrap();
+    assert_eq!(merged, j);
+    assert_eq!(read(&one.join("rough-sweep.csv")), read(&sharded.join("rough-sweep.csv")));
+    // Different parameters in the same folder are refused, naming the folder.
+    let mut other = small(&sharded, &["--resume"]);
+    other[4] = "61".into();
+    let a: Vec<&str> = other.iter().map(String::as_str).collect();
+    let out = hoplab(&a);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("different sweep"));
+    let _ = std::fs::remove_dir_all(&one);
+    let _ = std::fs::remove_dir_all(&sharded);
+}
+
+#[test]
+fn deadbeat_and_terrain_summaries_have_the_named_fields() {
+    let out = tmp("deadbeat");
+    let o = out.display().to_string();
+    let r = hoplab(&["deadbeat", "--grid", "3x3", "--steps", "20", "--terrains", "2-3", "--out", &o, "--json"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    for m in ["slip", "td-slip", "md-slip"] {
+        for t in ["2", "3"] {
+            for k in ["p_z", "p_ydot", "p_a"] {
+                assert!(j[m][t][k]["mean"].is_number() && j[m][t][k]["std"].is_number(), "{m} {t} {k}: {}", j[m][t]);
+            }
+        }
+    }
+    let t = hoplab(&["terrain", "--id", "5", "--json"]);
+    assert!(t.status.success());
+    let j: serde_json::Value = serde_json::from_slice(&t.stdout).unwrap();
+    assert!((j["mean"].as_f64().unwrap() - 0.13136).abs() < 5e-6);
+    assert!((j["variance"].as_f64().unwrap() - 0.00911).abs() < 5e-6);
+    assert!((j["average_power"].as_f64().unwrap() - 0.02636).abs() < 5e-6);
+    assert_eq!(j["period"].as_f64(), Some(10.0));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn bad_sweep_flags_are_named_errors() {
+    let out = tmp("bad");
+    let o = out.display().to_string();
+    for (args, needle) in [
+        (vec!["rough-sweep", "--terrains", "0-9", "--out", &o], "--terrains"),
+        (vec!["rough-sweep", "--models", "slip,dissipative-slip", "--out", &o], "--models"),
+        (vec!["rough-sweep", "--grid", "10", "--out", &o], "--grid"),
+        (vec!["rough-sweep", "--steps", "0", "--out", &o], "--steps"),
+        (vec!["rough-sweep", "--shard", "3/3", "--out", &o], "--shard"),
+        (vec!["rough-sweep", "--rtol", "0", "--out", &o], "--rtol"),
+        (vec!["rough-sweep", "--k", "-1", "--out", &o], "k"),
+        (vec!["deadbeat", "--c", "nan", "--out", &o], "c"),
+        (vec!["terrain", "--id", "8"], "--id"),
+    ] {
+        let r = hoplab(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle) && !err.contains("panicked"), "{args:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
