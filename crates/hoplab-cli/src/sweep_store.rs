@@ -61,6 +61,7 @@ impl Spec {
 
 /// Outcome of a run: all rows in unit order once every chunk exists, or how many are still missing
 /// (other shards' work).
+#[derive(Debug)]
 pub enum Outcome<R> {
     Complete(Vec<R>),
     Partial { present: usize, total: usize },
@@ -158,6 +159,27 @@ pub fn pending_units(spec: &Spec) -> usize {
         .sum()
 }
 
+/// `run` over `units` with a progress bar (ETA) on stderr and the thread count of `threads`.
+pub fn run_with_progress<R, F>(spec: &Spec, threads: Option<usize>, label: &str, compute: F) -> Result<Outcome<R>>
+where
+    R: Serialize + DeserializeOwned + Send,
+    F: Fn(usize) -> Vec<R> + Sync + Send,
+{
+    let bar = indicatif::ProgressBar::new(pending_units(spec) as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg:>12} [{bar:40}] {pos}/{len} initial conditions, {elapsed} elapsed, ETA {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_message(label.to_string());
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let out = pool.install(|| run(spec, compute, &|| bar.inc(1)));
+    bar.finish_and_clear();
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,7 +212,7 @@ mod tests {
     }
 
     fn compute(u: usize) -> Vec<Row> {
-        vec![Row { unit: u, value: (u as f64).sqrt() / 3.0, note: (u % 2 == 0).then(|| "even".into()) }]
+        vec![Row { unit: u, value: (u as f64).sqrt() / 3.0, note: u.is_multiple_of(2).then(|| "even".into()) }]
     }
 
     #[test]
@@ -203,7 +225,9 @@ mod tests {
         assert_eq!(all[7], compute(7).remove(0));
         // A second plain run into the same folder is refused; --resume merges without work.
         assert!(run::<Row, _>(&spec(&one, false, None), compute, &|| {}).is_err());
-        let Outcome::Complete(again) = run(&spec(&one, true, None), |_| panic!("no work left"), &|| {}).unwrap() else {
+        let Outcome::Complete(again) =
+            run::<Row, _>(&spec(&one, true, None), |_| panic!("no work left"), &|| {}).unwrap()
+        else {
             panic!()
         };
         assert_eq!(again, all);
@@ -227,25 +251,4 @@ mod tests {
         assert!(run::<Row, _>(&other, compute, &|| {}).unwrap_err().to_string().contains("different sweep"));
         let _ = std::fs::remove_dir_all(&base);
     }
-}
-
-/// `run` over `units` with a progress bar (ETA) on stderr and the thread count of `threads`.
-pub fn run_with_progress<R, F>(spec: &Spec, threads: Option<usize>, label: &str, compute: F) -> Result<Outcome<R>>
-where
-    R: Serialize + DeserializeOwned + Send,
-    F: Fn(usize) -> Vec<R> + Sync + Send,
-{
-    let bar = indicatif::ProgressBar::new(pending_units(spec) as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg:>12} [{bar:40}] {pos}/{len} initial conditions, {elapsed} elapsed, ETA {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
-    bar.set_message(label.to_string());
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
-    let out = pool.install(|| run(spec, compute, &|| bar.inc(1)));
-    bar.finish_and_clear();
-    out
 }

@@ -268,7 +268,8 @@ pub fn summarize(models: &[(ModelKind, Model)], terrains: &[usize], rows: &[Roug
 /// Tables 4-6 as markdown, ours beside the paper's.
 pub fn tables_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Summary) -> String {
     let mut md = String::new();
-    let tables: [(&str, &[[f64; 3]; 7], fn(&Rates) -> f64); 4] = [
+    type Column<'a> = (&'a str, &'a [[f64; 3]; 7], fn(&Rates) -> f64);
+    let tables: [Column; 4] = [
         ("Table 4: % of initial conditions that failed to finish the strides on the terrain", &PAPER_TABLE_4, |r| {
             r.fail_pct
         }),
