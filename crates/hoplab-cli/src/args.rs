@@ -91,6 +91,46 @@ pub struct ModelArgs {
     /// MD-SLIP angular control parameter C1 (eq. 20).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub c1: f64,
+    /// Ground under the foot: "flat", a terrain of paper 2 (1-7), or a file: FILE.json holding a
+    /// profile ({"kind": "harmonics", "mean": .., "period": .., "terms": [[n, amplitude, phase], ..]}
+    /// or {"kind": "table", "y": [..], "height": [..], "periodic": true}), or FILE.csv with columns
+    /// y,height (linear interpolation, constant beyond its ends). Heights in leg rest lengths.
+    #[arg(long, default_value = "flat")]
+    pub terrain: String,
+}
+
+/// The ground named by `--terrain`.
+pub fn parse_terrain(spec: &str) -> Result<hoplab::ground::Profile> {
+    use hoplab::ground::profiles::{Profile, Table};
+    let spec = spec.trim();
+    if spec == "flat" {
+        return Ok(Profile::Flat);
+    }
+    if let Ok(i) = spec.parse::<usize>() {
+        return Profile::paper(i).map_err(|e| anyhow::anyhow!("--terrain {i}: {}", e.why));
+    }
+    let path = std::path::Path::new(spec);
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("--terrain {spec}: not flat, 1-7 or a readable file ({e})"))?;
+    let profile = match path.extension().and_then(|e| e.to_str()) {
+        Some("json") => serde_json::from_str::<Profile>(&text)
+            .map_err(|e| anyhow::anyhow!("--terrain {spec}: not a terrain profile: {e}"))?,
+        Some("csv") => {
+            let mut r = csv::Reader::from_reader(text.as_bytes());
+            let (mut y, mut height) = (Vec::new(), Vec::new());
+            for (i, rec) in r.deserialize::<(f64, f64)>().enumerate() {
+                let (a, b) = rec.map_err(|e| {
+                    anyhow::anyhow!("--terrain {spec}: row {}: {e} (expected a header, then y,height numbers)", i + 2)
+                })?;
+                y.push(a);
+                height.push(b);
+            }
+            Profile::Table(Table { y, height, periodic: false })
+        }
+        _ => bail!("--terrain {spec}: give a .json profile or a .csv table of y,height"),
+    };
+    profile.validate().map_err(|e| anyhow::anyhow!("--terrain {spec}: {e}"))?;
+    Ok(profile)
 }
 
 /// A validated run set-up.
@@ -102,6 +142,7 @@ pub struct Setup {
     pub k: f64,
     pub c: f64,
     pub settings: hoplab::hybrid::Settings,
+    pub terrain: hoplab::ground::Profile,
 }
 
 impl ModelArgs {
@@ -123,7 +164,8 @@ impl ModelArgs {
                 self.z
             );
         }
-        Ok(Setup { kind, model, control, apex, k: self.leg.k, c, settings })
+        let terrain = parse_terrain(&self.terrain)?;
+        Ok(Setup { kind, model, control, apex, k: self.leg.k, c, settings, terrain })
     }
 }
 

@@ -325,3 +325,51 @@ fn optimize_gait_follows_the_family_and_rejects_other_models() {
         "no cells",
     );
 }
+
+#[test]
+fn terrains_load_from_paper_ids_and_files() {
+    let dir = tmp("terrain-files");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("step.csv");
+    std::fs::write(&csv, "y,height\n-10,0\n1.9,0\n2.0,0.3\n30,0.3\n").unwrap();
+    let json = dir.join("waves.json");
+    std::fs::write(&json, r#"{"kind": "harmonics", "mean": 0.0, "period": 10.0, "terms": [[1, 0.05, 0.0]]}"#).unwrap();
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, r#"{"kind": "table", "y": [0, 0], "height": [0, 1], "periodic": false}"#).unwrap();
+    let apex_z = |terrain: &str| -> f64 {
+        let out = hoplab(&[
+            "apex",
+            "--model",
+            "md-slip",
+            "--z",
+            "1.3",
+            "--vy",
+            "1.5",
+            "--theta",
+            "0.45",
+            "--strides",
+            "5",
+            "--terrain",
+            terrain,
+            "--json",
+        ]);
+        assert!(out.status.success(), "{terrain}: {}", String::from_utf8_lossy(&out.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        j["z"].as_f64().unwrap()
+    };
+    let flat = apex_z("flat");
+    // The step and the waves change the run; paper terrain 1 is the flat ground.
+    let step = apex_z(csv.to_str().unwrap());
+    assert!((step - flat).abs() > 1e-3, "flat {flat}, step {step}");
+    assert!((apex_z(json.to_str().unwrap()) - flat).abs() > 1e-6);
+    assert!((apex_z("1") - flat).abs() < 1e-12);
+    for (spec, needle) in [(bad.to_str().unwrap(), "abscissae"), ("9", "terrains 1 to 7"), ("/no/such.csv", "readable")]
+    {
+        let out =
+            hoplab(&["apex", "--model", "slip", "--z", "1.3", "--vy", "1.5", "--theta", "0.4", "--terrain", spec]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{spec}: {err}");
+        assert!(err.contains("--terrain") && err.contains(needle), "{spec}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

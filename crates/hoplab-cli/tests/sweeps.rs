@@ -66,6 +66,7 @@ fn killed_sweep_resumes_to_identical_files() {
     child.kill().unwrap();
     let status = child.wait().unwrap();
     assert!(killed_with >= 3, "no chunk written within a minute");
+    assert!(killed_with < 54, "the sweep finished before it could be killed: nothing was resumed");
     eprintln!("killed with {killed_with} of 54 chunks on disk (exit {status:?})");
     // A plain rerun is refused: the folder holds a sweep.
     let refused = hoplab(&args.iter().map(String::as_str).collect::<Vec<_>>());

@@ -4,7 +4,6 @@ use crate::args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
 use hoplab::analysis::{run_strides, LegEvent, Stride};
-use hoplab::ground::Flat;
 use serde::Serialize;
 
 #[derive(Debug, Args)]
@@ -52,7 +51,7 @@ pub fn report(args: &ApexArgs) -> Result<ApexReport> {
         anyhow::bail!("--strides = 0: run at least one stride");
     }
     let s = args.model.setup()?;
-    let strides: Vec<Stride> = run_strides(&s.model, &Flat, s.apex, &s.control, args.strides, &s.settings);
+    let strides: Vec<Stride> = run_strides(&s.model, &s.terrain, s.apex, &s.control, args.strides, &s.settings);
     let last = strides.last().expect("at least one stride was run");
     let completed = strides.iter().filter(|st| st.next.is_ok()).count();
     let end = match &last.next {

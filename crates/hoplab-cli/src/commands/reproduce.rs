@@ -200,7 +200,7 @@ fn fig2(ctx: &Ctx) -> Result<Outcome> {
     let figures = plot::save(
         &ctx.dir,
         "paper2-fig2",
-        &[path_panel("SLIP stride: descent, compression, decompression, ascent", &traj, plot::BLUE)],
+        &[path_panel("SLIP stride: descent, compression, decompression, ascent", &traj, plot::BLUE, &Flat)],
         1,
         (1000, 450),
     )?;
@@ -227,8 +227,8 @@ fn fig3(ctx: &Ctx) -> Result<Outcome> {
     let (a_td, a_lo) = angles(&sym)?;
     let (b_td, b_lo) = angles(&asym)?;
     let panels = [
-        path_panel("(a) symmetric gait: z_a = 1.02, ydot_a = 2.3, theta_td = 0.4349", &sym, plot::BLUE),
-        path_panel("(b) asymmetric: z_a = 1.5, ydot_a = 1.5, theta_td = 0.4", &asym, plot::ORANGE),
+        path_panel("(a) symmetric gait: z_a = 1.02, ydot_a = 2.3, theta_td = 0.4349", &sym, plot::BLUE, &Flat),
+        path_panel("(b) asymmetric: z_a = 1.5, ydot_a = 1.5, theta_td = 0.4", &asym, plot::ORANGE, &Flat),
     ];
     let figures = plot::save(&ctx.dir, "paper2-fig3", &panels, 1, (1000, 800))?;
     let body = format!(
@@ -264,7 +264,7 @@ fn stance_panels(traj: &Trajectory, label: &str) -> Vec<Panel> {
         Series::line(name, color, st.iter().map(|p| (p.t - t0, f(p))).collect())
     };
     vec![
-        path_panel(&format!("{label}: body path"), traj, plot::BLUE),
+        path_panel(&format!("{label}: body path"), traj, plot::BLUE, &Flat),
         Panel {
             title: "leg length".into(),
             x_label: "t since touchdown [sqrt(r0/g)]".into(),
@@ -734,18 +734,24 @@ fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
     ];
     if ctx.full {
         for (kind, _) in &f.models {
-            let (ours, theirs) =
-                (get(kind.name(), 1).fail_pct, paper_column(*kind).map(|c| PAPER_TABLE_4[0][c]).unwrap_or(f64::NAN));
+            let r = get(kind.name(), 1);
+            let theirs = paper_column(*kind).map(|c| PAPER_TABLE_4[0][c]).unwrap_or(f64::NAN);
             checks.push(check(
                 &format!("Table 4, flat ground (terrain 1), {}: within 2 percentage points", kind.name()),
-                format!("{ours:.2}%"),
+                format!("{:.2}%", r.fail_pct),
                 &format!("{theirs:.2}%"),
-                (ours - theirs).abs() <= 2.0,
+                (r.fail_pct - theirs).abs() <= 2.0,
+            ));
+            checks.push(check(
+                &format!("Table 4, flat ground, {}: the paper's failures against our share of cells without a stable gait, within 2 points", kind.name()),
+                format!("{:.2}%", r.not_stable_pct),
+                &format!("{theirs:.2}%"),
+                (r.not_stable_pct - theirs).abs() <= 2.0,
             ));
         }
     }
     let mut body = tables_markdown(&f.models, &f.terrains, s);
-    let _ = writeln!(body, "{} strides in {:.1} s. Data: `{}` (CSV, Parquet), per cell and terrain; failure maps below: colour = number of terrains finished, grey = no flat-ground gait.", f.strides, f.seconds, args.sweep.out.display());
+    let _ = writeln!(body, "{} strides (this run: {:.1} s; chunks already on disk are merged, not recomputed). Data: `{}` (CSV, Parquet), per cell and terrain; failure maps below: colour = number of terrains finished, grey = no flat-ground gait.", f.strides, f.seconds, args.sweep.out.display());
     let figures = names_in(
         &args.sweep.out,
         &f.files.iter().filter(|p| p.extension().is_some_and(|e| e == "png")).cloned().collect::<Vec<_>>(),

@@ -91,6 +91,9 @@ pub struct Rates {
     pub returned_pct: f64,
     /// Table 6 by its title: ended on a periodic gait (any), ||w_n - w_(n-1)|| < 1e-4.
     pub periodic_pct: f64,
+    /// Cells whose flat-ground gait is not stable (or that have none): what the paper's
+    /// flat-ground failures of Table 4 track (docs/paper-deviations.md).
+    pub not_stable_pct: f64,
     pub cells: usize,
     pub no_gait: usize,
 }
@@ -103,6 +106,7 @@ pub fn rates(rows: &[&RoughRow]) -> Rates {
         fail_after_flat_pct: pct(&|r| r.failed_after_flat()),
         returned_pct: pct(&|r| r.returned()),
         periodic_pct: pct(&|r| r.periodic()),
+        not_stable_pct: pct(&|r| r.stable != Some(true)),
         cells: rows.len(),
         no_gait: rows.iter().filter(|r| !r.gait).count(),
     }
@@ -307,6 +311,15 @@ pub fn tables_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Su
         }
         md.push('\n');
     }
+    if terrains.contains(&1) {
+        md.push_str("**Table 4 on flat ground, explained**: a run fails only by falling. A run from an unstable gait leaves it, but on flat ground it mostly settles on another periodic gait instead of falling; the paper's flat-ground failures track the share of cells whose gait is not stable.\n\n| model | failed (hoplab) | failed (paper) | gait not stable or none (hoplab) |\n|---|---|---|---|\n");
+        for (k, _) in models {
+            let r = s[k.name()]["1"];
+            let paper = paper_column(*k).map_or("-".into(), |c| format!("{:.2}", PAPER_TABLE_4[0][c]));
+            let _ = writeln!(md, "| {} | {:.2} | {paper} | {:.2} |", k.name(), r.fail_pct, r.not_stable_pct);
+        }
+        md.push('\n');
+    }
     md
 }
 
@@ -316,19 +329,20 @@ fn failure_map(kind: ModelKind, grid: &Grid, terrains: &[usize], rows: &[RoughRo
         (grid.z_max - grid.z_min) / (grid.nz.max(2) - 1) as f64,
         (grid.vy_max - grid.vy_min) / (grid.nvy.max(2) - 1) as f64,
     );
-    let mut cells = Vec::new();
     let n = terrains.len() as f64;
+    // (gait, terrains failed) per cell of this model.
+    let mut per_cell = vec![(true, 0usize); grid.cells()];
+    for r in rows.iter().filter(|r| r.model == kind.name()) {
+        let c = &mut per_cell[r.iz * grid.nvy + r.ivy];
+        c.0 &= r.gait;
+        c.1 += usize::from(r.failed_rough());
+    }
+    let mut cells = Vec::new();
     for iz in 0..grid.nz {
         for ivy in 0..grid.nvy {
-            let sel: Vec<&RoughRow> =
-                rows.iter().filter(|r| r.model == kind.name() && r.iz == iz && r.ivy == ivy).collect();
             let (z, v) = (grid.z(iz), grid.vy(ivy));
-            let colour = if sel.first().is_some_and(|r| !r.gait) {
-                RGBColor(200, 200, 200)
-            } else {
-                let failed = sel.iter().filter(|r| r.failed_rough()).count() as f64;
-                plot::viridis(1.0 - failed / n)
-            };
+            let (gait, failed) = per_cell[iz * grid.nvy + ivy];
+            let colour = if gait { plot::viridis(1.0 - failed as f64 / n) } else { RGBColor(200, 200, 200) };
             cells.push((v - dv / 2.0, v + dv / 2.0, z - dz / 2.0, z + dz / 2.0, colour));
         }
     }

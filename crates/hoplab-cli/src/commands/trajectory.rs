@@ -7,7 +7,7 @@ use crate::plot::{self, Panel, Series, Style};
 use anyhow::Result;
 use clap::Args;
 use hoplab::analysis::trajectory::{simulate, PhaseName, Trajectory};
-use hoplab::ground::Flat;
+use hoplab::ground::Terrain;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -26,7 +26,7 @@ pub struct TrajectoryArgs {
 }
 
 /// The body path panel: path, ground, legs at touchdown (solid) and liftoff (dashed), apexes.
-pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBColor) -> Panel {
+pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBColor, ground: &dyn Terrain) -> Panel {
     let mut series = Vec::new();
     let path: Vec<(f64, f64)> = traj.samples.iter().map(|s| (s.y, s.z)).collect();
     let (y_min, y_max) = path.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.0), a.1.max(p.0)));
@@ -40,7 +40,9 @@ pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBCol
         style: Style::Line,
         width: 3,
     });
-    series.push(Series::unlabelled(plot::GRAY, Style::Line, vec![(y_min - 0.3, 0.0), (y_max + 0.3, 0.0)]));
+    let (g0, g1) = (y_min - 0.3, y_max + 0.3);
+    let ground_line = (0..=800).map(|k| g0 + (g1 - g0) * k as f64 / 800.0).map(|y| (y, ground.height(y))).collect();
+    series.push(Series::unlabelled(plot::GRAY, Style::Line, ground_line));
     for s in &traj.strides {
         if let (Some(td), Some(toe)) = (s.touchdown, s.toe) {
             series.push(Series { width: 2, ..Series::unlabelled(plot::GRAY, Style::Line, vec![toe, (td.y, td.z)]) });
@@ -62,8 +64,14 @@ pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBCol
     }
 }
 
-pub fn write_plot(dir: &Path, stem: &str, title: &str, traj: &Trajectory) -> Result<Vec<PathBuf>> {
-    plot::save(dir, stem, &[path_panel(title, traj, plot::BLUE)], 1, (1000, 500))
+pub fn write_plot(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    traj: &Trajectory,
+    ground: &dyn Terrain,
+) -> Result<Vec<PathBuf>> {
+    plot::save(dir, stem, &[path_panel(title, traj, plot::BLUE, ground)], 1, (1000, 500))
 }
 
 pub fn run(args: &TrajectoryArgs) -> Result<()> {
@@ -74,10 +82,10 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
     if !(args.dt.is_finite() && args.dt > 0.0) {
         anyhow::bail!("--dt = {}: the sampling interval must be a positive number (for example 0.005)", args.dt);
     }
-    let traj = simulate(&s.model, &Flat, s.apex, &s.control, args.strides, args.dt, &s.settings);
+    let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, args.strides, args.dt, &s.settings);
     write_trajectory(&args.out, &traj.samples, &traj.strides)?;
     let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
-    let files = write_plot(&args.out, "trajectory", &title, &traj)?;
+    let files = write_plot(&args.out, "trajectory", &title, &traj, &s.terrain)?;
     let done = traj.strides.iter().filter(|x| x.next.is_ok()).count();
     outln!("{done} of {} strides completed; wrote {} samples", args.strides, traj.samples.len());
     if let Some(Err(f)) = traj.strides.last().map(|x| &x.next) {
