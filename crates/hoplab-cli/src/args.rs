@@ -262,6 +262,58 @@ pub struct SweepSetup {
     pub shard: Option<crate::sweep_store::Shard>,
 }
 
+impl SweepSetup {
+    /// The paper terrains of the sweep, by number.
+    pub fn profiles(&self) -> Result<Vec<(usize, hoplab::ground::Profile)>> {
+        self.terrains
+            .iter()
+            .map(|&i| hoplab::ground::Profile::paper(i).map(|p| (i, p)).map_err(|e| anyhow::anyhow!("--terrains: {e}")))
+            .collect()
+    }
+
+    /// Unit `u` of the sweep (models outer, grid cells inner): the model, the cell's indices and
+    /// its apex.
+    pub fn unit(&self, u: usize) -> (&(ModelKind, Model), usize, usize, hoplab::analysis::fixed_point::Target) {
+        let cells = self.grid.cells();
+        let cell = u % cells;
+        let (iz, ivy) = (cell / self.grid.nvy, cell % self.grid.nvy);
+        (
+            &self.models[u / cells],
+            iz,
+            ivy,
+            hoplab::analysis::fixed_point::Target { z: self.grid.z(iz), vy: self.grid.vy(ivy) },
+        )
+    }
+
+    /// The sweep's store: its manifest holds every parameter that defines the result, plus `extra`.
+    pub fn spec(&self, a: &SweepArgs, name: &'static str, extra: serde_json::Value) -> crate::sweep_store::Spec {
+        let mut manifest = serde_json::json!({
+            "command": name,
+            "hoplab": env!("CARGO_PKG_VERSION"),
+            "models": self.models.iter().map(|m| m.0.name()).collect::<Vec<_>>(),
+            "terrains": self.terrains,
+            "grid": self.grid,
+            "steps": a.steps,
+            "k": a.k,
+            "c": a.c,
+            "rtol": a.rtol,
+            "chunk": a.chunk,
+        });
+        if let (Some(m), Some(e)) = (manifest.as_object_mut(), extra.as_object()) {
+            m.extend(e.clone());
+        }
+        crate::sweep_store::Spec {
+            name,
+            out: a.out.clone(),
+            manifest,
+            units: self.models.len() * self.grid.cells(),
+            chunk: a.chunk,
+            resume: a.resume,
+            shard: self.shard,
+        }
+    }
+}
+
 impl SweepArgs {
     pub fn setup(&self, default_terrains: &str) -> Result<SweepSetup> {
         let models = parse_models(&self.models)?

@@ -150,6 +150,14 @@ where
     Ok(Outcome::Complete(rows))
 }
 
+/// The note of a shard that finished its own chunks while others are still missing.
+pub fn partial_note(spec: &Spec, seconds: f64, present: usize, total: usize) {
+    errln!(
+        "shard done in {seconds:.1} s: {present} of {total} chunks present in {}; when all shards have finished, run the same command with --resume and without --shard there to merge",
+        spec.out.display()
+    );
+}
+
 /// Units (not chunks) a run will compute: for the progress bar.
 pub fn pending_units(spec: &Spec) -> usize {
     (0..spec.chunks())

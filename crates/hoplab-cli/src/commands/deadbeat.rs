@@ -3,14 +3,13 @@
 //! of its run; the controller inverts the flat-ground apex map at every apex.
 
 use crate::args::SweepArgs;
-use crate::sweep_store::{self, Outcome, Spec};
+use crate::sweep_store::{self, Outcome};
 use crate::table::{Column, Table};
 use anyhow::Result;
 use clap::Args;
 use hoplab::analysis::deadbeat::{closed_loop, mean_std, PAPER_TABLE_7};
-use hoplab::analysis::fixed_point::{Options, Target};
+use hoplab::analysis::fixed_point::Options;
 use hoplab::analysis::rough_terrain::gait_for;
-use hoplab::ground::Profile;
 use hoplab::models::{Model, ModelKind};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -166,36 +165,13 @@ pub fn run(args: &DeadbeatArgs) -> Result<()> {
 pub fn execute(args: &DeadbeatArgs) -> Result<Option<Finished>> {
     let a = &args.sweep;
     let setup = a.setup("2-7")?;
-    let terrains: Vec<(usize, Profile)> =
-        setup.terrains.iter().map(|&i| Profile::paper(i).map(|p| (i, p))).collect::<Result<_, _>>()?;
+    let terrains = setup.profiles()?;
     let options = Options { settings: setup.settings, ..Options::default() };
     let grid = setup.grid;
-    let spec = Spec {
-        name: "deadbeat",
-        out: a.out.clone(),
-        manifest: serde_json::json!({
-            "command": "deadbeat",
-            "hoplab": env!("CARGO_PKG_VERSION"),
-            "models": setup.models.iter().map(|m| m.0.name()).collect::<Vec<_>>(),
-            "terrains": setup.terrains,
-            "grid": grid,
-            "steps": a.steps,
-            "k": a.k,
-            "c": a.c,
-            "rtol": a.rtol,
-            "chunk": a.chunk,
-        }),
-        units: setup.models.len() * grid.cells(),
-        chunk: a.chunk,
-        resume: a.resume,
-        shard: setup.shard,
-    };
+    let spec = setup.spec(a, "deadbeat", serde_json::json!({}));
     let t0 = Instant::now();
     let outcome = sweep_store::run_with_progress(&spec, a.threads, "deadbeat", |u| {
-        let (kind, model) = &setup.models[u / grid.cells()];
-        let cell = u % grid.cells();
-        let (iz, ivy) = (cell / grid.nvy, cell % grid.nvy);
-        let desired = Target { z: grid.z(iz), vy: grid.vy(ivy) };
+        let ((kind, model), iz, ivy, desired) = setup.unit(u);
         let gait = gait_for(model, desired, &options);
         terrains
             .iter()
@@ -233,10 +209,7 @@ pub fn execute(args: &DeadbeatArgs) -> Result<Option<Finished>> {
     let rows: Vec<DeadbeatRow> = match outcome {
         Outcome::Complete(rows) => rows,
         Outcome::Partial { present, total } => {
-            errln!(
-                "shard done in {seconds:.1} s: {present} of {total} chunks present in {}; when all shards have finished, run the same command with --resume and without --shard there to merge",
-                a.out.display()
-            );
+            sweep_store::partial_note(&spec, seconds, present, total);
             return Ok(None);
         }
     };

@@ -635,13 +635,7 @@ fn fig12(ctx: &Ctx) -> Result<Outcome> {
         let k = (1..psd.density.len()).max_by(|&a, &b| psd.density[a].total_cmp(&psd.density[b])).unwrap_or(1);
         body += &format!("| {i} | {var:.5} | {integral:.5} | {:.3} |\n", psd.frequency[k]);
         worst = worst.max((integral - var).abs() / var);
-        let pts = psd
-            .frequency
-            .iter()
-            .zip(&psd.density)
-            .filter(|(f, d)| **f > 0.0 && **f <= 2.5 && **d > 0.0)
-            .map(|(f, d)| (*f, d.log10()))
-            .collect();
+        let pts = crate::commands::terrain::psd_points(&psd);
         let style = if i % 2 == 1 { Style::Dashed } else { Style::Line };
         series.push(Series {
             label: Some(format!("terrain {i}")),

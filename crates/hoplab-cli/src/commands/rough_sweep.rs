@@ -1,13 +1,13 @@
 //! `hoplab rough-sweep`: open-loop robustness on the seven terrains (paper 2, Sect. 5.1,
 //! Tables 4-6). Every initial apex runs with the control of its own flat-ground gait.
 
-use crate::args::SweepArgs;
+use crate::args::{SweepArgs, SweepSetup};
 use crate::plot::{self, ColorBar, Heatmap};
-use crate::sweep_store::{self, Outcome, Spec};
+use crate::sweep_store::{self, Outcome};
 use crate::table::{Column, Table};
 use anyhow::Result;
 use clap::Args;
-use hoplab::analysis::fixed_point::{Options, Target};
+use hoplab::analysis::fixed_point::Options;
 use hoplab::analysis::rough_terrain::{
     gait_for, open_loop, PAPER_TABLE_4, PAPER_TABLE_5, PAPER_TABLE_6, RETURN_TOLERANCE,
 };
@@ -113,18 +113,14 @@ pub fn rates(rows: &[&RoughRow]) -> Rates {
 }
 
 fn compute_unit(
-    models: &[(ModelKind, Model)],
+    setup: &SweepSetup,
     terrains: &[(usize, Profile)],
-    grid: &Grid,
     options: &Options,
     steps: usize,
     flat_steps: usize,
     unit: usize,
 ) -> Vec<RoughRow> {
-    let (kind, model) = &models[unit / grid.cells()];
-    let cell = unit % grid.cells();
-    let (iz, ivy) = (cell / grid.nvy, cell % grid.nvy);
-    let target = Target { z: grid.z(iz), vy: grid.vy(ivy) };
+    let ((kind, model), iz, ivy, target) = setup.unit(unit);
     let gait = gait_for(model, target, options);
     terrains
         .iter()
@@ -190,43 +186,19 @@ pub fn execute(args: &RoughSweepArgs) -> Result<Option<Finished>> {
     let a = &args.sweep;
     let setup = a.setup("1-7")?;
     let flat_steps = args.flat_steps.unwrap_or(a.steps);
-    let terrains: Vec<(usize, Profile)> =
-        setup.terrains.iter().map(|&i| Profile::paper(i).map(|p| (i, p))).collect::<Result<_, _>>()?;
+    let terrains = setup.profiles()?;
     let options = Options { settings: setup.settings, ..Options::default() };
     let grid = setup.grid;
-    let spec = Spec {
-        name: "rough-sweep",
-        out: a.out.clone(),
-        manifest: serde_json::json!({
-            "command": "rough-sweep",
-            "hoplab": env!("CARGO_PKG_VERSION"),
-            "models": setup.models.iter().map(|m| m.0.name()).collect::<Vec<_>>(),
-            "terrains": setup.terrains,
-            "grid": grid,
-            "steps": a.steps,
-            "flat_steps": flat_steps,
-            "k": a.k,
-            "c": a.c,
-            "rtol": a.rtol,
-            "chunk": a.chunk,
-        }),
-        units: setup.models.len() * grid.cells(),
-        chunk: a.chunk,
-        resume: a.resume,
-        shard: setup.shard,
-    };
+    let spec = setup.spec(a, "rough-sweep", serde_json::json!({"flat_steps": flat_steps}));
     let t0 = Instant::now();
     let outcome = sweep_store::run_with_progress(&spec, a.threads, "rough-sweep", |u| {
-        compute_unit(&setup.models, &terrains, &grid, &options, a.steps, flat_steps, u)
+        compute_unit(&setup, &terrains, &options, a.steps, flat_steps, u)
     })?;
     let seconds = t0.elapsed().as_secs_f64();
     let rows: Vec<RoughRow> = match outcome {
         Outcome::Complete(rows) => rows,
         Outcome::Partial { present, total } => {
-            errln!(
-                "shard done in {seconds:.1} s: {present} of {total} chunks present in {}; when all shards have finished, run the same command with --resume and without --shard there to merge",
-                a.out.display()
-            );
+            sweep_store::partial_note(&spec, seconds, present, total);
             return Ok(None);
         }
     };

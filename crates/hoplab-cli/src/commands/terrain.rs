@@ -23,6 +23,16 @@ pub struct TerrainArgs {
     pub json: bool,
 }
 
+/// The PSD as plotted in Fig. 12: log10 density against frequency, up to 2.5 cycles per leg length.
+pub fn psd_points(psd: &hoplab::ground::spectrum::Psd) -> Vec<(f64, f64)> {
+    psd.frequency
+        .iter()
+        .zip(&psd.density)
+        .filter(|(f, d)| **f > 0.0 && **f <= 2.5 && **d > 0.0)
+        .map(|(f, d)| (*f, d.log10()))
+        .collect()
+}
+
 pub fn run(args: &TerrainArgs) -> Result<()> {
     let p = Profile::paper(args.id).map_err(|e| anyhow::anyhow!("--id = {}: {}", args.id, e.why))?;
     let (mean, variance, power) = p.statistics(20_000);
@@ -62,13 +72,7 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
         }];
         if args.id > 1 {
             let psd = terrain_psd(&p).map_err(|e| anyhow::anyhow!(e))?;
-            let pts = psd
-                .frequency
-                .iter()
-                .zip(&psd.density)
-                .filter(|(f, d)| **f > 0.0 && **f <= 2.5 && **d > 0.0)
-                .map(|(f, d)| (*f, d.log10()))
-                .collect();
+            let pts = psd_points(&psd);
             panels.push(Panel {
                 title: "Welch PSD (Fig. 12)".into(),
                 x_label: "spatial frequency [1/r0]".into(),
