@@ -236,7 +236,7 @@ pub fn execute(args: &DeadbeatArgs) -> Result<Option<Finished>> {
     t.write_csv(&csv)?;
     t.write_parquet(&parquet)?;
     let md = format!(
-        "# Deadbeat control on rough terrain (paper 2, Sect. 5.2)\n\n{} x {} desired apexes, {} strides per run, merged in {seconds:.1} s.\n\n{}",
+        "# Deadbeat control on rough terrain (paper 2, Sect. 5.2)\n\n{} x {} desired apexes, {} strides per run; the run that wrote this file took {seconds:.1} s (chunks already on disk are merged, not recomputed).\n\n{}",
         grid.nz,
         grid.nvy,
         a.steps,

@@ -371,7 +371,7 @@ fn write_outputs(
     t.write_csv(&csv)?;
     t.write_parquet(&parquet)?;
     let mut md = format!(
-        "# Rough-terrain sweep (paper 2, Sect. 5.1)\n\n{} x {} initial conditions, {} strides computed in {seconds:.1} s by the run that merged.\n\n",
+        "# Rough-terrain sweep (paper 2, Sect. 5.1)\n\n{} x {} initial conditions, {} strides; the run that wrote this file took {seconds:.1} s (chunks already on disk are merged, not recomputed).\n\n",
         grid.nz,
         grid.nvy,
         strides
