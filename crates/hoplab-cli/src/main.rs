@@ -79,6 +79,9 @@ enum Cmd {
     Deadbeat(commands::deadbeat::DeadbeatArgs),
     /// Statistics (Table 3), profile (Fig. 11) and Welch PSD (Fig. 12) of a terrain of paper 2.
     Terrain(commands::terrain::TerrainArgs),
+    /// A body dropped onto compliant ground (paper 1, Sect. 3, Fig. 4): viscoplastic impact with
+    /// permanent deformation; SI units.
+    Drop(commands::drop::DropArgs),
     /// Reproduce the papers' figures and tables into DIR/report.md (quick by default).
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Strides per second of every model, against SciPy's solve_ivp in the same run.
@@ -96,6 +99,7 @@ fn main() -> ExitCode {
         Cmd::Reproduce(a) => commands::reproduce::run(a),
         Cmd::RoughSweep(a) => commands::rough_sweep::run(a),
         Cmd::Deadbeat(a) => commands::deadbeat::run(a),
+        Cmd::Drop(a) => commands::drop::run(a),
         Cmd::Terrain(a) => commands::terrain::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
     };

@@ -373,3 +373,32 @@ fn terrains_load_from_paper_ids_and_files() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn ball_drop_json_has_the_named_fields_and_bad_grounds_are_refused() {
+    let out = hoplab(&["drop", "--ball", "1", "--height", "0.5", "--kg", "8e4", "--lambda", "2", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in
+        ["recompressions", "rebounds", "residual_depth", "max_depth", "max_force", "energy_lost", "impact_duration"]
+    {
+        assert!(j[k].is_number(), "{k}: {j}");
+    }
+    // The shared notes' reference (lambda = 2): permanent depth 9.3215 mm, 3.4919 J.
+    assert!((j["residual_depth"].as_f64().unwrap() - 0.009321488065396294).abs() < 1e-9);
+    assert!((j["energy_lost"].as_f64().unwrap() - 3.4918929298030292).abs() < 1e-6);
+    for (args, needle) in [
+        (vec!["drop", "--ball", "-1"], "--ball"),
+        (vec!["drop", "--ball", "1", "--kg", "0"], "--kg"),
+        (vec!["drop", "--ball", "1", "--n", "0"], "--n"),
+        (vec!["drop", "--ball", "1", "--lambda", "0.5"], "--lambda"),
+        (vec!["drop", "--ball", "1", "--height", "0"], "--height"),
+        (vec!["drop"], "--ball"),
+        (vec!["drop", "--upper", "4", "--lower", "0.1"], "not implemented"),
+    ] {
+        let r = hoplab(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle) && !err.contains("panicked"), "{args:?}: {err}");
+    }
+}

@@ -1,6 +1,7 @@
 pub mod apex;
 pub mod bench;
 pub mod deadbeat;
+pub mod drop;
 pub mod fixed_point;
 pub mod optimize_gait;
 pub mod reproduce;

@@ -70,6 +70,12 @@ pub struct Entry {
 pub fn registry() -> Vec<Entry> {
     vec![
         Entry {
+            id: "paper1-fig4",
+            item: "Paper 1, Fig. 4 and eqs. 18-22",
+            title: "Viscoplastic impact of a 1 kg ball dropped from 0.5 m on k_g = 8e4 N/m, for several lambda",
+            run: paper1_fig4,
+        },
+        Entry {
             id: "paper2-fig2",
             item: "Paper 2, Fig. 2",
             title: "Phases of locomotion: one SLIP stride, apex to apex",
@@ -669,6 +675,77 @@ fn correlation(pts: &[(f64, f64)]) -> f64 {
     let vx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
     let vy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
     cov / (vx * vy).sqrt()
+}
+
+fn paper1_fig4(ctx: &Ctx) -> Result<Outcome> {
+    use crate::commands::drop::{ball, force_depth_panel, settings, DropArgs};
+    use clap::Parser;
+    #[derive(Parser)]
+    struct Wrap {
+        #[command(flatten)]
+        d: DropArgs,
+    }
+    let args = Wrap::try_parse_from(["drop", "--ball", "1"])?.d;
+    let s = settings(1e-12)?;
+    let lambdas = [1.0, 1.25, 1.5, 2.0];
+    let mut runs = Vec::new();
+    for &l in &lambdas {
+        runs.push((l, ball(&args, 1.0, l)?.run(&s, 2e-5).map_err(|e| anyhow::anyhow!("{e}"))?));
+    }
+    let mut body = String::from("| lambda | max depth [mm] | permanent depth [mm] | energy lost [J] | max force [N] | rebound [m/s] | contact [ms] | energy balance |\n|---|---|---|---|---|---|---|---|\n");
+    for (l, o) in &runs {
+        let _ = writeln!(
+            body,
+            "| {l} | {:.4} | {:.4} | {:.4} | {:.2} | {:.4} | {:.3} | {:.1e} |",
+            1e3 * o.max_depth,
+            1e3 * o.residual_depth,
+            o.energy_lost,
+            o.max_force,
+            o.rebound_velocity,
+            1e3 * o.impact_duration,
+            o.energy_balance_error
+        );
+    }
+    // The shared notes' independent values (lambda = 1 and 2).
+    let refv: serde_json::Value = serde_json::from_str(include_str!("../../../../tests/data/reference-values.json"))?;
+    let mut worst: f64 = 0.0;
+    for row in refv["viscoplastic_ball_drop"]["rows"].as_array().context("reference rows")? {
+        let l = row["lambda"].as_f64().context("lambda")?;
+        let Some((_, o)) = runs.iter().find(|r| r.0 == l) else { continue };
+        for (ours, key) in [
+            (o.max_depth, "y_cmax_m"),
+            (o.residual_depth, "y_e_m"),
+            (o.energy_lost, "energy_lost_J"),
+            (o.max_force, "max_force_N"),
+            (o.rebound_velocity, "rebound_velocity_mps"),
+        ] {
+            let r = row[key].as_f64().context("value")?;
+            worst = worst.max((ours - r).abs() / r.abs().max(1e-3));
+        }
+    }
+    let increasing =
+        |f: fn(&hoplab::analysis::drop::DropOutcome) -> f64| runs.windows(2).all(|w| f(&w[1].1) > f(&w[0].1));
+    let same_compression = runs.iter().all(|r| (r.1.max_depth - runs[0].1.max_depth).abs() < 1e-12);
+    let labelled: Vec<(String, &hoplab::analysis::drop::DropOutcome)> =
+        runs.iter().map(|(l, o)| (format!("lambda = {l}"), o)).collect();
+    let files = plot::save(
+        &ctx.dir,
+        "paper1-fig4",
+        &[force_depth_panel("Impact curves for several lambda (paper 1, Fig. 4)", &labelled)],
+        1,
+        (900, 600),
+    )?;
+    Ok(Outcome {
+        parameters: "1 kg, dropped from rest at 0.5 m, g = 9.81; k_g = 8e4 N/m^1.5, n = 1.5, b_g = 1.5 c_a k_g with c_a = 0.2; lambda_c = 1, lambda_r = lambda fixed; DOP853 at rtol 1e-12 with every switch event-located".into(),
+        body,
+        figures: names(&files),
+        checks: vec![
+            check("Against the shared notes' reference values (lambda = 1, 2)", format!("worst relative difference {worst:.1e}"), "independent SciPy solution", worst < 1e-6),
+            check("Permanent deformation grows with lambda", "see the table".into(), "with lambda increasing, the permanent deformation increases", increasing(|o| o.residual_depth)),
+            check("Losses grow with lambda", "see the table".into(), "the area under the curve corresponds to interaction losses; these increase with lambda", increasing(|o| o.energy_lost)),
+            check("The compression phase is the same for every lambda", format!("max depth {:.4} mm for all", 1e3 * runs[0].1.max_depth), "even though the compression phase is the same", same_compression),
+        ],
+    })
 }
 
 /// The sweep flags of Sect. 5 for a reproduction: the paper's grid and strides in full mode, a

@@ -2,6 +2,7 @@
 
 pub mod apex_map;
 pub mod deadbeat;
+pub mod drop;
 pub mod fixed_point;
 pub mod gait_optimization;
 pub mod rough_terrain;

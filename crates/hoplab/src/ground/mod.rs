@@ -1,9 +1,10 @@
 //! The ground under the foot: terrain height profiles z = h(y) (non-dimensional for the SLIP
 //! family), and where a falling foot first meets them.
 //!
-//! Compliant contact laws and ground memory (paper 1, Sect. 3) live beside this module in later
-//! work; the apex map only needs the height profile.
+//! `contact`: compliant normal contact (paper 1, Sect. 3: Hunt-Crossley and the viscoplastic
+//! model with its memory of struck spots), in SI units.
 
+pub mod contact;
 pub mod profiles;
 pub mod spectrum;
 

@@ -1,0 +1,140 @@
+//! `hoplab drop`: a body dropped onto compliant ground (paper 1, Sect. 3). SI units.
+//! `--ball M --height H --kg K --lambda L`: one mass, viscoplastic ground with lambda_c = 1 and
+//! lambda_r = L fixed (Fig. 4). The two-body drop of Figs. 5-6 is the next step of the
+//! compliant-ground issue and is refused with a clear message until then.
+
+use crate::plot::{self, Panel, Series};
+use anyhow::{bail, Result};
+use clap::Args;
+use hoplab::analysis::drop::{BallDrop, DropOutcome};
+use hoplab::ground::contact::{Lambda, Viscoplastic};
+use hoplab::hybrid::Settings;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct DropArgs {
+    /// Mass of the dropped ball [kg] (paper 1, Fig. 4: 1).
+    #[arg(long, allow_negative_numbers = true)]
+    pub ball: Option<f64>,
+    /// Drop height above the ground surface [m] (Fig. 4: 0.5).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub height: f64,
+    /// Ground stiffness k_g [N/m^1.5] (Fig. 4: 8e4).
+    #[arg(long, default_value_t = 8e4, allow_negative_numbers = true)]
+    pub kg: f64,
+    /// Ground damping factor c_a of eq. 17, b_g = 1.5 c_a k_g [s/m].
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
+    pub ca: f64,
+    /// Exponent n of the contact law.
+    #[arg(long, default_value_t = 1.5, allow_negative_numbers = true)]
+    pub n: f64,
+    /// lambda_r, fixed (lambda_c = 1): 1 is Hunt-Crossley; larger leaves a permanent depth.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub lambda: f64,
+    /// Gravity [m/s^2].
+    #[arg(long, default_value_t = 9.81, allow_negative_numbers = true)]
+    pub gravity: f64,
+    /// Integrator tolerance (relative; absolute is 1e-2 of it, in metres and m/s).
+    #[arg(long, default_value_t = 1e-12)]
+    pub rtol: f64,
+    /// The two-body drop (Figs. 5-6): upper mass [kg]. Not implemented yet.
+    #[arg(long)]
+    pub upper: Option<f64>,
+    /// The two-body drop: lower mass [kg]. Not implemented yet.
+    #[arg(long)]
+    pub lower: Option<f64>,
+    /// Write the force-depth curve (CSV, PNG, SVG) into this folder.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Print the outcome as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The Fig. 4 set-up with the given lambda_r.
+pub fn ball(args: &DropArgs, mass: f64, lambda: f64) -> Result<BallDrop> {
+    hoplab::params::positive("ball", mass).map_err(|e| anyhow::anyhow!("--{e}"))?;
+    let hc = Viscoplastic::hunt_crossley(args.kg, args.ca, args.n).map_err(|e| anyhow::anyhow!("--{e}"))?;
+    let d = BallDrop {
+        mass,
+        height: args.height,
+        gravity: args.gravity,
+        ground: Viscoplastic { lambda: Lambda::Fixed { compression: 1.0, restitution: lambda }, ..hc },
+    };
+    d.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
+    Ok(d)
+}
+
+pub fn settings(rtol: f64) -> Result<Settings> {
+    if !(rtol.is_finite() && rtol > 0.0 && rtol < 1e-2) {
+        bail!("--rtol = {rtol}: must be a tolerance between 0 and 1e-2 (for example 1e-10)");
+    }
+    Ok(Settings::with_tolerance(rtol, 1e-2 * rtol))
+}
+
+/// The force-depth panel of Fig. 4 for several runs.
+pub fn force_depth_panel(title: &str, runs: &[(String, &DropOutcome)]) -> Panel {
+    let colours = [plot::BLUE, plot::ORANGE, plot::GREEN, plot::RED, plot::GRAY];
+    Panel {
+        title: title.into(),
+        x_label: "penetration depth [mm]".into(),
+        y_label: "ground force [N]".into(),
+        series: runs
+            .iter()
+            .enumerate()
+            .map(|(k, (label, o))| {
+                Series::line(
+                    label,
+                    colours[k % colours.len()],
+                    o.samples.iter().map(|s| (1e3 * s.depth, s.force)).collect(),
+                )
+            })
+            .collect(),
+        equal_aspect: false,
+    }
+}
+
+pub fn run(args: &DropArgs) -> Result<()> {
+    if args.upper.is_some() || args.lower.is_some() {
+        bail!("the two-body drop (--upper/--lower, paper 1 Figs. 5-6) is not implemented yet; drop a single body with --ball M");
+    }
+    let Some(mass) = args.ball else {
+        bail!("give --ball M (the dropped mass in kg; paper 1 Fig. 4 uses 1)");
+    };
+    let drop = ball(args, mass, args.lambda)?;
+    let s = settings(args.rtol)?;
+    let dt = if args.plot.is_some() { 1e-5 } else { 0.0 };
+    let out = drop.run(&s, dt).map_err(|e| match e {
+        hoplab::analysis::drop::DropError::Param(p) => anyhow::anyhow!("--{p}"),
+        other => anyhow::anyhow!("{other}"),
+    })?;
+    if let Some(dir) = &args.plot {
+        std::fs::create_dir_all(dir)?;
+        let mut csv = String::from("t_s,depth_m,velocity_mps,force_N\n");
+        for p in &out.samples {
+            csv += &format!("{},{},{},{}\n", p.t, p.depth, p.velocity, p.force);
+        }
+        crate::sweep_store::write_atomic(&dir.join("drop.csv"), csv.as_bytes())?;
+        let panel = force_depth_panel(
+            &format!("{mass} kg from {} m on k_g = {}: force against depth", args.height, args.kg),
+            &[(format!("lambda = {}", args.lambda), &out)],
+        );
+        plot::save(dir, "drop", &[panel], 1, (900, 600))?;
+    }
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        outln!(
+            "impact at {:.6} m/s; max depth {:.6} mm, permanent depth {:.6} mm, max force {:.3} N, energy lost {:.6} J, rebound {:.6} m/s after {:.6} s; {} recompressions",
+            out.impact_velocity,
+            1e3 * out.max_depth,
+            1e3 * out.residual_depth,
+            out.max_force,
+            out.energy_lost,
+            out.rebound_velocity,
+            out.impact_duration,
+            out.recompressions
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,324 @@
+//! A body dropped onto compliant ground (paper 1, Sect. 3, Fig. 4): free fall in closed form, then
+//! the impact with the viscoplastic law of `ground::contact` as a hybrid system (Table 1's
+//! algorithm), each switch an event located on the integrator's dense output:
+//! - compression (pdot >= 0) ends when pdot falls through 0: the deepest point y_cmax, lambda_r
+//!   and the new free level y_e (eq. 22);
+//! - restitution ends when the force reaches zero, which is the body reaching the free level
+//!   (p = y_e) or the rate factor lambda k_g + b_g pdot reaching 0 (the ground would pull: never
+//!   adhesive); or, with the force still positive, when pdot rises through 0: a recompression,
+//!   instance i + 1 at the same spot (eq. 19).
+//!
+//! The state carries the work absorbed by the ground, W = integral of F dp, for the energy balance.
+
+use crate::ground::contact::{Spot, Viscoplastic};
+use crate::hybrid::dop853::Dop853;
+use crate::hybrid::{integrate, Dense, Direction, EngineError, Event, GuardSpec, Observer, Phase, PhaseEnd, Settings};
+use crate::params::{positive, ParamError};
+
+/// A point mass dropped from rest.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BallDrop {
+    /// Mass [kg].
+    pub mass: f64,
+    /// Drop height above the ground's surface [m].
+    pub height: f64,
+    /// Gravity [m/s^2] (9.81; 0 isolates the contact law).
+    pub gravity: f64,
+    pub ground: Viscoplastic,
+}
+
+/// One sample of the impact.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ImpactSample {
+    pub t: f64,
+    /// Penetration p [m], positive into the ground.
+    pub depth: f64,
+    pub velocity: f64,
+    pub force: f64,
+}
+
+/// What an impact did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct DropOutcome {
+    pub impact_velocity: f64,
+    /// Upward speed when the force reached zero.
+    pub rebound_velocity: f64,
+    /// Impact instances after the first at the same spot (eq. 19).
+    pub recompressions: u32,
+    /// Times the body left the ground (this single-impact drop: 1).
+    pub rebounds: u32,
+    /// Permanent depth y_e left in the ground [m].
+    pub residual_depth: f64,
+    pub max_depth: f64,
+    pub max_force: f64,
+    /// Work absorbed by the ground, the integral of F dp over the impact [J].
+    pub energy_lost: f64,
+    /// |kinetic + potential change - W| / W over the impact.
+    pub energy_balance_error: f64,
+    pub impact_duration: f64,
+    /// The spot's memory after the impact.
+    pub spot: Spot,
+    #[serde(skip)]
+    pub samples: Vec<ImpactSample>,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DropError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error("numerical failure: {0}")]
+    Numerical(#[from] EngineError),
+    #[error("the impact did not end within {0} s")]
+    NoSeparation(f64),
+    #[error("more than {0} impact instances at one spot: the contact chatters (Zeno)")]
+    Chattering(u32),
+}
+
+const COMPRESSION_END: usize = 0;
+const AT_FREE_LEVEL: usize = 1;
+const RATE_ZERO: usize = 2;
+// Guard 3 (observed): dF/dt falling through 0, a force peak.
+const MAX_INSTANCES: u32 = 10_000;
+const MAX_IMPACT_TIME: f64 = 10.0;
+
+/// The contact phase of one instance: compression or restitution.
+struct Contact<'a> {
+    m: f64,
+    g: f64,
+    ground: &'a Viscoplastic,
+    lambda: f64,
+    y_ref: f64,
+    restitution: bool,
+}
+
+impl Contact<'_> {
+    fn force(&self, x: &[f64; 3]) -> f64 {
+        self.ground.force(self.lambda, self.y_ref, x[0], x[1])
+    }
+}
+
+impl Phase<3, 4> for Contact<'_> {
+    fn derivative(&self, _t: f64, x: &[f64; 3]) -> [f64; 3] {
+        let f = self.force(x);
+        [x[1], self.g - f / self.m, f * x[1]]
+    }
+    fn guards(&self, _t: f64, x: &[f64; 3]) -> [f64; 4] {
+        let gr = self.ground;
+        let s = (x[0] - self.y_ref).max(0.0);
+        let rate = self.lambda * gr.k_g + gr.b_g * x[1];
+        let f = self.force(x);
+        let acc = self.g - f / self.m;
+        // dF/dt, for the force's peak.
+        let df = gr.b_g * acc * s.powf(gr.n) + rate * gr.n * s.powf(gr.n - 1.0) * x[1];
+        if self.restitution {
+            [x[1], x[0] - self.y_ref, rate, df]
+        } else {
+            [x[1], 1.0, 1.0, df]
+        }
+    }
+    fn guard_specs(&self) -> [GuardSpec; 4] {
+        let pdot = if self.restitution { Direction::Rising } else { Direction::Falling };
+        [
+            GuardSpec::terminal(pdot),
+            GuardSpec::terminal(Direction::Falling),
+            GuardSpec::terminal(Direction::Falling),
+            GuardSpec::observe(Direction::Falling),
+        ]
+    }
+}
+
+/// Records the force peaks and, every `dt`, samples of the impact.
+struct Recorder<'a> {
+    phase: &'a Contact<'a>,
+    dt: f64,
+    next: f64,
+    max_force: f64,
+    samples: Vec<ImpactSample>,
+}
+
+impl<D: Dense<3>> Observer<3, D> for Recorder<'_> {
+    const WANTS_DENSE: bool = true;
+    fn step(&mut self, dense: &D, _ta: f64, tb: f64) {
+        if self.dt > 0.0 {
+            while self.next <= tb {
+                let x = dense.eval(self.next);
+                let force = self.phase.force(&x);
+                self.samples.push(ImpactSample { t: self.next, depth: x[0], velocity: x[1], force });
+                self.next += self.dt;
+            }
+        }
+        let xb = dense.eval(tb);
+        self.max_force = self.max_force.max(self.phase.force(&xb));
+    }
+    fn event(&mut self, e: &Event<3>) {
+        self.max_force = self.max_force.max(self.phase.force(&e.x));
+    }
+}
+
+impl BallDrop {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("mass", self.mass)?;
+        crate::params::non_negative("height", self.height)?;
+        crate::params::non_negative("gravity", self.gravity)?;
+        self.ground.validate()
+    }
+
+    /// The drop onto a fresh spot: free fall from `height`, then the impact, sampled every `dt`
+    /// seconds from touchdown (0: no samples).
+    pub fn run(&self, settings: &Settings, dt: f64) -> Result<DropOutcome, DropError> {
+        self.validate()?;
+        let v0 = (2.0 * self.gravity * self.height).sqrt();
+        if v0 == 0.0 {
+            return Err(ParamError::new(
+                "height",
+                self.height,
+                "the body must reach the ground with some speed: give a height > 0 (and gravity > 0)",
+            )
+            .into());
+        }
+        self.impact(v0, settings, dt)
+    }
+
+    /// The impact on a fresh spot at downward speed `v0` [m/s].
+    pub fn impact(&self, v0: f64, settings: &Settings, dt: f64) -> Result<DropOutcome, DropError> {
+        self.validate()?;
+        positive("impact velocity", v0)?;
+        let g = self.gravity;
+        let gr = &self.ground;
+        let mut spot = Spot::default();
+        let mut i = 1u32;
+        let (mut t, mut x) = (0.0, [spot.y_e, v0, 0.0]);
+        let (mut lambda, mut y_ref, mut restitution) = (gr.lambda_c(1), spot.y_e, false);
+        let (mut max_depth, mut max_force, mut recompressions) = (0.0f64, 0.0f64, 0u32);
+        let mut samples = Vec::new();
+        let mut next_sample = 0.0;
+        loop {
+            if i > MAX_INSTANCES {
+                return Err(DropError::Chattering(MAX_INSTANCES));
+            }
+            let phase = Contact { m: self.mass, g, ground: gr, lambda, y_ref, restitution };
+            let mut rec = Recorder { phase: &phase, dt, next: next_sample, max_force, samples: Vec::new() };
+            let end = integrate::<Dop853<3>, _, _, 3, 4>(&phase, t, x, MAX_IMPACT_TIME, settings, &mut rec)?;
+            max_force = rec.max_force;
+            next_sample = rec.next;
+            samples.append(&mut rec.samples);
+            let PhaseEnd::Event(e) = end else {
+                return Err(DropError::NoSeparation(MAX_IMPACT_TIME));
+            };
+            (t, x) = (e.t, e.x);
+            match (restitution, e.guard) {
+                (false, COMPRESSION_END) => {
+                    // Eq. 21-22: the deepest point, lambda_r and the new free level.
+                    max_depth = max_depth.max(x[0]);
+                    let lr = gr.lambda_r(i);
+                    y_ref = gr.free_level(x[0], y_ref, lambda, lr);
+                    (lambda, restitution) = (lr, true);
+                }
+                (true, COMPRESSION_END) => {
+                    // Recompression: instance i + 1 at the same spot (eq. 19), from the free level
+                    // of instance i.
+                    i += 1;
+                    recompressions += 1;
+                    (lambda, restitution) = (gr.lambda_c(i), false);
+                }
+                (true, AT_FREE_LEVEL) | (true, RATE_ZERO) => break,
+                _ => unreachable!("guard {} fired in the wrong mode", e.guard),
+            }
+        }
+        spot = Spot { y_e: y_ref, impacts: i };
+        let (m, w) = (self.mass, x[2]);
+        let rebound = -x[1];
+        // Work-energy balance over the impact: from (p = 0, v0) to (p, -rebound).
+        let balance = 0.5 * m * v0 * v0 + m * g * x[0] - 0.5 * m * rebound * rebound;
+        Ok(DropOutcome {
+            impact_velocity: v0,
+            rebound_velocity: rebound,
+            recompressions,
+            rebounds: 1,
+            residual_depth: spot.y_e,
+            max_depth,
+            max_force,
+            energy_lost: w,
+            energy_balance_error: ((balance - w) / w).abs(),
+            impact_duration: t,
+            spot,
+            samples,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ground::contact::Lambda;
+    use crate::hybrid::root::brent;
+
+    fn reference() -> serde_json::Value {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/reference-values.json");
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    }
+
+    fn fig4(lambda: f64) -> BallDrop {
+        let hc = Viscoplastic::hunt_crossley(8e4, 0.2, 1.5).unwrap();
+        BallDrop {
+            mass: 1.0,
+            height: 0.5,
+            gravity: 9.81,
+            ground: Viscoplastic { lambda: Lambda::Fixed { compression: 1.0, restitution: lambda }, ..hc },
+        }
+    }
+
+    /// Paper 1, Fig. 4 against the shared notes' independent values (SciPy).
+    #[test]
+    fn ball_drop_matches_reference_values() {
+        let refv = reference();
+        let mut worst: f64 = 0.0;
+        for row in refv["viscoplastic_ball_drop"]["rows"].as_array().unwrap() {
+            let f = |k: &str| row[k].as_f64().unwrap();
+            let out = fig4(f("lambda")).run(&Settings::with_tolerance(1e-12, 1e-14), 0.0).unwrap();
+            for (ours, key) in [
+                (out.impact_velocity, "v_impact"),
+                (out.max_depth, "y_cmax_m"),
+                (out.residual_depth, "y_e_m"),
+                (out.rebound_velocity, "rebound_velocity_mps"),
+                (out.energy_lost, "energy_lost_J"),
+                (out.max_force, "max_force_N"),
+                (out.impact_duration, "contact_duration_s"),
+            ] {
+                let rel = (ours - f(key)).abs() / f(key).abs().max(1e-3);
+                worst = worst.max(rel);
+                assert!(rel < 1e-6, "lambda {}: {key} = {ours} vs {}", f("lambda"), f(key));
+            }
+            assert!(out.energy_balance_error < 1e-9, "{}", out.energy_balance_error);
+        }
+        eprintln!("ball drop vs reference values: worst relative difference {worst:.2e}");
+    }
+
+    /// Hunt-Crossley without gravity: m v dv/dp = -k p^n (1 + c v) separates, so the exit speed
+    /// v_o solves c v_o - ln(1 + c v_o) = c v_i - ln(1 + c v_i) with v_o < 0 (c = b_g / k_g); the
+    /// free level stays at 0. The viscoplastic law with lambda_r = lambda_c is the same law.
+    #[test]
+    fn hunt_crossley_restitution_follows_its_exact_relation() {
+        let drop = BallDrop { gravity: 0.0, ..fig4(1.0) };
+        let v_i: f64 = 3.0;
+        let out = drop.impact(v_i, &Settings::with_tolerance(1e-12, 1e-14), 0.0).unwrap();
+        let c = drop.ground.b_g / drop.ground.k_g;
+        let h = |v: f64| c * v - (1.0 + c * v).ln();
+        let target = h(v_i);
+        let v_o =
+            brent(|v| h(v) - target, -1.0 / c + 1e-12, -1e-9, h(-1.0 / c + 1e-12) - target, h(-1e-9) - target, 1e-15)
+                .unwrap();
+        assert!((out.rebound_velocity + v_o).abs() < 1e-8, "{} vs {}", out.rebound_velocity, -v_o);
+        assert_eq!(out.residual_depth, 0.0);
+        assert_eq!(out.recompressions, 0);
+        // Energy lost = the kinetic energy difference.
+        let de = 0.5 * (v_i * v_i - v_o * v_o);
+        assert!((out.energy_lost - de).abs() < 1e-9 * de);
+        // Eq. 20 with a = 0 (lambda_r = lambda_c = 1) is the same law, to the last bit.
+        let growth =
+            BallDrop { ground: Viscoplastic { lambda: Lambda::Growth { a: 0.0, beta: 1.0 }, ..drop.ground }, ..drop };
+        let same = growth.impact(v_i, &Settings::with_tolerance(1e-12, 1e-14), 0.0).unwrap();
+        assert_eq!(same.rebound_velocity, out.rebound_velocity);
+        assert_eq!(same.energy_lost, out.energy_lost);
+    }
+}

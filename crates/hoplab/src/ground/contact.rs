@@ -1,0 +1,143 @@
+//! Normal contact with compliant ground (paper 1, Sect. 3), SI units: penetration p >= 0 into the
+//! ground, force F >= 0 on the body (never adhesive).
+//!
+//! The viscoplastic model (eqs. 18-22) is Hunt-Crossley with a stiffness factor lambda and a
+//! moving free level: instance i compresses with F_c = (lambda_c k_g + b_g pdot) (p - y_e^(i-1))^n
+//! while pdot >= 0, and restitutes with F_r = (lambda_r k_g + b_g pdot) (p - y_e^i)^n, where the
+//! new free level y_e^i (eq. 22) keeps the force continuous at the deepest point. lambda_c of
+//! instance i is 1 for the first and lambda_r of the previous one after (eq. 19); lambda_r grows
+//! with the instances (eq. 20) or is fixed. Hunt-Crossley is lambda_c = lambda_r = 1 (then
+//! y_e stays 0). The damping term is b_g pdot p^n as eq. 18 writes it (eq. 16 misprints it,
+//! shared notes' errata).
+
+use crate::params::{finite, non_negative, positive, ParamError};
+
+/// How lambda_r of impact instance i is set.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Lambda {
+    /// lambda_c of the first instance and lambda_r of every instance, fixed (paper 1, Fig. 4).
+    Fixed { compression: f64, restitution: f64 },
+    /// Eq. 20: lambda_r^i = 1 + a (1 - exp(-i beta)).
+    Growth { a: f64, beta: f64 },
+}
+
+/// A compliant ground's normal law.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Viscoplastic {
+    /// Stiffness k_g [N/m^n].
+    pub k_g: f64,
+    /// Damping b_g [N s/m^(n+1)] (eq. 17: b_g = 1.5 c_a k_g).
+    pub b_g: f64,
+    /// Exponent n (1.5 for Hertzian contact).
+    pub n: f64,
+    pub lambda: Lambda,
+}
+
+impl Viscoplastic {
+    /// Hunt-Crossley (lambda = 1) with b_g = 1.5 c_a k_g (eq. 17).
+    pub fn hunt_crossley(k_g: f64, c_a: f64, n: f64) -> Result<Self, ParamError> {
+        let g = Self { k_g, b_g: 1.5 * c_a * k_g, n, lambda: Lambda::Fixed { compression: 1.0, restitution: 1.0 } };
+        g.validate()?;
+        Ok(g)
+    }
+
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("kg", self.k_g)?;
+        non_negative("bg", self.b_g)?;
+        positive("n", self.n)?;
+        match self.lambda {
+            Lambda::Fixed { compression, restitution } => {
+                if !(compression.is_finite() && compression >= 1.0) {
+                    return Err(ParamError::new("lambda_c", compression, "lambda_c must be at least 1 (eq. 19)"));
+                }
+                if !(restitution.is_finite() && restitution >= compression) {
+                    return Err(ParamError::new(
+                        "lambda",
+                        restitution,
+                        "lambda_r must be at least lambda_c: the ground is stiffer in restitution (paper 1, after eq. 19)",
+                    ));
+                }
+            }
+            Lambda::Growth { a, beta } => {
+                non_negative("a", a)?;
+                non_negative("beta", beta)?;
+                finite("a", a)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// lambda_r of instance i >= 1 (eq. 20, or fixed).
+    pub fn lambda_r(&self, i: u32) -> f64 {
+        match self.lambda {
+            Lambda::Fixed { restitution, .. } => restitution,
+            Lambda::Growth { a, beta } => 1.0 + a * (1.0 - (-(i as f64) * beta).exp()),
+        }
+    }
+
+    /// lambda_c of instance i >= 1 (eq. 19).
+    pub fn lambda_c(&self, i: u32) -> f64 {
+        match (i, self.lambda) {
+            (1, Lambda::Fixed { compression, .. }) => compression,
+            (1, Lambda::Growth { .. }) => 1.0,
+            _ => self.lambda_r(i - 1),
+        }
+    }
+
+    /// The free level after instance i (eq. 22): force continuity at the deepest point y_cmax
+    /// between lambda_c k_g (y_cmax - y_e^(i-1))^n and lambda_r k_g (y_cmax - y_e^i)^n.
+    pub fn free_level(&self, y_cmax: f64, y_e_prev: f64, lambda_c: f64, lambda_r: f64) -> f64 {
+        let q = (lambda_c / lambda_r).powf(1.0 / self.n);
+        y_cmax * (1.0 - q) + y_e_prev * q
+    }
+
+    /// The force (lambda k_g + b_g pdot) (p - y_ref)^n, zero out of contact and never negative.
+    #[inline]
+    pub fn force(&self, lambda: f64, y_ref: f64, p: f64, pdot: f64) -> f64 {
+        let s = p - y_ref;
+        if s <= 0.0 {
+            return 0.0;
+        }
+        ((lambda * self.k_g + self.b_g * pdot) * s.powf(self.n)).max(0.0)
+    }
+}
+
+/// The memory of one struck spot: its permanent depth and how many impact instances it has had.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Spot {
+    pub y_e: f64,
+    pub impacts: u32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lambda_laws_follow_eqs_19_20_and_22() {
+        let g = Viscoplastic { k_g: 1e6, b_g: 3e5, n: 1.5, lambda: Lambda::Growth { a: 0.5, beta: 1.0 } };
+        assert_eq!(g.lambda_c(1), 1.0);
+        assert!((g.lambda_r(1) - (1.0 + 0.5 * (1.0 - (-1.0f64).exp()))).abs() < 1e-15);
+        assert_eq!(g.lambda_c(3), g.lambda_r(2));
+        // Force continuity at the deepest point defines the new free level.
+        let (ym, ye0, lc, lr) = (2e-3, 5e-4, g.lambda_c(2), g.lambda_r(2));
+        let ye = g.free_level(ym, ye0, lc, lr);
+        let (fc, fr) = (g.force(lc, ye0, ym, 0.0), g.force(lr, ye, ym, 0.0));
+        assert!((fc - fr).abs() < 1e-9 * fc && ye > ye0 && ye < ym);
+        // Hunt-Crossley keeps the free level.
+        let hc = Viscoplastic::hunt_crossley(8e4, 0.2, 1.5).unwrap();
+        assert_eq!(hc.free_level(0.02, 0.0, 1.0, 1.0), 0.0);
+        assert_eq!(hc.force(1.0, 0.0, 0.01, -100.0), 0.0, "never adhesive");
+    }
+
+    #[test]
+    fn non_physical_grounds_are_refused() {
+        assert_eq!(Viscoplastic::hunt_crossley(0.0, 0.2, 1.5).unwrap_err().field, "kg");
+        assert_eq!(Viscoplastic::hunt_crossley(1e5, 0.2, 0.0).unwrap_err().field, "n");
+        assert_eq!(Viscoplastic::hunt_crossley(f64::NAN, 0.2, 1.5).unwrap_err().field, "kg");
+        let bad =
+            Viscoplastic { k_g: 1e5, b_g: 1.0, n: 1.5, lambda: Lambda::Fixed { compression: 1.0, restitution: 0.5 } };
+        assert_eq!(bad.validate().unwrap_err().field, "lambda");
+    }
+}
