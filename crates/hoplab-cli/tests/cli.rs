@@ -375,6 +375,42 @@ fn terrains_load_from_paper_ids_and_files() {
 }
 
 #[test]
+fn two_body_drop_json_reports_recompressions() {
+    let out = hoplab(&[
+        "drop",
+        "--ground",
+        "viscoplastic",
+        "--kg",
+        "1e6",
+        "--a",
+        "0.5",
+        "--beta",
+        "1",
+        "--upper",
+        "4",
+        "--lower",
+        "0.1",
+        "--k",
+        "12000",
+        "--length",
+        "0.3",
+        "--height",
+        "0.01",
+        "--leg-damping",
+        "3",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in
+        ["recompressions", "rebounds", "residual_depth", "max_depth", "max_force", "energy_lost", "impact_duration"]
+    {
+        assert!(j[k].is_number(), "{k}: {j}");
+    }
+    assert_eq!(j["recompressions"], 5);
+}
+
+#[test]
 fn ball_drop_json_has_the_named_fields_and_bad_grounds_are_refused() {
     let out = hoplab(&["drop", "--ball", "1", "--height", "0.5", "--kg", "8e4", "--lambda", "2", "--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -394,7 +430,8 @@ fn ball_drop_json_has_the_named_fields_and_bad_grounds_are_refused() {
         (vec!["drop", "--ball", "1", "--lambda", "0.5"], "--lambda"),
         (vec!["drop", "--ball", "1", "--height", "0"], "--height"),
         (vec!["drop"], "--ball"),
-        (vec!["drop", "--upper", "4", "--lower", "0.1"], "not implemented"),
+        (vec!["drop", "--upper", "4"], "--lower"),
+        (vec!["drop", "--upper", "4", "--lower", "0.1", "--leg-damping", "-1"], "--leg-damping"),
     ] {
         let r = hoplab(&args);
         let err = String::from_utf8_lossy(&r.stderr);

@@ -1,7 +1,7 @@
 //! `hoplab drop`: a body dropped onto compliant ground (paper 1, Sect. 3). SI units.
 //! `--ball M --height H --kg K --lambda L`: one mass, viscoplastic ground with lambda_c = 1 and
-//! lambda_r = L fixed (Fig. 4). The two-body drop of Figs. 5-6 is the next step of the
-//! compliant-ground issue and is refused with a clear message until then.
+//! lambda_r = L fixed (Fig. 4). `--upper M --lower m --k K --length L --height H --kg K --a A
+//! --beta B [--leg-damping B]`: the falling two-body system of Figs. 5-6.
 
 use crate::plot::{self, Panel, Series};
 use anyhow::{bail, Result};
@@ -37,12 +37,31 @@ pub struct DropArgs {
     /// Integrator tolerance (relative; absolute is 1e-2 of it, in metres and m/s).
     #[arg(long, default_value_t = 1e-12)]
     pub rtol: f64,
-    /// The two-body drop (Figs. 5-6): upper mass [kg]. Not implemented yet.
-    #[arg(long)]
+    /// The two-body drop (Figs. 5-6): upper mass [kg] (paper: 4).
+    #[arg(long, allow_negative_numbers = true)]
     pub upper: Option<f64>,
-    /// The two-body drop: lower mass [kg]. Not implemented yet.
-    #[arg(long)]
+    /// The two-body drop: lower mass, the foot [kg] (paper: 0.1).
+    #[arg(long, allow_negative_numbers = true)]
     pub lower: Option<f64>,
+    /// Two-body drop: leg spring stiffness [N/m].
+    #[arg(long, default_value_t = 12_000.0, allow_negative_numbers = true)]
+    pub k: f64,
+    /// Two-body drop: leg rest length [m].
+    #[arg(long, default_value_t = 0.30, allow_negative_numbers = true)]
+    pub length: f64,
+    /// Two-body drop: leg damping B [N s/m] (the paper does not state it; 3 is its simple model's b).
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    pub leg_damping: f64,
+    /// Ground: the viscoplastic growth law of eq. 20, lambda_r^i = 1 + a (1 - exp(-i beta)); with
+    /// --a the fixed --lambda is not used.
+    #[arg(long, allow_negative_numbers = true)]
+    pub a: Option<f64>,
+    /// Eq. 20's beta.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub beta: f64,
+    /// Ground law (viscoplastic; hunt-crossley is --lambda 1).
+    #[arg(long, default_value = "viscoplastic")]
+    pub ground: String,
     /// Write the force-depth curve (CSV, PNG, SVG) into this folder.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -54,13 +73,7 @@ pub struct DropArgs {
 /// The Fig. 4 set-up with the given lambda_r.
 pub fn ball(args: &DropArgs, mass: f64, lambda: f64) -> Result<BallDrop> {
     hoplab::params::positive("ball", mass).map_err(|e| anyhow::anyhow!("--{e}"))?;
-    let hc = Viscoplastic::hunt_crossley(args.kg, args.ca, args.n).map_err(|e| anyhow::anyhow!("--{e}"))?;
-    let d = BallDrop {
-        mass,
-        height: args.height,
-        gravity: args.gravity,
-        ground: Viscoplastic { lambda: Lambda::Fixed { compression: 1.0, restitution: lambda }, ..hc },
-    };
+    let d = BallDrop { mass, height: args.height, gravity: args.gravity, ground: ground(args, lambda)? };
     d.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
     Ok(d)
 }
@@ -94,9 +107,71 @@ pub fn force_depth_panel(title: &str, runs: &[(String, &DropOutcome)]) -> Panel 
     }
 }
 
+/// The ground of the flags: fixed lambda, or eq. 20 with --a and --beta.
+fn ground(args: &DropArgs, lambda: f64) -> Result<Viscoplastic> {
+    let hc = Viscoplastic::hunt_crossley(args.kg, args.ca, args.n).map_err(|e| anyhow::anyhow!("--{e}"))?;
+    let law = match (args.ground.as_str(), args.a) {
+        ("hunt-crossley", _) => Lambda::Fixed { compression: 1.0, restitution: 1.0 },
+        ("viscoplastic", Some(a)) => Lambda::Growth { a, beta: args.beta },
+        ("viscoplastic", None) => Lambda::Fixed { compression: 1.0, restitution: lambda },
+        (other, _) => bail!("--ground {other}: use viscoplastic or hunt-crossley"),
+    };
+    let g = Viscoplastic { lambda: law, ..hc };
+    g.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
+    Ok(g)
+}
+
+fn two_body(args: &DropArgs, upper: f64, lower: f64) -> Result<()> {
+    use hoplab::analysis::two_body_drop::TwoBodyDrop;
+    let d = TwoBodyDrop {
+        upper,
+        lower,
+        k: args.k,
+        length: args.length,
+        damping: args.leg_damping,
+        height: args.height,
+        gravity: args.gravity,
+        ground: ground(args, args.lambda)?,
+    };
+    d.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
+    let dt = if args.plot.is_some() { 1e-5 } else { 0.0 };
+    let out = d.run(&settings(args.rtol)?, dt).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let Some(dir) = &args.plot {
+        std::fs::create_dir_all(dir)?;
+        let panel = Panel {
+            title: format!(
+                "Two-body drop: {upper} kg on {lower} kg, k_g = {}: force against the foot's depth",
+                args.kg
+            ),
+            x_label: "penetration depth [mm]".into(),
+            y_label: "ground force [N]".into(),
+            series: vec![Series::line(
+                "ground force",
+                plot::BLUE,
+                out.samples.iter().map(|s| (1e3 * s.depth, s.force)).collect(),
+            )],
+            equal_aspect: false,
+        };
+        plot::save(dir, "two-body-drop", &[panel], 1, (900, 600))?;
+    }
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        outln!(
+            "{} recompressions, {} rebounds; max depth {:.4} mm, remaining compression {:.4} mm, max force {:.2} N; ground absorbed {:.6} J, leg damper {:.6} J; stance {:.5} s",
+            out.recompressions, out.rebounds, 1e3 * out.max_depth, 1e3 * out.residual_depth, out.max_force, out.energy_lost, out.damper_loss, out.impact_duration
+        );
+    }
+    Ok(())
+}
+
 pub fn run(args: &DropArgs) -> Result<()> {
-    if args.upper.is_some() || args.lower.is_some() {
-        bail!("the two-body drop (--upper/--lower, paper 1 Figs. 5-6) is not implemented yet; drop a single body with --ball M");
+    match (args.upper, args.lower, args.ball) {
+        (Some(u), Some(l), None) => return two_body(args, u, l),
+        (Some(_), _, _) | (_, Some(_), _) => {
+            bail!("the two-body drop needs both --upper and --lower (and no --ball); the single-body drop needs --ball")
+        }
+        _ => {}
     }
     let Some(mass) = args.ball else {
         bail!("give --ball M (the dropped mass in kg; paper 1 Fig. 4 uses 1)");

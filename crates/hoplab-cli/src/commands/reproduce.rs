@@ -76,6 +76,12 @@ pub fn registry() -> Vec<Entry> {
             run: paper1_fig4,
         },
         Entry {
+            id: "paper1-fig5-6",
+            item: "Paper 1, Figs. 5-6 and eq. 20",
+            title: "The falling two-body system on stiff viscoplastic ground: recompressions and remaining compression",
+            run: paper1_fig5_6,
+        },
+        Entry {
             id: "paper2-fig2",
             item: "Paper 2, Fig. 2",
             title: "Phases of locomotion: one SLIP stride, apex to apex",
@@ -744,6 +750,75 @@ fn paper1_fig4(ctx: &Ctx) -> Result<Outcome> {
             check("Permanent deformation grows with lambda", "see the table".into(), "with lambda increasing, the permanent deformation increases", increasing(|o| o.residual_depth)),
             check("Losses grow with lambda", "see the table".into(), "the area under the curve corresponds to interaction losses; these increase with lambda", increasing(|o| o.energy_lost)),
             check("The compression phase is the same for every lambda", format!("max depth {:.4} mm for all", 1e3 * runs[0].1.max_depth), "even though the compression phase is the same", same_compression),
+        ],
+    })
+}
+
+fn paper1_fig5_6(ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::analysis::two_body_drop::TwoBodyDrop;
+    use hoplab::ground::contact::{Lambda, Viscoplastic};
+    let hc = Viscoplastic::hunt_crossley(1e6, 0.2, 1.5)?;
+    let ground = Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc };
+    let drop = |b: f64| TwoBodyDrop {
+        upper: 4.0,
+        lower: 0.1,
+        k: 12_000.0,
+        length: 0.30,
+        damping: b,
+        height: 0.01,
+        gravity: 9.81,
+        ground,
+    };
+    let (loose, tight) = (Settings::with_tolerance(1e-10, 1e-12), Settings::with_tolerance(1e-12, 1e-14));
+    let mut body = String::from("| leg damping B [N s/m] | recompressions | rebounds | remaining compression [mm] | max depth [mm] | max force [N] | ground / damper loss [mJ] | energy balance | same at rtol x 1/100 |\n|---|---|---|---|---|---|---|---|---|\n");
+    let mut worst_balance: f64 = 0.0;
+    let mut stable_tol = true;
+    let mut at3 = None;
+    for b in [0.0, 1.0, 3.0, 6.0, 10.0] {
+        let o = drop(b).run(&loose, 1e-5).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let t = drop(b).run(&tight, 0.0).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let same = t.recompressions == o.recompressions && (t.residual_depth - o.residual_depth).abs() < 1e-9;
+        stable_tol &= same;
+        worst_balance = worst_balance.max(o.energy_balance_error);
+        let _ = writeln!(
+            body,
+            "| {b} | {} | {} | {:.4} | {:.4} | {:.2} | {:.3} / {:.3} | {:.1e} | {} |",
+            o.recompressions,
+            o.rebounds,
+            1e3 * o.residual_depth,
+            1e3 * o.max_depth,
+            o.max_force,
+            1e3 * o.energy_lost,
+            1e3 * o.damper_loss,
+            o.energy_balance_error,
+            if same { "yes" } else { "no" }
+        );
+        if b == 3.0 {
+            at3 = Some(o);
+        }
+    }
+    let o = at3.context("B = 3 run")?;
+    body += "\nThe paper does not state the leg damping; B = 3 N s/m is the leg damping b of its simple model (Sect. 2). **Deviation**: the remaining compression is 0.28 mm against the paper's \"about 0.45 mm\", for every damping tried (0-10 N s/m); not explained yet, and not a check here (docs/paper-deviations.md).\n";
+    let panel = Panel {
+        title: "Two-body drop, B = 3 N s/m: ground force against the foot's depth (paper 1, Fig. 6)".into(),
+        x_label: "penetration depth [mm]".into(),
+        y_label: "ground force [N]".into(),
+        series: vec![Series::line(
+            "ground force",
+            plot::BLUE,
+            o.samples.iter().map(|s| (1e3 * s.depth, s.force)).collect(),
+        )],
+        equal_aspect: false,
+    };
+    let files = plot::save(&ctx.dir, "paper1-fig6", &[panel], 1, (900, 600))?;
+    Ok(Outcome {
+        parameters: "upper 4 kg, lower 0.1 kg, leg spring 12,000 N/m of rest length 0.30 m, dropped from rest with the foot 1 cm above the ground; k_g = 1e6 N/m^1.5, n = 1.5, c_a = 0.2, eq. 20 with a = 0.5, beta = 1; DOP853 at rtol 1e-10 (and 1e-12 for the check)".into(),
+        body,
+        figures: names(&files),
+        checks: vec![
+            check("Recompressions at B = 3 N s/m", format!("{}", o.recompressions), "5 recompressions (Fig. 6)", o.recompressions == 5),
+            check("Work-energy balance of every drop", format!("worst {worst_balance:.1e}"), "closes to 1e-6 (issue)", worst_balance < 1e-6),
+            check("Counts and depth unchanged with the tolerance tightened 100 times", if stable_tol { "unchanged".into() } else { "changed".into() }, "insensitive to the integrator", stable_tol),
         ],
     })
 }

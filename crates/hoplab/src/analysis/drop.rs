@@ -10,9 +10,9 @@
 //!
 //! The state carries the work absorbed by the ground, W = integral of F dp, for the energy balance.
 
-use crate::ground::contact::{Spot, Viscoplastic};
+use crate::ground::contact::{Instance, Spot, Viscoplastic, AT_FREE_LEVEL, COMPRESSION_END, RATE_ZERO};
 use crate::hybrid::dop853::Dop853;
-use crate::hybrid::{integrate, Dense, Direction, EngineError, Event, GuardSpec, Observer, Phase, PhaseEnd, Settings};
+use crate::hybrid::{integrate, Dense, EngineError, Event, GuardSpec, Observer, Phase, PhaseEnd, Settings};
 use crate::params::{positive, ParamError};
 
 /// A point mass dropped from rest.
@@ -74,26 +74,20 @@ pub enum DropError {
     Chattering(u32),
 }
 
-const COMPRESSION_END: usize = 0;
-const AT_FREE_LEVEL: usize = 1;
-const RATE_ZERO: usize = 2;
-// Guard 3 (observed): dF/dt falling through 0, a force peak.
 const MAX_INSTANCES: u32 = 10_000;
 const MAX_IMPACT_TIME: f64 = 10.0;
 
-/// The contact phase of one instance: compression or restitution.
+/// The contact phase of one instance: state [p, pdot, W].
 struct Contact<'a> {
     m: f64,
     g: f64,
     ground: &'a Viscoplastic,
-    lambda: f64,
-    y_ref: f64,
-    restitution: bool,
+    inst: Instance,
 }
 
 impl Contact<'_> {
     fn force(&self, x: &[f64; 3]) -> f64 {
-        self.ground.force(self.lambda, self.y_ref, x[0], x[1])
+        self.inst.force(self.ground, x[0], x[1])
     }
 }
 
@@ -103,55 +97,40 @@ impl Phase<3, 4> for Contact<'_> {
         [x[1], self.g - f / self.m, f * x[1]]
     }
     fn guards(&self, _t: f64, x: &[f64; 3]) -> [f64; 4] {
-        let gr = self.ground;
-        let s = (x[0] - self.y_ref).max(0.0);
-        let rate = self.lambda * gr.k_g + gr.b_g * x[1];
-        let f = self.force(x);
-        let acc = self.g - f / self.m;
-        // dF/dt, for the force's peak.
-        let df = gr.b_g * acc * s.powf(gr.n) + rate * gr.n * s.powf(gr.n - 1.0) * x[1];
-        if self.restitution {
-            [x[1], x[0] - self.y_ref, rate, df]
-        } else {
-            [x[1], 1.0, 1.0, df]
-        }
+        let acc = self.g - self.force(x) / self.m;
+        self.inst.guards(self.ground, x[0], x[1], acc)
     }
     fn guard_specs(&self) -> [GuardSpec; 4] {
-        let pdot = if self.restitution { Direction::Rising } else { Direction::Falling };
-        [
-            GuardSpec::terminal(pdot),
-            GuardSpec::terminal(Direction::Falling),
-            GuardSpec::terminal(Direction::Falling),
-            GuardSpec::observe(Direction::Falling),
-        ]
+        self.inst.guard_specs()
     }
 }
 
-/// Records the force peaks and, every `dt`, samples of the impact.
-struct Recorder<'a> {
-    phase: &'a Contact<'a>,
-    dt: f64,
-    next: f64,
-    max_force: f64,
-    samples: Vec<ImpactSample>,
+/// Records the force peaks and, every `dt`, samples of the impact; `p` and `pdot` are the
+/// indices of the penetration and its rate in the state.
+pub struct Recorder<'a, const N: usize> {
+    pub force: &'a dyn Fn(&[f64; N]) -> f64,
+    pub p: usize,
+    pub dt: f64,
+    pub next: f64,
+    pub max_force: f64,
+    pub samples: Vec<ImpactSample>,
 }
 
-impl<D: Dense<3>> Observer<3, D> for Recorder<'_> {
+impl<const N: usize, D: Dense<N>> Observer<N, D> for Recorder<'_, N> {
     const WANTS_DENSE: bool = true;
     fn step(&mut self, dense: &D, _ta: f64, tb: f64) {
         if self.dt > 0.0 {
             while self.next <= tb {
                 let x = dense.eval(self.next);
-                let force = self.phase.force(&x);
-                self.samples.push(ImpactSample { t: self.next, depth: x[0], velocity: x[1], force });
+                let force = (self.force)(&x);
+                self.samples.push(ImpactSample { t: self.next, depth: x[self.p], velocity: x[self.p + 1], force });
                 self.next += self.dt;
             }
         }
-        let xb = dense.eval(tb);
-        self.max_force = self.max_force.max(self.phase.force(&xb));
+        self.max_force = self.max_force.max((self.force)(&dense.eval(tb)));
     }
-    fn event(&mut self, e: &Event<3>) {
-        self.max_force = self.max_force.max(self.phase.force(&e.x));
+    fn event(&mut self, e: &Event<N>) {
+        self.max_force = self.max_force.max((self.force)(&e.x));
     }
 }
 
@@ -185,19 +164,18 @@ impl BallDrop {
         positive("impact velocity", v0)?;
         let g = self.gravity;
         let gr = &self.ground;
-        let mut spot = Spot::default();
-        let mut i = 1u32;
-        let (mut t, mut x) = (0.0, [spot.y_e, v0, 0.0]);
-        let (mut lambda, mut y_ref, mut restitution) = (gr.lambda_c(1), spot.y_e, false);
+        let mut inst = Instance::strike(gr, &Spot::default());
+        let (mut t, mut x) = (0.0, [inst.y_ref, v0, 0.0]);
         let (mut max_depth, mut max_force, mut recompressions) = (0.0f64, 0.0f64, 0u32);
         let mut samples = Vec::new();
         let mut next_sample = 0.0;
         loop {
-            if i > MAX_INSTANCES {
+            if inst.i > MAX_INSTANCES {
                 return Err(DropError::Chattering(MAX_INSTANCES));
             }
-            let phase = Contact { m: self.mass, g, ground: gr, lambda, y_ref, restitution };
-            let mut rec = Recorder { phase: &phase, dt, next: next_sample, max_force, samples: Vec::new() };
+            let phase = Contact { m: self.mass, g, ground: gr, inst };
+            let force = |x: &[f64; 3]| phase.force(x);
+            let mut rec = Recorder { force: &force, p: 0, dt, next: next_sample, max_force, samples: Vec::new() };
             let end = integrate::<Dop853<3>, _, _, 3, 4>(&phase, t, x, MAX_IMPACT_TIME, settings, &mut rec)?;
             max_force = rec.max_force;
             next_sample = rec.next;
@@ -206,26 +184,20 @@ impl BallDrop {
                 return Err(DropError::NoSeparation(MAX_IMPACT_TIME));
             };
             (t, x) = (e.t, e.x);
-            match (restitution, e.guard) {
+            match (inst.restitution, e.guard) {
                 (false, COMPRESSION_END) => {
-                    // Eq. 21-22: the deepest point, lambda_r and the new free level.
                     max_depth = max_depth.max(x[0]);
-                    let lr = gr.lambda_r(i);
-                    y_ref = gr.free_level(x[0], y_ref, lambda, lr);
-                    (lambda, restitution) = (lr, true);
+                    inst.restitute(gr, x[0]);
                 }
                 (true, COMPRESSION_END) => {
-                    // Recompression: instance i + 1 at the same spot (eq. 19), from the free level
-                    // of instance i.
-                    i += 1;
+                    inst.recompress(gr);
                     recompressions += 1;
-                    (lambda, restitution) = (gr.lambda_c(i), false);
                 }
                 (true, AT_FREE_LEVEL) | (true, RATE_ZERO) => break,
                 _ => unreachable!("guard {} fired in the wrong mode", e.guard),
             }
         }
-        spot = Spot { y_e: y_ref, impacts: i };
+        let spot = inst.spot();
         let (m, w) = (self.mass, x[2]);
         let rebound = -x[1];
         // Work-energy balance over the impact: from (p = 0, v0) to (p, -rebound).

@@ -9,5 +9,6 @@ pub mod rough_terrain;
 pub mod stability;
 pub mod stability_map;
 pub mod trajectory;
+pub mod two_body_drop;
 
 pub use apex_map::{run_strides, stride, stride_warm, Apex, LegEvent, Stride};

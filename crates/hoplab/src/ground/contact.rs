@@ -110,6 +110,74 @@ pub struct Spot {
     pub impacts: u32,
 }
 
+/// The impact instance in progress at a spot (the state of Table 1's algorithm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Instance {
+    /// Instance number i at this spot (1 for its first impact).
+    pub i: u32,
+    /// lambda_c^i in compression, lambda_r^i in restitution.
+    pub lambda: f64,
+    /// y_e^(i-1) in compression, y_e^i in restitution.
+    pub y_ref: f64,
+    pub restitution: bool,
+}
+
+impl Instance {
+    /// A new impact on `spot`: instance impacts + 1, compressing from its free level (eq. 19).
+    pub fn strike(ground: &Viscoplastic, spot: &Spot) -> Self {
+        let i = spot.impacts + 1;
+        Self { i, lambda: ground.lambda_c(i), y_ref: spot.y_e, restitution: false }
+    }
+    /// Compression ended at depth `y_cmax` (eq. 21): restitution with lambda_r and the new free
+    /// level (eq. 22).
+    pub fn restitute(&mut self, ground: &Viscoplastic, y_cmax: f64) {
+        let lr = ground.lambda_r(self.i);
+        self.y_ref = ground.free_level(y_cmax, self.y_ref, self.lambda, lr);
+        (self.lambda, self.restitution) = (lr, true);
+    }
+    /// The body turned back down with the force still on: instance i + 1 at the same spot.
+    pub fn recompress(&mut self, ground: &Viscoplastic) {
+        self.i += 1;
+        (self.lambda, self.restitution) = (ground.lambda_c(self.i), false);
+    }
+    /// The spot's memory once the force has reached zero in restitution.
+    pub fn spot(&self) -> Spot {
+        Spot { y_e: self.y_ref, impacts: self.i }
+    }
+    #[inline]
+    pub fn force(&self, ground: &Viscoplastic, p: f64, pdot: f64) -> f64 {
+        ground.force(self.lambda, self.y_ref, p, pdot)
+    }
+    /// Guards of a contact phase from the penetration, its rate and acceleration: [pdot (end of
+    /// compression, or recompression), p - y_e (free level reached), lambda k_g + b_g pdot (force
+    /// zero by rate), dF/dt (force peak)]; the restitution-only ones are constant in compression.
+    pub fn guards(&self, ground: &Viscoplastic, p: f64, pdot: f64, pddot: f64) -> [f64; 4] {
+        let s = (p - self.y_ref).max(0.0);
+        let rate = self.lambda * ground.k_g + ground.b_g * pdot;
+        let df = ground.b_g * pddot * s.powf(ground.n) + rate * ground.n * s.powf(ground.n - 1.0) * pdot;
+        if self.restitution {
+            [pdot, p - self.y_ref, rate, df]
+        } else {
+            [pdot, 1.0, 1.0, df]
+        }
+    }
+    pub fn guard_specs(&self) -> [crate::hybrid::GuardSpec; 4] {
+        use crate::hybrid::{Direction, GuardSpec};
+        let pdot = if self.restitution { Direction::Rising } else { Direction::Falling };
+        [
+            GuardSpec::terminal(pdot),
+            GuardSpec::terminal(Direction::Falling),
+            GuardSpec::terminal(Direction::Falling),
+            GuardSpec::observe(Direction::Falling),
+        ]
+    }
+}
+
+/// Guard indices of `Instance::guards`.
+pub const COMPRESSION_END: usize = 0;
+pub const AT_FREE_LEVEL: usize = 1;
+pub const RATE_ZERO: usize = 2;
+
 #[cfg(test)]
 mod tests {
     use super::*;

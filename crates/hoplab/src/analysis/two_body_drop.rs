@@ -1,0 +1,251 @@
+//! The falling two-body system of paper 1, Sect. 3, Figs. 5-7: an upper mass on a leg spring
+//! (stiffness k, rest length L, damping B) over a lower mass (the foot) that strikes viscoplastic
+//! ground. Recompressions (the foot turns back down with the ground force still on: instance
+//! i + 1 at the same spot) and rebounds (the foot leaves the ground while the system's centre of
+//! mass still moves down, and strikes the same spot again) repeat until the foot leaves the ground
+//! with the centre of mass moving up: the end of the stance.
+//!
+//! State [y_u, v_u, p, pdot, W_g, W_d]: upper height and velocity, the foot's penetration p = -y_l
+//! and its rate, the work absorbed by the ground (integral of F dp) and by the leg damper.
+
+use super::drop::{DropError, ImpactSample, Recorder};
+use crate::ground::contact::{Instance, Spot, Viscoplastic, AT_FREE_LEVEL, COMPRESSION_END, RATE_ZERO};
+use crate::hybrid::dop853::Dop853;
+use crate::hybrid::{integrate, Direction, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
+use crate::params::{non_negative, positive, ParamError};
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwoBodyDrop {
+    /// Upper mass [kg] (paper 1: 4).
+    pub upper: f64,
+    /// Lower mass [kg] (paper 1: 0.1).
+    pub lower: f64,
+    /// Leg spring stiffness [N/m] (12,000) and rest length [m] (0.30).
+    pub k: f64,
+    pub length: f64,
+    /// Leg damping B [N s/m] (the paper does not give it).
+    pub damping: f64,
+    /// Height of the foot above the ground at release, from rest with the spring at rest [m].
+    pub height: f64,
+    pub gravity: f64,
+    pub ground: Viscoplastic,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TwoBodyOutcome {
+    pub recompressions: u32,
+    /// Times the foot left the ground before the stance ended.
+    pub rebounds: u32,
+    pub residual_depth: f64,
+    pub max_depth: f64,
+    pub max_force: f64,
+    /// Work absorbed by the ground [J].
+    pub energy_lost: f64,
+    pub damper_loss: f64,
+    /// |mechanical energy lost - (ground + damper work)| / (ground + damper work).
+    pub energy_balance_error: f64,
+    /// From the first contact to the end of the stance [s].
+    pub impact_duration: f64,
+    pub spot: Spot,
+    #[serde(skip)]
+    pub samples: Vec<ImpactSample>,
+}
+
+const MAX_TIME: f64 = 10.0;
+const MAX_INSTANCES: u32 = 10_000;
+
+impl TwoBodyDrop {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("upper", self.upper)?;
+        positive("lower", self.lower)?;
+        positive("k", self.k)?;
+        positive("length", self.length)?;
+        non_negative("leg-damping", self.damping)?;
+        positive("height", self.height)?;
+        non_negative("gravity", self.gravity)?;
+        self.ground.validate()
+    }
+
+    /// Leg force, positive pushing the masses apart, and the leg's extension rate.
+    fn leg(&self, x: &[f64; 6]) -> (f64, f64) {
+        let l = x[0] + x[2]; // y_u - y_l with y_l = -p
+        let ld = x[1] + x[3];
+        (self.k * (self.length - l) - self.damping * ld, ld)
+    }
+
+    fn derivative(&self, x: &[f64; 6], f_g: f64) -> [f64; 6] {
+        let (f_s, ld) = self.leg(x);
+        let g = self.gravity;
+        [x[1], f_s / self.upper - g, x[3], (f_s - f_g) / self.lower + g, f_g * x[3], self.damping * ld * ld]
+    }
+
+    fn energy(&self, x: &[f64; 6]) -> f64 {
+        let l = x[0] + x[2];
+        let g = self.gravity;
+        0.5 * self.upper * x[1] * x[1] + 0.5 * self.lower * x[3] * x[3] + self.upper * g * x[0] - self.lower * g * x[2]
+            + 0.5 * self.k * (l - self.length).powi(2)
+    }
+
+    fn com_velocity(&self, x: &[f64; 6]) -> f64 {
+        (self.upper * x[1] - self.lower * x[3]) / (self.upper + self.lower)
+    }
+
+    /// The drop, its stance sampled every `dt` seconds from the first contact (0: no samples).
+    pub fn run(&self, settings: &Settings, dt: f64) -> Result<TwoBodyOutcome, DropError> {
+        self.validate()?;
+        let gr = &self.ground;
+        let mut spot = Spot::default();
+        let mut x = [self.height + self.length, 0.0, -self.height, 0.0, 0.0, 0.0];
+        let e0 = self.energy(&x);
+        // Free fall to the first contact, in closed form (the spring stays at rest).
+        let t_fall = (2.0 * self.height / self.gravity).sqrt();
+        let v = self.gravity * t_fall;
+        (x[0], x[1], x[2], x[3]) = (self.length, -v, 0.0, v);
+        let (mut t, t_contact) = (t_fall, t_fall);
+        let mut inst = Instance::strike(gr, &spot);
+        let (mut recompressions, mut rebounds) = (0u32, 0u32);
+        let (mut max_depth, mut max_force) = (0.0f64, 0.0f64);
+        let mut samples = Vec::new();
+        let mut next_sample = t_contact;
+        loop {
+            if inst.i > MAX_INSTANCES {
+                return Err(DropError::Chattering(MAX_INSTANCES));
+            }
+            let phase = FootContact { drop: self, inst };
+            let force = |s: &[f64; 6]| inst.force(gr, s[2], s[3]);
+            let mut rec = Recorder { force: &force, p: 2, dt, next: next_sample, max_force, samples: Vec::new() };
+            let end = integrate::<Dop853<6>, _, _, 6, 4>(&phase, t, x, MAX_TIME, settings, &mut rec)?;
+            (max_force, next_sample) = (rec.max_force, rec.next);
+            samples.append(&mut rec.samples);
+            let PhaseEnd::Event(e) = end else {
+                return Err(DropError::NoSeparation(MAX_TIME));
+            };
+            (t, x) = (e.t, e.x);
+            match (inst.restitution, e.guard) {
+                (false, COMPRESSION_END) => {
+                    max_depth = max_depth.max(x[2]);
+                    inst.restitute(gr, x[2]);
+                }
+                (true, COMPRESSION_END) => {
+                    inst.recompress(gr);
+                    recompressions += 1;
+                }
+                (true, AT_FREE_LEVEL) | (true, RATE_ZERO) => {
+                    spot = inst.spot();
+                    if self.com_velocity(&x) > 0.0 {
+                        break; // the stance is over
+                    }
+                    // A rebound: the foot flies until it strikes the same spot again.
+                    rebounds += 1;
+                    let air = FootInAir { drop: self, y_e: spot.y_e };
+                    match integrate::<Dop853<6>, _, _, 6, 1>(&air, t, x, MAX_TIME, settings, &mut NoObserver)? {
+                        PhaseEnd::Event(e) => (t, x) = (e.t, e.x),
+                        PhaseEnd::TimeLimit { .. } => return Err(DropError::NoSeparation(MAX_TIME)),
+                    }
+                    inst = Instance::strike(gr, &spot);
+                }
+                _ => unreachable!("guard {} fired in the wrong mode", e.guard),
+            }
+        }
+        let (w_g, w_d) = (x[4], x[5]);
+        let lost = e0 - self.energy(&x);
+        Ok(TwoBodyOutcome {
+            recompressions,
+            rebounds,
+            residual_depth: spot.y_e,
+            max_depth,
+            max_force,
+            energy_lost: w_g,
+            damper_loss: w_d,
+            energy_balance_error: ((lost - (w_g + w_d)) / (w_g + w_d)).abs(),
+            impact_duration: t - t_contact,
+            spot,
+            samples,
+        })
+    }
+}
+
+struct FootContact<'a> {
+    drop: &'a TwoBodyDrop,
+    inst: Instance,
+}
+
+impl Phase<6, 4> for FootContact<'_> {
+    fn derivative(&self, _t: f64, x: &[f64; 6]) -> [f64; 6] {
+        self.drop.derivative(x, self.inst.force(&self.drop.ground, x[2], x[3]))
+    }
+    fn guards(&self, t: f64, x: &[f64; 6]) -> [f64; 4] {
+        let d = self.derivative(t, x);
+        self.inst.guards(&self.drop.ground, x[2], x[3], d[3])
+    }
+    fn guard_specs(&self) -> [GuardSpec; 4] {
+        self.inst.guard_specs()
+    }
+}
+
+/// The foot off the ground: the guard is its penetration rising through the spot's free level.
+struct FootInAir<'a> {
+    drop: &'a TwoBodyDrop,
+    y_e: f64,
+}
+
+impl Phase<6, 1> for FootInAir<'_> {
+    fn derivative(&self, _t: f64, x: &[f64; 6]) -> [f64; 6] {
+        self.drop.derivative(x, 0.0)
+    }
+    fn guards(&self, _t: f64, x: &[f64; 6]) -> [f64; 1] {
+        [x[2] - self.y_e]
+    }
+    fn guard_specs(&self) -> [GuardSpec; 1] {
+        [GuardSpec::terminal(Direction::Rising)]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ground::contact::Lambda;
+
+    pub(crate) fn paper(damping: f64) -> TwoBodyDrop {
+        let hc = Viscoplastic::hunt_crossley(1e6, 0.2, 1.5).unwrap();
+        TwoBodyDrop {
+            upper: 4.0,
+            lower: 0.1,
+            k: 12_000.0,
+            length: 0.30,
+            damping,
+            height: 0.01,
+            gravity: 9.81,
+            ground: Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc },
+        }
+    }
+
+    /// Paper 1, Fig. 6 reports five recompressions and about 0.45 mm of remaining compression;
+    /// with the leg damping of the paper's simple model (b = 3 N s/m, Sect. 2) hoplab finds five
+    /// recompressions and 0.28 mm (docs/paper-deviations.md).
+    #[test]
+    fn two_body_drop_closes_its_energy_balance_and_recompresses() {
+        for b in [0.0, 3.0, 10.0] {
+            let out = paper(b).run(&Settings::with_tolerance(1e-10, 1e-12), 0.0).unwrap();
+            assert!(out.energy_balance_error < 1e-6, "B = {b}: {}", out.energy_balance_error);
+            assert!(out.residual_depth > 0.0 && out.residual_depth < out.max_depth);
+            if b == 3.0 {
+                assert_eq!(out.recompressions, 5);
+            }
+            // Unchanged when the tolerance is tightened 100 times.
+            let tight = paper(b).run(&Settings::with_tolerance(1e-12, 1e-14), 0.0).unwrap();
+            assert_eq!((tight.recompressions, tight.rebounds), (out.recompressions, out.rebounds));
+            assert!((tight.residual_depth - out.residual_depth).abs() < 1e-9 * out.residual_depth.max(1e-3));
+            eprintln!(
+                "B = {b}: {} recompressions, {} rebounds, residual {:.4} mm, max depth {:.4} mm, max force {:.1} N, stance {:.4} s, energy error {:.1e}",
+                out.recompressions,
+                out.rebounds,
+                1e3 * out.residual_depth,
+                1e3 * out.max_depth,
+                out.max_force,
+                out.impact_duration,
+                out.energy_balance_error
+            );
+        }
+    }
+}
