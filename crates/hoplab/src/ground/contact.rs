@@ -209,3 +209,77 @@ mod tests {
         assert_eq!(bad.validate().unwrap_err().field, "lambda");
     }
 }
+
+/// Ground memory along the terrain (paper 1, Sect. 3, "repetitive loading"): the struck spots,
+/// each with its permanent depth and impact count. A foot landing within `footprint` of a struck
+/// spot continues that spot's history; elsewhere it strikes fresh ground.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct GroundMemory {
+    /// Footprint radius [m]: landings closer than this to a spot are on that spot.
+    pub footprint: f64,
+    /// (x, spot), in the order struck.
+    pub spots: Vec<(f64, Spot)>,
+}
+
+impl GroundMemory {
+    pub fn new(footprint: f64) -> Result<Self, ParamError> {
+        Ok(Self { footprint: non_negative("footprint", footprint)?, spots: Vec::new() })
+    }
+    /// The index of the struck spot nearest to x within the footprint, if any.
+    pub fn find(&self, x: f64) -> Option<usize> {
+        self.spots
+            .iter()
+            .enumerate()
+            .filter(|(_, (xs, _))| (xs - x).abs() <= self.footprint)
+            .min_by(|a, b| (a.1 .0 - x).abs().total_cmp(&(b.1 .0 - x).abs()))
+            .map(|(i, _)| i)
+    }
+    /// The spot under a foot landing at x (a fresh one if none is within the footprint).
+    pub fn spot_at(&self, x: f64) -> Spot {
+        self.find(x).map(|i| self.spots[i].1).unwrap_or_default()
+    }
+    /// Records the spot's state after an impact at x.
+    pub fn record(&mut self, x: f64, spot: Spot) {
+        match self.find(x) {
+            Some(i) => self.spots[i].1 = spot,
+            None => self.spots.push((x, spot)),
+        }
+    }
+    /// The crater profile: (x, permanent depth) of every struck spot, sorted by x.
+    pub fn profile(&self) -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = self.spots.iter().map(|(x, s)| (*x, s.y_e)).collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        v
+    }
+}
+
+#[cfg(test)]
+mod memory_tests {
+    use super::*;
+
+    #[test]
+    fn landings_within_the_footprint_continue_a_spot() {
+        let mut m = GroundMemory::new(0.01).unwrap();
+        assert_eq!(m.spot_at(0.5), Spot::default());
+        m.record(0.5, Spot { y_e: 1e-3, impacts: 2 });
+        assert_eq!(m.spot_at(0.505).impacts, 2);
+        assert_eq!(m.spot_at(0.52), Spot::default());
+        m.record(0.507, Spot { y_e: 1.5e-3, impacts: 3 });
+        assert_eq!(m.spots.len(), 1);
+        m.record(0.1, Spot { y_e: 2e-4, impacts: 1 });
+        assert_eq!(m.profile(), vec![(0.1, 2e-4), (0.5, 1.5e-3)]);
+        assert_eq!(GroundMemory::new(-1.0).unwrap_err().field, "footprint");
+    }
+
+    /// A second drop on the same spot continues its history: it starts from the first drop's free
+    /// level with lambda_c = lambda_r of the first instance (eq. 19), and deepens the crater.
+    #[test]
+    fn a_second_impact_on_a_spot_starts_from_its_memory() {
+        let g = Viscoplastic { k_g: 1e6, b_g: 3e5, n: 1.5, lambda: Lambda::Growth { a: 0.5, beta: 1.0 } };
+        let spot = Spot { y_e: 2e-4, impacts: 3 };
+        let inst = Instance::strike(&g, &spot);
+        assert_eq!(inst.i, 4);
+        assert_eq!(inst.lambda, g.lambda_r(3));
+        assert_eq!(inst.y_ref, 2e-4);
+    }
+}
