@@ -10,7 +10,7 @@
 //!
 //! The state carries the work absorbed by the ground, W = integral of F dp, for the energy balance.
 
-use crate::ground::contact::{Instance, Spot, Viscoplastic, AT_FREE_LEVEL, COMPRESSION_END, RATE_ZERO};
+use crate::ground::contact::{Instance, Spot, Switch, Viscoplastic};
 use crate::hybrid::dop853::Dop853;
 use crate::hybrid::{integrate, Dense, EngineError, Event, GuardSpec, Observer, Phase, PhaseEnd, Settings};
 use crate::params::{positive, ParamError};
@@ -184,17 +184,10 @@ impl BallDrop {
                 return Err(DropError::NoSeparation(MAX_IMPACT_TIME));
             };
             (t, x) = (e.t, e.x);
-            match (inst.restitution, e.guard) {
-                (false, COMPRESSION_END) => {
-                    max_depth = max_depth.max(x[0]);
-                    inst.restitute(gr, x[0]);
-                }
-                (true, COMPRESSION_END) => {
-                    inst.recompress(gr);
-                    recompressions += 1;
-                }
-                (true, AT_FREE_LEVEL) | (true, RATE_ZERO) => break,
-                _ => unreachable!("guard {} fired in the wrong mode", e.guard),
+            match inst.switch(gr, e.guard, x[0]) {
+                Switch::Restitution => max_depth = max_depth.max(x[0]),
+                Switch::Recompression => recompressions += 1,
+                Switch::ForceZero => break,
             }
         }
         let spot = inst.spot();

@@ -9,7 +9,7 @@
 //! and its rate, the work absorbed by the ground (integral of F dp) and by the leg damper.
 
 use super::drop::{DropError, ImpactSample, Recorder};
-use crate::ground::contact::{Instance, Spot, Viscoplastic, AT_FREE_LEVEL, COMPRESSION_END, RATE_ZERO};
+use crate::ground::contact::{Instance, Spot, Switch, Viscoplastic};
 use crate::hybrid::dop853::Dop853;
 use crate::hybrid::{integrate, Direction, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
 use crate::params::{non_negative, positive, ParamError};
@@ -121,16 +121,10 @@ impl TwoBodyDrop {
                 return Err(DropError::NoSeparation(MAX_TIME));
             };
             (t, x) = (e.t, e.x);
-            match (inst.restitution, e.guard) {
-                (false, COMPRESSION_END) => {
-                    max_depth = max_depth.max(x[2]);
-                    inst.restitute(gr, x[2]);
-                }
-                (true, COMPRESSION_END) => {
-                    inst.recompress(gr);
-                    recompressions += 1;
-                }
-                (true, AT_FREE_LEVEL) | (true, RATE_ZERO) => {
+            match inst.switch(gr, e.guard, x[2]) {
+                Switch::Restitution => max_depth = max_depth.max(x[2]),
+                Switch::Recompression => recompressions += 1,
+                Switch::ForceZero => {
                     spot = inst.spot();
                     if self.com_velocity(&x) > 0.0 {
                         break; // the stance is over
@@ -144,7 +138,6 @@ impl TwoBodyDrop {
                     }
                     inst = Instance::strike(gr, &spot);
                 }
-                _ => unreachable!("guard {} fired in the wrong mode", e.guard),
             }
         }
         let (w_g, w_d) = (x[4], x[5]);

@@ -173,10 +173,33 @@ impl Instance {
     }
 }
 
-/// Guard indices of `Instance::guards`.
-pub const COMPRESSION_END: usize = 0;
-pub const AT_FREE_LEVEL: usize = 1;
-pub const RATE_ZERO: usize = 2;
+/// What a terminal contact guard means (Table 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Switch {
+    /// Compression ended at its deepest point; restitution begins.
+    Restitution,
+    /// The body turned back down with the force on: the next instance at the same spot.
+    Recompression,
+    /// The force reached zero: the impact (or this contact) is over.
+    ForceZero,
+}
+
+impl Instance {
+    /// Applies the switch of terminal guard `guard` fired at penetration `p`.
+    pub fn switch(&mut self, ground: &Viscoplastic, guard: usize, p: f64) -> Switch {
+        match (self.restitution, guard) {
+            (false, 0) => {
+                self.restitute(ground, p);
+                Switch::Restitution
+            }
+            (true, 0) => {
+                self.recompress(ground);
+                Switch::Recompression
+            }
+            _ => Switch::ForceZero,
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {
