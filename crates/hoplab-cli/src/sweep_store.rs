@@ -57,6 +57,17 @@ impl Spec {
     pub fn chunks(&self) -> usize {
         self.units.div_ceil(self.chunk)
     }
+    /// The units of chunk k.
+    fn units_of(&self, k: usize) -> std::ops::Range<usize> {
+        k * self.chunk..((k + 1) * self.chunk).min(self.units)
+    }
+    /// This run's chunks (its shard's) that are not on disk yet.
+    fn pending(&self) -> Vec<usize> {
+        (0..self.chunks())
+            .filter(|k| self.shard.is_none_or(|s| k % s.count == s.index))
+            .filter(|&k| !self.chunk_path(k).exists())
+            .collect()
+    }
 }
 
 /// Outcome of a run: all rows in unit order once every chunk exists, or how many are still missing
@@ -119,14 +130,9 @@ where
             let _ = std::fs::remove_file(e.path());
         }
     }
-    let pending: Vec<usize> = (0..spec.chunks())
-        .filter(|k| spec.shard.is_none_or(|s| k % s.count == s.index))
-        .filter(|&k| !spec.chunk_path(k).exists())
-        .collect();
-    pending.par_iter().try_for_each(|&k| -> Result<()> {
-        let units = k * spec.chunk..((k + 1) * spec.chunk).min(spec.units);
+    spec.pending().par_iter().try_for_each(|&k| -> Result<()> {
         let mut w = csv::Writer::from_writer(Vec::new());
-        for u in units {
+        for u in spec.units_of(k) {
             for row in compute(u) {
                 w.serialize(row)?;
             }
@@ -160,11 +166,7 @@ pub fn partial_note(spec: &Spec, seconds: f64, present: usize, total: usize) {
 
 /// Units (not chunks) a run will compute: for the progress bar.
 pub fn pending_units(spec: &Spec) -> usize {
-    (0..spec.chunks())
-        .filter(|k| spec.shard.is_none_or(|s| k % s.count == s.index))
-        .filter(|&k| !spec.chunk_path(k).exists())
-        .map(|k| ((k + 1) * spec.chunk).min(spec.units) - k * spec.chunk)
-        .sum()
+    spec.pending().into_iter().map(|k| spec.units_of(k).len()).sum()
 }
 
 /// `run` over `units` with a progress bar (ETA) on stderr and the thread count of `threads`.
