@@ -6,6 +6,7 @@ pub mod drop;
 pub mod fixed_point;
 pub mod gait_optimization;
 pub mod rough_terrain;
+pub mod sliding_block;
 pub mod stability;
 pub mod stability_map;
 pub mod trajectory;

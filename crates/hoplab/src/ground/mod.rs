@@ -5,6 +5,7 @@
 //! model with its memory of struck spots), in SI units.
 
 pub mod contact;
+pub mod friction;
 pub mod profiles;
 pub mod spectrum;
 
