@@ -4,16 +4,21 @@ use thiserror::Error;
 
 /// A parameter or initial state that the models cannot accept.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{field} = {value}: {why}")]
+#[error("{field}{}: {why}", self.value.map(|v| format!(" = {v}")).unwrap_or_default())]
 pub struct ParamError {
     pub field: &'static str,
-    pub value: f64,
+    /// The offending number, if the field is a number.
+    pub value: Option<f64>,
     pub why: String,
 }
 
 impl ParamError {
     pub fn new(field: &'static str, value: f64, why: impl Into<String>) -> Self {
-        Self { field, value, why: why.into() }
+        Self { field, value: Some(value), why: why.into() }
+    }
+    /// A non-numeric field (a name, a choice).
+    pub fn choice(field: &'static str, why: impl Into<String>) -> Self {
+        Self { field, value: None, why: why.into() }
     }
 }
 

@@ -7,6 +7,7 @@ use crate::plot::{self, Panel, Series};
 use anyhow::{bail, Result};
 use clap::Args;
 use hoplab::analysis::drop::{BallDrop, DropOutcome};
+use hoplab::ground::compliant::NormalContact;
 use hoplab::ground::contact::{Lambda, Viscoplastic};
 use hoplab::hybrid::Settings;
 use std::path::PathBuf;
@@ -59,9 +60,12 @@ pub struct DropArgs {
     /// Eq. 20's beta.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub beta: f64,
-    /// Ground law (viscoplastic; hunt-crossley is --lambda 1).
+    /// Ground law: viscoplastic, hunt-crossley (--lambda 1), kelvin-voigt (F = kg p + bg pdot).
     #[arg(long, default_value = "viscoplastic")]
     pub ground: String,
+    /// Kelvin-Voigt damping b_g [N s/m] (only with --ground kelvin-voigt).
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    pub bg: f64,
     /// Write the force-depth curve (CSV, PNG, SVG) into this folder.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -107,18 +111,22 @@ pub fn force_depth_panel(title: &str, runs: &[(String, &DropOutcome)]) -> Panel 
     }
 }
 
-/// The ground of the flags: fixed lambda, or eq. 20 with --a and --beta.
+/// The ground of the flags: fixed lambda, or eq. 20 with --a and --beta; or Kelvin-Voigt.
 fn ground(args: &DropArgs, lambda: f64) -> Result<Viscoplastic> {
-    let hc = Viscoplastic::hunt_crossley(args.kg, args.ca, args.n).map_err(|e| anyhow::anyhow!("--{e}"))?;
-    let law = match (args.ground.as_str(), args.a) {
-        ("hunt-crossley", _) => Lambda::Fixed { compression: 1.0, restitution: 1.0 },
-        ("viscoplastic", Some(a)) => Lambda::Growth { a, beta: args.beta },
-        ("viscoplastic", None) => Lambda::Fixed { compression: 1.0, restitution: lambda },
-        (other, _) => bail!("--ground {other}: use viscoplastic or hunt-crossley"),
+    let (k_g, c_a, n) = (args.kg, args.ca, args.n);
+    let normal = match (args.ground.as_str(), args.a) {
+        ("hunt-crossley", _) => NormalContact::HuntCrossley { k_g, c_a, n },
+        ("viscoplastic", Some(a)) => {
+            NormalContact::Viscoplastic { k_g, c_a, n, lambda: Lambda::Growth { a, beta: args.beta } }
+        }
+        ("viscoplastic", None) => {
+            NormalContact::Viscoplastic { k_g, c_a, n, lambda: Lambda::Fixed { compression: 1.0, restitution: lambda } }
+        }
+        ("kelvin-voigt", _) => NormalContact::KelvinVoigt { k_g, b_g: args.bg },
+        ("rigid", _) => NormalContact::Rigid {},
+        (other, _) => bail!("--ground {other}: use viscoplastic, hunt-crossley, kelvin-voigt or rigid"),
     };
-    let g = Viscoplastic { lambda: law, ..hc };
-    g.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
-    Ok(g)
+    normal.compliant("a drop").map_err(|e| anyhow::anyhow!("--{e}"))
 }
 
 fn two_body(args: &DropArgs, upper: f64, lower: f64) -> Result<()> {

@@ -286,4 +286,33 @@ mod tests {
         assert_eq!(same.rebound_velocity, out.rebound_velocity);
         assert_eq!(same.energy_lost, out.energy_lost);
     }
+
+    /// Kelvin-Voigt in closed form: m pddot = m g - k p - b pdot from p = 0, pdot = v_i is the
+    /// damped oscillator p = p_s + exp(-s t) (A cos w t + B sin w t), p_s = m g / k, s = b / 2m;
+    /// the impact ends where the force k p + b pdot falls through zero (before p returns to 0).
+    #[test]
+    fn kelvin_voigt_impact_matches_the_damped_oscillator() {
+        let (m, k, b, g) = (1.0, 8e4, 100.0, 9.81);
+        let drop = BallDrop { mass: m, height: 0.5, gravity: g, ground: Viscoplastic::kelvin_voigt(k, b).unwrap() };
+        let out = drop.run(&Settings::with_tolerance(1e-12, 1e-14), 0.0).unwrap();
+        let v_i = (2.0 * g * 0.5f64).sqrt();
+        let (ps, sg) = (m * g / k, b / (2.0 * m));
+        let w = (k / m - sg * sg).sqrt();
+        let (ca, cb) = (-ps, (v_i - sg * ps) / w);
+        let p = |t: f64| ps + (-sg * t).exp() * (ca * (w * t).cos() + cb * (w * t).sin());
+        let v = |t: f64| (-sg * t).exp() * ((-sg * ca + w * cb) * (w * t).cos() + (-sg * cb - w * ca) * (w * t).sin());
+        let f = |t: f64| k * p(t) + b * v(t);
+        let (lo, hi) = (0.5 * std::f64::consts::PI / w, std::f64::consts::PI / w);
+        let t_end = brent(f, lo, hi, f(lo), f(hi), 1e-15).unwrap();
+        assert!((out.impact_duration - t_end).abs() < 1e-9, "{} vs {t_end}", out.impact_duration);
+        assert!((out.rebound_velocity + v(t_end)).abs() < 1e-8, "{} vs {}", out.rebound_velocity, -v(t_end));
+        assert_eq!(out.residual_depth, 0.0);
+        assert!(out.energy_balance_error < 1e-9, "{}", out.energy_balance_error);
+        eprintln!(
+            "Kelvin-Voigt: impact {:.9} s (closed form {t_end:.9}), exit speed {:.9} m/s ({:.9})",
+            out.impact_duration,
+            out.rebound_velocity,
+            -v(t_end)
+        );
+    }
 }

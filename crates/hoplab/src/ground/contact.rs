@@ -22,6 +22,22 @@ pub enum Lambda {
     Growth { a: f64, beta: f64 },
 }
 
+impl Lambda {
+    /// lambda_c = lambda_r = 1: no permanent deformation.
+    pub const ELASTIC: Lambda = Lambda::Fixed { compression: 1.0, restitution: 1.0 };
+}
+
+/// Where the damping acts: b_g pdot p^n (Hunt-Crossley, eq. 18) or b_g pdot (Kelvin-Voigt, a
+/// linear spring-damper, whose force jumps at contact and would pull at the end of restitution
+/// without the F >= 0 clamp).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Damping {
+    #[default]
+    HuntCrossley,
+    KelvinVoigt,
+}
+
 /// A compliant ground's normal law.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Viscoplastic {
@@ -32,12 +48,21 @@ pub struct Viscoplastic {
     /// Exponent n (1.5 for Hertzian contact).
     pub n: f64,
     pub lambda: Lambda,
+    #[serde(default)]
+    pub damping: Damping,
 }
 
 impl Viscoplastic {
     /// Hunt-Crossley (lambda = 1) with b_g = 1.5 c_a k_g (eq. 17).
     pub fn hunt_crossley(k_g: f64, c_a: f64, n: f64) -> Result<Self, ParamError> {
-        let g = Self { k_g, b_g: 1.5 * c_a * k_g, n, lambda: Lambda::Fixed { compression: 1.0, restitution: 1.0 } };
+        let g = Self { k_g, b_g: 1.5 * c_a * k_g, n, lambda: Lambda::ELASTIC, damping: Damping::HuntCrossley };
+        g.validate()?;
+        Ok(g)
+    }
+
+    /// Kelvin-Voigt: F = k_g p + b_g pdot, clamped at F >= 0, no permanent deformation.
+    pub fn kelvin_voigt(k_g: f64, b_g: f64) -> Result<Self, ParamError> {
+        let g = Self { k_g, b_g, n: 1.0, lambda: Lambda::ELASTIC, damping: Damping::KelvinVoigt };
         g.validate()?;
         Ok(g)
     }
@@ -96,10 +121,17 @@ impl Viscoplastic {
     #[inline]
     pub fn force(&self, lambda: f64, y_ref: f64, p: f64, pdot: f64) -> f64 {
         let s = p - y_ref;
-        if s <= 0.0 {
+        // At s = 0 the Kelvin-Voigt force is its limit from inside, b_g pdot: the contact phase
+        // starts there, and a jump at its first point would collapse the step size.
+        if s < 0.0 {
             return 0.0;
         }
-        ((lambda * self.k_g + self.b_g * pdot) * s.powf(self.n)).max(0.0)
+        let sn = s.powf(self.n);
+        match self.damping {
+            Damping::HuntCrossley => (lambda * self.k_g + self.b_g * pdot) * sn,
+            Damping::KelvinVoigt => lambda * self.k_g * sn + self.b_g * pdot,
+        }
+        .max(0.0)
     }
 }
 
@@ -149,12 +181,21 @@ impl Instance {
         ground.force(self.lambda, self.y_ref, p, pdot)
     }
     /// Guards of a contact phase from the penetration, its rate and acceleration: [pdot (end of
-    /// compression, or recompression), p - y_e (free level reached), lambda k_g + b_g pdot (force
-    /// zero by rate), dF/dt (force peak)]; the restitution-only ones are constant in compression.
+    /// compression, or recompression), p - y_e (free level reached), the force's sign factor
+    /// (lambda k_g + b_g pdot for Hunt-Crossley, the force itself for Kelvin-Voigt: force zero by
+    /// the rate term), dF/dt (force peak)]; the restitution-only ones are constant in compression.
     pub fn guards(&self, ground: &Viscoplastic, p: f64, pdot: f64, pddot: f64) -> [f64; 4] {
         let s = (p - self.y_ref).max(0.0);
-        let rate = self.lambda * ground.k_g + ground.b_g * pdot;
-        let df = ground.b_g * pddot * s.powf(ground.n) + rate * ground.n * s.powf(ground.n - 1.0) * pdot;
+        let (n, k) = (ground.n, self.lambda * ground.k_g);
+        let (rate, df) = match ground.damping {
+            Damping::HuntCrossley => {
+                let rate = k + ground.b_g * pdot;
+                (rate, ground.b_g * pddot * s.powf(n) + rate * n * s.powf(n - 1.0) * pdot)
+            }
+            Damping::KelvinVoigt => {
+                (k * s.powf(n) + ground.b_g * pdot, k * n * s.powf(n - 1.0) * pdot + ground.b_g * pddot)
+            }
+        };
         if self.restitution {
             [pdot, p - self.y_ref, rate, df]
         } else {
@@ -207,7 +248,13 @@ mod tests {
 
     #[test]
     fn lambda_laws_follow_eqs_19_20_and_22() {
-        let g = Viscoplastic { k_g: 1e6, b_g: 3e5, n: 1.5, lambda: Lambda::Growth { a: 0.5, beta: 1.0 } };
+        let g = Viscoplastic {
+            k_g: 1e6,
+            b_g: 3e5,
+            n: 1.5,
+            lambda: Lambda::Growth { a: 0.5, beta: 1.0 },
+            damping: Damping::HuntCrossley,
+        };
         assert_eq!(g.lambda_c(1), 1.0);
         assert!((g.lambda_r(1) - (1.0 + 0.5 * (1.0 - (-1.0f64).exp()))).abs() < 1e-15);
         assert_eq!(g.lambda_c(3), g.lambda_r(2));
@@ -227,8 +274,13 @@ mod tests {
         assert_eq!(Viscoplastic::hunt_crossley(0.0, 0.2, 1.5).unwrap_err().field, "kg");
         assert_eq!(Viscoplastic::hunt_crossley(1e5, 0.2, 0.0).unwrap_err().field, "n");
         assert_eq!(Viscoplastic::hunt_crossley(f64::NAN, 0.2, 1.5).unwrap_err().field, "kg");
-        let bad =
-            Viscoplastic { k_g: 1e5, b_g: 1.0, n: 1.5, lambda: Lambda::Fixed { compression: 1.0, restitution: 0.5 } };
+        let bad = Viscoplastic {
+            k_g: 1e5,
+            b_g: 1.0,
+            n: 1.5,
+            lambda: Lambda::Fixed { compression: 1.0, restitution: 0.5 },
+            damping: Damping::HuntCrossley,
+        };
         assert_eq!(bad.validate().unwrap_err().field, "lambda");
     }
 }
@@ -298,7 +350,13 @@ mod memory_tests {
     /// level with lambda_c = lambda_r of the first instance (eq. 19), and deepens the crater.
     #[test]
     fn a_second_impact_on_a_spot_starts_from_its_memory() {
-        let g = Viscoplastic { k_g: 1e6, b_g: 3e5, n: 1.5, lambda: Lambda::Growth { a: 0.5, beta: 1.0 } };
+        let g = Viscoplastic {
+            k_g: 1e6,
+            b_g: 3e5,
+            n: 1.5,
+            lambda: Lambda::Growth { a: 0.5, beta: 1.0 },
+            damping: Damping::HuntCrossley,
+        };
         let spot = Spot { y_e: 2e-4, impacts: 3 };
         let inst = Instance::strike(&g, &spot);
         assert_eq!(inst.i, 4);

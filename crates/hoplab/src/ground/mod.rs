@@ -4,6 +4,7 @@
 //! `contact`: compliant normal contact (paper 1, Sect. 3: Hunt-Crossley and the viscoplastic
 //! model with its memory of struck spots), in SI units.
 
+pub mod compliant;
 pub mod contact;
 pub mod friction;
 pub mod profiles;
