@@ -50,8 +50,9 @@ Model (SI units, y up, ground surface at y = 0)
   --case hopper (a --duration = 10 s vertical hopping run): the same start; runs until t = duration,
   hopping on the same spot. Thrust F_a = F_t (--thrust, 60 N) while the thrust state is On, else 0.
   Per contact: at every strike the state is Armed; ld rising through 0 while Armed (the leg starts to
-  extend after its deepest compression) -> On; l - L rising through 0 while On -> Done; the contact
-  ending (force zero) -> Done. Every force-zero end of contact goes to the air phase; it counts as a
+  extend after its deepest compression) -> On, with l_off = l + stroke (--stroke, 0.01 m);
+  l - l_off rising through 0 while On -> Done; the contact ending (force zero) -> Done. Each hop
+  thus gets at most F_t * stroke of actuator work, and the hopping settles on a steady apex. Every force-zero end of contact goes to the air phase; it counts as a
   rebound if the centre-of-mass velocity is <= 0 there, else as a liftoff. In the air, apexes are
   v_u falling through 0 (non-terminal event); hops = apex count.
   energy_balance_error = |(E_end - E0) - (W_a - W_g - W_d)| / (W_a + W_g + W_d).
@@ -93,11 +94,11 @@ MAX_ZERO_SEGMENTS = 8  # consecutive terminal events at t0 of a call before we c
 MAX_INSTANCES = 10_000  # impact instances in one contact before we call it chattering
 
 
-def params(damping=3.0, thrust=60.0):
+def params(damping=3.0, thrust=60.0, stroke=0.01):
     """Paper 1 defaults (Sect. 3, Figs. 5-6)."""
     k_g = 1e6
     return dict(m_u=4.0, m_l=0.1, k=12000.0, L=0.30, B=damping, g=9.81, h=0.01,
-                k_g=k_g, b_g=1.5 * 0.2 * k_g, n=1.5, a=0.5, beta=1.0, F_t=thrust)
+                k_g=k_g, b_g=1.5 * 0.2 * k_g, n=1.5, a=0.5, beta=1.0, F_t=thrust, stroke=stroke)
 
 
 def lambda_r(P, i):
@@ -184,6 +185,7 @@ def simulate(P, case, method, rtol, atol, duration=10.0):
     contact = True
     inst = (spot_impacts + 1, lambda_c(P, spot_impacts + 1), spot_ye, False)
     thrust = "armed" if hopper else "done"
+    l_off = math.inf
     c = dict(recompressions=0, rebounds=0, liftoffs=0, contacts=1, calls=0, nfev=0, zero_segments=0)
     max_depth = max_force = 0.0
     apexes = []
@@ -208,7 +210,7 @@ def simulate(P, case, method, rtol, atol, duration=10.0):
             if thrust == "armed":
                 evs.append(event(lambda t, x: x[1] + x[3], "thrust_on", True, +1))
             elif thrust == "on":
-                evs.append(event(lambda t, x: x[0] + x[2] - L, "thrust_done", True, +1))
+                evs.append(event(lambda t, x, lo=l_off: x[0] + x[2] - lo, "thrust_done", True, +1))
             # The force at the segment's start (a thrust switch can put the peak on a boundary).
             max_force = max(max_force, force(float(x[2]), float(x[3])))
         else:
@@ -269,6 +271,7 @@ def simulate(P, case, method, rtol, atol, duration=10.0):
             c["recompressions"] += 1
         elif kind == "thrust_on":
             thrust = "on"
+            l_off = x[0] + x[2] + P["stroke"]
         elif kind == "thrust_done":
             thrust = "done"
         elif kind == "force_zero":
@@ -320,11 +323,12 @@ def main():
     p.add_argument("--damping", type=float, default=3.0, help="leg damping B [N s/m]")
     p.add_argument("--thrust", type=float, default=60.0, help="hopper: actuator thrust F_t [N]")
     p.add_argument("--duration", type=float, default=10.0, help="hopper: simulated time [s]")
+    p.add_argument("--stroke", type=float, default=0.01, help="hopper: leg extension under thrust [m]")
     a = p.parse_args()
     if a.damping < 0.0 or a.thrust < 0.0 or a.duration <= 0.0:
         p.error("--damping and --thrust must be >= 0 and --duration > 0")
 
-    P = params(a.damping, a.thrust)
+    P = params(a.damping, a.thrust, a.stroke)
 
     # Timed loop: whole runs until about --seconds have elapsed (at least one run).
     runs, walls = 0, []

@@ -28,6 +28,10 @@ pub struct BenchArgs {
     /// Python interpreter for the SciPy peer.
     #[arg(long, default_value = "python3")]
     pub python: String,
+    /// The stiff-contact benchmarks instead (paper 1's ground: two-body drop and a 10 s hopping
+    /// run, against SciPy Radau and LSODA).
+    #[arg(long)]
+    pub contact: bool,
     /// Write the results as JSON to this file as well.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -236,6 +240,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     if !(args.rtol.is_finite() && args.rtol > 0.0 && args.rtol < 1e-2) {
         anyhow::bail!("--rtol = {}: must be a tolerance between 0 and 1e-2", args.rtol);
+    }
+    if args.contact {
+        outln!("machine: {}", machine());
+        return super::bench_contact::run(args);
     }
     let settings = Settings::with_tolerance(args.rtol, args.rtol);
     let tight = Settings::with_tolerance(1e-13, 1e-14);

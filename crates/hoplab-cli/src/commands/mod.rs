@@ -1,5 +1,6 @@
 pub mod apex;
 pub mod bench;
+pub mod bench_contact;
 pub mod deadbeat;
 pub mod drop;
 pub mod fixed_point;

@@ -11,5 +11,6 @@ pub mod stability;
 pub mod stability_map;
 pub mod trajectory;
 pub mod two_body_drop;
+pub mod vertical_hopper;
 
 pub use apex_map::{run_strides, stride, stride_warm, Apex, LegEvent, Stride};

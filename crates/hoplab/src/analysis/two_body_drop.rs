@@ -5,8 +5,9 @@
 //! mass still moves down, and strikes the same spot again) repeat until the foot leaves the ground
 //! with the centre of mass moving up: the end of the stance.
 //!
-//! State [y_u, v_u, p, pdot, W_g, W_d]: upper height and velocity, the foot's penetration p = -y_l
-//! and its rate, the work absorbed by the ground (integral of F dp) and by the leg damper.
+//! State [y_u, v_u, p, pdot, W_g, W_d, W_a]: upper height and velocity, the foot's penetration
+//! p = -y_l and its rate, the work absorbed by the ground (integral of F dp) and by the leg
+//! damper, and the work done by a leg actuator (zero here; `vertical_hopper` thrusts).
 
 use super::drop::{DropError, ImpactSample, Recorder};
 use crate::ground::contact::{Instance, Spot, Switch, Viscoplastic};
@@ -62,32 +63,48 @@ impl TwoBodyDrop {
         positive("length", self.length)?;
         non_negative("leg-damping", self.damping)?;
         positive("height", self.height)?;
-        non_negative("gravity", self.gravity)?;
+        positive("gravity", self.gravity)?;
         self.ground.validate()
     }
 
-    /// Leg force, positive pushing the masses apart, and the leg's extension rate.
-    fn leg(&self, x: &[f64; 6]) -> (f64, f64) {
-        let l = x[0] + x[2]; // y_u - y_l with y_l = -p
-        let ld = x[1] + x[3];
-        (self.k * (self.length - l) - self.damping * ld, ld)
+    /// Leg length y_u - y_l (y_l = -p) and extension rate.
+    pub(crate) fn leg_length(x: &[f64; 7]) -> (f64, f64) {
+        (x[0] + x[2], x[1] + x[3])
     }
 
-    fn derivative(&self, x: &[f64; 6], f_g: f64) -> [f64; 6] {
-        let (f_s, ld) = self.leg(x);
+    /// The state derivative under ground force `f_g` and actuator force `f_a` (along the leg,
+    /// pushing the masses apart).
+    pub(crate) fn derivative(&self, x: &[f64; 7], f_g: f64, f_a: f64) -> [f64; 7] {
+        let (l, ld) = Self::leg_length(x);
+        let f_s = self.k * (self.length - l) - self.damping * ld + f_a;
         let g = self.gravity;
-        [x[1], f_s / self.upper - g, x[3], (f_s - f_g) / self.lower + g, f_g * x[3], self.damping * ld * ld]
+        [x[1], f_s / self.upper - g, x[3], (f_s - f_g) / self.lower + g, f_g * x[3], self.damping * ld * ld, f_a * ld]
     }
 
-    fn energy(&self, x: &[f64; 6]) -> f64 {
+    /// Kinetic + potential + spring energy.
+    pub(crate) fn energy(&self, x: &[f64; 7]) -> f64 {
         let l = x[0] + x[2];
         let g = self.gravity;
         0.5 * self.upper * x[1] * x[1] + 0.5 * self.lower * x[3] * x[3] + self.upper * g * x[0] - self.lower * g * x[2]
             + 0.5 * self.k * (l - self.length).powi(2)
     }
 
-    fn com_velocity(&self, x: &[f64; 6]) -> f64 {
+    pub(crate) fn com_velocity(&self, x: &[f64; 7]) -> f64 {
         (self.upper * x[1] - self.lower * x[3]) / (self.upper + self.lower)
+    }
+
+    /// At release: from rest, the foot `height` above the ground and the spring at rest.
+    pub(crate) fn release(&self) -> [f64; 7] {
+        [self.height + self.length, 0.0, -self.height, 0.0, 0.0, 0.0, 0.0]
+    }
+
+    /// The free fall from release to the first contact, in closed form (the spring stays at
+    /// rest); returns the contact time twice (now, and the stance start).
+    pub(crate) fn fall(&self, x: &mut [f64; 7]) -> (f64, f64) {
+        let t_fall = (2.0 * self.height / self.gravity).sqrt();
+        let v = self.gravity * t_fall;
+        (x[0], x[1], x[2], x[3]) = (self.length, -v, 0.0, v);
+        (t_fall, t_fall)
     }
 
     /// The drop, its stance sampled every `dt` seconds from the first contact (0: no samples).
@@ -95,13 +112,9 @@ impl TwoBodyDrop {
         self.validate()?;
         let gr = &self.ground;
         let mut spot = Spot::default();
-        let mut x = [self.height + self.length, 0.0, -self.height, 0.0, 0.0, 0.0];
+        let mut x = self.release();
         let e0 = self.energy(&x);
-        // Free fall to the first contact, in closed form (the spring stays at rest).
-        let t_fall = (2.0 * self.height / self.gravity).sqrt();
-        let v = self.gravity * t_fall;
-        (x[0], x[1], x[2], x[3]) = (self.length, -v, 0.0, v);
-        let (mut t, t_contact) = (t_fall, t_fall);
+        let (mut t, t_contact) = self.fall(&mut x);
         let mut inst = Instance::strike(gr, &spot);
         let (mut recompressions, mut rebounds) = (0u32, 0u32);
         let (mut max_depth, mut max_force) = (0.0f64, 0.0f64);
@@ -112,9 +125,9 @@ impl TwoBodyDrop {
                 return Err(DropError::Chattering(MAX_INSTANCES));
             }
             let phase = FootContact { drop: self, inst };
-            let force = |s: &[f64; 6]| inst.force(gr, s[2], s[3]);
+            let force = |s: &[f64; 7]| inst.force(gr, s[2], s[3]);
             let mut rec = Recorder { force: &force, p: 2, dt, next: next_sample, max_force, samples: Vec::new() };
-            let end = integrate::<Dop853<6>, _, _, 6, 4>(&phase, t, x, MAX_TIME, settings, &mut rec)?;
+            let end = integrate::<Dop853<7>, _, _, 7, 4>(&phase, t, x, MAX_TIME, settings, &mut rec)?;
             (max_force, next_sample) = (rec.max_force, rec.next);
             samples.append(&mut rec.samples);
             let PhaseEnd::Event(e) = end else {
@@ -132,7 +145,7 @@ impl TwoBodyDrop {
                     // A rebound: the foot flies until it strikes the same spot again.
                     rebounds += 1;
                     let air = FootInAir { drop: self, y_e: spot.y_e };
-                    match integrate::<Dop853<6>, _, _, 6, 1>(&air, t, x, MAX_TIME, settings, &mut NoObserver)? {
+                    match integrate::<Dop853<7>, _, _, 7, 2>(&air, t, x, MAX_TIME, settings, &mut NoObserver)? {
                         PhaseEnd::Event(e) => (t, x) = (e.t, e.x),
                         PhaseEnd::TimeLimit { .. } => return Err(DropError::NoSeparation(MAX_TIME)),
                     }
@@ -163,11 +176,11 @@ struct FootContact<'a> {
     inst: Instance,
 }
 
-impl Phase<6, 4> for FootContact<'_> {
-    fn derivative(&self, _t: f64, x: &[f64; 6]) -> [f64; 6] {
-        self.drop.derivative(x, self.inst.force(&self.drop.ground, x[2], x[3]))
+impl Phase<7, 4> for FootContact<'_> {
+    fn derivative(&self, _t: f64, x: &[f64; 7]) -> [f64; 7] {
+        self.drop.derivative(x, self.inst.force(&self.drop.ground, x[2], x[3]), 0.0)
     }
-    fn guards(&self, t: f64, x: &[f64; 6]) -> [f64; 4] {
+    fn guards(&self, t: f64, x: &[f64; 7]) -> [f64; 4] {
         let d = self.derivative(t, x);
         self.inst.guards(&self.drop.ground, x[2], x[3], d[3])
     }
@@ -176,21 +189,22 @@ impl Phase<6, 4> for FootContact<'_> {
     }
 }
 
-/// The foot off the ground: the guard is its penetration rising through the spot's free level.
-struct FootInAir<'a> {
-    drop: &'a TwoBodyDrop,
-    y_e: f64,
+/// The foot off the ground: the terminal guard is its penetration rising through the spot's
+/// free level (touchdown); the upper mass's apex (v_u falling through 0) is observed.
+pub(crate) struct FootInAir<'a> {
+    pub drop: &'a TwoBodyDrop,
+    pub y_e: f64,
 }
 
-impl Phase<6, 1> for FootInAir<'_> {
-    fn derivative(&self, _t: f64, x: &[f64; 6]) -> [f64; 6] {
-        self.drop.derivative(x, 0.0)
+impl Phase<7, 2> for FootInAir<'_> {
+    fn derivative(&self, _t: f64, x: &[f64; 7]) -> [f64; 7] {
+        self.drop.derivative(x, 0.0, 0.0)
     }
-    fn guards(&self, _t: f64, x: &[f64; 6]) -> [f64; 1] {
-        [x[2] - self.y_e]
+    fn guards(&self, _t: f64, x: &[f64; 7]) -> [f64; 2] {
+        [x[2] - self.y_e, x[1]]
     }
-    fn guard_specs(&self) -> [GuardSpec; 1] {
-        [GuardSpec::terminal(Direction::Rising)]
+    fn guard_specs(&self) -> [GuardSpec; 2] {
+        [GuardSpec::terminal(Direction::Rising), GuardSpec::observe(Direction::Falling)]
     }
 }
 

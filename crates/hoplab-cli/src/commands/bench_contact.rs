@@ -1,0 +1,200 @@
+//! `hoplab bench --contact`: the stiff-contact benchmarks of paper 1's ground (k_g = 1e6 N/m
+//! against a 0.1 kg foot): the two-body drop of Figs. 5-6 and a 10 s vertical hopping run, timed
+//! in hoplab (DOP853 with located events) and, in the same run, with SciPy's stiff solvers
+//! (solve_ivp Radau and LSODA with event functions, bench/scipy_contact.py) on the same model.
+//! Errors are against hoplab at rtol 1e-12.
+
+use super::bench::BenchArgs;
+use anyhow::{Context, Result};
+use hoplab::analysis::two_body_drop::TwoBodyDrop;
+use hoplab::analysis::vertical_hopper::VerticalHopper;
+use hoplab::ground::contact::{Lambda, Viscoplastic};
+use hoplab::hybrid::Settings;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Instant;
+
+/// The paper's two-body system (Sect. 3) on k_g = 1e6 with eq. 20 (a = 0.5, beta = 1), B = 3.
+fn two_body() -> Result<TwoBodyDrop> {
+    let hc = Viscoplastic::hunt_crossley(1e6, 0.2, 1.5)?;
+    Ok(TwoBodyDrop {
+        upper: 4.0,
+        lower: 0.1,
+        k: 12_000.0,
+        length: 0.30,
+        damping: 3.0,
+        height: 0.01,
+        gravity: 9.81,
+        ground: Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc },
+    })
+}
+
+/// The benchmark hopper: 60 N over a 1 cm stroke per hop, 10 s.
+fn hopper() -> Result<VerticalHopper> {
+    Ok(VerticalHopper { body: two_body()?, thrust: 60.0, stroke: 0.01, duration: 10.0 })
+}
+
+#[derive(Debug, Serialize)]
+struct ContactRow {
+    case: &'static str,
+    solver: String,
+    rtol: f64,
+    atol: f64,
+    wall_s_per_run: f64,
+    /// Simulated seconds per wall second.
+    real_time_factor: f64,
+    /// hoplab's speed over this solver's (1 for hoplab itself).
+    hoplab_speedup: f64,
+    /// The case's key number (residual depth [m] or mean of the last five apex heights [m]) and
+    /// its error against hoplab at rtol 1e-12.
+    value: f64,
+    error: f64,
+    counts: String,
+}
+
+/// Best wall time per call of `f` over about `seconds`.
+fn time<T>(seconds: f64, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
+    let t0 = Instant::now();
+    let mut best = f64::INFINITY;
+    loop {
+        let tb = Instant::now();
+        let out = f()?;
+        best = best.min(tb.elapsed().as_secs_f64());
+        if t0.elapsed().as_secs_f64() >= seconds {
+            return Ok((best, out));
+        }
+    }
+}
+
+fn scipy_script() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../bench/scipy_contact.py")
+}
+
+fn scipy(args: &BenchArgs, case: &str, method: &str, rtol: f64, atol: f64) -> Result<serde_json::Value> {
+    let out = Command::new(&args.python)
+        .arg(scipy_script())
+        .args(["--case", case, "--method", method, "--rtol", &rtol.to_string(), "--atol", &atol.to_string()])
+        .args(["--seconds", &args.seconds.to_string()])
+        .output()
+        .with_context(|| format!("running {} {}", args.python, scipy_script().display()))?;
+    if !out.status.success() {
+        anyhow::bail!(
+            "the SciPy peer failed ({}): {}\ninstall it with: pip install -r bench/requirements.txt (or run with --no-scipy)",
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    serde_json::from_slice(&out.stdout).context("parsing the SciPy peer's JSON")
+}
+
+fn mean_last5(a: &[f64]) -> f64 {
+    let tail = &a[a.len().saturating_sub(5)..];
+    tail.iter().sum::<f64>() / tail.len().max(1) as f64
+}
+
+pub fn run(args: &BenchArgs) -> Result<()> {
+    let (rtol, atol) = (args.rtol, 1e-2 * args.rtol);
+    let settings = Settings::with_tolerance(rtol, atol);
+    let tight = Settings::with_tolerance(1e-12, 1e-14);
+    let (drop, hop) = (two_body()?, hopper()?);
+    let drop_ref = drop.run(&tight, 0.0)?.residual_depth;
+    let hop_ref = mean_last5(&hop.run(&tight, 0.0)?.apex_heights);
+    let mut rows = Vec::new();
+
+    let (wall, d) = time(args.seconds, || Ok(drop.run(&settings, 0.0)?))?;
+    let drop_wall = wall;
+    let stance = d.impact_duration;
+    rows.push(ContactRow {
+        case: "two-body drop (Figs. 5-6)",
+        solver: "hoplab DOP853".into(),
+        rtol,
+        atol,
+        wall_s_per_run: wall,
+        real_time_factor: stance / wall,
+        hoplab_speedup: 1.0,
+        value: d.residual_depth,
+        error: (d.residual_depth - drop_ref).abs(),
+        counts: format!("{} recompressions, {} rebounds", d.recompressions, d.rebounds),
+    });
+    let (wall, h) = time(args.seconds, || Ok(hop.run(&settings, 0.0)?))?;
+    let hop_wall = wall;
+    let apex = mean_last5(&h.apex_heights);
+    rows.push(ContactRow {
+        case: "vertical hopper, 10 s",
+        solver: "hoplab DOP853".into(),
+        rtol,
+        atol,
+        wall_s_per_run: wall,
+        real_time_factor: hop.duration / wall,
+        hoplab_speedup: 1.0,
+        value: apex,
+        error: (apex - hop_ref).abs(),
+        counts: format!("{} hops, {} recompressions, {} impacts", h.hops, h.recompressions, h.impacts),
+    });
+    if !args.no_scipy {
+        for method in ["Radau", "LSODA"] {
+            let p = scipy(args, "two-body", method, rtol, atol)?;
+            let f = |k: &str| p[k].as_f64().unwrap_or(f64::NAN);
+            let wall = f("wall_s_best");
+            rows.push(ContactRow {
+                case: "two-body drop (Figs. 5-6)",
+                solver: format!("SciPy {method}"),
+                rtol,
+                atol,
+                wall_s_per_run: wall,
+                real_time_factor: stance / wall,
+                hoplab_speedup: wall / drop_wall,
+                value: f("residual_depth"),
+                error: (f("residual_depth") - drop_ref).abs(),
+                counts: format!("{} recompressions, {} rebounds", p["recompressions"], p["rebounds"]),
+            });
+            let p = scipy(args, "hopper", method, rtol, atol)?;
+            let f = |k: &str| p[k].as_f64().unwrap_or(f64::NAN);
+            let wall = f("wall_s_best");
+            rows.push(ContactRow {
+                case: "vertical hopper, 10 s",
+                solver: format!("SciPy {method}"),
+                rtol,
+                atol,
+                wall_s_per_run: wall,
+                real_time_factor: hop.duration / wall,
+                hoplab_speedup: wall / hop_wall,
+                value: f("mean_last_apex_height"),
+                error: (f("mean_last_apex_height") - hop_ref).abs(),
+                counts: format!("{} hops, {} recompressions, {} impacts", p["hops"], p["recompressions"], p["impacts"]),
+            });
+        }
+    }
+    outln!("stiff contact: k_g = 1e6 N/m^1.5, 0.1 kg foot, 4 kg body; rtol = {rtol:e}, atol = {atol:e}");
+    outln!(
+        "{:<26} {:<14} {:>11} {:>10} {:>9} {:>12} {:>9}  counts",
+        "case",
+        "solver",
+        "wall s/run",
+        "real-time",
+        "hoplab x",
+        "value [m]",
+        "error"
+    );
+    for r in &rows {
+        outln!(
+            "{:<26} {:<14} {:>11.2e} {:>10.1} {:>9.0} {:>12.9} {:>9.1e}  {}",
+            r.case,
+            r.solver,
+            r.wall_s_per_run,
+            r.real_time_factor,
+            r.hoplab_speedup,
+            r.value,
+            r.error,
+            r.counts
+        );
+    }
+    outln!("(value: residual depth for the drop, mean of the last five apex heights for the hopper; error against hoplab at rtol 1e-12, atol 1e-14; wall: best run; real-time: simulated s per wall s, the drop's simulated time is its stance)");
+    if let Some(path) = &args.json {
+        let doc = serde_json::json!({ "contact": rows, "rtol": rtol, "atol": atol });
+        std::fs::write(path, serde_json::to_string_pretty(&doc)?)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
