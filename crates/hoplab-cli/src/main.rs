@@ -82,6 +82,9 @@ enum Cmd {
     /// A body dropped onto compliant ground (paper 1, Sect. 3, Fig. 4): viscoplastic impact with
     /// permanent deformation; SI units.
     Drop(commands::drop::DropArgs),
+    /// Run a scenario file (scenarios/*.toml; paper 1's drops and hoppers): summary JSON, CSV time
+    /// series and plots into --out.
+    Run(commands::run::RunArgs),
     /// Reproduce the papers' figures and tables into DIR/report.md (quick by default).
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Strides per second of every model, against SciPy's solve_ivp in the same run.
@@ -102,6 +105,7 @@ fn main() -> ExitCode {
         Cmd::Drop(a) => commands::drop::run(a),
         Cmd::Terrain(a) => commands::terrain::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
+        Cmd::Run(a) => commands::run::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

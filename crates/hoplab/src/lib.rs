@@ -21,4 +21,5 @@ pub mod hybrid;
 pub mod models;
 pub mod params;
 pub mod real;
+pub mod scenario;
 pub mod units;

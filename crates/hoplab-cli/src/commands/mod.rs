@@ -7,6 +7,7 @@ pub mod fixed_point;
 pub mod optimize_gait;
 pub mod reproduce;
 pub mod rough_sweep;
+pub mod run;
 pub mod stability_map;
 pub mod terrain;
 pub mod trajectory;

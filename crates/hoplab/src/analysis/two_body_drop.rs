@@ -37,6 +37,8 @@ pub struct TwoBodyOutcome {
     pub recompressions: u32,
     /// Times the foot left the ground before the stance ended.
     pub rebounds: u32,
+    /// [start, end] of each rebound: the foot in the air within the stance [s].
+    pub rebound_intervals: Vec<[f64; 2]>,
     pub residual_depth: f64,
     pub max_depth: f64,
     pub max_force: f64,
@@ -117,6 +119,7 @@ impl TwoBodyDrop {
         let (mut t, t_contact) = self.fall(&mut x);
         let mut inst = Instance::strike(gr, &spot);
         let (mut recompressions, mut rebounds) = (0u32, 0u32);
+        let mut rebound_intervals = Vec::new();
         let (mut max_depth, mut max_force) = (0.0f64, 0.0f64);
         let mut samples = Vec::new();
         let mut next_sample = t_contact;
@@ -145,10 +148,12 @@ impl TwoBodyDrop {
                     // A rebound: the foot flies until it strikes the same spot again.
                     rebounds += 1;
                     let air = FootInAir { drop: self, y_e: spot.y_e };
+                    let t_off = t;
                     match integrate::<Dop853<7>, _, _, 7, 2>(&air, t, x, MAX_TIME, settings, &mut NoObserver)? {
                         PhaseEnd::Event(e) => (t, x) = (e.t, e.x),
                         PhaseEnd::TimeLimit { .. } => return Err(DropError::NoSeparation(MAX_TIME)),
                     }
+                    rebound_intervals.push([t_off, t]);
                     inst = Instance::strike(gr, &spot);
                 }
             }
@@ -158,6 +163,7 @@ impl TwoBodyDrop {
         Ok(TwoBodyOutcome {
             recompressions,
             rebounds,
+            rebound_intervals,
             residual_depth: spot.y_e,
             max_depth,
             max_force,
