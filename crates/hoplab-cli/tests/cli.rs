@@ -439,3 +439,54 @@ fn ball_drop_json_has_the_named_fields_and_bad_grounds_are_refused() {
         assert!(err.contains(needle) && !err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+fn scenario(name: &str) -> String {
+    format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn run_writes_the_scenario_outputs_and_its_json_summary() {
+    let dir = tmp("run-fig7");
+    let out = hoplab(&["run", &scenario("paper1-fig7.toml"), "--out", dir.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let runs = j["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for key in
+        ["recompressions", "rebounds", "residual_depth", "max_depth", "max_force", "energy_lost", "impact_duration"]
+    {
+        assert!(runs[0][key].is_number(), "{key}");
+    }
+    assert_eq!(runs[0]["rebounds"], 0);
+    assert_eq!(runs[1]["rebounds"], 1);
+    assert_eq!(runs[1]["rebound_intervals"].as_array().unwrap().len(), 1);
+    assert_eq!(std::fs::read(dir.join("summary.json")).unwrap(), out.stdout[..out.stdout.len() - 1].to_vec());
+    for f in ["force-time.png", "force-time.svg"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let csvs =
+        std::fs::read_dir(&dir).unwrap().filter(|e| e.as_ref().unwrap().path().extension() == Some("csv".as_ref()));
+    assert_eq!(csvs.count(), 2);
+}
+
+#[test]
+fn malformed_scenarios_fail_with_the_field_named() {
+    let dir = tmp("run-bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = std::fs::read_to_string(scenario("paper1-fig5-6.toml")).unwrap();
+    for (text, expect) in [
+        ("kind = \"drops\"\ntitle = [1, 2", "TOML parse error"),
+        (good.replace("height = 0.01", "height = 0.01\nhieght = 2.0").as_str(), "unknown field `hieght`"),
+        (good.replace("upper = 4.0", "upper = -4.0").as_str(), "drop[0].upper = -4: must be greater than zero"),
+        (good.replace("kind = \"drops\"", "kind = \"walk\"").as_str(), "kind"),
+        (good.replace("recompressions = 5", "recompressionz = 5").as_str(), "drop[0].paper.recompressionz"),
+    ] {
+        let f = dir.join("bad.toml");
+        std::fs::write(&f, text).unwrap();
+        let out = hoplab(&["run", f.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(expect), "expected {expect:?} in: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}

@@ -3,10 +3,11 @@
 //! lambda_r = L fixed (Fig. 4). `--upper M --lower m --k K --length L --height H --kg K --a A
 //! --beta B [--leg-damping B]`: the falling two-body system of Figs. 5-6.
 
-use crate::plot::{self, Panel, Series};
+use super::run::{force_depth, DropRow};
+use crate::plot;
 use anyhow::{bail, Result};
 use clap::Args;
-use hoplab::analysis::drop::{BallDrop, DropOutcome};
+use hoplab::analysis::drop::BallDrop;
 use hoplab::ground::compliant::NormalContact;
 use hoplab::ground::contact::{Lambda, Viscoplastic};
 use hoplab::hybrid::Settings;
@@ -89,28 +90,6 @@ pub fn settings(rtol: f64) -> Result<Settings> {
     Ok(Settings::with_tolerance(rtol, 1e-2 * rtol))
 }
 
-/// The force-depth panel of Fig. 4 for several runs.
-pub fn force_depth_panel(title: &str, runs: &[(String, &DropOutcome)]) -> Panel {
-    let colours = [plot::BLUE, plot::ORANGE, plot::GREEN, plot::RED, plot::GRAY];
-    Panel {
-        title: title.into(),
-        x_label: "penetration depth [mm]".into(),
-        y_label: "ground force [N]".into(),
-        series: runs
-            .iter()
-            .enumerate()
-            .map(|(k, (label, o))| {
-                Series::line(
-                    label,
-                    colours[k % colours.len()],
-                    o.samples.iter().map(|s| (1e3 * s.depth, s.force)).collect(),
-                )
-            })
-            .collect(),
-        equal_aspect: false,
-    }
-}
-
 /// The ground of the flags: fixed lambda, or eq. 20 with --a and --beta; or Kelvin-Voigt.
 fn ground(args: &DropArgs, lambda: f64) -> Result<Viscoplastic> {
     let (k_g, c_a, n) = (args.kg, args.ca, args.n);
@@ -146,20 +125,9 @@ fn two_body(args: &DropArgs, upper: f64, lower: f64) -> Result<()> {
     let out = d.run(&settings(args.rtol)?, dt).map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir)?;
-        let panel = Panel {
-            title: format!(
-                "Two-body drop: {upper} kg on {lower} kg, k_g = {}: force against the foot's depth",
-                args.kg
-            ),
-            x_label: "penetration depth [mm]".into(),
-            y_label: "ground force [N]".into(),
-            series: vec![Series::line(
-                "ground force",
-                plot::BLUE,
-                out.samples.iter().map(|s| (1e3 * s.depth, s.force)).collect(),
-            )],
-            equal_aspect: false,
-        };
+        let title =
+            format!("Two-body drop: {upper} kg on {lower} kg, k_g = {}: force against the foot's depth", args.kg);
+        let panel = force_depth(&title, &[DropRow::two_body("ground force", out.clone(), Default::default())]);
         plot::save(dir, "two-body-drop", &[panel], 1, (900, 600))?;
     }
     if args.json {
@@ -198,9 +166,10 @@ pub fn run(args: &DropArgs) -> Result<()> {
             csv += &format!("{},{},{},{}\n", p.t, p.depth, p.velocity, p.force);
         }
         crate::sweep_store::write_atomic(&dir.join("drop.csv"), csv.as_bytes())?;
-        let panel = force_depth_panel(
-            &format!("{mass} kg from {} m on k_g = {}: force against depth", args.height, args.kg),
-            &[(format!("lambda = {}", args.lambda), &out)],
+        let title = format!("{mass} kg from {} m on k_g = {}: force against depth", args.height, args.kg);
+        let panel = force_depth(
+            &title,
+            &[DropRow::ball(&format!("lambda = {}", args.lambda), out.clone(), Default::default())],
         );
         plot::save(dir, "drop", &[panel], 1, (900, 600))?;
     }

@@ -82,6 +82,12 @@ pub fn registry() -> Vec<Entry> {
             run: paper1_fig5_6,
         },
         Entry {
+            id: "paper1-fig7",
+            item: "Paper 1, Fig. 7",
+            title: "Stance instances with recompressions and rebounds (two-body system, two cases)",
+            run: paper1_fig7,
+        },
+        Entry {
             id: "paper2-fig2",
             item: "Paper 2, Fig. 2",
             title: "Phases of locomotion: one SLIP stride, apex to apex",
@@ -683,31 +689,34 @@ fn correlation(pts: &[(f64, f64)]) -> f64 {
     cov / (vx * vy).sqrt()
 }
 
+/// A committed scenario file's drops, run (one definition for `hoplab run` and the report).
+fn scenario_drops(text: &str) -> Result<(hoplab::scenario::DropsScenario, Vec<crate::commands::run::DropRow>)> {
+    match hoplab::scenario::Scenario::parse(text)? {
+        hoplab::scenario::Scenario::Drops(s) => {
+            let rows = crate::commands::run::drops(&s)?;
+            Ok((s, rows))
+        }
+        _ => anyhow::bail!("not a drops scenario"),
+    }
+}
+
 fn paper1_fig4(ctx: &Ctx) -> Result<Outcome> {
-    use crate::commands::drop::{ball, force_depth_panel, settings, DropArgs};
-    use clap::Parser;
-    #[derive(Parser)]
-    struct Wrap {
-        #[command(flatten)]
-        d: DropArgs,
+    use crate::commands::run::{force_depth, DropRow};
+    let (s, rows) = scenario_drops(include_str!("../../../../scenarios/paper1-fig4.toml"))?;
+    let mut runs: Vec<(f64, &DropRow)> = Vec::new();
+    for (spec, row) in s.drop.iter().zip(&rows) {
+        let law = spec.ground.law()?.context("compliant ground")?;
+        runs.push((law.lambda_r(1), row));
     }
-    let args = Wrap::try_parse_from(["drop", "--ball", "1"])?.d;
-    let s = settings(1e-12)?;
-    let lambdas = [1.0, 1.25, 1.5, 2.0];
-    let mut runs = Vec::new();
-    for &l in &lambdas {
-        runs.push((l, ball(&args, 1.0, l)?.run(&s, 2e-5).map_err(|e| anyhow::anyhow!("{e}"))?));
-    }
-    let mut body = String::from("| lambda | max depth [mm] | permanent depth [mm] | energy lost [J] | max force [N] | rebound [m/s] | contact [ms] | energy balance |\n|---|---|---|---|---|---|---|---|\n");
+    let mut body = String::from("| lambda | max depth [mm] | permanent depth [mm] | energy lost [J] | max force [N] | contact [ms] | energy balance |\n|---|---|---|---|---|---|---|\n");
     for (l, o) in &runs {
         let _ = writeln!(
             body,
-            "| {l} | {:.4} | {:.4} | {:.4} | {:.2} | {:.4} | {:.3} | {:.1e} |",
+            "| {l} | {:.4} | {:.4} | {:.4} | {:.2} | {:.3} | {:.1e} |",
             1e3 * o.max_depth,
             1e3 * o.residual_depth,
             o.energy_lost,
             o.max_force,
-            o.rebound_velocity,
             1e3 * o.impact_duration,
             o.energy_balance_error
         );
@@ -723,26 +732,23 @@ fn paper1_fig4(ctx: &Ctx) -> Result<Outcome> {
             (o.residual_depth, "y_e_m"),
             (o.energy_lost, "energy_lost_J"),
             (o.max_force, "max_force_N"),
-            (o.rebound_velocity, "rebound_velocity_mps"),
+            (o.impact_duration, "contact_duration_s"),
         ] {
             let r = row[key].as_f64().context("value")?;
             worst = worst.max((ours - r).abs() / r.abs().max(1e-3));
         }
     }
-    let increasing =
-        |f: fn(&hoplab::analysis::drop::DropOutcome) -> f64| runs.windows(2).all(|w| f(&w[1].1) > f(&w[0].1));
+    let increasing = |f: fn(&DropRow) -> f64| runs.windows(2).all(|w| f(w[1].1) > f(w[0].1));
     let same_compression = runs.iter().all(|r| (r.1.max_depth - runs[0].1.max_depth).abs() < 1e-12);
-    let labelled: Vec<(String, &hoplab::analysis::drop::DropOutcome)> =
-        runs.iter().map(|(l, o)| (format!("lambda = {l}"), o)).collect();
     let files = plot::save(
         &ctx.dir,
         "paper1-fig4",
-        &[force_depth_panel("Impact curves for several lambda (paper 1, Fig. 4)", &labelled)],
+        &[force_depth("Impact curves for several lambda (paper 1, Fig. 4)", &rows)],
         1,
         (900, 600),
     )?;
     Ok(Outcome {
-        parameters: "1 kg, dropped from rest at 0.5 m, g = 9.81; k_g = 8e4 N/m^1.5, n = 1.5, b_g = 1.5 c_a k_g with c_a = 0.2; lambda_c = 1, lambda_r = lambda fixed; DOP853 at rtol 1e-12 with every switch event-located".into(),
+        parameters: "scenarios/paper1-fig4.toml: 1 kg, dropped from rest at 0.5 m, g = 9.81; k_g = 8e4 N/m^1.5, n = 1.5, b_g = 1.5 c_a k_g with c_a = 0.2; lambda_c = 1, lambda_r = lambda fixed; DOP853 at rtol 1e-12 with every switch event-located".into(),
         body,
         figures: names(&files),
         checks: vec![
@@ -756,19 +762,14 @@ fn paper1_fig4(ctx: &Ctx) -> Result<Outcome> {
 
 fn paper1_fig5_6(ctx: &Ctx) -> Result<Outcome> {
     use hoplab::analysis::two_body_drop::TwoBodyDrop;
-    use hoplab::ground::contact::{Lambda, Viscoplastic};
-    let hc = Viscoplastic::hunt_crossley(1e6, 0.2, 1.5)?;
-    let ground = Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc };
-    let drop = |b: f64| TwoBodyDrop {
-        upper: 4.0,
-        lower: 0.1,
-        k: 12_000.0,
-        length: 0.30,
-        damping: b,
-        height: 0.01,
-        gravity: 9.81,
-        ground,
+    let text = include_str!("../../../../scenarios/paper1-fig5-6.toml");
+    let hoplab::scenario::Scenario::Drops(s) = hoplab::scenario::Scenario::parse(text)? else {
+        anyhow::bail!("paper1-fig5-6.toml is not a drops scenario")
     };
+    let hoplab::scenario::Drop::TwoBody(base) = s.drop[0].build(0)? else {
+        anyhow::bail!("paper1-fig5-6.toml: expected a two-body drop")
+    };
+    let drop = |b: f64| TwoBodyDrop { damping: b, ..base };
     let (loose, tight) = (Settings::with_tolerance(1e-10, 1e-12), Settings::with_tolerance(1e-12, 1e-14));
     let mut body = String::from("| leg damping B [N s/m] | recompressions | rebounds | remaining compression [mm] | max depth [mm] | max force [N] | ground / damper loss [mJ] | energy balance | same at rtol x 1/100 |\n|---|---|---|---|---|---|---|---|---|\n");
     let mut worst_balance: f64 = 0.0;
@@ -812,13 +813,45 @@ fn paper1_fig5_6(ctx: &Ctx) -> Result<Outcome> {
     };
     let files = plot::save(&ctx.dir, "paper1-fig6", &[panel], 1, (900, 600))?;
     Ok(Outcome {
-        parameters: "upper 4 kg, lower 0.1 kg, leg spring 12,000 N/m of rest length 0.30 m, dropped from rest with the foot 1 cm above the ground; k_g = 1e6 N/m^1.5, n = 1.5, c_a = 0.2, eq. 20 with a = 0.5, beta = 1; DOP853 at rtol 1e-10 (and 1e-12 for the check)".into(),
+        parameters: "scenarios/paper1-fig5-6.toml: upper 4 kg, lower 0.1 kg, leg spring 12,000 N/m of rest length 0.30 m, dropped from rest with the foot 1 cm above the ground; k_g = 1e6 N/m^1.5, n = 1.5, c_a = 0.2, eq. 20 with a = 0.5, beta = 1; DOP853 at rtol 1e-10 (and 1e-12 for the check)".into(),
         body,
         figures: names(&files),
         checks: vec![
             check("Recompressions at B = 3 N s/m", format!("{}", o.recompressions), "5 recompressions (Fig. 6)", o.recompressions == 5),
             check("Work-energy balance of every drop", format!("worst {worst_balance:.1e}"), "closes to 1e-6 (issue)", worst_balance < 1e-6),
             check("Counts and depth unchanged with the tolerance tightened 100 times", if stable_tol { "unchanged".into() } else { "changed".into() }, "insensitive to the integrator", stable_tol),
+        ],
+    })
+}
+
+fn paper1_fig7(ctx: &Ctx) -> Result<Outcome> {
+    let (_, rows) = scenario_drops(include_str!("../../../../scenarios/paper1-fig7.toml"))?;
+    let files = plot::save(&ctx.dir, "paper1-fig7", &crate::commands::run::force_time(&rows), 1, (900, 800))?;
+    let mut body = String::from("| case | recompressions | rebounds | rebound intervals [ms from first contact] | stance [ms] |\n|---|---|---|---|---|\n");
+    for r in &rows {
+        let t0 = r.samples.first().map(|x| x.t).unwrap_or(0.0);
+        let iv: Vec<String> =
+            r.rebound_intervals.iter().map(|[a, b]| format!("{:.2}-{:.2}", 1e3 * (a - t0), 1e3 * (b - t0))).collect();
+        let _ = writeln!(
+            body,
+            "| {} | {} | {} | {} | {:.2} |",
+            r.label,
+            r.recompressions,
+            r.rebounds,
+            if iv.is_empty() { "none".into() } else { iv.join(", ") },
+            1e3 * r.impact_duration
+        );
+    }
+    let (a, b) = (&rows[0], &rows[1]);
+    // The rebound ends long before the stance: the lower body lands again and the stance goes on.
+    let later = b.rebound_intervals.first().map(|iv| iv[1] - b.samples[0].t < 0.5 * b.impact_duration).unwrap_or(false);
+    Ok(Outcome {
+        parameters: "scenarios/paper1-fig7.toml: the Fig. 6 two-body system (k = 12,000 N/m, 1 cm), and a softer leg (3,000 N/m) dropped from 5 cm, both on k_g = 1e6 N/m^1.5 with eq. 20 (a = 0.5, beta = 1), B = 3 N s/m; the paper does not give its two cases' parameters".into(),
+        body,
+        figures: names(&files),
+        checks: vec![
+            check("Case 1: successive recompressions without liftoff", format!("{} recompressions, {} rebounds", a.recompressions, a.rebounds), "the lower body undergoes a number of successive recompressions, without liftoff", a.recompressions > 0 && a.rebounds == 0),
+            check("Case 2: the lower body lifts off, the stance ends much later", format!("{} rebound(s), stance {:.1} ms", b.rebounds, 1e3 * b.impact_duration), "a liftoff of the lower body occurs, without liftoff of the system CoM, which occurs much later", b.rebounds > 0 && later),
         ],
     })
 }

@@ -5,7 +5,8 @@ use crate::output::write_csv;
 use crate::plot::{self, Panel, Series};
 use anyhow::{Context, Result};
 use clap::Args;
-use hoplab::analysis::drop::ImpactSample;
+use hoplab::analysis::drop::{DropError, DropOutcome, ImpactSample};
+use hoplab::analysis::two_body_drop::TwoBodyOutcome;
 use hoplab::scenario::{Drop, DropsScenario, HopperScenario, Plot, Scenario};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -61,54 +62,57 @@ struct Summary<'a, T> {
     runs: &'a [T],
 }
 
+impl DropRow {
+    pub fn ball(label: &str, o: DropOutcome, paper: BTreeMap<String, f64>) -> Self {
+        Self {
+            label: label.into(),
+            body: "ball",
+            recompressions: o.recompressions,
+            rebounds: 0,
+            rebound_intervals: Vec::new(),
+            residual_depth: o.residual_depth,
+            max_depth: o.max_depth,
+            max_force: o.max_force,
+            energy_lost: o.energy_lost,
+            damper_loss: 0.0,
+            energy_balance_error: o.energy_balance_error,
+            impact_duration: o.impact_duration,
+            paper,
+            samples: o.samples,
+        }
+    }
+    pub fn two_body(label: &str, o: TwoBodyOutcome, paper: BTreeMap<String, f64>) -> Self {
+        Self {
+            label: label.into(),
+            body: "two-body",
+            recompressions: o.recompressions,
+            rebounds: o.rebounds,
+            rebound_intervals: o.rebound_intervals,
+            residual_depth: o.residual_depth,
+            max_depth: o.max_depth,
+            max_force: o.max_force,
+            energy_lost: o.energy_lost,
+            damper_loss: o.damper_loss,
+            energy_balance_error: o.energy_balance_error,
+            impact_duration: o.impact_duration,
+            paper,
+            samples: o.samples,
+        }
+    }
+}
+
 /// Runs every drop of a scenario.
 pub fn drops(s: &DropsScenario) -> Result<Vec<DropRow>> {
     let settings = s.solver.settings();
     let dt = s.solver.sample_dt;
     let mut rows = Vec::new();
     for (i, spec) in s.drop.iter().enumerate() {
-        let fail = |e: hoplab::analysis::drop::DropError| anyhow::anyhow!("drop[{i}] ({}): {e}", spec.label);
-        let row = match spec.build(i)? {
-            Drop::Ball(d) => {
-                let o = d.run(&settings, dt).map_err(fail)?;
-                DropRow {
-                    label: spec.label.clone(),
-                    body: "ball",
-                    recompressions: o.recompressions,
-                    rebounds: 0,
-                    rebound_intervals: Vec::new(),
-                    residual_depth: o.residual_depth,
-                    max_depth: o.max_depth,
-                    max_force: o.max_force,
-                    energy_lost: o.energy_lost,
-                    damper_loss: 0.0,
-                    energy_balance_error: o.energy_balance_error,
-                    impact_duration: o.impact_duration,
-                    paper: spec.paper.clone(),
-                    samples: o.samples,
-                }
-            }
-            Drop::TwoBody(d) => {
-                let o = d.run(&settings, dt).map_err(fail)?;
-                DropRow {
-                    label: spec.label.clone(),
-                    body: "two-body",
-                    recompressions: o.recompressions,
-                    rebounds: o.rebounds,
-                    rebound_intervals: o.rebound_intervals,
-                    residual_depth: o.residual_depth,
-                    max_depth: o.max_depth,
-                    max_force: o.max_force,
-                    energy_lost: o.energy_lost,
-                    damper_loss: o.damper_loss,
-                    energy_balance_error: o.energy_balance_error,
-                    impact_duration: o.impact_duration,
-                    paper: spec.paper.clone(),
-                    samples: o.samples,
-                }
-            }
-        };
-        rows.push(row);
+        let fail = |e: DropError| anyhow::anyhow!("drop[{i}] ({}): {e}", spec.label);
+        let paper = spec.paper.clone();
+        rows.push(match spec.build(i)? {
+            Drop::Ball(d) => DropRow::ball(&spec.label, d.run(&settings, dt).map_err(fail)?, paper),
+            Drop::TwoBody(d) => DropRow::two_body(&spec.label, d.run(&settings, dt).map_err(fail)?, paper),
+        });
     }
     Ok(rows)
 }
@@ -283,7 +287,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     )],
                     equal_aspect: false,
                 };
-                plot::save(&args.out, &format!("{}", slug(i, &row.label)), &[panel, apex], 1, (900, 800))?;
+                plot::save(&args.out, &slug(i, &row.label), &[panel, apex], 1, (900, 800))?;
                 if !args.json {
                     let o = &row.outcome;
                     outln!(
