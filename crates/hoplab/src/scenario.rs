@@ -30,6 +30,10 @@ pub struct DropsScenario {
     /// Plots to write: "force-depth" (Figs. 4, 6) and/or "force-time" (Fig. 7).
     #[serde(default = "default_plots")]
     pub plots: Vec<Plot>,
+    /// Ground memory: with a footprint radius [m], the drops strike one shared ground in file
+    /// order, and a drop within `footprint` of a struck spot continues that spot's history
+    /// (permanent depth, impact count). Without it every drop strikes fresh ground.
+    pub footprint: Option<f64>,
     pub drop: Vec<DropSpec>,
 }
 
@@ -122,6 +126,9 @@ pub struct TwoBodySpec {
 #[serde(deny_unknown_fields)]
 pub struct DropSpec {
     pub label: String,
+    /// Where along the ground the body lands [m] (with a `footprint`: ground memory).
+    #[serde(default)]
+    pub x: f64,
     /// Release height of the (lowest) body above the ground, from rest [m].
     pub height: f64,
     #[serde(default = "default_gravity")]
@@ -278,6 +285,9 @@ impl Scenario {
                 for (i, x) in d.drop.iter().enumerate() {
                     x.build(i)?;
                 }
+                if let Some(f) = d.footprint {
+                    crate::params::non_negative("footprint", f).map_err(|e| at("scenario", e))?;
+                }
                 &d.solver
             }
             Scenario::Hopper(h) => {
@@ -317,6 +327,7 @@ mod tests {
             include_str!("../../../scenarios/paper1-fig5-6.toml"),
             include_str!("../../../scenarios/paper1-fig7.toml"),
             include_str!("../../../scenarios/hopper-10s.toml"),
+            include_str!("../../../scenarios/ground-memory.toml"),
         ] {
             Scenario::parse(text).unwrap();
         }

@@ -693,7 +693,7 @@ fn correlation(pts: &[(f64, f64)]) -> f64 {
 fn scenario_drops(text: &str) -> Result<(hoplab::scenario::DropsScenario, Vec<crate::commands::run::DropRow>)> {
     match hoplab::scenario::Scenario::parse(text)? {
         hoplab::scenario::Scenario::Drops(s) => {
-            let rows = crate::commands::run::drops(&s)?;
+            let (rows, _) = crate::commands::run::drops(&s)?;
             Ok((s, rows))
         }
         _ => anyhow::bail!("not a drops scenario"),

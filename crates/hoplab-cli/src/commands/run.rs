@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use hoplab::analysis::drop::{DropError, DropOutcome, ImpactSample};
 use hoplab::analysis::two_body_drop::TwoBodyOutcome;
+use hoplab::ground::contact::{GroundMemory, Spot};
 use hoplab::scenario::{Drop, DropsScenario, HopperScenario, Plot, Scenario};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -40,6 +41,8 @@ pub struct DropRow {
     pub damper_loss: f64,
     pub energy_balance_error: f64,
     pub impact_duration: f64,
+    /// Impact instances the spot has had after this drop.
+    pub impacts: u32,
     /// The paper's numbers, by field.
     pub paper: BTreeMap<String, f64>,
     #[serde(skip)]
@@ -60,6 +63,9 @@ struct Summary<'a, T> {
     kind: &'a str,
     scenario: String,
     runs: &'a [T],
+    /// The ground memory after the run (drops with a footprint): every struck spot.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ground_memory: Option<&'a GroundMemory>,
 }
 
 impl DropRow {
@@ -77,6 +83,7 @@ impl DropRow {
             damper_loss: 0.0,
             energy_balance_error: o.energy_balance_error,
             impact_duration: o.impact_duration,
+            impacts: o.spot.impacts,
             paper,
             samples: o.samples,
         }
@@ -95,26 +102,34 @@ impl DropRow {
             damper_loss: o.damper_loss,
             energy_balance_error: o.energy_balance_error,
             impact_duration: o.impact_duration,
+            impacts: o.spot.impacts,
             paper,
             samples: o.samples,
         }
     }
 }
 
-/// Runs every drop of a scenario.
-pub fn drops(s: &DropsScenario) -> Result<Vec<DropRow>> {
+/// Runs every drop of a scenario, in order; with a footprint they share one ground memory,
+/// returned after the run.
+pub fn drops(s: &DropsScenario) -> Result<(Vec<DropRow>, Option<GroundMemory>)> {
     let settings = s.solver.settings();
     let dt = s.solver.sample_dt;
+    let mut memory = s.footprint.map(GroundMemory::new).transpose()?;
     let mut rows = Vec::new();
     for (i, spec) in s.drop.iter().enumerate() {
         let fail = |e: DropError| anyhow::anyhow!("drop[{i}] ({}): {e}", spec.label);
         let paper = spec.paper.clone();
-        rows.push(match spec.build(i)? {
-            Drop::Ball(d) => DropRow::ball(&spec.label, d.run(&settings, dt).map_err(fail)?, paper),
-            Drop::TwoBody(d) => DropRow::two_body(&spec.label, d.run(&settings, dt).map_err(fail)?, paper),
-        });
+        let spot = memory.as_ref().map(|m| m.spot_at(spec.x)).unwrap_or_default();
+        let row = match spec.build(i)? {
+            Drop::Ball(d) => DropRow::ball(&spec.label, d.run_on(spot, &settings, dt).map_err(fail)?, paper),
+            Drop::TwoBody(d) => DropRow::two_body(&spec.label, d.run_on(spot, &settings, dt).map_err(fail)?, paper),
+        };
+        if let Some(m) = memory.as_mut() {
+            m.record(spec.x, Spot { y_e: row.residual_depth, impacts: row.impacts });
+        }
+        rows.push(row);
     }
-    Ok(rows)
+    Ok((rows, memory))
 }
 
 fn slug(i: usize, label: &str) -> String {
@@ -181,8 +196,24 @@ pub fn force_time(rows: &[DropRow]) -> Vec<Panel> {
         .collect()
 }
 
-fn write_drops(s: &DropsScenario, rows: &[DropRow], dir: &Path) -> Result<Vec<PathBuf>> {
+fn write_drops(s: &DropsScenario, rows: &[DropRow], memory: Option<&GroundMemory>, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
+    if let Some(m) = memory {
+        // The crater profile: permanent depth of every struck spot, drawn as pits of the footprint's width.
+        let mut pts = Vec::new();
+        for (x, y) in m.profile() {
+            let w = m.footprint.max(1e-4);
+            pts.extend([(x - w, 0.0), (x - w, -1e3 * y), (x + w, -1e3 * y), (x + w, 0.0)]);
+        }
+        let panel = Panel {
+            title: format!("{}: crater profile after the run", s.title),
+            x_label: "x along the ground [m]".into(),
+            y_label: "surface [mm] (permanent depth below 0)".into(),
+            series: vec![Series::line("ground surface", plot::GRAY, pts)],
+            equal_aspect: false,
+        };
+        files.extend(plot::save(dir, "crater-profile", &[panel], 1, (900, 400))?);
+    }
     for (i, r) in rows.iter().enumerate() {
         let path = dir.join(format!("{}.csv", slug(i, &r.label)));
         write_csv(&path, &r.samples)?;
@@ -250,14 +281,20 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let name = args.file.display().to_string();
     let summary = match &scenario {
         Scenario::Drops(s) => {
-            let rows = drops(s)?;
-            let files = write_drops(s, &rows, &args.out)?;
+            let (rows, memory) = drops(s)?;
+            let files = write_drops(s, &rows, memory.as_ref(), &args.out)?;
             if !args.json {
                 outln!("{}", s.title);
                 print_drops(&rows);
                 outln!("wrote {} files into {}", files.len() + 1, args.out.display());
             }
-            serde_json::to_string_pretty(&Summary { title: &s.title, kind: "drops", scenario: name, runs: &rows })?
+            serde_json::to_string_pretty(&Summary {
+                title: &s.title,
+                kind: "drops",
+                scenario: name,
+                runs: &rows,
+                ground_memory: memory.as_ref(),
+            })?
         }
         Scenario::Hopper(s) => {
             let runs = hoppers(s)?;
@@ -297,7 +334,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 }
                 rows.push(row);
             }
-            serde_json::to_string_pretty(&Summary { title: &s.title, kind: "hopper", scenario: name, runs: &rows })?
+            serde_json::to_string_pretty(&Summary {
+                title: &s.title,
+                kind: "hopper",
+                scenario: name,
+                runs: &rows,
+                ground_memory: None,
+            })?
         }
     };
     crate::sweep_store::write_atomic(&args.out.join("summary.json"), summary.as_bytes())?;

@@ -145,8 +145,14 @@ impl BallDrop {
     /// The drop onto a fresh spot: free fall from `height`, then the impact, sampled every `dt`
     /// seconds from touchdown (0: no samples).
     pub fn run(&self, settings: &Settings, dt: f64) -> Result<DropOutcome, DropError> {
+        self.run_on(Spot::default(), settings, dt)
+    }
+
+    /// The drop onto a struck spot: the body falls `height` plus the spot's permanent depth and
+    /// continues its history (instance impacts + 1, eq. 19).
+    pub fn run_on(&self, spot: Spot, settings: &Settings, dt: f64) -> Result<DropOutcome, DropError> {
         self.validate()?;
-        let v0 = (2.0 * self.gravity * self.height).sqrt();
+        let v0 = (2.0 * self.gravity * (self.height + spot.y_e)).sqrt();
         if v0 == 0.0 {
             return Err(ParamError::new(
                 "height",
@@ -155,16 +161,22 @@ impl BallDrop {
             )
             .into());
         }
-        self.impact(v0, settings, dt)
+        self.impact_on(spot, v0, settings, dt)
     }
 
     /// The impact on a fresh spot at downward speed `v0` [m/s].
     pub fn impact(&self, v0: f64, settings: &Settings, dt: f64) -> Result<DropOutcome, DropError> {
+        self.impact_on(Spot::default(), v0, settings, dt)
+    }
+
+    /// The impact on `spot` at downward speed `v0` [m/s], from its free level.
+    pub fn impact_on(&self, spot: Spot, v0: f64, settings: &Settings, dt: f64) -> Result<DropOutcome, DropError> {
         self.validate()?;
         positive("impact velocity", v0)?;
         let g = self.gravity;
         let gr = &self.ground;
-        let mut inst = Instance::strike(gr, &Spot::default());
+        let mut inst = Instance::strike(gr, &spot);
+        let p0 = inst.y_ref;
         let (mut t, mut x) = (0.0, [inst.y_ref, v0, 0.0]);
         let (mut max_depth, mut max_force, mut recompressions) = (0.0f64, 0.0f64, 0u32);
         let mut samples = Vec::new();
@@ -193,8 +205,8 @@ impl BallDrop {
         let spot = inst.spot();
         let (m, w) = (self.mass, x[2]);
         let rebound = -x[1];
-        // Work-energy balance over the impact: from (p = 0, v0) to (p, -rebound).
-        let balance = 0.5 * m * v0 * v0 + m * g * x[0] - 0.5 * m * rebound * rebound;
+        // Work-energy balance over the impact: from (p0, v0) to (p, -rebound).
+        let balance = 0.5 * m * v0 * v0 + m * g * (x[0] - p0) - 0.5 * m * rebound * rebound;
         Ok(DropOutcome {
             impact_velocity: v0,
             rebound_velocity: rebound,
@@ -314,5 +326,29 @@ mod tests {
             out.rebound_velocity,
             -v(t_end)
         );
+    }
+
+    /// A second drop on a struck spot continues its history: instance 2 compresses from the
+    /// crater's free level with lambda_c = lambda_r(1) (eq. 19), so it deepens the crater less
+    /// than the first, and its energy balance (from the crater's level) still closes.
+    #[test]
+    fn repeated_drops_on_a_spot_deepen_its_crater_less_each_time() {
+        let hc = Viscoplastic::hunt_crossley(8e4, 0.2, 1.5).unwrap();
+        let d = BallDrop {
+            mass: 1.0,
+            height: 0.2,
+            gravity: 9.81,
+            ground: Viscoplastic { lambda: Lambda::Growth { a: 1.0, beta: 1.0 }, ..hc },
+        };
+        let s = Settings::with_tolerance(1e-12, 1e-14);
+        let first = d.run(&s, 0.0).unwrap();
+        let second = d.run_on(first.spot, &s, 0.0).unwrap();
+        let third = d.run_on(second.spot, &s, 0.0).unwrap();
+        assert_eq!((first.spot.impacts, second.spot.impacts, third.spot.impacts), (1, 2, 3));
+        let d1 = first.residual_depth;
+        let (d2, d3) = (second.residual_depth - d1, third.residual_depth - second.residual_depth);
+        assert!(d1 > d2 && d2 > d3 && d3 > 0.0, "crater increments {d1} {d2} {d3}");
+        assert!(second.energy_balance_error < 1e-9 && third.energy_balance_error < 1e-9);
+        assert!(second.impact_velocity > first.impact_velocity, "it falls into the crater");
     }
 }

@@ -100,23 +100,28 @@ impl TwoBodyDrop {
         [self.height + self.length, 0.0, -self.height, 0.0, 0.0, 0.0, 0.0]
     }
 
-    /// The free fall from release to the first contact, in closed form (the spring stays at
-    /// rest); returns the contact time twice (now, and the stance start).
-    pub(crate) fn fall(&self, x: &mut [f64; 7]) -> (f64, f64) {
-        let t_fall = (2.0 * self.height / self.gravity).sqrt();
+    /// The free fall from release to the first contact with a spot of free level `y_e`, in
+    /// closed form (the spring stays at rest); returns the contact time twice (now, and the
+    /// stance start).
+    pub(crate) fn fall(&self, x: &mut [f64; 7], y_e: f64) -> (f64, f64) {
+        let t_fall = (2.0 * (self.height + y_e) / self.gravity).sqrt();
         let v = self.gravity * t_fall;
-        (x[0], x[1], x[2], x[3]) = (self.length, -v, 0.0, v);
+        (x[0], x[1], x[2], x[3]) = (self.length - y_e, -v, y_e, v);
         (t_fall, t_fall)
     }
 
     /// The drop, its stance sampled every `dt` seconds from the first contact (0: no samples).
     pub fn run(&self, settings: &Settings, dt: f64) -> Result<TwoBodyOutcome, DropError> {
+        self.run_on(Spot::default(), settings, dt)
+    }
+
+    /// The drop onto a struck spot, continuing its history (eq. 19).
+    pub fn run_on(&self, mut spot: Spot, settings: &Settings, dt: f64) -> Result<TwoBodyOutcome, DropError> {
         self.validate()?;
         let gr = &self.ground;
-        let mut spot = Spot::default();
         let mut x = self.release();
         let e0 = self.energy(&x);
-        let (mut t, t_contact) = self.fall(&mut x);
+        let (mut t, t_contact) = self.fall(&mut x, spot.y_e);
         let mut inst = Instance::strike(gr, &spot);
         let (mut recompressions, mut rebounds) = (0u32, 0u32);
         let mut rebound_intervals = Vec::new();

@@ -86,7 +86,7 @@ impl VerticalHopper {
         let mut memory = GroundMemory::new(0.0)?;
         let mut x = b.release();
         let e0 = b.energy(&x);
-        let (mut t, _) = b.fall(&mut x);
+        let (mut t, _) = b.fall(&mut x, 0.0);
         let mut out = HopperOutcome {
             hops: 0,
             apex_heights: Vec::new(),
