@@ -490,3 +490,23 @@ fn malformed_scenarios_fail_with_the_field_named() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+#[test]
+fn slide_scenario_reports_its_switches_and_refuses_mu_c_above_mu_s() {
+    let dir = tmp("run-slide");
+    let out = hoplab(&["run", &scenario("friction-block.toml"), "--out", dir.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let runs = j["runs"].as_array().unwrap();
+    // The closed form: stick until asin(mu_s m g / A) / w.
+    let t1 = (0.6f64 * 2.0 * 9.81 / 14.0).asin() / 2.0;
+    assert_eq!(runs[1]["state"], "slip+");
+    assert!((runs[1]["t"].as_f64().unwrap() - t1).abs() < 1e-9);
+    let text = std::fs::read_to_string(scenario("friction-block.toml")).unwrap().replace("mu_c = 0.5", "mu_c = 0.7");
+    let f = dir.join("bad.toml");
+    std::fs::write(&f, text).unwrap();
+    let out = hoplab(&["run", f.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(err.contains("mu_c = 0.7") && err.contains("static"), "{err}");
+}

@@ -3,9 +3,11 @@
 //! and column, and out-of-range values name the field (`drop[2].ground.k_g = -1: ...`).
 
 use crate::analysis::drop::BallDrop;
+use crate::analysis::sliding_block::SlidingBlock;
 use crate::analysis::two_body_drop::TwoBodyDrop;
 use crate::analysis::vertical_hopper::VerticalHopper;
 use crate::ground::compliant::NormalContact;
+use crate::ground::friction::Friction;
 use crate::hybrid::Settings;
 use crate::params::{positive, ParamError};
 use std::collections::BTreeMap;
@@ -15,6 +17,55 @@ use std::collections::BTreeMap;
 pub enum Scenario {
     Drops(DropsScenario),
     Hopper(HopperScenario),
+    Slide(SlideScenario),
+}
+
+/// `kind = "slide"`: a block on a plane with static-plus-Coulomb friction (eq. 23), its stick and
+/// slip phases located as events.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlideScenario {
+    pub kind: String,
+    pub title: String,
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub solver: Solver,
+    /// [kg]
+    pub mass: f64,
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+    /// Plane inclination [rad].
+    #[serde(default)]
+    pub incline: f64,
+    pub friction: Friction,
+    /// Push along the plane: amplitude [N] * sin(omega [rad/s] t).
+    #[serde(default)]
+    pub push_amplitude: f64,
+    #[serde(default)]
+    pub push_omega: f64,
+    /// Initial velocity up the plane [m/s].
+    #[serde(default)]
+    pub v0: f64,
+    /// Simulated time [s].
+    pub duration: f64,
+}
+
+impl SlideScenario {
+    pub fn block(&self) -> Result<SlidingBlock, ScenarioError> {
+        let b = SlidingBlock {
+            mass: self.mass,
+            gravity: self.gravity,
+            incline: self.incline,
+            friction: self.friction,
+            push_amplitude: self.push_amplitude,
+            push_omega: self.push_omega,
+            v0: self.v0,
+        };
+        b.validate().map_err(|e| at("slide", e))?;
+        positive("duration", self.duration).map_err(|e| at("slide", e))?;
+        Ok(b)
+    }
 }
 
 /// `kind = "drops"`: bodies dropped on compliant ground (paper 1, Figs. 4-7).
@@ -51,7 +102,7 @@ pub struct HopperScenario {
 }
 
 /// The scenario kinds.
-pub const KINDS: [&str; 2] = ["drops", "hopper"];
+pub const KINDS: [&str; 3] = ["drops", "hopper", "slide"];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -262,6 +313,7 @@ impl Scenario {
         let s = match kind.kind.as_deref() {
             Some("drops") => Scenario::Drops(toml::from_str(text)?),
             Some("hopper") => Scenario::Hopper(toml::from_str(text)?),
+            Some("slide") => Scenario::Slide(toml::from_str(text)?),
             other => {
                 return Err(ScenarioError::Structure {
                     at: "kind".into(),
@@ -302,6 +354,10 @@ impl Scenario {
                 }
                 &h.solver
             }
+            Scenario::Slide(b) => {
+                b.block()?;
+                &b.solver
+            }
         };
         solver.validate().map_err(|e| at("solver", e))
     }
@@ -310,6 +366,7 @@ impl Scenario {
         match self {
             Scenario::Drops(d) => &d.title,
             Scenario::Hopper(h) => &h.title,
+            Scenario::Slide(b) => &b.title,
         }
     }
 }
@@ -328,6 +385,7 @@ mod tests {
             include_str!("../../../scenarios/paper1-fig7.toml"),
             include_str!("../../../scenarios/hopper-10s.toml"),
             include_str!("../../../scenarios/ground-memory.toml"),
+            include_str!("../../../scenarios/friction-block.toml"),
         ] {
             Scenario::parse(text).unwrap();
         }
@@ -351,5 +409,12 @@ mod tests {
         assert!(e.contains("exactly one of"), "{e}");
         let e = err(&FIG4.replace("[solver]\nrtol = 1e-12", "[solver]\nrtol = 0.5"));
         assert!(e.contains("solver.rtol = 0.5"), "{e}");
+    }
+
+    #[test]
+    fn friction_coefficients_are_checked() {
+        let text = include_str!("../../../scenarios/friction-block.toml");
+        let e = Scenario::parse(&text.replace("mu_c = 0.5", "mu_c = 0.8")).unwrap_err().to_string();
+        assert!(e.contains("slide.mu_c = 0.8") && e.contains("must not exceed the static one"), "{e}");
     }
 }

@@ -8,6 +8,7 @@ use clap::Args;
 use hoplab::analysis::drop::{DropError, DropOutcome, ImpactSample};
 use hoplab::analysis::two_body_drop::TwoBodyOutcome;
 use hoplab::ground::contact::{GroundMemory, Spot};
+use hoplab::ground::friction::Tangential;
 use hoplab::scenario::{Drop, DropsScenario, HopperScenario, Plot, Scenario};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -55,6 +56,13 @@ pub struct HopperRow {
     #[serde(flatten)]
     pub outcome: hoplab::analysis::vertical_hopper::HopperOutcome,
     pub duration: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct SwitchRow {
+    t: f64,
+    x: f64,
+    state: &'static str,
 }
 
 #[derive(Debug, Serialize)]
@@ -294,6 +302,64 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 scenario: name,
                 runs: &rows,
                 ground_memory: memory.as_ref(),
+            })?
+        }
+        Scenario::Slide(s) => {
+            let block = s.block()?;
+            let switches = block.run(s.duration, &s.solver.settings()).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let rows: Vec<SwitchRow> = switches
+                .iter()
+                .map(|w| SwitchRow {
+                    t: w.t,
+                    x: w.x,
+                    state: match w.state {
+                        Tangential::Stick => "stick",
+                        Tangential::Slip(d) if d > 0 => "slip+",
+                        Tangential::Slip(_) => "slip-",
+                    },
+                })
+                .collect();
+            write_csv(&args.out.join("switches.csv"), &rows)?;
+            let drive = |t: f64| s.push_amplitude * (s.push_omega * t).sin() - s.mass * s.gravity * s.incline.sin();
+            let n = 600;
+            let push: Vec<(f64, f64)> = (0..=n)
+                .map(|k| {
+                    let t = s.duration * k as f64 / n as f64;
+                    (t, drive(t))
+                })
+                .collect();
+            let cone = s.friction.mu_s * s.mass * s.gravity * s.incline.cos();
+            let mut marks = Series::line(
+                "switch (stick/slip)",
+                plot::RED,
+                rows.iter().skip(1).map(|r| (r.t, drive(r.t))).collect(),
+            );
+            marks.style = plot::Style::Points;
+            let panel = Panel {
+                title: format!("{}: driving force and the static cone", s.title),
+                x_label: "time [s]".into(),
+                y_label: "tangential force [N]".into(),
+                series: vec![
+                    Series::line("push - m g sin(incline)", plot::BLUE, push),
+                    Series::line("+mu_s N", plot::GRAY, vec![(0.0, cone), (s.duration, cone)]),
+                    Series::line("-mu_s N", plot::GRAY, vec![(0.0, -cone), (s.duration, -cone)]),
+                    marks,
+                ],
+                equal_aspect: false,
+            };
+            plot::save(&args.out, "friction", &[panel], 1, (900, 500))?;
+            if !args.json {
+                outln!("{}", s.title);
+                for r in &rows {
+                    outln!("t = {:>12.9} s  x = {:>10.6} m  -> {}", r.t, r.x, r.state);
+                }
+            }
+            serde_json::to_string_pretty(&Summary {
+                title: &s.title,
+                kind: "slide",
+                scenario: name,
+                runs: &rows,
+                ground_memory: None,
             })?
         }
         Scenario::Hopper(s) => {
