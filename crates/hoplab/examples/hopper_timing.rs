@@ -1,29 +1,17 @@
 //! Times the 10 s vertical-hopper run (docs/performance.md) and prints its outcome.
 //! `cargo run --release -p hoplab --example hopper_timing -- [thrust] [stroke] [duration] [rtol]`
 
-use hoplab::analysis::two_body_drop::TwoBodyDrop;
 use hoplab::analysis::vertical_hopper::VerticalHopper;
-use hoplab::ground::contact::{Lambda, Viscoplastic};
 use hoplab::hybrid::Settings;
 use std::time::Instant;
 
 fn main() {
     let arg = |i: usize, d: f64| std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d);
-    let hc = Viscoplastic::hunt_crossley(1e6, 0.2, 1.5).expect("ground");
     let h = VerticalHopper {
-        body: TwoBodyDrop {
-            upper: 4.0,
-            lower: 0.1,
-            k: 12_000.0,
-            length: 0.30,
-            damping: 3.0,
-            height: 0.01,
-            gravity: 9.81,
-            ground: Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc },
-        },
         thrust: arg(1, 60.0),
         stroke: arg(2, 0.01),
         duration: arg(3, 10.0),
+        ..VerticalHopper::benchmark(10.0)
     };
     let rtol = arg(4, 1e-8);
     let s = Settings::with_tolerance(rtol, 1e-2 * rtol);

@@ -190,20 +190,22 @@ fn scipy_script() -> PathBuf {
 
 fn run_scipy(args: &BenchArgs, model: &str, c: f64, method: &str, cases: &[(Apex, Control)]) -> Result<ScipyRun> {
     let list: Vec<[f64; 3]> = cases.iter().map(|(a, ctl)| [a.z, a.vy, ctl.theta_td]).collect();
+    let (k, c, cases) = (K.to_string(), c.to_string(), serde_json::to_string(&list)?);
+    let flags = ["--model", model, "--k", &k, "--c", &c, "--method", method, "--cases", &cases];
+    let (rtol, seconds) = (args.rtol.to_string(), args.seconds.to_string());
+    let out = run_peer(args, &scipy_script(), &flags, &["--rtol", &rtol, "--atol", &rtol, "--seconds", &seconds])?;
+    serde_json::from_slice(&out).context("parsing the SciPy peer's JSON")
+}
+
+/// Runs a SciPy peer script with `flags` and `more`; its stdout, or an error that says how to
+/// install the peer.
+pub(crate) fn run_peer(args: &BenchArgs, script: &std::path::Path, flags: &[&str], more: &[&str]) -> Result<Vec<u8>> {
     let out = Command::new(&args.python)
-        .arg(scipy_script())
-        .args(["--model", model, "--k", &K.to_string(), "--c", &c.to_string(), "--method", method])
-        .args(["--cases", &serde_json::to_string(&list)?])
-        .args([
-            "--rtol",
-            &args.rtol.to_string(),
-            "--atol",
-            &args.rtol.to_string(),
-            "--seconds",
-            &args.seconds.to_string(),
-        ])
+        .arg(script)
+        .args(flags)
+        .args(more)
         .output()
-        .with_context(|| format!("running {} {}", args.python, scipy_script().display()))?;
+        .with_context(|| format!("running {} {}", args.python, script.display()))?;
     if !out.status.success() {
         anyhow::bail!(
             "the SciPy peer failed ({}): {}\ninstall it with: pip install -r bench/requirements.txt (or run with --no-scipy)",
@@ -211,7 +213,7 @@ fn run_scipy(args: &BenchArgs, model: &str, c: f64, method: &str, cases: &[(Apex
             String::from_utf8_lossy(&out.stderr).trim()
         );
     }
-    serde_json::from_slice(&out.stdout).context("parsing the SciPy peer's JSON")
+    Ok(out.stdout)
 }
 
 fn machine() -> String {

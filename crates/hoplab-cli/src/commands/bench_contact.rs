@@ -8,32 +8,10 @@ use super::bench::BenchArgs;
 use anyhow::{Context, Result};
 use hoplab::analysis::two_body_drop::TwoBodyDrop;
 use hoplab::analysis::vertical_hopper::VerticalHopper;
-use hoplab::ground::contact::{Lambda, Viscoplastic};
 use hoplab::hybrid::Settings;
 use serde::Serialize;
 use std::path::PathBuf;
-use std::process::Command;
 use std::time::Instant;
-
-/// The paper's two-body system (Sect. 3) on k_g = 1e6 with eq. 20 (a = 0.5, beta = 1), B = 3.
-fn two_body() -> Result<TwoBodyDrop> {
-    let hc = Viscoplastic::hunt_crossley(1e6, 0.2, 1.5)?;
-    Ok(TwoBodyDrop {
-        upper: 4.0,
-        lower: 0.1,
-        k: 12_000.0,
-        length: 0.30,
-        damping: 3.0,
-        height: 0.01,
-        gravity: 9.81,
-        ground: Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc },
-    })
-}
-
-/// The benchmark hopper: 60 N over a 1 cm stroke per hop, 10 s.
-fn hopper() -> Result<VerticalHopper> {
-    Ok(VerticalHopper { body: two_body()?, thrust: 60.0, stroke: 0.01, duration: 10.0 })
-}
 
 #[derive(Debug, Serialize)]
 struct ContactRow {
@@ -72,20 +50,9 @@ fn scipy_script() -> PathBuf {
 }
 
 fn scipy(args: &BenchArgs, case: &str, method: &str, rtol: f64, atol: f64) -> Result<serde_json::Value> {
-    let out = Command::new(&args.python)
-        .arg(scipy_script())
-        .args(["--case", case, "--method", method, "--rtol", &rtol.to_string(), "--atol", &atol.to_string()])
-        .args(["--seconds", &args.seconds.to_string()])
-        .output()
-        .with_context(|| format!("running {} {}", args.python, scipy_script().display()))?;
-    if !out.status.success() {
-        anyhow::bail!(
-            "the SciPy peer failed ({}): {}\ninstall it with: pip install -r bench/requirements.txt (or run with --no-scipy)",
-            out.status,
-            String::from_utf8_lossy(&out.stderr).trim()
-        );
-    }
-    serde_json::from_slice(&out.stdout).context("parsing the SciPy peer's JSON")
+    let flags = ["--case", case, "--method", method, "--rtol", &rtol.to_string(), "--atol", &atol.to_string()];
+    let out = super::bench::run_peer(args, &scipy_script(), &flags, &["--seconds", &args.seconds.to_string()])?;
+    serde_json::from_slice(&out).context("parsing the SciPy peer's JSON")
 }
 
 fn mean_last5(a: &[f64]) -> f64 {
@@ -97,7 +64,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let (rtol, atol) = (args.rtol, 1e-2 * args.rtol);
     let settings = Settings::with_tolerance(rtol, atol);
     let tight = Settings::with_tolerance(1e-12, 1e-14);
-    let (drop, hop) = (two_body()?, hopper()?);
+    let (drop, hop) = (TwoBodyDrop::paper1(3.0), VerticalHopper::benchmark(10.0));
     let drop_ref = drop.run(&tight, 0.0)?.residual_depth;
     let hop_ref = mean_last5(&hop.run(&tight, 0.0)?.apex_heights);
     let mut rows = Vec::new();

@@ -10,7 +10,7 @@
 //! damper, and the work done by a leg actuator (zero here; `vertical_hopper` thrusts).
 
 use super::drop::{DropError, ImpactSample, Recorder};
-use crate::ground::contact::{Instance, Spot, Switch, Viscoplastic};
+use crate::ground::contact::{Damping, Instance, Lambda, Spot, Switch, Viscoplastic};
 use crate::hybrid::dop853::Dop853;
 use crate::hybrid::{integrate, Direction, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
 use crate::params::{non_negative, positive, ParamError};
@@ -93,6 +93,29 @@ impl TwoBodyDrop {
 
     pub(crate) fn com_velocity(&self, x: &[f64; 7]) -> f64 {
         (self.upper * x[1] - self.lower * x[3]) / (self.upper + self.lower)
+    }
+
+    /// Paper 1's set-up of Figs. 5-6 with leg damping `damping`: upper 4 kg, foot 0.1 kg, leg
+    /// 12,000 N/m of rest length 0.30 m, dropped from 1 cm on k_g = 1e6 N/m^1.5 (n = 1.5,
+    /// c_a = 0.2) with eq. 20, a = 0.5, beta = 1.
+    pub fn paper1(damping: f64) -> Self {
+        let hc = Viscoplastic {
+            k_g: 1e6,
+            b_g: 1.5 * 0.2 * 1e6,
+            n: 1.5,
+            lambda: Lambda::ELASTIC,
+            damping: Damping::HuntCrossley,
+        };
+        TwoBodyDrop {
+            upper: 4.0,
+            lower: 0.1,
+            k: 12_000.0,
+            length: 0.30,
+            damping,
+            height: 0.01,
+            gravity: 9.81,
+            ground: Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc },
+        }
     }
 
     /// At release: from rest, the foot `height` above the ground and the spring at rest.
@@ -222,21 +245,6 @@ impl Phase<7, 2> for FootInAir<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ground::contact::Lambda;
-
-    pub(crate) fn paper(damping: f64) -> TwoBodyDrop {
-        let hc = Viscoplastic::hunt_crossley(1e6, 0.2, 1.5).unwrap();
-        TwoBodyDrop {
-            upper: 4.0,
-            lower: 0.1,
-            k: 12_000.0,
-            length: 0.30,
-            damping,
-            height: 0.01,
-            gravity: 9.81,
-            ground: Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc },
-        }
-    }
 
     /// Paper 1, Fig. 6 reports five recompressions and about 0.45 mm of remaining compression;
     /// with the leg damping of the paper's simple model (b = 3 N s/m, Sect. 2) hoplab finds five
@@ -244,14 +252,14 @@ mod tests {
     #[test]
     fn two_body_drop_closes_its_energy_balance_and_recompresses() {
         for b in [0.0, 3.0, 10.0] {
-            let out = paper(b).run(&Settings::with_tolerance(1e-10, 1e-12), 0.0).unwrap();
+            let out = TwoBodyDrop::paper1(b).run(&Settings::with_tolerance(1e-10, 1e-12), 0.0).unwrap();
             assert!(out.energy_balance_error < 1e-6, "B = {b}: {}", out.energy_balance_error);
             assert!(out.residual_depth > 0.0 && out.residual_depth < out.max_depth);
             if b == 3.0 {
                 assert_eq!(out.recompressions, 5);
             }
             // Unchanged when the tolerance is tightened 100 times.
-            let tight = paper(b).run(&Settings::with_tolerance(1e-12, 1e-14), 0.0).unwrap();
+            let tight = TwoBodyDrop::paper1(b).run(&Settings::with_tolerance(1e-12, 1e-14), 0.0).unwrap();
             assert_eq!((tight.recompressions, tight.rebounds), (out.recompressions, out.rebounds));
             assert!((tight.residual_depth - out.residual_depth).abs() < 1e-9 * out.residual_depth.max(1e-3));
             eprintln!(

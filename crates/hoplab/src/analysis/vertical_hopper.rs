@@ -67,6 +67,12 @@ enum Thrust {
 const MAX_PHASES: u32 = 1_000_000;
 
 impl VerticalHopper {
+    /// The benchmark of docs/performance.md: the Figs. 5-6 system (B = 3 N s/m) with 60 N of
+    /// thrust over 1 cm per hop, for `duration` seconds.
+    pub fn benchmark(duration: f64) -> Self {
+        Self { body: TwoBodyDrop::paper1(3.0), thrust: 60.0, stroke: 0.01, duration }
+    }
+
     pub fn validate(&self) -> Result<(), ParamError> {
         self.body.validate()?;
         crate::params::non_negative("thrust", self.thrust)?;
@@ -209,32 +215,12 @@ impl Phase<7, 6> for HopperContact<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ground::contact::{Lambda, Viscoplastic};
-
-    pub(crate) fn hopper(duration: f64) -> VerticalHopper {
-        let hc = Viscoplastic::hunt_crossley(1e6, 0.2, 1.5).unwrap();
-        VerticalHopper {
-            body: TwoBodyDrop {
-                upper: 4.0,
-                lower: 0.1,
-                k: 12_000.0,
-                length: 0.30,
-                damping: 3.0,
-                height: 0.01,
-                gravity: 9.81,
-                ground: Viscoplastic { lambda: Lambda::Growth { a: 0.5, beta: 1.0 }, ..hc },
-            },
-            thrust: 60.0,
-            stroke: 0.01,
-            duration,
-        }
-    }
 
     /// The hopper keeps hopping on its spot, closes its energy balance with the actuator's work,
     /// and its counts and crater do not change when the tolerance is tightened 100 times.
     #[test]
     fn vertical_hopper_hops_on_its_crater_and_closes_its_energy_balance() {
-        let h = hopper(3.0);
+        let h = VerticalHopper::benchmark(3.0);
         let out = h.run(&Settings::with_tolerance(1e-10, 1e-12), 0.0).unwrap();
         eprintln!(
             "{} hops, {} contacts ({} rebounds), {} recompressions, crater {:.4} mm after {} impacts, apexes {:?}, energy error {:.1e}",
