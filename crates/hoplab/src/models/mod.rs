@@ -8,6 +8,7 @@
 
 pub mod active_slip;
 pub mod angular_law;
+pub mod detailed_monopod;
 pub mod flight;
 pub mod md_slip;
 pub mod slip;
