@@ -16,6 +16,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod controllers;
 pub mod ground;
 pub mod hybrid;
 pub mod models;

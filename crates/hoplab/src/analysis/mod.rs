@@ -5,6 +5,7 @@ pub mod deadbeat;
 pub mod drop;
 pub mod fixed_point;
 pub mod gait_optimization;
+pub mod monopod_run;
 pub mod rough_terrain;
 pub mod sliding_block;
 pub mod stability;

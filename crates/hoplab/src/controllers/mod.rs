@@ -1,0 +1,57 @@
+//! Hopping controllers for the Detailed Model (paper 1): each a policy that acts at the stride
+//! events (liftoff, apex) and sets the flight servo's touchdown angle and the stance torque.
+//! They see only what the paper's sensors give (ground forces, leg angle and length, body
+//! state), never the ground parameters.
+
+pub mod raibert;
+
+/// What the controller learns from one stance (the paper's sensors: ground forces, leg angle and
+/// length, body state; never the ground parameters).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct StanceRecord {
+    pub t_touchdown: f64,
+    pub t_liftoff: f64,
+    /// Body [x, y, xdot, ydot] at touchdown and liftoff.
+    pub body_td: [f64; 4],
+    pub body_lo: [f64; 4],
+    pub gamma_td: f64,
+    pub gamma_lo: f64,
+    /// Foot height at liftoff [m] (minus the crater depth).
+    pub y_ft_lo: f64,
+    /// Lowest body height during the stance [m].
+    pub y_min: f64,
+    /// The touchdown angle commanded for this stance's flight, and the stance torque applied.
+    pub gamma_cmd: f64,
+    pub torque: f64,
+    /// Time spent slipping [s], impact instances, recompressions.
+    pub slip_time: f64,
+    pub instances: u32,
+    pub recompressions: u32,
+    /// Work over the stance [J]: absorbed by the ground (normal), by friction, by the dampers;
+    /// done by the actuator.
+    pub ground_work: f64,
+    pub friction_work: f64,
+    pub damper_work: f64,
+    pub actuator_work: f64,
+}
+
+/// A hopping controller: sets the touchdown angle the flight servo aims for and the stance torque,
+/// and updates them at the stride events. Called only at events, never in the stepping loop.
+pub trait Controller {
+    fn name(&self) -> &'static str;
+    /// The touchdown angle the flight PD servo (eq. 5) aims for [rad].
+    fn gamma_td(&self) -> f64;
+    /// The constant stance torque [N m] (saturated at tau_max by the runner).
+    fn stance_torque(&self) -> f64;
+    /// Called at every liftoff with the stance just ended, and the set point of the next stride.
+    fn on_liftoff(&mut self, stance: &StanceRecord, set: SetPoint);
+    /// Called at every flight apex with the body state [x, y, xdot, ydot].
+    fn on_apex(&mut self, _body: [f64; 4]) {}
+}
+
+/// The commanded apex height [m] and forward speed [m/s].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SetPoint {
+    pub h_des: f64,
+    pub xdot_des: f64,
+}
