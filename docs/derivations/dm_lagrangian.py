@@ -148,17 +148,18 @@ print("  i.e. E = (1/2) qdot^T H(q) qdot + (M + m_l) g y_ft + M_b g l cos(gamma)
 dEdt = sum(sp.diff(E, q[i]) * qd[i] + sp.diff(E, qd[i]) * qdd[i] for i in range(4))
 # identity: dE/dt == qdot^T (H qddot + V_cons)  (holds for any qddot)
 check("dE/dt == qdot^T (H qddot + V - V_damp) identically", is_zero(dEdt - (qd.T * (H * qdd + V_cons))[0]))
-# along solutions: substitute qddot = H^-1 (T - V)
-sol = H.LUsolve(Tvec - V)
-dEdt_sol = sp.simplify(dEdt.subs({qdd[i]: sol[i] for i in range(4)}))
+# along solutions H qddot = T - V, hence dE/dt = qdot^T (T - V + V_cons) = qdot^T (T - V_damp)
+# (the identity above holds for every qddot, so this substitution is exact; substituting
+# qddot = H^-1 (T - V) symbolically gives the same but is slow, so it is checked numerically below)
+dEdt_sol = sp.expand((qd.T * (Tvec - V + V_cons))[0])
 power = -b_l * ld ** 2 - b_h * gd ** 2 + tau * gd + F_t * xd + F_g * yd
-print(f"  along solutions dE/dt = {sp.factor(dEdt_sol)}")
+print(f"  along solutions dE/dt = {dEdt_sol}")
 check("along solutions dE/dt == -b_l ldot^2 - b_h gammadot^2 + tau gammadot + F_t xdot_ft + F_g ydot_ft",
       is_zero(dEdt_sol - power))
-# the printed V breaks the power balance
-sol_p = H.LUsolve(Tvec - V_printed)
-resid_p = sp.simplify(dEdt.subs({qdd[i]: sol_p[i] for i in range(4)}) - power)
-print(f"  with the printed V, dE/dt - power = {sp.factor(resid_p)}   (nonzero: not energy-consistent)")
+# the printed V breaks the power balance: with H qddot = T - V_printed,
+# dE/dt - power = qdot^T (V - V_printed)
+resid_p = sp.factor(sp.simplify((qd.T * (V - V_printed))[0]))
+print(f"  with the printed V, dE/dt - power = {resid_p}   (nonzero: not energy-consistent)")
 check("printed V violates the power balance", not is_zero(resid_p))
 
 # ---------------------------------------------------------------- pinned foot (rigid ground, stick)
@@ -233,7 +234,11 @@ qddn = Hn.LUsolve(sp.Matrix([0, pt[tau], pt[F_t], pt[F_g]]) - Vn)
 Pn = float(dEdt.subs(vals).subs(pt).subs({qdd[i]: qddn[i] for i in range(4)}))
 Pexp = float(power.subs(vals).subs(pt))
 print(f"\nNumeric spot check (Table 4 values): dE/dt = {Pn:.12g}, power = {Pexp:.12g}")
-check("numeric power balance to 1e-9", abs(Pn - Pexp) < 1e-9 * max(1.0, abs(Pexp)))
+check("numeric power balance to 1e-9 (qddot = H^-1 (T - V) solved numerically)",
+      abs(Pn - Pexp) < 1e-9 * max(1.0, abs(Pexp)))
+qddp = Hn.LUsolve(sp.Matrix([0, pt[tau], pt[F_t], pt[F_g]]) - V_printed.subs(vals).subs(pt))
+Pp = float(dEdt.subs(vals).subs(pt).subs({qdd[i]: qddp[i] for i in range(4)}))
+print(f"  with the printed V: dE/dt = {Pp:.12g} (differs from the power by {Pp - Pexp:.6g} W)")
 
 print("\n" + "=" * 78)
 if failures:

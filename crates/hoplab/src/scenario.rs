@@ -3,12 +3,18 @@
 //! and column, and out-of-range values name the field (`drop[2].ground.k_g = -1: ...`).
 
 use crate::analysis::drop::BallDrop;
+use crate::analysis::monopod_run::{GroundSegment, Monopod, MonopodRun, StrideRow};
 use crate::analysis::sliding_block::SlidingBlock;
 use crate::analysis::two_body_drop::TwoBodyDrop;
 use crate::analysis::vertical_hopper::VerticalHopper;
+use crate::controllers::raibert::{Raibert, RaibertGains};
+use crate::controllers::xmp2::{Variant, XMp2};
+use crate::controllers::{Controller, SetPoint};
+use crate::ground::compliant::GroundType;
 use crate::ground::compliant::NormalContact;
 use crate::ground::friction::Friction;
 use crate::hybrid::Settings;
+use crate::models::detailed_monopod::DetailedMonopod;
 use crate::params::{positive, ParamError};
 use std::collections::BTreeMap;
 
@@ -18,6 +24,266 @@ pub enum Scenario {
     Drops(DropsScenario),
     Hopper(HopperScenario),
     Slide(SlideScenario),
+    Monopod(MonopodScenario),
+}
+
+/// `kind = "monopod"`: the Detailed Model hopping over ground regions along x, each with its
+/// ground and set point, under one or more controllers (paper 1, Sect. 5, Figs. 10-13).
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonopodScenario {
+    pub kind: String,
+    pub title: String,
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub solver: Solver,
+    /// Controllers to run, each over the whole course: "raibert", "mp", "x-mp-ii".
+    pub controllers: Vec<ControllerName>,
+    /// Strides per controller run.
+    pub strides: u32,
+    /// Ground memory footprint radius [m].
+    #[serde(default = "default_footprint")]
+    pub footprint: f64,
+    /// Paper 1, Table 4 by default.
+    #[serde(default)]
+    pub robot: DetailedMonopod,
+    pub initial: Initial,
+    #[serde(default)]
+    pub servo: Servo,
+    #[serde(default)]
+    pub raibert: RaibertGains,
+    /// The course: regions in order of x_start (the first from -infinity).
+    pub region: Vec<RegionSpec>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerName {
+    Raibert,
+    Mp,
+    XMpIi,
+}
+
+impl ControllerName {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ControllerName::Raibert => "raibert",
+            ControllerName::Mp => "mp",
+            ControllerName::XMpIi => "x-mp-ii",
+        }
+    }
+}
+
+/// The initial apex: body height [m] and forward speed [m/s].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Initial {
+    pub h0: f64,
+    pub xdot0: f64,
+}
+
+/// The flight PD servo of eq. 5.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Servo {
+    pub kp: f64,
+    pub kd: f64,
+}
+
+impl Default for Servo {
+    /// Paper 1, Sect. 2: k_p = 150, k_d = 2.4.
+    fn default() -> Self {
+        Self { kp: 150.0, kd: 2.4 }
+    }
+}
+
+/// One region's verdict for one controller (the `--json` summary of `hoplab run`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RegionSummary {
+    pub controller: &'static str,
+    pub region: usize,
+    pub ground: String,
+    pub h_des: f64,
+    pub xdot_des: f64,
+    pub strides: usize,
+    pub fell: bool,
+    /// Means over the region's last five strides (NaN, written null, if it had none).
+    pub h_mean: f64,
+    pub xdot_mean: f64,
+}
+
+/// A region of the course.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionSpec {
+    /// Where the region starts along x [m].
+    pub x_start: f64,
+    /// A Table 3 preset name ("soft", "moderate", "stiff") or { normal = ..., friction = ... }.
+    pub ground: GroundSpec,
+    /// The set point while the stance is in this region.
+    pub h_des: f64,
+    pub xdot_des: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(untagged)]
+pub enum GroundSpec {
+    Preset(String),
+    Custom(GroundType),
+}
+
+impl GroundSpec {
+    pub fn ground(&self) -> Result<GroundType, ParamError> {
+        let g = match self {
+            GroundSpec::Preset(name) => GroundType::preset(name)?,
+            GroundSpec::Custom(g) => *g,
+        };
+        g.validate()?;
+        Ok(g)
+    }
+}
+
+fn default_footprint() -> f64 {
+    0.01
+}
+
+impl MonopodScenario {
+    /// The course as ground segments (validated).
+    pub fn segments(&self) -> Result<Vec<GroundSegment>, ScenarioError> {
+        let mut out = Vec::new();
+        for (i, r) in self.region.iter().enumerate() {
+            let p = format!("region[{i}]");
+            crate::params::finite("x_start", r.x_start).map_err(|e| at(&p, e))?;
+            if i > 0 && r.x_start <= self.region[i - 1].x_start {
+                return Err(ScenarioError::Structure {
+                    at: format!("{p}.x_start"),
+                    why: format!("{}: regions must be in increasing x_start", r.x_start),
+                });
+            }
+            let ground = r.ground.ground().map_err(|e| at(&p, e))?;
+            if ground.normal.law().map_err(|e| at(&p, e))?.is_none() {
+                return Err(ScenarioError::Structure {
+                    at: format!("{p}.ground"),
+                    why: "the detailed model needs compliant ground (rigid ground is the simple model's)".into(),
+                });
+            }
+            positive("xdot_des", r.xdot_des).map_err(|e| at(&p, e))?;
+            if !(r.h_des.is_finite() && r.h_des > self.robot.length) {
+                return Err(ScenarioError::Invalid {
+                    at: format!("{p}.h_des"),
+                    err: ParamError::new(
+                        "h_des",
+                        r.h_des,
+                        format!(
+                            "the apex must be above the leg length ({} m): the foot would not clear the ground",
+                            self.robot.length
+                        ),
+                    ),
+                });
+            }
+            out.push(GroundSegment { x_start: if i == 0 { f64::NEG_INFINITY } else { r.x_start }, ground });
+        }
+        Ok(out)
+    }
+
+    /// Runs one controller over the course.
+    pub fn run(&self, controller: ControllerName) -> Result<MonopodRun, ScenarioError> {
+        let segments = self.segments()?;
+        let m = Monopod {
+            robot: self.robot,
+            segments: &segments,
+            kp: self.servo.kp,
+            kd: self.servo.kd,
+            footprint: self.footprint,
+        };
+        let set0 = self.set_point(m.segment_at(0.0));
+        let (h0, v0) = (self.initial.h0, self.initial.xdot0);
+        let r = &self.robot;
+        let mut c: Box<dyn Controller> = match controller {
+            ControllerName::Raibert => Box::new(Raibert::new(self.raibert, r.length, r.body_mass, r.k, v0, set0)),
+            ControllerName::Mp => Box::new(XMp2::new(Variant::Mp, *r, v0, set0)),
+            ControllerName::XMpIi => Box::new(XMp2::new(Variant::XMp2, *r, v0, set0)),
+        };
+        let schedule = |seg: usize, _stride: u32| self.set_point(seg);
+        m.run(c.as_mut(), &schedule, h0, v0, self.strides, &self.solver.settings())
+            .map_err(|e| ScenarioError::Structure { at: controller.as_str().into(), why: e.to_string() })
+    }
+
+    /// Per region of the course: strides whose stance was there, whether the run fell there, and
+    /// the mean apex height and forward speed over its last five strides.
+    pub fn regions(&self, run: &MonopodRun) -> Vec<RegionSummary> {
+        let last_region = run.strides.last().map(|s| s.segment);
+        (0..self.region.len())
+            .map(|i| {
+                let rows: Vec<&StrideRow> = run.strides.iter().filter(|s| s.segment == i).collect();
+                let tail = &rows[rows.len().saturating_sub(5)..];
+                let n = tail.len().max(1) as f64;
+                let g = &self.region[i].ground;
+                RegionSummary {
+                    controller: run.controller,
+                    region: i,
+                    ground: match g {
+                        GroundSpec::Preset(name) => name.clone(),
+                        GroundSpec::Custom(_) => format!("region {i} (custom)"),
+                    },
+                    h_des: self.region[i].h_des,
+                    xdot_des: self.region[i].xdot_des,
+                    strides: rows.len(),
+                    fell: run.fell.is_some() && (last_region == Some(i) || (rows.is_empty() && last_region < Some(i))),
+                    h_mean: if tail.is_empty() {
+                        f64::NAN
+                    } else {
+                        tail.iter().map(|s| s.apex_height).sum::<f64>() / n
+                    },
+                    xdot_mean: if tail.is_empty() {
+                        f64::NAN
+                    } else {
+                        tail.iter().map(|s| s.forward_speed).sum::<f64>() / n
+                    },
+                }
+            })
+            .collect()
+    }
+
+    pub fn set_point(&self, segment: usize) -> SetPoint {
+        let r = &self.region[segment.min(self.region.len() - 1)];
+        SetPoint { h_des: r.h_des, xdot_des: r.xdot_des }
+    }
+
+    fn validate(&self) -> Result<(), ScenarioError> {
+        self.robot.validate().map_err(|e| at("robot", e))?;
+        if self.region.is_empty() {
+            return Err(ScenarioError::Structure { at: "region".into(), why: "give at least one [[region]]".into() });
+        }
+        if self.controllers.is_empty() {
+            return Err(ScenarioError::Structure {
+                at: "controllers".into(),
+                why: "name at least one controller".into(),
+            });
+        }
+        if self.strides == 0 {
+            return Err(ScenarioError::Structure { at: "strides".into(), why: "must be at least 1".into() });
+        }
+        self.segments()?;
+        positive("kp", self.servo.kp).map_err(|e| at("servo", e))?;
+        crate::params::non_negative("kd", self.servo.kd).map_err(|e| at("servo", e))?;
+        crate::params::non_negative("footprint", self.footprint).map_err(|e| at("scenario", e))?;
+        crate::params::finite("k_x", self.raibert.k_x).map_err(|e| at("raibert", e))?;
+        crate::params::finite("stance_torque", self.raibert.stance_torque).map_err(|e| at("raibert", e))?;
+        if !(self.initial.h0.is_finite() && self.initial.h0 > self.robot.length) {
+            return Err(ScenarioError::Invalid {
+                at: "initial.h0".into(),
+                err: ParamError::new(
+                    "h0",
+                    self.initial.h0,
+                    format!("the initial apex must be above the leg length ({} m)", self.robot.length),
+                ),
+            });
+        }
+        crate::params::finite("xdot0", self.initial.xdot0).map_err(|e| at("initial", e))?;
+        Ok(())
+    }
 }
 
 /// `kind = "slide"`: a block on a plane with static-plus-Coulomb friction (eq. 23), its stick and
@@ -102,7 +368,7 @@ pub struct HopperScenario {
 }
 
 /// The scenario kinds.
-pub const KINDS: [&str; 3] = ["drops", "hopper", "slide"];
+pub const KINDS: [&str; 4] = ["drops", "hopper", "slide", "monopod"];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -314,6 +580,7 @@ impl Scenario {
             Some("drops") => Scenario::Drops(toml::from_str(text)?),
             Some("hopper") => Scenario::Hopper(toml::from_str(text)?),
             Some("slide") => Scenario::Slide(toml::from_str(text)?),
+            Some("monopod") => Scenario::Monopod(toml::from_str(text)?),
             other => {
                 return Err(ScenarioError::Structure {
                     at: "kind".into(),
@@ -358,6 +625,10 @@ impl Scenario {
                 b.block()?;
                 &b.solver
             }
+            Scenario::Monopod(m) => {
+                m.validate()?;
+                &m.solver
+            }
         };
         solver.validate().map_err(|e| at("solver", e))
     }
@@ -367,6 +638,7 @@ impl Scenario {
             Scenario::Drops(d) => &d.title,
             Scenario::Hopper(h) => &h.title,
             Scenario::Slide(b) => &b.title,
+            Scenario::Monopod(m) => &m.title,
         }
     }
 }
@@ -386,6 +658,7 @@ mod tests {
             include_str!("../../../scenarios/hopper-10s.toml"),
             include_str!("../../../scenarios/ground-memory.toml"),
             include_str!("../../../scenarios/friction-block.toml"),
+            include_str!("../../../scenarios/paper1-fig10.toml"),
         ] {
             Scenario::parse(text).unwrap();
         }

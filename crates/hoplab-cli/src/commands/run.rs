@@ -3,13 +3,15 @@
 
 use crate::output::write_csv;
 use crate::plot::{self, Panel, Series};
+use crate::table::Table;
 use anyhow::{Context, Result};
 use clap::Args;
 use hoplab::analysis::drop::{DropError, DropOutcome, ImpactSample};
+use hoplab::analysis::monopod_run::{MonopodRun, StrideRow};
 use hoplab::analysis::two_body_drop::TwoBodyOutcome;
 use hoplab::ground::contact::{GroundMemory, Spot};
 use hoplab::ground::friction::Tangential;
-use hoplab::scenario::{Drop, DropsScenario, HopperScenario, Plot, Scenario};
+use hoplab::scenario::{Drop, DropsScenario, HopperScenario, MonopodScenario, Plot, RegionSummary, Scenario};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -304,6 +306,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 ground_memory: memory.as_ref(),
             })?
         }
+        Scenario::Monopod(s) => monopod(s, &args.out, args.json, name)?,
         Scenario::Slide(s) => {
             let block = s.block()?;
             let switches = block.run(s.duration, &s.solver.settings()).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -414,4 +417,160 @@ pub fn run(args: &RunArgs) -> Result<()> {
         outln!("{summary}");
     }
     Ok(())
+}
+
+/// Per-stride table of one controller run: CSV and Parquet.
+fn stride_table(run: &MonopodRun) -> Table {
+    use crate::table::Column::{F64, U64};
+    let r = &run.strides;
+    let f = |g: fn(&StrideRow) -> f64| F64(r.iter().map(g).collect());
+    let mut t = Table::default();
+    t.push("stride", U64(r.iter().map(|s| s.stride as u64).collect()));
+    t.push("region", U64(r.iter().map(|s| s.segment as u64).collect()));
+    t.push("t_apex_s", f(|s| s.t_apex));
+    t.push("apex_height_m", f(|s| s.apex_height));
+    t.push("forward_speed_mps", f(|s| s.forward_speed));
+    t.push("h_des_m", f(|s| s.h_des));
+    t.push("xdot_des_mps", f(|s| s.xdot_des));
+    t.push("gamma_td_cmd_rad", f(|s| s.stance.gamma_cmd));
+    t.push("gamma_td_rad", f(|s| s.stance.gamma_td));
+    t.push("gamma_lo_rad", f(|s| s.stance.gamma_lo));
+    t.push("stance_torque_Nm", f(|s| s.stance.torque));
+    t.push("stance_s", f(|s| s.stance.t_liftoff - s.stance.t_touchdown));
+    t.push("slip_s", f(|s| s.stance.slip_time));
+    t.push("slip_after_touchdown_s", f(|s| s.stance.slip_start));
+    t.push("instances", U64(r.iter().map(|s| s.stance.instances as u64).collect()));
+    t.push("recompressions", U64(r.iter().map(|s| s.stance.recompressions as u64).collect()));
+    t.push("ground_work_J", f(|s| s.stance.ground_work));
+    t.push("friction_work_J", f(|s| s.stance.friction_work));
+    t.push("stance_damper_work_J", f(|s| s.stance.damper_work));
+    t.push("stance_actuator_work_J", f(|s| s.stance.actuator_work));
+    t.push("flight_damper_work_J", f(|s| s.stance.flight_damper_work));
+    t.push("flight_actuator_work_J", f(|s| s.stance.flight_actuator_work));
+    t.push("y_min_m", f(|s| s.stance.y_min));
+    t
+}
+
+#[derive(Debug, Serialize)]
+struct ControllerSummary {
+    controller: &'static str,
+    strides: usize,
+    fell: Option<String>,
+    max_torque: f64,
+    energy_balance_error: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct MonopodSummary<'a> {
+    title: &'a str,
+    kind: &'a str,
+    scenario: String,
+    /// One entry per controller and region of the course.
+    regions: Vec<RegionSummary>,
+    controllers: Vec<ControllerSummary>,
+}
+
+fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
+    let colours = [plot::RED, plot::ORANGE, plot::BLUE, plot::GREEN, plot::GRAY];
+    let (mut regions, mut controllers) = (Vec::new(), Vec::new());
+    let (mut h_series, mut v_series) = (Vec::new(), Vec::new());
+    let mut cmd: Vec<(f64, f64, f64)> = Vec::new();
+    for (k, &c) in s.controllers.iter().enumerate() {
+        let run = s.run(c)?;
+        let t = stride_table(&run);
+        t.write_csv(&dir.join(format!("{}-strides.csv", c.as_str())))?;
+        t.write_parquet(&dir.join(format!("{}-strides.parquet", c.as_str())))?;
+        let col = colours[k % colours.len()];
+        h_series.push(Series::line(
+            c.as_str(),
+            col,
+            run.strides.iter().map(|r| (r.stride as f64, r.apex_height)).collect(),
+        ));
+        v_series.push(Series::line(
+            c.as_str(),
+            col,
+            run.strides.iter().map(|r| (r.stride as f64, r.forward_speed)).collect(),
+        ));
+        regions.extend(s.regions(&run));
+        if run.strides.len() > cmd.len() {
+            cmd = run.strides.iter().map(|r| (r.stride as f64, r.h_des, r.xdot_des)).collect();
+        }
+        controllers.push(ControllerSummary {
+            controller: run.controller,
+            strides: run.strides.len(),
+            fell: run.fell.clone(),
+            max_torque: run.max_torque,
+            energy_balance_error: run.energy_balance_error,
+        });
+    }
+    // The commanded values, stride by stride, from the longest run.
+    let mut hd = Series::line("commanded", plot::GRAY, cmd.iter().map(|c| (c.0, c.1)).collect());
+    let mut vd = Series::line("commanded", plot::GRAY, cmd.iter().map(|c| (c.0, c.2)).collect());
+    hd.style = plot::Style::Dashed;
+    vd.style = plot::Style::Dashed;
+    h_series.push(hd);
+    v_series.push(vd);
+    let panels = [
+        Panel {
+            title: format!("{}: apex height", s.title),
+            x_label: "stride".into(),
+            y_label: "apex height [m]".into(),
+            series: h_series,
+            equal_aspect: false,
+        },
+        Panel {
+            title: "forward speed at apex".into(),
+            x_label: "stride".into(),
+            y_label: "forward speed [m/s]".into(),
+            series: v_series,
+            equal_aspect: false,
+        },
+    ];
+    plot::save(dir, "apex", &panels, 1, (1000, 800))?;
+    if !json {
+        outln!("{}", s.title);
+        outln!(
+            "{:<10} {:>6} {:<10} {:>7} {:>8} {:>7} {:>6} {:>9} {:>9}",
+            "controller",
+            "region",
+            "ground",
+            "h_des",
+            "xdot_des",
+            "strides",
+            "fell",
+            "h_mean",
+            "xdot_mean"
+        );
+        for r in &regions {
+            outln!(
+                "{:<10} {:>6} {:<10} {:>7.3} {:>8.3} {:>7} {:>6} {:>9.4} {:>9.4}",
+                r.controller,
+                r.region,
+                r.ground,
+                r.h_des,
+                r.xdot_des,
+                r.strides,
+                r.fell,
+                r.h_mean,
+                r.xdot_mean
+            );
+        }
+        for c in &controllers {
+            outln!(
+                "{}: {} strides{}, max |torque| {:.2} N m, energy balance {:.1e}",
+                c.controller,
+                c.strides,
+                c.fell.as_ref().map(|f| format!(", fell: {f}")).unwrap_or_default(),
+                c.max_torque,
+                c.energy_balance_error
+            );
+        }
+    }
+    Ok(serde_json::to_string_pretty(&MonopodSummary {
+        title: &s.title,
+        kind: "monopod",
+        scenario: name,
+        regions,
+        controllers,
+    })?)
 }

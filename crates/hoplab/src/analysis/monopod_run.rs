@@ -82,7 +82,7 @@ fn sat(tau: f64, max: f64) -> f64 {
 }
 
 impl Monopod<'_> {
-    fn segment_at(&self, x: f64) -> usize {
+    pub fn segment_at(&self, x: f64) -> usize {
         self.segments.iter().rposition(|s| s.x_start <= x).unwrap_or(0)
     }
 
@@ -122,6 +122,7 @@ impl Monopod<'_> {
         let mut last_stance = StanceRecord::default();
         let mut last_segment = 0usize;
         let mut stanced = false;
+        let mut w_lo = [0.0f64; 4];
         let t_end = 1e3;
         'run: while stride < strides {
             // Flight: PD servo to gamma_td until touchdown.
@@ -181,9 +182,15 @@ impl Monopod<'_> {
                 ..Default::default()
             };
             let w0 = [x[8], x[9], x[10], x[11]];
+            (rec.flight_damper_work, rec.flight_actuator_work) = (x[10] - w_lo[2], x[11] - w_lo[3]);
+            let (slip_dt, slip_tau) = controller.slip_compensation();
+            let slip_tau = sat(slip_tau, r.tau_max);
+            let mut compensating = slip_dt > 0.0;
+            let t_comp_end = t + slip_dt;
             let mut tang = ground.friction.state(x[6], 0.0, 0.0);
             let mut slip_since = if matches!(tang, Tangential::Slip(_)) { Some(t) } else { None };
-            out.max_torque = out.max_torque.max(tau_s.abs());
+            out.max_torque = out.max_torque.max(tau_s.abs()).max(if slip_dt > 0.0 { slip_tau.abs() } else { 0.0 });
+            let mut first_stick = true;
             let mut switches = 0u32;
             loop {
                 switches += 1;
@@ -194,9 +201,11 @@ impl Monopod<'_> {
                 if tang == Tangential::Stick {
                     x[6] = 0.0;
                 }
-                let phase = Stance { m: self, law: &law, friction: ground.friction, inst, tang, tau: tau_s };
+                let tau = if compensating { slip_tau } else { tau_s };
+                let t_switch = if compensating { t_comp_end } else { f64::INFINITY };
+                let phase = Stance { m: self, law: &law, friction: ground.friction, inst, tang, tau, t_switch };
                 let mut obs = MinBody { robot: r, y_min: rec.y_min };
-                let end = integrate::<Dop853<12>, _, _, 12, 6>(&phase, t, x, t_end, settings, &mut obs)?;
+                let end = integrate::<Dop853<12>, _, _, 12, 7>(&phase, t, x, t_end, settings, &mut obs)?;
                 rec.y_min = obs.y_min;
                 let PhaseEnd::Event(e) = end else { break 'run };
                 (t, x) = (e.t, e.x);
@@ -216,6 +225,10 @@ impl Monopod<'_> {
                         let next = ground.friction.switch(tang, f_n, f_par);
                         if let (Some(t0), Tangential::Stick) = (slip_since, next) {
                             rec.slip_time += t - t0;
+                            if first_stick {
+                                rec.slip_start = t - rec.t_touchdown;
+                                first_stick = false;
+                            }
                             slip_since = None;
                         }
                         if matches!(next, Tangential::Slip(_)) && slip_since.is_none() {
@@ -223,10 +236,11 @@ impl Monopod<'_> {
                         }
                         tang = next;
                     }
-                    _ => {
+                    5 => {
                         out.fell = Some(format!("the body reached the ground in stance at t = {t:.3} s"));
                         break 'run;
                     }
+                    _ => compensating = false,
                 }
             }
             if let Some(t0) = slip_since {
@@ -237,6 +251,9 @@ impl Monopod<'_> {
             rec.body_lo = r.body(&dm_of(&x));
             rec.gamma_lo = x[1];
             rec.y_ft_lo = x[3];
+            (rec.l_lo, rec.ldot_lo, rec.gammadot_lo) = (x[0], x[4], x[5]);
+            rec.energy_lo = r.energy(&dm_of(&x));
+            w_lo = [x[8], x[9], x[10], x[11]];
             (rec.ground_work, rec.friction_work, rec.damper_work, rec.actuator_work) =
                 (x[8] - w0[0], x[9] - w0[1], x[10] - w0[2], x[11] - w0[3]);
             set = schedule(self.segment_at(x[2]), stride);
@@ -320,6 +337,8 @@ struct Stance<'a, 'b> {
     inst: Instance,
     tang: Tangential,
     tau: f64,
+    /// End of the slip compensation (infinite when none).
+    t_switch: f64,
 }
 
 impl Stance<'_, '_> {
@@ -345,21 +364,30 @@ impl Stance<'_, '_> {
     }
 }
 
-impl Phase<12, 6> for Stance<'_, '_> {
+impl Phase<12, 7> for Stance<'_, '_> {
     fn derivative(&self, _t: f64, x: &RunState) -> RunState {
         let (qdd, f_t, f_g) = self.dynamics(x);
         run_derivative(&self.m.robot, x, qdd, self.tau, f_t, f_g)
     }
-    /// [the instance's four guards (penetration p = -y_ft), the friction guard, fall].
-    fn guards(&self, _t: f64, x: &RunState) -> [f64; 6] {
+    /// [the instance's four guards (penetration p = -y_ft), the friction guard, fall, end of
+    /// the slip compensation].
+    fn guards(&self, t: f64, x: &RunState) -> [f64; 7] {
         let (qdd, f_t, f_g) = self.dynamics(x);
         let [a, b, c, d] = self.inst.guards(self.law, -x[3], -x[7], -qdd[3]);
         let fr = self.friction.guard(self.tang, x[6], f_g, -f_t);
-        [a, b, c, d, fr, self.m.robot.body(&dm_of(x))[1]]
+        [a, b, c, d, fr, self.m.robot.body(&dm_of(x))[1], t - self.t_switch]
     }
-    fn guard_specs(&self) -> [GuardSpec; 6] {
+    fn guard_specs(&self) -> [GuardSpec; 7] {
         let [a, b, c, d] = self.inst.guard_specs();
-        [a, b, c, d, Friction::guard_spec(self.tang), GuardSpec::terminal(Direction::Falling)]
+        [
+            a,
+            b,
+            c,
+            d,
+            Friction::guard_spec(self.tang),
+            GuardSpec::terminal(Direction::Falling),
+            GuardSpec::terminal(Direction::Rising),
+        ]
     }
 }
 

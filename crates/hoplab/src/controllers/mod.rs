@@ -4,6 +4,7 @@
 //! state), never the ground parameters.
 
 pub mod raibert;
+pub mod xmp2;
 
 /// What the controller learns from one stance (the paper's sensors: ground forces, leg angle and
 /// length, body state; never the ground parameters).
@@ -25,6 +26,15 @@ pub struct StanceRecord {
     pub torque: f64,
     /// Time spent slipping [s], impact instances, recompressions.
     pub slip_time: f64,
+    /// The slip right after touchdown [s] (until the first stick), which x-MP-II compensates.
+    pub slip_start: f64,
+    /// Leg length, its rate and the leg's angular rate at liftoff.
+    pub l_lo: f64,
+    pub ldot_lo: f64,
+    pub gammadot_lo: f64,
+    /// The robot's mechanical energy at liftoff (eq. 44: body and leg, kinetic, potential and
+    /// spring) [J], from the measured body state, leg angle, length and their rates.
+    pub energy_lo: f64,
     pub instances: u32,
     pub recompressions: u32,
     /// Work over the stance [J]: absorbed by the ground (normal), by friction, by the dampers;
@@ -33,6 +43,9 @@ pub struct StanceRecord {
     pub friction_work: f64,
     pub damper_work: f64,
     pub actuator_work: f64,
+    /// Work over the flight before this stance [J]: by the actuator (the PD servo) and the dampers.
+    pub flight_actuator_work: f64,
+    pub flight_damper_work: f64,
 }
 
 /// A hopping controller: sets the touchdown angle the flight servo aims for and the stance torque,
@@ -43,6 +56,11 @@ pub trait Controller {
     fn gamma_td(&self) -> f64;
     /// The constant stance torque [N m] (saturated at tau_max by the runner).
     fn stance_torque(&self) -> f64;
+    /// Slip compensation: apply this torque for this long after touchdown, before the stance
+    /// torque ([s], [N m]; none by default).
+    fn slip_compensation(&self) -> (f64, f64) {
+        (0.0, 0.0)
+    }
     /// Called at every liftoff with the stance just ended, and the set point of the next stride.
     fn on_liftoff(&mut self, stance: &StanceRecord, set: SetPoint);
     /// Called at every flight apex with the body state [x, y, xdot, ydot].

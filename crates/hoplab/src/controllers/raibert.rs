@@ -7,7 +7,7 @@
 use super::{Controller, SetPoint, StanceRecord};
 
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct RaibertGains {
     /// Speed gain k_x of eq. 7 [s].
     pub k_x: f64,

@@ -16,7 +16,7 @@ use nalgebra::{Matrix2, Matrix3, Matrix4, Vector2, Vector3, Vector4};
 pub type DmState = [f64; 8];
 
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct DetailedMonopod {
     /// Body mass M [kg] (Table 4: 4).
     pub body_mass: f64,
@@ -31,12 +31,7 @@ pub struct DetailedMonopod {
     pub hip_damping: f64,
     /// Torque saturation tau_max [N m] (4).
     pub tau_max: f64,
-    #[serde(default = "default_gravity")]
     pub gravity: f64,
-}
-
-fn default_gravity() -> f64 {
-    9.81
 }
 
 impl Default for DetailedMonopod {
