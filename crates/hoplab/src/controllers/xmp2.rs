@@ -57,9 +57,20 @@ pub struct Prediction {
     offset: f64,
 }
 
+/// The equivalent spring-mass of the stance: M', k', b', the leg length L and gravity g.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Equivalent {
+    pub m: f64,
+    pub k: f64,
+    pub b: f64,
+    pub l: f64,
+    pub g: f64,
+}
+
 impl Prediction {
     /// Eq. 34 with y(0) = L cos gamma (eq. 35), ydot(0) = ydot_td (eq. 36); Appendix B's constants.
-    pub fn new(m: f64, k: f64, b: f64, l: f64, g: f64, xdot_des: f64, gamma: f64, ydot_td: f64) -> Self {
+    pub fn new(e: &Equivalent, xdot_des: f64, gamma: f64, ydot_td: f64) -> Self {
+        let Equivalent { m, k, b, l, g } = *e;
         let w = xdot_des / l;
         let a1 = -b / (2.0 * m);
         let a2 = (4.0 * m * k - b * b).max(0.0).sqrt() / (2.0 * m);
@@ -117,7 +128,7 @@ impl XMp2 {
         let f = |gam: f64| {
             let y_td = l * gam.cos(); // eq. 35
             let ydot_td = -(2.0 * g * (y_apex - y_td).max(0.0)).sqrt(); // eq. 36
-            let p = Prediction::new(m, k, b, l, g, xd, gam, ydot_td);
+            let p = Prediction::new(&Equivalent { m, k, b, l, g }, xd, gam, ydot_td);
             let y_lo = st.y_ft_lo + l * (gam - xd * dt / l).cos(); // eq. 39
             let ydot_lo_des = (2.0 * g * (self.set.h_des - y_lo).max(0.0)).sqrt(); // eq. 40
             p.ydot(dt) - ydot_lo_des
@@ -148,7 +159,7 @@ impl XMp2 {
         let (m, l, g) = (r.body_mass, r.length, r.gravity);
         let (k, b) = (self.k_eq, self.b_eq);
         let xd = self.set.xdot_des;
-        let p = Prediction::new(m, k, b, l, g, xd, 0.0, 0.0);
+        let p = Prediction::new(&Equivalent { m, k, b, l, g }, xd, 0.0, 0.0);
         let (a1, a2, aa, bb) = (p.a1, p.a2, p.a, p.b);
         let e = (a1 * dt).exp();
         let d1 = a1 * e * (a2 * dt).cos() - a2 * e * (a2 * dt).sin(); // B.12
@@ -241,7 +252,7 @@ mod tests {
     #[test]
     fn the_prediction_solves_the_linearised_stance() {
         let (m, k, b, l, g, xd, gam, yd0) = (4.0, 9000.0, 25.0, 0.3, 9.81, 0.8, 0.15, -0.5);
-        let p = Prediction::new(m, k, b, l, g, xd, gam, yd0);
+        let p = Prediction::new(&Equivalent { m, k, b, l, g }, xd, gam, yd0);
         assert!((p.y(0.0) - l * gam.cos()).abs() < 1e-12);
         assert!((p.ydot(0.0) - yd0).abs() < 1e-12);
         for t in [0.01, 0.03, 0.07] {
