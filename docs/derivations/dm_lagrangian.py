@@ -109,6 +109,21 @@ check("H derived == H of eq. A.1 (every entry, incl. H11 = M_a and H22 = M_a l^2
 print(f"    H11 = {sp.factor(H[0, 0])}   (= M_a: body M plus rod m_l (1/2)^2, since the rod centre moves at ldot/2)")
 print(f"    H22 = {sp.collect(sp.expand(H[1, 1]), l)}   (= M_a l^2 + I_l)")
 
+# the alternative reading (rod of fixed length: centre at a FIXED distance L/2 from the foot) would give
+# a different H; shown only to make clear which model eq. A.1 belongs to
+r_leg_fixed = sp.Matrix([xf - L / 2 * sp.sin(gf), yf + L / 2 * sp.cos(gf)])
+v_lf = r_leg_fixed.diff(t)
+T_fixed = (sp.Rational(1, 2) * M * v_body.dot(v_body) + sp.Rational(1, 2) * m_l * v_lf.dot(v_lf)
+           + sp.Rational(1, 2) * I_l * gf.diff(t) ** 2)
+EL_f = sp.Matrix([sp.diff(T_fixed, f.diff(t)).diff(t) - sp.diff(T_fixed, f) for f in qf])
+EL_f = EL_f.applyfunc(lambda e: sp.expand(to_symbols(e)))
+H_fixed = sp.Matrix(4, 4, lambda i, j: sp.factor(sp.simplify(EL_f[i].coeff(qdd[j]))))
+print("    (for contrast, a rod centre fixed at L/2 from the foot would give H11 = "
+      f"{H_fixed[0, 0]}, H22 = {H_fixed[1, 1]}, H13 = {H_fixed[0, 2]}, H23 = {H_fixed[1, 2]}:")
+print("     not eq. A.1; so eq. A.1 is the model with the rod centre at l/2, as the brief states)")
+check("the fixed-centre reading does NOT reproduce eq. A.1 (so A.1 belongs to the l/2 model)",
+      (H_fixed - H_paper).applyfunc(lambda e: sp.simplify(e)) != sp.zeros(4, 4))
+
 # ---------------------------------------------------------------- compare V with the errata and the print
 V_errata = sp.Matrix([
     b_l * ld - k * (L - l) + Mb * g * c - Ma * l * gd ** 2,

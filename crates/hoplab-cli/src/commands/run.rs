@@ -435,6 +435,8 @@ fn stride_table(run: &MonopodRun) -> Table {
     t.push("gamma_td_cmd_rad", f(|s| s.stance.gamma_cmd));
     t.push("gamma_td_rad", f(|s| s.stance.gamma_td));
     t.push("gamma_lo_rad", f(|s| s.stance.gamma_lo));
+    t.push("gamma_next_eq41_rad", f(|s| s.gamma_next));
+    t.push("gamma_next_eq42_rad", f(|s| s.gamma_next_eq42));
     t.push("stance_torque_Nm", f(|s| s.stance.torque));
     t.push("stance_s", f(|s| s.stance.t_liftoff - s.stance.t_touchdown));
     t.push("slip_s", f(|s| s.stance.slip_time));

@@ -38,6 +38,10 @@ pub struct StrideRow {
     pub segment: usize,
     pub h_des: f64,
     pub xdot_des: f64,
+    /// The touchdown angle the controller chose at this stance's liftoff for the next stride
+    /// (eq. 41 solved numerically for MP and x-MP-II), and eq. 42's Taylor form beside it.
+    pub gamma_next: f64,
+    pub gamma_next_eq42: f64,
     #[serde(flatten)]
     pub stance: StanceRecord,
 }
@@ -123,6 +127,7 @@ impl Monopod<'_> {
         let mut last_segment = 0usize;
         let mut stanced = false;
         let mut w_lo = [0.0f64; 4];
+        let mut next_gamma = (f64::NAN, f64::NAN);
         let t_end = 1e3;
         'run: while stride < strides {
             // Flight: PD servo to gamma_td until touchdown.
@@ -145,6 +150,8 @@ impl Monopod<'_> {
                             segment: last_segment,
                             h_des: set.h_des,
                             xdot_des: set.xdot_des,
+                            gamma_next: next_gamma.0,
+                            gamma_next_eq42: next_gamma.1,
                             stance: last_stance,
                         });
                         stanced = false;
@@ -258,6 +265,7 @@ impl Monopod<'_> {
                 (x[8] - w0[0], x[9] - w0[1], x[10] - w0[2], x[11] - w0[3]);
             set = schedule(self.segment_at(x[2]), stride);
             controller.on_liftoff(&rec, set);
+            next_gamma = (controller.gamma_td(), controller.gamma_taylor());
             last_stance = rec;
             stanced = true;
         }

@@ -63,6 +63,11 @@ pub trait Controller {
     }
     /// Called at every liftoff with the stance just ended, and the set point of the next stride.
     fn on_liftoff(&mut self, stance: &StanceRecord, set: SetPoint);
+    /// The touchdown angle by eq. 42's Taylor form, where the controller also solves eq. 41
+    /// numerically (x-MP-II, MP); NaN otherwise.
+    fn gamma_taylor(&self) -> f64 {
+        f64::NAN
+    }
     /// Called at every flight apex with the body state [x, y, xdot, ydot].
     fn on_apex(&mut self, _body: [f64; 4]) {}
 }

@@ -153,7 +153,7 @@ impl XMp2 {
         best.unwrap_or(self.gamma_taylor).clamp(-0.9, 0.9)
     }
 
-    /// Eq. 42 with Appendix B (B.7-B.21), as printed (B.6's rate read as ydot_td,est).
+    /// Eq. 42 with Appendix B (B.7-B.21), B.6's rate read as ydot_td,est, on the physical branch.
     fn eq42(&self, st: &StanceRecord, dt: f64, y_apex: f64) -> f64 {
         let r = &self.robot;
         let (m, l, g) = (r.body_mass, r.length, r.gravity);
@@ -180,7 +180,10 @@ impl XMp2 {
         let rr = e1 + d2 / a2 * (a1 * mg - e5) - d1 * mg; // B.9
         let theta = rho2.atan2(rho1); // B.7
         let big_r = (rho1 * rho1 + rho2 * rho2).sqrt(); // B.8
-        theta + (rr / big_r).clamp(-1.0, 1.0).acos()
+        // R cos(gamma - theta) = r has two roots, theta +- acos(r / R); eq. 42 prints "+", which
+        // lands near pi here; the physical one (matching eq. 41's root) is "-"
+        // (docs/paper-deviations.md).
+        theta - (rr / big_r).clamp(-1.0, 1.0).acos()
     }
 }
 
@@ -196,6 +199,9 @@ impl Controller for XMp2 {
     }
     fn stance_torque(&self) -> f64 {
         self.tau
+    }
+    fn gamma_taylor(&self) -> f64 {
+        self.gamma_taylor
     }
     fn slip_compensation(&self) -> (f64, f64) {
         match self.variant {
@@ -221,7 +227,9 @@ impl Controller for XMp2 {
             self.b_eq = (losses / (dl * dl * w * w * dt / 2.0)).min(1.99 * (m * self.k_eq).sqrt());
             // eq. 31
         }
-        self.gamma = self.touchdown_angle(st, dt);
+        // MP predicts its stance with the nominal spring: half its natural period.
+        let dt_pred = if xmp { dt } else { 0.5 * t_n };
+        self.gamma = self.touchdown_angle(st, dt_pred);
         // MP knows no ground losses: it budgets only for its dampers.
         let (ground, friction) = if xmp { (st.ground_work, st.friction_work) } else { (0.0, 0.0) };
         // Torque from the energy balance (eqs. 45-50).
