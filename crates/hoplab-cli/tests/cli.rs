@@ -510,3 +510,40 @@ fn slide_scenario_reports_its_switches_and_refuses_mu_c_above_mu_s() {
     assert_eq!(out.status.code(), Some(2));
     assert!(err.contains("mu_c = 0.7") && err.contains("static"), "{err}");
 }
+
+#[test]
+fn monopod_scenario_json_has_the_region_summary_and_bad_files_are_refused() {
+    let dir = tmp("run-fig10");
+    let out = hoplab(&["run", &scenario("paper1-fig10.toml"), "--out", dir.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let regions = j["regions"].as_array().unwrap();
+    assert_eq!(regions.len(), 9, "3 controllers x 3 regions");
+    for r in regions {
+        for key in ["ground", "h_des", "xdot_des", "strides", "fell", "h_mean", "xdot_mean"] {
+            assert!(!r[key].is_null(), "{key} in {r}");
+        }
+    }
+    for f in ["x-mp-ii-strides.csv", "x-mp-ii-strides.parquet", "raibert-strides.csv", "mp-strides.parquet", "apex.png"]
+    {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let good = std::fs::read_to_string(scenario("paper1-fig10.toml")).unwrap();
+    for (text, expect) in [
+        ("kind = \"monopod\"\ntitle = ", "TOML parse error"),
+        (
+            good.replace("strides = 60", "strides = 60\nstrides_per_region = 20").as_str(),
+            "unknown field `strides_per_region`",
+        ),
+        (good.replace("h_des = 0.33", "h_des = 0.25").as_str(), "region[1].h_des = 0.25"),
+        (good.replace("[initial]", "[robot]\nbody_mass = -4.0\n\n[initial]").as_str(), "robot.body_mass = -4"),
+        (good.replace("ground = \"soft\"", "ground = \"mud\"").as_str(), "unknown ground \"mud\""),
+    ] {
+        let f = dir.join("bad.toml");
+        std::fs::write(&f, text).unwrap();
+        let out = hoplab(&["run", f.to_str().unwrap(), "--out", dir.join("bad").to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(expect), "expected {expect:?} in: {err}");
+    }
+}

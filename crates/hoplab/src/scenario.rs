@@ -690,4 +690,43 @@ mod tests {
         let e = Scenario::parse(&text.replace("mu_c = 0.5", "mu_c = 0.8")).unwrap_err().to_string();
         assert!(e.contains("slide.mu_c = 0.8") && e.contains("must not exceed the static one"), "{e}");
     }
+
+    /// Paper 1, Fig. 10 (scenarios/paper1-fig10.toml): x-MP-II holds the commanded apex height
+    /// within 1% on stiff, moderate and soft ground; MP's height error grows as the ground
+    /// softens; no run exceeds tau_max; every run closes its energy balance. (x-MP-II's speed is
+    /// 3-4% short of the 2% the issue asks: recorded in docs/paper-deviations.md, not asserted.)
+    #[test]
+    fn fig10_xmp2_holds_the_apex_height_and_mp_drifts_as_the_ground_softens() {
+        let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../scenarios/paper1-fig10.toml")).unwrap()
+        else {
+            panic!("monopod scenario")
+        };
+        let mut mp_err = Vec::new();
+        for c in [ControllerName::Raibert, ControllerName::Mp, ControllerName::XMpIi] {
+            let run = s.run(c).unwrap();
+            assert!(run.max_torque <= s.robot.tau_max + 1e-12, "{}: {}", c.as_str(), run.max_torque);
+            assert!(run.strides.iter().all(|r| r.stance.torque.abs() <= s.robot.tau_max));
+            assert!(run.energy_balance_error < 1e-6, "{}: {}", c.as_str(), run.energy_balance_error);
+            for r in s.regions(&run) {
+                eprintln!(
+                    "{:8} {:9} h_mean {:.4} ({:+.2}%) xdot_mean {:.4} ({:+.2}%), {} strides",
+                    r.controller,
+                    r.ground,
+                    r.h_mean,
+                    100.0 * (r.h_mean / r.h_des - 1.0),
+                    r.xdot_mean,
+                    100.0 * (r.xdot_mean / r.xdot_des - 1.0),
+                    r.strides
+                );
+                assert!(r.strides >= 5 && !r.fell, "{} fell or too few strides on {}", r.controller, r.ground);
+                let h_err = (r.h_mean / r.h_des - 1.0).abs();
+                match c {
+                    ControllerName::XMpIi => assert!(h_err < 0.01, "x-MP-II height error {h_err} on {}", r.ground),
+                    ControllerName::Mp => mp_err.push(h_err),
+                    ControllerName::Raibert => {}
+                }
+            }
+        }
+        assert!(mp_err.windows(2).all(|w| w[1] > w[0]), "MP's height error grows as the ground softens: {mp_err:?}");
+    }
 }

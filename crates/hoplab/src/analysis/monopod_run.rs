@@ -138,8 +138,13 @@ impl Monopod<'_> {
             let end = integrate::<Dop853<12>, _, _, 12, 3>(&flight, t, x, t_end, settings, &mut log)?;
             for e in &log.0 {
                 if e.guard == 1 {
-                    let b = r.body(&dm_of(&e.x));
-                    controller.on_apex(b);
+                    let d = dm_of(&e.x);
+                    let b = r.body(&d);
+                    let (m, ml, g) = (r.body_mass, r.leg_mass, r.gravity);
+                    let ordered = 0.5 * (m + ml) * (b[2] * b[2] + b[3] * b[3])
+                        + m * g * b[1]
+                        + ml * g * (b[1] - 0.5 * d[0] * d[1].cos());
+                    controller.on_apex(b, r.energy(&d) - ordered);
                     if stanced {
                         stride += 1;
                         out.strides.push(StrideRow {

@@ -25,6 +25,9 @@ pub enum Variant {
     Mp,
 }
 
+/// Whether the desired energy adds the measured energy outside the ordered apex motion.
+const APEX_INTERNAL: bool = true;
+
 /// x-MP-II's knowledge of the robot (never of the ground).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct XMp2 {
@@ -41,6 +44,8 @@ pub struct XMp2 {
     prev: Option<StanceRecord>,
     /// eq. 42's touchdown angle beside the numerical solution of eq. 41, at the last update.
     pub gamma_taylor: f64,
+    /// The energy outside eq. 43's ordered apex motion at the last apex [J].
+    internal: f64,
 }
 
 /// The vertical stance prediction of eq. 38 and its derivative, for touchdown angle gamma.
@@ -115,6 +120,7 @@ impl XMp2 {
             slip: 0.0,
             prev: None,
             gamma_taylor: gamma,
+            internal: 0.0,
         }
     }
 
@@ -180,9 +186,9 @@ impl XMp2 {
         let rr = e1 + d2 / a2 * (a1 * mg - e5) - d1 * mg; // B.9
         let theta = rho2.atan2(rho1); // B.7
         let big_r = (rho1 * rho1 + rho2 * rho2).sqrt(); // B.8
-        // R cos(gamma - theta) = r has two roots, theta +- acos(r / R); eq. 42 prints "+", which
-        // lands near pi here; the physical one (matching eq. 41's root) is "-"
-        // (docs/paper-deviations.md).
+                                                        // R cos(gamma - theta) = r has two roots, theta +- acos(r / R); eq. 42 prints "+", which
+                                                        // lands near pi here; the physical one (matching eq. 41's root) is "-"
+                                                        // (docs/paper-deviations.md).
         theta - (rr / big_r).clamp(-1.0, 1.0).acos()
     }
 }
@@ -202,6 +208,9 @@ impl Controller for XMp2 {
     }
     fn gamma_taylor(&self) -> f64 {
         self.gamma_taylor
+    }
+    fn on_apex(&mut self, _body: [f64; 4], internal_energy: f64) {
+        self.internal = internal_energy;
     }
     fn slip_compensation(&self) -> (f64, f64) {
         match self.variant {
@@ -239,7 +248,8 @@ impl Controller for XMp2 {
         let ml = r.leg_mass;
         let e_des = 0.5 * (m + ml) * set.xdot_des.powi(2)
             + m * g * set.h_des
-            + ml * g * (set.h_des - 0.5 * r.length * self.gamma.cos()); // eq. 43
+            + ml * g * (set.h_des - 0.5 * r.length * self.gamma.cos()) // eq. 43
+            + if APEX_INTERNAL { self.internal } else { 0.0 };
         let e_lo = st.energy_lo; // eq. 44
         let e_damp = st.damper_work + st.flight_damper_work; // eq. 49, the whole gait
         let e_ms = (e_des - e_lo) + ground + friction + e_damp - st.flight_actuator_work; // eq. 47
