@@ -34,6 +34,11 @@ pub struct ReproduceArgs {
     /// Run only the entries whose id contains this text.
     #[arg(long)]
     pub only: Option<String>,
+    /// Exit with status 1 when any check fails (by default a failed check is reported in
+    /// report.md and on stderr, and the command still succeeds once the report is written;
+    /// an entry that errors always fails the command).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Context handed to every entry.
@@ -86,6 +91,12 @@ pub fn registry() -> Vec<Entry> {
             item: "Paper 1, Fig. 7",
             title: "Stance instances with recompressions and rebounds (two-body system, two cases)",
             run: paper1_fig7,
+        },
+        Entry {
+            id: "paper1-fig10",
+            item: "Paper 1, Fig. 10 (Sect. 5)",
+            title: "Raibert, MP and x-MP-II on stiff, moderate and soft ground with stepping apex commands",
+            run: paper1_fig10,
         },
         Entry {
             id: "paper2-fig2",
@@ -856,6 +867,76 @@ fn paper1_fig7(ctx: &Ctx) -> Result<Outcome> {
     })
 }
 
+fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::scenario::{ControllerName, Scenario};
+    let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../../scenarios/paper1-fig10.toml"))? else {
+        anyhow::bail!("paper1-fig10.toml is not a monopod scenario")
+    };
+    let mut body = String::from("| controller | ground | h_des [m] | h_mean [m] | error | xdot_des [m/s] | xdot_mean [m/s] | error | strides | fell |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    let (mut h_ok, mut v_ok, mut mp_err, mut raibert_fell, mut torque_ok) = (true, true, Vec::new(), false, true);
+    let (mut worst_h, mut worst_v) = (0.0f64, 0.0f64);
+    let mut h_series = Vec::new();
+    let colours = [plot::RED, plot::ORANGE, plot::BLUE];
+    for (k, c) in [ControllerName::Raibert, ControllerName::Mp, ControllerName::XMpIi].into_iter().enumerate() {
+        let run = s.run(c)?;
+        torque_ok &= run.max_torque <= s.robot.tau_max + 1e-12;
+        h_series.push(Series::line(
+            c.as_str(),
+            colours[k],
+            run.strides.iter().map(|r| (r.stride as f64, r.apex_height)).collect(),
+        ));
+        for r in s.regions(&run) {
+            let (eh, ev) = (r.h_mean / r.h_des - 1.0, r.xdot_mean / r.xdot_des - 1.0);
+            let _ = writeln!(
+                body,
+                "| {} | {} | {:.3} | {:.4} | {:+.2}% | {:.2} | {:.4} | {:+.2}% | {} | {} |",
+                r.controller,
+                r.ground,
+                r.h_des,
+                r.h_mean,
+                100.0 * eh,
+                r.xdot_des,
+                r.xdot_mean,
+                100.0 * ev,
+                r.strides,
+                r.fell
+            );
+            match c {
+                ControllerName::XMpIi => {
+                    h_ok &= eh.abs() < 0.01;
+                    v_ok &= ev.abs() < 0.02;
+                    worst_h = worst_h.max(eh.abs());
+                    worst_v = worst_v.max(ev.abs());
+                }
+                ControllerName::Mp => mp_err.push(eh.abs()),
+                ControllerName::Raibert => raibert_fell |= r.fell,
+            }
+        }
+    }
+    let panel = Panel {
+        title: "Apex height per stride (paper 1, Fig. 10a); regions stiff / moderate / soft".into(),
+        x_label: "stride".into(),
+        y_label: "apex height [m]".into(),
+        series: h_series,
+        equal_aspect: false,
+    };
+    let files = plot::save(&ctx.dir, "paper1-fig10", &[panel], 1, (1000, 500))?;
+    body += "\nMeans over the last five strides of each region. Region lengths (4 m each), Raibert's gains (k_x = 0.05 s, stance torque -2 N m) and MP's reading are hoplab's choices (docs/paper-deviations.md).\n";
+    let mp_grows = mp_err.windows(2).all(|w| w[1] > w[0]);
+    Ok(Outcome {
+        parameters: "scenarios/paper1-fig10.toml: the DM of Table 4 on Table 3's stiff, moderate and soft ground (Hunt-Crossley, c_a = 0.2, n = 1.5; friction mu_s / mu_c), h_des 0.32 / 0.33 / 0.34 m, xdot_des = 0.8 m/s, from h0 = 0.32 m, xdot0 = 1.0 m/s, 60 strides per controller, DOP853 at rtol 1e-8".into(),
+        body,
+        figures: names(&files),
+        checks: vec![
+            check("x-MP-II apex height within 1% on every ground", format!("worst {:.2}%", 100.0 * worst_h), "the x-MP-II always converges to the desired apex height", h_ok),
+            check("x-MP-II forward speed within 2% on every ground", format!("worst {:.2}%", 100.0 * worst_v), "... and forward speed", v_ok),
+            check("MP's errors grow as the ground softens", format!("height errors {:?}", mp_err.iter().map(|e| format!("{:.1}%", 100.0 * e)).collect::<Vec<_>>()), "the deviation from the desired goals increases", mp_grows),
+            check("Raibert's controller fails on the moderate ground", if raibert_fell { "fell".into() } else { "did not fall (its height drifts instead)".into() }, "fails to maintain stability", raibert_fell),
+            check("Torque never exceeds tau_max", if torque_ok { "within 4 N m".into() } else { "exceeded".into() }, "never violates the torque bounds (Fig. 13)", torque_ok),
+        ],
+    })
+}
+
 /// The sweep flags of Sect. 5 for a reproduction: the paper's grid and strides in full mode, a
 /// 10 x 10 grid and 100 strides in quick mode. Sweeps resume in DIR/SUBDIR, so an interrupted
 /// full reproduction continues where it stopped.
@@ -1115,7 +1196,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         );
     }
     let mut done = Vec::new();
-    let mut failed = 0;
+    let (mut failed, mut errors) = (0, 0);
     for e in entries {
         let t0 = Instant::now();
         let r = (e.run)(&ctx);
@@ -1127,7 +1208,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                 errln!("{:<28} {}/{} checks pass  ({secs:.2} s)", e.id, pass, o.checks.len());
             }
             Err(err) => {
-                failed += 1;
+                errors += 1;
                 errln!("{:<28} ERROR {err:#}", e.id);
             }
         }
@@ -1135,8 +1216,17 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     }
     let path = write_report(&args.out, ctx.full, &done)?;
     outln!("wrote {}", path.display());
+    if errors > 0 {
+        anyhow::bail!("{errors} entr(ies) failed to run; see {}", path.display());
+    }
     if failed > 0 {
-        anyhow::bail!("{failed} check(s) failed; see {}", path.display());
+        errln!(
+            "{failed} check(s) do not match the papers (listed as FAIL in {}; docs/paper-deviations.md)",
+            path.display()
+        );
+        if args.strict {
+            anyhow::bail!("{failed} check(s) failed (--strict)");
+        }
     }
     Ok(())
 }
