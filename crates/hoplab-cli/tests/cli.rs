@@ -206,7 +206,7 @@ fn reproduce_quick_writes_a_passing_report() {
         assert!(dir.join(format!("{id}.png")).exists() && dir.join(format!("{id}.svg")).exists());
     }
     assert!(!md.contains("ERROR"));
-    // The one open deviation in quick mode: x-MP-II's speed and Raibert's fall in Fig. 10
+    // The one open deviation in quick mode: Raibert's fall in Fig. 10
     // (docs/paper-deviations.md); every other entry passes.
     for section in md.split("\n## ").skip(1) {
         if !section.starts_with("paper1-fig10") {

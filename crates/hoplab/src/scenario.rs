@@ -692,9 +692,9 @@ mod tests {
     }
 
     /// Paper 1, Fig. 10 (scenarios/paper1-fig10.toml): x-MP-II holds the commanded apex height
-    /// within 1% on stiff, moderate and soft ground; MP's height error grows as the ground
-    /// softens; no run exceeds tau_max; every run closes its energy balance. (x-MP-II's speed is
-    /// 3-4% short of the 2% the issue asks: recorded in docs/paper-deviations.md, not asserted.)
+    /// within 1% and the speed within 2% on stiff, moderate and soft ground (last five strides of
+    /// each region); MP's height error grows as the ground softens; no run exceeds tau_max; every
+    /// run closes its energy balance.
     #[test]
     fn fig10_xmp2_holds_the_apex_height_and_mp_drifts_as_the_ground_softens() {
         let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../scenarios/paper1-fig10.toml")).unwrap()
@@ -721,7 +721,11 @@ mod tests {
                 assert!(r.strides >= 5 && !r.fell, "{} fell or too few strides on {}", r.controller, r.ground);
                 let h_err = (r.h_mean / r.h_des - 1.0).abs();
                 match c {
-                    ControllerName::XMpIi => assert!(h_err < 0.01, "x-MP-II height error {h_err} on {}", r.ground),
+                    ControllerName::XMpIi => {
+                        assert!(h_err < 0.01, "x-MP-II height error {h_err} on {}", r.ground);
+                        let v_err = (r.xdot_mean / r.xdot_des - 1.0).abs();
+                        assert!(v_err < 0.02, "x-MP-II speed error {v_err} on {}", r.ground);
+                    }
                     ControllerName::Mp => mp_err.push(h_err),
                     ControllerName::Raibert => {}
                 }

@@ -144,7 +144,7 @@ impl Monopod<'_> {
                     let ordered = 0.5 * (m + ml) * (b[2] * b[2] + b[3] * b[3])
                         + m * g * b[1]
                         + ml * g * (b[1] - 0.5 * d[0] * d[1].cos());
-                    controller.on_apex(b, r.energy(&d) - ordered);
+                    controller.on_apex(b, r.energy(&d), ordered);
                     if stanced {
                         stride += 1;
                         out.strides.push(StrideRow {

@@ -68,10 +68,10 @@ pub trait Controller {
     fn gamma_taylor(&self) -> f64 {
         f64::NAN
     }
-    /// Called at every flight apex with the body state [x, y, xdot, ydot] and the part of the
-    /// robot's energy not in the ordered apex motion of eq. 43 (the leg ringing on its spring and
-    /// swinging), from the sensed leg length, angle and rates [J].
-    fn on_apex(&mut self, _body: [f64; 4], _internal_energy: f64) {}
+    /// Called at every flight apex with the body state [x, y, xdot, ydot], the robot's energy
+    /// (from the sensed body and leg state) and its ordered part, the apex motion of eq. 43
+    /// (the rest is the leg ringing on its spring and swinging) [J].
+    fn on_apex(&mut self, _body: [f64; 4], _energy: f64, _ordered: f64) {}
 }
 
 /// The commanded apex height [m] and forward speed [m/s].

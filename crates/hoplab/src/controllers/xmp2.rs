@@ -27,6 +27,8 @@ pub enum Variant {
 
 /// Whether the desired energy adds the measured energy outside the ordered apex motion.
 const APEX_INTERNAL: bool = true;
+/// Whether x-MP-II balances energy from apex to apex (see `on_liftoff`).
+const APEX_TO_APEX: bool = true;
 
 /// x-MP-II's knowledge of the robot (never of the ground).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,8 +46,10 @@ pub struct XMp2 {
     prev: Option<StanceRecord>,
     /// eq. 42's touchdown angle beside the numerical solution of eq. 41, at the last update.
     pub gamma_taylor: f64,
-    /// The energy outside eq. 43's ordered apex motion at the last apex [J].
+    /// The energy outside eq. 43's ordered apex motion at the last apex, and the whole energy
+    /// there [J].
     internal: f64,
+    apex_energy: f64,
 }
 
 /// The vertical stance prediction of eq. 38 and its derivative, for touchdown angle gamma.
@@ -121,6 +125,7 @@ impl XMp2 {
             prev: None,
             gamma_taylor: gamma,
             internal: 0.0,
+            apex_energy: f64::NAN,
         }
     }
 
@@ -131,11 +136,14 @@ impl XMp2 {
         let (k, b) = (self.k_eq, self.b_eq);
         let xd = self.set.xdot_des;
         let y_apex = st.body_lo[1] + st.body_lo[3].powi(2) / (2.0 * g); // eq. 37
+                                                                        // Eq. 39 with the leg length measured at the last liftoff (the DM lifts off when the
+                                                                        // ground force vanishes, slightly beyond L), as the paper takes the foot's depth from it.
+        let l_lo = if self.variant == Variant::XMp2 { st.l_lo } else { l };
         let f = |gam: f64| {
             let y_td = l * gam.cos(); // eq. 35
             let ydot_td = -(2.0 * g * (y_apex - y_td).max(0.0)).sqrt(); // eq. 36
             let p = Prediction::new(&Equivalent { m, k, b, l, g }, xd, gam, ydot_td);
-            let y_lo = st.y_ft_lo + l * (gam - xd * dt / l).cos(); // eq. 39
+            let y_lo = st.y_ft_lo + l_lo * (gam - xd * dt / l).cos(); // eq. 39
             let ydot_lo_des = (2.0 * g * (self.set.h_des - y_lo).max(0.0)).sqrt(); // eq. 40
             p.ydot(dt) - ydot_lo_des
         };
@@ -209,8 +217,8 @@ impl Controller for XMp2 {
     fn gamma_taylor(&self) -> f64 {
         self.gamma_taylor
     }
-    fn on_apex(&mut self, _body: [f64; 4], internal_energy: f64) {
-        self.internal = internal_energy;
+    fn on_apex(&mut self, _body: [f64; 4], energy: f64, ordered: f64) {
+        (self.internal, self.apex_energy) = (energy - ordered, energy);
     }
     fn slip_compensation(&self) -> (f64, f64) {
         match self.variant {
@@ -252,10 +260,23 @@ impl Controller for XMp2 {
             + if APEX_INTERNAL { self.internal } else { 0.0 };
         let e_lo = st.energy_lo; // eq. 44
         let e_damp = st.damper_work + st.flight_damper_work; // eq. 49, the whole gait
-        let e_ms = (e_des - e_lo) + ground + friction + e_damp - st.flight_actuator_work; // eq. 47
+        let mut e_ms = (e_des - e_lo) + ground + friction + e_damp - st.flight_actuator_work; // eq. 47
         let sweep = st.gamma_lo - st.gamma_td;
+        // Eq. 47 compares an apex energy (E_des) with a liftoff one (E_lo). x-MP-II as built here
+        // compares apex with apex: the next apex is predicted from this liftoff plus the energy
+        // the last flight gained from liftoff to apex, and the other changes over a gait (ground,
+        // dampers, servo) are the last gait's measured ones (docs/paper-deviations.md).
+        let mut slip_extra = 0.0;
+        if let (true, Some(prev)) = (xmp && APEX_TO_APEX, self.prev.filter(|_| self.apex_energy.is_finite())) {
+            let gain_up = self.apex_energy - prev.energy_lo; // liftoff j-2 -> apex j-1
+            let next_apex = e_lo + gain_up;
+            let other = next_apex - self.apex_energy - st.actuator_work; // the last gait without its stance work
+            e_ms = e_des - next_apex - other;
+            slip_extra = st.actuator_work - st.torque * sweep; // what the slip compensation added
+        }
         if sweep.abs() > 1e-6 {
-            self.tau = (e_ms / sweep).clamp(-r.tau_max, r.tau_max); // eq. 50
+            self.tau = ((e_ms - slip_extra) / sweep).clamp(-r.tau_max, r.tau_max);
+            // eq. 50
         }
         self.slip = st.slip_start;
         self.prev = Some(*st);
