@@ -6,9 +6,14 @@
 
 use super::bench::BenchArgs;
 use anyhow::{Context, Result};
+use hoplab::analysis::monopod_run::{GroundSegment, Monopod, StanceEnd};
 use hoplab::analysis::two_body_drop::TwoBodyDrop;
 use hoplab::analysis::vertical_hopper::VerticalHopper;
+use hoplab::controllers::StanceRecord;
+use hoplab::ground::compliant::GroundType;
+use hoplab::ground::contact::Spot;
 use hoplab::hybrid::Settings;
+use hoplab::models::detailed_monopod::DetailedMonopod;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -55,6 +60,24 @@ fn scipy(args: &BenchArgs, case: &str, method: &str, rtol: f64, atol: f64) -> Re
     serde_json::from_slice(&out).context("parsing the SciPy peer's JSON")
 }
 
+/// The Detailed Model stance of bench/scipy_dm_stance.py: stiff ground (Table 3), tau = -1.3 N m,
+/// touchdown with the leg at rest length and gamma = 0.1129, body (and foot) at (0.76, -0.60) m/s.
+/// Returns the liftoff time from touchdown and the friction switches.
+fn dm_stance(settings: &Settings) -> Result<(f64, u32, [f64; 12])> {
+    let ground = GroundType::preset("stiff")?;
+    let law = ground.normal.compliant("the stance")?;
+    let segs = [GroundSegment { x_start: f64::NEG_INFINITY, ground }];
+    let m = Monopod { robot: DetailedMonopod::default(), segments: &segs, kp: 150.0, kd: 2.4, footprint: 0.01 };
+    let mut x = [0.0; 12];
+    x[..8].copy_from_slice(&[0.3, 0.1129, 0.0, 0.0, 0.0, 0.0, 0.76, -0.60]);
+    let mut rec = StanceRecord { y_min: f64::INFINITY, ..Default::default() };
+    let mut t = 0.0;
+    match m.stance(&ground, &law, Spot::default(), -1.3, (0.0, 0.0), &mut rec, &mut t, &mut x, settings)? {
+        StanceEnd::Liftoff(_) => Ok((t, rec.friction_switches, x)),
+        other => anyhow::bail!("the benchmark stance did not lift off: {other:?}"),
+    }
+}
+
 fn mean_last5(a: &[f64]) -> f64 {
     let tail = &a[a.len().saturating_sub(5)..];
     tail.iter().sum::<f64>() / tail.len().max(1) as f64
@@ -68,6 +91,21 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let drop_ref = drop.run(&tight, 0.0)?.residual_depth;
     let hop_ref = mean_last5(&hop.run(&tight, 0.0)?.apex_heights);
     let mut rows = Vec::new();
+    let (dm_ref, _, _) = dm_stance(&tight)?;
+    let (wall, (t_lo, sw, _)) = time(args.seconds, || dm_stance(&settings))?;
+    let dm_wall = wall;
+    rows.push(ContactRow {
+        case: "DM stance (stiff ground)",
+        solver: "hoplab DOP853".into(),
+        rtol,
+        atol,
+        wall_s_per_run: wall,
+        real_time_factor: t_lo / wall,
+        hoplab_speedup: 1.0,
+        value: t_lo,
+        error: (t_lo - dm_ref).abs(),
+        counts: format!("{sw} stick-slip switches"),
+    });
 
     let (wall, d) = time(args.seconds, || Ok(drop.run(&settings, 0.0)?))?;
     let drop_wall = wall;
@@ -101,6 +139,24 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     });
     if !args.no_scipy {
         for method in ["Radau", "LSODA"] {
+            let flags = ["--method", method, "--rtol", &rtol.to_string(), "--atol", &atol.to_string()];
+            let dm_script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../bench/scipy_dm_stance.py");
+            let out = super::bench::run_peer(args, &dm_script, &flags, &["--seconds", &args.seconds.to_string()])?;
+            let p: serde_json::Value = serde_json::from_slice(&out).context("parsing the DM stance peer's JSON")?;
+            let f = |k: &str| p[k].as_f64().unwrap_or(f64::NAN);
+            let wall = f("wall_s_best");
+            rows.push(ContactRow {
+                case: "DM stance (stiff ground)",
+                solver: format!("SciPy {method}"),
+                rtol,
+                atol,
+                wall_s_per_run: wall,
+                real_time_factor: f("t_liftoff") / wall,
+                hoplab_speedup: wall / dm_wall,
+                value: f("t_liftoff"),
+                error: (f("t_liftoff") - dm_ref).abs(),
+                counts: format!("{} stick-slip switches", p["switches"]),
+            });
             let p = scipy(args, "two-body", method, rtol, atol)?;
             let f = |k: &str| p[k].as_f64().unwrap_or(f64::NAN);
             let wall = f("wall_s_best");
@@ -157,7 +213,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             r.counts
         );
     }
-    outln!("(value: residual depth for the drop, mean of the last five apex heights for the hopper; error against hoplab at rtol 1e-12, atol 1e-14; wall: best run; real-time: simulated s per wall s, the drop's simulated time is its stance)");
+    outln!("(value: liftoff time [s] for the DM stance, residual depth for the drop, mean of the last five apex heights for the hopper; error against hoplab at rtol 1e-12, atol 1e-14; wall: best run; real-time: simulated s per wall s, the drop's simulated time is its stance)");
     if let Some(path) = &args.json {
         let doc = serde_json::json!({ "contact": rows, "rtol": rtol, "atol": atol });
         std::fs::write(path, serde_json::to_string_pretty(&doc)?)

@@ -11,7 +11,7 @@
 
 use crate::controllers::{Controller, SetPoint, StanceRecord};
 use crate::ground::compliant::GroundType;
-use crate::ground::contact::{GroundMemory, Instance, Switch, Viscoplastic};
+use crate::ground::contact::{GroundMemory, Instance, Spot, Switch, Viscoplastic};
 use crate::ground::friction::{Friction, Tangential};
 use crate::hybrid::dop853::Dop853;
 use crate::hybrid::{integrate, Direction, EngineError, EventLog, GuardSpec, Phase, PhaseEnd, Settings};
@@ -128,7 +128,7 @@ impl Monopod<'_> {
         let mut stanced = false;
         let mut w_lo = [0.0f64; 4];
         let mut next_gamma = (f64::NAN, f64::NAN);
-        let t_end = 1e3;
+        let t_end = T_END;
         'run: while stride < strides {
             // Flight: PD servo to gamma_td until touchdown.
             let gamma_td = controller.gamma_td();
@@ -181,7 +181,6 @@ impl Monopod<'_> {
             let ground = self.segments[seg].ground;
             let law = ground.normal.compliant("the monopod (rigid ground: use the simple model)")?;
             let x_spot = x[2];
-            let mut inst = Instance::strike(&law, &memory.spot_at(x_spot));
             let tau_s = sat(controller.stance_torque(), r.tau_max);
             let mut rec = StanceRecord {
                 gamma_cmd: gamma_td,
@@ -195,70 +194,18 @@ impl Monopod<'_> {
             };
             let w0 = [x[8], x[9], x[10], x[11]];
             (rec.flight_damper_work, rec.flight_actuator_work) = (x[10] - w_lo[2], x[11] - w_lo[3]);
-            let (slip_dt, slip_tau) = controller.slip_compensation();
-            let slip_tau = sat(slip_tau, r.tau_max);
-            let mut compensating = slip_dt > 0.0;
-            let t_comp_end = t + slip_dt;
-            let mut tang = ground.friction.state(x[6], 0.0, 0.0);
-            let mut slip_since = if matches!(tang, Tangential::Slip(_)) { Some(t) } else { None };
-            out.max_torque = out.max_torque.max(tau_s.abs()).max(if slip_dt > 0.0 { slip_tau.abs() } else { 0.0 });
-            let mut first_stick = true;
-            let mut switches = 0u32;
-            loop {
-                switches += 1;
-                if switches > 100_000 {
-                    out.fell = Some(format!("stance chattering at t = {t:.4} s (more than 100,000 switches)"));
+            let comp = controller.slip_compensation();
+            out.max_torque =
+                out.max_torque.max(tau_s.abs()).max(if comp.0 > 0.0 { sat(comp.1, r.tau_max).abs() } else { 0.0 });
+            let spot = memory.spot_at(x_spot);
+            match self.stance(&ground, &law, spot, tau_s, comp, &mut rec, &mut t, &mut x, settings)? {
+                StanceEnd::Liftoff(s) => memory.record(x_spot, s),
+                StanceEnd::Fell(why) => {
+                    out.fell = Some(why);
                     break 'run;
                 }
-                if tang == Tangential::Stick {
-                    x[6] = 0.0;
-                }
-                let tau = if compensating { slip_tau } else { tau_s };
-                let t_switch = if compensating { t_comp_end } else { f64::INFINITY };
-                let phase = Stance { m: self, law: &law, friction: ground.friction, inst, tang, tau, t_switch };
-                let mut obs = MinBody { robot: r, y_min: rec.y_min };
-                let end = integrate::<Dop853<12>, _, _, 12, 7>(&phase, t, x, t_end, settings, &mut obs)?;
-                rec.y_min = obs.y_min;
-                let PhaseEnd::Event(e) = end else { break 'run };
-                (t, x) = (e.t, e.x);
-                let p = -x[3];
-                match e.guard {
-                    0..=3 => match inst.switch(&law, e.guard, p) {
-                        Switch::Restitution => {}
-                        Switch::Recompression => {
-                            rec.recompressions += 1;
-                            rec.instances += 1;
-                        }
-                        Switch::ForceZero => break,
-                    },
-                    4 => {
-                        let f_n = inst.force(&law, p, -x[7]);
-                        let f_par = -phase.stick_force(&x);
-                        let next = ground.friction.switch(tang, f_n, f_par);
-                        if let (Some(t0), Tangential::Stick) = (slip_since, next) {
-                            rec.slip_time += t - t0;
-                            if first_stick {
-                                rec.slip_start = t - rec.t_touchdown;
-                                first_stick = false;
-                            }
-                            slip_since = None;
-                        }
-                        if matches!(next, Tangential::Slip(_)) && slip_since.is_none() {
-                            slip_since = Some(t);
-                        }
-                        tang = next;
-                    }
-                    5 => {
-                        out.fell = Some(format!("the body reached the ground in stance at t = {t:.3} s"));
-                        break 'run;
-                    }
-                    _ => compensating = false,
-                }
+                StanceEnd::TimeLimit => break 'run,
             }
-            if let Some(t0) = slip_since {
-                rec.slip_time += t - t0;
-            }
-            memory.record(x_spot, inst.spot());
             rec.t_liftoff = t;
             rec.body_lo = r.body(&dm_of(&x));
             rec.gamma_lo = x[1];
@@ -280,7 +227,99 @@ impl Monopod<'_> {
         out.energy_balance_error = ((change - (w_a - w_g - w_t - w_d)) / (w_a + w_g + w_t + w_d)).abs();
         Ok(out)
     }
+    /// One stance from touchdown at (t, x) on `spot` with stance torque `tau_s` and slip
+    /// compensation (duration, torque): impact instances, stick-slip, until the normal force
+    /// vanishes. Updates t, x and the record's slip times, instances and lowest body height.
+    #[allow(clippy::too_many_arguments)]
+    pub fn stance(
+        &self,
+        ground: &GroundType,
+        law: &Viscoplastic,
+        spot: Spot,
+        tau_s: f64,
+        (slip_dt, slip_tau): (f64, f64),
+        rec: &mut StanceRecord,
+        t: &mut f64,
+        x: &mut RunState,
+        settings: &Settings,
+    ) -> Result<StanceEnd, RunError> {
+        let r = &self.robot;
+        let slip_tau = sat(slip_tau, r.tau_max);
+        let mut inst = Instance::strike(law, &spot);
+        let mut compensating = slip_dt > 0.0;
+        let t_comp_end = *t + slip_dt;
+        let mut tang = ground.friction.state(x[6], 0.0, 0.0);
+        let mut slip_since = if matches!(tang, Tangential::Slip(_)) { Some(*t) } else { None };
+        let mut first_stick = true;
+        let mut switches = 0u32;
+        loop {
+            switches += 1;
+            if switches > 100_000 {
+                return Ok(StanceEnd::Fell(format!(
+                    "stance chattering at t = {:.4} s (more than 100,000 switches)",
+                    *t
+                )));
+            }
+            if tang == Tangential::Stick {
+                x[6] = 0.0;
+            }
+            let tau = if compensating { slip_tau } else { tau_s };
+            let t_switch = if compensating { t_comp_end } else { f64::INFINITY };
+            let phase = Stance { m: self, law, friction: ground.friction, inst, tang, tau, t_switch };
+            let mut obs = MinBody { robot: r, y_min: rec.y_min };
+            let end = integrate::<Dop853<12>, _, _, 12, 7>(&phase, *t, *x, T_END, settings, &mut obs)?;
+            rec.y_min = obs.y_min;
+            let PhaseEnd::Event(e) = end else { return Ok(StanceEnd::TimeLimit) };
+            (*t, *x) = (e.t, e.x);
+            let p = -x[3];
+            match e.guard {
+                0..=3 => match inst.switch(law, e.guard, p) {
+                    Switch::Restitution => {}
+                    Switch::Recompression => {
+                        rec.recompressions += 1;
+                        rec.instances += 1;
+                    }
+                    Switch::ForceZero => break,
+                },
+                4 => {
+                    let f_n = inst.force(law, p, -x[7]);
+                    let f_par = -phase.stick_force(x);
+                    let next = ground.friction.switch(tang, f_n, f_par);
+                    if let (Some(t0), Tangential::Stick) = (slip_since, next) {
+                        rec.slip_time += *t - t0;
+                        if first_stick {
+                            rec.slip_start = *t - rec.t_touchdown;
+                            first_stick = false;
+                        }
+                        slip_since = None;
+                    }
+                    if matches!(next, Tangential::Slip(_)) && slip_since.is_none() {
+                        slip_since = Some(*t);
+                    }
+                    tang = next;
+                    rec.friction_switches += 1;
+                }
+                5 => return Ok(StanceEnd::Fell(format!("the body reached the ground in stance at t = {:.3} s", *t))),
+                _ => compensating = false,
+            }
+        }
+        if let Some(t0) = slip_since {
+            rec.slip_time += *t - t0;
+        }
+        Ok(StanceEnd::Liftoff(inst.spot()))
+    }
 }
+
+/// How a stance ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StanceEnd {
+    /// The normal force vanished: the spot's memory after the stance.
+    Liftoff(Spot),
+    Fell(String),
+    TimeLimit,
+}
+
+const T_END: f64 = 1e3;
 
 fn dm_of(x: &RunState) -> DmState {
     let mut d = [0.0; 8];

@@ -36,6 +36,8 @@ pub struct StanceRecord {
     /// spring) [J], from the measured body state, leg angle, length and their rates.
     pub energy_lo: f64,
     pub instances: u32,
+    /// Stick-slip switches in the stance.
+    pub friction_switches: u32,
     pub recompressions: u32,
     /// Work over the stance [J]: absorbed by the ground (normal), by friction, by the dampers;
     /// done by the actuator.
