@@ -196,6 +196,7 @@ impl MonopodScenario {
             kp: self.servo.kp,
             kd: self.servo.kd,
             footprint: self.footprint,
+            sample_dt: self.solver.sample_dt,
         };
         let set0 = self.set_point(m.segment_at(0.0));
         let (h0, v0) = (self.initial.h0, self.initial.xdot0);

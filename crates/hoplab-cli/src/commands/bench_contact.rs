@@ -67,12 +67,31 @@ fn dm_stance(settings: &Settings) -> Result<(f64, u32, [f64; 12])> {
     let ground = GroundType::preset("stiff")?;
     let law = ground.normal.compliant("the stance")?;
     let segs = [GroundSegment { x_start: f64::NEG_INFINITY, ground }];
-    let m = Monopod { robot: DetailedMonopod::default(), segments: &segs, kp: 150.0, kd: 2.4, footprint: 0.01 };
+    let m = Monopod {
+        robot: DetailedMonopod::default(),
+        segments: &segs,
+        kp: 150.0,
+        kd: 2.4,
+        footprint: 0.01,
+        sample_dt: 0.0,
+    };
     let mut x = [0.0; 12];
     x[..8].copy_from_slice(&[0.3, 0.1129, 0.0, 0.0, 0.0, 0.0, 0.76, -0.60]);
     let mut rec = StanceRecord { y_min: f64::INFINITY, ..Default::default() };
     let mut t = 0.0;
-    match m.stance(&ground, &law, Spot::default(), -1.3, (0.0, 0.0), &mut rec, &mut t, &mut x, settings)? {
+    let (mut next, mut samples) = (f64::INFINITY, Vec::new());
+    match m.stance(
+        &ground,
+        &law,
+        Spot::default(),
+        -1.3,
+        (0.0, 0.0),
+        &mut rec,
+        &mut t,
+        &mut x,
+        settings,
+        (&mut next, &mut samples),
+    )? {
         StanceEnd::Liftoff(_) => Ok((t, rec.friction_switches, x)),
         other => anyhow::bail!("the benchmark stance did not lift off: {other:?}"),
     }

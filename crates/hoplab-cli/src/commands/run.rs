@@ -493,6 +493,8 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
             col,
             run.strides.iter().map(|r| (r.stride as f64, r.forward_speed)).collect(),
         ));
+        write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
+        files_gait(dir, c.as_str(), &run)?;
         regions.extend(s.regions(&run));
         if run.strides.len() > cmd.len() {
             cmd = run.strides.iter().map(|r| (r.stride as f64, r.h_des, r.xdot_des)).collect();
@@ -575,4 +577,55 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
         regions,
         controllers,
     })?)
+}
+
+/// Paper 1, Figs. 11 and 13 for one controller run: the hip torque over the run and, over one
+/// gait (apex to apex, stride 10 or the last), the torque, the friction force and the leg angle.
+fn files_gait(dir: &Path, name: &str, run: &MonopodRun) -> Result<()> {
+    if run.samples.is_empty() || run.strides.len() < 2 {
+        return Ok(());
+    }
+    let k = run.strides.len().min(10) - 1;
+    let (t0, t1) = (run.strides[k - 1.min(k)].t_apex, run.strides[k].t_apex);
+    let gait: Vec<_> = run.samples.iter().filter(|x| x.t >= t0 && x.t <= t1).collect();
+    let line = |label: &str, col, pts: Vec<(f64, f64)>| Series::line(label, col, pts);
+    let panels = [
+        Panel {
+            title: format!("{name}: hip torque over the run (paper 1, Fig. 13)"),
+            x_label: "time [s]".into(),
+            y_label: "torque [N m]".into(),
+            series: vec![line("torque", plot::BLUE, run.samples.iter().map(|x| (x.t, x.torque)).collect())],
+            equal_aspect: false,
+        },
+        Panel {
+            title: format!(
+                "{name}: one gait (stride {}): torque (flight PD, slip compensation, stance)",
+                run.strides[k].stride
+            ),
+            x_label: "time [s]".into(),
+            y_label: "torque [N m]".into(),
+            series: vec![line("torque", plot::BLUE, gait.iter().map(|x| (x.t, x.torque)).collect())],
+            equal_aspect: false,
+        },
+        Panel {
+            title: "the same gait: friction force (paper 1, Fig. 11a)".into(),
+            x_label: "time [s]".into(),
+            y_label: "tangential ground force [N]".into(),
+            series: vec![line(
+                "friction",
+                plot::RED,
+                gait.iter().filter(|x| x.stance).map(|x| (x.t, x.f_tangential)).collect(),
+            )],
+            equal_aspect: false,
+        },
+        Panel {
+            title: "the same gait: leg angle (paper 1, Fig. 11b)".into(),
+            x_label: "time [s]".into(),
+            y_label: "leg angle gamma [rad]".into(),
+            series: vec![line("gamma", plot::GREEN, gait.iter().map(|x| (x.t, x.gamma)).collect())],
+            equal_aspect: false,
+        },
+    ];
+    plot::save(dir, &format!("{name}-gait"), &panels, 1, (1000, 1400))?;
+    Ok(())
 }

@@ -14,7 +14,7 @@ use crate::ground::compliant::GroundType;
 use crate::ground::contact::{GroundMemory, Instance, Spot, Switch, Viscoplastic};
 use crate::ground::friction::{Friction, Tangential};
 use crate::hybrid::dop853::Dop853;
-use crate::hybrid::{integrate, Direction, EngineError, EventLog, GuardSpec, Phase, PhaseEnd, Settings};
+use crate::hybrid::{integrate, Direction, EngineError, GuardSpec, Phase, PhaseEnd, Settings};
 use crate::models::detailed_monopod::{DetailedMonopod, DmState};
 use crate::params::ParamError;
 
@@ -57,9 +57,9 @@ pub struct MonopodRun {
     pub ground_memory: GroundMemory,
     /// Largest |torque| applied [N m].
     pub max_torque: f64,
-    /// Torque samples (t, tau) every `dt` if asked.
+    /// Samples every `sample_dt` if asked.
     #[serde(skip)]
-    pub torque: Vec<(f64, f64)>,
+    pub samples: Vec<Sample>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -78,6 +78,8 @@ pub struct Monopod<'a> {
     pub kp: f64,
     pub kd: f64,
     pub footprint: f64,
+    /// Time-series sampling interval [s] (0: none).
+    pub sample_dt: f64,
 }
 
 #[inline]
@@ -119,7 +121,7 @@ impl Monopod<'_> {
             fell: None,
             ground_memory: memory.clone(),
             max_torque: 0.0,
-            torque: Vec::new(),
+            samples: Vec::new(),
         };
         let mut set = schedule(self.segment_at(0.0), 0);
         let mut stride = 0u32;
@@ -128,15 +130,26 @@ impl Monopod<'_> {
         let mut stanced = false;
         let mut w_lo = [0.0f64; 4];
         let mut next_gamma = (f64::NAN, f64::NAN);
+        let mut next_sample = 0.0;
         let t_end = T_END;
         'run: while stride < strides {
             // Flight: PD servo to gamma_td until touchdown.
             let gamma_td = controller.gamma_td();
             let crater = |xf: f64| memory.spot_at(xf).y_e;
             let flight = Flight { m: self, gamma_td, crater: &crater };
-            let mut log = EventLog::default();
+            let forces = |s: &RunState| (flight.tau(s), 0.0, 0.0);
+            let mut log = Watch {
+                robot: r,
+                y_min: f64::INFINITY,
+                events: Vec::new(),
+                dt: self.sample_dt,
+                next: &mut next_sample,
+                samples: &mut out.samples,
+                forces: &forces,
+                stance: false,
+            };
             let end = integrate::<Dop853<12>, _, _, 12, 3>(&flight, t, x, t_end, settings, &mut log)?;
-            for e in &log.0 {
+            for e in &std::mem::take(&mut log.events) {
                 if e.guard == 1 {
                     let d = dm_of(&e.x);
                     let b = r.body(&d);
@@ -198,7 +211,8 @@ impl Monopod<'_> {
             out.max_torque =
                 out.max_torque.max(tau_s.abs()).max(if comp.0 > 0.0 { sat(comp.1, r.tau_max).abs() } else { 0.0 });
             let spot = memory.spot_at(x_spot);
-            match self.stance(&ground, &law, spot, tau_s, comp, &mut rec, &mut t, &mut x, settings)? {
+            let watch = (&mut next_sample, &mut out.samples);
+            match self.stance(&ground, &law, spot, tau_s, comp, &mut rec, &mut t, &mut x, settings, watch)? {
                 StanceEnd::Liftoff(s) => memory.record(x_spot, s),
                 StanceEnd::Fell(why) => {
                     out.fell = Some(why);
@@ -242,6 +256,7 @@ impl Monopod<'_> {
         t: &mut f64,
         x: &mut RunState,
         settings: &Settings,
+        (next_sample, samples): (&mut f64, &mut Vec<Sample>),
     ) -> Result<StanceEnd, RunError> {
         let r = &self.robot;
         let slip_tau = sat(slip_tau, r.tau_max);
@@ -266,7 +281,20 @@ impl Monopod<'_> {
             let tau = if compensating { slip_tau } else { tau_s };
             let t_switch = if compensating { t_comp_end } else { f64::INFINITY };
             let phase = Stance { m: self, law, friction: ground.friction, inst, tang, tau, t_switch };
-            let mut obs = MinBody { robot: r, y_min: rec.y_min };
+            let forces = |s: &RunState| {
+                let (_, f_t, f_g) = phase.dynamics(s);
+                (phase.tau, f_g, f_t)
+            };
+            let mut obs = Watch {
+                robot: r,
+                y_min: rec.y_min,
+                events: Vec::new(),
+                dt: self.sample_dt,
+                next: &mut *next_sample,
+                samples: &mut *samples,
+                forces: &forces,
+                stance: true,
+            };
             let end = integrate::<Dop853<12>, _, _, 12, 7>(&phase, *t, *x, T_END, settings, &mut obs)?;
             rec.y_min = obs.y_min;
             let PhaseEnd::Event(e) = end else { return Ok(StanceEnd::TimeLimit) };
@@ -443,18 +471,64 @@ impl Phase<12, 7> for Stance<'_, '_> {
     }
 }
 
-/// Tracks the lowest body height over a stance.
-struct MinBody<'a> {
-    robot: &'a DetailedMonopod,
-    y_min: f64,
+/// One time-series sample of a run.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Sample {
+    pub t: f64,
+    pub body_x: f64,
+    pub body_y: f64,
+    pub gamma: f64,
+    pub l: f64,
+    pub foot_xdot: f64,
+    /// Hip torque [N m], normal and tangential ground forces [N].
+    pub torque: f64,
+    pub f_normal: f64,
+    pub f_tangential: f64,
+    pub stance: bool,
 }
 
-impl<D: crate::hybrid::Dense<12>> crate::hybrid::Observer<12, D> for MinBody<'_> {
+/// Watches a phase: the lowest body height, the non-terminal events (apexes), and samples every
+/// `dt` (0: none) with the phase's torque and forces.
+struct Watch<'a> {
+    robot: &'a DetailedMonopod,
+    y_min: f64,
+    events: Vec<crate::hybrid::Event<12>>,
+    dt: f64,
+    next: &'a mut f64,
+    samples: &'a mut Vec<Sample>,
+    forces: &'a dyn Fn(&RunState) -> (f64, f64, f64),
+    stance: bool,
+}
+
+impl<D: crate::hybrid::Dense<12>> crate::hybrid::Observer<12, D> for Watch<'_> {
     const WANTS_DENSE: bool = true;
     fn step(&mut self, dense: &D, ta: f64, tb: f64) {
         for t in [0.5 * (ta + tb), tb] {
             self.y_min = self.y_min.min(self.robot.body(&dm_of(&dense.eval(t)))[1]);
         }
+        if self.dt > 0.0 {
+            while *self.next <= tb {
+                let x = dense.eval(*self.next);
+                let b = self.robot.body(&dm_of(&x));
+                let (torque, f_normal, f_tangential) = (self.forces)(&x);
+                self.samples.push(Sample {
+                    t: *self.next,
+                    body_x: b[0],
+                    body_y: b[1],
+                    gamma: x[1],
+                    l: x[0],
+                    foot_xdot: x[6],
+                    torque,
+                    f_normal,
+                    f_tangential,
+                    stance: self.stance,
+                });
+                *self.next += self.dt;
+            }
+        }
+    }
+    fn event(&mut self, e: &crate::hybrid::Event<12>) {
+        self.events.push(*e);
     }
 }
 
@@ -473,7 +547,14 @@ mod tests {
     #[test]
     fn raibert_on_stiff_ground_holds_its_speed_and_closes_the_energy_balance() {
         let segs = stiff();
-        let m = Monopod { robot: DetailedMonopod::default(), segments: &segs, kp: 150.0, kd: 2.4, footprint: 0.01 };
+        let m = Monopod {
+            robot: DetailedMonopod::default(),
+            segments: &segs,
+            kp: 150.0,
+            kd: 2.4,
+            footprint: 0.01,
+            sample_dt: 0.0,
+        };
         let set = SetPoint { h_des: 0.32, xdot_des: 0.8 };
         let mut c = Raibert::new(RaibertGains { k_x: 0.05, stance_torque: -2.0 }, 0.3, 4.0, 12_000.0, 1.0, set);
         let run = m.run(&mut c, &|_, _| set, 0.32, 1.0, 30, &Settings::with_tolerance(1e-9, 1e-11)).unwrap();
