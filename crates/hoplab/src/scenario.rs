@@ -134,6 +134,24 @@ pub enum GroundSpec {
 }
 
 impl GroundSpec {
+    /// A short name: the preset, or the custom ground's model with its stiffness and lambda law.
+    pub fn label(&self) -> String {
+        use crate::ground::compliant::NormalContact as N;
+        use crate::ground::contact::Lambda;
+        match self {
+            GroundSpec::Preset(name) => name.clone(),
+            GroundSpec::Custom(g) => match g.normal {
+                N::Rigid {} => "rigid".into(),
+                N::KelvinVoigt { k_g, .. } => format!("kelvin-voigt {k_g:e}"),
+                N::HuntCrossley { k_g, .. } => format!("hunt-crossley {k_g:e}"),
+                N::Viscoplastic { k_g, lambda: Lambda::Growth { a, .. }, .. } => format!("viscoplastic {k_g:e} a={a}"),
+                N::Viscoplastic { k_g, lambda: Lambda::Fixed { restitution, .. }, .. } => {
+                    format!("viscoplastic {k_g:e} lambda={restitution}")
+                }
+            },
+        }
+    }
+
     pub fn ground(&self) -> Result<GroundType, ParamError> {
         let g = match self {
             GroundSpec::Preset(name) => GroundType::preset(name)?,
@@ -224,10 +242,7 @@ impl MonopodScenario {
                 RegionSummary {
                     controller: run.controller,
                     region: i,
-                    ground: match g {
-                        GroundSpec::Preset(name) => name.clone(),
-                        GroundSpec::Custom(_) => format!("region {i} (custom)"),
-                    },
+                    ground: g.label(),
                     h_des: self.region[i].h_des,
                     xdot_des: self.region[i].xdot_des,
                     strides: rows.len(),
@@ -660,6 +675,7 @@ mod tests {
             include_str!("../../../scenarios/ground-memory.toml"),
             include_str!("../../../scenarios/friction-block.toml"),
             include_str!("../../../scenarios/paper1-fig10.toml"),
+            include_str!("../../../scenarios/paper1-fig12.toml"),
         ] {
             Scenario::parse(text).unwrap();
         }

@@ -99,6 +99,12 @@ pub fn registry() -> Vec<Entry> {
             run: paper1_fig10,
         },
         Entry {
+            id: "paper1-fig12",
+            item: "Paper 1, Fig. 12",
+            title: "x-MP-II on grounds with permanent deformation (eq. 20, a = max lambda - 1) and changing set points",
+            run: paper1_fig12,
+        },
+        Entry {
             id: "paper2-fig2",
             item: "Paper 2, Fig. 2",
             title: "Phases of locomotion: one SLIP stride, apex to apex",
@@ -934,6 +940,38 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
             check("Raibert's controller fails on the moderate ground", if raibert_fell { "fell".into() } else { "did not fall (its height drifts instead)".into() }, "fails to maintain stability", raibert_fell),
             check("Torque never exceeds tau_max", if torque_ok { "within 4 N m".into() } else { "exceeded".into() }, "never violates the torque bounds (Fig. 13)", torque_ok),
         ],
+    })
+}
+
+fn paper1_fig12(_ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::scenario::{ControllerName, Scenario};
+    let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../../scenarios/paper1-fig12.toml"))? else {
+        anyhow::bail!("paper1-fig12.toml is not a monopod scenario")
+    };
+    let run = s.run(ControllerName::XMpIi)?;
+    let mut body = String::from("| ground | h_des [m] | h_mean [m] | xdot_des [m/s] | xdot_mean [m/s] | strides | fell |\n|---|---|---|---|---|---|---|\n");
+    let (mut ok, mut worst) = (run.fell.is_none(), 0.0f64);
+    for r in s.regions(&run) {
+        let (eh, ev) = (r.h_mean / r.h_des - 1.0, r.xdot_mean / r.xdot_des - 1.0);
+        ok &= eh.abs() < 0.01 && ev.abs() < 0.02;
+        worst = worst.max(eh.abs()).max(ev.abs());
+        let _ = writeln!(
+            body,
+            "| {} | {:.3} | {:.4} | {:.2} | {:.4} | {} | {} |",
+            r.ground, r.h_des, r.h_mean, r.xdot_des, r.xdot_mean, r.strides, r.fell
+        );
+    }
+    body += "\nThe crater memory is on (footprint 1 cm); the paper gives neither the stiffness nor the set points (docs/paper-deviations.md).\n";
+    Ok(Outcome {
+        parameters: "scenarios/paper1-fig12.toml: the DM of Table 4 with x-MP-II on viscoplastic grounds (k_g = 2e5 N/m^1.5, friction 0.6 / 0.5, eq. 20 with a = 0.5, 1, 2, beta = 1), set points 0.33 / 0.8, 0.34 / 0.9, 0.33 / 0.8".into(),
+        body,
+        figures: vec![],
+        checks: vec![check(
+            "x-MP-II reaches every set point on every deforming ground",
+            format!("worst error {:.2}%{}", 100.0 * worst, run.fell.as_ref().map(|f| format!("; fell: {f}")).unwrap_or_default()),
+            "our controller always achieves the control objectives on terrains of various characteristics",
+            ok,
+        )],
     })
 }
 
