@@ -4,9 +4,11 @@
 
 use crate::analysis::drop::BallDrop;
 use crate::analysis::monopod_run::{GroundSegment, Monopod, MonopodRun, StrideRow};
+use crate::analysis::simple_run::SimpleRun;
 use crate::analysis::sliding_block::SlidingBlock;
 use crate::analysis::two_body_drop::TwoBodyDrop;
 use crate::analysis::vertical_hopper::VerticalHopper;
+use crate::controllers::mp_simple::MpSimple;
 use crate::controllers::raibert::{Raibert, RaibertGains};
 use crate::controllers::xmp2::{Variant, XMp2};
 use crate::controllers::{Controller, SetPoint};
@@ -15,16 +17,83 @@ use crate::ground::compliant::NormalContact;
 use crate::ground::friction::Friction;
 use crate::hybrid::Settings;
 use crate::models::detailed_monopod::DetailedMonopod;
+use crate::models::simple_monopod::SimpleMonopod;
 use crate::params::{positive, ParamError};
 use std::collections::BTreeMap;
 
 /// A scenario file; its `kind` field says which.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Scenario {
+    SimpleMonopod(SimpleScenario),
     Drops(DropsScenario),
     Hopper(HopperScenario),
     Slide(SlideScenario),
     Monopod(MonopodScenario),
+}
+
+/// `kind = "simple-monopod"`: the Simple Model on rigid ground (paper 1, Sect. 2, Fig. 2) under
+/// Raibert's controller and MP, at one set point.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimpleScenario {
+    pub kind: String,
+    pub title: String,
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub solver: Solver,
+    /// "raibert" and/or "mp".
+    pub controllers: Vec<ControllerName>,
+    pub strides: u32,
+    #[serde(default)]
+    pub robot: SimpleMonopod,
+    pub initial: Initial,
+    #[serde(default)]
+    pub raibert: RaibertGains,
+    pub h_des: f64,
+    pub xdot_des: f64,
+}
+
+impl SimpleScenario {
+    fn validate(&self) -> Result<(), ScenarioError> {
+        self.robot.validate().map_err(|e| at("robot", e))?;
+        if self.controllers.is_empty() || self.controllers.contains(&ControllerName::XMpIi) {
+            return Err(ScenarioError::Structure {
+                at: "controllers".into(),
+                why: "the simple model runs \"raibert\" and/or \"mp\" (x-MP-II is the detailed model's)".into(),
+            });
+        }
+        if self.strides == 0 {
+            return Err(ScenarioError::Structure { at: "strides".into(), why: "must be at least 1".into() });
+        }
+        for (name, v) in [("h_des", self.h_des), ("h0", self.initial.h0)] {
+            if !(v.is_finite() && v > self.robot.length) {
+                return Err(ScenarioError::Invalid {
+                    at: name.into(),
+                    err: ParamError::new(
+                        "h",
+                        v,
+                        format!("the apex must be above the leg length ({} m)", self.robot.length),
+                    ),
+                });
+            }
+        }
+        positive("xdot_des", self.xdot_des).map_err(|e| at("scenario", e))?;
+        crate::params::finite("xdot0", self.initial.xdot0).map_err(|e| at("initial", e))?;
+        Ok(())
+    }
+
+    pub fn run(&self, controller: ControllerName) -> Result<SimpleRun, ScenarioError> {
+        let set = SetPoint { h_des: self.h_des, xdot_des: self.xdot_des };
+        let r = &self.robot;
+        let (h0, v0) = (self.initial.h0, self.initial.xdot0);
+        let mut c: Box<dyn Controller> = match controller {
+            ControllerName::Raibert => Box::new(Raibert::new(self.raibert, r.length, r.body_mass, r.k, v0, set)),
+            _ => Box::new(MpSimple::new(*r, v0, set)),
+        };
+        crate::analysis::simple_run::run(r, c.as_mut(), set, h0, v0, self.strides, &self.solver.settings())
+            .map_err(|e| ScenarioError::Structure { at: controller.as_str().into(), why: e.to_string() })
+    }
 }
 
 /// `kind = "monopod"`: the Detailed Model hopping over ground regions along x, each with its
@@ -384,7 +453,7 @@ pub struct HopperScenario {
 }
 
 /// The scenario kinds.
-pub const KINDS: [&str; 4] = ["drops", "hopper", "slide", "monopod"];
+pub const KINDS: [&str; 5] = ["drops", "hopper", "slide", "monopod", "simple-monopod"];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -597,6 +666,7 @@ impl Scenario {
             Some("hopper") => Scenario::Hopper(toml::from_str(text)?),
             Some("slide") => Scenario::Slide(toml::from_str(text)?),
             Some("monopod") => Scenario::Monopod(toml::from_str(text)?),
+            Some("simple-monopod") => Scenario::SimpleMonopod(toml::from_str(text)?),
             other => {
                 return Err(ScenarioError::Structure {
                     at: "kind".into(),
@@ -645,6 +715,10 @@ impl Scenario {
                 m.validate()?;
                 &m.solver
             }
+            Scenario::SimpleMonopod(m) => {
+                m.validate()?;
+                &m.solver
+            }
         };
         solver.validate().map_err(|e| at("solver", e))
     }
@@ -655,6 +729,7 @@ impl Scenario {
             Scenario::Hopper(h) => &h.title,
             Scenario::Slide(b) => &b.title,
             Scenario::Monopod(m) => &m.title,
+            Scenario::SimpleMonopod(m) => &m.title,
         }
     }
 }
@@ -676,6 +751,7 @@ mod tests {
             include_str!("../../../scenarios/friction-block.toml"),
             include_str!("../../../scenarios/paper1-fig10.toml"),
             include_str!("../../../scenarios/paper1-fig12.toml"),
+            include_str!("../../../scenarios/paper1-fig2.toml"),
         ] {
             Scenario::parse(text).unwrap();
         }

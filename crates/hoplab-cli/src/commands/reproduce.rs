@@ -75,6 +75,12 @@ pub struct Entry {
 pub fn registry() -> Vec<Entry> {
     vec![
         Entry {
+            id: "paper1-fig2",
+            item: "Paper 1, Fig. 2 (Sect. 2)",
+            title: "The Simple Model on rigid ground: Raibert's controller and MP",
+            run: paper1_fig2,
+        },
+        Entry {
             id: "paper1-fig4",
             item: "Paper 1, Fig. 4 and eqs. 18-22",
             title: "Viscoplastic impact of a 1 kg ball dropped from 0.5 m on k_g = 8e4 N/m, for several lambda",
@@ -972,6 +978,55 @@ fn paper1_fig12(_ctx: &Ctx) -> Result<Outcome> {
             "our controller always achieves the control objectives on terrains of various characteristics",
             ok,
         )],
+    })
+}
+
+fn paper1_fig2(ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::scenario::{ControllerName, Scenario};
+    let Scenario::SimpleMonopod(s) = Scenario::parse(include_str!("../../../../scenarios/paper1-fig2.toml"))? else {
+        anyhow::bail!("paper1-fig2.toml is not a simple-monopod scenario")
+    };
+    let (ra, mp) = (s.run(ControllerName::Raibert)?, s.run(ControllerName::Mp)?);
+    let mean = |r: &hoplab::analysis::simple_run::SimpleRun,
+                f: fn(&hoplab::analysis::monopod_run::StrideRow) -> f64| {
+        let tail = &r.strides[r.strides.len().saturating_sub(5)..];
+        tail.iter().map(f).sum::<f64>() / tail.len().max(1) as f64
+    };
+    let (mh, mv) = (mean(&mp, |r| r.apex_height), mean(&mp, |r| r.forward_speed));
+    let (rh, rv) = (mean(&ra, |r| r.apex_height), mean(&ra, |r| r.forward_speed));
+    let body = format!("| controller | apex height [m] (h_des {}) | forward speed [m/s] (xdot_des {}) |\n|---|---|---|\n| Raibert | {rh:.4} | {rv:.4} |\n| MP | {mh:.4} | {mv:.4} |\n\nMeans over the last five of 30 strides; set point and initial apex are hoplab's choice (the paper gives neither).\n", s.h_des, s.xdot_des);
+    let series = |f: fn(&hoplab::analysis::monopod_run::StrideRow) -> f64| {
+        vec![
+            Series::line("Raibert", plot::RED, ra.strides.iter().map(|r| (r.stride as f64, f(r))).collect()),
+            Series::line("MP", plot::ORANGE, mp.strides.iter().map(|r| (r.stride as f64, f(r))).collect()),
+        ]
+    };
+    let panels = [
+        Panel {
+            title: "(a) apex height (paper 1, Fig. 2)".into(),
+            x_label: "stride".into(),
+            y_label: "apex height [m]".into(),
+            series: series(|r| r.apex_height),
+            equal_aspect: false,
+        },
+        Panel {
+            title: "(b) forward velocity".into(),
+            x_label: "stride".into(),
+            y_label: "forward speed [m/s]".into(),
+            series: series(|r| r.forward_speed),
+            equal_aspect: false,
+        },
+    ];
+    let files = plot::save(&ctx.dir, "paper1-fig2", &panels, 1, (900, 700))?;
+    Ok(Outcome {
+        parameters: "scenarios/paper1-fig2.toml: m_b = 4 kg, L = 0.30 m, k = 12,000 N/m, b = 3 N s/m, g = 9.81; rigid ground; h_des = 0.35 m, xdot_des = 1.0 m/s from 0.32 m, 0.8 m/s; Raibert k_x = 0.05 s, stance torque -0.6 N m".into(),
+        body,
+        figures: names(&files),
+        checks: vec![
+            check("MP regulates the apex height", format!("{mh:.4} m"), "the MP controller is capable of regulating both the forward speed and the apex height", (mh / s.h_des - 1.0).abs() < 0.01),
+            check("MP regulates the forward speed", format!("{mv:.4} m/s"), "(same)", (mv / s.xdot_des - 1.0).abs() < 0.02),
+            check("Raibert's controller does not regulate the height", format!("{rh:.4} m"), "its goal here is the forward velocity only", (rh / s.h_des - 1.0).abs() > 0.01),
+        ],
     })
 }
 

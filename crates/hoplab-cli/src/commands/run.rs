@@ -307,6 +307,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             })?
         }
         Scenario::Monopod(s) => monopod(s, &args.out, args.json, name)?,
+        Scenario::SimpleMonopod(s) => simple_monopod(s, &args.out, args.json, name)?,
         Scenario::Slide(s) => {
             let block = s.block()?;
             let switches = block.run(s.duration, &s.solver.settings()).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -628,4 +629,87 @@ fn files_gait(dir: &Path, name: &str, run: &MonopodRun) -> Result<()> {
     ];
     plot::save(dir, &format!("{name}-gait"), &panels, 1, (1000, 1400))?;
     Ok(())
+}
+
+/// The Simple Model on rigid ground (Fig. 2): per-stride CSV and Parquet, apex plots, and the
+/// summary (per controller: strides, fell, the last five strides' mean apex height and speed).
+fn simple_monopod(s: &hoplab::scenario::SimpleScenario, dir: &Path, json: bool, name: String) -> Result<String> {
+    let colours = [plot::RED, plot::ORANGE];
+    let (mut hs, mut vs, mut rows) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, &c) in s.controllers.iter().enumerate() {
+        let run = s.run(c)?;
+        let as_run = MonopodRun {
+            controller: run.controller,
+            energy_balance_error: f64::NAN,
+            strides: run.strides.clone(),
+            fell: run.fell.clone(),
+            ground_memory: Default::default(),
+            max_torque: run.max_torque,
+            samples: Vec::new(),
+        };
+        let t = stride_table(&as_run);
+        t.write_csv(&dir.join(format!("{}-strides.csv", c.as_str())))?;
+        t.write_parquet(&dir.join(format!("{}-strides.parquet", c.as_str())))?;
+        let col = colours[k % colours.len()];
+        hs.push(Series::line(c.as_str(), col, run.strides.iter().map(|r| (r.stride as f64, r.apex_height)).collect()));
+        vs.push(Series::line(
+            c.as_str(),
+            col,
+            run.strides.iter().map(|r| (r.stride as f64, r.forward_speed)).collect(),
+        ));
+        let tail = &run.strides[run.strides.len().saturating_sub(5)..];
+        let n = tail.len().max(1) as f64;
+        rows.push(serde_json::json!({
+            "controller": run.controller,
+            "ground": "rigid",
+            "h_des": s.h_des,
+            "xdot_des": s.xdot_des,
+            "strides": run.strides.len(),
+            "fell": run.fell.is_some(),
+            "h_mean": tail.iter().map(|r| r.apex_height).sum::<f64>() / n,
+            "xdot_mean": tail.iter().map(|r| r.forward_speed).sum::<f64>() / n,
+        }));
+    }
+    let n = s.strides as f64;
+    let mut hd = Series::line("commanded", plot::GRAY, vec![(1.0, s.h_des), (n, s.h_des)]);
+    let mut vd = Series::line("commanded", plot::GRAY, vec![(1.0, s.xdot_des), (n, s.xdot_des)]);
+    hd.style = plot::Style::Dashed;
+    vd.style = plot::Style::Dashed;
+    hs.push(hd);
+    vs.push(vd);
+    let panels = [
+        Panel {
+            title: format!("{}: (a) apex height", s.title),
+            x_label: "stride".into(),
+            y_label: "apex height [m]".into(),
+            series: hs,
+            equal_aspect: false,
+        },
+        Panel {
+            title: "(b) forward velocity".into(),
+            x_label: "stride".into(),
+            y_label: "forward speed [m/s]".into(),
+            series: vs,
+            equal_aspect: false,
+        },
+    ];
+    plot::save(dir, "apex", &panels, 1, (1000, 800))?;
+    if !json {
+        outln!("{}", s.title);
+        for r in &rows {
+            outln!(
+                "{}: {} strides, fell {}, apex {:.4} m (h_des {}), speed {:.4} m/s (xdot_des {})",
+                r["controller"],
+                r["strides"],
+                r["fell"],
+                r["h_mean"].as_f64().unwrap_or(f64::NAN),
+                s.h_des,
+                r["xdot_mean"].as_f64().unwrap_or(f64::NAN),
+                s.xdot_des
+            );
+        }
+    }
+    Ok(serde_json::to_string_pretty(
+        &serde_json::json!({ "title": s.title, "kind": "simple-monopod", "scenario": name, "regions": rows }),
+    )?)
 }

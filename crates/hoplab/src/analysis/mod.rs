@@ -7,6 +7,7 @@ pub mod fixed_point;
 pub mod gait_optimization;
 pub mod monopod_run;
 pub mod rough_terrain;
+pub mod simple_run;
 pub mod sliding_block;
 pub mod stability;
 pub mod stability_map;

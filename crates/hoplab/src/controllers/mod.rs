@@ -3,6 +3,7 @@
 //! They see only what the paper's sensors give (ground forces, leg angle and length, body
 //! state), never the ground parameters.
 
+pub mod mp_simple;
 pub mod raibert;
 pub mod xmp2;
 

@@ -106,6 +106,40 @@ impl Prediction {
     }
 }
 
+/// Eq. 41 for the touchdown angle: the predicted liftoff velocity (eq. 38 from eqs. 35-36) equals
+/// the one that reaches h_des from the estimated liftoff height (eqs. 39-40, the foot at y_ft_lo,
+/// the leg at l_lo); the root nearest `near` by Brent's method, or None.
+pub fn solve_eq41(
+    eq: &Equivalent,
+    set: SetPoint,
+    y_apex: f64,
+    y_ft_lo: f64,
+    l_lo: f64,
+    dt: f64,
+    near: f64,
+) -> Option<f64> {
+    let (l, g, xd) = (eq.l, eq.g, set.xdot_des);
+    let f = |gam: f64| {
+        let y_td = l * gam.cos(); // eq. 35
+        let ydot_td = -(2.0 * g * (y_apex - y_td).max(0.0)).sqrt(); // eq. 36
+        let p = Prediction::new(eq, xd, gam, ydot_td);
+        let y_lo = y_ft_lo + l_lo * (gam - xd * dt / l).cos(); // eq. 39
+        let ydot_lo_des = (2.0 * g * (set.h_des - y_lo).max(0.0)).sqrt(); // eq. 40
+        p.ydot(dt) - ydot_lo_des
+    };
+    // Scan outwards from `near` for a bracket.
+    for i in 1..=60 {
+        let d = 0.01 * i as f64;
+        for (lo, hi) in [(near - d, near - d + 0.01), (near + d - 0.01, near + d)] {
+            let (fl, fh) = (f(lo), f(hi));
+            if fl.is_finite() && fh.is_finite() && fl * fh <= 0.0 {
+                return brent(f, lo, hi, fl, fh, 1e-12);
+            }
+        }
+    }
+    None
+}
+
 impl XMp2 {
     /// Before the first stride x-MP-II assumes k' = k, b' = b_l, a stance of half the natural
     /// period (pi sqrt(M / k)), no slip, zero stance torque, and the touchdown angle of a
@@ -133,36 +167,12 @@ impl XMp2 {
     fn touchdown_angle(&mut self, st: &StanceRecord, dt: f64) -> f64 {
         let r = &self.robot;
         let (m, l, g) = (r.body_mass, r.length, r.gravity);
-        let (k, b) = (self.k_eq, self.b_eq);
-        let xd = self.set.xdot_des;
+        let eq = Equivalent { m, k: self.k_eq, b: self.b_eq, l, g };
         let y_apex = st.body_lo[1] + st.body_lo[3].powi(2) / (2.0 * g); // eq. 37
                                                                         // Eq. 39 with the leg length measured at the last liftoff (the DM lifts off when the
                                                                         // ground force vanishes, slightly beyond L), as the paper takes the foot's depth from it.
         let l_lo = if self.variant == Variant::XMp2 { st.l_lo } else { l };
-        let f = |gam: f64| {
-            let y_td = l * gam.cos(); // eq. 35
-            let ydot_td = -(2.0 * g * (y_apex - y_td).max(0.0)).sqrt(); // eq. 36
-            let p = Prediction::new(&Equivalent { m, k, b, l, g }, xd, gam, ydot_td);
-            let y_lo = st.y_ft_lo + l_lo * (gam - xd * dt / l).cos(); // eq. 39
-            let ydot_lo_des = (2.0 * g * (self.set.h_des - y_lo).max(0.0)).sqrt(); // eq. 40
-            p.ydot(dt) - ydot_lo_des
-        };
-        // The root nearest the previous angle: scan outwards for a bracket.
-        let g0 = self.gamma;
-        let mut best = None;
-        for i in 1..=60 {
-            let d = 0.01 * i as f64;
-            for (lo, hi) in [(g0 - d, g0 - d + 0.01), (g0 + d - 0.01, g0 + d)] {
-                let (fl, fh) = (f(lo), f(hi));
-                if fl.is_finite() && fh.is_finite() && fl * fh <= 0.0 {
-                    best = brent(f, lo, hi, fl, fh, 1e-12);
-                    break;
-                }
-            }
-            if best.is_some() {
-                break;
-            }
-        }
+        let best = solve_eq41(&eq, self.set, y_apex, st.y_ft_lo, l_lo, dt, self.gamma);
         self.gamma_taylor = self.eq42(st, dt, y_apex);
         best.unwrap_or(self.gamma_taylor).clamp(-0.9, 0.9)
     }
