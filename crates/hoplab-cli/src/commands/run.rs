@@ -496,6 +496,9 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
         ));
         write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
         files_gait(dir, c.as_str(), &run)?;
+        if c == hoplab::scenario::ControllerName::XMpIi {
+            fig9(dir, &s.robot, &run)?;
+        }
         regions.extend(s.regions(&run));
         if run.strides.len() > cmd.len() {
             cmd = run.strides.iter().map(|r| (r.stride as f64, r.h_des, r.xdot_des)).collect();
@@ -712,4 +715,60 @@ fn simple_monopod(s: &hoplab::scenario::SimpleScenario, dir: &Path, json: bool, 
     Ok(serde_json::to_string_pretty(
         &serde_json::json!({ "title": s.title, "kind": "simple-monopod", "scenario": name, "regions": rows }),
     )?)
+}
+
+/// Paper 1, Fig. 9: x-MP-II's prediction of the body's vertical motion over the next stance
+/// (eq. 38, with the k', b', touchdown angle and stance time it chose at the previous liftoff)
+/// against the simulated motion, with the predicted liftoff height and velocity (eqs. 39-40)
+/// beside the actual ones, for stride 10 (or the last).
+fn fig9(dir: &Path, robot: &hoplab::models::detailed_monopod::DetailedMonopod, run: &MonopodRun) -> Result<()> {
+    use hoplab::controllers::xmp2::{Equivalent, Prediction};
+    if run.samples.is_empty() || run.strides.len() < 3 {
+        return Ok(());
+    }
+    let k = run.strides.len().min(10) - 2;
+    let (prev, next) = (&run.strides[k], &run.strides[k + 1]);
+    let (g, l) = (robot.gravity, robot.length);
+    let st = &prev.stance;
+    let dt = st.t_liftoff - st.t_touchdown;
+    let y_apex = st.body_lo[1] + st.body_lo[3].powi(2) / (2.0 * g);
+    let gam = prev.gamma_next;
+    let ydot_td = -(2.0 * g * (y_apex - l * gam.cos()).max(0.0)).sqrt();
+    let eq = Equivalent { m: robot.body_mass, k: prev.k_eq_next, b: prev.b_eq_next, l, g };
+    let p = Prediction::new(&eq, next.xdot_des, gam, ydot_td);
+    let t0 = next.stance.t_touchdown;
+    let y_lo_pred = st.y_ft_lo + st.l_lo * (gam - next.xdot_des * dt / l).cos(); // eq. 39
+    let yd_lo_pred = (2.0 * g * (next.h_des - y_lo_pred).max(0.0)).sqrt(); // eq. 40
+    let actual: Vec<(f64, f64)> = run
+        .samples
+        .iter()
+        .filter(|x| x.t >= t0 && x.t <= next.stance.t_liftoff)
+        .map(|x| (x.t - t0, x.body_y))
+        .collect();
+    let n = 200;
+    let predicted: Vec<(f64, f64)> = (0..=n).map(|i| dt * i as f64 / n as f64).map(|t| (t, p.y(t))).collect();
+    let mut pred = Series::line("predicted (eq. 38)", plot::ORANGE, predicted);
+    pred.style = plot::Style::Dashed;
+    let panel = Panel {
+        title: format!(
+            "x-MP-II, stride {}: liftoff height {:.4} m predicted (eq. 39) / {:.4} actual; velocity {:.3} m/s (eq. 40) / {:.3} actual",
+            next.stride, y_lo_pred, next.stance.body_lo[1], yd_lo_pred, next.stance.body_lo[3]
+        ),
+        x_label: "time from touchdown [s]".into(),
+        y_label: "body height [m]".into(),
+        series: vec![Series::line("simulated", plot::BLUE, actual), pred],
+        equal_aspect: false,
+    };
+    plot::save(dir, "x-mp-ii-prediction", &[panel], 1, (1000, 500))?;
+    let row = serde_json::json!({
+        "stride": next.stride,
+        "liftoff_height_predicted": y_lo_pred, "liftoff_height_actual": next.stance.body_lo[1],
+        "liftoff_velocity_predicted": yd_lo_pred, "liftoff_velocity_actual": next.stance.body_lo[3],
+        "liftoff_height_eq38": p.y(dt), "liftoff_velocity_eq38": p.ydot(dt),
+    });
+    crate::sweep_store::write_atomic(
+        &dir.join("x-mp-ii-prediction.json"),
+        serde_json::to_string_pretty(&row)?.as_bytes(),
+    )?;
+    Ok(())
 }

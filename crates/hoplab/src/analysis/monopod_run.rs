@@ -42,6 +42,9 @@ pub struct StrideRow {
     /// (eq. 41 solved numerically for MP and x-MP-II), and eq. 42's Taylor form beside it.
     pub gamma_next: f64,
     pub gamma_next_eq42: f64,
+    /// The equivalent k' [N/m] and b' [N s/m] of the next stride's prediction (eqs. 27, 31).
+    pub k_eq_next: f64,
+    pub b_eq_next: f64,
     #[serde(flatten)]
     pub stance: StanceRecord,
 }
@@ -131,6 +134,7 @@ impl Monopod<'_> {
         let mut w_lo = [0.0f64; 4];
         let mut next_gamma = (f64::NAN, f64::NAN);
         let mut next_sample = 0.0;
+        let mut next_eq = (f64::NAN, f64::NAN);
         let t_end = T_END;
         'run: while stride < strides {
             // Flight: PD servo to gamma_td until touchdown.
@@ -170,6 +174,8 @@ impl Monopod<'_> {
                             xdot_des: set.xdot_des,
                             gamma_next: next_gamma.0,
                             gamma_next_eq42: next_gamma.1,
+                            k_eq_next: next_eq.0,
+                            b_eq_next: next_eq.1,
                             stance: last_stance,
                         });
                         stanced = false;
@@ -232,6 +238,7 @@ impl Monopod<'_> {
             set = schedule(self.segment_at(x[2]), stride);
             controller.on_liftoff(&rec, set);
             next_gamma = (controller.gamma_td(), controller.gamma_taylor());
+            next_eq = controller.equivalent();
             last_stance = rec;
             stanced = true;
         }

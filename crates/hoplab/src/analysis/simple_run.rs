@@ -133,6 +133,8 @@ pub fn run(
             xdot_des: set.xdot_des,
             gamma_next: controller.gamma_td(),
             gamma_next_eq42: controller.gamma_taylor(),
+            k_eq_next: controller.equivalent().0,
+            b_eq_next: controller.equivalent().1,
             stance: rec,
         });
     }

@@ -71,6 +71,11 @@ pub trait Controller {
     fn gamma_taylor(&self) -> f64 {
         f64::NAN
     }
+    /// The equivalent stiffness and damping (k', b') the controller's stance prediction uses for
+    /// the next stride (x-MP-II, MP); NaN otherwise.
+    fn equivalent(&self) -> (f64, f64) {
+        (f64::NAN, f64::NAN)
+    }
     /// Called at every flight apex with the body state [x, y, xdot, ydot], the robot's energy
     /// (from the sensed body and leg state) and its ordered part, the apex motion of eq. 43
     /// (the rest is the leg ringing on its spring and swinging) [J].

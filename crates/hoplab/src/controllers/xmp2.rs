@@ -227,6 +227,9 @@ impl Controller for XMp2 {
     fn gamma_taylor(&self) -> f64 {
         self.gamma_taylor
     }
+    fn equivalent(&self) -> (f64, f64) {
+        (self.k_eq, self.b_eq)
+    }
     fn on_apex(&mut self, _body: [f64; 4], energy: f64, ordered: f64) {
         (self.internal, self.apex_energy) = (energy - ordered, energy);
     }
