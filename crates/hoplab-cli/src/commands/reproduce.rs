@@ -105,6 +105,12 @@ pub fn registry() -> Vec<Entry> {
             run: paper1_fig10,
         },
         Entry {
+            id: "paper1-fig9-11-13",
+            item: "Paper 1, Figs. 9, 11 and 13",
+            title: "x-MP-II's stance prediction, MP's friction and leg angle over a gait, the motor torque",
+            run: paper1_fig9_11_13,
+        },
+        Entry {
             id: "paper1-fig12",
             item: "Paper 1, Fig. 12",
             title: "x-MP-II on grounds with permanent deformation (eq. 20, a = max lambda - 1) and changing set points",
@@ -1026,6 +1032,56 @@ fn paper1_fig2(ctx: &Ctx) -> Result<Outcome> {
             check("MP regulates the apex height", format!("{mh:.4} m"), "the MP controller is capable of regulating both the forward speed and the apex height", (mh / s.h_des - 1.0).abs() < 0.01),
             check("MP regulates the forward speed", format!("{mv:.4} m/s"), "(same)", (mv / s.xdot_des - 1.0).abs() < 0.02),
             check("Raibert's controller does not regulate the height", format!("{rh:.4} m"), "its goal here is the forward velocity only", (rh / s.h_des - 1.0).abs() > 0.01),
+        ],
+    })
+}
+
+fn paper1_fig9_11_13(ctx: &Ctx) -> Result<Outcome> {
+    use crate::commands::run::{fig9, files_gait};
+    use hoplab::scenario::{ControllerName, Scenario};
+    let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../../scenarios/paper1-fig10.toml"))? else {
+        anyhow::bail!("paper1-fig10.toml is not a monopod scenario")
+    };
+    let (xmp, mp) = (s.run(ControllerName::XMpIi)?, s.run(ControllerName::Mp)?);
+    files_gait(&ctx.dir, "x-mp-ii", &xmp)?;
+    files_gait(&ctx.dir, "mp", &mp)?;
+    let row = fig9(&ctx.dir, &s.robot, &xmp)?.context("prediction")?;
+    let f = |k: &str| row[k].as_f64().unwrap_or(f64::NAN);
+    let dh = (f("liftoff_height_predicted") - f("liftoff_height_actual")).abs();
+    // Fig. 11: MP's gait 10 slips just after touchdown and again just before liftoff.
+    let st = &mp.strides[9.min(mp.strides.len() - 1)].stance;
+    let stance = st.t_liftoff - st.t_touchdown;
+    let late_slip = st.slip_time - st.slip_start;
+    let slips = st.slip_start > 0.0 && st.slip_start < 0.2 * stance && late_slip > 0.0 && late_slip < 0.2 * stance;
+    let max_tau = xmp.samples.iter().map(|x| x.torque.abs()).fold(0.0, f64::max);
+    let body = format!(
+        "Fig. 9 (x-MP-II, stride {}): liftoff height predicted by eq. 39 {:.5} m, simulated {:.5} m; liftoff velocity of eq. 40 {:.4} m/s, simulated {:.4} m/s; eq. 38 itself ends at {:.5} m.\n\nFig. 11 (MP, stride 10): stance {:.1} ms, slip {:.2} ms after touchdown and {:.2} ms before liftoff.\n\nFig. 13 (x-MP-II): largest |torque| over the run {:.3} N m (tau_max {}).\n",
+        row["stride"], f("liftoff_height_predicted"), f("liftoff_height_actual"), f("liftoff_velocity_predicted"), f("liftoff_velocity_actual"), f("liftoff_height_eq38"),
+        1e3 * stance, 1e3 * st.slip_start, 1e3 * late_slip, max_tau, s.robot.tau_max
+    );
+    Ok(Outcome {
+        parameters: "scenarios/paper1-fig10.toml (the stiff region for stride 10), time series every 1 ms".into(),
+        body,
+        figures: vec!["x-mp-ii-prediction.png".into(), "mp-gait.png".into(), "x-mp-ii-gait.png".into()],
+        checks: vec![
+            check(
+                "Fig. 9: predicted liftoff height (eq. 39) within 1 mm",
+                format!("{:.2} mm off", 1e3 * dh),
+                "the predicted motion of the body over the next stance",
+                dh < 1e-3,
+            ),
+            check(
+                "Fig. 11: the foot slips just after touchdown and just before liftoff",
+                format!("{:.2} ms / {:.2} ms of a {:.1} ms stance", 1e3 * st.slip_start, 1e3 * late_slip, 1e3 * stance),
+                "the leg slips for a short time just after its touchdown and just before its liftoff",
+                slips,
+            ),
+            check(
+                "Fig. 13: the torque stays within tau_max",
+                format!("{max_tau:.3} N m"),
+                "never violates the pre-determined torque bounds",
+                max_tau <= s.robot.tau_max + 1e-12,
+            ),
         ],
     })
 }

@@ -585,7 +585,7 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
 
 /// Paper 1, Figs. 11 and 13 for one controller run: the hip torque over the run and, over one
 /// gait (apex to apex, stride 10 or the last), the torque, the friction force and the leg angle.
-fn files_gait(dir: &Path, name: &str, run: &MonopodRun) -> Result<()> {
+pub fn files_gait(dir: &Path, name: &str, run: &MonopodRun) -> Result<()> {
     if run.samples.is_empty() || run.strides.len() < 2 {
         return Ok(());
     }
@@ -721,10 +721,14 @@ fn simple_monopod(s: &hoplab::scenario::SimpleScenario, dir: &Path, json: bool, 
 /// (eq. 38, with the k', b', touchdown angle and stance time it chose at the previous liftoff)
 /// against the simulated motion, with the predicted liftoff height and velocity (eqs. 39-40)
 /// beside the actual ones, for stride 10 (or the last).
-fn fig9(dir: &Path, robot: &hoplab::models::detailed_monopod::DetailedMonopod, run: &MonopodRun) -> Result<()> {
+pub fn fig9(
+    dir: &Path,
+    robot: &hoplab::models::detailed_monopod::DetailedMonopod,
+    run: &MonopodRun,
+) -> Result<Option<serde_json::Value>> {
     use hoplab::controllers::xmp2::{Equivalent, Prediction};
     if run.samples.is_empty() || run.strides.len() < 3 {
-        return Ok(());
+        return Ok(None);
     }
     let k = run.strides.len().min(10) - 2;
     let (prev, next) = (&run.strides[k], &run.strides[k + 1]);
@@ -770,5 +774,5 @@ fn fig9(dir: &Path, robot: &hoplab::models::detailed_monopod::DetailedMonopod, r
         &dir.join("x-mp-ii-prediction.json"),
         serde_json::to_string_pretty(&row)?.as_bytes(),
     )?;
-    Ok(())
+    Ok(Some(row))
 }
