@@ -421,9 +421,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
 }
 
 /// Per-stride table of one controller run: CSV and Parquet.
-fn stride_table(run: &MonopodRun) -> Table {
+fn stride_table(r: &[StrideRow]) -> Table {
     use crate::table::Column::{F64, U64};
-    let r = &run.strides;
     let f = |g: fn(&StrideRow) -> f64| F64(r.iter().map(g).collect());
     let mut t = Table::default();
     t.push("stride", U64(r.iter().map(|s| s.stride as u64).collect()));
@@ -473,36 +472,61 @@ struct MonopodSummary<'a> {
     controllers: Vec<ControllerSummary>,
 }
 
-fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
+/// One controller run's per-stride table as CSV and Parquet.
+fn write_strides(dir: &Path, name: &str, strides: &[StrideRow]) -> Result<()> {
+    let t = stride_table(strides);
+    t.write_csv(&dir.join(format!("{name}-strides.csv")))?;
+    t.write_parquet(&dir.join(format!("{name}-strides.parquet")))
+}
+
+/// Apex height and forward speed by stride for every run, with the commanded values of the
+/// longest run (paper 1, Figs. 2, 10, 12).
+fn apex_plot(dir: &Path, title: &str, runs: &[(&str, &[StrideRow])]) -> Result<()> {
     let colours = [plot::RED, plot::ORANGE, plot::BLUE, plot::GREEN, plot::GRAY];
-    let (mut regions, mut controllers) = (Vec::new(), Vec::new());
-    let (mut h_series, mut v_series) = (Vec::new(), Vec::new());
-    let mut cmd: Vec<(f64, f64, f64)> = Vec::new();
-    for (k, &c) in s.controllers.iter().enumerate() {
-        let run = s.run(c)?;
-        let t = stride_table(&run);
-        t.write_csv(&dir.join(format!("{}-strides.csv", c.as_str())))?;
-        t.write_parquet(&dir.join(format!("{}-strides.parquet", c.as_str())))?;
+    let (mut hs, mut vs) = (Vec::new(), Vec::new());
+    for (k, (name, strides)) in runs.iter().enumerate() {
         let col = colours[k % colours.len()];
-        h_series.push(Series::line(
-            c.as_str(),
-            col,
-            run.strides.iter().map(|r| (r.stride as f64, r.apex_height)).collect(),
-        ));
-        v_series.push(Series::line(
-            c.as_str(),
-            col,
-            run.strides.iter().map(|r| (r.stride as f64, r.forward_speed)).collect(),
-        ));
+        hs.push(Series::line(name, col, strides.iter().map(|r| (r.stride as f64, r.apex_height)).collect()));
+        vs.push(Series::line(name, col, strides.iter().map(|r| (r.stride as f64, r.forward_speed)).collect()));
+    }
+    let longest = runs.iter().map(|r| r.1).max_by_key(|s| s.len()).unwrap_or(&[]);
+    let mut hd = Series::line("commanded", plot::GRAY, longest.iter().map(|r| (r.stride as f64, r.h_des)).collect());
+    let mut vd = Series::line("commanded", plot::GRAY, longest.iter().map(|r| (r.stride as f64, r.xdot_des)).collect());
+    hd.style = plot::Style::Dashed;
+    vd.style = plot::Style::Dashed;
+    hs.push(hd);
+    vs.push(vd);
+    let panels = [
+        Panel {
+            title: format!("{title}: (a) apex height"),
+            x_label: "stride".into(),
+            y_label: "apex height [m]".into(),
+            series: hs,
+            equal_aspect: false,
+        },
+        Panel {
+            title: "(b) forward speed at apex".into(),
+            x_label: "stride".into(),
+            y_label: "forward speed [m/s]".into(),
+            series: vs,
+            equal_aspect: false,
+        },
+    ];
+    plot::save(dir, "apex", &panels, 1, (1000, 800))?;
+    Ok(())
+}
+
+fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
+    let (mut regions, mut controllers, mut runs) = (Vec::new(), Vec::new(), Vec::new());
+    for &c in &s.controllers {
+        let run = s.run(c)?;
+        write_strides(dir, c.as_str(), &run.strides)?;
         write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
         files_gait(dir, c.as_str(), &run)?;
         if c == hoplab::scenario::ControllerName::XMpIi {
             fig9(dir, &s.robot, &run)?;
         }
         regions.extend(s.regions(&run));
-        if run.strides.len() > cmd.len() {
-            cmd = run.strides.iter().map(|r| (r.stride as f64, r.h_des, r.xdot_des)).collect();
-        }
         controllers.push(ControllerSummary {
             controller: run.controller,
             strides: run.strides.len(),
@@ -510,31 +534,10 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
             max_torque: run.max_torque,
             energy_balance_error: run.energy_balance_error,
         });
+        runs.push((c.as_str(), run.strides));
     }
-    // The commanded values, stride by stride, from the longest run.
-    let mut hd = Series::line("commanded", plot::GRAY, cmd.iter().map(|c| (c.0, c.1)).collect());
-    let mut vd = Series::line("commanded", plot::GRAY, cmd.iter().map(|c| (c.0, c.2)).collect());
-    hd.style = plot::Style::Dashed;
-    vd.style = plot::Style::Dashed;
-    h_series.push(hd);
-    v_series.push(vd);
-    let panels = [
-        Panel {
-            title: format!("{}: apex height", s.title),
-            x_label: "stride".into(),
-            y_label: "apex height [m]".into(),
-            series: h_series,
-            equal_aspect: false,
-        },
-        Panel {
-            title: "forward speed at apex".into(),
-            x_label: "stride".into(),
-            y_label: "forward speed [m/s]".into(),
-            series: v_series,
-            equal_aspect: false,
-        },
-    ];
-    plot::save(dir, "apex", &panels, 1, (1000, 800))?;
+    let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
+    apex_plot(dir, &s.title, &views)?;
     if !json {
         outln!("{}", s.title);
         outln!(
@@ -637,29 +640,10 @@ pub fn files_gait(dir: &Path, name: &str, run: &MonopodRun) -> Result<()> {
 /// The Simple Model on rigid ground (Fig. 2): per-stride CSV and Parquet, apex plots, and the
 /// summary (per controller: strides, fell, the last five strides' mean apex height and speed).
 fn simple_monopod(s: &hoplab::scenario::SimpleScenario, dir: &Path, json: bool, name: String) -> Result<String> {
-    let colours = [plot::RED, plot::ORANGE];
-    let (mut hs, mut vs, mut rows) = (Vec::new(), Vec::new(), Vec::new());
-    for (k, &c) in s.controllers.iter().enumerate() {
+    let (mut rows, mut runs) = (Vec::new(), Vec::new());
+    for &c in &s.controllers {
         let run = s.run(c)?;
-        let as_run = MonopodRun {
-            controller: run.controller,
-            energy_balance_error: f64::NAN,
-            strides: run.strides.clone(),
-            fell: run.fell.clone(),
-            ground_memory: Default::default(),
-            max_torque: run.max_torque,
-            samples: Vec::new(),
-        };
-        let t = stride_table(&as_run);
-        t.write_csv(&dir.join(format!("{}-strides.csv", c.as_str())))?;
-        t.write_parquet(&dir.join(format!("{}-strides.parquet", c.as_str())))?;
-        let col = colours[k % colours.len()];
-        hs.push(Series::line(c.as_str(), col, run.strides.iter().map(|r| (r.stride as f64, r.apex_height)).collect()));
-        vs.push(Series::line(
-            c.as_str(),
-            col,
-            run.strides.iter().map(|r| (r.stride as f64, r.forward_speed)).collect(),
-        ));
+        write_strides(dir, c.as_str(), &run.strides)?;
         let tail = &run.strides[run.strides.len().saturating_sub(5)..];
         let n = tail.len().max(1) as f64;
         rows.push(serde_json::json!({
@@ -672,31 +656,10 @@ fn simple_monopod(s: &hoplab::scenario::SimpleScenario, dir: &Path, json: bool, 
             "h_mean": tail.iter().map(|r| r.apex_height).sum::<f64>() / n,
             "xdot_mean": tail.iter().map(|r| r.forward_speed).sum::<f64>() / n,
         }));
+        runs.push((c.as_str(), run.strides));
     }
-    let n = s.strides as f64;
-    let mut hd = Series::line("commanded", plot::GRAY, vec![(1.0, s.h_des), (n, s.h_des)]);
-    let mut vd = Series::line("commanded", plot::GRAY, vec![(1.0, s.xdot_des), (n, s.xdot_des)]);
-    hd.style = plot::Style::Dashed;
-    vd.style = plot::Style::Dashed;
-    hs.push(hd);
-    vs.push(vd);
-    let panels = [
-        Panel {
-            title: format!("{}: (a) apex height", s.title),
-            x_label: "stride".into(),
-            y_label: "apex height [m]".into(),
-            series: hs,
-            equal_aspect: false,
-        },
-        Panel {
-            title: "(b) forward velocity".into(),
-            x_label: "stride".into(),
-            y_label: "forward speed [m/s]".into(),
-            series: vs,
-            equal_aspect: false,
-        },
-    ];
-    plot::save(dir, "apex", &panels, 1, (1000, 800))?;
+    let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
+    apex_plot(dir, &s.title, &views)?;
     if !json {
         outln!("{}", s.title);
         for r in &rows {
