@@ -139,8 +139,7 @@ impl Monopod<'_> {
         'run: while stride < strides {
             // Flight: PD servo to gamma_td until touchdown.
             let gamma_td = controller.gamma_td();
-            let crater = |xf: f64| memory.spot_at(xf).y_e;
-            let flight = Flight { m: self, gamma_td, crater: &crater };
+            let flight = Flight { m: self, gamma_td, crater: |xf: f64| memory.spot_at(xf).y_e };
             let forces = |s: &RunState| (flight.tau(s), 0.0, 0.0);
             let mut log = Watch {
                 robot: r,
@@ -149,7 +148,7 @@ impl Monopod<'_> {
                 dt: self.sample_dt,
                 next: &mut next_sample,
                 samples: &mut out.samples,
-                forces: &forces,
+                forces,
                 stance: false,
             };
             let end = integrate::<Dop853<12>, _, _, 12, 3>(&flight, t, x, t_end, settings, &mut log)?;
@@ -299,7 +298,7 @@ impl Monopod<'_> {
                 dt: self.sample_dt,
                 next: &mut *next_sample,
                 samples: &mut *samples,
-                forces: &forces,
+                forces,
                 stance: true,
             };
             let end = integrate::<Dop853<12>, _, _, 12, 7>(&phase, *t, *x, T_END, settings, &mut obs)?;
@@ -382,20 +381,22 @@ fn run_derivative(r: &DetailedMonopod, x: &RunState, qdd: [f64; 4], tau: f64, f_
     ]
 }
 
-struct Flight<'a, 'b> {
+/// Flight; `crater(x_ft)` is the permanent depth of the struck spot under the foot (0 on fresh
+/// ground), so that touchdown is on the crater's free level.
+struct Flight<'a, 'b, C> {
     m: &'a Monopod<'b>,
     gamma_td: f64,
-    crater: &'a dyn Fn(f64) -> f64,
+    crater: C,
 }
 
-impl Flight<'_, '_> {
+impl<C> Flight<'_, '_, C> {
     #[inline]
     fn tau(&self, x: &RunState) -> f64 {
         sat(self.m.kp * (self.gamma_td - x[1]) - self.m.kd * x[5], self.m.robot.tau_max)
     }
 }
 
-impl Phase<12, 3> for Flight<'_, '_> {
+impl<C: Fn(f64) -> f64> Phase<12, 3> for Flight<'_, '_, C> {
     fn derivative(&self, _t: f64, x: &RunState) -> RunState {
         let r = &self.m.robot;
         let tau = self.tau(x);
@@ -496,18 +497,18 @@ pub struct Sample {
 
 /// Watches a phase: the lowest body height, the non-terminal events (apexes), and samples every
 /// `dt` (0: none) with the phase's torque and forces.
-struct Watch<'a> {
+struct Watch<'a, F> {
     robot: &'a DetailedMonopod,
     y_min: f64,
     events: Vec<crate::hybrid::Event<12>>,
     dt: f64,
     next: &'a mut f64,
     samples: &'a mut Vec<Sample>,
-    forces: &'a dyn Fn(&RunState) -> (f64, f64, f64),
+    forces: F,
     stance: bool,
 }
 
-impl<D: crate::hybrid::Dense<12>> crate::hybrid::Observer<12, D> for Watch<'_> {
+impl<D: crate::hybrid::Dense<12>, F: Fn(&RunState) -> (f64, f64, f64)> crate::hybrid::Observer<12, D> for Watch<'_, F> {
     const WANTS_DENSE: bool = true;
     fn step(&mut self, dense: &D, ta: f64, tb: f64) {
         for t in [0.5 * (ta + tb), tb] {

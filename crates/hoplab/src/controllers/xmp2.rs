@@ -25,11 +25,6 @@ pub enum Variant {
     Mp,
 }
 
-/// Whether the desired energy adds the measured energy outside the ordered apex motion.
-const APEX_INTERNAL: bool = true;
-/// Whether x-MP-II balances energy from apex to apex (see `on_liftoff`).
-const APEX_TO_APEX: bool = true;
-
 /// x-MP-II's knowledge of the robot (never of the ground).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct XMp2 {
@@ -270,7 +265,7 @@ impl Controller for XMp2 {
         let e_des = 0.5 * (m + ml) * set.xdot_des.powi(2)
             + m * g * set.h_des
             + ml * g * (set.h_des - 0.5 * r.length * self.gamma.cos()) // eq. 43
-            + if APEX_INTERNAL { self.internal } else { 0.0 };
+            + self.internal; // the leg's ringing at the apex (docs/paper-deviations.md)
         let e_lo = st.energy_lo; // eq. 44
         let e_damp = st.damper_work + st.flight_damper_work; // eq. 49, the whole gait
         let mut e_ms = (e_des - e_lo) + ground + friction + e_damp - st.flight_actuator_work; // eq. 47
@@ -280,7 +275,7 @@ impl Controller for XMp2 {
         // the last flight gained from liftoff to apex, and the other changes over a gait (ground,
         // dampers, servo) are the last gait's measured ones (docs/paper-deviations.md).
         let mut slip_extra = 0.0;
-        if let (true, Some(prev)) = (xmp && APEX_TO_APEX, self.prev.filter(|_| self.apex_energy.is_finite())) {
+        if let (true, Some(prev)) = (xmp, self.prev.filter(|_| self.apex_energy.is_finite())) {
             let gain_up = self.apex_energy - prev.energy_lo; // liftoff j-2 -> apex j-1
             let next_apex = e_lo + gain_up;
             let other = next_apex - self.apex_energy - st.actuator_work; // the last gait without its stance work
