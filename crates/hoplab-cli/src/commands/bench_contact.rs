@@ -65,7 +65,6 @@ fn scipy(args: &BenchArgs, case: &str, method: &str, rtol: f64, atol: f64) -> Re
 /// Returns the liftoff time from touchdown and the friction switches.
 fn dm_stance(settings: &Settings) -> Result<(f64, u32, [f64; 12])> {
     let ground = GroundType::preset("stiff")?;
-    let law = ground.normal.compliant("the stance")?;
     let segs = [GroundSegment { x_start: f64::NEG_INFINITY, ground }];
     let m = Monopod {
         robot: DetailedMonopod::default(),
@@ -79,19 +78,7 @@ fn dm_stance(settings: &Settings) -> Result<(f64, u32, [f64; 12])> {
     x[..8].copy_from_slice(&[0.3, 0.1129, 0.0, 0.0, 0.0, 0.0, 0.76, -0.60]);
     let mut rec = StanceRecord { y_min: f64::INFINITY, ..Default::default() };
     let mut t = 0.0;
-    let (mut next, mut samples) = (f64::INFINITY, Vec::new());
-    match m.stance(
-        &ground,
-        &law,
-        Spot::default(),
-        -1.3,
-        (0.0, 0.0),
-        &mut rec,
-        &mut t,
-        &mut x,
-        settings,
-        (&mut next, &mut samples),
-    )? {
+    match m.stance(0, Spot::default(), -1.3, (0.0, 0.0), &mut rec, &mut t, &mut x, settings)? {
         StanceEnd::Liftoff(_) => Ok((t, rec.friction_switches, x)),
         other => anyhow::bail!("the benchmark stance did not lift off: {other:?}"),
     }

@@ -530,7 +530,7 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
         controllers.push(ControllerSummary {
             controller: run.controller,
             strides: run.strides.len(),
-            fell: run.fell.clone(),
+            fell: run.fell.map(|f| f.to_string()),
             max_torque: run.max_torque,
             energy_balance_error: run.energy_balance_error,
         });

@@ -110,7 +110,7 @@ pub fn table(m: &ModelMap) -> Table {
     t.push("residual", g(&|f| f.residual));
     t.push("stable", Column::Bool(m.cells.iter().map(|c| c.stable()).collect()));
     t.push("n_gaits", Column::U64(m.cells.iter().map(|c| c.n_gaits as u64).collect()));
-    t.push("reason", Column::Str(m.cells.iter().map(|c| c.gait.as_ref().err().cloned()).collect()));
+    t.push("reason", Column::Str(m.cells.iter().map(|c| c.gait.as_ref().err().map(|e| e.reason())).collect()));
     t
 }
 

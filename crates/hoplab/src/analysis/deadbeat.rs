@@ -52,24 +52,25 @@ pub struct Deadbeat<'a> {
     pub evaluations: usize,
 }
 
+/// Why deadbeat control cannot be set up.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum DeadbeatError {
+    #[error("deadbeat control needs the model's control inputs: slip (theta), td-slip (theta, alpha) or md-slip (theta, C0, C1)")]
+    NoInputs,
+    #[error("desired apex (z = {z}, vy = {vy}): both must be positive and finite (eqs. 44-46 divide by them)")]
+    Desired { z: f64, vy: f64 },
+}
+
 impl<'a> Deadbeat<'a> {
-    pub fn new(model: &'a Model, desired: Target, settings: Settings) -> Result<Self, String> {
+    pub fn new(model: &'a Model, desired: Target, settings: Settings) -> Result<Self, DeadbeatError> {
         let m = match model {
             Model::Slip(s) if s.leg.c == 0.0 => 1,
             Model::TdSlip(_) => 2,
             Model::MdSlip(_) => 3,
-            _ => {
-                return Err(
-                    "deadbeat control needs the model's control inputs: slip (theta), td-slip (theta, alpha) or md-slip (theta, C0, C1)"
-                        .into(),
-                )
-            }
+            _ => return Err(DeadbeatError::NoInputs),
         };
         if !(desired.z > 0.0 && desired.vy > 0.0 && desired.z.is_finite() && desired.vy.is_finite()) {
-            return Err(format!(
-                "desired apex (z = {}, vy = {}): both must be positive and finite (eqs. 44-46 divide by them)",
-                desired.z, desired.vy
-            ));
+            return Err(DeadbeatError::Desired { z: desired.z, vy: desired.vy });
         }
         Ok(Self {
             model,
@@ -283,7 +284,7 @@ pub fn closed_loop<T: Terrain>(
     steps: usize,
     settings: &Settings,
     mut on_apex: impl FnMut(&Apex, &Control),
-) -> Result<ClosedLoop, String> {
+) -> Result<ClosedLoop, DeadbeatError> {
     let mut db = Deadbeat::new(model, desired, *settings)?;
     let mut apex = Apex { t: 0.0, y: 0.0, z: desired.z, vy: desired.vy };
     let mut u = *start_control;

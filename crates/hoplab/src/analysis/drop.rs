@@ -10,9 +10,12 @@
 //!
 //! The state carries the work absorbed by the ground, W = integral of F dp, for the energy balance.
 
-use crate::ground::contact::{Instance, Spot, Switch, Viscoplastic};
-use crate::hybrid::dop853::Dop853;
-use crate::hybrid::{integrate, Dense, EngineError, Event, GuardSpec, Observer, Phase, PhaseEnd, Settings};
+use crate::ground::contact::{ContactGuard, Instance, Spot, Switch, Viscoplastic};
+use crate::hybrid::driver::Limits;
+use crate::hybrid::observe::each_sample;
+use crate::hybrid::{
+    simulate, Dense, EngineError, Event, Flow, GuardSpec, Hybrid, Jump, Observer, Phase, PhaseEnd, Return, Settings,
+};
 use crate::params::{positive, ParamError};
 
 /// A point mass dropped from rest.
@@ -92,6 +95,8 @@ impl Contact<'_> {
 }
 
 impl Phase<3, 4> for Contact<'_> {
+    type Guard = ContactGuard;
+    const GUARDS: [ContactGuard; 4] = ContactGuard::ALL;
     fn derivative(&self, _t: f64, x: &[f64; 3]) -> [f64; 3] {
         let f = self.force(x);
         [x[1], self.g - f / self.m, f * x[1]]
@@ -105,32 +110,91 @@ impl Phase<3, 4> for Contact<'_> {
     }
 }
 
-/// Records the force peaks and, every `dt`, samples of the impact; `p` and `pdot` are the
-/// indices of the penetration and its rate in the state.
-pub struct Recorder<'a, const N: usize> {
-    pub force: &'a dyn Fn(&[f64; N]) -> f64,
-    pub p: usize,
+/// The record of an impact: the force peak and, every `dt` from `t0`, samples (shared by the
+/// drops and the hopper).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImpactLog {
+    pub t0: f64,
     pub dt: f64,
-    pub next: f64,
+    /// Index of the next sample (t0 + next dt).
+    pub next: u64,
     pub max_force: f64,
     pub samples: Vec<ImpactSample>,
 }
 
-impl<const N: usize, D: Dense<N>> Observer<N, D> for Recorder<'_, N> {
-    const WANTS_DENSE: bool = true;
-    fn step(&mut self, dense: &D, _ta: f64, tb: f64) {
-        if self.dt > 0.0 {
-            while self.next <= tb {
-                let x = dense.eval(self.next);
-                let force = (self.force)(&x);
-                self.samples.push(ImpactSample { t: self.next, depth: x[self.p], velocity: x[self.p + 1], force });
-                self.next += self.dt;
-            }
-        }
-        self.max_force = self.max_force.max((self.force)(&dense.eval(tb)));
+impl ImpactLog {
+    pub fn new(t0: f64, dt: f64) -> Self {
+        Self { t0, dt, next: 0, max_force: 0.0, samples: Vec::new() }
     }
-    fn event(&mut self, e: &Event<N>) {
-        self.max_force = self.max_force.max((self.force)(&e.x));
+    /// An observer of one contact phase writing into this log: `force(x)` is the phase's normal
+    /// force and `p` the index of the penetration in the state (its rate follows it).
+    pub fn watch<const N: usize, F: Fn(&[f64; N]) -> f64>(&mut self, force: F, p: usize) -> ImpactWatch<'_, F> {
+        ImpactWatch { log: self, force, p }
+    }
+}
+
+/// See [`ImpactLog::watch`].
+pub struct ImpactWatch<'a, F> {
+    log: &'a mut ImpactLog,
+    force: F,
+    p: usize,
+}
+
+impl<const N: usize, D: Dense<N>, K, F: Fn(&[f64; N]) -> f64> Observer<N, D, K> for ImpactWatch<'_, F> {
+    const WANTS_DENSE: bool = true;
+    fn step(&mut self, dense: &D, ta: f64, tb: f64) {
+        let (log, force, p) = (&mut *self.log, &self.force, self.p);
+        each_sample(log.t0, log.dt, &mut log.next, ta, tb, |t| {
+            let x = dense.eval(t);
+            log.samples.push(ImpactSample { t, depth: x[p], velocity: x[p + 1], force: force(&x) });
+        });
+        log.max_force = log.max_force.max(force(&dense.eval(tb)));
+    }
+    fn event(&mut self, e: &Event<N, K>) {
+        self.log.max_force = self.log.max_force.max((self.force)(&e.x));
+    }
+}
+
+/// The impact as a hybrid system: one mode per impact instance (eq. 19), each switch of Table 1
+/// a jump.
+struct Impact<'a> {
+    drop: &'a BallDrop,
+    log: ImpactLog,
+    max_depth: f64,
+    recompressions: u32,
+}
+
+impl Hybrid<3> for Impact<'_> {
+    type Mode = Instance;
+    type Guard = ContactGuard;
+    type Outcome = Instance;
+    type Error = DropError;
+    fn flow(&mut self, inst: &Instance, flow: Flow<'_, 3>) -> Result<PhaseEnd<3, ContactGuard>, DropError> {
+        if inst.i > MAX_INSTANCES {
+            return Err(DropError::Chattering(MAX_INSTANCES));
+        }
+        let phase = Contact { m: self.drop.mass, g: self.drop.gravity, ground: &self.drop.ground, inst: *inst };
+        Ok(flow.run(&phase, &mut self.log.watch(|x: &[f64; 3]| phase.force(x), 0))?)
+    }
+    fn jump(
+        &mut self,
+        inst: &Instance,
+        guard: ContactGuard,
+        _t: f64,
+        x: &mut [f64; 3],
+    ) -> Result<Jump<Instance, Instance>, DropError> {
+        let mut next = *inst;
+        Ok(match next.switch(&self.drop.ground, guard, x[0]) {
+            Switch::Restitution => {
+                self.max_depth = self.max_depth.max(x[0]);
+                Jump::To(next)
+            }
+            Switch::Recompression => {
+                self.recompressions += 1;
+                Jump::To(next)
+            }
+            Switch::ForceZero => Jump::Stop(next),
+        })
     }
 }
 
@@ -174,34 +238,17 @@ impl BallDrop {
         self.validate()?;
         positive("impact velocity", v0)?;
         let g = self.gravity;
-        let gr = &self.ground;
-        let mut inst = Instance::strike(gr, &spot);
+        let inst = Instance::strike(&self.ground, &spot);
         let p0 = inst.y_ref;
-        let (mut t, mut x) = (0.0, [inst.y_ref, v0, 0.0]);
-        let (mut max_depth, mut max_force, mut recompressions) = (0.0f64, 0.0f64, 0u32);
-        let mut samples = Vec::new();
-        let mut next_sample = 0.0;
-        loop {
-            if inst.i > MAX_INSTANCES {
-                return Err(DropError::Chattering(MAX_INSTANCES));
+        let mut impact = Impact { drop: self, log: ImpactLog::new(0.0, dt), max_depth: 0.0, recompressions: 0 };
+        let limits = Limits { t_end: MAX_IMPACT_TIME, max_jumps: usize::MAX };
+        let (inst, t, x) = match simulate(&mut impact, inst, 0.0, [p0, v0, 0.0], limits, settings)? {
+            Return::Stopped { outcome, t, x } => (outcome, t, x),
+            Return::TimeLimit { .. } | Return::JumpLimit { .. } => {
+                return Err(DropError::NoSeparation(MAX_IMPACT_TIME))
             }
-            let phase = Contact { m: self.mass, g, ground: gr, inst };
-            let force = |x: &[f64; 3]| phase.force(x);
-            let mut rec = Recorder { force: &force, p: 0, dt, next: next_sample, max_force, samples: Vec::new() };
-            let end = integrate::<Dop853<3>, _, _, 3, 4>(&phase, t, x, MAX_IMPACT_TIME, settings, &mut rec)?;
-            max_force = rec.max_force;
-            next_sample = rec.next;
-            samples.append(&mut rec.samples);
-            let PhaseEnd::Event(e) = end else {
-                return Err(DropError::NoSeparation(MAX_IMPACT_TIME));
-            };
-            (t, x) = (e.t, e.x);
-            match inst.switch(gr, e.guard, x[0]) {
-                Switch::Restitution => max_depth = max_depth.max(x[0]),
-                Switch::Recompression => recompressions += 1,
-                Switch::ForceZero => break,
-            }
-        }
+        };
+        let Impact { log: ImpactLog { max_force, samples, .. }, max_depth, recompressions, .. } = impact;
         let spot = inst.spot();
         let (m, w) = (self.mass, x[2]);
         let rebound = -x[1];

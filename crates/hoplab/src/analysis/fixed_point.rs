@@ -46,12 +46,8 @@ impl Unknowns {
     pub fn natural(model: &Model) -> Result<Self, FixedPointError> {
         match model {
             Model::Slip(s) if s.leg.c == 0.0 => Ok(Unknowns::Theta),
-            Model::Slip(_) => Err(FixedPointError::NoFixedPoint(
-                "the dissipative SLIP loses energy every stride and has no actuator to restore it: it has no periodic gait (use td-slip or md-slip)".into(),
-            )),
-            Model::ActiveSlip(_) => Err(FixedPointError::NoFixedPoint(
-                "the active SLIP enforces a symmetric stance: every touchdown angle is periodic and the apex-map Jacobian is the identity, so the linearization is inconclusive (paper 2, Sect. 4.1)".into(),
-            )),
+            Model::Slip(_) => Err(FixedPointError::NoFixedPoint(NoGait::Dissipative)),
+            Model::ActiveSlip(_) => Err(FixedPointError::NoFixedPoint(NoGait::ActiveSymmetric)),
             Model::TdSlip(_) => Ok(Unknowns::ThetaAlpha),
             Model::MdSlip(_) => Ok(Unknowns::MdSymmetric),
         }
@@ -75,9 +71,41 @@ pub struct FixedPoint {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FixedPointError {
     #[error("no fixed point: {0}")]
-    NoFixedPoint(String),
+    NoFixedPoint(NoGait),
     #[error("invalid target: {0}")]
-    InvalidTarget(String),
+    InvalidTarget(BadTarget),
+}
+
+impl FixedPointError {
+    /// The reason alone, without the kind (the `reason` column of a stability map).
+    pub fn reason(&self) -> String {
+        match self {
+            FixedPointError::NoFixedPoint(g) => g.to_string(),
+            FixedPointError::InvalidTarget(b) => b.to_string(),
+        }
+    }
+}
+
+/// Why a model has no periodic gait through a target.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error, serde::Serialize)]
+#[serde(tag = "code", rename_all = "snake_case")]
+pub enum NoGait {
+    #[error("the dissipative SLIP loses energy every stride and has no actuator to restore it: it has no periodic gait (use td-slip or md-slip)")]
+    Dissipative,
+    #[error("the active SLIP enforces a symmetric stance: every touchdown angle is periodic and the apex-map Jacobian is the identity, so the linearization is inconclusive (paper 2, Sect. 4.1)")]
+    ActiveSymmetric,
+    #[error("no control in the searched range makes (z = {z}, vy = {vy}) periodic")]
+    NoControl { z: f64, vy: f64 },
+}
+
+/// A target apex no periodic gait can have.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error, serde::Serialize)]
+#[serde(tag = "code", rename_all = "snake_case")]
+pub enum BadTarget {
+    #[error("z = {z}: the apex height of a periodic gait must be at least the leg rest length 1")]
+    ApexBelowRestLength { z: f64 },
+    #[error("vy = {vy}: the apex speed must be finite and >= 0")]
+    Speed { vy: f64 },
 }
 
 /// Search settings.
@@ -350,16 +378,10 @@ pub fn fixed_points(
     o: &Options,
 ) -> Result<Vec<FixedPoint>, FixedPointError> {
     if !(target.z.is_finite() && target.z >= 1.0) {
-        return Err(FixedPointError::InvalidTarget(format!(
-            "z = {}: the apex height of a periodic gait must be at least the leg rest length 1",
-            target.z
-        )));
+        return Err(FixedPointError::InvalidTarget(BadTarget::ApexBelowRestLength { z: target.z }));
     }
     if !(target.vy.is_finite() && target.vy >= 0.0) {
-        return Err(FixedPointError::InvalidTarget(format!(
-            "vy = {}: the apex speed must be finite and >= 0",
-            target.vy
-        )));
+        return Err(FixedPointError::InvalidTarget(BadTarget::Speed { vy: target.vy }));
     }
     let s = &o.settings;
     let (candidates, family): (Vec<Control>, bool) = match unknowns {
@@ -430,10 +452,7 @@ pub fn fixed_points(
         .filter(|fp| fp.residual <= o.accept)
         .collect();
     if found.is_empty() {
-        return Err(FixedPointError::NoFixedPoint(format!(
-            "no control in the searched range makes (z = {}, vy = {}) periodic",
-            target.z, target.vy
-        )));
+        return Err(FixedPointError::NoFixedPoint(NoGait::NoControl { z: target.z, vy: target.vy }));
     }
     Ok(found)
 }
@@ -446,7 +465,7 @@ pub fn preferred_gait(
     target: Target,
     unknowns: Unknowns,
     o: &Options,
-) -> (Result<FixedPoint, String>, usize) {
+) -> (Result<FixedPoint, FixedPointError>, usize) {
     match fixed_points(model, target, unknowns, o) {
         Ok(fps) => {
             let n = fps.len();
@@ -457,10 +476,10 @@ pub fn preferred_gait(
                         .partial_cmp(&(!b.stability.stable, b.stability.max_abs))
                         .unwrap_or(std::cmp::Ordering::Equal)
                 })
-                .ok_or_else(|| "no gait".to_string());
+                .ok_or(FixedPointError::NoFixedPoint(NoGait::NoControl { z: target.z, vy: target.vy }));
             (best, n)
         }
-        Err(FixedPointError::NoFixedPoint(why)) | Err(FixedPointError::InvalidTarget(why)) => (Err(why), 0),
+        Err(e) => (Err(e), 0),
     }
 }
 

@@ -11,10 +11,13 @@
 
 use crate::controllers::{Controller, SetPoint, StanceRecord};
 use crate::ground::compliant::GroundType;
-use crate::ground::contact::{GroundMemory, Instance, Spot, Switch, Viscoplastic};
+use crate::ground::contact::{ContactGuard, GroundMemory, Instance, Spot, Switch, Viscoplastic};
 use crate::ground::friction::{Friction, Tangential};
-use crate::hybrid::dop853::Dop853;
-use crate::hybrid::{integrate, Direction, EngineError, GuardSpec, Phase, PhaseEnd, Settings};
+use crate::hybrid::driver::Limits;
+use crate::hybrid::{
+    simulate, Dense, Direction, EngineError, Event, EventLog, Flow, GuardSpec, Hybrid, Jump, Observer, Phase, PhaseEnd,
+    Return, SampleEvery, Settings,
+};
 use crate::models::detailed_monopod::{DetailedMonopod, DmState};
 use crate::params::ParamError;
 
@@ -56,13 +59,25 @@ pub struct MonopodRun {
     pub energy_balance_error: f64,
     pub strides: Vec<StrideRow>,
     /// Why the run ended early, if it did.
-    pub fell: Option<String>,
+    pub fell: Option<MonopodFall>,
     pub ground_memory: GroundMemory,
     /// Largest |torque| applied [N m].
     pub max_torque: f64,
     /// Samples every `sample_dt` if asked.
     #[serde(skip)]
     pub samples: Vec<Sample>,
+}
+
+/// Why a monopod run ended before its strides.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, thiserror::Error)]
+#[serde(tag = "code", rename_all = "snake_case")]
+pub enum MonopodFall {
+    #[error("the body reached the ground in flight at t = {t:.3} s")]
+    GroundInFlight { t: f64 },
+    #[error("the body reached the ground in stance at t = {t:.3} s")]
+    GroundInStance { t: f64 },
+    #[error("stance chattering at t = {t:.4} s (more than {switches} switches)")]
+    StanceChattering { t: f64, switches: u32 },
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -111,237 +126,101 @@ impl Monopod<'_> {
             s.ground.validate()?;
         }
         let r = &self.robot;
-        let mut memory = GroundMemory::new(self.footprint)?;
+        let memory = GroundMemory::new(self.footprint)?;
         let dm = r.from_body([0.0, h0, xdot0, 0.0], r.length, controller.gamma_td());
         let mut x: RunState = [0.0; 12];
         x[..8].copy_from_slice(&dm);
         let e0 = r.energy(&dm);
-        let mut t = 0.0;
+        let set = schedule(self.segment_at(0.0), 0);
         let mut out = MonopodRun {
             controller: controller.name(),
             energy_balance_error: 0.0,
             strides: Vec::new(),
             fell: None,
-            ground_memory: memory.clone(),
+            ground_memory: GroundMemory::new(self.footprint)?,
             max_torque: 0.0,
             samples: Vec::new(),
         };
-        let mut set = schedule(self.segment_at(0.0), 0);
-        let mut stride = 0u32;
-        let mut last_stance = StanceRecord::default();
-        let mut last_segment = 0usize;
-        let mut stanced = false;
-        let mut w_lo = [0.0f64; 4];
-        let mut next_gamma = (f64::NAN, f64::NAN);
-        let mut next_sample = 0.0;
-        let mut next_eq = (f64::NAN, f64::NAN);
-        let t_end = T_END;
-        'run: while stride < strides {
-            // Flight: PD servo to gamma_td until touchdown.
-            let gamma_td = controller.gamma_td();
-            let flight = Flight { m: self, gamma_td, crater: |xf: f64| memory.spot_at(xf).y_e };
-            let forces = |s: &RunState| (flight.tau(s), 0.0, 0.0);
-            let mut log = Watch {
-                robot: r,
-                y_min: f64::INFINITY,
-                events: Vec::new(),
-                dt: self.sample_dt,
-                next: &mut next_sample,
-                samples: &mut out.samples,
-                forces,
-                stance: false,
-            };
-            let end = integrate::<Dop853<12>, _, _, 12, 3>(&flight, t, x, t_end, settings, &mut log)?;
-            for e in &std::mem::take(&mut log.events) {
-                if e.guard == 1 {
-                    let d = dm_of(&e.x);
-                    let b = r.body(&d);
-                    let (m, ml, g) = (r.body_mass, r.leg_mass, r.gravity);
-                    let ordered = 0.5 * (m + ml) * (b[2] * b[2] + b[3] * b[3])
-                        + m * g * b[1]
-                        + ml * g * (b[1] - 0.5 * d[0] * d[1].cos());
-                    controller.on_apex(b, r.energy(&d), ordered);
-                    if stanced {
-                        stride += 1;
-                        out.strides.push(StrideRow {
-                            stride,
-                            t_apex: e.t,
-                            apex_height: b[1],
-                            forward_speed: b[2],
-                            segment: last_segment,
-                            h_des: set.h_des,
-                            xdot_des: set.xdot_des,
-                            gamma_next: next_gamma.0,
-                            gamma_next_eq42: next_gamma.1,
-                            k_eq_next: next_eq.0,
-                            b_eq_next: next_eq.1,
-                            stance: last_stance,
-                        });
-                        stanced = false;
-                        if stride >= strides {
-                            break 'run;
-                        }
-                    }
+        let mut hop = Hopping::new(self, controller, schedule, set, strides, memory);
+        let x_end = if strides == 0 {
+            x
+        } else {
+            let mode = MonopodMode::Flight { gamma_td: hop.controller.gamma_td() };
+            match simulate(&mut hop, mode, 0.0, x, Limits { t_end: T_END, max_jumps: usize::MAX }, settings)? {
+                Return::Stopped { outcome, x, .. } => {
+                    out.fell = match outcome {
+                        HopEnd::Fell(f) => Some(f),
+                        HopEnd::Strides | HopEnd::Liftoff(_) => None,
+                    };
+                    x
                 }
+                Return::TimeLimit { x, .. } | Return::JumpLimit { x, .. } => x,
             }
-            let e = match end {
-                PhaseEnd::Event(e) => e,
-                PhaseEnd::TimeLimit { .. } => break,
-            };
-            (t, x) = (e.t, e.x);
-            if e.guard == 2 {
-                out.fell = Some(format!("the body reached the ground in flight at t = {t:.3} s"));
-                break;
-            }
-            // Touchdown on the segment under the foot.
-            let seg = self.segment_at(x[2]);
-            last_segment = seg;
-            let ground = self.segments[seg].ground;
-            let law = ground.normal.compliant("the monopod (rigid ground: use the simple model)")?;
-            let x_spot = x[2];
-            let tau_s = sat(controller.stance_torque(), r.tau_max);
-            let mut rec = StanceRecord {
-                gamma_cmd: gamma_td,
-                torque: tau_s,
-                t_touchdown: t,
-                body_td: r.body(&dm_of(&x)),
-                gamma_td: x[1],
-                y_min: f64::INFINITY,
-                instances: 1,
-                ..Default::default()
-            };
-            let w0 = [x[8], x[9], x[10], x[11]];
-            (rec.flight_damper_work, rec.flight_actuator_work) = (x[10] - w_lo[2], x[11] - w_lo[3]);
-            let comp = controller.slip_compensation();
-            out.max_torque =
-                out.max_torque.max(tau_s.abs()).max(if comp.0 > 0.0 { sat(comp.1, r.tau_max).abs() } else { 0.0 });
-            let spot = memory.spot_at(x_spot);
-            let watch = (&mut next_sample, &mut out.samples);
-            match self.stance(&ground, &law, spot, tau_s, comp, &mut rec, &mut t, &mut x, settings, watch)? {
-                StanceEnd::Liftoff(s) => memory.record(x_spot, s),
-                StanceEnd::Fell(why) => {
-                    out.fell = Some(why);
-                    break 'run;
-                }
-                StanceEnd::TimeLimit => break 'run,
-            }
-            rec.t_liftoff = t;
-            rec.body_lo = r.body(&dm_of(&x));
-            rec.gamma_lo = x[1];
-            rec.y_ft_lo = x[3];
-            (rec.l_lo, rec.ldot_lo, rec.gammadot_lo) = (x[0], x[4], x[5]);
-            rec.energy_lo = r.energy(&dm_of(&x));
-            w_lo = [x[8], x[9], x[10], x[11]];
-            (rec.ground_work, rec.friction_work, rec.damper_work, rec.actuator_work) =
-                (x[8] - w0[0], x[9] - w0[1], x[10] - w0[2], x[11] - w0[3]);
-            set = schedule(self.segment_at(x[2]), stride);
-            controller.on_liftoff(&rec, set);
-            next_gamma = (controller.gamma_td(), controller.gamma_taylor());
-            next_eq = controller.equivalent();
-            last_stance = rec;
-            stanced = true;
-        }
-        out.ground_memory = memory;
-        let (w_g, w_t, w_d, w_a) = (x[8], x[9], x[10], x[11]);
-        let change = r.energy(&dm_of(&x)) - e0;
+        };
+        (out.strides, out.ground_memory, out.max_torque, out.samples) =
+            (hop.rows, hop.memory, hop.max_torque, hop.samples);
+        let (w_g, w_t, w_d, w_a) = (x_end[8], x_end[9], x_end[10], x_end[11]);
+        let change = r.energy(&dm_of(&x_end)) - e0;
         out.energy_balance_error = ((change - (w_a - w_g - w_t - w_d)) / (w_a + w_g + w_t + w_d)).abs();
         Ok(out)
     }
-    /// One stance from touchdown at (t, x) on `spot` with stance torque `tau_s` and slip
-    /// compensation (duration, torque): impact instances, stick-slip, until the normal force
-    /// vanishes. Updates t, x and the record's slip times, instances and lowest body height.
+
+    /// One stance from touchdown at (t, x) on `spot` of ground segment `segment` with stance
+    /// torque `tau_s` and slip compensation (duration, torque): impact instances, stick-slip,
+    /// until the normal force vanishes. Updates t, x and the record's slip times, instances,
+    /// lowest body height and works.
     #[allow(clippy::too_many_arguments)]
     pub fn stance(
         &self,
-        ground: &GroundType,
-        law: &Viscoplastic,
+        segment: usize,
         spot: Spot,
         tau_s: f64,
-        (slip_dt, slip_tau): (f64, f64),
+        compensation: (f64, f64),
         rec: &mut StanceRecord,
         t: &mut f64,
         x: &mut RunState,
         settings: &Settings,
-        (next_sample, samples): (&mut f64, &mut Vec<Sample>),
     ) -> Result<StanceEnd, RunError> {
-        let r = &self.robot;
-        let slip_tau = sat(slip_tau, r.tau_max);
-        let mut inst = Instance::strike(law, &spot);
-        let mut compensating = slip_dt > 0.0;
-        let t_comp_end = *t + slip_dt;
-        let mut tang = ground.friction.state(x[6], 0.0, 0.0);
-        let mut slip_since = if matches!(tang, Tangential::Slip(_)) { Some(*t) } else { None };
-        let mut first_stick = true;
-        let mut switches = 0u32;
-        loop {
-            switches += 1;
-            if switches > 100_000 {
-                return Ok(StanceEnd::Fell(format!(
-                    "stance chattering at t = {:.4} s (more than 100,000 switches)",
-                    *t
-                )));
-            }
-            if tang == Tangential::Stick {
-                x[6] = 0.0;
-            }
-            let tau = if compensating { slip_tau } else { tau_s };
-            let t_switch = if compensating { t_comp_end } else { f64::INFINITY };
-            let phase = Stance { m: self, law, friction: ground.friction, inst, tang, tau, t_switch };
-            let forces = |s: &RunState| {
-                let (_, f_t, f_g) = phase.dynamics(s);
-                (phase.tau, f_g, f_t)
-            };
-            let mut obs = Watch {
-                robot: r,
-                y_min: rec.y_min,
-                events: Vec::new(),
-                dt: self.sample_dt,
-                next: &mut *next_sample,
-                samples: &mut *samples,
-                forces,
-                stance: true,
-            };
-            let end = integrate::<Dop853<12>, _, _, 12, 7>(&phase, *t, *x, T_END, settings, &mut obs)?;
-            rec.y_min = obs.y_min;
-            let PhaseEnd::Event(e) = end else { return Ok(StanceEnd::TimeLimit) };
-            (*t, *x) = (e.t, e.x);
-            let p = -x[3];
-            match e.guard {
-                0..=3 => match inst.switch(law, e.guard, p) {
-                    Switch::Restitution => {}
-                    Switch::Recompression => {
-                        rec.recompressions += 1;
-                        rec.instances += 1;
-                    }
-                    Switch::ForceZero => break,
-                },
-                4 => {
-                    let f_n = inst.force(law, p, -x[7]);
-                    let f_par = -phase.stick_force(x);
-                    let next = ground.friction.switch(tang, f_n, f_par);
-                    if let (Some(t0), Tangential::Stick) = (slip_since, next) {
-                        rec.slip_time += *t - t0;
-                        if first_stick {
-                            rec.slip_start = *t - rec.t_touchdown;
-                            first_stick = false;
-                        }
-                        slip_since = None;
-                    }
-                    if matches!(next, Tangential::Slip(_)) && slip_since.is_none() {
-                        slip_since = Some(*t);
-                    }
-                    tang = next;
-                    rec.friction_switches += 1;
+        let mut passive = Passive;
+        let none = SetPoint { h_des: f64::NAN, xdot_des: f64::NAN };
+        let schedule = |_: usize, _: u32| none;
+        let memory = GroundMemory::new(self.footprint)?;
+        let mut hop = Hopping::new(self, &mut passive, &schedule, none, 0, memory);
+        hop.single_stance = true;
+        hop.rec = *rec;
+        let mode = hop.touch_down(segment, spot, tau_s, compensation, *t, x)?;
+        let end = simulate(&mut hop, mode, *t, *x, Limits { t_end: T_END, max_jumps: usize::MAX }, settings)?;
+        *rec = hop.rec;
+        Ok(match end {
+            Return::Stopped { outcome, t: te, x: xe } => {
+                (*t, *x) = (te, xe);
+                match outcome {
+                    HopEnd::Fell(f) => StanceEnd::Fell(f),
+                    HopEnd::Liftoff(spot) => StanceEnd::Liftoff(spot),
+                    HopEnd::Strides => StanceEnd::TimeLimit,
                 }
-                5 => return Ok(StanceEnd::Fell(format!("the body reached the ground in stance at t = {:.3} s", *t))),
-                _ => compensating = false,
             }
-        }
-        if let Some(t0) = slip_since {
-            rec.slip_time += *t - t0;
-        }
-        Ok(StanceEnd::Liftoff(inst.spot()))
+            Return::TimeLimit { t: te, x: xe, .. } | Return::JumpLimit { t: te, x: xe, .. } => {
+                (*t, *x) = (te, xe);
+                StanceEnd::TimeLimit
+            }
+        })
     }
+}
+
+/// A controller that changes nothing (for a lone stance).
+struct Passive;
+impl Controller for Passive {
+    fn name(&self) -> &'static str {
+        "none"
+    }
+    fn gamma_td(&self) -> f64 {
+        0.0
+    }
+    fn stance_torque(&self) -> f64 {
+        0.0
+    }
+    fn on_liftoff(&mut self, _stance: &StanceRecord, _set: SetPoint) {}
 }
 
 /// How a stance ended.
@@ -349,8 +228,396 @@ impl Monopod<'_> {
 pub enum StanceEnd {
     /// The normal force vanished: the spot's memory after the stance.
     Liftoff(Spot),
-    Fell(String),
+    Fell(MonopodFall),
     TimeLimit,
+}
+
+/// Switches in one stance after which it chatters.
+const MAX_STANCE_SWITCHES: u32 = 100_000;
+
+/// The run's modes: flight toward the commanded touchdown angle (eq. 5), or stance in one impact
+/// instance and one friction state, with the slip compensation's torque on or off.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum MonopodMode {
+    Flight { gamma_td: f64 },
+    Stance { inst: Instance, tang: Tangential, compensating: bool },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum HopGuard {
+    Flight(FlightGuard),
+    Stance(StanceGuard),
+    /// The commanded strides are done (at an apex).
+    Strides,
+    /// The stance switched more than `MAX_STANCE_SWITCHES` times.
+    Chattering,
+}
+
+/// How the run stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum HopEnd {
+    Strides,
+    /// A lone stance lifted off, leaving the spot's memory.
+    Liftoff(Spot),
+    Fell(MonopodFall),
+}
+
+/// The stance in progress: its ground, torques and bookkeeping.
+#[derive(Debug, Clone, Copy)]
+struct StanceCtx {
+    segment: usize,
+    law: Viscoplastic,
+    friction: Friction,
+    tau_s: f64,
+    slip_tau: f64,
+    t_comp_end: f64,
+    slip_since: Option<f64>,
+    first_stick: bool,
+    switches: u32,
+    /// The work integrals at touchdown.
+    w0: [f64; 4],
+}
+
+/// The run as a hybrid system: the controller acts at the jumps (touchdown, liftoff) and at the
+/// apexes observed in flight.
+struct Hopping<'m, 'c> {
+    m: &'m Monopod<'m>,
+    controller: &'c mut dyn Controller,
+    schedule: &'c dyn Fn(usize, u32) -> SetPoint,
+    set: SetPoint,
+    strides: u32,
+    memory: GroundMemory,
+    /// Stop at the first liftoff (a lone stance).
+    single_stance: bool,
+    stride: u32,
+    stanced: bool,
+    rows: Vec<StrideRow>,
+    rec: StanceRecord,
+    last_stance: StanceRecord,
+    ctx: Option<StanceCtx>,
+    x_spot: f64,
+    w_lo: [f64; 4],
+    next_gamma: (f64, f64),
+    next_eq: (f64, f64),
+    max_torque: f64,
+    samples: Vec<Sample>,
+    next_sample: u64,
+}
+
+impl<'m, 'c> Hopping<'m, 'c> {
+    fn new(
+        m: &'m Monopod<'m>,
+        controller: &'c mut dyn Controller,
+        schedule: &'c dyn Fn(usize, u32) -> SetPoint,
+        set: SetPoint,
+        strides: u32,
+        memory: GroundMemory,
+    ) -> Self {
+        Self {
+            m,
+            controller,
+            schedule,
+            set,
+            strides,
+            memory,
+            single_stance: false,
+            stride: 0,
+            stanced: false,
+            rows: Vec::new(),
+            rec: StanceRecord::default(),
+            last_stance: StanceRecord::default(),
+            ctx: None,
+            x_spot: 0.0,
+            w_lo: [0.0; 4],
+            next_gamma: (f64::NAN, f64::NAN),
+            next_eq: (f64::NAN, f64::NAN),
+            max_torque: 0.0,
+            samples: Vec::new(),
+            next_sample: 0,
+        }
+    }
+
+    /// Touchdown on `segment` at `spot`: the stance's context and its first mode.
+    fn touch_down(
+        &mut self,
+        segment: usize,
+        spot: Spot,
+        tau_s: f64,
+        (slip_dt, slip_tau): (f64, f64),
+        t: f64,
+        x: &RunState,
+    ) -> Result<MonopodMode, RunError> {
+        let ground = self.m.segments[segment].ground;
+        let law = ground.normal.compliant("the monopod (rigid ground: use the simple model)")?;
+        let tang = ground.friction.state(x[6], 0.0, 0.0);
+        self.ctx = Some(StanceCtx {
+            segment,
+            law,
+            friction: ground.friction,
+            tau_s,
+            slip_tau: sat(slip_tau, self.m.robot.tau_max),
+            t_comp_end: t + slip_dt,
+            slip_since: if matches!(tang, Tangential::Slip(_)) { Some(t) } else { None },
+            first_stick: true,
+            switches: 0,
+            w0: [x[8], x[9], x[10], x[11]],
+        });
+        self.x_spot = x[2];
+        Ok(MonopodMode::Stance { inst: Instance::strike(&law, &spot), tang, compensating: slip_dt > 0.0 })
+    }
+
+    /// The apexes of a flight: the controller sees each; the stride after a stance ends at it.
+    /// Returns the apex at which the commanded strides are done.
+    fn apexes(&mut self, events: &[Event<12, FlightGuard>]) -> Option<Event<12, FlightGuard>> {
+        let r = &self.m.robot;
+        for e in events {
+            let d = dm_of(&e.x);
+            let b = r.body(&d);
+            let (m, ml, g) = (r.body_mass, r.leg_mass, r.gravity);
+            let ordered =
+                0.5 * (m + ml) * (b[2] * b[2] + b[3] * b[3]) + m * g * b[1] + ml * g * (b[1] - 0.5 * d[0] * d[1].cos());
+            self.controller.on_apex(b, r.energy(&d), ordered);
+            if self.stanced {
+                self.stride += 1;
+                self.rows.push(StrideRow {
+                    stride: self.stride,
+                    t_apex: e.t,
+                    apex_height: b[1],
+                    forward_speed: b[2],
+                    segment: self.last_stance_segment(),
+                    h_des: self.set.h_des,
+                    xdot_des: self.set.xdot_des,
+                    gamma_next: self.next_gamma.0,
+                    gamma_next_eq42: self.next_gamma.1,
+                    k_eq_next: self.next_eq.0,
+                    b_eq_next: self.next_eq.1,
+                    stance: self.last_stance,
+                });
+                self.stanced = false;
+                if self.stride >= self.strides {
+                    return Some(*e);
+                }
+            }
+        }
+        None
+    }
+
+    fn last_stance_segment(&self) -> usize {
+        self.ctx.map_or(0, |c| c.segment)
+    }
+
+    /// Liftoff: the stance's record completed, the controller's next stride.
+    fn lift_off(&mut self, inst: &Instance, t: f64, x: &RunState) {
+        let r = &self.m.robot;
+        let Some(ctx) = self.ctx.as_mut() else { return };
+        let rec = &mut self.rec;
+        if let Some(t0) = ctx.slip_since.take() {
+            rec.slip_time += t - t0;
+        }
+        self.memory.record(self.x_spot, inst.spot());
+        rec.t_liftoff = t;
+        rec.body_lo = r.body(&dm_of(x));
+        rec.gamma_lo = x[1];
+        rec.y_ft_lo = x[3];
+        (rec.l_lo, rec.ldot_lo, rec.gammadot_lo) = (x[0], x[4], x[5]);
+        rec.energy_lo = r.energy(&dm_of(x));
+        self.w_lo = [x[8], x[9], x[10], x[11]];
+        let w0 = ctx.w0;
+        (rec.ground_work, rec.friction_work, rec.damper_work, rec.actuator_work) =
+            (x[8] - w0[0], x[9] - w0[1], x[10] - w0[2], x[11] - w0[3]);
+        if self.single_stance {
+            return;
+        }
+        self.set = (self.schedule)(self.m.segment_at(x[2]), self.stride);
+        self.controller.on_liftoff(rec, self.set);
+        self.next_gamma = (self.controller.gamma_td(), self.controller.gamma_taylor());
+        self.next_eq = self.controller.equivalent();
+        self.last_stance = *rec;
+        self.stanced = true;
+    }
+}
+
+impl Hybrid<12> for Hopping<'_, '_> {
+    type Mode = MonopodMode;
+    type Guard = HopGuard;
+    type Outcome = HopEnd;
+    type Error = RunError;
+    fn flow(&mut self, mode: &MonopodMode, flow: Flow<'_, 12>) -> Result<PhaseEnd<12, HopGuard>, RunError> {
+        let m = self.m;
+        let r = &m.robot;
+        let (dt, next) = (m.sample_dt, self.next_sample);
+        match *mode {
+            MonopodMode::Flight { gamma_td } => {
+                let memory = &self.memory;
+                let flight = Flight { m, gamma_td, crater: |xf: f64| memory.spot_at(xf).y_e };
+                let samples = &mut self.samples;
+                let sampler = SampleEvery::new(0.0, dt, next, |t, x: &RunState| {
+                    samples.push(sample(r, t, x, (flight.tau(x), 0.0, 0.0), false))
+                });
+                let mut obs = (sampler, EventLog::default());
+                let end = flow.run(&flight, &mut obs)?;
+                let (sampler, log) = obs;
+                self.next_sample = sampler.next;
+                if let Some(e) = self.apexes(&log.0) {
+                    return Ok(PhaseEnd::Event(e.named(|_| HopGuard::Strides)));
+                }
+                Ok(end.named(HopGuard::Flight))
+            }
+            MonopodMode::Stance { inst, tang, compensating } => {
+                let Some(ctx) = self.ctx.as_mut() else { unreachable!("a stance starts at a touchdown") };
+                ctx.switches += 1;
+                if ctx.switches > MAX_STANCE_SWITCHES {
+                    return Ok(PhaseEnd::Event(Event { guard: HopGuard::Chattering, t: flow.t, x: flow.x }));
+                }
+                let mut flow = flow;
+                if tang == Tangential::Stick {
+                    flow.x[6] = 0.0;
+                }
+                let tau = if compensating { ctx.slip_tau } else { ctx.tau_s };
+                let t_switch = if compensating { ctx.t_comp_end } else { f64::INFINITY };
+                let phase = Stance { m, law: &ctx.law, friction: ctx.friction, inst, tang, tau, t_switch };
+                let samples = &mut self.samples;
+                let sampler = SampleEvery::new(0.0, dt, next, |t, x: &RunState| {
+                    let (_, f_t, f_g) = phase.dynamics(x);
+                    samples.push(sample(r, t, x, (phase.tau, f_g, f_t), true))
+                });
+                let mut obs = (sampler, Lowest { robot: r, y_min: self.rec.y_min });
+                let end = flow.run(&phase, &mut obs)?;
+                let (sampler, lowest) = obs;
+                (self.next_sample, self.rec.y_min) = (sampler.next, lowest.y_min);
+                Ok(end.named(HopGuard::Stance))
+            }
+        }
+    }
+
+    fn jump(
+        &mut self,
+        mode: &MonopodMode,
+        guard: HopGuard,
+        t: f64,
+        x: &mut RunState,
+    ) -> Result<Jump<MonopodMode, HopEnd>, RunError> {
+        let r = &self.m.robot;
+        let fell = |f| Ok(Jump::Stop(HopEnd::Fell(f)));
+        match (*mode, guard) {
+            (_, HopGuard::Strides) => Ok(Jump::Stop(HopEnd::Strides)),
+            (_, HopGuard::Chattering) => fell(MonopodFall::StanceChattering { t, switches: MAX_STANCE_SWITCHES }),
+            (_, HopGuard::Flight(FlightGuard::Fall)) => fell(MonopodFall::GroundInFlight { t }),
+            (_, HopGuard::Stance(StanceGuard::Fall)) => fell(MonopodFall::GroundInStance { t }),
+            (MonopodMode::Flight { gamma_td }, _) => {
+                // Touchdown on the segment under the foot.
+                let segment = self.m.segment_at(x[2]);
+                let tau_s = sat(self.controller.stance_torque(), r.tau_max);
+                self.rec = StanceRecord {
+                    gamma_cmd: gamma_td,
+                    torque: tau_s,
+                    t_touchdown: t,
+                    body_td: r.body(&dm_of(x)),
+                    gamma_td: x[1],
+                    y_min: f64::INFINITY,
+                    instances: 1,
+                    ..Default::default()
+                };
+                (self.rec.flight_damper_work, self.rec.flight_actuator_work) =
+                    (x[10] - self.w_lo[2], x[11] - self.w_lo[3]);
+                let comp = self.controller.slip_compensation();
+                self.max_torque =
+                    self.max_torque.max(tau_s.abs()).max(if comp.0 > 0.0 { sat(comp.1, r.tau_max).abs() } else { 0.0 });
+                let spot = self.memory.spot_at(x[2]);
+                Ok(Jump::To(self.touch_down(segment, spot, tau_s, comp, t, x)?))
+            }
+            (MonopodMode::Stance { mut inst, tang, compensating }, HopGuard::Stance(g)) => {
+                let Some(ctx) = self.ctx.as_mut() else { unreachable!("a stance starts at a touchdown") };
+                let rec = &mut self.rec;
+                let p = -x[3];
+                let stance = |inst, tang, compensating| Ok(Jump::To(MonopodMode::Stance { inst, tang, compensating }));
+                match g {
+                    StanceGuard::Contact(c) => match inst.switch(&ctx.law, c, p) {
+                        Switch::Restitution => stance(inst, tang, compensating),
+                        Switch::Recompression => {
+                            rec.recompressions += 1;
+                            rec.instances += 1;
+                            stance(inst, tang, compensating)
+                        }
+                        Switch::ForceZero => {
+                            self.lift_off(&inst, t, x);
+                            if self.single_stance {
+                                return Ok(Jump::Stop(HopEnd::Liftoff(inst.spot())));
+                            }
+                            Ok(Jump::To(MonopodMode::Flight { gamma_td: self.controller.gamma_td() }))
+                        }
+                    },
+                    StanceGuard::Friction => {
+                        let phase = Stance {
+                            m: self.m,
+                            law: &ctx.law,
+                            friction: ctx.friction,
+                            inst,
+                            tang,
+                            tau: if compensating { ctx.slip_tau } else { ctx.tau_s },
+                            t_switch: f64::INFINITY,
+                        };
+                        let f_n = inst.force(&ctx.law, p, -x[7]);
+                        let next = ctx.friction.switch(tang, f_n, -phase.stick_force(x));
+                        if let (Some(t0), Tangential::Stick) = (ctx.slip_since, next) {
+                            rec.slip_time += t - t0;
+                            if ctx.first_stick {
+                                rec.slip_start = t - rec.t_touchdown;
+                                ctx.first_stick = false;
+                            }
+                            ctx.slip_since = None;
+                        }
+                        if matches!(next, Tangential::Slip(_)) && ctx.slip_since.is_none() {
+                            ctx.slip_since = Some(t);
+                        }
+                        rec.friction_switches += 1;
+                        stance(inst, next, compensating)
+                    }
+                    StanceGuard::CompensationEnd => stance(inst, tang, false),
+                    StanceGuard::Fall => unreachable!("handled above"),
+                }
+            }
+            (MonopodMode::Stance { .. }, HopGuard::Flight(_)) => unreachable!("a flight guard in stance"),
+        }
+    }
+}
+
+/// The lowest body height over the steps (at each step's middle and end).
+struct Lowest<'a> {
+    robot: &'a DetailedMonopod,
+    y_min: f64,
+}
+
+impl<D: Dense<12>, K> Observer<12, D, K> for Lowest<'_> {
+    const WANTS_DENSE: bool = true;
+    fn step(&mut self, dense: &D, ta: f64, tb: f64) {
+        for t in [0.5 * (ta + tb), tb] {
+            self.y_min = self.y_min.min(self.robot.body(&dm_of(&dense.eval(t)))[1]);
+        }
+    }
+}
+
+/// One time-series sample with the phase's (torque, normal force, tangential force).
+fn sample(
+    r: &DetailedMonopod,
+    t: f64,
+    x: &RunState,
+    (torque, f_normal, f_tangential): (f64, f64, f64),
+    stance: bool,
+) -> Sample {
+    let b = r.body(&dm_of(x));
+    Sample {
+        t,
+        body_x: b[0],
+        body_y: b[1],
+        gamma: x[1],
+        l: x[0],
+        foot_xdot: x[6],
+        torque,
+        f_normal,
+        f_tangential,
+        stance,
+    }
 }
 
 const T_END: f64 = 1e3;
@@ -396,7 +663,20 @@ impl<C> Flight<'_, '_, C> {
     }
 }
 
+/// The flight's guards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FlightGuard {
+    /// The foot reaches the ground (its crater's free level).
+    Touchdown,
+    /// The body's vertical velocity falls through 0 (observed).
+    Apex,
+    /// The body reaches the ground.
+    Fall,
+}
+
 impl<C: Fn(f64) -> f64> Phase<12, 3> for Flight<'_, '_, C> {
+    type Guard = FlightGuard;
+    const GUARDS: [FlightGuard; 3] = [FlightGuard::Touchdown, FlightGuard::Apex, FlightGuard::Fall];
     fn derivative(&self, _t: f64, x: &RunState) -> RunState {
         let r = &self.m.robot;
         let tau = self.tau(x);
@@ -452,7 +732,29 @@ impl Stance<'_, '_> {
     }
 }
 
+/// The stance's guards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum StanceGuard {
+    Contact(ContactGuard),
+    /// Stick <-> slip (eq. 23).
+    Friction,
+    /// The body reaches the ground.
+    Fall,
+    /// The slip compensation's torque ends.
+    CompensationEnd,
+}
+
 impl Phase<12, 7> for Stance<'_, '_> {
+    type Guard = StanceGuard;
+    const GUARDS: [StanceGuard; 7] = [
+        StanceGuard::Contact(ContactGuard::Turn),
+        StanceGuard::Contact(ContactGuard::FreeLevel),
+        StanceGuard::Contact(ContactGuard::RateZero),
+        StanceGuard::Contact(ContactGuard::ForcePeak),
+        StanceGuard::Friction,
+        StanceGuard::Fall,
+        StanceGuard::CompensationEnd,
+    ];
     fn derivative(&self, _t: f64, x: &RunState) -> RunState {
         let (qdd, f_t, f_g) = self.dynamics(x);
         run_derivative(&self.m.robot, x, qdd, self.tau, f_t, f_g)
@@ -493,51 +795,6 @@ pub struct Sample {
     pub f_normal: f64,
     pub f_tangential: f64,
     pub stance: bool,
-}
-
-/// Watches a phase: the lowest body height, the non-terminal events (apexes), and samples every
-/// `dt` (0: none) with the phase's torque and forces.
-struct Watch<'a, F> {
-    robot: &'a DetailedMonopod,
-    y_min: f64,
-    events: Vec<crate::hybrid::Event<12>>,
-    dt: f64,
-    next: &'a mut f64,
-    samples: &'a mut Vec<Sample>,
-    forces: F,
-    stance: bool,
-}
-
-impl<D: crate::hybrid::Dense<12>, F: Fn(&RunState) -> (f64, f64, f64)> crate::hybrid::Observer<12, D> for Watch<'_, F> {
-    const WANTS_DENSE: bool = true;
-    fn step(&mut self, dense: &D, ta: f64, tb: f64) {
-        for t in [0.5 * (ta + tb), tb] {
-            self.y_min = self.y_min.min(self.robot.body(&dm_of(&dense.eval(t)))[1]);
-        }
-        if self.dt > 0.0 {
-            while *self.next <= tb {
-                let x = dense.eval(*self.next);
-                let b = self.robot.body(&dm_of(&x));
-                let (torque, f_normal, f_tangential) = (self.forces)(&x);
-                self.samples.push(Sample {
-                    t: *self.next,
-                    body_x: b[0],
-                    body_y: b[1],
-                    gamma: x[1],
-                    l: x[0],
-                    foot_xdot: x[6],
-                    torque,
-                    f_normal,
-                    f_tangential,
-                    stance: self.stance,
-                });
-                *self.next += self.dt;
-            }
-        }
-    }
-    fn event(&mut self, e: &crate::hybrid::Event<12>) {
-        self.events.push(*e);
-    }
 }
 
 #[cfg(test)]

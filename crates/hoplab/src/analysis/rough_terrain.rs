@@ -5,7 +5,7 @@
 //! ||w_i - w_f|| < 1e-4).
 
 use super::apex_map::{stride_warm, Apex};
-use super::fixed_point::{preferred_gait, FixedPoint, Options, Target, Unknowns};
+use super::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
 use super::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
@@ -111,8 +111,8 @@ pub fn open_loop<T: Terrain>(
 /// The flat-ground gait whose control a sweep cell holds: the model's natural unknowns
 /// (`Unknowns::natural`), the preferred gait among several (`preferred_gait`). An error when the
 /// cell has none: the paper counts it as a failure.
-pub fn gait_for(model: &Model, target: Target, options: &Options) -> Result<FixedPoint, String> {
-    let unknowns = Unknowns::natural(model).map_err(|e| e.to_string())?;
+pub fn gait_for(model: &Model, target: Target, options: &Options) -> Result<FixedPoint, FixedPointError> {
+    let unknowns = Unknowns::natural(model)?;
     preferred_gait(model, target, unknowns, options).0
 }
 

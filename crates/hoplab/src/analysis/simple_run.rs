@@ -5,8 +5,11 @@
 
 use super::monopod_run::StrideRow;
 use crate::controllers::{Controller, SetPoint, StanceRecord};
-use crate::hybrid::dop853::Dop853;
-use crate::hybrid::{integrate, Direction, EngineError, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
+use crate::hybrid::driver::Limits;
+use crate::hybrid::{
+    simulate, Direction, EngineError, Event, Flow, GuardSpec, Hybrid, Jump, NoObserver, Phase, PhaseEnd, Return,
+    Settings,
+};
 use crate::models::simple_monopod::SimpleMonopod;
 use crate::params::ParamError;
 
@@ -14,9 +17,23 @@ use crate::params::ParamError;
 pub struct SimpleRun {
     pub controller: &'static str,
     pub strides: Vec<StrideRow>,
-    pub fell: Option<String>,
+    pub fell: Option<SimpleFall>,
     /// Largest |stance torque| [N m].
     pub max_torque: f64,
+}
+
+/// Why a Simple Model run ended early.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, thiserror::Error)]
+#[serde(tag = "code", rename_all = "snake_case")]
+pub enum SimpleFall {
+    #[error("stride {stride}: the apex ({apex:.4} m) is below the touchdown height")]
+    ApexBelowTouchdown { stride: u32, apex: f64 },
+    #[error("stride {stride}: no liftoff within {t_max} s")]
+    NoLiftoff { stride: u32, t_max: f64 },
+    #[error("stride {stride}: the body reached the ground at t = {t:.3} s")]
+    BodyHitGround { stride: u32, t: f64 },
+    #[error("stride {stride}: no ascent after liftoff")]
+    NoAscent { stride: u32 },
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -34,7 +51,18 @@ struct Stance<'a> {
     tau: f64,
 }
 
+/// The stance's guards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum StanceGuard {
+    /// The leg force falls through 0.
+    Liftoff,
+    /// The body reaches the ground.
+    Fall,
+}
+
 impl Phase<6, 2> for Stance<'_> {
+    type Guard = StanceGuard;
+    const GUARDS: [StanceGuard; 2] = [StanceGuard::Liftoff, StanceGuard::Fall];
     fn derivative(&self, _t: f64, x: &[f64; 6]) -> [f64; 6] {
         let s = [x[0], x[1], x[2], x[3]];
         let d = self.robot.stance(self.x_f, &s, self.tau);
@@ -63,82 +91,164 @@ pub fn run(
     settings: &Settings,
 ) -> Result<SimpleRun, SimpleRunError> {
     robot.validate()?;
-    let (g, l0) = (robot.gravity, robot.length);
-    let mut out = SimpleRun { controller: controller.name(), strides: Vec::new(), fell: None, max_torque: 0.0 };
-    // Body [x, y, xdot, ydot] at the apex, and its time.
-    let (mut t, mut b) = (0.0, [0.0, h0, xdot0, 0.0]);
-    for stride in 1..=strides {
-        // Flight from the apex to touchdown at y = L cos gamma_td (eqs. 3-4).
-        let gamma = controller.gamma_td();
-        let y_td = l0 * gamma.cos();
-        if b[1] <= y_td {
-            out.fell = Some(format!("stride {stride}: the apex ({:.4} m) is below the touchdown height", b[1]));
-            break;
+    let out = SimpleRun { controller: controller.name(), strides: Vec::new(), fell: None, max_torque: 0.0 };
+    let mut system = Hopping { robot, controller, set, strides, out, stride: 1, t_td: 0.0, body_td: [0.0; 4] };
+    // The body [x, y, xdot, ydot] at the apex, with the damper and actuator work.
+    let x0 = [0.0, h0, xdot0, 0.0, 0.0, 0.0];
+    let limits = Limits { t_end: f64::INFINITY, max_jumps: usize::MAX };
+    if strides > 0 {
+        match simulate(&mut system, SimpleMode::Descent, 0.0, x0, limits, settings)? {
+            Return::Stopped { outcome: Some(fall), .. } => system.out.fell = Some(fall),
+            Return::Stopped { outcome: None, .. } | Return::TimeLimit { .. } | Return::JumpLimit { .. } => {}
         }
-        let t_fall = (2.0 * (b[1] - y_td) / g).sqrt();
-        t += t_fall;
-        let body_td = [b[0] + b[2] * t_fall, y_td, b[2], -g * t_fall];
-        let x_f = body_td[0] + l0 * gamma.sin();
-        let tau = controller.stance_torque();
-        out.max_torque = out.max_torque.max(tau.abs());
-        let phase = Stance { robot, x_f, tau };
-        let x0 = [body_td[0], body_td[1], body_td[2], body_td[3], 0.0, 0.0];
-        let t_td = t;
-        let end = integrate::<Dop853<6>, _, _, 6, 2>(&phase, t, x0, t + 10.0, settings, &mut NoObserver)?;
-        let PhaseEnd::Event(e) = end else {
-            out.fell = Some(format!("stride {stride}: no liftoff within 10 s"));
-            break;
-        };
-        if e.guard == 1 {
-            out.fell = Some(format!("stride {stride}: the body reached the ground at t = {:.3} s", e.t));
-            break;
-        }
-        t = e.t;
-        let lo = [e.x[0], e.x[1], e.x[2], e.x[3]];
-        let (l, ld, sg, cg) = robot.leg(x_f, &lo);
-        let rec = StanceRecord {
-            t_touchdown: t_td,
-            t_liftoff: t,
-            body_td,
-            body_lo: lo,
-            gamma_td: gamma,
-            gamma_lo: sg.atan2(cg),
-            gamma_cmd: gamma,
-            torque: tau,
-            l_lo: l,
-            ldot_lo: ld,
-            damper_work: e.x[4],
-            actuator_work: e.x[5],
-            energy_lo: robot.energy(x_f, &lo),
-            y_min: f64::NAN,
-            instances: 1,
-            ..Default::default()
-        };
-        controller.on_liftoff(&rec, set);
-        if lo[3] <= 0.0 {
-            out.fell = Some(format!("stride {stride}: no ascent after liftoff"));
-            break;
-        }
-        // Ballistic to the next apex.
-        let t_up = lo[3] / g;
-        t += t_up;
-        b = [lo[0] + lo[2] * t_up, lo[1] + lo[3] * lo[3] / (2.0 * g), lo[2], 0.0];
-        out.strides.push(StrideRow {
-            stride,
-            t_apex: t,
-            apex_height: b[1],
-            forward_speed: b[2],
-            segment: 0,
-            h_des: set.h_des,
-            xdot_des: set.xdot_des,
-            gamma_next: controller.gamma_td(),
-            gamma_next_eq42: controller.gamma_taylor(),
-            k_eq_next: controller.equivalent().0,
-            b_eq_next: controller.equivalent().1,
-            stance: rec,
-        });
     }
-    Ok(out)
+    Ok(system.out)
+}
+
+/// Stance time after which a stance without liftoff is a fall [s].
+const T_STANCE_MAX: f64 = 10.0;
+
+/// The phases of a stride: flight from the apex down to touchdown (closed form, eqs. 3-4), the
+/// stance about the pinned foot (integrated), flight up to the next apex (closed form).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum SimpleMode {
+    Descent,
+    Stance { x_f: f64, tau: f64 },
+    Ascent,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum SimpleGuard {
+    Touchdown,
+    Stance(StanceGuard),
+    /// The stance did not end within `T_STANCE_MAX`.
+    StanceTimeout,
+    Apex,
+    /// The apex of the descent is below the touchdown height.
+    NoTouchdown,
+}
+
+struct Hopping<'a> {
+    robot: &'a SimpleMonopod,
+    controller: &'a mut dyn Controller,
+    set: SetPoint,
+    strides: u32,
+    out: SimpleRun,
+    stride: u32,
+    t_td: f64,
+    body_td: [f64; 4],
+}
+
+impl Hybrid<6> for Hopping<'_> {
+    type Mode = SimpleMode;
+    type Guard = SimpleGuard;
+    /// The run ends after its strides (None) or with a fall.
+    type Outcome = Option<SimpleFall>;
+    type Error = SimpleRunError;
+    fn flow(&mut self, mode: &SimpleMode, flow: Flow<'_, 6>) -> Result<PhaseEnd<6, SimpleGuard>, SimpleRunError> {
+        let (g, l0) = (self.robot.gravity, self.robot.length);
+        let (t, b) = (flow.t, flow.x);
+        let event = |guard, t, x| Ok(PhaseEnd::Event(Event { guard, t, x }));
+        match *mode {
+            SimpleMode::Descent => {
+                let y_td = l0 * self.controller.gamma_td().cos();
+                if b[1] <= y_td {
+                    return event(SimpleGuard::NoTouchdown, t, b);
+                }
+                let t_fall = (2.0 * (b[1] - y_td) / g).sqrt();
+                event(SimpleGuard::Touchdown, t + t_fall, [b[0] + b[2] * t_fall, y_td, b[2], -g * t_fall, 0.0, 0.0])
+            }
+            SimpleMode::Stance { x_f, tau } => {
+                let phase = Stance { robot: self.robot, x_f, tau };
+                let stance = Flow { t_end: t + T_STANCE_MAX, ..flow };
+                Ok(match stance.run(&phase, &mut NoObserver)? {
+                    PhaseEnd::TimeLimit { t, x } => PhaseEnd::Event(Event { guard: SimpleGuard::StanceTimeout, t, x }),
+                    end => end.named(SimpleGuard::Stance),
+                })
+            }
+            SimpleMode::Ascent => {
+                let t_up = b[3] / g;
+                event(
+                    SimpleGuard::Apex,
+                    t + t_up,
+                    [b[0] + b[2] * t_up, b[1] + b[3] * b[3] / (2.0 * g), b[2], 0.0, 0.0, 0.0],
+                )
+            }
+        }
+    }
+    fn jump(
+        &mut self,
+        _mode: &SimpleMode,
+        guard: SimpleGuard,
+        t: f64,
+        x: &mut [f64; 6],
+    ) -> Result<Jump<SimpleMode, Option<SimpleFall>>, SimpleRunError> {
+        let stride = self.stride;
+        let fall = |f| Ok(Jump::Stop(Some(f)));
+        match guard {
+            SimpleGuard::NoTouchdown => fall(SimpleFall::ApexBelowTouchdown { stride, apex: x[1] }),
+            SimpleGuard::StanceTimeout => fall(SimpleFall::NoLiftoff { stride, t_max: T_STANCE_MAX }),
+            SimpleGuard::Stance(StanceGuard::Fall) => fall(SimpleFall::BodyHitGround { stride, t }),
+            SimpleGuard::Touchdown => {
+                let gamma = self.controller.gamma_td();
+                let x_f = x[0] + self.robot.length * gamma.sin();
+                let tau = self.controller.stance_torque();
+                self.out.max_torque = self.out.max_torque.max(tau.abs());
+                (self.t_td, self.body_td) = (t, [x[0], x[1], x[2], x[3]]);
+                Ok(Jump::To(SimpleMode::Stance { x_f, tau }))
+            }
+            SimpleGuard::Stance(StanceGuard::Liftoff) => {
+                let SimpleMode::Stance { x_f, tau } = *_mode else { unreachable!("liftoff outside stance") };
+                let robot = self.robot;
+                let lo = [x[0], x[1], x[2], x[3]];
+                let (l, ld, sg, cg) = robot.leg(x_f, &lo);
+                let gamma = self.controller.gamma_td();
+                let rec = StanceRecord {
+                    t_touchdown: self.t_td,
+                    t_liftoff: t,
+                    body_td: self.body_td,
+                    body_lo: lo,
+                    gamma_td: gamma,
+                    gamma_lo: sg.atan2(cg),
+                    gamma_cmd: gamma,
+                    torque: tau,
+                    l_lo: l,
+                    ldot_lo: ld,
+                    damper_work: x[4],
+                    actuator_work: x[5],
+                    energy_lo: robot.energy(x_f, &lo),
+                    y_min: f64::NAN,
+                    instances: 1,
+                    ..Default::default()
+                };
+                self.controller.on_liftoff(&rec, self.set);
+                if lo[3] <= 0.0 {
+                    return fall(SimpleFall::NoAscent { stride });
+                }
+                self.out.strides.push(StrideRow {
+                    stride,
+                    t_apex: f64::NAN,
+                    apex_height: f64::NAN,
+                    forward_speed: lo[2],
+                    segment: 0,
+                    h_des: self.set.h_des,
+                    xdot_des: self.set.xdot_des,
+                    gamma_next: self.controller.gamma_td(),
+                    gamma_next_eq42: self.controller.gamma_taylor(),
+                    k_eq_next: self.controller.equivalent().0,
+                    b_eq_next: self.controller.equivalent().1,
+                    stance: rec,
+                });
+                Ok(Jump::To(SimpleMode::Ascent))
+            }
+            SimpleGuard::Apex => {
+                let row = self.out.strides.last_mut().expect("an ascent follows a recorded stance");
+                (row.t_apex, row.apex_height) = (t, x[1]);
+                self.stride += 1;
+                Ok(if stride >= self.strides { Jump::Stop(None) } else { Jump::To(SimpleMode::Descent) })
+            }
+        }
+    }
 }
 
 #[cfg(test)]

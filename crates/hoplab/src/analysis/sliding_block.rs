@@ -5,9 +5,11 @@
 //! State [x, v] along the plane. Every stick-slip switch is a located event
 //! (`ground::friction`), so the switch times can be compared with closed forms.
 
-use crate::ground::friction::{Friction, Tangential};
-use crate::hybrid::dop853::Dop853;
-use crate::hybrid::{integrate, EngineError, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
+use crate::ground::friction::{Friction, FrictionGuard, Tangential};
+use crate::hybrid::driver::Limits;
+use crate::hybrid::{
+    simulate, EngineError, Flow, GuardSpec, Hybrid, Jump, NoObserver, Phase, PhaseEnd, Return, Settings,
+};
 use crate::params::{finite, non_negative, positive, ParamError};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,26 +60,43 @@ impl SlidingBlock {
     /// The stick-slip switches until `t_end` (the initial state first, at t = 0).
     pub fn run(&self, t_end: f64, settings: &Settings) -> Result<Vec<FrictionSwitch>, SlideError> {
         self.validate()?;
-        let f_n = self.normal();
-        let mut state = self.friction.state(self.v0, f_n, self.drive(0.0));
-        let (mut t, mut x) = (0.0, [0.0, self.v0]);
-        let mut switches = vec![FrictionSwitch { t, x: x[0], state }];
-        while t < t_end {
-            if switches.len() > MAX_SWITCHES {
-                return Err(SlideError::Chattering(MAX_SWITCHES));
-            }
-            let phase = Slide { block: self, state };
-            match integrate::<Dop853<2>, _, _, 2, 1>(&phase, t, x, t_end, settings, &mut NoObserver)? {
-                PhaseEnd::TimeLimit { .. } => break,
-                PhaseEnd::Event(e) => {
-                    (t, x) = (e.t, e.x);
-                    x[1] = 0.0; // both guards end at rest
-                    state = self.friction.switch(state, f_n, self.drive(t));
-                    switches.push(FrictionSwitch { t, x: x[0], state });
-                }
-            }
+        let state = self.friction.state(self.v0, self.normal(), self.drive(0.0));
+        let mut system = Sliding { block: self, switches: vec![FrictionSwitch { t: 0.0, x: 0.0, state }] };
+        let limits = Limits { t_end, max_jumps: MAX_SWITCHES };
+        match simulate(&mut system, state, 0.0, [0.0, self.v0], limits, settings)? {
+            Return::JumpLimit { .. } => Err(SlideError::Chattering(MAX_SWITCHES)),
+            Return::TimeLimit { .. } | Return::Stopped { .. } => Ok(system.switches),
         }
-        Ok(switches)
+    }
+}
+
+/// The block as a hybrid system: one mode per contact state, one guard (the friction switch).
+struct Sliding<'a> {
+    block: &'a SlidingBlock,
+    switches: Vec<FrictionSwitch>,
+}
+
+impl Hybrid<2> for Sliding<'_> {
+    type Mode = Tangential;
+    type Guard = FrictionGuard;
+    type Outcome = std::convert::Infallible;
+    type Error = EngineError;
+    fn flow(&mut self, state: &Tangential, flow: Flow<'_, 2>) -> Result<PhaseEnd<2, FrictionGuard>, EngineError> {
+        Ok(flow.run(&Slide { block: self.block, state: *state }, &mut NoObserver)?)
+    }
+    /// Both the stick and the slip guard end at rest (paper 1, eq. 23).
+    fn jump(
+        &mut self,
+        state: &Tangential,
+        _guard: FrictionGuard,
+        t: f64,
+        x: &mut [f64; 2],
+    ) -> Result<Jump<Tangential, std::convert::Infallible>, EngineError> {
+        let b = self.block;
+        x[1] = 0.0;
+        let next = b.friction.switch(*state, b.normal(), b.drive(t));
+        self.switches.push(FrictionSwitch { t, x: x[0], state: next });
+        Ok(Jump::To(next))
     }
 }
 
@@ -99,6 +118,8 @@ struct Slide<'a> {
 }
 
 impl Phase<2, 1> for Slide<'_> {
+    type Guard = FrictionGuard;
+    const GUARDS: [FrictionGuard; 1] = [FrictionGuard::Switch];
     fn derivative(&self, t: f64, x: &[f64; 2]) -> [f64; 2] {
         match self.state {
             Tangential::Stick => [0.0, 0.0],

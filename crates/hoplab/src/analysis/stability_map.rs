@@ -3,8 +3,9 @@
 //! with rayon; results are collected in cell order, so the map is bit-identical for any number of
 //! threads.
 
-use super::fixed_point::{preferred_gait, FixedPoint, Options, Target, Unknowns};
+use super::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
 use crate::models::Model;
+use crate::params::{finite, ParamError};
 use rayon::prelude::*;
 
 /// A regular grid over apex height and speed (both ends included).
@@ -23,21 +24,30 @@ impl Grid {
     pub fn paper(nz: usize, nvy: usize) -> Self {
         Self { z_min: 1.0, z_max: 2.0, nz, vy_min: 0.0, vy_max: 3.2, nvy }
     }
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ParamError> {
         if self.nz == 0 || self.nvy == 0 {
-            return Err(format!("grid {}x{} has no cells: give at least 1x1 (for example 100x100)", self.nz, self.nvy));
+            return Err(ParamError::choice(
+                "grid",
+                format!("{}x{} has no cells: give at least 1x1 (for example 100x100)", self.nz, self.nvy),
+            ));
         }
-        if !(self.z_min.is_finite() && self.z_max.is_finite() && self.vy_min.is_finite() && self.vy_max.is_finite()) {
-            return Err("grid bounds must be finite".into());
+        for (field, v) in
+            [("z_min", self.z_min), ("z_max", self.z_max), ("vy_min", self.vy_min), ("vy_max", self.vy_max)]
+        {
+            finite(field, v)?;
         }
         if self.z_min < 1.0 {
-            return Err(format!(
-                "z_min = {}: apex heights of periodic gaits start at the leg rest length 1 (paper 2 uses z_a in [1, 2])",
-                self.z_min
+            return Err(ParamError::new(
+                "z_min",
+                self.z_min,
+                "apex heights of periodic gaits start at the leg rest length 1 (paper 2 uses z_a in [1, 2])",
             ));
         }
         if self.z_max < self.z_min || self.vy_max < self.vy_min || self.vy_min < 0.0 {
-            return Err("grid bounds must satisfy 1 <= z_min <= z_max and 0 <= vy_min <= vy_max".into());
+            return Err(ParamError::choice(
+                "grid",
+                "the bounds must satisfy 1 <= z_min <= z_max and 0 <= vy_min <= vy_max",
+            ));
         }
         Ok(())
     }
@@ -68,7 +78,7 @@ pub struct Cell {
     pub vy: f64,
     /// The reported gait: the stable one with the smallest decisive eigenvalue magnitude if any
     /// is stable, otherwise the one with the smallest magnitude.
-    pub gait: Result<FixedPoint, String>,
+    pub gait: Result<FixedPoint, FixedPointError>,
     /// How many periodic gaits the search found.
     pub n_gaits: usize,
 }
@@ -85,7 +95,7 @@ pub fn grid_map<T: Send>(
     grid: &Grid,
     f: &(dyn Fn(f64, f64) -> T + Sync),
     tick: &(dyn Fn() + Sync),
-) -> Result<Vec<T>, String> {
+) -> Result<Vec<T>, ParamError> {
     grid.validate()?;
     Ok((0..grid.cells())
         .into_par_iter()
@@ -104,7 +114,7 @@ pub fn stability_map(
     grid: &Grid,
     options: &Options,
     tick: &(dyn Fn() + Sync),
-) -> Result<Vec<Cell>, String> {
+) -> Result<Vec<Cell>, ParamError> {
     grid_map(
         grid,
         &|z, vy| {

@@ -9,10 +9,12 @@
 //! p = -y_l and its rate, the work absorbed by the ground (integral of F dp) and by the leg
 //! damper, and the work done by a leg actuator (zero here; `vertical_hopper` thrusts).
 
-use super::drop::{DropError, ImpactSample, Recorder};
-use crate::ground::contact::{Damping, Instance, Lambda, Spot, Switch, Viscoplastic};
-use crate::hybrid::dop853::Dop853;
-use crate::hybrid::{integrate, Direction, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
+use super::drop::{DropError, ImpactLog, ImpactSample};
+use crate::ground::contact::{ContactGuard, Damping, Instance, Lambda, Spot, Switch, Viscoplastic};
+use crate::hybrid::driver::Limits;
+use crate::hybrid::{
+    simulate, Direction, Flow, GuardSpec, Hybrid, Jump, NoObserver, Phase, PhaseEnd, Return, Settings,
+};
 use crate::params::{non_negative, positive, ParamError};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -139,53 +141,35 @@ impl TwoBodyDrop {
     }
 
     /// The drop onto a struck spot, continuing its history (eq. 19).
-    pub fn run_on(&self, mut spot: Spot, settings: &Settings, dt: f64) -> Result<TwoBodyOutcome, DropError> {
+    pub fn run_on(&self, spot: Spot, settings: &Settings, dt: f64) -> Result<TwoBodyOutcome, DropError> {
         self.validate()?;
-        let gr = &self.ground;
         let mut x = self.release();
         let e0 = self.energy(&x);
-        let (mut t, t_contact) = self.fall(&mut x, spot.y_e);
-        let mut inst = Instance::strike(gr, &spot);
-        let (mut recompressions, mut rebounds) = (0u32, 0u32);
-        let mut rebound_intervals = Vec::new();
-        let (mut max_depth, mut max_force) = (0.0f64, 0.0f64);
-        let mut samples = Vec::new();
-        let mut next_sample = t_contact;
-        loop {
-            if inst.i > MAX_INSTANCES {
-                return Err(DropError::Chattering(MAX_INSTANCES));
-            }
-            let phase = FootContact { drop: self, inst };
-            let force = |s: &[f64; 7]| inst.force(gr, s[2], s[3]);
-            let mut rec = Recorder { force: &force, p: 2, dt, next: next_sample, max_force, samples: Vec::new() };
-            let end = integrate::<Dop853<7>, _, _, 7, 4>(&phase, t, x, MAX_TIME, settings, &mut rec)?;
-            (max_force, next_sample) = (rec.max_force, rec.next);
-            samples.append(&mut rec.samples);
-            let PhaseEnd::Event(e) = end else {
-                return Err(DropError::NoSeparation(MAX_TIME));
-            };
-            (t, x) = (e.t, e.x);
-            match inst.switch(gr, e.guard, x[2]) {
-                Switch::Restitution => max_depth = max_depth.max(x[2]),
-                Switch::Recompression => recompressions += 1,
-                Switch::ForceZero => {
-                    spot = inst.spot();
-                    if self.com_velocity(&x) > 0.0 {
-                        break; // the stance is over
-                    }
-                    // A rebound: the foot flies until it strikes the same spot again.
-                    rebounds += 1;
-                    let air = FootInAir { drop: self, y_e: spot.y_e };
-                    let t_off = t;
-                    match integrate::<Dop853<7>, _, _, 7, 2>(&air, t, x, MAX_TIME, settings, &mut NoObserver)? {
-                        PhaseEnd::Event(e) => (t, x) = (e.t, e.x),
-                        PhaseEnd::TimeLimit { .. } => return Err(DropError::NoSeparation(MAX_TIME)),
-                    }
-                    rebound_intervals.push([t_off, t]);
-                    inst = Instance::strike(gr, &spot);
-                }
-            }
-        }
+        let (t, t_contact) = self.fall(&mut x, spot.y_e);
+        let mut stance = Stance {
+            drop: self,
+            log: ImpactLog::new(t_contact, dt),
+            spot,
+            max_depth: 0.0,
+            recompressions: 0,
+            rebound_intervals: Vec::new(),
+            t_off: f64::NAN,
+        };
+        let limits = Limits { t_end: MAX_TIME, max_jumps: usize::MAX };
+        let mode = FootMode::Contact(Instance::strike(&self.ground, &spot));
+        let (t, x) = match simulate(&mut stance, mode, t, x, limits, settings)? {
+            Return::Stopped { t, x, .. } => (t, x),
+            Return::TimeLimit { .. } | Return::JumpLimit { .. } => return Err(DropError::NoSeparation(MAX_TIME)),
+        };
+        let Stance {
+            log: ImpactLog { max_force, samples, .. },
+            spot,
+            max_depth,
+            recompressions,
+            rebound_intervals,
+            ..
+        } = stance;
+        let rebounds = rebound_intervals.len() as u32;
         let (w_g, w_d) = (x[4], x[5]);
         let lost = e0 - self.energy(&x);
         Ok(TwoBodyOutcome {
@@ -210,7 +194,96 @@ struct FootContact<'a> {
     inst: Instance,
 }
 
+/// The stance of the two-body system as a hybrid system: the foot on the ground (one mode per
+/// impact instance) or in the air between rebounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum FootMode {
+    Contact(Instance),
+    Air,
+}
+
+/// The guards of both modes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum FootGuard {
+    Contact(ContactGuard),
+    Air(AirGuard),
+}
+
+struct Stance<'a> {
+    drop: &'a TwoBodyDrop,
+    log: ImpactLog,
+    /// The spot's memory at the last force zero.
+    spot: Spot,
+    max_depth: f64,
+    recompressions: u32,
+    rebound_intervals: Vec<[f64; 2]>,
+    /// When the foot last left the ground.
+    t_off: f64,
+}
+
+impl Hybrid<7> for Stance<'_> {
+    type Mode = FootMode;
+    type Guard = FootGuard;
+    type Outcome = ();
+    type Error = DropError;
+    fn flow(&mut self, mode: &FootMode, flow: Flow<'_, 7>) -> Result<PhaseEnd<7, FootGuard>, DropError> {
+        Ok(match *mode {
+            FootMode::Contact(inst) => {
+                if inst.i > MAX_INSTANCES {
+                    return Err(DropError::Chattering(MAX_INSTANCES));
+                }
+                let gr = &self.drop.ground;
+                let phase = FootContact { drop: self.drop, inst };
+                let watch = &mut self.log.watch(|s: &[f64; 7]| inst.force(gr, s[2], s[3]), 2);
+                flow.run(&phase, watch)?.named(FootGuard::Contact)
+            }
+            FootMode::Air => {
+                let air = FootInAir { drop: self.drop, y_e: self.spot.y_e };
+                flow.run(&air, &mut NoObserver)?.named(FootGuard::Air)
+            }
+        })
+    }
+    fn jump(
+        &mut self,
+        mode: &FootMode,
+        guard: FootGuard,
+        t: f64,
+        x: &mut [f64; 7],
+    ) -> Result<Jump<FootMode, ()>, DropError> {
+        let gr = &self.drop.ground;
+        Ok(match (*mode, guard) {
+            (FootMode::Contact(mut inst), FootGuard::Contact(g)) => match inst.switch(gr, g, x[2]) {
+                Switch::Restitution => {
+                    self.max_depth = self.max_depth.max(x[2]);
+                    Jump::To(FootMode::Contact(inst))
+                }
+                Switch::Recompression => {
+                    self.recompressions += 1;
+                    Jump::To(FootMode::Contact(inst))
+                }
+                Switch::ForceZero => {
+                    self.spot = inst.spot();
+                    if self.drop.com_velocity(x) > 0.0 {
+                        Jump::Stop(()) // the stance is over
+                    } else {
+                        // A rebound: the foot flies until it strikes the same spot again.
+                        self.t_off = t;
+                        Jump::To(FootMode::Air)
+                    }
+                }
+            },
+            (_, _) => {
+                // The foot strikes its spot again (AirGuard::Touchdown).
+                self.rebound_intervals.push([self.t_off, t]);
+                Jump::To(FootMode::Contact(Instance::strike(gr, &self.spot)))
+            }
+        })
+    }
+}
+
 impl Phase<7, 4> for FootContact<'_> {
+    type Guard = ContactGuard;
+    const GUARDS: [ContactGuard; 4] = ContactGuard::ALL;
     fn derivative(&self, _t: f64, x: &[f64; 7]) -> [f64; 7] {
         self.drop.derivative(x, self.inst.force(&self.drop.ground, x[2], x[3]), 0.0)
     }
@@ -230,7 +303,18 @@ pub(crate) struct FootInAir<'a> {
     pub y_e: f64,
 }
 
+/// The guards of the foot in the air.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum AirGuard {
+    /// The foot reaches the spot's free level.
+    Touchdown,
+    /// The upper mass's apex (observed).
+    Apex,
+}
+
 impl Phase<7, 2> for FootInAir<'_> {
+    type Guard = AirGuard;
+    const GUARDS: [AirGuard; 2] = [AirGuard::Touchdown, AirGuard::Apex];
     fn derivative(&self, _t: f64, x: &[f64; 7]) -> [f64; 7] {
         self.drop.derivative(x, 0.0, 0.0)
     }

@@ -10,11 +10,11 @@
 //! `thrust` newtons along the leg until the leg has extended by `stroke` from there (or the
 //! contact ends), so that each hop receives at most thrust * stroke joules.
 
-use super::drop::{DropError, ImpactSample, Recorder};
-use super::two_body_drop::{FootInAir, TwoBodyDrop};
-use crate::ground::contact::{GroundMemory, Instance, Switch};
-use crate::hybrid::dop853::Dop853;
-use crate::hybrid::{integrate, Direction, EventLog, GuardSpec, Phase, PhaseEnd, Settings};
+use super::drop::{DropError, ImpactLog, ImpactSample};
+use super::two_body_drop::{AirGuard, FootInAir, TwoBodyDrop};
+use crate::ground::contact::{ContactGuard, GroundMemory, Instance, Switch};
+use crate::hybrid::driver::Limits;
+use crate::hybrid::{simulate, Direction, EventLog, Flow, GuardSpec, Hybrid, Jump, Phase, PhaseEnd, Return, Settings};
 use crate::params::{positive, ParamError};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,15 +88,14 @@ impl VerticalHopper {
     pub fn run(&self, settings: &Settings, dt: f64) -> Result<HopperOutcome, DropError> {
         self.validate()?;
         let b = &self.body;
-        let gr = &b.ground;
-        let mut memory = GroundMemory::new(0.0)?;
+        let memory = GroundMemory::new(0.0)?;
         let mut x = b.release();
         let e0 = b.energy(&x);
-        let (mut t, _) = b.fall(&mut x, 0.0);
-        let mut out = HopperOutcome {
+        let (t, _) = b.fall(&mut x, 0.0);
+        let out = HopperOutcome {
             hops: 0,
             apex_heights: Vec::new(),
-            contacts: 0,
+            contacts: 1,
             liftoffs: 0,
             rebounds: 0,
             recompressions: 0,
@@ -110,74 +109,122 @@ impl VerticalHopper {
             phases: 0,
             samples: Vec::new(),
         };
-        let mut next_sample = t;
-        'strikes: while t < self.duration {
-            // A strike on the spot under the foot (x = 0: the hopper stays on one spot).
-            let mut inst = Instance::strike(gr, &memory.spot_at(0.0));
-            let mut thrust = Thrust::Armed;
-            out.contacts += 1;
-            loop {
-                out.phases += 1;
-                if out.phases > MAX_PHASES {
-                    return Err(DropError::Chattering(MAX_PHASES));
+        // A strike on the spot under the foot (x = 0: the hopper stays on one spot).
+        let mode = HopperMode::Contact(Instance::strike(&b.ground, &memory.spot_at(0.0)), Thrust::Armed);
+        let mut hopper = Hopping { hopper: self, memory, log: ImpactLog::new(t, dt), out };
+        let limits = Limits { t_end: self.duration, max_jumps: usize::MAX };
+        let x = match simulate(&mut hopper, mode, t, x, limits, settings)? {
+            Return::TimeLimit { mode, x, .. } => {
+                if let HopperMode::Contact(inst, _) = mode {
+                    hopper.memory.record(0.0, inst.spot());
                 }
-                let phase = HopperContact { hopper: self, inst, thrust };
-                let force = |s: &[f64; 7]| inst.force(gr, s[2], s[3]);
-                let mut rec = Recorder {
-                    force: &force,
-                    p: 2,
-                    dt,
-                    next: next_sample,
-                    max_force: out.max_force,
-                    samples: Vec::new(),
-                };
-                let end = integrate::<Dop853<7>, _, _, 7, 6>(&phase, t, x, self.duration, settings, &mut rec)?;
-                (out.max_force, next_sample) = (rec.max_force, rec.next);
-                out.samples.append(&mut rec.samples);
-                let e = match end {
-                    PhaseEnd::Event(e) => e,
-                    PhaseEnd::TimeLimit { x: xe, .. } => {
-                        x = xe;
-                        memory.record(0.0, inst.spot());
-                        break 'strikes;
-                    }
-                };
-                (t, x) = (e.t, e.x);
-                match e.guard {
-                    4 => thrust = Thrust::On(TwoBodyDrop::leg_length(&x).0 + self.stroke),
-                    5 => thrust = Thrust::Done,
-                    g => match inst.switch(gr, g, x[2]) {
-                        Switch::Restitution => {}
-                        Switch::Recompression => out.recompressions += 1,
-                        Switch::ForceZero => break,
-                    },
-                }
+                x
             }
-            memory.record(0.0, inst.spot());
-            if b.com_velocity(&x) > 0.0 {
-                out.liftoffs += 1;
-            } else {
-                out.rebounds += 1;
-            }
-            out.phases += 1;
-            let air = FootInAir { drop: b, y_e: memory.spot_at(0.0).y_e };
-            let mut apexes = EventLog::default();
-            let end = integrate::<Dop853<7>, _, _, 7, 2>(&air, t, x, self.duration, settings, &mut apexes)?;
-            for a in &apexes.0 {
-                out.hops += 1;
-                out.apex_heights.push(a.x[0]);
-            }
-            (t, x) = match end {
-                PhaseEnd::Event(e) => (e.t, e.x),
-                PhaseEnd::TimeLimit { t, x } => (t, x),
-            };
-        }
+            Return::Stopped { outcome, .. } => match outcome {},
+            Return::JumpLimit { .. } => return Err(DropError::Chattering(MAX_PHASES)),
+        };
+        let Hopping { memory, log, mut out, .. } = hopper;
+        (out.max_force, out.samples) = (log.max_force, log.samples);
         let spot = memory.spot_at(0.0);
         (out.crater_depth, out.impacts) = (spot.y_e, spot.impacts);
         (out.ground_work, out.damper_work, out.actuator_work) = (x[4], x[5], x[6]);
         let change = b.energy(&x) - e0;
         out.energy_balance_error = ((change - (x[6] - x[4] - x[5])) / (x[4] + x[5] + x[6])).abs();
         Ok(out)
+    }
+}
+
+/// The hopper's modes: the foot on the ground (an impact instance, the thrust's state) or in the air.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum HopperMode {
+    Contact(Instance, Thrust),
+    Air,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum HoppingGuard {
+    Contact(ContactGuard),
+    /// The leg starts to extend (ld rises through 0): the thrust starts.
+    ThrustOn,
+    /// The leg has extended by the stroke: the thrust stops.
+    ThrustOff,
+    Air(AirGuard),
+}
+
+/// The run as a hybrid system; counts go into `out` as they happen.
+struct Hopping<'a> {
+    hopper: &'a VerticalHopper,
+    memory: GroundMemory,
+    log: ImpactLog,
+    out: HopperOutcome,
+}
+
+impl Hybrid<7> for Hopping<'_> {
+    type Mode = HopperMode;
+    type Guard = HoppingGuard;
+    type Outcome = std::convert::Infallible;
+    type Error = DropError;
+    fn flow(&mut self, mode: &HopperMode, flow: Flow<'_, 7>) -> Result<PhaseEnd<7, HoppingGuard>, DropError> {
+        self.out.phases += 1;
+        let b = &self.hopper.body;
+        Ok(match *mode {
+            HopperMode::Contact(inst, thrust) => {
+                if self.out.phases > MAX_PHASES {
+                    return Err(DropError::Chattering(MAX_PHASES));
+                }
+                let phase = HopperContact { hopper: self.hopper, inst, thrust };
+                let watch = &mut self.log.watch(|s: &[f64; 7]| inst.force(&b.ground, s[2], s[3]), 2);
+                flow.run(&phase, watch)?
+            }
+            HopperMode::Air => {
+                let air = FootInAir { drop: b, y_e: self.memory.spot_at(0.0).y_e };
+                let mut apexes = EventLog::default();
+                let end = flow.run(&air, &mut apexes)?;
+                for a in &apexes.0 {
+                    self.out.hops += 1;
+                    self.out.apex_heights.push(a.x[0]);
+                }
+                end.named(HoppingGuard::Air)
+            }
+        })
+    }
+    fn jump(
+        &mut self,
+        mode: &HopperMode,
+        guard: HoppingGuard,
+        _t: f64,
+        x: &mut [f64; 7],
+    ) -> Result<Jump<HopperMode, std::convert::Infallible>, DropError> {
+        let (h, b) = (self.hopper, &self.hopper.body);
+        let HopperMode::Contact(mut inst, thrust) = *mode else {
+            // The foot strikes its spot again (AirGuard::Touchdown): the thrust is armed.
+            self.out.contacts += 1;
+            return Ok(Jump::To(HopperMode::Contact(
+                Instance::strike(&b.ground, &self.memory.spot_at(0.0)),
+                Thrust::Armed,
+            )));
+        };
+        Ok(Jump::To(match guard {
+            HoppingGuard::ThrustOn => HopperMode::Contact(inst, Thrust::On(TwoBodyDrop::leg_length(x).0 + h.stroke)),
+            HoppingGuard::ThrustOff => HopperMode::Contact(inst, Thrust::Done),
+            HoppingGuard::Contact(g) => match inst.switch(&b.ground, g, x[2]) {
+                Switch::Restitution => HopperMode::Contact(inst, thrust),
+                Switch::Recompression => {
+                    self.out.recompressions += 1;
+                    HopperMode::Contact(inst, thrust)
+                }
+                Switch::ForceZero => {
+                    self.memory.record(0.0, inst.spot());
+                    if b.com_velocity(x) > 0.0 {
+                        self.out.liftoffs += 1;
+                    } else {
+                        self.out.rebounds += 1;
+                    }
+                    HopperMode::Air
+                }
+            },
+            HoppingGuard::Air(_) => HopperMode::Air,
+        }))
     }
 }
 
@@ -190,6 +237,15 @@ struct HopperContact<'a> {
 }
 
 impl Phase<7, 6> for HopperContact<'_> {
+    type Guard = HoppingGuard;
+    const GUARDS: [HoppingGuard; 6] = [
+        HoppingGuard::Contact(ContactGuard::Turn),
+        HoppingGuard::Contact(ContactGuard::FreeLevel),
+        HoppingGuard::Contact(ContactGuard::RateZero),
+        HoppingGuard::Contact(ContactGuard::ForcePeak),
+        HoppingGuard::ThrustOn,
+        HoppingGuard::ThrustOff,
+    ];
     fn derivative(&self, _t: f64, x: &[f64; 7]) -> [f64; 7] {
         let b = &self.hopper.body;
         let f_a = if matches!(self.thrust, Thrust::On(_)) { self.hopper.thrust } else { 0.0 };

@@ -214,6 +214,24 @@ impl Instance {
     }
 }
 
+/// The four guards of an impact instance, in the order of [`Instance::guards`] (Table 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactGuard {
+    /// pdot through 0: the deepest point in compression, a recompression in restitution.
+    Turn,
+    /// p reaches the free level y_e (restitution).
+    FreeLevel,
+    /// The force's rate factor reaches 0 (restitution): the ground would pull.
+    RateZero,
+    /// dF/dt through 0: a force peak (observed).
+    ForcePeak,
+}
+
+impl ContactGuard {
+    pub const ALL: [ContactGuard; 4] =
+        [ContactGuard::Turn, ContactGuard::FreeLevel, ContactGuard::RateZero, ContactGuard::ForcePeak];
+}
+
 /// What a terminal contact guard means (Table 1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Switch {
@@ -227,13 +245,13 @@ pub enum Switch {
 
 impl Instance {
     /// Applies the switch of terminal guard `guard` fired at penetration `p`.
-    pub fn switch(&mut self, ground: &Viscoplastic, guard: usize, p: f64) -> Switch {
+    pub fn switch(&mut self, ground: &Viscoplastic, guard: ContactGuard, p: f64) -> Switch {
         match (self.restitution, guard) {
-            (false, 0) => {
+            (false, ContactGuard::Turn) => {
                 self.restitute(ground, p);
                 Switch::Restitution
             }
-            (true, 0) => {
+            (true, ContactGuard::Turn) => {
                 self.recompress(ground);
                 Switch::Recompression
             }

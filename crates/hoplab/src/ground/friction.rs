@@ -21,6 +21,13 @@ pub struct Friction {
     pub mu_c: f64,
 }
 
+/// The friction guard of a contact phase: the end of a slip (velocity through zero) or of a
+/// stick (the holding force leaving the static cone), by the state it ends (eq. 23).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrictionGuard {
+    Switch,
+}
+
 /// The tangential contact state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -80,6 +87,7 @@ impl Friction {
         }
     }
 
+    /// The friction guard's spec: velocity through zero in slip, the margin through zero in stick.
     pub fn guard_spec(state: Tangential) -> GuardSpec {
         match state {
             Tangential::Slip(d) if d > 0 => GuardSpec::terminal(Direction::Falling),

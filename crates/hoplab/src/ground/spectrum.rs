@@ -3,6 +3,7 @@
 //! window; the periodograms (FFT by `rustfft`) are averaged and scaled to a one-sided density,
 //! so that the PSD integrates over frequency to the signal's variance (Parseval).
 
+use crate::params::ParamError;
 use rustfft::{num_complex::Complex, FftPlanner};
 
 /// One-sided PSD estimate: frequencies [cycles per unit of the sampled variable] and densities.
@@ -19,19 +20,21 @@ pub const TERRAIN_SAMPLES: usize = 64_000;
 pub const TERRAIN_SEGMENT: usize = 2048;
 
 /// Welch's PSD of a terrain profile with the sampling above.
-pub fn terrain_psd<T: crate::ground::Terrain>(terrain: &T) -> Result<Psd, String> {
+pub fn terrain_psd<T: crate::ground::Terrain>(terrain: &T) -> Result<Psd, ParamError> {
     let x: Vec<f64> = (0..TERRAIN_SAMPLES).map(|k| terrain.height(k as f64 * TERRAIN_DX)).collect();
     welch(&x, TERRAIN_DX, TERRAIN_SEGMENT)
 }
 
 /// Welch's PSD of `x` sampled every `dx`, with segments of `nseg` samples (50% overlap, Hann).
-pub fn welch(x: &[f64], dx: f64, nseg: usize) -> Result<Psd, String> {
+pub fn welch(x: &[f64], dx: f64, nseg: usize) -> Result<Psd, ParamError> {
     if nseg < 8 || x.len() < nseg {
-        return Err(format!("Welch's method needs segments of at least 8 samples and a signal at least one segment long (got {} samples, segment {nseg})", x.len()));
+        return Err(ParamError::new(
+            "segment",
+            nseg as f64,
+            format!("Welch's method needs segments of at least 8 samples and a signal at least one segment long (got {} samples)", x.len()),
+        ));
     }
-    if !(dx.is_finite() && dx > 0.0) {
-        return Err(format!("sampling step {dx}: must be positive"));
-    }
+    crate::params::positive("sampling step", dx)?;
     let window: Vec<f64> =
         (0..nseg).map(|i| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / nseg as f64).cos()).collect();
     let w2: f64 = window.iter().map(|w| w * w).sum();

@@ -371,6 +371,8 @@ mod tests {
 
     struct Osc;
     impl Phase<2, 0> for Osc {
+        type Guard = usize;
+        const GUARDS: [usize; 0] = crate::hybrid::indices();
         fn derivative(&self, _t: f64, x: &[f64; 2]) -> [f64; 2] {
             [x[1], -x[0]]
         }

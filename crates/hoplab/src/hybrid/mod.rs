@@ -10,9 +10,12 @@
 
 pub mod dop853;
 pub mod dopri5;
+pub mod driver;
 mod error;
+pub mod observe;
 pub mod root;
 
+pub use driver::{simulate, Flow, Hybrid, Jump, Return};
 pub use error::EngineError;
 
 /// The direction in which a guard must cross zero to fire.
@@ -55,7 +58,14 @@ impl GuardSpec {
 }
 
 /// One continuous mode of a hybrid system with an `N`-dimensional state and `G` guards.
+///
+/// Each phase names its guards (`Guard`, usually an enum of the phase's own, in the papers'
+/// words: touchdown, liftoff, apex, ...); `GUARDS[i]` is the name of the i-th witness value of
+/// [`Phase::guards`]. Events carry the name, so no guard index leaves the phase.
 pub trait Phase<const N: usize, const G: usize> {
+    type Guard: Copy + core::fmt::Debug + PartialEq;
+    /// The name of each guard, in the order of [`Phase::guards`].
+    const GUARDS: [Self::Guard; G];
     fn derivative(&self, t: f64, x: &[f64; N]) -> [f64; N];
     fn guards(&self, t: f64, x: &[f64; N]) -> [f64; G];
     fn guard_specs(&self) -> [GuardSpec; G];
@@ -139,41 +149,7 @@ impl<const N: usize, const S: usize> RkStages<N, S> {
     }
 }
 
-/// Watches an integration: accepted steps (with dense output, if it wants it) and non-terminal
-/// events. Generic, so the no-op observer costs nothing.
-pub trait Observer<const N: usize, D> {
-    /// Whether `step` needs dense output (building it may cost extra derivative evaluations).
-    const WANTS_DENSE: bool;
-    /// The part `[ta, tb]` of an accepted step that belongs to the phase (the last one ends at
-    /// the terminal event).
-    fn step(&mut self, _dense: &D, _ta: f64, _tb: f64) {}
-    fn event(&mut self, _event: &Event<N>) {}
-}
-
-/// Observes nothing.
-pub struct NoObserver;
-impl<const N: usize, D> Observer<N, D> for NoObserver {
-    const WANTS_DENSE: bool = false;
-}
-
-/// Calls a closure with the dense output of every accepted step.
-pub struct OnStep<F>(pub F);
-impl<const N: usize, D, F: FnMut(&D, f64, f64)> Observer<N, D> for OnStep<F> {
-    const WANTS_DENSE: bool = true;
-    fn step(&mut self, dense: &D, ta: f64, tb: f64) {
-        (self.0)(dense, ta, tb)
-    }
-}
-
-/// Collects non-terminal events.
-#[derive(Debug, Default)]
-pub struct EventLog<const N: usize>(pub Vec<Event<N>>);
-impl<const N: usize, D> Observer<N, D> for EventLog<N> {
-    const WANTS_DENSE: bool = false;
-    fn event(&mut self, event: &Event<N>) {
-        self.0.push(*event)
-    }
-}
+pub use observe::{EventLog, NoObserver, Observer, SampleEvery};
 
 /// Cubic Hermite interpolation between (x0, f0) and (x1, f1) over a step h, at fraction s.
 #[inline]
@@ -187,9 +163,21 @@ fn hermite<const N: usize>(x0: &[f64; N], f0: &[f64; N], x1: &[f64; N], f1: &[f6
     y
 }
 
-/// Integration settings. Defaults: rtol = atol = 1e-12, events located to 1e-14.
+/// The integration method of every integrated phase (chosen per run, never per step).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MethodKind {
+    /// Dormand-Prince 8(5,3) with 7th-order dense output: the default (docs/integrator.md).
+    #[default]
+    Dop853,
+    /// Dormand-Prince 5(4) with 4th-order dense output.
+    Dopri5,
+}
+
+/// Integration settings. Defaults: DOP853, rtol = atol = 1e-12, events located to 1e-14.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
+    pub method: MethodKind,
     pub rtol: f64,
     pub atol: f64,
     /// Initial step; `None` picks one from the vector field (Hairer's heuristic).
@@ -212,6 +200,7 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Self {
+            method: MethodKind::Dop853,
             rtol: 1e-12,
             atol: 1e-12,
             h_initial: None,
@@ -232,26 +221,63 @@ impl Settings {
     }
 }
 
-/// A located guard crossing.
+/// Integrates `phase` with the method that `settings.method` names (see [`integrate`]). The one
+/// place that turns the run-time choice into a concrete, statically dispatched method.
+pub fn solve<P, O, const N: usize, const G: usize>(
+    phase: &P,
+    t0: f64,
+    x0: [f64; N],
+    t_end: f64,
+    settings: &Settings,
+    observer: &mut O,
+) -> Result<PhaseEnd<N, P::Guard>, EngineError>
+where
+    P: Phase<N, G>,
+    O: Observer<N, dop853::Dop853Dense<N>, P::Guard> + Observer<N, dopri5::Dopri5Dense<N>, P::Guard>,
+{
+    match settings.method {
+        MethodKind::Dop853 => integrate::<dop853::Dop853<N>, P, O, N, G>(phase, t0, x0, t_end, settings, observer),
+        MethodKind::Dopri5 => integrate::<dopri5::Dopri5<N>, P, O, N, G>(phase, t0, x0, t_end, settings, observer),
+    }
+}
+
+/// A located guard crossing: the guard's name (see [`Phase::Guard`]), its time and the state.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Event<const N: usize> {
-    pub guard: usize,
+pub struct Event<const N: usize, K> {
+    pub guard: K,
     pub t: f64,
     pub x: [f64; N],
 }
 
+impl<const N: usize, K> Event<N, K> {
+    /// The same crossing under another name (a phase's guard inside a system's event enum).
+    pub fn named<L>(self, f: impl FnOnce(K) -> L) -> Event<N, L> {
+        Event { guard: f(self.guard), t: self.t, x: self.x }
+    }
+}
+
 /// How a phase ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PhaseEnd<const N: usize> {
+pub enum PhaseEnd<const N: usize, K> {
     /// A terminal guard fired.
-    Event(Event<N>),
+    Event(Event<N, K>),
     /// `t_end` was reached without a terminal event.
     TimeLimit { t: f64, x: [f64; N] },
 }
 
+impl<const N: usize, K> PhaseEnd<N, K> {
+    /// The same end with the guard renamed (see [`Event::named`]).
+    pub fn named<L>(self, f: impl FnOnce(K) -> L) -> PhaseEnd<N, L> {
+        match self {
+            PhaseEnd::Event(e) => PhaseEnd::Event(e.named(f)),
+            PhaseEnd::TimeLimit { t, x } => PhaseEnd::TimeLimit { t, x },
+        }
+    }
+}
+
 /// Counts events in a sliding time window: more than `max` within `window` is chattering
-/// (Zeno behaviour). Used inside a phase for non-terminal events and by hybrid drivers across
-/// phase switches.
+/// (Zeno behaviour). Used inside a phase for its events and by [`simulate`] across phase
+/// switches.
 #[derive(Debug, Clone, Copy)]
 pub struct ChatterMonitor {
     max: usize,
@@ -293,11 +319,11 @@ pub fn integrate<M, P, O, const N: usize, const G: usize>(
     t_end: f64,
     settings: &Settings,
     observer: &mut O,
-) -> Result<PhaseEnd<N>, EngineError>
+) -> Result<PhaseEnd<N, P::Guard>, EngineError>
 where
     M: Method<N>,
     P: Phase<N, G>,
-    O: Observer<N, M::Dense>,
+    O: Observer<N, M::Dense, P::Guard>,
 {
     let specs = phase.guard_specs();
     let mut method = M::default();
@@ -388,7 +414,7 @@ where
                 cr.sort_by(|a, b| a.0.total_cmp(&b.0));
                 for &(tc, i) in cr.iter() {
                     let xc = if tc == tb { xb } else { dense.eval(tc) };
-                    let ev = Event { guard: i, t: tc, x: xc };
+                    let ev = Event { guard: P::GUARDS[i], t: tc, x: xc };
                     chatter.record(tc)?;
                     if specs[i].terminal {
                         observer.step(dense, t, tc);
@@ -456,3 +482,14 @@ fn initial_step<P: Phase<N, G>, const N: usize, const G: usize>(
 
 #[cfg(test)]
 mod tests;
+
+/// Guard names 0, 1, ..., G - 1, for phases whose guards need no names (tests, benches).
+pub const fn indices<const G: usize>() -> [usize; G] {
+    let mut a = [0; G];
+    let mut i = 0;
+    while i < G {
+        a[i] = i;
+        i += 1;
+    }
+    a
+}

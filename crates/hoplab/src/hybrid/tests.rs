@@ -6,6 +6,8 @@ use std::f64::consts::PI;
 /// Harmonic oscillator x'' = -x with guards on x (falling) and v (rising, observed).
 struct Oscillator;
 impl Phase<2, 2> for Oscillator {
+    type Guard = usize;
+    const GUARDS: [usize; 2] = crate::hybrid::indices();
     fn derivative(&self, _t: f64, x: &[f64; 2]) -> [f64; 2] {
         [x[1], -x[0]]
     }
@@ -87,6 +89,8 @@ fn non_terminal_events_are_reported_and_integration_goes_on() {
     // x = cos t crosses zero at pi/2, 3 pi/2, 5 pi/2 before t = 10.
     struct Observe;
     impl Phase<2, 1> for Observe {
+        type Guard = usize;
+        const GUARDS: [usize; 1] = crate::hybrid::indices();
         fn derivative(&self, _t: f64, x: &[f64; 2]) -> [f64; 2] {
             [x[1], -x[0]]
         }
@@ -115,6 +119,8 @@ fn two_crossings_inside_one_step_are_both_found() {
     // must still see both crossings at pi/20 and 2 pi/20 inside the first step.
     struct Fast;
     impl Phase<1, 1> for Fast {
+        type Guard = usize;
+        const GUARDS: [usize; 1] = crate::hybrid::indices();
         fn derivative(&self, _t: f64, _x: &[f64; 1]) -> [f64; 1] {
             [0.0]
         }
@@ -138,6 +144,8 @@ fn finite_time_blow_up_is_a_typed_error() {
     // x' = x^2, x(0) = 1 blows up at t = 1.
     struct Blow;
     impl Phase<1, 0> for Blow {
+        type Guard = usize;
+        const GUARDS: [usize; 0] = crate::hybrid::indices();
         fn derivative(&self, _t: f64, x: &[f64; 1]) -> [f64; 1] {
             [x[0] * x[0]]
         }
@@ -165,6 +173,8 @@ fn chattering_is_detected() {
     // A guard oscillating very fast: many non-terminal events within the window.
     struct Zeno;
     impl Phase<1, 1> for Zeno {
+        type Guard = usize;
+        const GUARDS: [usize; 1] = crate::hybrid::indices();
         fn derivative(&self, _t: f64, _x: &[f64; 1]) -> [f64; 1] {
             [0.0]
         }

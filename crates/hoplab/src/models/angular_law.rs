@@ -74,6 +74,8 @@ mod tests {
 
     struct Law(AngularLaw);
     impl Phase<1, 0> for Law {
+        type Guard = usize;
+        const GUARDS: [usize; 0] = crate::hybrid::indices();
         fn derivative(&self, _t: f64, x: &[f64; 1]) -> [f64; 1] {
             [self.0.thetadot_at(x[0])]
         }

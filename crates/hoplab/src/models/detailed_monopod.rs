@@ -184,6 +184,8 @@ mod tests {
 
     struct Free(DetailedMonopod);
     impl Phase<8, 1> for Free {
+        type Guard = usize;
+        const GUARDS: [usize; 1] = crate::hybrid::indices();
         fn derivative(&self, _t: f64, x: &DmState) -> DmState {
             let a = self.0.accel_free(x, 0.0, 0.0, 0.0);
             [x[4], x[5], x[6], x[7], a[0], a[1], a[2], a[3]]
@@ -198,6 +200,8 @@ mod tests {
 
     struct Pinned(DetailedMonopod);
     impl Phase<8, 1> for Pinned {
+        type Guard = usize;
+        const GUARDS: [usize; 1] = crate::hybrid::indices();
         fn derivative(&self, _t: f64, x: &DmState) -> DmState {
             let (a, _, _) = self.0.accel_pinned(x, 0.0);
             [x[4], x[5], 0.0, 0.0, a[0], a[1], 0.0, 0.0]

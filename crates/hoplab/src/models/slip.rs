@@ -14,9 +14,7 @@
 
 use super::flight::{to_cartesian, to_polar, Cartesian};
 use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
-use crate::hybrid::{
-    dop853::Dop853, integrate, Dense, Direction, GuardSpec, NoObserver, OnStep, Phase, PhaseEnd, Settings,
-};
+use crate::hybrid::{solve, Direction, GuardSpec, NoObserver, Phase, PhaseEnd, SampleEvery, Settings};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Slip {
@@ -31,7 +29,14 @@ pub(crate) struct SlipStance<F: Fn(f64) -> f64> {
     pub torque: F,
 }
 
-const LIFTOFF: usize = 0;
+/// The stance's guards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SlipGuard {
+    /// The leg force falls through zero.
+    Liftoff,
+    /// The body reaches the toe's height.
+    Fall,
+}
 
 impl<F: Fn(f64) -> f64> SlipStance<F> {
     /// Leg force F = k (1 - r) - c rdot and 1/r (one square root, one division).
@@ -45,6 +50,8 @@ impl<F: Fn(f64) -> f64> SlipStance<F> {
 }
 
 impl<F: Fn(f64) -> f64> Phase<4, 2> for SlipStance<F> {
+    type Guard = SlipGuard;
+    const GUARDS: [SlipGuard; 2] = [SlipGuard::Liftoff, SlipGuard::Fall];
     #[inline]
     fn derivative(&self, t: f64, x: &[f64; 4]) -> [f64; 4] {
         let (f, inv_r) = self.leg_force(x);
@@ -79,22 +86,13 @@ pub(crate) fn integrate_stance<F: Fn(f64) -> f64>(
 ) -> Result<Liftoff, Fall> {
     let x0 = cartesian(&x_td);
     let end = match samples {
-        None => integrate::<Dop853<4>, _, _, 4, 2>(phase, 0.0, x0, T_STANCE_MAX, settings, &mut NoObserver)?,
+        None => solve(phase, 0.0, x0, T_STANCE_MAX, settings, &mut NoObserver)?,
         Some(out) => {
-            let dt = out.dt;
-            let mut sample = |d: &<Dop853<4> as crate::hybrid::Method<4>>::Dense, ta: f64, tb: f64| {
-                if dt <= 0.0 {
-                    return;
-                }
-                let mut n = (ta / dt).ceil() as usize;
-                while (n as f64) * dt <= tb {
-                    let t = n as f64 * dt;
-                    out.samples.push(StanceSample { t, x: polar(&d.eval(t)), torque: (phase.torque)(t), dr_act: 0.0 });
-                    n += 1;
-                }
-            };
-            let end =
-                integrate::<Dop853<4>, _, _, 4, 2>(phase, 0.0, x0, T_STANCE_MAX, settings, &mut OnStep(&mut sample))?;
+            let (dt, list) = (out.dt, &mut out.samples);
+            let mut sampler = SampleEvery::new(0.0, dt, 0, |t, x: &[f64; 4]| {
+                list.push(StanceSample { t, x: polar(x), torque: (phase.torque)(t), dr_act: 0.0 })
+            });
+            let end = solve(phase, 0.0, x0, T_STANCE_MAX, settings, &mut sampler)?;
             if let PhaseEnd::Event(e) = &end {
                 out.samples.push(StanceSample { t: e.t, x: polar(&e.x), torque: (phase.torque)(e.t), dr_act: 0.0 });
             }
@@ -102,8 +100,10 @@ pub(crate) fn integrate_stance<F: Fn(f64) -> f64>(
         }
     };
     match end {
-        PhaseEnd::Event(e) if e.guard == LIFTOFF => Ok(Liftoff { t: e.t, x: polar(&e.x) }),
-        PhaseEnd::Event(e) => Err(super::stance_fall(&polar(&e.x))),
+        PhaseEnd::Event(e) => match e.guard {
+            SlipGuard::Liftoff => Ok(Liftoff { t: e.t, x: polar(&e.x) }),
+            SlipGuard::Fall => Err(super::stance_fall(&polar(&e.x))),
+        },
         PhaseEnd::TimeLimit { .. } => Err(Fall::NoLiftoff { t_max: T_STANCE_MAX }),
     }
 }

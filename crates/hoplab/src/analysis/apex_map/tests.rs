@@ -89,6 +89,8 @@ struct Dissipation {
     c: f64,
 }
 impl Phase<5, 1> for Dissipation {
+    type Guard = usize;
+    const GUARDS: [usize; 1] = crate::hybrid::indices();
     fn derivative(&self, _t: f64, x: &[f64; 5]) -> [f64; 5] {
         let [r, th, rd, thd, _] = *x;
         [
@@ -181,6 +183,8 @@ fn max_difference_to_closed_form<P: Phase<4, 0>>(
 /// MD-SLIP stance by numerical integration of eqs. 11-12 under laws 13 and 21.
 struct MdNumeric(MdStance);
 impl Phase<4, 0> for MdNumeric {
+    type Guard = usize;
+    const GUARDS: [usize; 0] = crate::hybrid::indices();
     fn derivative(&self, t: f64, x: &[f64; 4]) -> [f64; 4] {
         let st = &self.0;
         let [r, th, rd, thd] = *x;
@@ -259,6 +263,8 @@ fn md_slip_damping_cancels() {
 /// Active SLIP stance by integration of eqs. 11 and 6 with the actuator law of eq. 8.
 struct ActiveNumeric(ActiveStance);
 impl Phase<4, 0> for ActiveNumeric {
+    type Guard = usize;
+    const GUARDS: [usize; 0] = crate::hybrid::indices();
     fn derivative(&self, _t: f64, x: &[f64; 4]) -> [f64; 4] {
         let st = &self.0;
         let [r, th, rd, thd] = *x;
@@ -332,6 +338,8 @@ struct PolarSlip {
     c: f64,
 }
 impl Phase<4, 1> for PolarSlip {
+    type Guard = usize;
+    const GUARDS: [usize; 1] = crate::hybrid::indices();
     fn derivative(&self, _t: f64, x: &[f64; 4]) -> [f64; 4] {
         let [r, th, rd, thd] = *x;
         [rd, thd, r * thd * thd + self.k * (1.0 - r) - th.cos() - self.c * rd, (th.sin() - 2.0 * rd * thd) / r]

@@ -1,0 +1,95 @@
+//! Observers: what watches an integration without steering it (SciML's saving callbacks).
+//! Each is generic over the dense output, so one observer serves every method, and the no-op
+//! observer costs nothing. Tuples combine observers: `(a, b)` sees every step and event.
+
+use super::{Dense, Event};
+
+/// Watches an integration: accepted steps (with dense output, if it wants it) and non-terminal
+/// events (named `K`, the phase's guard type).
+pub trait Observer<const N: usize, D, K> {
+    /// Whether `step` needs dense output (building it may cost extra derivative evaluations).
+    const WANTS_DENSE: bool;
+    /// The part `[ta, tb]` of an accepted step that belongs to the phase (the last one ends at
+    /// the terminal event).
+    fn step(&mut self, _dense: &D, _ta: f64, _tb: f64) {}
+    fn event(&mut self, _event: &Event<N, K>) {}
+}
+
+/// Observes nothing.
+pub struct NoObserver;
+impl<const N: usize, D, K> Observer<N, D, K> for NoObserver {
+    const WANTS_DENSE: bool = false;
+}
+
+/// Collects the non-terminal events.
+#[derive(Debug)]
+pub struct EventLog<const N: usize, K>(pub Vec<Event<N, K>>);
+impl<const N: usize, K> Default for EventLog<N, K> {
+    fn default() -> Self {
+        Self(Vec::new())
+    }
+}
+impl<const N: usize, D, K: Copy> Observer<N, D, K> for EventLog<N, K> {
+    const WANTS_DENSE: bool = false;
+    fn event(&mut self, event: &Event<N, K>) {
+        self.0.push(*event)
+    }
+}
+
+/// Calls `f(t)` at every sample time t = t0 + k dt in [ta, tb], k = next, next + 1, ..., and
+/// moves `next` past tb; times before ta (a stretch no observer watched) are skipped, never
+/// extrapolated; `dt <= 0` samples nothing. The one sampling rule of every observer.
+#[inline]
+pub fn each_sample(t0: f64, dt: f64, next: &mut u64, ta: f64, tb: f64, mut f: impl FnMut(f64)) {
+    if dt > 0.0 {
+        loop {
+            let t = t0 + *next as f64 * dt;
+            if t > tb {
+                break;
+            }
+            if t >= ta {
+                f(t);
+            }
+            *next += 1;
+        }
+    }
+}
+
+/// Samples the dense output at t0 + k dt, k = next, next + 1, ... (no drift from summing dt),
+/// calling `f(t, x)` at each; `dt <= 0` samples nothing. `next` carries over between phases.
+pub struct SampleEvery<F> {
+    pub t0: f64,
+    pub dt: f64,
+    pub next: u64,
+    pub f: F,
+}
+
+impl<F> SampleEvery<F> {
+    pub fn new(t0: f64, dt: f64, next: u64, f: F) -> Self {
+        Self { t0, dt, next, f }
+    }
+    /// The time of the next sample.
+    pub fn next_time(&self) -> f64 {
+        self.t0 + self.next as f64 * self.dt
+    }
+}
+
+impl<const N: usize, D: Dense<N>, K, F: FnMut(f64, &[f64; N])> Observer<N, D, K> for SampleEvery<F> {
+    const WANTS_DENSE: bool = true;
+    fn step(&mut self, dense: &D, ta: f64, tb: f64) {
+        let f = &mut self.f;
+        each_sample(self.t0, self.dt, &mut self.next, ta, tb, |t| f(t, &dense.eval(t)));
+    }
+}
+
+impl<const N: usize, D, K, A: Observer<N, D, K>, B: Observer<N, D, K>> Observer<N, D, K> for (A, B) {
+    const WANTS_DENSE: bool = A::WANTS_DENSE || B::WANTS_DENSE;
+    fn step(&mut self, dense: &D, ta: f64, tb: f64) {
+        self.0.step(dense, ta, tb);
+        self.1.step(dense, ta, tb);
+    }
+    fn event(&mut self, event: &Event<N, K>) {
+        self.0.event(event);
+        self.1.event(event);
+    }
+}
