@@ -82,7 +82,7 @@ impl Hybrid<2> for Sliding<'_> {
     type Outcome = std::convert::Infallible;
     type Error = EngineError;
     fn flow(&mut self, state: &Tangential, flow: Flow<'_, 2>) -> Result<PhaseEnd<2, FrictionGuard>, EngineError> {
-        Ok(flow.run(&Slide { block: self.block, state: *state }, &mut NoObserver)?)
+        flow.run(&Slide { block: self.block, state: *state }, &mut NoObserver)
     }
     /// Both the stick and the slip guard end at rest (paper 1, eq. 23).
     fn jump(

@@ -161,8 +161,8 @@ mod tests {
 
     #[test]
     fn empty_or_low_grids_are_rejected() {
-        assert!(Grid::paper(0, 10).validate().unwrap_err().contains("no cells"));
+        assert!(Grid::paper(0, 10).validate().unwrap_err().to_string().contains("no cells"));
         let low = Grid { z_min: 0.9, ..Grid::paper(3, 3) };
-        assert!(low.validate().unwrap_err().contains("z_min = 0.9"));
+        assert!(low.validate().unwrap_err().to_string().contains("z_min = 0.9"));
     }
 }

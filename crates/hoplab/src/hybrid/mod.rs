@@ -149,7 +149,7 @@ impl<const N: usize, const S: usize> RkStages<N, S> {
     }
 }
 
-pub use observe::{EventLog, NoObserver, Observer, SampleEvery};
+pub use observe::{EventLog, NoObserver, Observer, OnStep, SampleEvery};
 
 /// Cubic Hermite interpolation between (x0, f0) and (x1, f1) over a step h, at fraction s.
 #[inline]

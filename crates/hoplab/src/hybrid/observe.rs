@@ -93,3 +93,13 @@ impl<const N: usize, D, K, A: Observer<N, D, K>, B: Observer<N, D, K>> Observer<
         self.1.event(event);
     }
 }
+
+/// Calls a closure with the dense output of every accepted step (for checks against a closed
+/// form; the closure names the method's dense type).
+pub struct OnStep<F>(pub F);
+impl<const N: usize, D, K, F: FnMut(&D, f64, f64)> Observer<N, D, K> for OnStep<F> {
+    const WANTS_DENSE: bool = true;
+    fn step(&mut self, dense: &D, ta: f64, tb: f64) {
+        (self.0)(dense, ta, tb)
+    }
+}

@@ -19,7 +19,7 @@ impl Phase<2, 2> for Oscillator {
     }
 }
 
-fn run_osc<M: Method<2>>(rtol: f64) -> Event<2> {
+fn run_osc<M: Method<2>>(rtol: f64) -> Event<2, usize> {
     // x = cos t: x falls through zero at t = pi/2.
     match integrate::<M, _, _, 2, 2>(
         &Oscillator,
