@@ -9,6 +9,7 @@ use clap::Args;
 use hoplab::analysis::drop::{DropError, DropOutcome, ImpactSample};
 use hoplab::analysis::monopod_run::{MonopodRun, StrideRow};
 use hoplab::analysis::two_body_drop::TwoBodyOutcome;
+use hoplab::controllers::ControllerRecord;
 use hoplab::ground::contact::{GroundMemory, Spot};
 use hoplab::ground::friction::Tangential;
 use hoplab::scenario::{Drop, DropsScenario, HopperScenario, MonopodScenario, Plot, RegionSummary, Scenario};
@@ -436,7 +437,13 @@ fn stride_table(r: &[StrideRow]) -> Table {
     t.push("gamma_td_rad", f(|s| s.stance.gamma_td));
     t.push("gamma_lo_rad", f(|s| s.stance.gamma_lo));
     t.push("gamma_next_eq41_rad", f(|s| s.gamma_next));
-    t.push("gamma_next_eq42_rad", f(|s| s.gamma_next_eq42));
+    t.push(
+        "gamma_next_eq42_rad",
+        f(|s| match s.plan {
+            ControllerRecord::XMp2(p) => p.gamma_eq42,
+            ControllerRecord::None => f64::NAN,
+        }),
+    );
     t.push("stance_torque_Nm", f(|s| s.stance.torque));
     t.push("stance_s", f(|s| s.stance.t_liftoff - s.stance.t_touchdown));
     t.push("slip_s", f(|s| s.stance.slip_time));
@@ -523,9 +530,7 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
         write_strides(dir, c.as_str(), &run.strides)?;
         write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
         files_gait(dir, c.as_str(), &run)?;
-        if c == hoplab::scenario::ControllerName::XMpIi {
-            fig9(dir, &s.robot, &run)?;
-        }
+        fig9(dir, &s.robot, &run)?;
         regions.extend(s.regions(&run));
         controllers.push(ControllerSummary {
             controller: run.controller,
@@ -680,61 +685,32 @@ fn simple_monopod(s: &hoplab::scenario::SimpleScenario, dir: &Path, json: bool, 
     )?)
 }
 
-/// Paper 1, Fig. 9: x-MP-II's prediction of the body's vertical motion over the next stance
-/// (eq. 38, with the k', b', touchdown angle and stance time it chose at the previous liftoff)
-/// against the simulated motion, with the predicted liftoff height and velocity (eqs. 39-40)
-/// beside the actual ones, for stride 10 (or the last).
+/// Paper 1, Fig. 9 (`MonopodRun::prediction_check`): the plot and its JSON, for a run whose
+/// controller keeps a plan (x-MP-II, MP); None otherwise.
 pub fn fig9(
     dir: &Path,
     robot: &hoplab::models::detailed_monopod::DetailedMonopod,
     run: &MonopodRun,
 ) -> Result<Option<serde_json::Value>> {
-    use hoplab::controllers::xmp2::{Equivalent, Prediction};
-    if run.samples.is_empty() || run.strides.len() < 3 {
-        return Ok(None);
-    }
-    let k = run.strides.len().min(10) - 2;
-    let (prev, next) = (&run.strides[k], &run.strides[k + 1]);
-    let (g, l) = (robot.gravity, robot.length);
-    let st = &prev.stance;
-    let dt = st.t_liftoff - st.t_touchdown;
-    let y_apex = st.body_lo[1] + st.body_lo[3].powi(2) / (2.0 * g);
-    let gam = prev.gamma_next;
-    let ydot_td = -(2.0 * g * (y_apex - l * gam.cos()).max(0.0)).sqrt();
-    let eq = Equivalent { m: robot.body_mass, k: prev.k_eq_next, b: prev.b_eq_next, l, g };
-    let p = Prediction::new(&eq, next.xdot_des, gam, ydot_td);
-    let t0 = next.stance.t_touchdown;
-    let y_lo_pred = st.y_ft_lo + st.l_lo * (gam - next.xdot_des * dt / l).cos(); // eq. 39
-    let yd_lo_pred = (2.0 * g * (next.h_des - y_lo_pred).max(0.0)).sqrt(); // eq. 40
-    let actual: Vec<(f64, f64)> = run
-        .samples
-        .iter()
-        .filter(|x| x.t >= t0 && x.t <= next.stance.t_liftoff)
-        .map(|x| (x.t - t0, x.body_y))
-        .collect();
-    let n = 200;
-    let predicted: Vec<(f64, f64)> = (0..=n).map(|i| dt * i as f64 / n as f64).map(|t| (t, p.y(t))).collect();
-    let mut pred = Series::line("predicted (eq. 38)", plot::ORANGE, predicted);
+    let Some(c) = run.prediction_check(robot) else { return Ok(None) };
+    let mut pred = Series::line("predicted (eq. 38)", plot::ORANGE, c.predicted.clone());
     pred.style = plot::Style::Dashed;
     let panel = Panel {
         title: format!(
-            "x-MP-II, stride {}: liftoff height {:.4} m predicted (eq. 39) / {:.4} actual; velocity {:.3} m/s (eq. 40) / {:.3} actual",
-            next.stride, y_lo_pred, next.stance.body_lo[1], yd_lo_pred, next.stance.body_lo[3]
+            "{}, stride {}: liftoff height {:.4} m predicted (eq. 39) / {:.4} actual; velocity {:.3} m/s (eq. 40) / {:.3} actual",
+            if run.controller == "x-mp-ii" { "x-MP-II" } else { "MP" },
+            c.stride, c.liftoff_height_predicted, c.liftoff_height_actual, c.liftoff_velocity_predicted, c.liftoff_velocity_actual
         ),
         x_label: "time from touchdown [s]".into(),
         y_label: "body height [m]".into(),
-        series: vec![Series::line("simulated", plot::BLUE, actual), pred],
+        series: vec![Series::line("simulated", plot::BLUE, c.simulated.clone()), pred],
         equal_aspect: false,
     };
-    plot::save(dir, "x-mp-ii-prediction", &[panel], 1, (1000, 500))?;
-    let row = serde_json::json!({
-        "stride": next.stride,
-        "liftoff_height_predicted": y_lo_pred, "liftoff_height_actual": next.stance.body_lo[1],
-        "liftoff_velocity_predicted": yd_lo_pred, "liftoff_velocity_actual": next.stance.body_lo[3],
-        "liftoff_height_eq38": p.y(dt), "liftoff_velocity_eq38": p.ydot(dt),
-    });
+    let name = format!("{}-prediction", run.controller);
+    plot::save(dir, &name, &[panel], 1, (1000, 500))?;
+    let row = serde_json::to_value(&c)?;
     crate::sweep_store::write_atomic(
-        &dir.join("x-mp-ii-prediction.json"),
+        &dir.join(format!("{name}.json")),
         serde_json::to_string_pretty(&row)?.as_bytes(),
     )?;
     Ok(Some(row))

@@ -5,7 +5,7 @@
 
 use crate::ground::Terrain;
 use crate::hybrid::Settings;
-use crate::models::flight::{to_cartesian, Cartesian};
+use crate::models::flight::{to_cartesian, touchdown, Cartesian};
 use crate::models::{Control, Fall, Polar, Stance, StanceSamples, WarmStart};
 use crate::params::{finite, positive, ParamError};
 
@@ -77,7 +77,7 @@ pub fn stride<S: Stance, T: Terrain>(
     settings: &Settings,
     samples: Option<&mut StanceSamples>,
 ) -> Stride {
-    stride_with(model, terrain, start, control, settings, samples, None)
+    stride_with(model, terrain, start, control, settings, StanceCall::Cold(samples))
 }
 
 /// One stride of a run, its stance warm-started from the previous one's (long sweeps).
@@ -89,7 +89,13 @@ pub fn stride_warm<S: Stance, T: Terrain>(
     settings: &Settings,
     warm: &mut WarmStart,
 ) -> Stride {
-    stride_with(model, terrain, start, control, settings, None, Some(warm))
+    stride_with(model, terrain, start, control, settings, StanceCall::Warm(warm))
+}
+
+/// How a stride calls its stance: cold, optionally sampled, or warm-started (never sampled).
+enum StanceCall<'a> {
+    Cold(Option<&'a mut StanceSamples>),
+    Warm(&'a mut WarmStart),
 }
 
 fn stride_with<S: Stance, T: Terrain>(
@@ -98,8 +104,7 @@ fn stride_with<S: Stance, T: Terrain>(
     start: Apex,
     control: &Control,
     settings: &Settings,
-    samples: Option<&mut StanceSamples>,
-    warm: Option<&mut WarmStart>,
+    call: StanceCall<'_>,
 ) -> Stride {
     let mut out = Stride { start, touchdown: None, liftoff: None, toe: None, next: Err(Fall::NoTouchdown) };
     let th = control.theta_td;
@@ -112,7 +117,7 @@ fn stride_with<S: Stance, T: Terrain>(
     let (s, c) = th.sin_cos();
     let toe = (b_td.y + s, b_td.z - c);
     // R_td: the leg has its rest length and the commanded angle at touchdown.
-    let x_td = [1.0, th, -b_td.ydot * s + b_td.zdot * c, -(b_td.ydot * c + b_td.zdot * s)];
+    let x_td = touchdown(th, b_td.ydot, b_td.zdot);
     let t_td = start.t + t_desc;
     out.touchdown = Some(LegEvent::new(t_td, &b_td, &x_td));
     out.toe = Some(toe);
@@ -131,9 +136,9 @@ fn stride_with<S: Stance, T: Terrain>(
         return out;
     }
     // F_td^lo: the model's stance (eq. 29).
-    let stance = match warm {
-        Some(w) => model.stance_warm(x_td, control, settings, w),
-        None => model.stance(x_td, control, settings, samples),
+    let stance = match call {
+        StanceCall::Warm(w) => model.stance_warm(x_td, control, settings, w),
+        StanceCall::Cold(samples) => model.stance(x_td, control, settings, samples),
     };
     let lo = match stance {
         Ok(lo) => lo,

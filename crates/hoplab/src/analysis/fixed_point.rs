@@ -151,9 +151,7 @@ pub fn touchdown_state(target: &Target, theta: f64) -> Option<Polar> {
     if drop <= 0.0 {
         return None;
     }
-    let zd = -(2.0 * drop).sqrt();
-    let (s, c) = theta.sin_cos();
-    Some([1.0, theta, -target.vy * s + zd * c, -(target.vy * c + zd * s)])
+    Some(crate::models::flight::touchdown(theta, target.vy, -(2.0 * drop).sqrt()))
 }
 
 /// Brackets the sign changes of `g` on a grid of `n` points over [a, b] (NaN where undefined) and
@@ -206,25 +204,14 @@ pub fn assess(model: &Model, target: &Target, control: Control, family: bool, o:
 /// Brent's method on the bracket takes over if it does not.
 fn td_alpha(model: &Model, target: &Target, theta: f64, s: &Settings, guess: Option<f64>) -> (f64, f64) {
     let e_star = 0.5 * target.vy * target.vy + target.z;
-    // The apex speed of the last stride run, so that the caller needs no extra stride.
-    let last_vy = std::cell::Cell::new(f64::NAN);
-    let last_alpha = std::cell::Cell::new(f64::NAN);
-    let e = |alpha: f64| -> f64 {
-        last_alpha.set(alpha);
-        match run(model, target, &Control { theta_td: theta, alpha, ..Control::default() }, s).next {
-            Ok(a) => {
-                last_vy.set(a.vy);
-                a.energy() - e_star
-            }
-            Err(_) => {
-                last_vy.set(f64::NAN);
-                f64::NAN
-            }
-        }
-    };
-    let alpha = td_alpha_root(&e, e_star, guess);
-    if alpha.is_finite() && (last_alpha.get() == alpha || e(alpha).is_finite()) && last_vy.get().is_finite() {
-        (alpha, last_vy.get())
+    let mut probe = AlphaProbe { model, target, theta, s, e_star, last_alpha: f64::NAN, last_vy: f64::NAN };
+    let alpha = td_alpha_root(&mut |a| probe.energy_error(a), e_star, guess);
+    // The apex speed at alpha: from the last stride run when that was at alpha (no extra stride).
+    if alpha.is_finite()
+        && (probe.last_alpha == alpha || probe.energy_error(alpha).is_finite())
+        && probe.last_vy.is_finite()
+    {
+        (alpha, probe.last_vy)
     } else if guess.is_some() {
         td_alpha(model, target, theta, s, None)
     } else {
@@ -232,7 +219,36 @@ fn td_alpha(model: &Model, target: &Target, theta: f64, s: &Settings, guess: Opt
     }
 }
 
-fn td_alpha_root(e: &dyn Fn(f64) -> f64, e_star: f64, guess: Option<f64>) -> f64 {
+/// The apex energy error of TD-SLIP strides at one touchdown angle as a function of alpha,
+/// remembering the last stride's alpha and apex speed.
+struct AlphaProbe<'a> {
+    model: &'a Model,
+    target: &'a Target,
+    theta: f64,
+    s: &'a Settings,
+    e_star: f64,
+    last_alpha: f64,
+    last_vy: f64,
+}
+
+impl AlphaProbe<'_> {
+    fn energy_error(&mut self, alpha: f64) -> f64 {
+        self.last_alpha = alpha;
+        let control = Control { theta_td: self.theta, alpha, ..Control::default() };
+        match run(self.model, self.target, &control, self.s).next {
+            Ok(a) => {
+                self.last_vy = a.vy;
+                a.energy() - self.e_star
+            }
+            Err(_) => {
+                self.last_vy = f64::NAN;
+                f64::NAN
+            }
+        }
+    }
+}
+
+fn td_alpha_root(e: &mut dyn FnMut(f64) -> f64, e_star: f64, guess: Option<f64>) -> f64 {
     let tol = 1e-12 * e_star;
     let (mut a0, mut a1) = match guess.filter(|g| g.is_finite() && *g > 0.0) {
         Some(g) => (g, 1.02 * g),
@@ -414,17 +430,18 @@ pub fn fixed_points(
         }
         Unknowns::ThetaAlpha => {
             // alpha of the last evaluated touchdown angle warm-starts the next one; every
-            // (theta, alpha) evaluated is kept, since Brent's roots are evaluated points.
-            let evaluated = std::cell::RefCell::new(Vec::<(f64, f64)>::new());
+            // (theta, alpha) evaluated is kept, and each root takes the alpha of the evaluated
+            // angle nearest to it (Brent returns an evaluated point, so that is the root itself).
+            let mut evaluated = Vec::<(f64, f64)>::new();
             let mut g = |th: f64| {
-                let guess = evaluated.borrow().last().map(|p| p.1).filter(|a| a.is_finite());
+                let guess = evaluated.last().map(|p| p.1).filter(|a| a.is_finite());
                 let (alpha, vy1) = td_alpha(model, &target, th, s, guess);
-                evaluated.borrow_mut().push((th, alpha));
+                evaluated.push((th, alpha));
                 vy1 - target.vy
             };
             // Each evaluation is a nested alpha solve: refine theta to 1e-12 only (ample for 1e-9).
             let roots = all_roots(&mut g, o.theta_min, o.theta_max, (o.theta_samples / 4).max(8), 1e-12);
-            let ev = evaluated.borrow();
+            let ev = &evaluated;
             // Polish each (theta, alpha) on both equations with Newton's method: the nested
             // solve can leave residuals of a few 1e-9; Newton takes them below 1e-10.
             let residual = |x: [f64; 2]| -> Option<[f64; 2]> {
@@ -434,7 +451,9 @@ pub fn fixed_points(
             };
             let controls = roots
                 .into_iter()
-                .filter_map(|th| ev.iter().find(|p| p.0 == th).map(|p| [th, p.1]))
+                .filter_map(|th| {
+                    ev.iter().min_by(|a, b| (a.0 - th).abs().total_cmp(&(b.0 - th).abs())).map(|p| [th, p.1])
+                })
                 .map(|x| newton2(&residual, x, 0.1 * o.accept).unwrap_or(x))
                 .map(|x| Control { theta_td: x[0], alpha: x[1], ..Control::default() })
                 .collect();

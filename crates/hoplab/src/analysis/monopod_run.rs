@@ -9,7 +9,7 @@
 //! state, then the work absorbed by the ground's normal force (the integral of F_g dp), by
 //! friction (-integral of F_t dx_ft), by the leg and hip dampers, and done by the hip actuator.
 
-use crate::controllers::{Controller, SetPoint, StanceRecord};
+use crate::controllers::{Controller, ControllerRecord, SetPoint, StanceRecord};
 use crate::ground::compliant::GroundType;
 use crate::ground::contact::{ContactGuard, GroundMemory, Instance, Spot, Switch, Viscoplastic};
 use crate::ground::friction::{Friction, Tangential};
@@ -42,12 +42,10 @@ pub struct StrideRow {
     pub h_des: f64,
     pub xdot_des: f64,
     /// The touchdown angle the controller chose at this stance's liftoff for the next stride
-    /// (eq. 41 solved numerically for MP and x-MP-II), and eq. 42's Taylor form beside it.
+    /// (eq. 41 solved numerically for MP and x-MP-II).
     pub gamma_next: f64,
-    pub gamma_next_eq42: f64,
-    /// The equivalent k' [N/m] and b' [N s/m] of the next stride's prediction (eqs. 27, 31).
-    pub k_eq_next: f64,
-    pub b_eq_next: f64,
+    /// The controller's own record of that plan (x-MP-II, MP: eq. 42's angle, k', b').
+    pub plan: ControllerRecord,
     #[serde(flatten)]
     pub stance: StanceRecord,
 }
@@ -208,6 +206,71 @@ impl Monopod<'_> {
     }
 }
 
+/// Paper 1, Fig. 9: x-MP-II's prediction of the body's vertical motion over a stance (eq. 38,
+/// with the k', b', touchdown angle and stance time it chose at the previous liftoff) against the
+/// simulated motion, and the predicted liftoff height and velocity (eqs. 39-40) beside the actual
+/// ones, for stride 10 (or the last).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PredictionCheck {
+    pub stride: u32,
+    pub liftoff_height_predicted: f64,
+    pub liftoff_height_actual: f64,
+    pub liftoff_velocity_predicted: f64,
+    pub liftoff_velocity_actual: f64,
+    /// Eq. 38 itself at the predicted stance time.
+    pub liftoff_height_eq38: f64,
+    pub liftoff_velocity_eq38: f64,
+    /// (time from touchdown [s], body height [m]): eq. 38, and the simulation's samples.
+    #[serde(skip)]
+    pub predicted: Vec<(f64, f64)>,
+    #[serde(skip)]
+    pub simulated: Vec<(f64, f64)>,
+}
+
+impl MonopodRun {
+    /// The Fig. 9 check of this run's x-MP-II (or MP) plan; None without samples, without
+    /// three strides, or for a controller that keeps no plan.
+    pub fn prediction_check(&self, robot: &DetailedMonopod) -> Option<PredictionCheck> {
+        use crate::controllers::xmp2::{Equivalent, Prediction};
+        if self.samples.is_empty() || self.strides.len() < 3 {
+            return None;
+        }
+        let k = self.strides.len().min(10) - 2;
+        let (prev, next) = (&self.strides[k], &self.strides[k + 1]);
+        let ControllerRecord::XMp2(plan) = prev.plan else { return None };
+        let (g, l) = (robot.gravity, robot.length);
+        let st = &prev.stance;
+        let dt = st.t_liftoff - st.t_touchdown;
+        let y_apex = st.body_lo[1] + st.body_lo[3].powi(2) / (2.0 * g);
+        let gam = prev.gamma_next;
+        let ydot_td = -(2.0 * g * (y_apex - l * gam.cos()).max(0.0)).sqrt();
+        let eq = Equivalent { m: robot.body_mass, k: plan.k_eq, b: plan.b_eq, l, g };
+        let p = Prediction::new(&eq, next.xdot_des, gam, ydot_td);
+        let t0 = next.stance.t_touchdown;
+        let y_lo_pred = st.y_ft_lo + st.l_lo * (gam - next.xdot_des * dt / l).cos(); // eq. 39
+        let yd_lo_pred = (2.0 * g * (next.h_des - y_lo_pred).max(0.0)).sqrt(); // eq. 40
+        let simulated = self
+            .samples
+            .iter()
+            .filter(|x| x.t >= t0 && x.t <= next.stance.t_liftoff)
+            .map(|x| (x.t - t0, x.body_y))
+            .collect();
+        let n = 200;
+        let predicted = (0..=n).map(|i| dt * i as f64 / n as f64).map(|t| (t, p.y(t))).collect();
+        Some(PredictionCheck {
+            stride: next.stride,
+            liftoff_height_predicted: y_lo_pred,
+            liftoff_height_actual: next.stance.body_lo[1],
+            liftoff_velocity_predicted: yd_lo_pred,
+            liftoff_velocity_actual: next.stance.body_lo[3],
+            liftoff_height_eq38: p.y(dt),
+            liftoff_velocity_eq38: p.ydot(dt),
+            predicted,
+            simulated,
+        })
+    }
+}
+
 /// A controller that changes nothing (for a lone stance).
 struct Passive;
 impl Controller for Passive {
@@ -297,8 +360,8 @@ struct Hopping<'m, 'c> {
     ctx: Option<StanceCtx>,
     x_spot: f64,
     w_lo: [f64; 4],
-    next_gamma: (f64, f64),
-    next_eq: (f64, f64),
+    next_gamma: f64,
+    next_plan: ControllerRecord,
     max_torque: f64,
     samples: Vec<Sample>,
     next_sample: u64,
@@ -329,8 +392,8 @@ impl<'m, 'c> Hopping<'m, 'c> {
             ctx: None,
             x_spot: 0.0,
             w_lo: [0.0; 4],
-            next_gamma: (f64::NAN, f64::NAN),
-            next_eq: (f64::NAN, f64::NAN),
+            next_gamma: f64::NAN,
+            next_plan: ControllerRecord::None,
             max_torque: 0.0,
             samples: Vec::new(),
             next_sample: 0,
@@ -387,10 +450,8 @@ impl<'m, 'c> Hopping<'m, 'c> {
                     segment: self.last_stance_segment(),
                     h_des: self.set.h_des,
                     xdot_des: self.set.xdot_des,
-                    gamma_next: self.next_gamma.0,
-                    gamma_next_eq42: self.next_gamma.1,
-                    k_eq_next: self.next_eq.0,
-                    b_eq_next: self.next_eq.1,
+                    gamma_next: self.next_gamma,
+                    plan: self.next_plan,
                     stance: self.last_stance,
                 });
                 self.stanced = false;
@@ -430,8 +491,7 @@ impl<'m, 'c> Hopping<'m, 'c> {
         }
         self.set = (self.schedule)(self.m.segment_at(x[2]), self.stride);
         self.controller.on_liftoff(rec, self.set);
-        self.next_gamma = (self.controller.gamma_td(), self.controller.gamma_taylor());
-        self.next_eq = self.controller.equivalent();
+        (self.next_gamma, self.next_plan) = (self.controller.gamma_td(), self.controller.record());
         self.last_stance = *rec;
         self.stanced = true;
     }

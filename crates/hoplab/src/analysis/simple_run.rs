@@ -234,9 +234,7 @@ impl Hybrid<6> for Hopping<'_> {
                     h_des: self.set.h_des,
                     xdot_des: self.set.xdot_des,
                     gamma_next: self.controller.gamma_td(),
-                    gamma_next_eq42: self.controller.gamma_taylor(),
-                    k_eq_next: self.controller.equivalent().0,
-                    b_eq_next: self.controller.equivalent().1,
+                    plan: self.controller.record(),
                     stance: rec,
                 });
                 Ok(Jump::To(SimpleMode::Ascent))

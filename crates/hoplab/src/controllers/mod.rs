@@ -66,20 +66,26 @@ pub trait Controller {
     }
     /// Called at every liftoff with the stance just ended, and the set point of the next stride.
     fn on_liftoff(&mut self, stance: &StanceRecord, set: SetPoint);
-    /// The touchdown angle by eq. 42's Taylor form, where the controller also solves eq. 41
-    /// numerically (x-MP-II, MP); NaN otherwise.
-    fn gamma_taylor(&self) -> f64 {
-        f64::NAN
-    }
-    /// The equivalent stiffness and damping (k', b') the controller's stance prediction uses for
-    /// the next stride (x-MP-II, MP); NaN otherwise.
-    fn equivalent(&self) -> (f64, f64) {
-        (f64::NAN, f64::NAN)
+    /// What the controller planned for the next stride in its own terms (recorded per stride).
+    fn record(&self) -> ControllerRecord {
+        ControllerRecord::None
     }
     /// Called at every flight apex with the body state [x, y, xdot, ydot], the robot's energy
     /// (from the sensed body and leg state) and its ordered part, the apex motion of eq. 43
     /// (the rest is the leg ringing on its spring and swinging) [J].
     fn on_apex(&mut self, _body: [f64; 4], _energy: f64, _ordered: f64) {}
+}
+
+/// A controller's own account of the stride it planned at a liftoff, one variant per controller
+/// that keeps one.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ControllerRecord {
+    /// Nothing beyond the touchdown angle and the torque (Raibert's controller).
+    #[default]
+    None,
+    /// x-MP-II and MP: the prediction behind the next stride.
+    XMp2(xmp2::PlanRecord),
 }
 
 /// The commanded apex height [m] and forward speed [m/s].

@@ -10,7 +10,7 @@
 //! Errata used (shared notes): eq. 31 and 49 integrate velocities squared, eq. 44/46 use
 //! (I_l / 2) gammadot^2, and B.6's gammadot_td,est is the vertical touchdown velocity of eq. 36.
 
-use super::{Controller, SetPoint, StanceRecord};
+use super::{Controller, ControllerRecord, SetPoint, StanceRecord};
 use crate::hybrid::root::brent;
 use crate::models::detailed_monopod::DetailedMonopod;
 
@@ -45,6 +45,15 @@ pub struct XMp2 {
     /// there [J].
     internal: f64,
     apex_energy: f64,
+}
+
+/// What x-MP-II (or MP) planned at a liftoff for the next stride: eq. 42's touchdown angle beside
+/// eq. 41's numerical one, and the equivalent k' [N/m], b' [N s/m] of its prediction (eqs. 27, 31).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PlanRecord {
+    pub gamma_eq42: f64,
+    pub k_eq: f64,
+    pub b_eq: f64,
 }
 
 /// The vertical stance prediction of eq. 38 and its derivative, for touchdown angle gamma.
@@ -219,11 +228,8 @@ impl Controller for XMp2 {
     fn stance_torque(&self) -> f64 {
         self.tau
     }
-    fn gamma_taylor(&self) -> f64 {
-        self.gamma_taylor
-    }
-    fn equivalent(&self) -> (f64, f64) {
-        (self.k_eq, self.b_eq)
+    fn record(&self) -> ControllerRecord {
+        ControllerRecord::XMp2(PlanRecord { gamma_eq42: self.gamma_taylor, k_eq: self.k_eq, b_eq: self.b_eq })
     }
     fn on_apex(&mut self, _body: [f64; 4], energy: f64, ordered: f64) {
         (self.internal, self.apex_energy) = (energy - ordered, energy);

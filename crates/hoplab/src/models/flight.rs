@@ -2,6 +2,7 @@
 //! Cartesian flight state and the polar stance state (eq. 31).
 
 use super::Polar;
+use crate::real::Real;
 
 /// Cartesian body state in flight: position (y, z) and velocity (ydot, zdot).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -39,11 +40,35 @@ pub fn to_polar(b: &Cartesian, y_toe: f64, z_toe: f64) -> Polar {
     [r, th, -b.ydot * s + b.zdot * c, -(b.ydot * c + b.zdot * s) / r]
 }
 
+/// R_td at touchdown (eq. 31), the leg at its rest length r = 1 and angle `theta`: the leg's
+/// rates (rdot, thetadot) from the body velocity (ydot, zdot). Generic so that dual numbers carry
+/// derivatives through it (MD-SLIP's exact Jacobian).
+#[inline]
+pub fn touchdown_rates<R: Real>(theta: f64, ydot: R, zdot: R) -> (R, R) {
+    let (s, c) = theta.sin_cos();
+    (zdot.scale(c) - ydot.scale(s), -(ydot.scale(c) + zdot.scale(s)))
+}
+
+/// R_td at touchdown with the leg at rest length: the polar state [1, theta, rdot, thetadot].
+#[inline]
+pub fn touchdown(theta: f64, ydot: f64, zdot: f64) -> Polar {
+    let (rd, thd) = touchdown_rates(theta, ydot, zdot);
+    [1.0, theta, rd, thd]
+}
+
+/// R_lo (eq. 31): the body velocity (ydot, zdot) from the polar state [r, theta, rdot, thetadot].
+#[inline]
+pub fn liftoff_velocity<R: Real>([r, th, rd, thd]: [R; 4]) -> (R, R) {
+    let (s, c) = th.sin_cos();
+    (-(rd * s) - r * c * thd, rd * c - r * s * thd)
+}
+
 /// R_lo: body state from the polar state about the toe at (y_toe, z_toe).
 pub fn to_cartesian(x: &Polar, y_toe: f64, z_toe: f64) -> Cartesian {
-    let [r, th, rd, thd] = *x;
+    let [r, th, _, _] = *x;
     let (s, c) = th.sin_cos();
-    Cartesian { y: y_toe - r * s, z: z_toe + r * c, ydot: -rd * s - r * c * thd, zdot: rd * c - r * s * thd }
+    let (ydot, zdot) = liftoff_velocity(*x);
+    Cartesian { y: y_toe - r * s, z: z_toe + r * c, ydot, zdot }
 }
 
 #[cfg(test)]

@@ -14,6 +14,7 @@
 //!   Brent's method to 1e-14.
 
 use super::angular_law::AngularLaw;
+use super::flight::{liftoff_velocity, touchdown_rates};
 use super::{
     sample_closed_form, stance_fall, Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples,
     T_STANCE_MAX,
@@ -192,20 +193,17 @@ pub fn symmetric_times(leg: Leg, x_td: &Polar) -> Result<(f64, f64), Fall> {
 /// with dual numbers it returns exact derivatives. At a symmetric periodic gait it agrees with
 /// the full map; away from one it is the paper's approximation.
 pub fn symmetric_apex_map<R: Real>(leg: Leg, theta_td: f64, z: R, vy: R) -> Result<(R, R), Fall> {
-    let (s, c) = theta_td.sin_cos();
+    let c = theta_td.cos();
     let drop = z - R::constant(c);
     if drop.value() <= 0.0 {
         return Err(Fall::NoTouchdown);
     }
     let zd = -drop.scale(2.0).sqrt(); // F_a^td, eq. 28
-    let rd = zd.scale(c) - vy.scale(s); // R_td
-    let thd = -(vy.scale(c) + zd.scale(s));
+    let (rd, thd) = touchdown_rates(theta_td, vy, zd); // R_td
     let st = MdStance::from_touchdown(leg, theta_td, rd, thd, &Control::slip(theta_td))?;
-    let [r, th, rd_lo, thd_lo] = st.state_at(st.bottom_time().scale(2.0)); // eqs. 19, 27, 36
-    let (sl, cl) = th.sin_cos(); // R_lo
-    let ydot = -(rd_lo * sl) - r * cl * thd_lo;
-    let zdot = rd_lo * cl - r * sl * thd_lo;
-    Ok((r * cl + (zdot * zdot).scale(0.5), ydot)) // F_lo^a, eq. 30
+    let x_lo = st.state_at(st.bottom_time().scale(2.0)); // eqs. 19, 27, 36
+    let (ydot, zdot) = liftoff_velocity(x_lo); // R_lo
+    Ok((x_lo[0] * x_lo[1].cos() + (zdot * zdot).scale(0.5), ydot)) // F_lo^a, eq. 30
 }
 
 /// The Jacobian d(z_a1, ydot_a1)/d(z_a0, ydot_a0) of `symmetric_apex_map`, exact (dual numbers).
