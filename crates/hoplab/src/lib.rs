@@ -1,11 +1,16 @@
 //! hoplab: simulation and analysis of spring-mass hopping robots.
 //!
-//! Layers, each depending only on the ones above it:
-//! - [`hybrid`]: the engine (phases, guards, integrators with dense output, event location);
-//! - [`ground`]: terrain height profiles under the foot;
-//! - [`units`]: the non-dimensional scaling of paper 2 (Table 1);
-//! - [`models`]: the SLIP family of paper 2 (flight, resets, stance of each template);
-//! - [`analysis`]: the apex-to-apex return map and what is built on it.
+//! Layers, each depending only on the ones below it in this list:
+//! - [`scenario`]: experiments as TOML files (validated, unknown fields refused);
+//! - [`analysis`]: paper 2's return map and what is built on it (fixed points, stability maps,
+//!   rough-terrain sweeps, deadbeat control), paper 1's drops, slides and monopod runs;
+//! - [`controllers`]: paper 1's hopping controllers (Raibert, MP, x-MP-II);
+//! - [`models`]: paper 2's SLIP family and paper 1's Simple and Detailed monopods;
+//! - [`ground`]: terrain profiles, compliant contact with memory, friction;
+//! - [`hybrid`]: the engine (phases with named guards, integrators with dense output, event
+//!   location, the one hybrid driver, observers);
+//! - [`units`], [`params`], [`real`]: non-dimensional scaling (paper 2, Table 1), validated
+//!   parameters, dual numbers.
 //!
 //! Paper 1 is Vasilopoulos et al., *Monopod hopping on compliant terrains* (RAS 2018); paper 2 is
 //! Hamzacebi & Morgul, *On the periodic gait stability of a multi-actuated spring-mass hopper

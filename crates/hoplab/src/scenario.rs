@@ -3,8 +3,8 @@
 //! and column, and out-of-range values name the field (`drop[2].ground.k_g = -1: ...`).
 
 use crate::analysis::drop::BallDrop;
-use crate::analysis::monopod_run::{GroundSegment, Monopod, MonopodRun, StrideRow};
-use crate::analysis::simple_run::SimpleRun;
+use crate::analysis::monopod_run::{GroundSegment, Monopod, MonopodRun, RunError, StrideRow};
+use crate::analysis::simple_run::{SimpleRun, SimpleRunError};
 use crate::analysis::sliding_block::SlidingBlock;
 use crate::analysis::two_body_drop::TwoBodyDrop;
 use crate::analysis::vertical_hopper::VerticalHopper;
@@ -15,7 +15,7 @@ use crate::controllers::{Controller, SetPoint};
 use crate::ground::compliant::GroundType;
 use crate::ground::compliant::NormalContact;
 use crate::ground::friction::Friction;
-use crate::hybrid::Settings;
+use crate::hybrid::{MethodKind, Settings};
 use crate::models::detailed_monopod::DetailedMonopod;
 use crate::models::simple_monopod::SimpleMonopod;
 use crate::params::{positive, ParamError};
@@ -92,7 +92,7 @@ impl SimpleScenario {
             _ => Box::new(MpSimple::new(*r, v0, set)),
         };
         crate::analysis::simple_run::run(r, c.as_mut(), set, h0, v0, self.strides, &self.solver.settings())
-            .map_err(|e| ScenarioError::Structure { at: controller.as_str().into(), why: e.to_string() })
+            .map_err(|e| ScenarioError::SimpleRun { at: controller.as_str(), source: e })
     }
 }
 
@@ -295,7 +295,7 @@ impl MonopodScenario {
         };
         let schedule = |seg: usize, _stride: u32| self.set_point(seg);
         m.run(c.as_mut(), &schedule, h0, v0, self.strides, &self.solver.settings())
-            .map_err(|e| ScenarioError::Structure { at: controller.as_str().into(), why: e.to_string() })
+            .map_err(|e| ScenarioError::Run { at: controller.as_str(), source: e })
     }
 
     /// Per region of the course: strides whose stance was there, whether the run fell there, and
@@ -471,6 +471,9 @@ fn default_plots() -> Vec<Plot> {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
+    /// The integration method: "dop853" (default) or "dopri5".
+    #[serde(default)]
+    pub method: MethodKind,
     #[serde(default = "default_rtol")]
     pub rtol: f64,
     #[serde(default = "default_sample_dt")]
@@ -486,13 +489,13 @@ fn default_sample_dt() -> f64 {
 
 impl Default for Solver {
     fn default() -> Self {
-        Self { rtol: default_rtol(), sample_dt: default_sample_dt() }
+        Self { method: MethodKind::default(), rtol: default_rtol(), sample_dt: default_sample_dt() }
     }
 }
 
 impl Solver {
     pub fn settings(&self) -> Settings {
-        Settings::with_tolerance(self.rtol, 1e-2 * self.rtol)
+        Settings { method: self.method, ..Settings::with_tolerance(self.rtol, 1e-2 * self.rtol) }
     }
     fn validate(&self) -> Result<(), ParamError> {
         positive("rtol", self.rtol)?;
@@ -582,6 +585,11 @@ pub enum ScenarioError {
     Invalid { at: String, err: ParamError },
     #[error("{at}: {why}")]
     Structure { at: String, why: String },
+    /// A monopod run failed (a parameter the run checks, or a numerical failure).
+    #[error("{at}: {source}")]
+    Run { at: &'static str, source: RunError },
+    #[error("{at}: {source}")]
+    SimpleRun { at: &'static str, source: SimpleRunError },
 }
 
 fn at(prefix: &str, e: ParamError) -> ScenarioError {
@@ -775,6 +783,25 @@ mod tests {
         assert!(e.contains("exactly one of"), "{e}");
         let e = err(&FIG4.replace("[solver]\nrtol = 1e-12", "[solver]\nrtol = 0.5"));
         assert!(e.contains("solver.rtol = 0.5"), "{e}");
+    }
+
+    /// `[solver] method` chooses the integrator: Fig. 2's MP run under DOPRI5 ends at the same
+    /// apex as under DOP853 to the tolerance (and not bit for bit: the method really changed).
+    #[test]
+    fn the_solver_section_chooses_the_method() {
+        let text = include_str!("../../../scenarios/paper1-fig2.toml");
+        let run = |t: &str| {
+            let Scenario::SimpleMonopod(s) = Scenario::parse(t).unwrap() else { panic!("simple-monopod") };
+            let r = s.run(ControllerName::Mp).unwrap();
+            let last = *r.strides.last().unwrap();
+            (last.apex_height, last.forward_speed)
+        };
+        let a = run(text);
+        let b = run(&text.replace("[solver]\nrtol = 1e-10", "[solver]\nmethod = \"dopri5\"\nrtol = 1e-10"));
+        assert!(a != b, "the method did not change");
+        assert!((a.0 - b.0).abs() < 1e-7 && (a.1 - b.1).abs() < 1e-7, "{a:?} vs {b:?}");
+        let e = Scenario::parse(&text.replace("[solver]\nrtol = 1e-10", "[solver]\nmethod = \"euler\""));
+        assert!(e.unwrap_err().to_string().contains("euler"));
     }
 
     #[test]

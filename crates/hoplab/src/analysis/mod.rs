@@ -1,4 +1,8 @@
-//! Analyses built on the models: the apex-to-apex return map and sampled trajectories.
+//! Analyses built on the models. Paper 2: the apex-to-apex return map (`apex_map`), sampled
+//! trajectories, fixed points and their stability (maps), gait optimisation, rough-terrain sweeps
+//! and deadbeat control. Paper 1: drops on compliant ground (`drop`, `two_body_drop`), the
+//! vertical hopper, the sliding block, and the monopod runs (`simple_run`, `monopod_run`), each a
+//! hybrid system run by `hybrid::simulate`.
 
 pub mod apex_map;
 pub mod deadbeat;

@@ -113,3 +113,96 @@ pub fn simulate<H: Hybrid<N>, const N: usize>(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hybrid::{Direction, GuardSpec, MethodKind, NoObserver};
+
+    /// A ball bouncing on the floor with restitution `e`: state [z, zdot], one mode, one guard
+    /// (impact: z falling through 0) whose reset is zdot -> -e zdot.
+    struct Ball {
+        e: f64,
+        impacts: Vec<f64>,
+    }
+
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    enum BallGuard {
+        Impact,
+    }
+
+    struct Fall;
+    impl Phase<2, 1> for Fall {
+        type Guard = BallGuard;
+        const GUARDS: [BallGuard; 1] = [BallGuard::Impact];
+        fn derivative(&self, _t: f64, x: &[f64; 2]) -> [f64; 2] {
+            [x[1], -1.0]
+        }
+        fn guards(&self, _t: f64, x: &[f64; 2]) -> [f64; 1] {
+            [x[0]]
+        }
+        fn guard_specs(&self) -> [GuardSpec; 1] {
+            [GuardSpec::terminal(Direction::Falling)]
+        }
+    }
+
+    impl Hybrid<2> for Ball {
+        type Mode = ();
+        type Guard = BallGuard;
+        type Outcome = ();
+        type Error = EngineError;
+        fn flow(&mut self, _: &(), flow: Flow<'_, 2>) -> Result<PhaseEnd<2, BallGuard>, EngineError> {
+            flow.run(&Fall, &mut NoObserver)
+        }
+        fn jump(&mut self, _: &(), _: BallGuard, t: f64, x: &mut [f64; 2]) -> Result<Jump<(), ()>, EngineError> {
+            self.impacts.push(t);
+            (x[0], x[1]) = (0.0, -self.e * x[1]);
+            Ok(Jump::To(()))
+        }
+    }
+
+    /// Dropped from z = 1/2 (g = 1): first impact at t_1 = 1, then flights of 2 e^k, so
+    /// t_n = 1 + 2 (e + ... + e^(n-1)).
+    fn impact_time(e: f64, n: usize) -> f64 {
+        1.0 + (1..n).map(|k| 2.0 * e.powi(k as i32)).sum::<f64>()
+    }
+
+    #[test]
+    fn bouncing_ball_impacts_are_located_at_the_closed_form_times_by_either_method() {
+        for method in [MethodKind::Dop853, MethodKind::Dopri5] {
+            let s = Settings { method, ..Settings::with_tolerance(1e-12, 1e-12) };
+            let mut ball = Ball { e: 0.8, impacts: Vec::new() };
+            let r = simulate(&mut ball, (), 0.0, [0.5, 0.0], Limits { t_end: 6.0, max_jumps: 100 }, &s).unwrap();
+            assert!(matches!(r, Return::TimeLimit { t, .. } if t == 6.0), "{r:?}");
+            let worst =
+                ball.impacts.iter().enumerate().map(|(i, t)| (t - impact_time(0.8, i + 1)).abs()).fold(0.0, f64::max);
+            assert!(
+                ball.impacts.len() >= 3 && worst < 1e-10,
+                "{method:?}: {} impacts, worst {worst:e}",
+                ball.impacts.len()
+            );
+        }
+    }
+
+    #[test]
+    fn the_jump_budget_ends_in_a_typed_return() {
+        let mut ball = Ball { e: 0.8, impacts: Vec::new() };
+        let s = Settings::default();
+        let r = simulate(&mut ball, (), 0.0, [0.5, 0.0], Limits { t_end: 100.0, max_jumps: 4 }, &s).unwrap();
+        assert!(matches!(r, Return::JumpLimit { jumps: 4, .. }), "{r:?}");
+        assert_eq!(ball.impacts.len(), 4);
+    }
+
+    /// With e = 1/2 the impacts accumulate at t = 3 (Zeno): the chatter guard across switches
+    /// stops the run with a typed error before t = 3, never a hang.
+    #[test]
+    fn zeno_bouncing_is_a_chattering_error() {
+        let mut ball = Ball { e: 0.5, impacts: Vec::new() };
+        let s = Settings { chatter_events: 10, chatter_window: 1e-3, ..Settings::default() };
+        let r = simulate(&mut ball, (), 0.0, [0.5, 0.0], Limits { t_end: 10.0, max_jumps: usize::MAX }, &s);
+        match r {
+            Err(EngineError::Chattering { t, .. }) => assert!(t < 3.0 && t > 2.99, "t = {t}"),
+            other => panic!("expected chattering, got {other:?} after {} impacts", ball.impacts.len()),
+        }
+    }
+}

@@ -12,7 +12,8 @@ pub enum EngineError {
     /// The state or its derivative became NaN or infinite.
     #[error("non-finite state at t = {t:.6e} (the dynamics blew up: check the parameters)")]
     NonFinite { t: f64 },
-    /// More events than `max_events` inside a time window of `window`: Zeno-like chattering.
+    /// More than `Settings::chatter_events` events (inside a phase, or mode switches of the
+    /// driver) within `Settings::chatter_window`: Zeno-like chattering.
     #[error("chattering: {count} events within {window:.3e} time units ending at t = {t:.6e}")]
     Chattering { t: f64, count: usize, window: f64 },
     /// The step budget of the phase ran out.

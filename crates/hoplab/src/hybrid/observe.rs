@@ -103,3 +103,28 @@ impl<const N: usize, D, K, F: FnMut(&D, f64, f64)> Observer<N, D, K> for OnStep<
         (self.0)(dense, ta, tb)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sample times are t0 + k dt exactly (no drift from summing dt), each once, and never
+    /// before the watched stretch.
+    #[test]
+    fn samples_fall_on_the_grid_once_and_only_inside_the_watched_steps() {
+        let (t0, dt) = (0.25, 0.1);
+        let (mut next, mut got) = (0u64, Vec::new());
+        for (ta, tb) in [(0.25, 0.4), (0.4, 0.4), (0.4, 1.0)] {
+            each_sample(t0, dt, &mut next, ta, tb, |t| got.push(t));
+        }
+        let want: Vec<f64> = (0..8).map(|k| t0 + k as f64 * dt).collect();
+        assert_eq!(got, want);
+        // A stretch nobody watched (a flight between contacts) is skipped, not extrapolated.
+        let mut later = Vec::new();
+        each_sample(t0, dt, &mut next, 2.0, 2.2, |t| later.push(t));
+        assert_eq!(later, [t0 + 18.0 * dt, t0 + 19.0 * dt]);
+        let mut none = Vec::new();
+        each_sample(t0, 0.0, &mut next, 0.0, 10.0, |t| none.push(t));
+        assert!(none.is_empty());
+    }
+}
