@@ -70,7 +70,7 @@ impl<R: Real> AngularLaw<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hybrid::{dop853::Dop853, integrate, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
+    use crate::hybrid::{solve, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
 
     struct Law(AngularLaw);
     impl Phase<1, 0> for Law {
@@ -89,7 +89,7 @@ mod tests {
 
     fn integrated(law: AngularLaw, t: f64) -> f64 {
         let s = Settings::with_tolerance(1e-13, 1e-14);
-        match integrate::<Dop853<1>, _, _, 1, 0>(&Law(law), 0.0, [law.theta_td], t, &s, &mut NoObserver).unwrap() {
+        match solve(&Law(law), 0.0, [law.theta_td], t, &s, &mut NoObserver).unwrap() {
             PhaseEnd::TimeLimit { x, .. } => x[0],
             _ => unreachable!(),
         }

@@ -175,8 +175,7 @@ impl DetailedMonopod {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hybrid::dop853::Dop853;
-    use crate::hybrid::{integrate, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
+    use crate::hybrid::{solve, GuardSpec, NoObserver, Phase, PhaseEnd, Settings};
 
     fn conservative() -> DetailedMonopod {
         DetailedMonopod { leg_damping: 0.0, hip_damping: 0.0, ..DetailedMonopod::default() }
@@ -223,9 +222,7 @@ mod tests {
         let s = Settings::with_tolerance(1e-12, 1e-12);
         let x0: DmState = [0.28, 0.3, 0.0, 0.5, 0.4, 2.0, 1.0, 0.5];
         let e0 = m.energy(&x0);
-        let PhaseEnd::TimeLimit { x, .. } =
-            integrate::<Dop853<8>, _, _, 8, 1>(&Free(m), 0.0, x0, 5.0, &s, &mut NoObserver).unwrap()
-        else {
+        let PhaseEnd::TimeLimit { x, .. } = solve(&Free(m), 0.0, x0, 5.0, &s, &mut NoObserver).unwrap() else {
             panic!("no event expected")
         };
         let rel = ((m.energy(&x) - e0) / e0).abs();
@@ -234,9 +231,7 @@ mod tests {
         // Pinned foot: a small swing about the upright leg with a bouncing spring.
         let x0: DmState = [0.29, 0.05, 0.0, 0.0, 0.1, 0.2, 0.0, 0.0];
         let e0 = m.energy(&x0);
-        let PhaseEnd::TimeLimit { x, .. } =
-            integrate::<Dop853<8>, _, _, 8, 1>(&Pinned(m), 0.0, x0, 5.0, &s, &mut NoObserver).unwrap()
-        else {
+        let PhaseEnd::TimeLimit { x, .. } = solve(&Pinned(m), 0.0, x0, 5.0, &s, &mut NoObserver).unwrap() else {
             panic!("no event expected")
         };
         let rel = ((m.energy(&x) - e0) / e0).abs();
