@@ -3,6 +3,7 @@
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use hoplab::analysis::Apex;
+use hoplab::experiment;
 use hoplab::models::{Control, Model, ModelKind};
 
 /// The spring-mass templates of paper 2.
@@ -55,15 +56,9 @@ impl LegArgs {
     /// The model, its damping and the integrator settings, validated.
     pub fn build(&self) -> Result<(ModelKind, Model, f64, hoplab::hybrid::Settings)> {
         let kind: ModelKind = self.model.into();
-        let c = self.c.unwrap_or(match kind {
-            ModelKind::Slip | ModelKind::ActiveSlip => 0.0,
-            _ => 0.96,
-        });
-        let model = Model::new(kind, self.k, c).map_err(|e| anyhow::anyhow!("--{e}"))?;
-        if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1e-2) {
-            bail!("--rtol = {}: must be a tolerance between 0 and 1e-2 (for example 1e-10)", self.rtol);
-        }
-        Ok((kind, model, c, hoplab::hybrid::Settings::with_tolerance(self.rtol, self.rtol)))
+        let flag = |e| anyhow::anyhow!("--{e}");
+        let (model, c) = experiment::model(kind, self.k, self.c).map_err(flag)?;
+        Ok((kind, model, c, experiment::settings(self.rtol).map_err(flag)?))
     }
 }
 
@@ -148,15 +143,9 @@ pub struct Setup {
 impl ModelArgs {
     pub fn setup(&self) -> Result<Setup> {
         let (kind, model, c, settings) = self.leg.build()?;
-        let control = Control { theta_td: self.theta, alpha: self.alpha, c0: self.c0, c1: self.c1 };
-        control.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
+        let control = experiment::control(kind, self.theta, self.alpha, self.c0, self.c1)
+            .map_err(|e| anyhow::anyhow!("--{e}"))?;
         let apex = Apex::new(self.z, self.vy).map_err(|e| anyhow::anyhow!("--{e}"))?;
-        if kind != ModelKind::TdSlip && self.alpha != 0.0 {
-            bail!("--alpha is the TD-SLIP torque parameter; it has no effect on --model {}", kind.name());
-        }
-        if kind != ModelKind::MdSlip && (self.c0 != 0.0 || self.c1 != 0.0) {
-            bail!("--c0/--c1 are MD-SLIP control parameters; they have no effect on --model {}", kind.name());
-        }
         let reach = self.theta.cos();
         if self.z <= reach {
             bail!(

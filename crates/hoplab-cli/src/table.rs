@@ -12,6 +12,8 @@ pub enum Column {
     F64(Vec<f64>),
     U64(Vec<u64>),
     Bool(Vec<bool>),
+    /// Booleans with missing values (CSV: "true", "false" or empty; Parquet: nullable boolean).
+    OptBool(Vec<Option<bool>>),
     Str(Vec<Option<String>>),
 }
 
@@ -21,6 +23,7 @@ impl Column {
             Column::F64(v) => v.len(),
             Column::U64(v) => v.len(),
             Column::Bool(v) => v.len(),
+            Column::OptBool(v) => v.len(),
             Column::Str(v) => v.len(),
         }
     }
@@ -30,6 +33,7 @@ impl Column {
             Column::F64(v) => format!("{}", v[i]),
             Column::U64(v) => v[i].to_string(),
             Column::Bool(v) => v[i].to_string(),
+            Column::OptBool(v) => v[i].map(|b| b.to_string()).unwrap_or_default(),
             Column::Str(v) => v[i].clone().unwrap_or_default(),
         }
     }
@@ -73,7 +77,7 @@ impl Table {
                 let t = match c {
                     Column::F64(_) => DataType::Float64,
                     Column::U64(_) => DataType::UInt64,
-                    Column::Bool(_) => DataType::Boolean,
+                    Column::Bool(_) | Column::OptBool(_) => DataType::Boolean,
                     Column::Str(_) => DataType::Utf8,
                 };
                 Field::new(*n, t, true)
@@ -87,6 +91,7 @@ impl Table {
                     Column::F64(v) => Arc::new(Float64Array::from_iter(v.iter().map(|x| (!x.is_nan()).then_some(*x)))),
                     Column::U64(v) => Arc::new(UInt64Array::from(v.clone())),
                     Column::Bool(v) => Arc::new(BooleanArray::from(v.clone())),
+                    Column::OptBool(v) => Arc::new(BooleanArray::from(v.clone())),
                     Column::Str(v) => Arc::new(StringArray::from(v.clone())),
                 }
             })

@@ -22,6 +22,7 @@
 
 pub mod analysis;
 pub mod controllers;
+pub mod experiment;
 pub mod ground;
 pub mod hybrid;
 pub mod models;

@@ -21,9 +21,14 @@ use crate::models::simple_monopod::SimpleMonopod;
 use crate::params::{positive, ParamError};
 use std::collections::BTreeMap;
 
+pub mod paper2;
+pub use paper2::Paper2Scenario;
+
 /// A scenario file; its `kind` field says which.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Scenario {
+    /// Paper 2's experiments (apex, fixed-point, stability-map, rough-sweep, deadbeat).
+    Paper2(Paper2Scenario),
     SimpleMonopod(SimpleScenario),
     Drops(DropsScenario),
     Hopper(HopperScenario),
@@ -453,7 +458,18 @@ pub struct HopperScenario {
 }
 
 /// The scenario kinds.
-pub const KINDS: [&str; 5] = ["drops", "hopper", "slide", "monopod", "simple-monopod"];
+pub const KINDS: [&str; 10] = [
+    "drops",
+    "hopper",
+    "slide",
+    "monopod",
+    "simple-monopod",
+    "apex",
+    "fixed-point",
+    "stability-map",
+    "rough-sweep",
+    "deadbeat",
+];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -675,6 +691,11 @@ impl Scenario {
             Some("slide") => Scenario::Slide(toml::from_str(text)?),
             Some("monopod") => Scenario::Monopod(toml::from_str(text)?),
             Some("simple-monopod") => Scenario::SimpleMonopod(toml::from_str(text)?),
+            Some("apex") => Scenario::Paper2(Paper2Scenario::Apex(toml::from_str(text)?)),
+            Some("fixed-point") => Scenario::Paper2(Paper2Scenario::FixedPoint(toml::from_str(text)?)),
+            Some("stability-map") => Scenario::Paper2(Paper2Scenario::StabilityMap(toml::from_str(text)?)),
+            Some("rough-sweep") => Scenario::Paper2(Paper2Scenario::RoughSweep(toml::from_str(text)?)),
+            Some("deadbeat") => Scenario::Paper2(Paper2Scenario::Deadbeat(toml::from_str(text)?)),
             other => {
                 return Err(ScenarioError::Structure {
                     at: "kind".into(),
@@ -688,6 +709,7 @@ impl Scenario {
 
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let solver = match self {
+            Scenario::Paper2(p) => return p.validate().map_err(|e| at("scenario", e)),
             Scenario::Drops(d) => {
                 if d.drop.is_empty() {
                     return Err(ScenarioError::Structure {
@@ -733,6 +755,7 @@ impl Scenario {
 
     pub fn title(&self) -> &str {
         match self {
+            Scenario::Paper2(p) => p.title(),
             Scenario::Drops(d) => &d.title,
             Scenario::Hopper(h) => &h.title,
             Scenario::Slide(b) => &b.title,
@@ -763,6 +786,33 @@ mod tests {
         ] {
             Scenario::parse(text).unwrap();
         }
+        // Every paper-2 scenario parses, whatever its kind.
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+        let mut n = 0;
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.file_name().unwrap().to_string_lossy().starts_with("paper2-") {
+                let s = Scenario::parse(&std::fs::read_to_string(&path).unwrap());
+                assert!(matches!(s, Ok(Scenario::Paper2(_))), "{}: {s:?}", path.display());
+                n += 1;
+            }
+        }
+        assert!(n >= 10, "{n} paper-2 scenarios");
+    }
+
+    /// Paper-2 kinds refuse unknown fields and bad values, naming the field.
+    #[test]
+    fn paper2_scenarios_name_the_field() {
+        let base = include_str!("../../../scenarios/paper2-fig2.toml");
+        let err = |t: &str| Scenario::parse(t).unwrap_err().to_string();
+        assert!(err(&base.replace("theta = ", "theta_td = ")).contains("theta_td"));
+        assert!(err(&base.replace("model = \"slip\"", "model = \"unicycle\"")).contains("unicycle"));
+        assert!(err(&base.replace("z = 1.02", "z = 1.02\nk = -3")).contains("k = -3"));
+        assert!(err(&base.replace("theta = 0.4349372362269446", "theta = 2.0")).contains("theta = 2"));
+        let map = include_str!("../../../scenarios/paper2-fig5.toml");
+        assert!(err(&map.replace("100x100", "100by100")).contains("grid"));
+        let sweep = include_str!("../../../scenarios/paper2-tables4-6.toml");
+        assert!(err(&sweep.replace("steps = 1000", "steps = 0")).contains("steps"));
     }
 
     #[test]

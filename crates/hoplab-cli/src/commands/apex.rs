@@ -89,9 +89,13 @@ fn event_line(name: &str, e: &LegEvent) -> String {
 }
 
 pub fn run(args: &ApexArgs) -> Result<()> {
-    let r = report(args)?;
-    if args.json {
-        outln!("{}", serde_json::to_string_pretty(&r)?);
+    print(&report(args)?, args.json)
+}
+
+/// Prints the report as the command does: JSON, or the text summary.
+pub fn print(r: &ApexReport, json: bool) -> Result<()> {
+    if json {
+        outln!("{}", serde_json::to_string_pretty(r)?);
         return Ok(());
     }
     outln!(

@@ -34,7 +34,7 @@ pub struct FixedPointArgs {
 }
 
 #[derive(Debug, Serialize)]
-struct Gait {
+pub struct Gait {
     theta: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     alpha: Option<f64>,
@@ -56,7 +56,7 @@ struct Gait {
 }
 
 #[derive(Debug, Serialize)]
-struct Report {
+pub struct Report {
     model: &'static str,
     k: f64,
     c: f64,
@@ -87,6 +87,11 @@ fn gait(kind: ModelKind, fp: &FixedPoint) -> Gait {
 }
 
 pub fn run(args: &FixedPointArgs) -> Result<()> {
+    print(&report(args)?, args.json)
+}
+
+/// The gaits the command finds (or why there are none).
+pub fn report(args: &FixedPointArgs) -> Result<Report> {
     let (kind, model, c, settings) = args.leg.build()?;
     if !(args.step.is_finite() && args.step > 0.0 && args.step < 0.1) {
         bail!("--step = {}: the Jacobian step must be a small positive number (the paper uses 1e-5)", args.step);
@@ -115,10 +120,14 @@ pub fn run(args: &FixedPointArgs) -> Result<()> {
     }
 }
 
-fn answer(args: &FixedPointArgs, kind: ModelKind, c: f64, gaits: Vec<Gait>, reason: Option<String>) -> Result<()> {
-    let r = Report { model: kind.name(), k: args.leg.k, c, z: args.z, vy: args.vy, fixed_points: gaits, reason };
-    if args.json {
-        outln!("{}", serde_json::to_string_pretty(&r)?);
+fn answer(args: &FixedPointArgs, kind: ModelKind, c: f64, gaits: Vec<Gait>, reason: Option<String>) -> Result<Report> {
+    Ok(Report { model: kind.name(), k: args.leg.k, c, z: args.z, vy: args.vy, fixed_points: gaits, reason })
+}
+
+/// Prints the report as the command does: JSON, or the text summary.
+pub fn print(r: &Report, json: bool) -> Result<()> {
+    if json {
+        outln!("{}", serde_json::to_string_pretty(r)?);
         return Ok(());
     }
     outln!("{} (k = {}, c = {}): periodic gaits through z* = {}, ydot* = {}", r.model, r.k, r.c, r.z, r.vy);

@@ -352,7 +352,7 @@ fn write_outputs(
     t.push("z", f(&|r| Some(r.z)));
     t.push("vy", f(&|r| Some(r.vy)));
     t.push("gait", Column::Bool(rows.iter().map(|r| r.gait).collect()));
-    t.push("stable", s(&|r| r.stable.map(|b| b.to_string())));
+    t.push("stable", Column::OptBool(rows.iter().map(|r| r.stable).collect()));
     t.push("max_eigenvalue", f(&|r| r.max_eigenvalue));
     t.push("theta_td", f(&|r| r.theta_td));
     t.push("alpha", f(&|r| r.alpha));

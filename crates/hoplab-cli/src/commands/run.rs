@@ -12,7 +12,10 @@ use hoplab::analysis::two_body_drop::TwoBodyOutcome;
 use hoplab::controllers::ControllerRecord;
 use hoplab::ground::contact::{GroundMemory, Spot};
 use hoplab::ground::friction::Tangential;
-use hoplab::scenario::{Drop, DropsScenario, HopperScenario, MonopodScenario, Plot, RegionSummary, Scenario};
+use hoplab::models::ModelKind;
+use hoplab::scenario::{
+    Drop, DropsScenario, HopperScenario, MonopodScenario, Paper2Scenario, Plot, RegionSummary, Scenario,
+};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -285,12 +288,147 @@ pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>)>
     Ok(rows)
 }
 
+/// Parses a command's flags (`hoplab <command> ARGV`) into its arguments.
+fn command_args<A: clap::Args>(argv: Vec<String>) -> Result<A> {
+    #[derive(clap::Parser)]
+    #[command(no_binary_name = true)]
+    struct Flags<A: clap::Args> {
+        #[command(flatten)]
+        args: A,
+    }
+    use clap::Parser;
+    Ok(Flags::<A>::try_parse_from(&argv)
+        .map_err(|e| anyhow::anyhow!("the scenario's fields as flags {argv:?}: {e}"))?
+        .args)
+}
+
+/// The flags of the command a paper-2 scenario stands for: the equivalent command line.
+pub fn paper2_flags(s: &Paper2Scenario, out: &Path) -> (&'static str, Vec<String>) {
+    let mut v: Vec<String> = Vec::new();
+    let mut flag = |name: &str, value: String| {
+        v.push(format!("--{name}"));
+        v.push(value);
+    };
+    let leg = |flag: &mut dyn FnMut(&str, String), model: ModelKind, k: f64, c: Option<f64>, rtol: f64| {
+        flag("model", model.name().into());
+        flag("k", k.to_string());
+        if let Some(c) = c {
+            flag("c", c.to_string());
+        }
+        flag("rtol", rtol.to_string());
+    };
+    let command = match s {
+        Paper2Scenario::Apex(a) => {
+            leg(&mut flag, a.model, a.k, a.c, a.rtol);
+            for (name, x) in
+                [("z", a.z), ("vy", a.vy), ("theta", a.theta), ("alpha", a.alpha), ("c0", a.c0), ("c1", a.c1)]
+            {
+                flag(name, x.to_string());
+            }
+            flag("strides", a.strides.to_string());
+            flag("terrain", a.terrain.arg());
+            "apex"
+        }
+        Paper2Scenario::FixedPoint(a) => {
+            leg(&mut flag, a.model, a.k, a.c, a.rtol);
+            flag("z", a.z.to_string());
+            flag("vy", a.vy.to_string());
+            if let Some(t) = a.theta {
+                flag("theta", t.to_string());
+            }
+            flag("step", a.step.to_string());
+            if a.central {
+                v.push("--central".into());
+            }
+            "fixed-point"
+        }
+        Paper2Scenario::StabilityMap(a) => {
+            leg(&mut flag, a.model, a.k, a.c, a.rtol);
+            if let Some(m) = a.versus {
+                flag("versus", m.name().into());
+            }
+            flag("grid", a.grid.clone());
+            for (name, x) in [("z-min", a.z_min), ("z-max", a.z_max), ("vy-min", a.vy_min), ("vy-max", a.vy_max)] {
+                flag(name, x.to_string());
+            }
+            flag("out", out.display().to_string());
+            "stability-map"
+        }
+        Paper2Scenario::RoughSweep(a) | Paper2Scenario::Deadbeat(a) => {
+            flag("models", a.models.iter().map(|m| m.name()).collect::<Vec<_>>().join(","));
+            if let Some(t) = &a.terrains {
+                flag("terrains", t.clone());
+            }
+            flag("grid", a.grid.clone());
+            flag("steps", a.steps.to_string());
+            flag("k", a.k.to_string());
+            flag("c", a.c.to_string());
+            flag("rtol", a.rtol.to_string());
+            if let (Paper2Scenario::RoughSweep(_), Some(n)) = (s, a.flat_steps) {
+                flag("flat-steps", n.to_string());
+            }
+            flag("out", out.display().to_string());
+            if matches!(s, Paper2Scenario::RoughSweep(_)) {
+                "rough-sweep"
+            } else {
+                "deadbeat"
+            }
+        }
+    };
+    (command, v)
+}
+
+/// Runs a paper-2 scenario through its command (`paper2_flags`): the same numbers as that
+/// command line. Returns the summary to write (apex, fixed-point), or None when the command
+/// writes its own outputs into `out` (the maps and sweeps).
+fn paper2(s: &Paper2Scenario, out: &Path, json: bool) -> Result<Option<String>> {
+    use crate::commands::{apex, deadbeat, fixed_point, rough_sweep, stability_map};
+    let (_, mut argv) = paper2_flags(s, out);
+    Ok(match s {
+        Paper2Scenario::Apex(_) => {
+            let r = apex::report(&command_args::<apex::ApexArgs>(argv)?)?;
+            if !json {
+                apex::print(&r, false)?; // with --json, `run` prints the summary: this report
+            }
+            Some(serde_json::to_string_pretty(&r)?)
+        }
+        Paper2Scenario::FixedPoint(_) => {
+            let r = fixed_point::report(&command_args::<fixed_point::FixedPointArgs>(argv)?)?;
+            if !json {
+                fixed_point::print(&r, false)?;
+            }
+            Some(serde_json::to_string_pretty(&r)?)
+        }
+        Paper2Scenario::StabilityMap(_) => {
+            stability_map::run(&command_args::<stability_map::StabilityMapArgs>(argv)?)?;
+            None
+        }
+        Paper2Scenario::RoughSweep(_) | Paper2Scenario::Deadbeat(_) => {
+            // Resume finished chunks of an interrupted run of the same scenario into the same folder.
+            argv.push("--resume".into());
+            if json {
+                argv.push("--json".into());
+            }
+            if matches!(s, Paper2Scenario::RoughSweep(_)) {
+                rough_sweep::run(&command_args::<rough_sweep::RoughSweepArgs>(argv)?)?;
+            } else {
+                deadbeat::run(&command_args::<deadbeat::DeadbeatArgs>(argv)?)?;
+            }
+            None
+        }
+    })
+}
+
 pub fn run(args: &RunArgs) -> Result<()> {
     let text = std::fs::read_to_string(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
     let scenario = Scenario::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let name = args.file.display().to_string();
     let summary = match &scenario {
+        Scenario::Paper2(s) => match paper2(s, &args.out, args.json)? {
+            Some(summary) => summary,
+            None => return Ok(()),
+        },
         Scenario::Drops(s) => {
             let (rows, memory) = drops(s)?;
             let files = write_drops(s, &rows, memory.as_ref(), &args.out)?;
@@ -714,4 +852,57 @@ pub fn fig9(
         serde_json::to_string_pretty(&row)?.as_bytes(),
     )?;
     Ok(Some(row))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::commands::{apex, deadbeat, fixed_point, rough_sweep, stability_map};
+
+    /// Parses both command lines into the command's arguments and compares them.
+    fn same<A: clap::Args + std::fmt::Debug>(ours: Vec<String>, documented: Vec<String>) -> (String, String) {
+        let a = format!("{:?}", command_args::<A>(ours).unwrap());
+        let b = format!("{:?}", command_args::<A>(documented).unwrap());
+        (a, b)
+    }
+
+    /// Every scenarios/paper2-*.toml states the command it stands for ("# Same as: hoplab ...");
+    /// the scenario's fields give exactly that command's arguments (defaults included), so that
+    /// `hoplab run` on the file and the command give the same numbers.
+    #[test]
+    fn paper2_scenarios_are_their_documented_commands() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+        let mut n = 0;
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if !path.file_name().unwrap().to_string_lossy().starts_with("paper2-") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            let Scenario::Paper2(s) = Scenario::parse(&text).unwrap() else { panic!("{}", path.display()) };
+            let line = text.lines().find_map(|l| l.strip_prefix("# Same as: hoplab ")).expect("a 'Same as' line");
+            let mut words = line.split_whitespace().map(|w| if w == "DIR" { "D".to_string() } else { w.to_string() });
+            let command = words.next().unwrap();
+            let mut documented: Vec<String> = words.collect();
+            let (ours_command, mut ours) = paper2_flags(&s, Path::new("D"));
+            assert_eq!(command, ours_command, "{}", path.display());
+            if matches!(s, Paper2Scenario::RoughSweep(_) | Paper2Scenario::Deadbeat(_)) {
+                ours.push("--resume".into()); // as `paper2` runs it
+                if !documented.iter().any(|w| w == "--resume") {
+                    documented.push("--resume".into());
+                }
+            }
+            let (a, b) = match ours_command {
+                "apex" => same::<apex::ApexArgs>(ours, documented),
+                "fixed-point" => same::<fixed_point::FixedPointArgs>(ours, documented),
+                "stability-map" => same::<stability_map::StabilityMapArgs>(ours, documented),
+                "rough-sweep" => same::<rough_sweep::RoughSweepArgs>(ours, documented),
+                "deadbeat" => same::<deadbeat::DeadbeatArgs>(ours, documented),
+                other => panic!("{other}"),
+            };
+            assert_eq!(a, b, "{}", path.display());
+            n += 1;
+        }
+        assert!(n >= 10);
+    }
 }

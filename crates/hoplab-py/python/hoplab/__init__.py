@@ -1,0 +1,442 @@
+"""hoplab from Python: spring-mass hopping robots, NumPy in and out.
+
+Paper 2 (Hamzacebi & Morgul 2017) is the SLIP family in non-dimensional units: lengths in leg
+rest lengths r0, time in sqrt(r0/g), speeds in sqrt(g r0); stiffness k = k_phys r0 / (m g),
+damping c = c_phys sqrt(r0/g) / m. Frame: y forward, z up, flat ground at z = 0. The touchdown
+angle theta is measured from the vertical, positive when the foot lands ahead of the hip.
+
+Every function checks its arguments like the ``hoplab`` CLI and raises ``ValueError`` naming the
+parameter; a fall is a result (``fall_code``), never an exception. Element-wise work runs in
+Rust on all cores with the GIL released; results equal the CLI's to the last bit.
+
+Models: "slip", "dissipative-slip", "active-slip", "td-slip", "md-slip".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, List, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _hoplab
+
+__version__ = _hoplab.__version__
+__all__ = [
+    "apex_map",
+    "ApexMap",
+    "fixed_points",
+    "Gait",
+    "Gaits",
+    "trajectory",
+    "stability_map",
+    "terrain_height",
+    "Model",
+    "Step",
+    "FALL_CODES",
+]
+
+_DEFAULTS = _hoplab.defaults()
+DEFAULT_K: float = _DEFAULTS["k"]
+
+#: Every fall code (paper 2 strides), as in the CLI's JSON.
+FALL_CODES = (
+    "no_touchdown",
+    "no_compression",
+    "fall_ground",
+    "body_hits_terrain",
+    "leg_past_horizontal",
+    "no_liftoff",
+    "no_ascent",
+    "backward",
+    "stance_reversed",
+    "leg_pulls_ground",
+    "singular_control",
+    "numerical",
+)
+
+ArrayLike = Union[float, Sequence[float], np.ndarray]
+
+
+def _flat(*arrays: ArrayLike):
+    """Broadcasts the arguments against each other; returns their shape and 1-D float64 copies."""
+    try:
+        b = np.broadcast_arrays(*[np.asarray(a, dtype=np.float64) for a in arrays])
+    except ValueError as e:
+        raise ValueError(f"z, vy, theta (and alpha, c0, c1) do not broadcast against each other: {e}") from None
+    shape = b[0].shape
+    return shape, [np.ascontiguousarray(x).ravel() for x in b]
+
+
+def _int(name: str, v: Any, least: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < least:
+        raise ValueError(f"{name} = {v!r}: must be a whole number >= {least}")
+    return int(v)
+
+
+def _terrain(terrain: Optional[int]) -> Optional[int]:
+    if terrain is None or terrain == "flat":
+        return None
+    return _int("terrain", terrain, 0)
+
+
+@dataclass
+class ApexMap:
+    """The result of :func:`apex_map`; arrays have the broadcast shape of the inputs.
+
+    ``z``, ``vy``: the apex after the last completed stride (NaN where the run fell);
+    ``strides_completed``: strides that reached their apex; ``fall_code``: "" where the run did
+    not fall, else one of :data:`FALL_CODES`; ``touchdown``, ``liftoff``: the last stride's leg
+    events, each a dict of arrays ``t, y, z, ydot, zdot, r, theta, rdot, thetadot`` (NaN where
+    the stride did not get there)."""
+
+    z: np.ndarray
+    vy: np.ndarray
+    strides_completed: np.ndarray
+    fall_code: np.ndarray
+    touchdown: dict = field(repr=False)
+    liftoff: dict = field(repr=False)
+
+    @property
+    def fell(self) -> np.ndarray:
+        """Boolean array: where the run fell."""
+        return self.fall_code != ""
+
+
+def apex_map(
+    model: str,
+    z: ArrayLike,
+    vy: ArrayLike,
+    theta: ArrayLike,
+    *,
+    k: float = DEFAULT_K,
+    c: Optional[float] = None,
+    alpha: ArrayLike = 0.0,
+    c0: ArrayLike = 0.0,
+    c1: ArrayLike = 0.0,
+    strides: int = 1,
+    rtol: Optional[float] = None,
+    terrain: Optional[int] = None,
+) -> ApexMap:
+    """The apex-to-apex return map (paper 2, eqs. 28-32) applied ``strides`` times.
+
+    Parameters
+    ----------
+    model : "slip", "dissipative-slip", "active-slip", "td-slip" or "md-slip".
+    z, vy : apex height above the datum [r0] and forward speed [sqrt(g r0)]; floats or arrays.
+    theta : touchdown angle [rad] from the vertical, positive with the foot ahead of the hip.
+    k, c : leg stiffness and damping (Table 1); ``c=None`` is 0 for slip and active-slip, 0.96
+        otherwise (paper 2).
+    alpha : TD-SLIP hip-torque parameter (eq. 10); c0, c1: MD-SLIP control parameters (eqs. 13, 20).
+    strides : how many times the map is applied (a fall stops the element's run).
+    rtol : integration tolerance (rtol = atol; default 1e-12, the CLI's).
+    terrain : None (flat) or paper 2's terrain 1-7 (Table 3).
+
+    All of z, vy, theta, alpha, c0, c1 broadcast against each other (NumPy rules).
+    """
+    shape, (zz, vv, tt, aa, b0, b1) = _flat(z, vy, theta, alpha, c0, c1)
+    r = _hoplab.apex_map(
+        model,
+        zz,
+        vv,
+        tt,
+        aa,
+        b0,
+        b1,
+        k=float(k),
+        c=None if c is None else float(c),
+        strides=_int("strides", strides, 1),
+        rtol=None if rtol is None else float(rtol),
+        terrain_id=_terrain(terrain),
+    )
+    ev = lambda d: {key: v.reshape(shape) for key, v in d.items()}  # noqa: E731
+    return ApexMap(
+        z=r["z"].reshape(shape),
+        vy=r["vy"].reshape(shape),
+        strides_completed=r["strides_completed"].reshape(shape),
+        fall_code=np.asarray(r["fall_code"], dtype=object).reshape(shape),
+        touchdown=ev(r["touchdown"]),
+        liftoff=ev(r["liftoff"]),
+    )
+
+
+@dataclass
+class Gait:
+    """A periodic gait (a fixed point of the apex map, eq. 37) and its stability.
+
+    ``theta`` [rad], ``alpha`` (TD-SLIP), ``c0``, ``c1`` (MD-SLIP; None for the other models);
+    ``eigenvalues`` (complex, the apex map's Jacobian's); ``jacobian`` (2x2, d(z1, vy1)/d(z0, vy0),
+    finite differences with step 1e-5 as in the paper); ``stable``: every non-trivial eigenvalue
+    inside the unit circle (the trivial 1 of a gait family, index ``trivial_eigenvalue``, aside)."""
+
+    theta: float
+    alpha: Optional[float]
+    c0: Optional[float]
+    c1: Optional[float]
+    eigenvalues: np.ndarray
+    jacobian: np.ndarray
+    stable: bool
+    trivial_eigenvalue: Optional[int]
+    max_abs_eigenvalue: float
+    residual: float
+    stance_time: float
+    theta_lo: float
+
+
+class Gaits(list):
+    """The gaits :func:`fixed_points` found (a list); ``reason`` says why it is empty, if it is."""
+
+    reason: Optional[str] = None
+
+
+def fixed_points(
+    model: str,
+    z: float,
+    vy: float,
+    *,
+    k: float = DEFAULT_K,
+    c: Optional[float] = None,
+    theta: Optional[float] = None,
+    rtol: Optional[float] = None,
+    step: Optional[float] = None,
+) -> Gaits:
+    """Periodic gaits through the apex (z, vy) (paper 2, eq. 37), each with its eigenvalues.
+
+    The unknowns are the model's: theta (slip), (theta, alpha) (td-slip), theta of the symmetric
+    gait (md-slip); with ``theta`` given, md-slip solves (c0, c1) instead. The dissipative and the
+    active SLIP have no isolated gait: the list is empty with its ``reason``.
+    """
+    gaits, reason = _hoplab.fixed_points(
+        model,
+        float(z),
+        float(vy),
+        k=float(k),
+        c=None if c is None else float(c),
+        theta=None if theta is None else float(theta),
+        rtol=None if rtol is None else float(rtol),
+        step=None if step is None else float(step),
+    )
+    out = Gaits(
+        Gait(
+            theta=g["theta"],
+            alpha=g["alpha"],
+            c0=g["c0"],
+            c1=g["c1"],
+            eigenvalues=np.array([complex(re, im) for re, im in g["eigenvalues"]]),
+            jacobian=np.array(g["jacobian"]),
+            stable=g["stable"],
+            trivial_eigenvalue=g["trivial_eigenvalue"],
+            max_abs_eigenvalue=g["max_abs_eigenvalue"],
+            residual=g["residual"],
+            stance_time=g["stance_time"],
+            theta_lo=g["theta_lo"],
+        )
+        for g in gaits
+    )
+    out.reason = reason
+    return out
+
+
+def _frame(columns: dict, as_dataframe: Optional[bool]):
+    if as_dataframe is False:
+        return columns
+    try:
+        import pandas as pd
+    except ImportError:
+        if as_dataframe:
+            raise
+        return columns
+    return pd.DataFrame(columns)
+
+
+def trajectory(
+    model: str,
+    z: float,
+    vy: float,
+    theta: float,
+    *,
+    k: float = DEFAULT_K,
+    c: Optional[float] = None,
+    alpha: float = 0.0,
+    c0: float = 0.0,
+    c1: float = 0.0,
+    strides: int = 1,
+    dt: float = 0.01,
+    rtol: Optional[float] = None,
+    terrain: Optional[int] = None,
+    as_dataframe: Optional[bool] = None,
+):
+    """Sampled strides from the apex (z, vy): every ``dt`` [sqrt(r0/g)] in flight and stance.
+
+    Columns: ``stride``, ``phase`` ("flight" or "stance"), ``t``, ``y``, ``z``, ``ydot``,
+    ``zdot``, and the leg's ``r``, ``theta`` (NaN in flight), hip ``torque`` and actuator
+    displacement ``dr_act``. A pandas DataFrame when pandas is installed (``as_dataframe=False``
+    for a dict of arrays); ``.attrs["fall_code"]`` (DataFrame) or ``["fall_code"]`` (dict) says
+    whether and how the last stride fell.
+    """
+    cols, fall = _hoplab.trajectory(
+        model,
+        float(z),
+        float(vy),
+        float(theta),
+        float(alpha),
+        float(c0),
+        float(c1),
+        k=float(k),
+        c=None if c is None else float(c),
+        strides=_int("strides", strides, 1),
+        dt=float(dt),
+        rtol=None if rtol is None else float(rtol),
+        terrain_id=_terrain(terrain),
+    )
+    cols["phase"] = np.asarray(cols["phase"], dtype=object)
+    out = _frame(cols, as_dataframe)
+    if isinstance(out, dict):
+        out["fall_code"] = fall or ""
+    else:
+        out.attrs["fall_code"] = fall or ""
+    return out
+
+
+def stability_map(
+    model: str,
+    *,
+    k: float = DEFAULT_K,
+    c: Optional[float] = None,
+    grid: Sequence[int] = (100, 100),
+    z_range: Optional[Sequence[float]] = None,
+    vy_range: Optional[Sequence[float]] = None,
+    rtol: Optional[float] = None,
+    as_dataframe: Optional[bool] = None,
+):
+    """Paper 2, Figs. 5-7: on every cell of an apex grid (``grid`` = (n_z, n_vy) points over
+    ``z_range`` = [1, 2] and ``vy_range`` = [0, 3.2] by default), the preferred periodic gait
+    (the stable one with the smallest eigenvalue magnitude, else the least unstable) and its
+    verdict. Columns ``iz, ivy, z, vy, n_gaits, stable, theta_td, alpha, c0, c1,
+    max_abs_eigenvalue, residual, reason``."""
+    zmin, zmax, vmin, vmax = _DEFAULTS["grid"]
+    if z_range is not None:
+        zmin, zmax = map(float, z_range)
+    if vy_range is not None:
+        vmin, vmax = map(float, vy_range)
+    if len(grid) != 2:
+        raise ValueError(f"grid = {grid!r}: give (n_z, n_vy)")
+    cols = _hoplab.stability_map(
+        model,
+        k=float(k),
+        c=None if c is None else float(c),
+        nz=_int("grid[0]", grid[0], 1),
+        nvy=_int("grid[1]", grid[1], 1),
+        z_min=zmin,
+        z_max=zmax,
+        vy_min=vmin,
+        vy_max=vmax,
+        rtol=None if rtol is None else float(rtol),
+    )
+    cols["reason"] = np.asarray(cols["reason"], dtype=object)
+    return _frame(cols, as_dataframe)
+
+
+def terrain_height(terrain: int, y: ArrayLike) -> np.ndarray:
+    """Height of paper 2's terrain 1-7 (Table 3) at horizontal positions ``y`` [r0]."""
+    a = np.asarray(y, dtype=np.float64)
+    return _hoplab.terrain_height(_int("terrain", terrain, 1), np.ascontiguousarray(a).ravel()).reshape(a.shape)
+
+
+@dataclass
+class Step:
+    """One stride's outcome (:meth:`Model.stride`): the next apex ``(t, y, z, vy)`` or the fall.
+
+    ``fall_code`` is "" when the stride reached its apex; ``touchdown`` and ``liftoff`` are dicts
+    of the leg events (None where the stride did not get there); ``toe`` the foot's (y, z)."""
+
+    t: float
+    y: float
+    z: float
+    vy: float
+    fall_code: str
+    fall: Optional[str]
+    touchdown: Optional[dict]
+    liftoff: Optional[dict]
+    toe: Optional[tuple]
+
+    @property
+    def fell(self) -> bool:
+        return self.fall_code != ""
+
+
+class Model:
+    """A SLIP-family model to step stride by stride, for controllers written in Python::
+
+        m = hoplab.Model("td-slip", k=36, c=0.96)
+        s = m.stride((1.3, 1.5), theta=0.35, alpha=0.3)   # (z, vy), or (t, y, z, vy), or a Step
+        while not s.fell: s = m.stride(s, theta=my_policy(s))
+    """
+
+    def __init__(
+        self,
+        model: str,
+        *,
+        k: float = DEFAULT_K,
+        c: Optional[float] = None,
+        rtol: Optional[float] = None,
+        terrain: Optional[int] = None,
+    ):
+        self.model, self.k, self.c, self.rtol, self.terrain = model, float(k), c, rtol, _terrain(terrain)
+        # Validate once, now: a bad model, k, c or rtol is a ValueError here, not at the first stride.
+        _hoplab.stride(
+            model, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, k=self.k, c=c, rtol=rtol, terrain_id=self.terrain
+        )
+
+    def __repr__(self) -> str:
+        return f"Model({self.model!r}, k={self.k}, c={self.c}, terrain={self.terrain})"
+
+    def stride(
+        self,
+        state: Union[Step, Sequence[float]],
+        *,
+        theta: float,
+        alpha: float = 0.0,
+        c0: float = 0.0,
+        c1: float = 0.0,
+    ) -> Step:
+        """One application of the apex map from ``state`` with this stride's control."""
+        if isinstance(state, Step):
+            if state.fell:
+                raise ValueError("state: the previous stride fell; there is no apex to start from")
+            t, y, z, vy = state.t, state.y, state.z, state.vy
+        else:
+            s = [float(v) for v in state]
+            if len(s) == 2:
+                (z, vy), t, y = s, 0.0, 0.0
+            elif len(s) == 4:
+                t, y, z, vy = s
+            else:
+                raise ValueError(f"state = {state!r}: give (z, vy), (t, y, z, vy) or a Step")
+        r = _hoplab.stride(
+            self.model,
+            t,
+            y,
+            z,
+            vy,
+            float(theta),
+            float(alpha),
+            float(c0),
+            float(c1),
+            k=self.k,
+            c=None if self.c is None else float(self.c),
+            rtol=None if self.rtol is None else float(self.rtol),
+            terrain_id=self.terrain,
+        )
+        nan = float("nan")
+        return Step(
+            t=r.get("t", nan),
+            y=r.get("y", nan),
+            z=r.get("z", nan),
+            vy=r.get("vy", nan),
+            fall_code=r["fall_code"],
+            fall=r.get("fall"),
+            touchdown=r["touchdown"],
+            liftoff=r["liftoff"],
+            toe=r["toe"],
+        )

@@ -1,0 +1,420 @@
+//! `hoplab._hoplab`: the extension module behind the Python package. Thin: every default and
+//! check comes from `hoplab::experiment` (as for the CLI), every number from the library. Arrays
+//! arrive already broadcast (by the Python layer) as 1-D float64; element-wise work runs on
+//! rayon's pool with the GIL released, in element order, so results are the CLI's to the bit and
+//! do not depend on the number of threads. Invalid arguments raise `ValueError` naming the
+//! parameter; a fall is a result (a code), never an exception.
+
+// Element loops index several input columns at once.
+#![allow(clippy::needless_range_loop)]
+
+use hoplab::analysis::apex_map::{run_strides, LegEvent, Stride};
+use hoplab::analysis::fixed_point::{
+    fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Target, Unknowns,
+};
+use hoplab::analysis::stability_map::{stability_map as map_cells, Grid};
+use hoplab::analysis::trajectory::{simulate, PhaseName};
+use hoplab::analysis::Apex;
+use hoplab::experiment;
+use hoplab::ground::{Profile, Terrain};
+use hoplab::hybrid::Settings;
+use hoplab::models::{Control, Model, ModelKind};
+use hoplab::params::ParamError;
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A SLIP-family model, its damping and the settings, from the keyword arguments.
+fn setup(model: &str, k: f64, c: Option<f64>, rtol: Option<f64>) -> PyResult<(ModelKind, Model, f64, Settings)> {
+    let kind = experiment::model_kind(model).map_err(value_error)?;
+    let (m, c) = experiment::model(kind, k, c).map_err(value_error)?;
+    let settings = experiment::settings(rtol.unwrap_or(experiment::DEFAULT_RTOL)).map_err(value_error)?;
+    Ok((kind, m, c, settings))
+}
+
+fn terrain(id: Option<usize>) -> PyResult<Profile> {
+    match id {
+        None | Some(0) => Ok(Profile::Flat),
+        Some(i) => Profile::paper(i).map_err(value_error),
+    }
+}
+
+/// Checks element `i` of an array argument and names it in the error.
+fn at(name: &str, i: usize, n: usize, e: ParamError) -> PyErr {
+    if n == 1 {
+        value_error(e)
+    } else {
+        value_error(format!("{name}[{i}]: {e}"))
+    }
+}
+
+/// The outcome of one element: the last apex (NaN after a fall), strides done, the fall code,
+/// and the touchdown and liftoff of the last stride.
+struct Element {
+    z: f64,
+    vy: f64,
+    done: u64,
+    fall: &'static str,
+    touchdown: Option<LegEvent>,
+    liftoff: Option<LegEvent>,
+}
+
+fn element(strides: &[Stride]) -> Element {
+    let done = strides.iter().filter(|s| s.next.is_ok()).count() as u64;
+    let last = strides.last();
+    let (z, vy, fall) = match last.map(|s| &s.next) {
+        Some(Ok(a)) => (a.z, a.vy, ""),
+        Some(Err(f)) => (f64::NAN, f64::NAN, f.code()),
+        None => (f64::NAN, f64::NAN, ""),
+    };
+    Element { z, vy, done, fall, touchdown: last.and_then(|s| s.touchdown), liftoff: last.and_then(|s| s.liftoff) }
+}
+
+/// The nine columns of a leg event (NaN where there is none).
+fn leg_events<'py>(py: Python<'py>, events: &[Option<LegEvent>]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    type Field = fn(&LegEvent) -> f64;
+    let fields: [(&str, Field); 9] = [
+        ("t", |e| e.t),
+        ("y", |e| e.y),
+        ("z", |e| e.z),
+        ("ydot", |e| e.ydot),
+        ("zdot", |e| e.zdot),
+        ("r", |e| e.r),
+        ("theta", |e| e.theta),
+        ("rdot", |e| e.rdot),
+        ("thetadot", |e| e.thetadot),
+    ];
+    for (name, f) in fields {
+        let col: Vec<f64> = events.iter().map(|e| e.as_ref().map_or(f64::NAN, f)).collect();
+        d.set_item(name, col.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+/// Paper 2, eqs. 28-32, element-wise over broadcast 1-D arrays (see `hoplab.apex_map`).
+#[pyfunction]
+#[pyo3(signature = (model, z, vy, theta, alpha, c0, c1, *, k, c, strides, rtol, terrain_id))]
+#[allow(clippy::too_many_arguments)]
+fn apex_map<'py>(
+    py: Python<'py>,
+    model: &str,
+    z: PyReadonlyArray1<'py, f64>,
+    vy: PyReadonlyArray1<'py, f64>,
+    theta: PyReadonlyArray1<'py, f64>,
+    alpha: PyReadonlyArray1<'py, f64>,
+    c0: PyReadonlyArray1<'py, f64>,
+    c1: PyReadonlyArray1<'py, f64>,
+    k: f64,
+    c: Option<f64>,
+    strides: usize,
+    rtol: Option<f64>,
+    terrain_id: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (kind, m, _, settings) = setup(model, k, c, rtol)?;
+    let ground = terrain(terrain_id)?;
+    let cols = [z.as_slice()?, vy.as_slice()?, theta.as_slice()?, alpha.as_slice()?, c0.as_slice()?, c1.as_slice()?];
+    let n = cols[0].len();
+    if cols.iter().any(|c| c.len() != n) {
+        return Err(value_error("z, vy, theta, alpha, c0, c1 must have one length after broadcasting"));
+    }
+    let mut inputs = Vec::with_capacity(n);
+    for i in 0..n {
+        let control = experiment::control(kind, cols[2][i], cols[3][i], cols[4][i], cols[5][i])
+            .map_err(|e| at(e.field, i, n, e))?;
+        let apex = Apex::new(cols[0][i], cols[1][i]).map_err(|e| at(e.field, i, n, e))?;
+        inputs.push((apex, control));
+    }
+    let out: Vec<Element> = py.detach(|| {
+        inputs.par_iter().map(|(a, u)| element(&run_strides(&m, &ground, *a, u, strides, &settings))).collect()
+    });
+    let d = PyDict::new(py);
+    d.set_item("z", out.iter().map(|e| e.z).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("vy", out.iter().map(|e| e.vy).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("strides_completed", out.iter().map(|e| e.done).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("fall_code", PyList::new(py, out.iter().map(|e| e.fall))?)?;
+    d.set_item("touchdown", leg_events(py, &out.iter().map(|e| e.touchdown).collect::<Vec<_>>())?)?;
+    d.set_item("liftoff", leg_events(py, &out.iter().map(|e| e.liftoff).collect::<Vec<_>>())?)?;
+    Ok(d)
+}
+
+/// One stride from an apex at (t, y, z, vy): the next apex or the fall, with touchdown and
+/// liftoff (see `hoplab.Model.stride`).
+#[pyfunction]
+#[pyo3(signature = (model, t, y, z, vy, theta, alpha, c0, c1, *, k, c, rtol, terrain_id))]
+#[allow(clippy::too_many_arguments)]
+fn stride<'py>(
+    py: Python<'py>,
+    model: &str,
+    t: f64,
+    y: f64,
+    z: f64,
+    vy: f64,
+    theta: f64,
+    alpha: f64,
+    c0: f64,
+    c1: f64,
+    k: f64,
+    c: Option<f64>,
+    rtol: Option<f64>,
+    terrain_id: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (kind, m, _, settings) = setup(model, k, c, rtol)?;
+    let ground = terrain(terrain_id)?;
+    let control = experiment::control(kind, theta, alpha, c0, c1).map_err(value_error)?;
+    let mut apex = Apex::new(z, vy).map_err(value_error)?;
+    (apex.t, apex.y) =
+        (hoplab::params::finite("t", t).map_err(value_error)?, hoplab::params::finite("y", y).map_err(value_error)?);
+    let s = py.detach(|| hoplab::analysis::stride(&m, &ground, apex, &control, &settings, None));
+    let d = PyDict::new(py);
+    match &s.next {
+        Ok(a) => {
+            for (key, v) in [("t", a.t), ("y", a.y), ("z", a.z), ("vy", a.vy)] {
+                d.set_item(key, v)?;
+            }
+            d.set_item("fall_code", "")?;
+        }
+        Err(f) => {
+            d.set_item("fall_code", f.code())?;
+            d.set_item("fall", f.to_string())?;
+        }
+    }
+    let event = |e: &Option<LegEvent>| -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(e) = e else { return Ok(None) };
+        let x = PyDict::new(py);
+        for (key, v) in [
+            ("t", e.t),
+            ("y", e.y),
+            ("z", e.z),
+            ("ydot", e.ydot),
+            ("zdot", e.zdot),
+            ("r", e.r),
+            ("theta", e.theta),
+            ("rdot", e.rdot),
+            ("thetadot", e.thetadot),
+        ] {
+            x.set_item(key, v)?;
+        }
+        Ok(Some(x))
+    };
+    d.set_item("touchdown", event(&s.touchdown)?)?;
+    d.set_item("liftoff", event(&s.liftoff)?)?;
+    d.set_item("toe", s.toe)?;
+    Ok(d)
+}
+
+fn gait<'py>(py: Python<'py>, kind: ModelKind, fp: &FixedPoint) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let u = fp.control;
+    d.set_item("theta", u.theta_td)?;
+    d.set_item("alpha", (kind == ModelKind::TdSlip).then_some(u.alpha))?;
+    d.set_item("c0", (kind == ModelKind::MdSlip).then_some(u.c0))?;
+    d.set_item("c1", (kind == ModelKind::MdSlip).then_some(u.c1))?;
+    let e = fp.stability.eigenvalues;
+    d.set_item("eigenvalues", [(e[0].re, e[0].im), (e[1].re, e[1].im)])?;
+    d.set_item("jacobian", fp.jacobian)?;
+    d.set_item("stable", fp.stability.stable)?;
+    d.set_item("trivial_eigenvalue", fp.stability.trivial)?;
+    d.set_item("max_abs_eigenvalue", fp.stability.max_abs)?;
+    d.set_item("residual", fp.residual)?;
+    d.set_item("stance_time", fp.stance_time)?;
+    d.set_item("theta_lo", fp.theta_lo)?;
+    Ok(d)
+}
+
+/// Paper 2, eq. 37: the periodic gaits through (z, vy) with their stability (see
+/// `hoplab.fixed_points`). Returns (gaits, reason): no gait is an answer with its reason.
+#[pyfunction]
+#[pyo3(signature = (model, z, vy, *, k, c, theta, rtol, step))]
+#[allow(clippy::too_many_arguments)]
+fn fixed_points<'py>(
+    py: Python<'py>,
+    model: &str,
+    z: f64,
+    vy: f64,
+    k: f64,
+    c: Option<f64>,
+    theta: Option<f64>,
+    rtol: Option<f64>,
+    step: Option<f64>,
+) -> PyResult<(Bound<'py, PyList>, Option<String>)> {
+    let (kind, m, _, settings) = setup(model, k, c, rtol)?;
+    let unknowns = match (kind, theta) {
+        (ModelKind::MdSlip, Some(theta)) => {
+            Control::slip(theta).validate().map_err(value_error)?;
+            Unknowns::MdC0C1 { theta }
+        }
+        (_, Some(_)) => {
+            return Err(value_error(
+                "theta is solved for, not given, except for md-slip (where it fixes the touchdown angle and C0, C1 are solved)",
+            ))
+        }
+        _ => match Unknowns::natural(&m) {
+            Ok(u) => u,
+            Err(e) => return Ok((PyList::empty(py), Some(e.to_string()))),
+        },
+    };
+    let mut o = Options { settings, ..Options::default() };
+    if let Some(h) = step {
+        if !(h.is_finite() && h > 0.0 && h < 0.1) {
+            return Err(value_error(format!(
+                "step = {h}: the Jacobian step must be a small positive number (the paper uses 1e-5)"
+            )));
+        }
+        o.jacobian_step = h;
+    }
+    match py.detach(|| find_gaits(&m, Target { z, vy }, unknowns, &o)) {
+        Ok(fps) => {
+            let list = PyList::empty(py);
+            for fp in &fps {
+                list.append(gait(py, kind, fp)?)?;
+            }
+            Ok((list, None))
+        }
+        Err(FixedPointError::InvalidTarget(why)) => Err(value_error(why)),
+        Err(e @ FixedPointError::NoFixedPoint(_)) => Ok((PyList::empty(py), Some(e.to_string()))),
+    }
+}
+
+/// Sampled strides (see `hoplab.trajectory`): columns of the body path and the leg.
+#[pyfunction]
+#[pyo3(signature = (model, z, vy, theta, alpha, c0, c1, *, k, c, strides, dt, rtol, terrain_id))]
+#[allow(clippy::too_many_arguments)]
+fn trajectory<'py>(
+    py: Python<'py>,
+    model: &str,
+    z: f64,
+    vy: f64,
+    theta: f64,
+    alpha: f64,
+    c0: f64,
+    c1: f64,
+    k: f64,
+    c: Option<f64>,
+    strides: usize,
+    dt: f64,
+    rtol: Option<f64>,
+    terrain_id: Option<usize>,
+) -> PyResult<(Bound<'py, PyDict>, Option<String>)> {
+    let (kind, m, _, settings) = setup(model, k, c, rtol)?;
+    let ground = terrain(terrain_id)?;
+    let control = experiment::control(kind, theta, alpha, c0, c1).map_err(value_error)?;
+    let apex = Apex::new(z, vy).map_err(value_error)?;
+    hoplab::params::positive("dt", dt).map_err(value_error)?;
+    let tr = py.detach(|| simulate(&m, &ground, apex, &control, strides, dt, &settings));
+    let s = &tr.samples;
+    let d = PyDict::new(py);
+    d.set_item("stride", s.iter().map(|p| p.stride as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    let phases = s.iter().map(|p| match p.phase {
+        PhaseName::Flight => "flight",
+        PhaseName::Stance => "stance",
+    });
+    d.set_item("phase", PyList::new(py, phases)?)?;
+    type Field = fn(&hoplab::analysis::trajectory::PathSample) -> f64;
+    let fields: [(&str, Field); 9] = [
+        ("t", |p| p.t),
+        ("y", |p| p.y),
+        ("z", |p| p.z),
+        ("ydot", |p| p.ydot),
+        ("zdot", |p| p.zdot),
+        ("r", |p| p.r),
+        ("theta", |p| p.theta),
+        ("torque", |p| p.torque),
+        ("dr_act", |p| p.dr_act),
+    ];
+    for (name, f) in fields {
+        d.set_item(name, s.iter().map(f).collect::<Vec<_>>().into_pyarray(py))?;
+    }
+    let fall = tr.strides.last().and_then(|s| s.next.as_ref().err()).map(|f| f.code().to_string());
+    Ok((d, fall))
+}
+
+/// Paper 2, Figs. 5-7: the preferred gait and its stability on every cell of an apex grid (see
+/// `hoplab.stability_map`).
+#[pyfunction]
+#[pyo3(signature = (model, *, k, c, nz, nvy, z_min, z_max, vy_min, vy_max, rtol))]
+#[allow(clippy::too_many_arguments)]
+fn stability_map<'py>(
+    py: Python<'py>,
+    model: &str,
+    k: f64,
+    c: Option<f64>,
+    nz: usize,
+    nvy: usize,
+    z_min: f64,
+    z_max: f64,
+    vy_min: f64,
+    vy_max: f64,
+    rtol: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (_, m, _, settings) = setup(model, k, c, rtol)?;
+    let grid = Grid { z_min, z_max, nz, vy_min, vy_max, nvy };
+    grid.validate().map_err(value_error)?;
+    let unknowns = Unknowns::natural(&m).map_err(|e| value_error(format!("model {model}: {e}")))?;
+    let options = Options { settings, ..Options::default() };
+    let cells = py.detach(|| map_cells(&m, unknowns, &grid, &options, &|| {})).map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("iz", cells.iter().map(|c| c.iz as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("ivy", cells.iter().map(|c| c.ivy as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("z", cells.iter().map(|c| c.z).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("vy", cells.iter().map(|c| c.vy).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("n_gaits", cells.iter().map(|c| c.n_gaits as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("stable", cells.iter().map(|c| c.stable()).collect::<Vec<_>>().into_pyarray(py))?;
+    type Field = fn(&FixedPoint) -> f64;
+    let fields: [(&str, Field); 6] = [
+        ("theta_td", |g| g.control.theta_td),
+        ("alpha", |g| g.control.alpha),
+        ("c0", |g| g.control.c0),
+        ("c1", |g| g.control.c1),
+        ("max_abs_eigenvalue", |g| g.stability.max_abs),
+        ("residual", |g| g.residual),
+    ];
+    for (name, f) in fields {
+        let col: Vec<f64> = cells.iter().map(|c| c.gait.as_ref().map_or(f64::NAN, f)).collect();
+        d.set_item(name, col.into_pyarray(py))?;
+    }
+    let reasons = cells.iter().map(|c| c.gait.as_ref().err().map(|e| e.reason()).unwrap_or_default());
+    d.set_item("reason", PyList::new(py, reasons)?)?;
+    Ok(d)
+}
+
+/// The library's defaults, for the Python signatures.
+#[pyfunction]
+fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("k", experiment::DEFAULT_K)?;
+    d.set_item("rtol", experiment::DEFAULT_RTOL)?;
+    let grid = Grid::paper(100, 100);
+    d.set_item("grid", (grid.z_min, grid.z_max, grid.vy_min, grid.vy_max))?;
+    Ok(d)
+}
+
+/// Heights of a paper terrain (1-7) at `y` (see `hoplab.terrain_height`).
+#[pyfunction]
+fn terrain_height<'py>(
+    py: Python<'py>,
+    id: usize,
+    y: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    let p = terrain(Some(id))?;
+    Ok(y.as_slice()?.iter().map(|&v| p.height(v)).collect::<Vec<_>>().into_pyarray(py))
+}
+
+#[pymodule]
+fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(apex_map, m)?)?;
+    m.add_function(wrap_pyfunction!(stride, m)?)?;
+    m.add_function(wrap_pyfunction!(fixed_points, m)?)?;
+    m.add_function(wrap_pyfunction!(trajectory, m)?)?;
+    m.add_function(wrap_pyfunction!(stability_map, m)?)?;
+    m.add_function(wrap_pyfunction!(defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(terrain_height, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,93 @@
+//! The set-up both front ends share (the CLI's flags, the Python package's keyword arguments): a
+//! SLIP-family model from its name and leg parameters with the per-model defaults, the
+//! integration settings from a tolerance, and a stride's control checked against the model. One
+//! place for every default and check, so that the CLI and Python accept and refuse the same input
+//! with the same message (each names the parameter).
+
+use crate::hybrid::Settings;
+use crate::models::{Control, Model, ModelKind};
+use crate::params::ParamError;
+
+/// Leg stiffness k of paper 2 (non-dimensional, Table 1).
+pub const DEFAULT_K: f64 = 36.0;
+/// Relative (and absolute) tolerance of the SLIP-family integrations.
+pub const DEFAULT_RTOL: f64 = 1e-12;
+
+/// The leg damping c a model gets when none is given: 0 for the conservative and the active
+/// SLIP, paper 2's 0.96 for the others.
+pub fn default_c(kind: ModelKind) -> f64 {
+    match kind {
+        ModelKind::Slip | ModelKind::ActiveSlip => 0.0,
+        _ => 0.96,
+    }
+}
+
+/// The model `kind` with stiffness `k` and damping `c` (its default when `None`); returns the
+/// damping used beside it.
+pub fn model(kind: ModelKind, k: f64, c: Option<f64>) -> Result<(Model, f64), ParamError> {
+    let c = c.unwrap_or(default_c(kind));
+    Ok((Model::new(kind, k, c)?, c))
+}
+
+/// The integration settings for tolerance `rtol` (rtol = atol).
+pub fn settings(rtol: f64) -> Result<Settings, ParamError> {
+    if !(rtol.is_finite() && rtol > 0.0 && rtol < 1e-2) {
+        return Err(ParamError::new("rtol", rtol, "must be a tolerance between 0 and 1e-2 (for example 1e-10)"));
+    }
+    Ok(Settings::with_tolerance(rtol, rtol))
+}
+
+/// A stride's control for model `kind`, validated: theta strictly inside (-pi/2, pi/2), finite
+/// parameters, and no parameter the model does not read (alpha is TD-SLIP's, c0 and c1 are
+/// MD-SLIP's).
+pub fn control(kind: ModelKind, theta: f64, alpha: f64, c0: f64, c1: f64) -> Result<Control, ParamError> {
+    let control = Control { theta_td: theta, alpha, c0, c1 };
+    control.validate()?;
+    if kind != ModelKind::TdSlip && alpha != 0.0 {
+        return Err(ParamError::new(
+            "alpha",
+            alpha,
+            format!("alpha is the TD-SLIP torque parameter; it has no effect on model {}", kind.name()),
+        ));
+    }
+    for (field, v) in [("c0", c0), ("c1", c1)] {
+        if kind != ModelKind::MdSlip && v != 0.0 {
+            return Err(ParamError::new(
+                field,
+                v,
+                format!("c0 and c1 are MD-SLIP control parameters; they have no effect on model {}", kind.name()),
+            ));
+        }
+    }
+    Ok(control)
+}
+
+/// The model kind from its name as the CLI spells it (slip, dissipative-slip, active-slip,
+/// td-slip, md-slip).
+pub fn model_kind(name: &str) -> Result<ModelKind, ParamError> {
+    ModelKind::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| {
+        ParamError::choice(
+            "model",
+            format!("{name:?} is not a model: give one of slip, dissipative-slip, active-slip, td-slip, md-slip"),
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_and_refusals_name_the_parameter() {
+        let (m, c) = model(ModelKind::TdSlip, DEFAULT_K, None).unwrap();
+        assert_eq!((m.leg().k, c), (36.0, 0.96));
+        assert_eq!(model(ModelKind::Slip, 36.0, None).unwrap().1, 0.0);
+        assert_eq!(model(ModelKind::Slip, -1.0, None).unwrap_err().field, "k");
+        assert_eq!(settings(0.0).unwrap_err().field, "rtol");
+        assert_eq!(control(ModelKind::Slip, 0.1, 0.3, 0.0, 0.0).unwrap_err().field, "alpha");
+        assert_eq!(control(ModelKind::TdSlip, 0.1, 0.0, 0.0, 0.2).unwrap_err().field, "c1");
+        assert_eq!(control(ModelKind::Slip, 2.0, 0.0, 0.0, 0.0).unwrap_err().field, "theta");
+        assert_eq!(model_kind("md-slip").unwrap(), ModelKind::MdSlip);
+        assert_eq!(model_kind("unicycle").unwrap_err().field, "model");
+    }
+}
