@@ -384,6 +384,71 @@ fn stability_map<'py>(
     Ok(d)
 }
 
+/// Parses and validates a scenario (TOML text); returns its kind. Errors name the field.
+#[pyfunction]
+fn scenario_kind(text: &str) -> PyResult<&'static str> {
+    use hoplab::scenario::{Paper2Scenario, Scenario};
+    Ok(match Scenario::parse(text).map_err(value_error)? {
+        Scenario::Paper2(p) => match p {
+            Paper2Scenario::Apex(_) => "apex",
+            Paper2Scenario::FixedPoint(_) => "fixed-point",
+            Paper2Scenario::StabilityMap(_) => "stability-map",
+            Paper2Scenario::RoughSweep(_) => "rough-sweep",
+            Paper2Scenario::Deadbeat(_) => "deadbeat",
+        },
+        Scenario::SimpleMonopod(_) => "simple-monopod",
+        Scenario::Monopod(_) => "monopod",
+        Scenario::Drops(_) => "drops",
+        Scenario::Hopper(_) => "hopper",
+        Scenario::Slide(_) => "slide",
+    })
+}
+
+fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+    serde_json::to_string(v).map_err(value_error)
+}
+
+/// Runs a monopod or simple-monopod scenario (paper 1): per controller, its per-stride records,
+/// region summary (monopod), time series (monopod, with `sample_dt`) and outcome, as JSON text
+/// (the Python layer turns it into dicts and DataFrames).
+#[pyfunction]
+fn run_monopod(py: Python<'_>, text: &str) -> PyResult<String> {
+    use hoplab::scenario::Scenario;
+    let scenario = Scenario::parse(text).map_err(value_error)?;
+    let mut runs = Vec::new();
+    match &scenario {
+        Scenario::Monopod(s) => {
+            for &c in &s.controllers {
+                let run = py.detach(|| s.run(c)).map_err(value_error)?;
+                runs.push(format!(
+                    "{{\"controller\":{},\"fell\":{},\"energy_balance_error\":{},\"max_torque\":{},\"regions\":{},\"strides\":{},\"series\":{}}}",
+                    json(&run.controller)?,
+                    json(&run.fell.map(|f| f.to_string()))?,
+                    json(&run.energy_balance_error)?,
+                    json(&run.max_torque)?,
+                    json(&s.regions(&run))?,
+                    json(&run.strides)?,
+                    json(&run.samples)?,
+                ));
+            }
+        }
+        Scenario::SimpleMonopod(s) => {
+            for &c in &s.controllers {
+                let run = py.detach(|| s.run(c)).map_err(value_error)?;
+                runs.push(format!(
+                    "{{\"controller\":{},\"fell\":{},\"max_torque\":{},\"strides\":{}}}",
+                    json(&run.controller)?,
+                    json(&run.fell.map(|f| f.to_string()))?,
+                    json(&run.max_torque)?,
+                    json(&run.strides)?,
+                ));
+            }
+        }
+        _ => return Err(value_error("run_monopod takes a monopod or simple-monopod scenario")),
+    }
+    Ok(format!("{{\"title\":{},\"runs\":[{}]}}", json(&scenario.title())?, runs.join(",")))
+}
+
 /// The library's defaults, for the Python signatures.
 #[pyfunction]
 fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -415,6 +480,8 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stability_map, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(terrain_height, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_kind, m)?)?;
+    m.add_function(wrap_pyfunction!(run_monopod, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

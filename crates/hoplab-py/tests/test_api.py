@@ -182,3 +182,33 @@ def test_results_equal_the_cli_to_the_last_bit():
     )
     gaits = hoplab.fixed_points("slip", 1.02, 2.3)
     assert [g.theta for g in gaits] == [g["theta"] for g in cli["fixed_points"]]
+
+
+SCENARIOS = ROOT / "scenarios"
+
+
+def test_run_scenario_runs_paper2_files_like_the_api():
+    out = hoplab.run_scenario(SCENARIOS / "paper2-fig2.toml")
+    direct = hoplab.apex_map("slip", 1.02, 2.3, 0.4349372362269446)
+    assert out["kind"] == "apex" and float(out["result"].z) == float(direct.z)
+    gaits = hoplab.run_scenario(SCENARIOS / "paper2-mdslip-symmetric.toml")["gaits"]
+    r = REFERENCE["md_slip_symmetric_fixed_points"]["rows"][0]
+    assert abs(gaits[0].theta - r["theta_td"]) < 1e-9
+    text = (SCENARIOS / "paper2-fig6.toml").read_text().replace('"100x100"', '"6x5"')
+    cells = hoplab.run_scenario(text, as_dataframe=False)["cells"]
+    assert set(cells) == {"slip", "md-slip"} and cells["slip"]["z"].shape == (30,)
+    with pytest.raises(NotImplementedError, match="hoplab run"):
+        hoplab.run_scenario(SCENARIOS / "paper2-tables4-6-quick.toml")
+    with pytest.raises(ValueError, match="theta_td"):
+        hoplab.run_scenario((SCENARIOS / "paper2-fig2.toml").read_text().replace("theta =", "theta_td ="))
+
+
+def test_run_scenario_runs_paper1_monopods_into_dataframes():
+    pd = pytest.importorskip("pandas")
+    out = hoplab.run_scenario(SCENARIOS / "paper1-fig2.toml")
+    assert out["kind"] == "simple-monopod" and [r["controller"] for r in out["runs"]] == ["raibert", "mp"]
+    mp = out["runs"][1]
+    assert isinstance(mp["strides"], pd.DataFrame) and len(mp["strides"]) == 30 and mp["fell"] is None
+    # Fig. 2 as the Rust test states it: MP holds 0.35 m within 1% and 1 m/s within 2%.
+    last = mp["strides"].iloc[-1]
+    assert abs(last["apex_height"] - 0.35) < 0.01 * 0.35 and abs(last["forward_speed"] - 1.0) < 0.02

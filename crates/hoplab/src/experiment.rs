@@ -76,6 +76,7 @@ pub fn model_kind(name: &str) -> Result<ModelKind, ParamError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::models::Stance;
 
     #[test]
     fn defaults_and_refusals_name_the_parameter() {

@@ -34,6 +34,7 @@ __all__ = [
     "Model",
     "Step",
     "FALL_CODES",
+    "run_scenario",
 ]
 
 _DEFAULTS = _hoplab.defaults()
@@ -440,3 +441,79 @@ class Model:
             liftoff=r["liftoff"],
             toe=r["toe"],
         )
+
+
+def _toml(text: str) -> dict:
+    try:
+        import tomllib
+    except ImportError:  # Python < 3.11
+        import tomli as tomllib
+    return tomllib.loads(text)
+
+
+def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Optional[bool] = None) -> dict:
+    """Runs a scenario file (``scenarios/*.toml``, docs/scenarios.md) or its TOML text.
+
+    The file is validated by the library exactly as ``hoplab run`` validates it (errors are
+    ``ValueError`` naming the field). Supported kinds and what comes back (a dict):
+
+    - paper 2, ``apex``: ``{"kind", "title", "result": ApexMap}`` (one element);
+      ``fixed-point``: ``{"kind", "title", "gaits": Gaits}``; ``stability-map``: ``{"kind",
+      "title", "cells": {model: DataFrame}}`` (the ``versus`` model too);
+    - paper 1, ``monopod`` and ``simple-monopod``: ``{"kind", "title", "runs": [{"controller",
+      "fell", "max_torque", "regions" (monopod: the per-region summary of ``hoplab run --json``),
+      "strides": DataFrame, "series": DataFrame (monopod, with [solver] sample_dt)}]}``.
+
+    The sweeps (``rough-sweep``, ``deadbeat``) and the drop, hopper and slide kinds run with the
+    CLI (``hoplab run FILE --out DIR``); their tables read into pandas from ``DIR``
+    (docs/data.md). They raise ``NotImplementedError`` here, naming that command.
+    """
+    import os
+
+    text = str(path_or_text)
+    if os.path.exists(text):
+        with open(text, encoding="utf-8") as f:
+            text = f.read()
+    kind = _hoplab.scenario_kind(text)
+    if kind in ("monopod", "simple-monopod"):
+        import json
+
+        out = json.loads(_hoplab.run_monopod(text))
+        for run in out["runs"]:
+            for key in ("strides", "series"):
+                if key in run:
+                    rows = run[key]
+                    run[key] = _frame({k: [r[k] for r in rows] for k in (rows[0] if rows else {})}, as_dataframe)
+        return {"kind": kind, **out}
+    fields = _toml(text)
+    title = fields.get("title", "")
+    pick = lambda *names: {n: fields[n] for n in names if n in fields}  # noqa: E731
+    if kind == "apex":
+        args = pick("k", "c", "rtol", "alpha", "c0", "c1", "strides")
+        terrain = fields.get("terrain", "flat")
+        if isinstance(terrain, str) and terrain != "flat":
+            raise NotImplementedError(f"terrain = {terrain!r}: profile files run with `hoplab run`")
+        result = apex_map(fields["model"], fields["z"], fields["vy"], fields["theta"], terrain=terrain, **args)
+        return {"kind": kind, "title": title, "result": result}
+    if kind == "fixed-point":
+        if fields.get("central"):
+            raise NotImplementedError("central = true: central differences run with `hoplab run`")
+        gaits = fixed_points(fields["model"], fields["z"], fields["vy"], **pick("k", "c", "rtol", "theta", "step"))
+        return {"kind": kind, "title": title, "gaits": gaits}
+    if kind == "stability-map":
+        nz, nvy = (int(v) for v in fields.get("grid", "100x100").lower().split("x"))
+        common = dict(
+            grid=(nz, nvy),
+            z_range=(fields.get("z_min", 1.0), fields.get("z_max", 2.0)),
+            vy_range=(fields.get("vy_min", 0.0), fields.get("vy_max", 3.2)),
+            rtol=fields.get("rtol"),
+            as_dataframe=as_dataframe,
+        )
+        cells = {fields["model"]: stability_map(fields["model"], k=fields.get("k", DEFAULT_K), c=fields.get("c"), **common)}
+        if "versus" in fields:
+            # As the CLI: the second model keeps the first's c unless it has no damping.
+            v = fields["versus"]
+            vc = 0.0 if v in ("slip", "active-slip") else fields.get("c", 0.96)
+            cells[v] = stability_map(v, k=fields.get("k", DEFAULT_K), c=vc, **common)
+        return {"kind": kind, "title": title, "cells": cells}
+    raise NotImplementedError(f"kind = {kind!r} runs with the CLI: hoplab run FILE --out DIR (tables in DIR, docs/data.md)")

@@ -1,0 +1,83 @@
+"""Type stubs of the extension module (hoplab._hoplab); the public API is hoplab/__init__.py."""
+from typing import Optional
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+def apex_map(
+    model: str,
+    z: npt.NDArray[np.float64],
+    vy: npt.NDArray[np.float64],
+    theta: npt.NDArray[np.float64],
+    alpha: npt.NDArray[np.float64],
+    c0: npt.NDArray[np.float64],
+    c1: npt.NDArray[np.float64],
+    *,
+    k: float,
+    c: Optional[float],
+    strides: int,
+    rtol: Optional[float],
+    terrain_id: Optional[int],
+) -> dict: ...
+def stride(
+    model: str,
+    t: float,
+    y: float,
+    z: float,
+    vy: float,
+    theta: float,
+    alpha: float,
+    c0: float,
+    c1: float,
+    *,
+    k: float,
+    c: Optional[float],
+    rtol: Optional[float],
+    terrain_id: Optional[int],
+) -> dict: ...
+def fixed_points(
+    model: str,
+    z: float,
+    vy: float,
+    *,
+    k: float,
+    c: Optional[float],
+    theta: Optional[float],
+    rtol: Optional[float],
+    step: Optional[float],
+) -> tuple[list[dict], Optional[str]]: ...
+def trajectory(
+    model: str,
+    z: float,
+    vy: float,
+    theta: float,
+    alpha: float,
+    c0: float,
+    c1: float,
+    *,
+    k: float,
+    c: Optional[float],
+    strides: int,
+    dt: float,
+    rtol: Optional[float],
+    terrain_id: Optional[int],
+) -> tuple[dict, Optional[str]]: ...
+def stability_map(
+    model: str,
+    *,
+    k: float,
+    c: Optional[float],
+    nz: int,
+    nvy: int,
+    z_min: float,
+    z_max: float,
+    vy_min: float,
+    vy_max: float,
+    rtol: Optional[float],
+) -> dict: ...
+def defaults() -> dict: ...
+def terrain_height(id: int, y: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+def scenario_kind(text: str) -> str: ...
+def run_monopod(text: str) -> str: ...
