@@ -308,14 +308,11 @@ impl SweepArgs {
         let models = parse_models(&self.models)?
             .into_iter()
             .map(|kind| {
-                let c = if kind == ModelKind::Slip { 0.0 } else { self.c };
-                Model::new(kind, self.k, c).map(|m| (kind, m)).map_err(|e| anyhow::anyhow!("--{e}"))
+                experiment::sweep_model(kind, self.k, self.c).map(|m| (kind, m)).map_err(|e| anyhow::anyhow!("--{e}"))
             })
             .collect::<Result<Vec<_>>>()?;
         let (nz, nvy) = crate::commands::stability_map::parse_grid(&self.grid)?;
-        if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1e-2) {
-            bail!("--rtol = {}: must be a tolerance between 0 and 1e-2 (for example 1e-10)", self.rtol);
-        }
+        let settings = experiment::settings(self.rtol).map_err(|e| anyhow::anyhow!("--{e}"))?;
         if self.steps == 0 {
             bail!("--steps 0: give at least one stride (paper: 1000)");
         }
@@ -331,7 +328,7 @@ impl SweepArgs {
             models,
             terrains: parse_terrains(self.terrains.as_deref().unwrap_or(default_terrains))?,
             grid: hoplab::analysis::rough_terrain::paper_grid(nz, nvy),
-            settings: hoplab::hybrid::Settings::with_tolerance(self.rtol, self.rtol),
+            settings,
             shard: self.shard.as_deref().map(crate::sweep_store::parse_shard).transpose()?,
         })
     }

@@ -449,6 +449,106 @@ fn run_monopod(py: Python<'_>, text: &str) -> PyResult<String> {
     Ok(format!("{{\"title\":{},\"runs\":[{}]}}", json(&scenario.title())?, runs.join(",")))
 }
 
+/// A terrain sweep's models, paper terrains, grid and options.
+type SweepSetup = (Vec<(ModelKind, Model)>, Vec<(usize, Profile)>, Grid, Options);
+
+/// The models, paper terrains, grid and options of a terrain sweep, checked.
+fn sweep_setup(
+    models: &[String],
+    terrains: &[usize],
+    grid: (usize, usize),
+    k: f64,
+    c: f64,
+    rtol: f64,
+) -> PyResult<SweepSetup> {
+    let models = models
+        .iter()
+        .map(|m| {
+            let kind = experiment::model_kind(m).map_err(value_error)?;
+            Ok((kind, experiment::sweep_model(kind, k, c).map_err(value_error)?))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let profiles = terrains.iter().map(|&i| Ok((i, terrain(Some(i))?))).collect::<PyResult<Vec<_>>>()?;
+    if models.is_empty() || profiles.is_empty() || grid.0 == 0 || grid.1 == 0 {
+        return Err(value_error("models, terrains and grid must not be empty"));
+    }
+    let grid = hoplab::analysis::rough_terrain::paper_grid(grid.0, grid.1);
+    let options = Options { settings: experiment::settings(rtol).map_err(value_error)?, ..Options::default() };
+    Ok((models, profiles, grid, options))
+}
+
+/// The cells of a sweep (models outer, grid cells inner), as `hoplab rough-sweep` orders them.
+fn sweep_cells(models: &[(ModelKind, Model)], grid: &Grid) -> Vec<(usize, hoplab::analysis::rough_terrain::Cell)> {
+    let n = grid.cells();
+    (0..models.len() * n)
+        .map(|u| {
+            let (iz, ivy) = ((u % n) / grid.nvy, (u % n) % grid.nvy);
+            (
+                u / n,
+                hoplab::analysis::rough_terrain::Cell { iz, ivy, target: Target { z: grid.z(iz), vy: grid.vy(ivy) } },
+            )
+        })
+        .collect()
+}
+
+/// Paper 2, Tables 4-6 (see `hoplab.rough_sweep`): rows and summary as JSON text.
+#[pyfunction]
+#[pyo3(signature = (models, terrains, nz, nvy, *, steps, flat_steps, k, c, rtol))]
+#[allow(clippy::too_many_arguments)]
+fn rough_sweep(
+    py: Python<'_>,
+    models: Vec<String>,
+    terrains: Vec<usize>,
+    nz: usize,
+    nvy: usize,
+    steps: usize,
+    flat_steps: Option<usize>,
+    k: f64,
+    c: f64,
+    rtol: f64,
+) -> PyResult<(String, String)> {
+    use hoplab::analysis::rough_terrain::{summarize, sweep_cell};
+    let (models, profiles, grid, options) = sweep_setup(&models, &terrains, (nz, nvy), k, c, rtol)?;
+    let cells = sweep_cells(&models, &grid);
+    let flat = flat_steps.unwrap_or(steps);
+    let rows: Vec<_> = py.detach(|| {
+        cells
+            .par_iter()
+            .flat_map_iter(|(m, cell)| sweep_cell(models[*m].0, &models[*m].1, *cell, &profiles, &options, steps, flat))
+            .collect()
+    });
+    let kinds: Vec<ModelKind> = models.iter().map(|m| m.0).collect();
+    Ok((json(&rows)?, json(&summarize(&kinds, &terrains, &rows))?))
+}
+
+/// Paper 2, Table 7 (see `hoplab.deadbeat`): rows and summary as JSON text.
+#[pyfunction]
+#[pyo3(signature = (models, terrains, nz, nvy, *, steps, k, c, rtol))]
+#[allow(clippy::too_many_arguments)]
+fn deadbeat(
+    py: Python<'_>,
+    models: Vec<String>,
+    terrains: Vec<usize>,
+    nz: usize,
+    nvy: usize,
+    steps: usize,
+    k: f64,
+    c: f64,
+    rtol: f64,
+) -> PyResult<(String, String)> {
+    use hoplab::analysis::deadbeat::{deadbeat_cell, summarize};
+    let (models, profiles, grid, options) = sweep_setup(&models, &terrains, (nz, nvy), k, c, rtol)?;
+    let cells = sweep_cells(&models, &grid);
+    let rows: Vec<_> = py.detach(|| {
+        cells
+            .par_iter()
+            .flat_map_iter(|(m, cell)| deadbeat_cell(models[*m].0, &models[*m].1, *cell, &profiles, &options, steps))
+            .collect()
+    });
+    let kinds: Vec<ModelKind> = models.iter().map(|m| m.0).collect();
+    Ok((json(&rows)?, json(&summarize(&kinds, &terrains, &rows))?))
+}
+
 /// The library's defaults, for the Python signatures.
 #[pyfunction]
 fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -482,6 +582,8 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(terrain_height, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_kind, m)?)?;
     m.add_function(wrap_pyfunction!(run_monopod, m)?)?;
+    m.add_function(wrap_pyfunction!(rough_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(deadbeat, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -198,7 +198,7 @@ def test_run_scenario_runs_paper2_files_like_the_api():
     cells = hoplab.run_scenario(text, as_dataframe=False)["cells"]
     assert set(cells) == {"slip", "md-slip"} and cells["slip"]["z"].shape == (30,)
     with pytest.raises(NotImplementedError, match="hoplab run"):
-        hoplab.run_scenario(SCENARIOS / "paper2-tables4-6-quick.toml")
+        hoplab.run_scenario(SCENARIOS / "paper1-fig4.toml")
     with pytest.raises(ValueError, match="theta_td"):
         hoplab.run_scenario((SCENARIOS / "paper2-fig2.toml").read_text().replace("theta =", "theta_td ="))
 
@@ -212,3 +212,18 @@ def test_run_scenario_runs_paper1_monopods_into_dataframes():
     # Fig. 2 as the Rust test states it: MP holds 0.35 m within 1% and 1 m/s within 2%.
     last = mp["strides"].iloc[-1]
     assert abs(last["apex_height"] - 0.35) < 0.01 * 0.35 and abs(last["forward_speed"] - 1.0) < 0.02
+
+
+@pytest.mark.skipif(_cli() is None, reason="the hoplab CLI is not built")
+def test_sweeps_equal_the_cli_rows_and_summaries(tmp_path):
+    for name, fn, extra in [("rough-sweep", hoplab.rough_sweep, ["--terrains", "1,3"]), ("deadbeat", hoplab.deadbeat, ["--terrains", "3"])]:
+        out = tmp_path / name
+        cli = subprocess.run([_cli(), name, "--grid", "4x3", "--steps", "30", *extra, "--out", str(out), "--json"],
+                             capture_output=True, check=True)
+        terrains = [int(t) for t in extra[1].split(",")]
+        rows, summary = fn(terrains=terrains, grid=(4, 3), steps=30, as_dataframe=False)
+        assert summary == json.loads(cli.stdout), name
+        assert len(rows["model"]) == 3 * 12 * len(terrains)
+    pd = pytest.importorskip("pandas")
+    rows, _ = hoplab.rough_sweep("md-slip", 1, grid=(2, 2), steps=10)
+    assert isinstance(rows, pd.DataFrame) and len(rows) == 4 and set(rows["stable"].dropna()) <= {True, False}

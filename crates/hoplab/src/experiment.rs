@@ -29,6 +29,12 @@ pub fn model(kind: ModelKind, k: f64, c: Option<f64>) -> Result<(Model, f64), Pa
     Ok((Model::new(kind, k, c)?, c))
 }
 
+/// A model of a terrain sweep (Tables 4-7): the sweep's damping `c` for every model but the
+/// conservative SLIP, which has none.
+pub fn sweep_model(kind: ModelKind, k: f64, c: f64) -> Result<Model, ParamError> {
+    Model::new(kind, k, if kind == ModelKind::Slip { 0.0 } else { c })
+}
+
 /// The integration settings for tolerance `rtol` (rtol = atol).
 pub fn settings(rtol: f64) -> Result<Settings, ParamError> {
     if !(rtol.is_finite() && rtol > 0.0 && rtol < 1e-2) {

@@ -7,12 +7,10 @@ use crate::sweep_store::{self, Outcome};
 use crate::table::{Column, Table};
 use anyhow::Result;
 use clap::Args;
-use hoplab::analysis::deadbeat::{closed_loop, mean_std, PAPER_TABLE_7};
+use hoplab::analysis::deadbeat::{deadbeat_cell, summarize, DeadbeatRow, Stat, Summary, Tracking, PAPER_TABLE_7};
 use hoplab::analysis::fixed_point::Options;
-use hoplab::analysis::rough_terrain::gait_for;
+use hoplab::analysis::rough_terrain::Cell;
 use hoplab::models::{Model, ModelKind};
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -20,73 +18,6 @@ use std::time::Instant;
 pub struct DeadbeatArgs {
     #[command(flatten)]
     pub sweep: SweepArgs,
-}
-
-/// One closed-loop run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct DeadbeatRow {
-    pub model: String,
-    pub terrain: usize,
-    pub iz: usize,
-    pub ivy: usize,
-    pub z: f64,
-    pub vy: f64,
-    pub gait: bool,
-    pub steps: usize,
-    pub fall: Option<String>,
-    pub p_z: Option<f64>,
-    pub p_ydot: Option<f64>,
-    pub p_a: Option<f64>,
-    pub evaluations_per_step: Option<f64>,
-}
-
-/// Mean and standard deviation of a metric.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Stat {
-    pub mean: f64,
-    pub std: f64,
-}
-
-/// Table 7 for one model and terrain: over the runs that finished all strides.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Tracking {
-    pub p_z: Stat,
-    pub p_ydot: Stat,
-    pub p_a: Stat,
-    pub runs: usize,
-    pub falls: usize,
-    pub no_gait: usize,
-}
-
-pub type Summary = BTreeMap<String, BTreeMap<String, Tracking>>;
-
-pub fn summarize(models: &[(ModelKind, Model)], terrains: &[usize], rows: &[DeadbeatRow]) -> Summary {
-    let mut out = Summary::new();
-    for (kind, _) in models {
-        let mut per = BTreeMap::new();
-        for &t in terrains {
-            let sel: Vec<&DeadbeatRow> = rows.iter().filter(|r| r.model == kind.name() && r.terrain == t).collect();
-            let done: Vec<&&DeadbeatRow> = sel.iter().filter(|r| r.gait && r.fall.is_none()).collect();
-            let stat = |g: &dyn Fn(&DeadbeatRow) -> Option<f64>| {
-                let v: Vec<f64> = done.iter().filter_map(|r| g(r)).collect();
-                let (mean, std) = mean_std(&v);
-                Stat { mean, std }
-            };
-            per.insert(
-                t.to_string(),
-                Tracking {
-                    p_z: stat(&|r| r.p_z),
-                    p_ydot: stat(&|r| r.p_ydot),
-                    p_a: stat(&|r| r.p_a),
-                    runs: done.len(),
-                    falls: sel.iter().filter(|r| r.gait && r.fall.is_some()).count(),
-                    no_gait: sel.iter().filter(|r| !r.gait).count(),
-                },
-            );
-        }
-        out.insert(kind.name().to_string(), per);
-    }
-    out
 }
 
 /// Table 7 as markdown: "ours mean ± std / paper mean ± std" per model, metric and terrain.
@@ -172,38 +103,7 @@ pub fn execute(args: &DeadbeatArgs) -> Result<Option<Finished>> {
     let t0 = Instant::now();
     let outcome = sweep_store::run_with_progress(&spec, a.threads, "deadbeat", |u| {
         let ((kind, model), iz, ivy, desired) = setup.unit(u);
-        let gait = gait_for(model, desired, &options);
-        terrains
-            .iter()
-            .map(|(id, terrain)| {
-                let mut row = DeadbeatRow {
-                    model: kind.name().into(),
-                    terrain: *id,
-                    iz,
-                    ivy,
-                    z: desired.z,
-                    vy: desired.vy,
-                    gait: gait.is_ok(),
-                    steps: 0,
-                    fall: Some("no_gait".into()),
-                    p_z: None,
-                    p_ydot: None,
-                    p_a: None,
-                    evaluations_per_step: None,
-                };
-                if let Ok(g) = &gait {
-                    if let Ok(r) = closed_loop(model, terrain, desired, &g.control, a.steps, &setup.settings, |_, _| {})
-                    {
-                        row.steps = r.steps;
-                        row.fall = r.fall.map(Into::into);
-                        let some = |v: f64| v.is_finite().then_some(v);
-                        (row.p_z, row.p_ydot, row.p_a) = (some(r.p_z), some(r.p_vy), some(r.p_a));
-                        row.evaluations_per_step = Some(r.evaluations_per_step);
-                    }
-                }
-                row
-            })
-            .collect()
+        deadbeat_cell(*kind, model, Cell { iz, ivy, target: desired }, &terrains, &options, a.steps)
     })?;
     let seconds = t0.elapsed().as_secs_f64();
     let rows: Vec<DeadbeatRow> = match outcome {
@@ -213,7 +113,8 @@ pub fn execute(args: &DeadbeatArgs) -> Result<Option<Finished>> {
             return Ok(None);
         }
     };
-    let summary = summarize(&setup.models, &setup.terrains, &rows);
+    let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();
+    let summary = summarize(&kinds, &setup.terrains, &rows);
     let mut t = Table::default();
     let f =
         |g: &dyn Fn(&DeadbeatRow) -> Option<f64>| Column::F64(rows.iter().map(|r| g(r).unwrap_or(f64::NAN)).collect());

@@ -1123,7 +1123,7 @@ fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
     let f = execute(&args)?.context("the sweep did not complete")?;
     let s = &f.summary;
     let get = |m: &str, t: usize| s[m][&t.to_string()];
-    let md_least = |pick: fn(&crate::commands::rough_sweep::Rates) -> f64| {
+    let md_least = |pick: fn(&hoplab::analysis::rough_terrain::Rates) -> f64| {
         f.terrains.iter().all(|&t| pick(&get("md-slip", t)) < pick(&get("slip", t)).min(pick(&get("td-slip", t))))
     };
     let worst_md = f.terrains.iter().map(|&t| get("md-slip", t).fail_pct).fold(0.0, f64::max);

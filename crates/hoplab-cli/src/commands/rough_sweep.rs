@@ -9,14 +9,12 @@ use anyhow::Result;
 use clap::Args;
 use hoplab::analysis::fixed_point::Options;
 use hoplab::analysis::rough_terrain::{
-    gait_for, open_loop, PAPER_TABLE_4, PAPER_TABLE_5, PAPER_TABLE_6, RETURN_TOLERANCE,
+    summarize, sweep_cell, Cell, Rates, RoughRow, Summary, PAPER_TABLE_4, PAPER_TABLE_5, PAPER_TABLE_6,
 };
 use hoplab::analysis::stability_map::Grid;
 use hoplab::ground::Profile;
 use hoplab::models::{Model, ModelKind};
 use plotters::style::RGBColor;
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -30,49 +28,6 @@ pub struct RoughSweepArgs {
     pub flat_steps: Option<usize>,
 }
 
-/// One initial condition of one model on one terrain.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RoughRow {
-    pub model: String,
-    pub terrain: usize,
-    pub iz: usize,
-    pub ivy: usize,
-    pub z: f64,
-    pub vy: f64,
-    /// Whether the cell has a flat-ground periodic gait (else it counts as failed).
-    pub gait: bool,
-    pub stable: Option<bool>,
-    pub max_eigenvalue: Option<f64>,
-    pub theta_td: Option<f64>,
-    pub alpha: Option<f64>,
-    pub c0: Option<f64>,
-    pub c1: Option<f64>,
-    pub steps_rough: usize,
-    pub fall_rough: Option<String>,
-    pub steps_flat: Option<usize>,
-    pub fall_flat: Option<String>,
-    pub z_final: Option<f64>,
-    pub vy_final: Option<f64>,
-    pub distance: Option<f64>,
-    /// ||w_2000 - w_1999||: distance from a periodic gait at the end of the flat continuation.
-    pub last_step: Option<f64>,
-}
-
-impl RoughRow {
-    fn failed_rough(&self) -> bool {
-        self.fall_rough.is_some()
-    }
-    fn failed_after_flat(&self) -> bool {
-        self.failed_rough() || self.fall_flat.is_some() || self.steps_flat.is_none()
-    }
-    fn returned(&self) -> bool {
-        self.distance.is_some_and(|d| d < RETURN_TOLERANCE)
-    }
-    fn periodic(&self) -> bool {
-        self.last_step.is_some_and(|d| d < RETURN_TOLERANCE)
-    }
-}
-
 /// Column of a model in the paper's tables.
 pub fn paper_column(kind: ModelKind) -> Option<usize> {
     match kind {
@@ -80,35 +35,6 @@ pub fn paper_column(kind: ModelKind) -> Option<usize> {
         ModelKind::TdSlip => Some(1),
         ModelKind::MdSlip => Some(2),
         _ => None,
-    }
-}
-
-/// The percentages of Tables 4-6 for one model and terrain.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Rates {
-    pub fail_pct: f64,
-    pub fail_after_flat_pct: f64,
-    pub returned_pct: f64,
-    /// Table 6 by its title: ended on a periodic gait (any), ||w_n - w_(n-1)|| < 1e-4.
-    pub periodic_pct: f64,
-    /// Cells whose flat-ground gait is not stable (or that have none): what the paper's
-    /// flat-ground failures of Table 4 track (docs/paper-deviations.md).
-    pub not_stable_pct: f64,
-    pub cells: usize,
-    pub no_gait: usize,
-}
-
-pub fn rates(rows: &[&RoughRow]) -> Rates {
-    let n = rows.len().max(1) as f64;
-    let pct = |f: &dyn Fn(&RoughRow) -> bool| 100.0 * rows.iter().filter(|r| f(r)).count() as f64 / n;
-    Rates {
-        fail_pct: pct(&|r| r.failed_rough()),
-        fail_after_flat_pct: pct(&|r| r.failed_after_flat()),
-        returned_pct: pct(&|r| r.returned()),
-        periodic_pct: pct(&|r| r.periodic()),
-        not_stable_pct: pct(&|r| r.stable != Some(true)),
-        cells: rows.len(),
-        no_gait: rows.iter().filter(|r| !r.gait).count(),
     }
 }
 
@@ -121,54 +47,7 @@ fn compute_unit(
     unit: usize,
 ) -> Vec<RoughRow> {
     let ((kind, model), iz, ivy, target) = setup.unit(unit);
-    let gait = gait_for(model, target, options);
-    terrains
-        .iter()
-        .map(|(id, terrain)| {
-            let mut row = RoughRow {
-                model: kind.name().into(),
-                terrain: *id,
-                iz,
-                ivy,
-                z: target.z,
-                vy: target.vy,
-                gait: gait.is_ok(),
-                stable: None,
-                max_eigenvalue: None,
-                theta_td: None,
-                alpha: None,
-                c0: None,
-                c1: None,
-                steps_rough: 0,
-                fall_rough: Some("no_gait".into()),
-                steps_flat: None,
-                fall_flat: None,
-                z_final: None,
-                vy_final: None,
-                distance: None,
-                last_step: None,
-            };
-            if let Ok(g) = &gait {
-                let c = g.control;
-                row.stable = Some(g.stability.stable);
-                row.max_eigenvalue = Some(g.stability.max_abs);
-                (row.theta_td, row.alpha, row.c0, row.c1) = (Some(c.theta_td), Some(c.alpha), Some(c.c0), Some(c.c1));
-                let r = open_loop(model, terrain, target, &c, steps, flat_steps, &options.settings);
-                row.steps_rough = r.rough.steps;
-                row.fall_rough = r.rough.fall.map(Into::into);
-                if let Some(f) = r.flat {
-                    row.steps_flat = Some(f.steps);
-                    row.fall_flat = f.fall.map(Into::into);
-                    if f.fall.is_none() {
-                        (row.z_final, row.vy_final) = (Some(f.last.z), Some(f.last.vy));
-                        row.last_step = Some(f.last_step());
-                    }
-                }
-                row.distance = r.distance;
-            }
-            row
-        })
-        .collect()
+    sweep_cell(*kind, model, Cell { iz, ivy, target }, terrains, options, steps, flat_steps)
 }
 
 /// A finished sweep: its summary (Tables 4-6), the files written, and what it took.
@@ -203,7 +82,8 @@ pub fn execute(args: &RoughSweepArgs) -> Result<Option<Finished>> {
         }
     };
     let strides: usize = rows.iter().map(|r| r.steps_rough + r.steps_flat.unwrap_or(0)).sum();
-    let summary = summarize(&setup.models, &setup.terrains, &rows);
+    let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();
+    let summary = summarize(&kinds, &setup.terrains, &rows);
     let files = write_outputs(&a.out, &setup.models, &setup.terrains, &grid, &rows, &summary, seconds, strides)?;
     Ok(Some(Finished { summary, models: setup.models, terrains: setup.terrains, files, seconds, strides }))
 }
@@ -222,23 +102,6 @@ pub fn run(args: &RoughSweepArgs) -> Result<()> {
         }
     }
     Ok(())
-}
-
-pub type Summary = BTreeMap<String, BTreeMap<String, Rates>>;
-
-pub fn summarize(models: &[(ModelKind, Model)], terrains: &[usize], rows: &[RoughRow]) -> Summary {
-    let mut out = Summary::new();
-    for (kind, _) in models {
-        let per: BTreeMap<String, Rates> = terrains
-            .iter()
-            .map(|&t| {
-                let sel: Vec<&RoughRow> = rows.iter().filter(|r| r.model == kind.name() && r.terrain == t).collect();
-                (t.to_string(), rates(&sel))
-            })
-            .collect();
-        out.insert(kind.name().to_string(), per);
-    }
-    out
 }
 
 /// Tables 4-6 as markdown, ours beside the paper's.

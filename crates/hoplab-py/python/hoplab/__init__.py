@@ -35,6 +35,8 @@ __all__ = [
     "Step",
     "FALL_CODES",
     "run_scenario",
+    "rough_sweep",
+    "deadbeat",
 ]
 
 _DEFAULTS = _hoplab.defaults()
@@ -338,6 +340,82 @@ def stability_map(
     return _frame(cols, as_dataframe)
 
 
+def _rows_frame(rows: list, as_dataframe: Optional[bool]):
+    cols = {k: [r[k] for r in rows] for k in (rows[0] if rows else {})}
+    return _frame(cols, as_dataframe)
+
+
+def _sweep_args(models, terrains, grid):
+    models = [models] if isinstance(models, str) else list(models)
+    terrains = [terrains] if isinstance(terrains, int) else list(terrains)
+    if len(grid) != 2:
+        raise ValueError(f"grid = {grid!r}: give (n_z, n_vy)")
+    return models, [_int("terrains", t, 1) for t in terrains], _int("grid[0]", grid[0], 1), _int("grid[1]", grid[1], 1)
+
+
+def rough_sweep(
+    models: Union[str, Sequence[str]] = ("slip", "td-slip", "md-slip"),
+    terrains: Union[int, Sequence[int]] = range(1, 8),
+    *,
+    grid: Sequence[int] = (100, 100),
+    steps: int = 1000,
+    flat_steps: Optional[int] = None,
+    k: float = DEFAULT_K,
+    c: float = 0.96,
+    rtol: float = 1e-10,
+    as_dataframe: Optional[bool] = None,
+):
+    """Paper 2, Tables 4-6, exactly as ``hoplab rough-sweep``: every initial apex of the grid
+    (z_a in [1.01, 2], ydot_a in [0.032, 3.2]) runs ``steps`` strides on each terrain with its
+    flat-ground gait's control held fixed, then ``flat_steps`` (default ``steps``) on flat ground.
+    The conservative SLIP runs with c = 0, the others with ``c``.
+
+    Returns ``(rows, summary)``: one row per model, cell and terrain (the columns of
+    rough-sweep.csv, docs/data.md; a DataFrame when pandas is installed) and the summary of
+    ``--json`` (``fail_pct``, ``fail_after_flat_pct``, ``returned_pct``, ``periodic_pct``, ... by
+    model and terrain). Runs on all cores; the full grid takes about 11 minutes on 2 cores."""
+    import json
+
+    models, terrains, nz, nvy = _sweep_args(models, terrains, grid)
+    rows, summary = _hoplab.rough_sweep(
+        models,
+        terrains,
+        nz,
+        nvy,
+        steps=_int("steps", steps, 1),
+        flat_steps=None if flat_steps is None else _int("flat_steps", flat_steps, 0),
+        k=float(k),
+        c=float(c),
+        rtol=float(rtol),
+    )
+    return _rows_frame(json.loads(rows), as_dataframe), json.loads(summary)
+
+
+def deadbeat(
+    models: Union[str, Sequence[str]] = ("slip", "td-slip", "md-slip"),
+    terrains: Union[int, Sequence[int]] = range(2, 8),
+    *,
+    grid: Sequence[int] = (100, 100),
+    steps: int = 1000,
+    k: float = DEFAULT_K,
+    c: float = 0.96,
+    rtol: float = 1e-10,
+    as_dataframe: Optional[bool] = None,
+):
+    """Paper 2, Table 7, exactly as ``hoplab deadbeat``: every apex of the grid is the desired
+    apex of a closed-loop run of ``steps`` strides on each terrain under the deadbeat controller
+    (the inverse flat-ground apex map at every apex). Returns ``(rows, summary)``: the columns of
+    deadbeat.csv and the ``--json`` summary (``p_z``, ``p_ydot``, ``p_a`` as ``{mean, std}``,
+    ``runs``, ``falls``, ``no_gait`` by model and terrain)."""
+    import json
+
+    models, terrains, nz, nvy = _sweep_args(models, terrains, grid)
+    rows, summary = _hoplab.deadbeat(
+        models, terrains, nz, nvy, steps=_int("steps", steps, 1), k=float(k), c=float(c), rtol=float(rtol)
+    )
+    return _rows_frame(json.loads(rows), as_dataframe), json.loads(summary)
+
+
 def terrain_height(terrain: int, y: ArrayLike) -> np.ndarray:
     """Height of paper 2's terrain 1-7 (Table 3) at horizontal positions ``y`` [r0]."""
     a = np.asarray(y, dtype=np.float64)
@@ -464,9 +542,12 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
       "fell", "max_torque", "regions" (monopod: the per-region summary of ``hoplab run --json``),
       "strides": DataFrame, "series": DataFrame (monopod, with [solver] sample_dt)}]}``.
 
-    The sweeps (``rough-sweep``, ``deadbeat``) and the drop, hopper and slide kinds run with the
-    CLI (``hoplab run FILE --out DIR``); their tables read into pandas from ``DIR``
-    (docs/data.md). They raise ``NotImplementedError`` here, naming that command.
+    - paper 2, ``rough-sweep`` and ``deadbeat``: ``{"kind", "title", "rows": DataFrame,
+      "summary": dict}`` (:func:`rough_sweep`, :func:`deadbeat`).
+
+    The drop, hopper and slide kinds run with the CLI (``hoplab run FILE --out DIR``); their
+    tables read into pandas from ``DIR`` (docs/data.md). They raise ``NotImplementedError`` here,
+    naming that command.
     """
     import os
 
@@ -516,4 +597,20 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
             vc = 0.0 if v in ("slip", "active-slip") else fields.get("c", 0.96)
             cells[v] = stability_map(v, k=fields.get("k", DEFAULT_K), c=vc, **common)
         return {"kind": kind, "title": title, "cells": cells}
+    if kind in ("rough-sweep", "deadbeat"):
+        nz, nvy = (int(v) for v in fields.get("grid", "100x100").lower().split("x"))
+        lo, hi = (1, 7) if kind == "rough-sweep" else (2, 7)
+        spec = fields.get("terrains", f"{lo}-{hi}")
+        terrains = []
+        for part in str(spec).split(","):
+            a, _, b = part.strip().partition("-")
+            terrains += list(range(int(a), int(b or a) + 1))
+        common = dict(grid=(nz, nvy), steps=fields.get("steps", 1000), k=fields.get("k", DEFAULT_K),
+                      c=fields.get("c", 0.96), rtol=fields.get("rtol", 1e-10), as_dataframe=as_dataframe)
+        models = fields.get("models", ["slip", "td-slip", "md-slip"])
+        if kind == "rough-sweep":
+            rows, summary = rough_sweep(models, terrains, flat_steps=fields.get("flat_steps"), **common)
+        else:
+            rows, summary = deadbeat(models, terrains, **common)
+        return {"kind": kind, "title": title, "rows": rows, "summary": summary}
     raise NotImplementedError(f"kind = {kind!r} runs with the CLI: hoplab run FILE --out DIR (tables in DIR, docs/data.md)")

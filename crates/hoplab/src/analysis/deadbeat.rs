@@ -15,10 +15,12 @@
 //! predictor: the previous solution moved by the state Jacobian d r / d w times the apex change.
 
 use super::apex_map::{stride_warm, Apex};
-use super::fixed_point::Target;
+use super::fixed_point::{Options, Target};
+use super::rough_terrain::{gait_for, Cell};
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
-use crate::models::{Control, Model, WarmStart};
+use crate::models::{Control, Model, ModelKind, WarmStart};
+use std::collections::BTreeMap;
 
 /// Largest number of inputs (MD-SLIP).
 const M: usize = 3;
@@ -350,6 +352,117 @@ pub const PAPER_TABLE_7: [[[(f64, f64); 6]; 3]; 3] = [
         [(0.215, 0.122), (0.414, 0.217), (0.241, 0.143), (0.438, 0.200), (0.128, 0.0835), (0.246, 0.139)],
     ],
 ];
+
+/// One closed-loop run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DeadbeatRow {
+    pub model: String,
+    pub terrain: usize,
+    pub iz: usize,
+    pub ivy: usize,
+    pub z: f64,
+    pub vy: f64,
+    pub gait: bool,
+    pub steps: usize,
+    pub fall: Option<String>,
+    pub p_z: Option<f64>,
+    pub p_ydot: Option<f64>,
+    pub p_a: Option<f64>,
+    pub evaluations_per_step: Option<f64>,
+}
+
+/// Mean and standard deviation of a metric.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Stat {
+    pub mean: f64,
+    pub std: f64,
+}
+
+/// Table 7 for one model and terrain: over the runs that finished all strides.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Tracking {
+    pub p_z: Stat,
+    pub p_ydot: Stat,
+    pub p_a: Stat,
+    pub runs: usize,
+    pub falls: usize,
+    pub no_gait: usize,
+}
+
+pub type Summary = BTreeMap<String, BTreeMap<String, Tracking>>;
+
+pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow]) -> Summary {
+    let mut out = Summary::new();
+    for kind in models {
+        let mut per = BTreeMap::new();
+        for &t in terrains {
+            let sel: Vec<&DeadbeatRow> = rows.iter().filter(|r| r.model == kind.name() && r.terrain == t).collect();
+            let done: Vec<&&DeadbeatRow> = sel.iter().filter(|r| r.gait && r.fall.is_none()).collect();
+            let stat = |g: &dyn Fn(&DeadbeatRow) -> Option<f64>| {
+                let v: Vec<f64> = done.iter().filter_map(|r| g(r)).collect();
+                let (mean, std) = mean_std(&v);
+                Stat { mean, std }
+            };
+            per.insert(
+                t.to_string(),
+                Tracking {
+                    p_z: stat(&|r| r.p_z),
+                    p_ydot: stat(&|r| r.p_ydot),
+                    p_a: stat(&|r| r.p_a),
+                    runs: done.len(),
+                    falls: sel.iter().filter(|r| r.gait && r.fall.is_some()).count(),
+                    no_gait: sel.iter().filter(|r| !r.gait).count(),
+                },
+            );
+        }
+        out.insert(kind.name().to_string(), per);
+    }
+    out
+}
+
+/// One desired apex of a Table 7 sweep: its flat-ground gait, then the closed loop on every
+/// terrain, one row each (a cell without a gait has no run).
+pub fn deadbeat_cell<T: Terrain>(
+    kind: ModelKind,
+    model: &Model,
+    cell: Cell,
+    terrains: &[(usize, T)],
+    options: &Options,
+    steps: usize,
+) -> Vec<DeadbeatRow> {
+    let Cell { iz, ivy, target: desired } = cell;
+    let gait = gait_for(model, desired, options);
+    terrains
+        .iter()
+        .map(|(id, terrain)| {
+            let mut row = DeadbeatRow {
+                model: kind.name().into(),
+                terrain: *id,
+                iz,
+                ivy,
+                z: desired.z,
+                vy: desired.vy,
+                gait: gait.is_ok(),
+                steps: 0,
+                fall: Some("no_gait".into()),
+                p_z: None,
+                p_ydot: None,
+                p_a: None,
+                evaluations_per_step: None,
+            };
+            if let Ok(g) = &gait {
+                if let Ok(r) = closed_loop(model, terrain, desired, &g.control, steps, &options.settings, |_, _| {}) {
+                    row.steps = r.steps;
+                    row.fall = r.fall.map(Into::into);
+                    let some = |v: f64| v.is_finite().then_some(v);
+                    (row.p_z, row.p_ydot, row.p_a) = (some(r.p_z), some(r.p_vy), some(r.p_a));
+                    row.evaluations_per_step = Some(r.evaluations_per_step);
+                }
+            }
+            row
+        })
+        .collect()
+}
 
 #[cfg(test)]
 mod tests {

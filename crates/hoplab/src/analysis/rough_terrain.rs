@@ -9,7 +9,8 @@ use super::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, T
 use super::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
-use crate::models::{Control, Model, WarmStart};
+use crate::models::{Control, Model, ModelKind, WarmStart};
+use std::collections::BTreeMap;
 
 /// Paper 2, Sect. 5.1: 100 z_a in [1.01, 2] x 100 ydot_a in [0.032, 3.2].
 pub fn paper_grid(nz: usize, nvy: usize) -> Grid {
@@ -114,6 +115,167 @@ pub fn open_loop<T: Terrain>(
 pub fn gait_for(model: &Model, target: Target, options: &Options) -> Result<FixedPoint, FixedPointError> {
     let unknowns = Unknowns::natural(model)?;
     preferred_gait(model, target, unknowns, options).0
+}
+
+/// One initial condition of one model on one terrain.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RoughRow {
+    pub model: String,
+    pub terrain: usize,
+    pub iz: usize,
+    pub ivy: usize,
+    pub z: f64,
+    pub vy: f64,
+    /// Whether the cell has a flat-ground periodic gait (else it counts as failed).
+    pub gait: bool,
+    pub stable: Option<bool>,
+    pub max_eigenvalue: Option<f64>,
+    pub theta_td: Option<f64>,
+    pub alpha: Option<f64>,
+    pub c0: Option<f64>,
+    pub c1: Option<f64>,
+    pub steps_rough: usize,
+    pub fall_rough: Option<String>,
+    pub steps_flat: Option<usize>,
+    pub fall_flat: Option<String>,
+    pub z_final: Option<f64>,
+    pub vy_final: Option<f64>,
+    pub distance: Option<f64>,
+    /// ||w_2000 - w_1999||: distance from a periodic gait at the end of the flat continuation.
+    pub last_step: Option<f64>,
+}
+
+impl RoughRow {
+    pub fn failed_rough(&self) -> bool {
+        self.fall_rough.is_some()
+    }
+    pub fn failed_after_flat(&self) -> bool {
+        self.failed_rough() || self.fall_flat.is_some() || self.steps_flat.is_none()
+    }
+    pub fn returned(&self) -> bool {
+        self.distance.is_some_and(|d| d < RETURN_TOLERANCE)
+    }
+    pub fn periodic(&self) -> bool {
+        self.last_step.is_some_and(|d| d < RETURN_TOLERANCE)
+    }
+}
+
+/// One cell of a sweep's grid: its indices and apex.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    pub iz: usize,
+    pub ivy: usize,
+    pub target: Target,
+}
+
+/// One initial condition of a sweep (Tables 4-6): the cell's flat-ground gait, then its open-loop
+/// run on every terrain, one row each (a cell without a gait fails on every terrain).
+pub fn sweep_cell<T: Terrain>(
+    kind: ModelKind,
+    model: &Model,
+    cell: Cell,
+    terrains: &[(usize, T)],
+    options: &Options,
+    steps: usize,
+    flat_steps: usize,
+) -> Vec<RoughRow> {
+    let Cell { iz, ivy, target } = cell;
+    let gait = gait_for(model, target, options);
+    terrains
+        .iter()
+        .map(|(id, terrain)| {
+            let mut row = RoughRow {
+                model: kind.name().into(),
+                terrain: *id,
+                iz,
+                ivy,
+                z: target.z,
+                vy: target.vy,
+                gait: gait.is_ok(),
+                stable: None,
+                max_eigenvalue: None,
+                theta_td: None,
+                alpha: None,
+                c0: None,
+                c1: None,
+                steps_rough: 0,
+                fall_rough: Some("no_gait".into()),
+                steps_flat: None,
+                fall_flat: None,
+                z_final: None,
+                vy_final: None,
+                distance: None,
+                last_step: None,
+            };
+            if let Ok(g) = &gait {
+                let c = g.control;
+                row.stable = Some(g.stability.stable);
+                row.max_eigenvalue = Some(g.stability.max_abs);
+                (row.theta_td, row.alpha, row.c0, row.c1) = (Some(c.theta_td), Some(c.alpha), Some(c.c0), Some(c.c1));
+                let r = open_loop(model, terrain, target, &c, steps, flat_steps, &options.settings);
+                row.steps_rough = r.rough.steps;
+                row.fall_rough = r.rough.fall.map(Into::into);
+                if let Some(f) = r.flat {
+                    row.steps_flat = Some(f.steps);
+                    row.fall_flat = f.fall.map(Into::into);
+                    if f.fall.is_none() {
+                        (row.z_final, row.vy_final) = (Some(f.last.z), Some(f.last.vy));
+                        row.last_step = Some(f.last_step());
+                    }
+                }
+                row.distance = r.distance;
+            }
+            row
+        })
+        .collect()
+}
+
+/// The percentages of Tables 4-6 for one model and terrain.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Rates {
+    pub fail_pct: f64,
+    pub fail_after_flat_pct: f64,
+    pub returned_pct: f64,
+    /// Table 6 by its title: ended on a periodic gait (any), ||w_n - w_(n-1)|| < 1e-4.
+    pub periodic_pct: f64,
+    /// Cells whose flat-ground gait is not stable (or that have none): what the paper's
+    /// flat-ground failures of Table 4 track (docs/paper-deviations.md).
+    pub not_stable_pct: f64,
+    pub cells: usize,
+    pub no_gait: usize,
+}
+
+pub fn rates(rows: &[&RoughRow]) -> Rates {
+    let n = rows.len().max(1) as f64;
+    let pct = |f: &dyn Fn(&RoughRow) -> bool| 100.0 * rows.iter().filter(|r| f(r)).count() as f64 / n;
+    Rates {
+        fail_pct: pct(&|r| r.failed_rough()),
+        fail_after_flat_pct: pct(&|r| r.failed_after_flat()),
+        returned_pct: pct(&|r| r.returned()),
+        periodic_pct: pct(&|r| r.periodic()),
+        not_stable_pct: pct(&|r| r.stable != Some(true)),
+        cells: rows.len(),
+        no_gait: rows.iter().filter(|r| !r.gait).count(),
+    }
+}
+
+/// Tables 4-6 by model and terrain (names as strings, for JSON).
+pub type Summary = BTreeMap<String, BTreeMap<String, Rates>>;
+
+/// The rates of every model and terrain of a sweep's rows.
+pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[RoughRow]) -> Summary {
+    let mut out = Summary::new();
+    for kind in models {
+        let per: BTreeMap<String, Rates> = terrains
+            .iter()
+            .map(|&t| {
+                let sel: Vec<&RoughRow> = rows.iter().filter(|r| r.model == kind.name() && r.terrain == t).collect();
+                (t.to_string(), rates(&sel))
+            })
+            .collect();
+        out.insert(kind.name().to_string(), per);
+    }
+    out
 }
 
 /// Paper 2, Tables 4-6 (percent; rows terrains 1-7, columns SLIP, TD-SLIP, MD-SLIP).
