@@ -4,19 +4,15 @@
 //! vertical hopper, the sliding block, and the monopod runs (`simple_run`, `monopod_run`), each a
 //! hybrid system run by `hybrid::simulate`.
 
-pub mod apex_map;
-pub mod deadbeat;
-pub mod drop;
-pub mod fixed_point;
-pub mod gait_optimization;
-pub mod monopod_run;
-pub mod rough_terrain;
-pub mod simple_run;
-pub mod sliding_block;
-pub mod stability;
-pub mod stability_map;
-pub mod trajectory;
-pub mod two_body_drop;
-pub mod vertical_hopper;
+pub mod contact;
+pub mod gaits;
+pub mod monopod;
+pub mod terrain;
+
+// The analyses by their old flat paths (`analysis::apex_map`, ...), used throughout.
+pub use contact::{drop, sliding_block, two_body_drop, vertical_hopper};
+pub use gaits::{apex_map, fixed_point, gait_optimization, stability, stability_map, trajectory};
+pub use monopod::{monopod_run, simple_run};
+pub use terrain::{deadbeat, rough_terrain};
 
 pub use apex_map::{run_strides, stride, stride_warm, Apex, LegEvent, Stride};

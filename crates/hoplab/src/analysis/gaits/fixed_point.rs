@@ -14,8 +14,8 @@
 //! One-dimensional unknowns are bracketed on a grid and refined with Brent's method, so that every
 //! fixed point in the searched range is reported; none found is a typed outcome.
 
-use super::apex_map::{stride, Apex, Stride};
-use super::stability::{apex_jacobian, classify, eigenvalues, Difference, Stability};
+use crate::analysis::apex_map::{stride, Apex, Stride};
+use crate::analysis::stability::{apex_jacobian, classify, eigenvalues, Difference, Stability};
 use crate::ground::Flat;
 use crate::hybrid::{root::brent, Settings};
 use crate::models::md_slip::symmetric_times;

@@ -4,9 +4,9 @@
 //! ground (Table 5), and its final apex is compared with the initial one (Table 6:
 //! ||w_i - w_f|| < 1e-4).
 
-use super::apex_map::{stride_warm, Apex};
-use super::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
-use super::stability_map::Grid;
+use crate::analysis::apex_map::{stride_warm, Apex};
+use crate::analysis::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
+use crate::analysis::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
 use crate::models::{Control, Model, ModelKind, WarmStart};

@@ -14,9 +14,9 @@
 //! Broyden's update; a step is halved until the residual decreases. Each stride starts from a
 //! predictor: the previous solution moved by the state Jacobian d r / d w times the apex change.
 
-use super::apex_map::{stride_warm, Apex};
-use super::fixed_point::{Options, Target};
-use super::rough_terrain::{gait_for, Cell};
+use crate::analysis::apex_map::{stride_warm, Apex};
+use crate::analysis::fixed_point::{Options, Target};
+use crate::analysis::rough_terrain::{gait_for, Cell};
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
 use crate::models::{Control, Model, ModelKind, WarmStart};
