@@ -549,6 +549,56 @@ fn deadbeat(
     Ok((json(&rows)?, json(&summarize(&kinds, &terrains, &rows))?))
 }
 
+/// Paper 1, Sect. 3 (see `hoplab.drop`): a ball (`ball` = mass) or the two-body system (`upper`,
+/// `lower`) dropped onto compliant ground; the outcome and its samples as JSON text.
+#[pyfunction(name = "drop")]
+#[pyo3(signature = (*, ball, upper, lower, height, ground, kg, ca, n, lambda_, a, beta, bg, k, length, leg_damping, gravity, rtol, dt))]
+#[allow(clippy::too_many_arguments)]
+fn drop_body(
+    py: Python<'_>,
+    ball: Option<f64>,
+    upper: Option<f64>,
+    lower: Option<f64>,
+    height: f64,
+    ground: &str,
+    kg: f64,
+    ca: f64,
+    n: f64,
+    lambda_: f64,
+    a: Option<f64>,
+    beta: f64,
+    bg: f64,
+    k: f64,
+    length: f64,
+    leg_damping: f64,
+    gravity: f64,
+    rtol: f64,
+    dt: f64,
+) -> PyResult<(String, String)> {
+    use hoplab::analysis::drop::BallDrop;
+    use hoplab::analysis::two_body_drop::TwoBodyDrop;
+    let ground = experiment::drop_ground(ground, kg, ca, n, lambda_, a, beta, bg).map_err(value_error)?;
+    let settings = experiment::drop_settings(rtol).map_err(value_error)?;
+    hoplab::params::non_negative("dt", dt).map_err(value_error)?;
+    match (ball, upper, lower) {
+        (Some(mass), None, None) => {
+            let d = BallDrop { mass, height, gravity, ground };
+            d.validate().map_err(value_error)?;
+            let out = py.detach(|| d.run(&settings, dt)).map_err(value_error)?;
+            Ok((json(&out)?, json(&out.samples)?))
+        }
+        (None, Some(upper), Some(lower)) => {
+            let d = TwoBodyDrop { upper, lower, k, length, damping: leg_damping, height, gravity, ground };
+            d.validate().map_err(value_error)?;
+            let out = py.detach(|| d.run(&settings, dt)).map_err(value_error)?;
+            Ok((json(&out)?, json(&out.samples)?))
+        }
+        _ => Err(value_error(
+            "ball: give ball (the dropped mass, kg) for a single body, or upper and lower (kg) for the two-body system",
+        )),
+    }
+}
+
 /// The library's defaults, for the Python signatures.
 #[pyfunction]
 fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -584,6 +634,7 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_monopod, m)?)?;
     m.add_function(wrap_pyfunction!(rough_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(deadbeat, m)?)?;
+    m.add_function(wrap_pyfunction!(drop_body, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

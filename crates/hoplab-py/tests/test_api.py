@@ -227,3 +227,22 @@ def test_sweeps_equal_the_cli_rows_and_summaries(tmp_path):
     pd = pytest.importorskip("pandas")
     rows, _ = hoplab.rough_sweep("md-slip", 1, grid=(2, 2), steps=10)
     assert isinstance(rows, pd.DataFrame) and len(rows) == 4 and set(rows["stable"].dropna()) <= {True, False}
+
+
+def test_drop_matches_the_reference_ball_drops_and_the_two_body_counts():
+    """Paper 1, Fig. 4 against the shared notes' SciPy values; Figs. 5-6's five recompressions."""
+    for r in REFERENCE["viscoplastic_ball_drop"]["rows"]:
+        out, samples = hoplab.drop(1.0, height=0.5, kg=r["kg"], ca=0.2, n=1.5, lambda_=r["lambda"], as_dataframe=False)
+        assert abs(out["max_depth"] - r["y_cmax_m"]) < 1e-8 * max(1.0, r["y_cmax_m"]) + 1e-12
+        assert abs(out["residual_depth"] - r["y_e_m"]) < 1e-9
+        assert abs(out["rebound_velocity"] - r["rebound_velocity_mps"]) < 1e-7
+        assert out["energy_balance_error"] < 1e-6 and samples == {}
+    two, series = hoplab.drop(upper=4.0, lower=0.1, height=0.01, kg=1e6, a=0.5, beta=1.0, rtol=1e-10, dt=1e-5)
+    assert two["recompressions"] == 5 and two["rebounds"] == 0
+    assert len(series) > 100 and list(series.columns)[:4] == ["t", "depth", "velocity", "force"]
+    with pytest.raises(ValueError, match="ball"):
+        hoplab.drop()
+    with pytest.raises(ValueError, match="kg"):
+        hoplab.drop(1.0, kg=0.0)
+    with pytest.raises(ValueError, match="ground"):
+        hoplab.drop(1.0, ground="sand")

@@ -4,6 +4,8 @@
 //! place for every default and check, so that the CLI and Python accept and refuse the same input
 //! with the same message (each names the parameter).
 
+use crate::ground::compliant::NormalContact;
+use crate::ground::contact::{Lambda, Viscoplastic};
 use crate::hybrid::Settings;
 use crate::models::{Control, Model, ModelKind};
 use crate::params::ParamError;
@@ -66,6 +68,44 @@ pub fn control(kind: ModelKind, theta: f64, alpha: f64, c0: f64, c1: f64) -> Res
         }
     }
     Ok(control)
+}
+
+/// Paper 1's ground for a drop (SI units) by its name as the CLI spells it: "viscoplastic" (eq. 20
+/// with lambda_c = 1 and lambda_r = `lambda` fixed, Fig. 4, or with the growth law of `a`, `beta`
+/// when `a` is given, Figs. 5-6), "hunt-crossley" (lambda = 1), "kelvin-voigt" (stiffness `k_g`,
+/// damping `b_g`); "rigid" is refused (a drop needs a compliant ground).
+#[allow(clippy::too_many_arguments)]
+pub fn drop_ground(
+    name: &str,
+    k_g: f64,
+    c_a: f64,
+    n: f64,
+    lambda: f64,
+    a: Option<f64>,
+    beta: f64,
+    b_g: f64,
+) -> Result<Viscoplastic, ParamError> {
+    let normal = match (name, a) {
+        ("hunt-crossley", _) => NormalContact::HuntCrossley { k_g, c_a, n },
+        ("viscoplastic", Some(a)) => NormalContact::Viscoplastic { k_g, c_a, n, lambda: Lambda::Growth { a, beta } },
+        ("viscoplastic", None) => {
+            NormalContact::Viscoplastic { k_g, c_a, n, lambda: Lambda::Fixed { compression: 1.0, restitution: lambda } }
+        }
+        ("kelvin-voigt", _) => NormalContact::KelvinVoigt { k_g, b_g },
+        ("rigid", _) => NormalContact::Rigid {},
+        (other, _) => {
+            return Err(ParamError::choice(
+                "ground",
+                format!("{other:?}: use viscoplastic, hunt-crossley, kelvin-voigt or rigid"),
+            ))
+        }
+    };
+    normal.compliant("a drop")
+}
+
+/// The integration settings of paper 1's drops: rtol, and atol = 1e-2 rtol (m, m/s).
+pub fn drop_settings(rtol: f64) -> Result<Settings, ParamError> {
+    Ok(Settings::with_tolerance(settings(rtol)?.rtol, 1e-2 * rtol))
 }
 
 /// The model kind from its name as the CLI spells it (slip, dissipative-slip, active-slip,

@@ -8,8 +8,7 @@ use crate::plot;
 use anyhow::{bail, Result};
 use clap::Args;
 use hoplab::analysis::drop::BallDrop;
-use hoplab::ground::compliant::NormalContact;
-use hoplab::ground::contact::{Lambda, Viscoplastic};
+use hoplab::ground::contact::Viscoplastic;
 use hoplab::hybrid::Settings;
 use std::path::PathBuf;
 
@@ -84,28 +83,13 @@ pub fn ball(args: &DropArgs, mass: f64, lambda: f64) -> Result<BallDrop> {
 }
 
 pub fn settings(rtol: f64) -> Result<Settings> {
-    if !(rtol.is_finite() && rtol > 0.0 && rtol < 1e-2) {
-        bail!("--rtol = {rtol}: must be a tolerance between 0 and 1e-2 (for example 1e-10)");
-    }
-    Ok(Settings::with_tolerance(rtol, 1e-2 * rtol))
+    hoplab::experiment::drop_settings(rtol).map_err(|e| anyhow::anyhow!("--{e}"))
 }
 
-/// The ground of the flags: fixed lambda, or eq. 20 with --a and --beta; or Kelvin-Voigt.
 fn ground(args: &DropArgs, lambda: f64) -> Result<Viscoplastic> {
-    let (k_g, c_a, n) = (args.kg, args.ca, args.n);
-    let normal = match (args.ground.as_str(), args.a) {
-        ("hunt-crossley", _) => NormalContact::HuntCrossley { k_g, c_a, n },
-        ("viscoplastic", Some(a)) => {
-            NormalContact::Viscoplastic { k_g, c_a, n, lambda: Lambda::Growth { a, beta: args.beta } }
-        }
-        ("viscoplastic", None) => {
-            NormalContact::Viscoplastic { k_g, c_a, n, lambda: Lambda::Fixed { compression: 1.0, restitution: lambda } }
-        }
-        ("kelvin-voigt", _) => NormalContact::KelvinVoigt { k_g, b_g: args.bg },
-        ("rigid", _) => NormalContact::Rigid {},
-        (other, _) => bail!("--ground {other}: use viscoplastic, hunt-crossley, kelvin-voigt or rigid"),
-    };
-    normal.compliant("a drop").map_err(|e| anyhow::anyhow!("--{e}"))
+    let (kg, ca, n, bg) = (args.kg, args.ca, args.n, args.bg);
+    hoplab::experiment::drop_ground(&args.ground, kg, ca, n, lambda, args.a, args.beta, bg)
+        .map_err(|e| anyhow::anyhow!("--{e}"))
 }
 
 fn two_body(args: &DropArgs, upper: f64, lower: f64) -> Result<()> {

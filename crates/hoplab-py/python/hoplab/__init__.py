@@ -37,6 +37,7 @@ __all__ = [
     "run_scenario",
     "rough_sweep",
     "deadbeat",
+    "drop",
 ]
 
 _DEFAULTS = _hoplab.defaults()
@@ -414,6 +415,66 @@ def deadbeat(
         models, terrains, nz, nvy, steps=_int("steps", steps, 1), k=float(k), c=float(c), rtol=float(rtol)
     )
     return _rows_frame(json.loads(rows), as_dataframe), json.loads(summary)
+
+
+def drop(
+    ball: Optional[float] = None,
+    *,
+    upper: Optional[float] = None,
+    lower: Optional[float] = None,
+    height: float = 0.5,
+    ground: str = "viscoplastic",
+    kg: float = 8e4,
+    ca: float = 0.2,
+    n: float = 1.5,
+    lambda_: float = 1.0,
+    a: Optional[float] = None,
+    beta: float = 1.0,
+    bg: float = 100.0,
+    k: float = 12_000.0,
+    length: float = 0.30,
+    leg_damping: float = 3.0,
+    gravity: float = 9.81,
+    rtol: float = 1e-12,
+    dt: float = 0.0,
+    as_dataframe: Optional[bool] = None,
+):
+    """Paper 1, Sect. 3, SI units, as ``hoplab drop``: a ball of mass ``ball`` [kg] (Fig. 4) or the
+    two-body system ``upper`` on ``lower`` [kg] with leg stiffness ``k`` [N/m], rest length
+    ``length`` [m] and damping ``leg_damping`` [N s/m] (Figs. 5-6), dropped from ``height`` [m]
+    onto ``ground``: "viscoplastic" (k_g = ``kg`` [N/m^n], c_a = ``ca`` [s/m], exponent ``n``;
+    lambda_r = ``lambda_`` fixed, or the growth law of ``a``, ``beta``), "hunt-crossley" or
+    "kelvin-voigt" (damping ``bg`` [N s/m]).
+
+    Returns ``(outcome, samples)``: the outcome dict (max and residual depth [m], max force [N],
+    energy absorbed [J], rebound speed [m/s], recompressions, rebounds, energy balance error, ...)
+    and, with ``dt`` > 0 [s], the impact sampled every ``dt`` (t, depth, velocity, force) as a
+    DataFrame (or dict of lists)."""
+    import json
+
+    outcome, samples = _hoplab.drop(
+        ball=None if ball is None else float(ball),
+        upper=None if upper is None else float(upper),
+        lower=None if lower is None else float(lower),
+        height=float(height),
+        ground=str(ground),
+        kg=float(kg),
+        ca=float(ca),
+        n=float(n),
+        lambda_=float(lambda_),
+        a=None if a is None else float(a),
+        beta=float(beta),
+        bg=float(bg),
+        k=float(k),
+        length=float(length),
+        leg_damping=float(leg_damping),
+        gravity=float(gravity),
+        rtol=float(rtol),
+        dt=float(dt),
+    )
+    out = json.loads(outcome)
+    out.pop("samples", None)
+    return out, _rows_frame(json.loads(samples), as_dataframe)
 
 
 def terrain_height(terrain: int, y: ArrayLike) -> np.ndarray:

@@ -81,3 +81,39 @@ def defaults() -> dict: ...
 def terrain_height(id: int, y: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 def scenario_kind(text: str) -> str: ...
 def run_monopod(text: str) -> str: ...
+def rough_sweep(
+    models: list[str],
+    terrains: list[int],
+    nz: int,
+    nvy: int,
+    *,
+    steps: int,
+    flat_steps: Optional[int],
+    k: float,
+    c: float,
+    rtol: float,
+) -> tuple[str, str]: ...
+def deadbeat(
+    models: list[str], terrains: list[int], nz: int, nvy: int, *, steps: int, k: float, c: float, rtol: float
+) -> tuple[str, str]: ...
+def drop(
+    *,
+    ball: Optional[float],
+    upper: Optional[float],
+    lower: Optional[float],
+    height: float,
+    ground: str,
+    kg: float,
+    ca: float,
+    n: float,
+    lambda_: float,
+    a: Optional[float],
+    beta: float,
+    bg: float,
+    k: float,
+    length: float,
+    leg_damping: float,
+    gravity: float,
+    rtol: float,
+    dt: float,
+) -> tuple[str, str]: ...
