@@ -246,3 +246,18 @@ def test_drop_matches_the_reference_ball_drops_and_the_two_body_counts():
         hoplab.drop(1.0, kg=0.0)
     with pytest.raises(ValueError, match="ground"):
         hoplab.drop(1.0, ground="sand")
+
+
+def test_fig10_from_python_holds_the_papers_set_points():
+    """Paper 1, Fig. 10 through run_scenario: x-MP-II within 1 % in height and 2 % in speed on
+    every ground (the Rust test's bounds), the same region summary as `hoplab run --json`."""
+    out = hoplab.run_scenario(SCENARIOS / "paper1-fig10.toml", as_dataframe=False)
+    (xmp,) = [r for r in out["runs"] if r["controller"] == "x-mp-ii"]
+    assert xmp["fell"] is None and len(xmp["regions"]) == 3
+    for g in xmp["regions"]:
+        assert abs(g["h_mean"] - g["h_des"]) < 0.01 * g["h_des"], g
+        assert abs(g["xdot_mean"] - g["xdot_des"]) < 0.02 * g["xdot_des"], g
+    if _cli() is not None:
+        cli = json.loads(subprocess.run([_cli(), "run", str(SCENARIOS / "paper1-fig10.toml"), "--out",
+                                         str(ROOT / "target" / "py-fig10"), "--json"], capture_output=True, check=True).stdout)
+        assert [r for r in cli["regions"] if r["controller"] == "x-mp-ii"] == xmp["regions"]
