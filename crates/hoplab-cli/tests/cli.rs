@@ -109,6 +109,32 @@ fn bad_input_gives_clear_errors_never_panics() {
     );
     assert_clean_error(&["apex", "--model", "slip", "--z", "-1", "--vy", "0.5", "--theta", "0.1"], "greater than zero");
     assert_clean_error(&with(&["--c", "0.5"]), "dissipative-slip");
+    // Absurd finite values are refused with the valid range, never run for ever.
+    assert_clean_error(
+        &["fixed-point", "--model", "slip", "--k", "1e308", "--z", "1.4657", "--vy", "2.5015", "--json"],
+        "k = 1e308: must be at most 1e5",
+    );
+    assert_clean_error(
+        &[
+            "trajectory",
+            "--model",
+            "td-slip",
+            "--z",
+            "1e20",
+            "--vy",
+            "2.81",
+            "--theta",
+            "0.00308",
+            "--out",
+            "/tmp/hoplab-x",
+        ],
+        "z = 1e20: must be at most 1e3",
+    );
+    assert_clean_error(&["drop", "--ball", "1", "--ground", "rigid"], "--ground: rigid: a drop needs compliant ground");
+    assert_clean_error(
+        &["reproduce", "--only", "nonsense", "--out", "/tmp/hoplab-x"],
+        "--only \"nonsense\" matches no entry",
+    );
     assert_clean_error(&with(&["--c", "-0.5"]), "must not be negative");
     assert_clean_error(&with(&["--alpha", "0.3"]), "TD-SLIP");
     assert_clean_error(&with(&["--strides", "0"]), "at least one stride");

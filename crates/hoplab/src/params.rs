@@ -4,12 +4,22 @@ use thiserror::Error;
 
 /// A parameter or initial state that the models cannot accept.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{field}{}: {why}", self.value.map(|v| format!(" = {v}")).unwrap_or_default())]
+#[error("{field}{}: {why}", self.value.map(|v| format!(" = {}", show(v))).unwrap_or_default())]
 pub struct ParamError {
     pub field: &'static str,
     /// The offending number, if the field is a number.
     pub value: Option<f64>,
     pub why: String,
+}
+
+/// A number as a message shows it: plainly, or in scientific notation when very large or small
+/// (1e308, not its 309 digits).
+pub fn show(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-4) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 impl ParamError {

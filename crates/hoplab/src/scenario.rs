@@ -180,6 +180,8 @@ pub struct RegionSummary {
     pub ground: String,
     pub h_des: f64,
     pub xdot_des: f64,
+    /// Whether the run got to this region (a fall ends it before the regions after).
+    pub reached: bool,
     pub strides: usize,
     pub fell: bool,
     /// Means over the region's last five strides (NaN, written null, if it had none).
@@ -288,7 +290,7 @@ impl MonopodScenario {
             kp: self.servo.kp,
             kd: self.servo.kd,
             footprint: self.footprint,
-            sample_dt: self.solver.sample_dt,
+            sample_dt: self.solver.sample_dt.unwrap_or(0.0),
         };
         let set0 = self.set_point(m.segment_at(0.0));
         let (h0, v0) = (self.initial.h0, self.initial.xdot0);
@@ -303,10 +305,11 @@ impl MonopodScenario {
             .map_err(|e| ScenarioError::Run { at: controller.as_str(), source: e })
     }
 
-    /// Per region of the course: strides whose stance was there, whether the run fell there, and
-    /// the mean apex height and forward speed over its last five strides.
+    /// Per region of the course: whether the run got there, strides whose stance was there,
+    /// whether the run fell there (in the region of its last stride, or the first region when it
+    /// fell before any), and the mean apex height and forward speed over its last five strides.
     pub fn regions(&self, run: &MonopodRun) -> Vec<RegionSummary> {
-        let last_region = run.strides.last().map(|s| s.segment);
+        let fell_in = run.fell.map(|_| run.strides.last().map_or(0, |s| s.segment));
         (0..self.region.len())
             .map(|i| {
                 let rows: Vec<&StrideRow> = run.strides.iter().filter(|s| s.segment == i).collect();
@@ -319,8 +322,9 @@ impl MonopodScenario {
                     ground: g.label(),
                     h_des: self.region[i].h_des,
                     xdot_des: self.region[i].xdot_des,
+                    reached: !rows.is_empty() || fell_in == Some(i) || i == 0,
                     strides: rows.len(),
-                    fell: run.fell.is_some() && (last_region == Some(i) || (rows.is_empty() && last_region < Some(i))),
+                    fell: fell_in == Some(i),
                     h_mean: if tail.is_empty() {
                         f64::NAN
                     } else {
@@ -492,20 +496,20 @@ pub struct Solver {
     pub method: MethodKind,
     #[serde(default = "default_rtol")]
     pub rtol: f64,
-    #[serde(default = "default_sample_dt")]
-    pub sample_dt: f64,
+    /// Time-series sampling interval [s]. Drops, hoppers and slides sample every 1e-5 s unless
+    /// told otherwise (their plots need it); a monopod run writes its series only when given.
+    pub sample_dt: Option<f64>,
 }
 
 fn default_rtol() -> f64 {
     1e-10
 }
-fn default_sample_dt() -> f64 {
-    1e-5
-}
+/// The drops' and hoppers' sampling interval when the file gives none [s].
+const DEFAULT_SAMPLE_DT: f64 = 1e-5;
 
 impl Default for Solver {
     fn default() -> Self {
-        Self { method: MethodKind::default(), rtol: default_rtol(), sample_dt: default_sample_dt() }
+        Self { method: MethodKind::default(), rtol: default_rtol(), sample_dt: None }
     }
 }
 
@@ -513,12 +517,18 @@ impl Solver {
     pub fn settings(&self) -> Settings {
         Settings { method: self.method, ..Settings::with_tolerance(self.rtol, 1e-2 * self.rtol) }
     }
+    /// The sampling interval of a drop, hopper or slide: the file's, or 1e-5 s.
+    pub fn impact_sample_dt(&self) -> f64 {
+        self.sample_dt.unwrap_or(DEFAULT_SAMPLE_DT)
+    }
     fn validate(&self) -> Result<(), ParamError> {
         positive("rtol", self.rtol)?;
         if self.rtol >= 1e-2 {
             return Err(ParamError::new("rtol", self.rtol, "must be a tolerance below 1e-2 (for example 1e-10)"));
         }
-        positive("sample_dt", self.sample_dt)?;
+        if let Some(dt) = self.sample_dt {
+            positive("sample_dt", dt)?;
+        }
         Ok(())
     }
 }
@@ -597,7 +607,7 @@ pub const DROP_FIELDS: [&str; 7] =
 pub enum ScenarioError {
     #[error("{0}")]
     Toml(#[from] toml::de::Error),
-    #[error("{at}{}: {}", err.value.map(|v| format!(" = {v}")).unwrap_or_default(), err.why)]
+    #[error("{at}{}: {}", err.value.map(|v| format!(" = {}", crate::params::show(v))).unwrap_or_default(), err.why)]
     Invalid { at: String, err: ParamError },
     #[error("{at}: {why}")]
     Structure { at: String, why: String },
@@ -833,6 +843,23 @@ mod tests {
         assert!(e.contains("exactly one of"), "{e}");
         let e = err(&FIG4.replace("[solver]\nrtol = 1e-12", "[solver]\nrtol = 0.5"));
         assert!(e.contains("solver.rtol = 0.5"), "{e}");
+    }
+
+    /// A run that falls: the region where it fell says so, the regions after it are "not
+    /// reached" (not fallen, no strides), and without `[solver] sample_dt` no series is sampled.
+    #[test]
+    fn a_fall_marks_its_region_and_leaves_the_rest_unreached() {
+        let text = include_str!("../../../scenarios/paper1-fig10.toml")
+            .replace("k_x = 0.05", "k_x = 0.15")
+            .replace("stance_torque = -2.0", "stance_torque = -1.0")
+            .replace("sample_dt = 1e-3\n", "");
+        let Scenario::Monopod(s) = Scenario::parse(&text).unwrap() else { panic!("monopod") };
+        let run = s.run(ControllerName::Raibert).unwrap();
+        assert!(run.fell.is_some() && run.samples.is_empty());
+        let r = s.regions(&run);
+        assert!(r[0].reached && !r[0].fell && r[0].strides > 0);
+        assert!(r[1].reached && r[1].fell, "{:?}", r[1]);
+        assert!(!r[2].reached && !r[2].fell && r[2].strides == 0, "{:?}", r[2]);
     }
 
     /// `[solver] method` chooses the integrator: Fig. 2's MP run under DOPRI5 ends at the same

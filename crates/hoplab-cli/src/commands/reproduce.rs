@@ -1340,7 +1340,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     if entries.is_empty() {
         anyhow::bail!(
             "--only {:?} matches no entry; entries: {}",
-            args.only,
+            args.only.as_deref().unwrap_or_default(),
             registry().iter().map(|e| e.id).collect::<Vec<_>>().join(", ")
         );
     }

@@ -127,7 +127,7 @@ impl DropRow {
 /// returned after the run.
 pub fn drops(s: &DropsScenario) -> Result<(Vec<DropRow>, Option<GroundMemory>)> {
     let settings = s.solver.settings();
-    let dt = s.solver.sample_dt;
+    let dt = s.solver.impact_sample_dt();
     let mut memory = s.footprint.map(GroundMemory::new).transpose()?;
     let mut rows = Vec::new();
     for (i, spec) in s.drop.iter().enumerate() {
@@ -280,8 +280,9 @@ pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>)>
     let mut rows = Vec::new();
     for (i, spec) in s.hopper.iter().enumerate() {
         let h = spec.build(i)?;
-        let mut o =
-            h.run(&settings, s.solver.sample_dt).map_err(|e| anyhow::anyhow!("hopper[{i}] ({}): {e}", spec.label))?;
+        let mut o = h
+            .run(&settings, s.solver.impact_sample_dt())
+            .map_err(|e| anyhow::anyhow!("hopper[{i}] ({}): {e}", spec.label))?;
         let samples = std::mem::take(&mut o.samples);
         rows.push((HopperRow { label: spec.label.clone(), outcome: o, duration: h.duration }, samples));
     }
@@ -666,7 +667,9 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
     for &c in &s.controllers {
         let run = s.run(c)?;
         write_strides(dir, c.as_str(), &run.strides)?;
-        write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
+        if !run.samples.is_empty() {
+            write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
+        }
         files_gait(dir, c.as_str(), &run)?;
         fig9(dir, &s.robot, &run)?;
         regions.extend(s.regions(&run));
@@ -696,6 +699,17 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
             "xdot_mean"
         );
         for r in &regions {
+            if !r.reached {
+                outln!(
+                    "{:<10} {:>6} {:<10} {:>7.3} {:>8.3}   not reached (the run ended before)",
+                    r.controller,
+                    r.region,
+                    r.ground,
+                    r.h_des,
+                    r.xdot_des
+                );
+                continue;
+            }
             outln!(
                 "{:<10} {:>6} {:<10} {:>7.3} {:>8.3} {:>7} {:>6} {:>9.4} {:>9.4}",
                 r.controller,

@@ -61,10 +61,9 @@ impl NormalContact {
     /// The compliant law, or an error naming `what` for models that need a compliant ground.
     pub fn compliant(&self, what: &str) -> Result<Viscoplastic, ParamError> {
         self.law()?.ok_or_else(|| {
-            ParamError::new(
+            ParamError::choice(
                 "ground",
-                f64::NAN,
-                format!("{what} needs compliant ground (kelvin-voigt, hunt-crossley or viscoplastic), not rigid"),
+                format!("rigid: {what} needs compliant ground (kelvin-voigt, hunt-crossley or viscoplastic)"),
             )
         })
     }

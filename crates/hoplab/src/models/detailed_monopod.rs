@@ -128,7 +128,9 @@ impl DetailedMonopod {
     /// Free foot (flight or slip): qddot from H qddot = T - V.
     pub fn accel_free(&self, x: &DmState, tau: f64, f_t: f64, f_g: f64) -> [f64; 4] {
         let rhs = Vector4::new(0.0, tau, f_t, f_g) - self.bias(x);
-        let qdd = self.mass_matrix(x).cholesky().map(|c| c.solve(&rhs)).unwrap_or_else(Vector4::zeros);
+        // A singular mass matrix (a non-physical state) gives NaN, which the engine reports as
+        // `EngineError::NonFinite` at that time: never a plausible number.
+        let qdd = self.mass_matrix(x).cholesky().map(|c| c.solve(&rhs)).unwrap_or_else(|| Vector4::repeat(f64::NAN));
         [qdd[0], qdd[1], qdd[2], qdd[3]]
     }
 
@@ -140,7 +142,7 @@ impl DetailedMonopod {
         let idx = [0usize, 1, 3];
         let hr = Matrix3::from_fn(|i, j| h[(idx[i], idx[j])]);
         let rhs = Vector3::new(-v[0], tau - v[1], f_g - v[3]);
-        let a = hr.cholesky().map(|c| c.solve(&rhs)).unwrap_or_else(Vector3::zeros);
+        let a = hr.cholesky().map(|c| c.solve(&rhs)).unwrap_or_else(|| Vector3::repeat(f64::NAN)); // as above
         let f_t = h[(2, 0)] * a[0] + h[(2, 1)] * a[1] + h[(2, 3)] * a[2] + v[2];
         ([a[0], a[1], a[2]], f_t)
     }
@@ -151,7 +153,10 @@ impl DetailedMonopod {
         let h = self.mass_matrix(x);
         let v = self.bias(x);
         let hr = Matrix2::new(h[(0, 0)], h[(0, 1)], h[(1, 0)], h[(1, 1)]);
-        let a = hr.cholesky().map(|c| c.solve(&Vector2::new(-v[0], tau - v[1]))).unwrap_or_else(Vector2::zeros);
+        let a = hr
+            .cholesky()
+            .map(|c| c.solve(&Vector2::new(-v[0], tau - v[1])))
+            .unwrap_or_else(|| Vector2::repeat(f64::NAN)); // as in accel_free
         let f_t = h[(2, 0)] * a[0] + h[(2, 1)] * a[1] + v[2];
         let f_g = h[(3, 0)] * a[0] + h[(3, 1)] * a[1] + v[3];
         ([a[0], a[1]], f_t, f_g)
@@ -216,6 +221,17 @@ mod tests {
     /// With dampers, torque and ground removed the derived equations conserve energy: 5 s of free
     /// flight (spinning, bouncing leg) and 5 s with the foot pinned (the leg falling over and
     /// swinging round as a spring pendulum), to 1e-8 relative.
+    /// A state whose mass matrix is singular (a zero-mass robot) gives NaN accelerations, never
+    /// zeros that would look like a valid motion.
+    #[test]
+    fn a_singular_mass_matrix_is_not_a_plausible_number() {
+        let m = DetailedMonopod { body_mass: 0.0, leg_mass: 0.0, leg_inertia: 0.0, ..DetailedMonopod::default() };
+        let x = [0.3, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert!(m.accel_free(&x, 0.0, 0.0, 0.0).iter().all(|a| a.is_nan()));
+        assert!(m.accel_stick(&x, 0.0, 0.0).0.iter().all(|a| a.is_nan()));
+        assert!(m.accel_pinned(&x, 0.0).0.iter().all(|a| a.is_nan()));
+    }
+
     #[test]
     fn dm_conserves_energy_without_dampers_torque_or_ground() {
         let m = conservative();

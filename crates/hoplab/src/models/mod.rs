@@ -68,9 +68,26 @@ pub struct Leg {
 }
 
 impl Leg {
+    /// Stiffness in (0, `K_MAX`], damping in [0, `C_MAX`]: beyond those the stance is so stiff
+    /// (or so damped) that integrating it takes ever more steps for no physics (a hang, not an
+    /// answer).
     pub fn new(k: f64, c: f64) -> Result<Self, ParamError> {
-        Ok(Self { k: positive("k", k)?, c: non_negative("c", c)? })
+        let (k, c) = (positive("k", k)?, non_negative("c", c)?);
+        if k > Self::K_MAX {
+            return Err(ParamError::new(
+                "k",
+                k,
+                "must be at most 1e5 (paper 2 uses k = 36; a stiffer leg is a rigid one)",
+            ));
+        }
+        if c > Self::C_MAX {
+            return Err(ParamError::new("c", c, "must be at most 1e3 (paper 2 uses c = 0.96)"));
+        }
+        Ok(Self { k, c })
     }
+    /// The largest leg stiffness and damping accepted (non-dimensional, paper 2's Table 1 units).
+    pub const K_MAX: f64 = 1e5;
+    pub const C_MAX: f64 = 1e3;
 }
 
 /// Why a stride did not reach the next apex.

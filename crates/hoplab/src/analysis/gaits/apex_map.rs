@@ -20,9 +20,20 @@ pub struct Apex {
 
 impl Apex {
     /// An apex at time 0 and y = 0, validated.
+    /// An apex from user input: 0 < z <= `Z_MAX`, |vy| <= `VY_MAX` (leg lengths and
+    /// sqrt(g r0); paper 2 works in z in [1, 2], ydot in [0, 3.2]).
     pub fn new(z: f64, vy: f64) -> Result<Self, ParamError> {
-        Ok(Self { t: 0.0, y: 0.0, z: positive("z", z)?, vy: finite("vy", vy)? })
+        let (z, vy) = (positive("z", z)?, finite("vy", vy)?);
+        if z > Self::Z_MAX {
+            return Err(ParamError::new("z", z, "must be at most 1e3 leg lengths (paper 2 uses 1 to 2)"));
+        }
+        if vy.abs() > Self::VY_MAX {
+            return Err(ParamError::new("vy", vy, "must be at most 1e3 in magnitude (paper 2 uses 0 to 3.2)"));
+        }
+        Ok(Self { t: 0.0, y: 0.0, z, vy })
     }
+    pub const Z_MAX: f64 = 1e3;
+    pub const VY_MAX: f64 = 1e3;
     pub fn energy(&self) -> f64 {
         0.5 * self.vy * self.vy + self.z
     }
