@@ -481,6 +481,8 @@ fn initial_step<P: Phase<N, G>, const N: usize, const G: usize>(
 }
 
 #[cfg(test)]
+mod edge_tests;
+#[cfg(test)]
 mod tests;
 
 /// Guard names 0, 1, ..., G - 1, for phases whose guards need no names (tests, benches).
