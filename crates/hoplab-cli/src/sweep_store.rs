@@ -130,7 +130,14 @@ where
             let _ = std::fs::remove_file(e.path());
         }
     }
+    // Test hook: HOPLAB_STOP_AFTER_CHUNKS=K writes only K of the pending chunks and stops, as a
+    // kill after K chunks would, so that interruption tests do not depend on timing.
+    let stop_after = std::env::var("HOPLAB_STOP_AFTER_CHUNKS").ok().and_then(|v| v.parse::<usize>().ok());
+    let started = std::sync::atomic::AtomicUsize::new(0);
     spec.pending().par_iter().try_for_each(|&k| -> Result<()> {
+        if stop_after.is_some_and(|n| started.fetch_add(1, std::sync::atomic::Ordering::Relaxed) >= n) {
+            return Ok(());
+        }
         let mut w = csv::Writer::from_writer(Vec::new());
         for u in spec.units_of(k) {
             for row in compute(u) {

@@ -88,6 +88,72 @@ fn killed_sweep_resumes_to_identical_files() {
     let _ = std::fs::remove_dir_all(&cut);
 }
 
+/// Runs `args` stopped after `k` chunks by the store's test hook (HOPLAB_STOP_AFTER_CHUNKS), as a
+/// kill would leave it; returns the chunks on disk.
+fn interrupted(args: &[String], out: &Path, k: usize) -> usize {
+    let out_status = Command::new(env!("CARGO_BIN_EXE_hoplab"))
+        .args(args)
+        .env("HOPLAB_STOP_AFTER_CHUNKS", k.to_string())
+        .output()
+        .expect("run hoplab");
+    assert!(out_status.status.success(), "{}", String::from_utf8_lossy(&out_status.stderr));
+    std::fs::read_dir(out.join("chunks"))
+        .map(|d| d.flatten().filter(|e| !e.file_name().to_string_lossy().starts_with('.')).count())
+        .unwrap_or(0)
+}
+
+/// Timing-free interruption (issue "Reliability"): each sweep stopped after exactly 7 chunks, then
+/// resumed on 2 threads, gives the same table and summary bytes as an uninterrupted run on 2
+/// threads and as one on 1 thread.
+#[test]
+fn interrupted_sweeps_resume_to_the_bytes_of_uninterrupted_runs_on_any_thread_count() {
+    for command in ["rough-sweep", "deadbeat"] {
+        let args = |out: &Path, threads: &str| -> Vec<String> {
+            let mut v: Vec<String> = [command, "--grid", "5x4", "--steps", "40", "--terrains", "3", "--chunk", "3"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+            v.extend(["--out".to_string(), out.display().to_string(), "--threads".into(), threads.into()]);
+            v
+        };
+        let (two, one, cut) =
+            (tmp(&format!("{command}-2")), tmp(&format!("{command}-1")), tmp(&format!("{command}-cut")));
+        run_ok(&args(&two, "2"));
+        run_ok(&args(&one, "1"));
+        let present = interrupted(&args(&cut, "2"), &cut, 7);
+        assert_eq!(present, 7, "{command}: the hook stops after 7 chunks");
+        assert!(!cut.join("summary.json").exists(), "{command}: an interrupted run has no summary");
+        let mut resume = args(&cut, "2");
+        resume.push("--resume".into());
+        run_ok(&resume);
+        let table = if command == "deadbeat" { "deadbeat.csv" } else { "rough-sweep.csv" };
+        for f in [table, "summary.json"] {
+            let whole = read(&two.join(f));
+            assert_eq!(whole, read(&one.join(f)), "{command}: {f} differs between 1 and 2 threads");
+            assert_eq!(whole, read(&cut.join(f)), "{command}: {f} differs after the interruption");
+        }
+        for d in [two, one, cut] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
+/// `stability-map --model td-slip` gives the same CSV on 1 and 2 threads.
+#[test]
+fn td_slip_stability_maps_do_not_depend_on_the_thread_count() {
+    let (a, b) = (tmp("map-1"), tmp("map-2"));
+    for (out, threads) in [(&a, "1"), (&b, "2")] {
+        let o = out.display().to_string();
+        run_ok(
+            &["stability-map", "--model", "td-slip", "--grid", "6x5", "--threads", threads, "--out", &o]
+                .map(String::from),
+        );
+    }
+    assert_eq!(read(&a.join("td-slip.csv")), read(&b.join("td-slip.csv")));
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
 #[test]
 fn three_shards_merge_to_the_tables_of_one_run() {
     let one = tmp("one");
