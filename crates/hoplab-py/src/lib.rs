@@ -76,22 +76,24 @@ fn element(strides: &[Stride]) -> Element {
     Element { z, vy, done, fall, touchdown: last.and_then(|s| s.touchdown), liftoff: last.and_then(|s| s.liftoff) }
 }
 
+/// The nine fields of a leg event (touchdown, liftoff), as the CLI's JSON names them.
+type LegField = fn(&LegEvent) -> f64;
+const LEG_FIELDS: [(&str, LegField); 9] = [
+    ("t", |e| e.t),
+    ("y", |e| e.y),
+    ("z", |e| e.z),
+    ("ydot", |e| e.ydot),
+    ("zdot", |e| e.zdot),
+    ("r", |e| e.r),
+    ("theta", |e| e.theta),
+    ("rdot", |e| e.rdot),
+    ("thetadot", |e| e.thetadot),
+];
+
 /// The nine columns of a leg event (NaN where there is none).
 fn leg_events<'py>(py: Python<'py>, events: &[Option<LegEvent>]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    type Field = fn(&LegEvent) -> f64;
-    let fields: [(&str, Field); 9] = [
-        ("t", |e| e.t),
-        ("y", |e| e.y),
-        ("z", |e| e.z),
-        ("ydot", |e| e.ydot),
-        ("zdot", |e| e.zdot),
-        ("r", |e| e.r),
-        ("theta", |e| e.theta),
-        ("rdot", |e| e.rdot),
-        ("thetadot", |e| e.thetadot),
-    ];
-    for (name, f) in fields {
+    for (name, f) in LEG_FIELDS {
         let col: Vec<f64> = events.iter().map(|e| e.as_ref().map_or(f64::NAN, f)).collect();
         d.set_item(name, col.into_pyarray(py))?;
     }
@@ -188,18 +190,8 @@ fn stride<'py>(
     let event = |e: &Option<LegEvent>| -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(e) = e else { return Ok(None) };
         let x = PyDict::new(py);
-        for (key, v) in [
-            ("t", e.t),
-            ("y", e.y),
-            ("z", e.z),
-            ("ydot", e.ydot),
-            ("zdot", e.zdot),
-            ("r", e.r),
-            ("theta", e.theta),
-            ("rdot", e.rdot),
-            ("thetadot", e.thetadot),
-        ] {
-            x.set_item(key, v)?;
+        for (key, f) in LEG_FIELDS {
+            x.set_item(key, f(e))?;
         }
         Ok(Some(x))
     };
