@@ -205,24 +205,7 @@ pub struct SweepArgs {
 
 /// Parses "1-7", "2,3,5" or "4" into terrain numbers of paper 2.
 pub fn parse_terrains(s: &str) -> Result<Vec<usize>> {
-    let mut out = Vec::new();
-    for part in s.split(',') {
-        let part = part.trim();
-        let num = |t: &str| -> Result<usize> {
-            t.trim().parse().map_err(|_| anyhow::anyhow!("--terrains {s:?}: {t:?} is not a terrain number (1-7)"))
-        };
-        let (a, b) = match part.split_once('-') {
-            Some((a, b)) => (num(a)?, num(b)?),
-            None => (num(part)?, num(part)?),
-        };
-        if !(1..=7).contains(&a) || !(1..=7).contains(&b) || a > b {
-            bail!("--terrains {s:?}: paper 2 has terrains 1 to 7; write a range like 1-7 or a list like 2,3");
-        }
-        out.extend(a..=b);
-    }
-    out.sort_unstable();
-    out.dedup();
-    Ok(out)
+    experiment::terrains(s).map_err(|e| anyhow::anyhow!("--terrains {}", e.why))
 }
 
 /// Parses "slip,td-slip,md-slip".

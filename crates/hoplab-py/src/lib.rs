@@ -396,6 +396,33 @@ fn scenario_kind(text: &str) -> PyResult<&'static str> {
     })
 }
 
+/// A paper-2 scenario's fields with every default applied, and what its command derives from
+/// them (the grid's counts, the sweep's terrains, the versus model's damping), as JSON text: the
+/// Python layer runs the scenario from these, with no defaults of its own.
+#[pyfunction]
+fn paper2_fields(text: &str) -> PyResult<String> {
+    use hoplab::scenario::{paper2, Paper2Scenario, Scenario};
+    let Scenario::Paper2(p) = Scenario::parse(text).map_err(value_error)? else {
+        return Err(value_error("kind: not a paper-2 scenario"));
+    };
+    let (fields, extra) = match &p {
+        Paper2Scenario::Apex(a) => (json(a)?, String::new()),
+        Paper2Scenario::FixedPoint(a) => (json(a)?, String::new()),
+        Paper2Scenario::StabilityMap(a) => {
+            let (nz, nvy) = paper2::grid(&a.grid).map_err(value_error)?;
+            let vc = a.versus.map(|v| experiment::versus_c(v, a.c));
+            (json(a)?, format!(",\"grid_n\":[{nz},{nvy}],\"versus_c\":{}", json(&vc)?))
+        }
+        Paper2Scenario::RoughSweep(a) | Paper2Scenario::Deadbeat(a) => {
+            let (nz, nvy) = paper2::grid(&a.grid).map_err(value_error)?;
+            let default = if matches!(p, Paper2Scenario::RoughSweep(_)) { "1-7" } else { "2-7" };
+            let ids = experiment::terrains(a.terrains.as_deref().unwrap_or(default)).map_err(value_error)?;
+            (json(a)?, format!(",\"grid_n\":[{nz},{nvy}],\"terrain_ids\":{}", json(&ids)?))
+        }
+    };
+    Ok(format!("{{\"fields\":{fields}{extra}}}"))
+}
+
 fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v).map_err(value_error)
 }
@@ -624,6 +651,7 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(terrain_height, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_kind, m)?)?;
     m.add_function(wrap_pyfunction!(run_monopod, m)?)?;
+    m.add_function(wrap_pyfunction!(paper2_fields, m)?)?;
     m.add_function(wrap_pyfunction!(rough_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(deadbeat, m)?)?;
     m.add_function(wrap_pyfunction!(drop_body, m)?)?;

@@ -261,3 +261,14 @@ def test_fig10_from_python_holds_the_papers_set_points():
         cli = json.loads(subprocess.run([_cli(), "run", str(SCENARIOS / "paper1-fig10.toml"), "--out",
                                          str(ROOT / "target" / "py-fig10"), "--json"], capture_output=True, check=True).stdout)
         assert [r for r in cli["regions"] if r["controller"] == "x-mp-ii"] == xmp["regions"]
+
+
+def test_run_scenario_reads_the_file_as_the_library_does():
+    """Defaults and derived fields come from the library: terrains "3, 2" run as 2, 3 (sorted, as
+    the CLI), the grid and the sweep's damping as the command's defaults."""
+    text = (SCENARIOS / "paper2-table7-quick.toml").read_text().replace('grid = "10x10"', 'grid = "3x2"\nterrains = "3, 2"')
+    out = hoplab.run_scenario(text, as_dataframe=False)
+    rows, summary = hoplab.deadbeat(terrains=[2, 3], grid=(3, 2), steps=100, as_dataframe=False)
+    assert out["summary"] == summary and out["rows"] == rows
+    with pytest.raises(ValueError, match="terrains"):
+        hoplab.run_scenario(text.replace('"3, 2"', '"0-9"'))

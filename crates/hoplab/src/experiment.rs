@@ -37,6 +37,37 @@ pub fn sweep_model(kind: ModelKind, k: f64, c: f64) -> Result<Model, ParamError>
     Model::new(kind, k, if kind == ModelKind::Slip { 0.0 } else { c })
 }
 
+/// The damping of the second model of a stability-map comparison (`--versus`): none for the
+/// conservative and the active SLIP, else the first model's `c` when given, else paper 2's 0.96.
+pub fn versus_c(kind: ModelKind, c: Option<f64>) -> f64 {
+    match (kind, c) {
+        (ModelKind::Slip | ModelKind::ActiveSlip, _) => 0.0,
+        (_, Some(c)) => c,
+        _ => 0.96,
+    }
+}
+
+/// Paper 2's terrains from a spec like "1-7" or "2,3" (as `--terrains`): sorted, each once.
+pub fn terrains(spec: &str) -> Result<Vec<usize>, ParamError> {
+    let bad = |why: &str| ParamError::choice("terrains", format!("{spec:?}: {why}"));
+    let mut out = Vec::new();
+    for part in spec.split(',') {
+        let part = part.trim();
+        let num = |t: &str| t.trim().parse::<usize>().map_err(|_| bad(&format!("{t:?} is not a terrain number (1-7)")));
+        let (a, b) = match part.split_once('-') {
+            Some((a, b)) => (num(a)?, num(b)?),
+            None => (num(part)?, num(part)?),
+        };
+        if !(1..=7).contains(&a) || !(1..=7).contains(&b) || a > b {
+            return Err(bad("paper 2 has terrains 1 to 7; write a range like 1-7 or a list like 2,3"));
+        }
+        out.extend(a..=b);
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
+}
+
 /// The integration settings for tolerance `rtol` (rtol = atol).
 pub fn settings(rtol: f64) -> Result<Settings, ParamError> {
     if !(rtol.is_finite() && rtol > 0.0 && rtol < 1e-2) {
@@ -136,5 +167,8 @@ mod tests {
         assert_eq!(control(ModelKind::Slip, 2.0, 0.0, 0.0, 0.0).unwrap_err().field, "theta");
         assert_eq!(model_kind("md-slip").unwrap(), ModelKind::MdSlip);
         assert_eq!(model_kind("unicycle").unwrap_err().field, "model");
+        assert_eq!(terrains("3, 1-2,2").unwrap(), [1, 2, 3]);
+        assert_eq!(terrains("0-7").unwrap_err().field, "terrains");
+        assert_eq!((versus_c(ModelKind::Slip, Some(0.96)), versus_c(ModelKind::MdSlip, None)), (0.0, 0.96));
     }
 }

@@ -242,11 +242,7 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
     let versus = match args.versus {
         Some(v) => {
             let vk: ModelKind = v.into();
-            let vc = match (vk, args.leg.c) {
-                (ModelKind::Slip | ModelKind::ActiveSlip, _) => 0.0,
-                (_, Some(c)) => c,
-                _ => 0.96,
-            };
+            let vc = hoplab::experiment::versus_c(vk, args.leg.c);
             Some((vk, Model::new(vk, args.leg.k, vc).map_err(|e| anyhow::anyhow!("--versus: {e}"))?, vc))
         }
         None => None,

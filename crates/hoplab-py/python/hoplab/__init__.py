@@ -582,14 +582,6 @@ class Model:
         )
 
 
-def _toml(text: str) -> dict:
-    try:
-        import tomllib
-    except ImportError:  # Python < 3.11
-        import tomli as tomllib
-    return tomllib.loads(text)
-
-
 def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Optional[bool] = None) -> dict:
     """Runs a scenario file (``scenarios/*.toml``, docs/scenarios.md) or its TOML text.
 
@@ -627,51 +619,41 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
                     rows = run[key]
                     run[key] = _frame({k: [r[k] for r in rows] for k in (rows[0] if rows else {})}, as_dataframe)
         return {"kind": kind, **out}
-    fields = _toml(text)
-    title = fields.get("title", "")
-    pick = lambda *names: {n: fields[n] for n in names if n in fields}  # noqa: E731
+    if kind not in ("apex", "fixed-point", "stability-map", "rough-sweep", "deadbeat"):
+        raise NotImplementedError(
+            f"kind = {kind!r} runs with the CLI: hoplab run FILE --out DIR (tables in DIR, docs/data.md)"
+        )
+    import json
+
+    # The library's reading of the file: every default applied, nothing decided here.
+    resolved = json.loads(_hoplab.paper2_fields(text))
+    f = resolved["fields"]
+    title = f["title"]
     if kind == "apex":
-        args = pick("k", "c", "rtol", "alpha", "c0", "c1", "strides")
-        terrain = fields.get("terrain", "flat")
+        terrain = f["terrain"]
         if isinstance(terrain, str) and terrain != "flat":
             raise NotImplementedError(f"terrain = {terrain!r}: profile files run with `hoplab run`")
-        result = apex_map(fields["model"], fields["z"], fields["vy"], fields["theta"], terrain=terrain, **args)
+        result = apex_map(f["model"], f["z"], f["vy"], f["theta"], k=f["k"], c=f["c"], rtol=f["rtol"],
+                          alpha=f["alpha"], c0=f["c0"], c1=f["c1"], strides=f["strides"], terrain=terrain)
         return {"kind": kind, "title": title, "result": result}
     if kind == "fixed-point":
-        if fields.get("central"):
+        if f["central"]:
             raise NotImplementedError("central = true: central differences run with `hoplab run`")
-        gaits = fixed_points(fields["model"], fields["z"], fields["vy"], **pick("k", "c", "rtol", "theta", "step"))
+        gaits = fixed_points(f["model"], f["z"], f["vy"], k=f["k"], c=f["c"], rtol=f["rtol"], theta=f["theta"],
+                             step=f["step"])
         return {"kind": kind, "title": title, "gaits": gaits}
     if kind == "stability-map":
-        nz, nvy = (int(v) for v in fields.get("grid", "100x100").lower().split("x"))
-        common = dict(
-            grid=(nz, nvy),
-            z_range=(fields.get("z_min", 1.0), fields.get("z_max", 2.0)),
-            vy_range=(fields.get("vy_min", 0.0), fields.get("vy_max", 3.2)),
-            rtol=fields.get("rtol"),
-            as_dataframe=as_dataframe,
-        )
-        cells = {fields["model"]: stability_map(fields["model"], k=fields.get("k", DEFAULT_K), c=fields.get("c"), **common)}
-        if "versus" in fields:
-            # As the CLI: the second model keeps the first's c unless it has no damping.
-            v = fields["versus"]
-            vc = 0.0 if v in ("slip", "active-slip") else fields.get("c", 0.96)
-            cells[v] = stability_map(v, k=fields.get("k", DEFAULT_K), c=vc, **common)
+        common = dict(grid=tuple(resolved["grid_n"]), z_range=(f["z_min"], f["z_max"]),
+                      vy_range=(f["vy_min"], f["vy_max"]), rtol=f["rtol"], as_dataframe=as_dataframe)
+        cells = {f["model"]: stability_map(f["model"], k=f["k"], c=f["c"], **common)}
+        if f["versus"] is not None:
+            cells[f["versus"]] = stability_map(f["versus"], k=f["k"], c=resolved["versus_c"], **common)
         return {"kind": kind, "title": title, "cells": cells}
-    if kind in ("rough-sweep", "deadbeat"):
-        nz, nvy = (int(v) for v in fields.get("grid", "100x100").lower().split("x"))
-        lo, hi = (1, 7) if kind == "rough-sweep" else (2, 7)
-        spec = fields.get("terrains", f"{lo}-{hi}")
-        terrains = []
-        for part in str(spec).split(","):
-            a, _, b = part.strip().partition("-")
-            terrains += list(range(int(a), int(b or a) + 1))
-        common = dict(grid=(nz, nvy), steps=fields.get("steps", 1000), k=fields.get("k", DEFAULT_K),
-                      c=fields.get("c", 0.96), rtol=fields.get("rtol", 1e-10), as_dataframe=as_dataframe)
-        models = fields.get("models", ["slip", "td-slip", "md-slip"])
-        if kind == "rough-sweep":
-            rows, summary = rough_sweep(models, terrains, flat_steps=fields.get("flat_steps"), **common)
-        else:
-            rows, summary = deadbeat(models, terrains, **common)
-        return {"kind": kind, "title": title, "rows": rows, "summary": summary}
-    raise NotImplementedError(f"kind = {kind!r} runs with the CLI: hoplab run FILE --out DIR (tables in DIR, docs/data.md)")
+    common = dict(grid=tuple(resolved["grid_n"]), steps=f["steps"], k=f["k"], c=f["c"], rtol=f["rtol"],
+                  as_dataframe=as_dataframe)
+    if kind == "rough-sweep":
+        rows, summary = rough_sweep(f["models"], resolved["terrain_ids"], flat_steps=f["flat_steps"], **common)
+    else:
+        rows, summary = deadbeat(f["models"], resolved["terrain_ids"], **common)
+    return {"kind": kind, "title": title, "rows": rows, "summary": summary}
+

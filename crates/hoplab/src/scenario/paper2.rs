@@ -49,7 +49,7 @@ fn flat() -> Terrain {
 }
 
 /// A terrain: paper 2's 1-7, "flat", or a profile file (.json or .csv), as `--terrain`.
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(untagged)]
 pub enum Terrain {
     Paper(usize),
@@ -67,7 +67,7 @@ impl Terrain {
 }
 
 /// `kind = "apex"`: the apex map applied `strides` times (`hoplab apex`).
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ApexScenario {
     pub kind: String,
@@ -96,7 +96,7 @@ pub struct ApexScenario {
 }
 
 /// `kind = "fixed-point"`: the periodic gaits through an apex (`hoplab fixed-point`).
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FixedPointScenario {
     pub kind: String,
@@ -120,7 +120,7 @@ pub struct FixedPointScenario {
 }
 
 /// `kind = "stability-map"`: gaits and stability over an apex grid (`hoplab stability-map`).
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StabilityMapScenario {
     pub kind: String,
@@ -147,7 +147,7 @@ pub struct StabilityMapScenario {
 }
 
 /// `kind = "rough-sweep"` (Tables 4-6) and `kind = "deadbeat"` (Table 7): the sweeps' fields.
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepScenario {
     pub kind: String,
@@ -244,6 +244,9 @@ impl Paper2Scenario {
                 crate::models::Leg::new(s.k, s.c)?;
                 experiment::settings(s.rtol)?;
                 grid(&s.grid)?;
+                if let Some(t) = &s.terrains {
+                    experiment::terrains(t)?;
+                }
                 if s.steps == 0 {
                     return Err(ParamError::new("steps", 0.0, "give at least one stride"));
                 }

@@ -341,6 +341,17 @@ struct StanceCtx {
     w0: [f64; 4],
 }
 
+impl StanceCtx {
+    /// The hip torque: the slip compensation's while it lasts, then the stance torque.
+    fn torque(&self, compensating: bool) -> f64 {
+        if compensating {
+            self.slip_tau
+        } else {
+            self.tau_s
+        }
+    }
+}
+
 /// The run as a hybrid system: the controller acts at the jumps (touchdown, liftoff) and at the
 /// apexes observed in flight.
 struct Hopping<'m, 'c> {
@@ -533,7 +544,7 @@ impl Hybrid<12> for Hopping<'_, '_> {
                 if tang == Tangential::Stick {
                     flow.x[6] = 0.0;
                 }
-                let tau = if compensating { ctx.slip_tau } else { ctx.tau_s };
+                let tau = ctx.torque(compensating);
                 let t_switch = if compensating { ctx.t_comp_end } else { f64::INFINITY };
                 let phase = Stance { m, law: &ctx.law, friction: ctx.friction, inst, tang, tau, t_switch };
                 let samples = &mut self.samples;
@@ -614,7 +625,7 @@ impl Hybrid<12> for Hopping<'_, '_> {
                             friction: ctx.friction,
                             inst,
                             tang,
-                            tau: if compensating { ctx.slip_tau } else { ctx.tau_s },
+                            tau: ctx.torque(compensating),
                             t_switch: f64::INFINITY,
                         };
                         let f_n = inst.force(&ctx.law, p, -x[7]);
