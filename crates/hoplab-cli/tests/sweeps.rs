@@ -154,6 +154,54 @@ fn td_slip_stability_maps_do_not_depend_on_the_thread_count() {
     let _ = std::fs::remove_dir_all(&b);
 }
 
+/// `optimize-gait` over a grid gives the same table on 1 and 2 worker threads (RAYON_NUM_THREADS).
+#[test]
+fn optimized_gaits_do_not_depend_on_the_thread_count() {
+    let (a, b) = (tmp("opt-1"), tmp("opt-2"));
+    for (out, threads) in [(&a, "1"), (&b, "2")] {
+        let o = out.display().to_string();
+        let r = Command::new(env!("CARGO_BIN_EXE_hoplab"))
+            .args(["optimize-gait", "--model", "md-slip", "--grid", "5x4", "--out", &o])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let table = read(&a.join("md-slip-optimized.csv"));
+    assert!(table.split(|&c| c == b'\n').count() > 20, "a table of the 20 cells");
+    assert_eq!(table, read(&b.join("md-slip-optimized.csv")));
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+/// `reproduce` resumes its Sect. 5 sweeps: Tables 4-6 stopped after 2 chunks (the entry reports
+/// that the sweep did not complete), then run again, give the sweep's table and summary bytes of
+/// an uninterrupted reproduction. `--full` runs the same code on the paper's grid.
+#[test]
+fn an_interrupted_reproduction_resumes_its_sweeps() {
+    let (whole, cut) = (tmp("repro-whole"), tmp("repro-cut"));
+    let args = |out: &Path| -> Vec<String> {
+        ["reproduce", "--only", "paper2-tables4-6", "--out", &out.display().to_string()].map(String::from).to_vec()
+    };
+    run_ok(&args(&whole));
+    let stopped = Command::new(env!("CARGO_BIN_EXE_hoplab"))
+        .args(args(&cut))
+        .env("HOPLAB_STOP_AFTER_CHUNKS", "2")
+        .output()
+        .unwrap();
+    assert!(!stopped.status.success(), "an entry whose sweep did not complete fails the command");
+    assert!(String::from_utf8_lossy(&stopped.stderr).contains("did not complete"));
+    let chunks = std::fs::read_dir(cut.join("rough-sweep-quick/chunks")).unwrap().count();
+    assert_eq!(chunks, 2, "two chunks kept");
+    run_ok(&args(&cut));
+    for f in ["rough-sweep.csv", "summary.json"] {
+        let p = |d: &Path| d.join("rough-sweep-quick").join(f);
+        assert_eq!(read(&p(&whole)), read(&p(&cut)), "{f} differs after the interruption");
+    }
+    let _ = std::fs::remove_dir_all(&whole);
+    let _ = std::fs::remove_dir_all(&cut);
+}
+
 #[test]
 fn three_shards_merge_to_the_tables_of_one_run() {
     let one = tmp("one");

@@ -21,6 +21,7 @@ use crate::models::simple_monopod::SimpleMonopod;
 use crate::params::{positive, ParamError};
 use std::collections::BTreeMap;
 
+mod locate;
 pub mod paper2;
 pub use paper2::Paper2Scenario;
 
@@ -616,6 +617,29 @@ pub enum ScenarioError {
     Run { at: &'static str, source: RunError },
     #[error("{at}: {source}")]
     SimpleRun { at: &'static str, source: SimpleRunError },
+    /// A checked field's error with the line of the file it comes from (`None`: the field or
+    /// its table is not in the file).
+    #[error("{}: {source}", line.map(|l| format!("line {l}")).unwrap_or_else(|| "not in the file".into()))]
+    At { line: Option<usize>, source: Box<ScenarioError> },
+}
+
+impl ScenarioError {
+    /// The field path the error names, if any.
+    fn path(&self) -> Option<&str> {
+        match self {
+            ScenarioError::Invalid { at, .. } | ScenarioError::Structure { at, .. } => Some(at),
+            ScenarioError::Run { at, .. } | ScenarioError::SimpleRun { at, .. } => Some(at),
+            ScenarioError::Toml(_) | ScenarioError::At { .. } => None,
+        }
+    }
+
+    /// The error with the line of `text` its field is on (TOML errors carry theirs already).
+    fn located(self, text: &str) -> Self {
+        match self.path() {
+            Some(p) => ScenarioError::At { line: locate::line_of(text, p), source: Box::new(self) },
+            None => self,
+        }
+    }
 }
 
 fn at(prefix: &str, e: ParamError) -> ScenarioError {
@@ -707,13 +731,20 @@ impl Scenario {
             Some("rough-sweep") => Scenario::Paper2(Paper2Scenario::RoughSweep(toml::from_str(text)?)),
             Some("deadbeat") => Scenario::Paper2(Paper2Scenario::Deadbeat(toml::from_str(text)?)),
             other => {
-                return Err(ScenarioError::Structure {
-                    at: "kind".into(),
-                    why: format!("{other:?}: give kind = one of {}", KINDS.join(", ")),
-                })
+                let e = match other {
+                    Some(k) => ScenarioError::Structure {
+                        at: "kind".into(),
+                        why: format!("{k:?} is not a kind: give kind = one of {}", KINDS.join(", ")),
+                    },
+                    None => ScenarioError::Structure {
+                        at: "kind".into(),
+                        why: format!("missing: give kind = one of {} at the top of the file", KINDS.join(", ")),
+                    },
+                };
+                return Err(e.located(text));
             }
         };
-        s.validate()?;
+        s.validate().map_err(|e| e.located(text))?;
         Ok(s)
     }
 
@@ -836,13 +867,13 @@ mod tests {
         let e = err(&FIG4.replace("height = 0.5", "height = 0.5\nheigth = 1.0"));
         assert!(e.contains("heigth"), "{e}");
         let e = err(&FIG4.replacen("mass = 1.0", "mass = -1.0", 1));
-        assert!(e.contains("drop[0].mass = -1"), "{e}");
+        assert!(e.starts_with("line 16: drop[0].mass = -1"), "the value's line: {e}");
         let e = err(&FIG4.replacen("model = \"viscoplastic\", k_g = 8e4", "model = \"viscoplastic\", k_g = 0.0", 1));
         assert!(e.contains("drop[0].kg = 0"), "{e}");
         let e = err(&FIG4.replacen("ball = { mass = 1.0 }", "", 1));
         assert!(e.contains("exactly one of"), "{e}");
         let e = err(&FIG4.replace("[solver]\nrtol = 1e-12", "[solver]\nrtol = 0.5"));
-        assert!(e.contains("solver.rtol = 0.5"), "{e}");
+        assert!(e.starts_with("line 10: solver.rtol = 0.5"), "{e}");
     }
 
     /// A run that falls: the region where it fell says so, the regions after it are "not

@@ -1,14 +1,20 @@
 //! Property tests (issue "Reliability"): over random inputs in and beyond the papers' ranges, the
-//! apex map and the drops never panic, an "apex" outcome is finite, the conservative SLIP keeps
+//! apex map, fixed points, drops and Detailed-Model runs never panic, an "apex" outcome is finite, the conservative SLIP keeps
 //! its energy stride to stride, drops close their work-energy balance, and every failure is typed.
 //! The default run is short (CI); `PROPTEST_CASES=1000000 cargo test --release --test properties
 //! -- --ignored` is the long one.
 
 use hoplab::analysis::drop::BallDrop;
+use hoplab::analysis::fixed_point::{fixed_points, Options, Target, Unknowns};
+use hoplab::analysis::monopod_run::{GroundSegment, Monopod};
 use hoplab::analysis::{stride, Apex};
+use hoplab::controllers::raibert::{Raibert, RaibertGains};
+use hoplab::controllers::SetPoint;
+use hoplab::ground::compliant::GroundType;
 use hoplab::ground::contact::{Lambda, Viscoplastic};
 use hoplab::ground::Flat;
 use hoplab::hybrid::Settings;
+use hoplab::models::detailed_monopod::DetailedMonopod;
 use hoplab::models::{Control, Model, ModelKind};
 use proptest::prelude::*;
 
@@ -83,6 +89,67 @@ proptest! {
             prop_assert!(out.residual_depth >= 0.0 && out.residual_depth <= out.max_depth, "{out:?}");
             prop_assert!(out.rebound_velocity > 0.0 && out.rebound_velocity <= out.impact_velocity * (1.0 + 1e-9));
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Every fixed point found returns to its target within the acceptance (re-checked by an
+    /// independent stride at a tighter tolerance) and has finite eigenvalues; a target without
+    /// a gait is a typed error.
+    #[test]
+    fn fixed_points_return_to_their_target_or_fail_typed(
+        kind in prop::sample::select(vec![ModelKind::Slip, ModelKind::TdSlip, ModelKind::MdSlip]),
+        z in 0.5f64..3.0,
+        vy in -0.5f64..4.0,
+    ) {
+        let m = model(kind);
+        let o = Options::default();
+        let unknowns = Unknowns::natural(&m).unwrap();
+        match fixed_points(&m, Target { z, vy }, unknowns, &o) {
+            Ok(gaits) => {
+                prop_assert!(z >= 1.0 && vy >= 0.0);
+                for g in gaits {
+                    let start = Apex::new(z, vy).unwrap();
+                    let s = stride(&m, &Flat, start, &g.control, &Settings::with_tolerance(1e-13, 1e-13), None);
+                    let a = s.next.map_err(|f| TestCaseError::fail(format!("{f:?}")))?;
+                    prop_assert!((a.z - z).abs().max((a.vy - vy).abs()) < 1e-8, "{g:?} -> {a:?}");
+                    prop_assert!(g.stability.eigenvalues.iter().all(|e| e.re.is_finite() && e.im.is_finite()));
+                }
+            }
+            Err(e) => prop_assert!(!e.reason().is_empty()),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// The Detailed Model under Raibert's controller, from random apexes with random gains on
+    /// the three grounds: every stride is finite and the run's work-energy balance closes, or it
+    /// falls with a named cause; never a panic or a NaN.
+    #[test]
+    fn monopod_runs_close_their_energy_balance_or_fall_typed(
+        ground in prop::sample::select(vec!["soft", "moderate", "stiff"]),
+        h0 in 0.3f64..0.5,
+        xdot0 in 0.0f64..1.2,
+        k_x in 0.0f64..0.3,
+        torque in -3.0f64..3.0,
+    ) {
+        let segs = [GroundSegment { x_start: f64::NEG_INFINITY, ground: GroundType::preset(ground).unwrap() }];
+        let m = Monopod { robot: DetailedMonopod::default(), segments: &segs, kp: 150.0, kd: 2.4, footprint: 0.01, sample_dt: 0.0 };
+        let set = SetPoint { h_des: 0.32, xdot_des: 0.8 };
+        let mut c = Raibert::new(RaibertGains { k_x, stance_torque: torque }, 0.3, 4.0, 12_000.0, xdot0, set);
+        let run = m.run(&mut c, &|_, _| set, h0, xdot0, 3, &Settings::with_tolerance(1e-9, 1e-11));
+        let run = run.map_err(|e| TestCaseError::fail(format!("not a fall but an error: {e}")))?;
+        for r in &run.strides {
+            prop_assert!(r.apex_height.is_finite() && r.forward_speed.is_finite(), "{r:?}");
+        }
+        if run.fell.is_none() {
+            prop_assert_eq!(run.strides.len(), 3);
+        }
+        prop_assert!(run.energy_balance_error < 1e-6, "energy balance {:e} ({:?})", run.energy_balance_error, run.fell);
     }
 }
 

@@ -16,3 +16,10 @@ pub use monopod::{monopod_run, simple_run};
 pub use terrain::{deadbeat, rough_terrain};
 
 pub use apex_map::{run_strides, stride, stride_warm, Apex, LegEvent, Stride};
+
+/// The work-energy balance error of a run: |energy change - net work| relative to the gross work
+/// done, or to the initial energy `e0` when that is larger (a run that ends before any contact
+/// does almost no work, and a ratio to ~0 would report noise as a huge error).
+pub fn energy_balance_error(change: f64, net_work: f64, gross_work: f64, e0: f64) -> f64 {
+    (change - net_work).abs() / gross_work.abs().max(e0.abs()).max(f64::MIN_POSITIVE)
+}

@@ -60,7 +60,10 @@ pub trait Terrain: Sync {
 }
 
 /// Iterations after which a grazing approach (clearance and its rate both vanishing) is taken as
-/// the contact.
+/// the contact. Near a tangential touch g = a d^2 (d the time to it) the safe step is a fixed
+/// fraction rho = (sqrt(4a^2 + 2Ka) - 2a)/K of d, so the steps converge only linearly when the
+/// approach's curvature a is far below the bound K; the budget then ends the search at the last
+/// safe time, where the clearance is a d^2 (test `a_grazing_touch_exhausts_the_budget_where_derived`).
 const MAX_CONTACT_STEPS: usize = 400;
 
 /// First contact of a ballistic point with the profile, without missed crossings: the clearance
@@ -245,5 +248,48 @@ mod tests {
         let first = brute_force(&w, y0 + th.sin(), z0 - th.cos(), vy, 0.0, 1e-6);
         assert!((t - first).abs() < 2e-6, "{t} vs brute force {first}");
         assert!(clearance(t).abs() < 1e-12);
+    }
+
+    /// A profile the point in free fall from (0, z0) with speed (vy, 0) touches tangentially at
+    /// t = 1: h(y) = z0 - y^2/(2 vy^2) - c (y - vy)^2, so the clearance is c vy^2 (t - 1)^2.
+    struct Grazing {
+        z0: f64,
+        vy: f64,
+        c: f64,
+    }
+    impl Terrain for Grazing {
+        fn height(&self, y: f64) -> f64 {
+            self.height_slope(y).0
+        }
+        fn height_slope(&self, y: f64) -> (f64, f64) {
+            let (v2, d) = (self.vy * self.vy, y - self.vy);
+            (self.z0 - y * y / (2.0 * v2) - self.c * d * d, -y / v2 - 2.0 * self.c * d)
+        }
+        fn bounds(&self) -> Bounds {
+            let v2 = self.vy * self.vy;
+            let y_top = 2.0 * self.c * self.vy / (1.0 / v2 + 2.0 * self.c);
+            Bounds { max_height: self.height(y_top), max_slope: f64::INFINITY, max_curvature: 1.0 / v2 + 2.0 * self.c }
+        }
+    }
+
+    /// The MAX_CONTACT_STEPS fallback, derived by hand: with a = c vy^2 the bound is K = 2 + 2a,
+    /// every safe step is rho = (sqrt(4a^2 + 2Ka) - 2a)/K of the time d left to the touch, so after
+    /// the 400 steps d = (1 - rho)^400 and the contact is taken there, the point a d^2 above the
+    /// ground. (With a = 1e-6 that is t = 0.330, clearance 4.5e-7: a grazing approach within 0.5 um.)
+    #[test]
+    fn a_grazing_touch_exhausts_the_budget_where_derived() {
+        let g = Grazing { z0: 1.0, vy: 1.0, c: 1e-6 };
+        let a = g.c * g.vy * g.vy;
+        let k = 2.0 + 2.0 * a;
+        let rho = ((4.0 * a * a + 2.0 * k * a).sqrt() - 2.0 * a) / k;
+        let d = (1.0 - rho).powi(MAX_CONTACT_STEPS as i32);
+        let t = g.first_contact(0.0, g.z0, g.vy, 0.0, f64::INFINITY).unwrap();
+        assert!((t - (1.0 - d)).abs() < 1e-9, "t = {t}, derived {}", 1.0 - d);
+        let clearance = g.z0 - 0.5 * t * t - g.height(g.vy * t);
+        assert!((clearance - a * d * d).abs() < 1e-12 && clearance > 0.0, "{clearance} vs {}", a * d * d);
+        // A sharper approach (a = 1e-2) converges well inside the budget, to the touch itself.
+        let g = Grazing { c: 1e-2, ..g };
+        let t = g.first_contact(0.0, g.z0, g.vy, 0.0, f64::INFINITY).unwrap();
+        assert!((t - 1.0).abs() < 1e-6, "{t}");
     }
 }

@@ -263,7 +263,7 @@ impl BallDrop {
             max_depth,
             max_force,
             energy_lost: w,
-            energy_balance_error: ((balance - w) / w).abs(),
+            energy_balance_error: super::super::energy_balance_error(balance, w, w, 0.0),
             impact_duration: t,
             spot,
             samples,

@@ -181,7 +181,7 @@ impl TwoBodyDrop {
             max_force,
             energy_lost: w_g,
             damper_loss: w_d,
-            energy_balance_error: ((lost - (w_g + w_d)) / (w_g + w_d)).abs(),
+            energy_balance_error: super::super::energy_balance_error(lost, w_g + w_d, w_g + w_d, 0.0),
             impact_duration: t - t_contact,
             spot,
             samples,

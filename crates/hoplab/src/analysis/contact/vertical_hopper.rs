@@ -129,7 +129,8 @@ impl VerticalHopper {
         (out.crater_depth, out.impacts) = (spot.y_e, spot.impacts);
         (out.ground_work, out.damper_work, out.actuator_work) = (x[4], x[5], x[6]);
         let change = b.energy(&x) - e0;
-        out.energy_balance_error = ((change - (x[6] - x[4] - x[5])) / (x[4] + x[5] + x[6])).abs();
+        out.energy_balance_error =
+            super::super::energy_balance_error(change, x[6] - x[4] - x[5], x[4] + x[5] + x[6], e0);
         Ok(out)
     }
 }

@@ -159,7 +159,8 @@ impl Monopod<'_> {
             (hop.rows, hop.memory, hop.max_torque, hop.samples);
         let (w_g, w_t, w_d, w_a) = (x_end[8], x_end[9], x_end[10], x_end[11]);
         let change = r.energy(&dm_of(&x_end)) - e0;
-        out.energy_balance_error = ((change - (w_a - w_g - w_t - w_d)) / (w_a + w_g + w_t + w_d)).abs();
+        out.energy_balance_error =
+            super::super::energy_balance_error(change, w_a - w_g - w_t - w_d, w_a + w_g + w_t + w_d, e0);
         Ok(out)
     }
 
