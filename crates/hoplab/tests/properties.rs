@@ -1,6 +1,7 @@
 //! Property tests (issue "Reliability"): over random inputs in and beyond the papers' ranges, the
-//! apex map, fixed points, drops and Detailed-Model runs never panic, an "apex" outcome is finite, the conservative SLIP keeps
-//! its energy stride to stride, drops close their work-energy balance, and every failure is typed.
+//! apex map, fixed points, drops and Detailed-Model runs never panic, an "apex" outcome is finite,
+//! the conservative SLIP keeps its energy stride to stride, fixed points return to their target,
+//! drops and monopod runs close their work-energy balance, and every failure is typed.
 //! The default run is short (CI); `PROPTEST_CASES=1000000 cargo test --release --test properties
 //! -- --ignored` is the long one.
 
