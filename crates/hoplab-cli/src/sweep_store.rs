@@ -171,6 +171,13 @@ pub fn partial_note(spec: &Spec, seconds: f64, present: usize, total: usize) {
     );
 }
 
+/// With `--json`, an unfinished sweep (a shard done, others missing) prints this object.
+pub fn partial_json(out: &Path) -> Result<()> {
+    let note = "some chunks are missing: when all shards have finished, run the same command with --resume";
+    outln!("{}", serde_json::to_string_pretty(&serde_json::json!({ "complete": false, "out": out, "note": note }))?);
+    Ok(())
+}
+
 /// Units (not chunks) a run will compute: for the progress bar.
 pub fn pending_units(spec: &Spec) -> usize {
     spec.pending().into_iter().map(|k| spec.units_of(k).len()).sum()

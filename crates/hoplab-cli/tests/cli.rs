@@ -137,7 +137,7 @@ fn bad_input_gives_clear_errors_never_panics() {
     );
     assert_clean_error(&with(&["--c", "-0.5"]), "must not be negative");
     assert_clean_error(&with(&["--alpha", "0.3"]), "TD-SLIP");
-    assert_clean_error(&with(&["--strides", "0"]), "at least one stride");
+    assert_clean_error(&with(&["--strides", "0"]), "give 1 to 1000000 strides");
     assert_clean_error(&with(&["--rtol", "0"]), "--rtol");
     assert_clean_error(
         &["apex", "--model", "unicycle", "--z", "1.1", "--vy", "0.5", "--theta", "0.1"],
@@ -162,6 +162,27 @@ fn bad_input_gives_clear_errors_never_panics() {
     assert_clean_error(
         &["reproduce", "--only", "no-such-entry", "--out", tmp("only").to_str().unwrap()],
         "matches no entry",
+    );
+    // Work bounds (found by tests/fuzz/cli_fuzz.py: these allocated terabytes and aborted).
+    assert_clean_error(&with(&["--strides", "4294967296"]), "give 1 to 1000000 strides");
+    let t = tmp("tiny-dt");
+    assert_clean_error(
+        &[
+            "trajectory",
+            "--model",
+            "slip",
+            "--z",
+            "1.1",
+            "--vy",
+            "0.5",
+            "--theta",
+            "0.1",
+            "--dt",
+            "1e-308",
+            "--out",
+            t.to_str().unwrap(),
+        ],
+        "give dt >=",
     );
 }
 
@@ -278,6 +299,26 @@ fn fixed_point_json_gaits_return_to_the_target() {
     let none = json(&["fixed-point", "--model", "dissipative-slip", "--z", "1.02", "--vy", "2.3", "--json"]);
     assert_eq!(none["fixed_points"].as_array().unwrap().len(), 0);
     assert!(none["reason"].as_str().unwrap().contains("loses energy"));
+}
+
+/// With --json every command prints one JSON document: a stability map its summary, an
+/// unfinished sweep an object saying so.
+#[test]
+fn json_is_printed_by_maps_and_unfinished_sweeps() {
+    let dir = tmp("map-json");
+    let v = json(&["stability-map", "--model", "slip", "--grid", "3x4", "--out", dir.to_str().unwrap(), "--json"]);
+    assert_eq!(v["maps"][0]["cells"], 12, "{v}");
+    assert!(dir.join("summary.json").exists());
+    let sweep = tmp("partial-json");
+    let out = Command::new(env!("CARGO_BIN_EXE_hoplab"))
+        .args(["rough-sweep", "--grid", "4x4", "--steps", "20", "--terrains", "2", "--chunk", "1", "--json"])
+        .args(["--out", sweep.to_str().unwrap()])
+        .env("HOPLAB_STOP_AFTER_CHUNKS", "1")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["complete"], false, "{v}");
 }
 
 #[test]

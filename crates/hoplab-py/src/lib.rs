@@ -121,6 +121,7 @@ fn apex_map<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (kind, m, _, settings) = setup(model, k, c, rtol)?;
     let ground = terrain(terrain_id)?;
+    experiment::strides(strides, experiment::MAX_STRIDES).map_err(value_error)?;
     let cols = [z.as_slice()?, vy.as_slice()?, theta.as_slice()?, alpha.as_slice()?, c0.as_slice()?, c1.as_slice()?];
     let n = cols[0].len();
     if cols.iter().any(|c| c.len() != n) {
@@ -298,7 +299,9 @@ fn trajectory<'py>(
     let ground = terrain(terrain_id)?;
     let control = experiment::control(kind, theta, alpha, c0, c1).map_err(value_error)?;
     let apex = Apex::new(z, vy).map_err(value_error)?;
-    hoplab::params::positive("dt", dt).map_err(value_error)?;
+    experiment::strides(strides, experiment::MAX_TRAJECTORY_STRIDES).map_err(value_error)?;
+    let duration = experiment::strides_duration(&m, &ground, apex, &control, strides, &settings);
+    experiment::sample_dt(dt, duration, strides).map_err(value_error)?;
     let tr = py.detach(|| simulate(&m, &ground, apex, &control, strides, dt, &settings));
     let s = &tr.samples;
     let d = PyDict::new(py);

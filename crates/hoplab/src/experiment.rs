@@ -150,6 +150,54 @@ pub fn model_kind(name: &str) -> Result<ModelKind, ParamError> {
     })
 }
 
+/// The most strides one apex-map request runs (about 3 s of the slowest model per apex).
+pub const MAX_STRIDES: usize = 1_000_000;
+/// The most strides, and samples, one sampled trajectory writes (about 100 MB of CSV).
+pub const MAX_TRAJECTORY_STRIDES: usize = 10_000;
+pub const MAX_SAMPLES: f64 = 1e6;
+
+/// A stride count in 1..=max.
+pub fn strides(n: usize, max: usize) -> Result<usize, ParamError> {
+    if (1..=max).contains(&n) {
+        Ok(n)
+    } else {
+        Err(ParamError::new("strides", n as f64, format!("give 1 to {max} strides")))
+    }
+}
+
+/// A trajectory's sampling interval: positive, and at most `MAX_SAMPLES` samples over the
+/// strides' `duration` (measured by an unsampled run of them).
+pub fn sample_dt(dt: f64, duration: f64, strides: usize) -> Result<f64, ParamError> {
+    crate::params::positive("dt", dt)?;
+    let samples = duration / dt + 4.0 * strides as f64;
+    if samples > MAX_SAMPLES {
+        return Err(ParamError::new(
+            "dt",
+            dt,
+            format!(
+                "{strides} strides lasting about {duration:.3} would write about {samples:.3e} samples; give dt >= {:.3e} (at most {MAX_SAMPLES:e} samples)",
+                duration / MAX_SAMPLES * 1.01
+            ),
+        ));
+    }
+    Ok(dt)
+}
+
+/// The duration of up to `n` strides from `start` (an unsampled run; a fall counts 10 time
+/// units for its last stride), for `sample_dt`.
+pub fn strides_duration<T: crate::ground::Terrain>(
+    model: &Model,
+    terrain: &T,
+    start: crate::analysis::Apex,
+    control: &Control,
+    n: usize,
+    settings: &Settings,
+) -> f64 {
+    let plain = crate::analysis::run_strides(model, terrain, start, control, n, settings);
+    let end = plain.last().map(|l| l.next.as_ref().map(|a| a.t).unwrap_or(l.start.t + 10.0)).unwrap_or(start.t);
+    end - start.t
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

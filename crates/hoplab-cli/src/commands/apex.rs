@@ -3,14 +3,14 @@
 use crate::args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
-use hoplab::analysis::{run_strides, LegEvent, Stride};
+use hoplab::analysis::{stride, LegEvent};
 use serde::Serialize;
 
 #[derive(Debug, Args)]
 pub struct ApexArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Number of strides (apex to apex) to run.
+    /// Number of strides (apex to apex) to run (1 to 1,000,000).
     #[arg(long, default_value_t = 1)]
     pub strides: usize,
     /// Print one JSON object instead of text.
@@ -47,13 +47,16 @@ pub struct ApexReport {
 }
 
 pub fn report(args: &ApexArgs) -> Result<ApexReport> {
-    if args.strides == 0 {
-        anyhow::bail!("--strides = 0: run at least one stride");
-    }
+    hoplab::experiment::strides(args.strides, hoplab::experiment::MAX_STRIDES).map_err(|e| anyhow::anyhow!("--{e}"))?;
     let s = args.model.setup()?;
-    let strides: Vec<Stride> = run_strides(&s.model, &s.terrain, s.apex, &s.control, args.strides, &s.settings);
-    let last = strides.last().expect("at least one stride was run");
-    let completed = strides.iter().filter(|st| st.next.is_ok()).count();
+    // Only the last stride is reported: keep it alone, not all of them.
+    let mut last = stride(&s.model, &s.terrain, s.apex, &s.control, &s.settings, None);
+    let mut completed = usize::from(last.next.is_ok());
+    while completed < args.strides {
+        let Ok(a) = &last.next else { break };
+        last = stride(&s.model, &s.terrain, *a, &s.control, &s.settings, None);
+        completed += usize::from(last.next.is_ok());
+    }
     let end = match &last.next {
         Ok(a) => *a,
         Err(_) => last.start,

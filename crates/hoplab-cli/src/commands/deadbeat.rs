@@ -79,6 +79,9 @@ pub struct Finished {
 
 pub fn run(args: &DeadbeatArgs) -> Result<()> {
     let Some(f) = execute(args)? else {
+        if args.sweep.json {
+            sweep_store::partial_json(&args.sweep.out)?;
+        }
         return Ok(());
     };
     if args.sweep.json {

@@ -90,6 +90,9 @@ pub fn execute(args: &RoughSweepArgs) -> Result<Option<Finished>> {
 
 pub fn run(args: &RoughSweepArgs) -> Result<()> {
     let Some(f) = execute(args)? else {
+        if args.sweep.json {
+            sweep_store::partial_json(&args.sweep.out)?;
+        }
         return Ok(());
     };
     if args.sweep.json {

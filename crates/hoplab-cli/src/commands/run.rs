@@ -401,6 +401,9 @@ fn paper2(s: &Paper2Scenario, out: &Path, json: bool) -> Result<Option<String>> 
             Some(serde_json::to_string_pretty(&r)?)
         }
         Paper2Scenario::StabilityMap(_) => {
+            if json {
+                argv.push("--json".into());
+            }
             stability_map::run(&command_args::<stability_map::StabilityMapArgs>(argv)?)?;
             None
         }

@@ -42,6 +42,20 @@ pub struct StabilityMapArgs {
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// Print one JSON object (each model's cells, stable share and files) instead of text; it is
+    /// also written to OUT/summary.json.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One model's line of the summary.
+#[derive(Debug, serde::Serialize)]
+struct MapSummary {
+    model: &'static str,
+    c: f64,
+    cells: usize,
+    stable_pct: f64,
+    seconds: f64,
 }
 
 /// Parses "100x100".
@@ -248,12 +262,16 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
         None => None,
     };
     let mut files = Vec::new();
+    let mut maps = Vec::new();
     // Compute, write and report one model's map.
     let mut map_of = |kind: ModelKind, model: &Model, c: f64| -> Result<ModelMap> {
         let m = pool.install(|| compute(kind, model, c, &grid, &options))?;
         files.extend(write(&args.out, &grid, &m)?);
         let (share, n) = (100.0 * stable_share(&m.cells), m.cells.len());
-        outln!("{}: {share:.1}% of {n} cells stable ({:.2} s)", kind.name(), m.seconds);
+        if !args.json {
+            outln!("{}: {share:.1}% of {n} cells stable ({:.2} s)", kind.name(), m.seconds);
+        }
+        maps.push(MapSummary { model: kind.name(), c, cells: n, stable_pct: share, seconds: m.seconds });
         Ok(m)
     };
     let first = map_of(kind, &model, c)?;
@@ -262,8 +280,15 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
         let stem = format!("{}-vs-{}", kind.name(), vk.name());
         files.extend(plot::save_heatmap(&args.out, &stem, &versus_heatmap(&grid, &first, &second), (1000, 650))?);
     }
-    for f in files {
-        outln!("  {}", f.display());
+    let summary = serde_json::json!({ "grid": grid, "maps": maps, "files": files });
+    let text = serde_json::to_string_pretty(&summary)?;
+    crate::sweep_store::write_atomic(&args.out.join("summary.json"), text.as_bytes())?;
+    if args.json {
+        outln!("{text}");
+    } else {
+        for f in files {
+            outln!("  {}", f.display());
+        }
     }
     Ok(())
 }

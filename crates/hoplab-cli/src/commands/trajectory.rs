@@ -7,6 +7,7 @@ use crate::plot::{self, Panel, Series, Style};
 use anyhow::Result;
 use clap::Args;
 use hoplab::analysis::trajectory::{simulate, PhaseName, Trajectory};
+use hoplab::experiment;
 use hoplab::ground::Terrain;
 use std::path::{Path, PathBuf};
 
@@ -76,12 +77,12 @@ pub fn write_plot(
 
 pub fn run(args: &TrajectoryArgs) -> Result<()> {
     let s = args.model.setup()?;
-    if args.strides == 0 {
-        anyhow::bail!("--strides = 0: run at least one stride");
-    }
     if !(args.dt.is_finite() && args.dt > 0.0) {
         anyhow::bail!("--dt = {}: the sampling interval must be a positive number (for example 0.005)", args.dt);
     }
+    experiment::strides(args.strides, experiment::MAX_TRAJECTORY_STRIDES).map_err(|e| anyhow::anyhow!("--{e}"))?;
+    let duration = experiment::strides_duration(&s.model, &s.terrain, s.apex, &s.control, args.strides, &s.settings);
+    experiment::sample_dt(args.dt, duration, args.strides).map_err(|e| anyhow::anyhow!("--{e}"))?;
     let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, args.strides, args.dt, &s.settings);
     write_trajectory(&args.out, &traj.samples, &traj.strides)?;
     let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);

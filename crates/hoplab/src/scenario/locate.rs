@@ -38,19 +38,20 @@ fn matched(want: &[Part], table: &[Part], key: Option<&str>, inline: &str) -> us
     if table.len() > want.len() || !want.iter().zip(table).all(|(w, p)| same(w, p)) {
         return 0;
     }
-    let mut n = table.len();
-    for k in key.into_iter().flat_map(|k| k.split('.')) {
-        match want.get(n) {
-            Some(w) if w.key == k.trim() => n += 1,
-            _ => return table.len(),
+    let n = table.len();
+    let Some(key) = key else { return n };
+    let in_inline = |w: &Part| inline.contains(&format!("{} ", w.key)) || inline.contains(&format!("{}=", w.key));
+    let mut m = n;
+    for k in key.split('.') {
+        match want.get(m) {
+            Some(w) if w.key == k.trim() => m += 1,
+            // A field the checks name without its inline table (`drop[0].mass` for
+            // `ball = { mass = ... }`).
+            Some(w) if m == n && in_inline(w) => return n + 1,
+            _ => return n,
         }
     }
-    if let Some(w) = want.get(n).filter(|_| key.is_some()) {
-        if inline.contains(&format!("{} ", w.key)) || inline.contains(&format!("{}=", w.key)) {
-            n += 1;
-        }
-    }
-    n
+    m + usize::from(want.get(m).is_some_and(in_inline))
 }
 
 /// The 1-based line of `path` in `text`: the key's own line, else its table's header.
@@ -114,6 +115,7 @@ mod tests {
         assert_eq!(line_of(TEXT, "drop[0].height"), Some(5));
         assert_eq!(line_of(TEXT, "drop[1].height"), Some(10));
         assert_eq!(line_of(TEXT, "drop[0].ground.k_g"), Some(7));
+        assert_eq!(line_of(TEXT, "drop[0].mass"), Some(6), "named without its inline table");
         assert_eq!(line_of(TEXT, "solver.rtol"), Some(13));
         // Not written (a default, or a derived name): its table's header.
         assert_eq!(line_of(TEXT, "drop[1].mass"), Some(9));

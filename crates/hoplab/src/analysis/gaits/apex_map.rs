@@ -212,7 +212,7 @@ pub fn run_strides<S: Stance, T: Terrain>(
     n: usize,
     settings: &Settings,
 ) -> Vec<Stride> {
-    let mut strides = Vec::with_capacity(n);
+    let mut strides = Vec::with_capacity(n.min(1024));
     let mut apex = start;
     for _ in 0..n {
         let s = stride(model, terrain, apex, control, settings, None);
