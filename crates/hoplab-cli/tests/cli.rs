@@ -143,47 +143,21 @@ fn bad_input_gives_clear_errors_never_panics() {
         &["apex", "--model", "unicycle", "--z", "1.1", "--vy", "0.5", "--theta", "0.1"],
         "invalid value",
     );
-    assert_clean_error(
-        &[
-            "trajectory",
-            "--model",
-            "slip",
-            "--z",
-            "1.1",
-            "--vy",
-            "0.5",
-            "--theta",
-            "0.1",
-            "--out",
-            "/proc/forbidden/dir",
-        ],
-        "error",
-    );
+    let trajectory = |extra: &[&str], out: &str| -> Vec<String> {
+        let base = ["trajectory", "--model", "slip", "--z", "1.1", "--vy", "0.5", "--theta", "0.1", "--out", out];
+        base.iter().chain(extra).map(|s| s.to_string()).collect()
+    };
+    let refuse = |args: Vec<String>, needle: &str| {
+        assert_clean_error(&args.iter().map(String::as_str).collect::<Vec<_>>(), needle)
+    };
+    refuse(trajectory(&[], "/proc/forbidden/dir"), "error");
     assert_clean_error(
         &["reproduce", "--only", "no-such-entry", "--out", tmp("only").to_str().unwrap()],
         "matches no entry",
     );
     // Work bounds (found by tests/fuzz/cli_fuzz.py: these allocated terabytes and aborted).
     assert_clean_error(&with(&["--strides", "4294967296"]), "give 1 to 1000000 strides");
-    let t = tmp("tiny-dt");
-    assert_clean_error(
-        &[
-            "trajectory",
-            "--model",
-            "slip",
-            "--z",
-            "1.1",
-            "--vy",
-            "0.5",
-            "--theta",
-            "0.1",
-            "--dt",
-            "1e-308",
-            "--out",
-            t.to_str().unwrap(),
-        ],
-        "give dt >=",
-    );
+    refuse(trajectory(&["--dt", "1e-308"], tmp("tiny-dt").to_str().unwrap()), "give dt >=");
 }
 
 #[test]
