@@ -263,6 +263,14 @@ fn fixed_point_json_gaits_return_to_the_target() {
     let g = &md["fixed_points"][0];
     assert!((g["theta"].as_f64().unwrap() - 0.49531462848264696).abs() < 1e-9);
     assert_eq!(g["c0"], 0.0);
+    // The Jacobian is exact by default; --fd gives the paper's forward differences, whose
+    // eigenvalue agrees to the difference's accuracy (1e-5).
+    let method = g["jacobian_method"].as_str().unwrap();
+    assert!(method.contains("variational"), "{method}");
+    let lam = |v: &serde_json::Value| v["fixed_points"][0]["eigenvalues"][1][0].as_f64().unwrap();
+    let fd = json(&["fixed-point", "--model", "md-slip", "--z", "1.02", "--vy", "2.3", "--json", "--fd"]);
+    assert!(fd["fixed_points"][0]["jacobian_method"].as_str().unwrap().contains("forward difference"));
+    assert!((lam(&md) - 0.3672584250188825).abs() < 1e-7 && (lam(&fd) - lam(&md)).abs() < 1e-5, "{md} {fd}");
     let td = json(&["fixed-point", "--model", "td-slip", "--z", "1.3", "--vy", "1.5", "--json"]);
     for g in td["fixed_points"].as_array().unwrap() {
         assert!(g["alpha"].as_f64().unwrap() > 0.0 && g["residual"].as_f64().unwrap() <= 1e-9);

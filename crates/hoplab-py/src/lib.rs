@@ -212,6 +212,7 @@ fn gait<'py>(py: Python<'py>, kind: ModelKind, fp: &FixedPoint) -> PyResult<Boun
     let e = fp.stability.eigenvalues;
     d.set_item("eigenvalues", [(e[0].re, e[0].im), (e[1].re, e[1].im)])?;
     d.set_item("jacobian", fp.jacobian)?;
+    d.set_item("jacobian_method", fp.jacobian_method.label())?;
     d.set_item("stable", fp.stability.stable)?;
     d.set_item("trivial_eigenvalue", fp.stability.trivial)?;
     d.set_item("max_abs_eigenvalue", fp.stability.max_abs)?;
@@ -261,6 +262,7 @@ fn fixed_points<'py>(
             )));
         }
         o.jacobian_step = h;
+        o.exact_jacobian = false; // a step asks for the paper's finite differences
     }
     match py.detach(|| find_gaits(&m, Target { z, vy }, unknowns, &o)) {
         Ok(fps) => {

@@ -48,11 +48,15 @@ def test_fixed_points_find_the_reference_angles_with_the_right_verdict():
         assert abs(g.theta - r["theta_td"]) < 1e-7
         assert g.stable == r["stable"]
         nontrivial = g.eigenvalues[1 - g.trivial_eigenvalue]
-        assert abs(nontrivial - r["nontrivial_eigenvalue"]) < 1e-4
-        assert g.jacobian.shape == (2, 2)
+        assert abs(nontrivial - r["nontrivial_eigenvalue"]) < 1e-7  # exact Jacobian
+        assert g.jacobian.shape == (2, 2) and "variational" in g.jacobian_method
     r = REFERENCE["md_slip_symmetric_fixed_points"]["rows"][0]
     (g,) = hoplab.fixed_points("md-slip", z=r["za"], vy=r["yd"], k=36.0, c=0.96)
     assert abs(g.theta - r["theta_td"]) < 1e-9 and g.stable == r["stable"]
+    (fd,) = hoplab.fixed_points("md-slip", z=r["za"], vy=r["yd"], step=1e-5)
+    assert "difference" in fd.jacobian_method
+    nontrivial = lambda x: x.eigenvalues[1 - x.trivial_eigenvalue]
+    assert abs(nontrivial(fd) - nontrivial(g)) < 1e-5
     none = hoplab.fixed_points("dissipative-slip", z=1.2, vy=1.0)
     assert len(none) == 0 and "loses energy" in none.reason
 

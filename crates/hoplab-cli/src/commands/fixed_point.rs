@@ -22,10 +22,14 @@ pub struct FixedPointArgs {
     /// Sect. 4.2). Without it MD-SLIP solves the symmetric gait (C0 = C1 = 0, eqs. 34-36).
     #[arg(long, allow_negative_numbers = true)]
     pub theta: Option<f64>,
-    /// Finite-difference step of the Jacobian (eq. 39; the paper uses 1e-5).
+    /// The Jacobian by finite differences of the map (eq. 39, the paper's method) instead of the
+    /// exact one from the variational equations (the default; docs/sensitivities.md).
+    #[arg(long)]
+    pub fd: bool,
+    /// With --fd: the difference step (the paper uses 1e-5).
     #[arg(long, default_value_t = 1e-5)]
     pub step: f64,
-    /// Central instead of forward differences for the Jacobian.
+    /// With --fd: central instead of forward differences.
     #[arg(long)]
     pub central: bool,
     /// Print one JSON object instead of text.
@@ -53,6 +57,8 @@ pub struct Gait {
     stance_time: f64,
     theta_lo: f64,
     jacobian: [[f64; 2]; 2],
+    /// How the Jacobian was obtained ("variational (...)" or a finite difference).
+    jacobian_method: &'static str,
 }
 
 #[derive(Debug, Serialize)]
@@ -83,6 +89,7 @@ fn gait(kind: ModelKind, fp: &FixedPoint) -> Gait {
         stance_time: fp.stance_time,
         theta_lo: fp.theta_lo,
         jacobian: fp.jacobian,
+        jacobian_method: fp.jacobian_method.label(),
     }
 }
 
@@ -111,6 +118,7 @@ pub fn report(args: &FixedPointArgs) -> Result<Report> {
         settings,
         jacobian_step: args.step,
         scheme: if args.central { Difference::Central } else { Difference::Forward },
+        exact_jacobian: !args.fd,
         ..Options::default()
     };
     match fixed_points(&model, Target { z: args.z, vy: args.vy }, unknowns, &o) {

@@ -170,8 +170,9 @@ class Gait:
 
     ``theta`` [rad], ``alpha`` (TD-SLIP), ``c0``, ``c1`` (MD-SLIP; None for the other models);
     ``eigenvalues`` (complex, the apex map's Jacobian's); ``jacobian`` (2x2, d(z1, vy1)/d(z0, vy0),
-    finite differences with step 1e-5 as in the paper); ``stable``: every non-trivial eigenvalue
-    inside the unit circle (the trivial 1 of a gait family, index ``trivial_eigenvalue``, aside)."""
+    exact from the variational equations, or finite differences when :func:`fixed_points` is given
+    a ``step``; ``jacobian_method`` says which); ``stable``: every non-trivial eigenvalue inside
+    the unit circle (the trivial 1 of a gait family, index ``trivial_eigenvalue``, aside)."""
 
     theta: float
     alpha: Optional[float]
@@ -179,6 +180,7 @@ class Gait:
     c1: Optional[float]
     eigenvalues: np.ndarray
     jacobian: np.ndarray
+    jacobian_method: str
     stable: bool
     trivial_eigenvalue: Optional[int]
     max_abs_eigenvalue: float
@@ -208,7 +210,9 @@ def fixed_points(
 
     The unknowns are the model's: theta (slip), (theta, alpha) (td-slip), theta of the symmetric
     gait (md-slip); with ``theta`` given, md-slip solves (c0, c1) instead. The dissipative and the
-    active SLIP have no isolated gait: the list is empty with its ``reason``.
+    active SLIP have no isolated gait: the list is empty with its ``reason``. ``step`` computes
+    the Jacobian by forward differences with that step (eq. 39, the paper's 1e-5) instead of the
+    exact variational Jacobian.
     """
     gaits, reason = _hoplab.fixed_points(
         model,
@@ -228,6 +232,7 @@ def fixed_points(
             c1=g["c1"],
             eigenvalues=np.array([complex(re, im) for re, im in g["eigenvalues"]]),
             jacobian=np.array(g["jacobian"]),
+            jacobian_method=g["jacobian_method"],
             stable=g["stable"],
             trivial_eigenvalue=g["trivial_eigenvalue"],
             max_abs_eigenvalue=g["max_abs_eigenvalue"],

@@ -11,7 +11,7 @@ pub mod terrain;
 
 // The analyses by their old flat paths (`analysis::apex_map`, ...), used throughout.
 pub use contact::{drop, sliding_block, two_body_drop, vertical_hopper};
-pub use gaits::{apex_map, fixed_point, gait_optimization, stability, stability_map, trajectory};
+pub use gaits::{apex_map, fixed_point, gait_optimization, sensitivity, stability, stability_map, trajectory};
 pub use monopod::{monopod_run, simple_run};
 pub use terrain::{deadbeat, rough_terrain};
 

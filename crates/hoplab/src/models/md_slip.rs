@@ -67,6 +67,12 @@ impl<R: Real> MdStance<R> {
         [r, th, rd, self.angular.thetadot_at(th)]
     }
 
+    /// Leg force along the leg at time t and state x, eq. 33 rearranged (damping cancels).
+    pub fn force(&self, t: R, x: &[R; 4]) -> R {
+        let [r, th, _, thd] = *x;
+        th.cos() - r * thd * thd + (R::constant(1.0) - self.a0 + t.scale(self.c0) - r).scale(self.k)
+    }
+
     /// Bottom time of the symmetric gait, eq. 34.
     pub fn bottom_time(&self) -> R {
         let ratio = self.a0 / (self.a0 * self.a0 + self.a1 * self.a1).sqrt();
@@ -90,8 +96,7 @@ impl MdStance {
     }
 
     fn leg_force_at(&self, t: f64, x: &Polar) -> f64 {
-        let [r, th, _, thd] = *x;
-        th.cos() - r * thd * thd + self.k * (1.0 - self.a0 + self.c0 * t - r)
+        self.force(t, x)
     }
 
     /// Linear actuator displacement, eq. 13.
@@ -211,4 +216,29 @@ pub fn symmetric_jacobian(leg: Leg, theta_td: f64, z: f64, vy: f64) -> Result<[[
     use crate::real::Dual;
     let (z1, v1) = symmetric_apex_map(leg, theta_td, Dual::<2>::variable(z, 0), Dual::<2>::variable(vy, 1))?;
     Ok([[z1.d[0], z1.d[1]], [v1.d[0], v1.d[1]]])
+}
+
+/// The exact Jacobian d(z_a1, ydot_a1)/d(z_a0, ydot_a0) of the full MD-SLIP apex map on flat
+/// ground (eqs. 28-33, the liftoff root of eq. 33 included): the closed form on dual numbers in
+/// (z_a0, ydot_a0, t), and the liftoff time's dependence by implicit differentiation of
+/// F(t_lo) = 0: dt_lo/dp = -(dF/dp)/(dF/dt).
+pub fn apex_jacobian(leg: Leg, control: &Control, z: f64, vy: f64) -> Result<[[f64; 2]; 2], Fall> {
+    use crate::real::Dual;
+    let th = control.theta_td;
+    let drop = Dual::<3>::variable(z, 0) - Dual::constant(th.cos());
+    if drop.v <= 0.0 {
+        return Err(Fall::NoTouchdown);
+    }
+    let zd = -drop.scale(2.0).sqrt(); // eq. 28
+    let (rd, thd) = touchdown_rates(th, Dual::variable(vy, 1), zd); // R_td
+    let plain = MdStance::from_touchdown(leg, th, rd.v, thd.v, control)?;
+    let t_lo = plain.liftoff_time()?;
+    let st = MdStance::from_touchdown(leg, th, rd, thd, control)?;
+    let t = Dual::variable(t_lo, 2);
+    let x = st.state_at(t);
+    let f = st.force(t, &x);
+    let (ydot, zdot) = liftoff_velocity(x); // R_lo
+    let apex = [x[0] * x[1].cos() + (zdot * zdot).scale(0.5), ydot]; // F_lo^a, eq. 30
+    let dt = [-f.d[0] / f.d[2], -f.d[1] / f.d[2]];
+    Ok(std::array::from_fn(|i| std::array::from_fn(|j| apex[i].d[j] + apex[i].d[2] * dt[j])))
 }

@@ -15,6 +15,7 @@
 use super::flight::{to_cartesian, to_polar, Cartesian};
 use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
 use crate::hybrid::{solve, Direction, GuardSpec, NoObserver, Phase, PhaseEnd, SampleEvery, Settings};
+use crate::real::{Dual, Real};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Slip {
@@ -38,15 +39,23 @@ pub(crate) enum SlipGuard {
     Fall,
 }
 
-impl<F: Fn(f64) -> f64> SlipStance<F> {
-    /// Leg force F = k (1 - r) - c rdot and 1/r (one square root, one division).
-    #[inline(always)]
-    fn leg_force(&self, x: &[f64; 4]) -> (f64, f64) {
-        let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
-        let inv_r = 1.0 / r;
-        let rd = (x[0] * x[2] + x[1] * x[3]) * inv_r;
-        (self.k * (1.0 - r) - self.c * rd, inv_r)
-    }
+/// Leg force F = k (1 - r) - c rdot and 1/r (one square root, one division), generic over the
+/// scalar so that dual numbers carry the variational equations through it.
+#[inline(always)]
+fn leg_force<R: Real>(k: f64, c: f64, x: &[R; 4]) -> (R, R) {
+    let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
+    let inv_r = R::constant(1.0) / r;
+    let rd = (x[0] * x[2] + x[1] * x[3]) * inv_r;
+    ((R::constant(1.0) - r).scale(k) - rd.scale(c), inv_r)
+}
+
+/// The stance vector field (paper 2, eqs. 5-6 in Cartesian form) with hip torque `tau`.
+#[inline(always)]
+fn slip_rhs<R: Real>(k: f64, c: f64, tau: R, x: &[R; 4]) -> [R; 4] {
+    let (f, inv_r) = leg_force(k, c, x);
+    let radial = f * inv_r;
+    let tangential = tau * inv_r * inv_r;
+    [x[2], x[3], radial * x[0] - tangential * x[1], radial * x[1] + tangential * x[0] - R::constant(1.0)]
 }
 
 impl<F: Fn(f64) -> f64> Phase<4, 2> for SlipStance<F> {
@@ -54,14 +63,11 @@ impl<F: Fn(f64) -> f64> Phase<4, 2> for SlipStance<F> {
     const GUARDS: [SlipGuard; 2] = [SlipGuard::Liftoff, SlipGuard::Fall];
     #[inline]
     fn derivative(&self, t: f64, x: &[f64; 4]) -> [f64; 4] {
-        let (f, inv_r) = self.leg_force(x);
-        let radial = f * inv_r;
-        let tangential = (self.torque)(t) * inv_r * inv_r;
-        [x[2], x[3], radial * x[0] - tangential * x[1], radial * x[1] + tangential * x[0] - 1.0]
+        slip_rhs(self.k, self.c, (self.torque)(t), x)
     }
     #[inline]
     fn guards(&self, _t: f64, x: &[f64; 4]) -> [f64; 2] {
-        [self.leg_force(x).0, x[1]]
+        [leg_force(self.k, self.c, x).0, x[1]]
     }
     fn guard_specs(&self) -> [GuardSpec; 2] {
         [GuardSpec::terminal(Direction::Falling), GuardSpec::terminal(Direction::Falling)]
@@ -122,4 +128,108 @@ impl Stance for Slip {
         let phase = SlipStance { k: self.leg.k, c: self.leg.c, torque: |_| 0.0 };
         integrate_stance(&phase, x_td, settings, samples)
     }
+}
+
+/// The SLIP stance with its variational equations (docs/sensitivities.md): the state x in
+/// Cartesian coordinates about the toe and its sensitivity S = dx/dp to four parameters, stored
+/// column by column after x: two directions of the touchdown state, the torque's tau0 and its
+/// t_f, for the torque tau(t) = tau0 (1 - t/t_f) (tau0 = 0: SLIP and dissipative SLIP). The
+/// products J S and df/dp come from one evaluation of the vector field on dual numbers. The
+/// integrator's error control covers x and S alike.
+pub(crate) struct SlipVariational {
+    pub k: f64,
+    pub c: f64,
+    pub tau0: f64,
+    pub t_f: f64,
+}
+
+/// Parameters of `SlipVariational`: two touchdown directions, tau0, t_f.
+pub(crate) const P: usize = 4;
+const NV: usize = 4 + 4 * P;
+
+impl SlipVariational {
+    fn duals(x: &[f64; NV]) -> [Dual<P>; 4] {
+        std::array::from_fn(|i| Dual { v: x[i], d: std::array::from_fn(|j| x[4 + 4 * j + i]) })
+    }
+    fn torque(&self, t: f64) -> Dual<P> {
+        Dual {
+            v: self.tau0 * (1.0 - t / self.t_f),
+            d: [0.0, 0.0, 1.0 - t / self.t_f, self.tau0 * t / (self.t_f * self.t_f)],
+        }
+    }
+}
+
+impl Phase<NV, 2> for SlipVariational {
+    type Guard = SlipGuard;
+    const GUARDS: [SlipGuard; 2] = [SlipGuard::Liftoff, SlipGuard::Fall];
+    fn derivative(&self, t: f64, x: &[f64; NV]) -> [f64; NV] {
+        let f = slip_rhs(self.k, self.c, self.torque(t), &Self::duals(x));
+        std::array::from_fn(|n| if n < 4 { f[n].v } else { f[(n - 4) % 4].d[(n - 4) / 4] })
+    }
+    fn guards(&self, _t: f64, x: &[f64; NV]) -> [f64; 2] {
+        let p = [x[0], x[1], x[2], x[3]];
+        [leg_force(self.k, self.c, &p).0, x[1]]
+    }
+    fn guard_specs(&self) -> [GuardSpec; 2] {
+        [GuardSpec::terminal(Direction::Falling), GuardSpec::terminal(Direction::Falling)]
+    }
+}
+
+/// A liftoff with its first-order sensitivities to the parameters p of `SlipVariational`: the
+/// Cartesian state about the toe, d(state)/dp_j and d(t_lo)/dp_j, the liftoff time's own
+/// dependence included (the saltation of the liftoff guard).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LiftoffSensitivity<const Q: usize> {
+    pub t: f64,
+    pub x: [f64; 4],
+    /// dx[i]/dp_j.
+    pub dx: [[f64; Q]; 4],
+    pub dt: [f64; Q],
+}
+
+/// The state, d(state)/dp at fixed time and the rate d(state)/dt at an event with guard value
+/// `g` (as a function of the state), to the total derivatives through the event time:
+/// dt/dp = -(dg/dp) / (dg/dt), dx/dp = dx/dp|_t + xdot dt/dp.
+pub fn through_event<const Q: usize>(
+    t: f64,
+    x: [f64; 4],
+    dx: [[f64; Q]; 4],
+    xdot: [f64; 4],
+    guard: impl Fn(&[Dual<Q>; 4]) -> Dual<Q>,
+    guard_rate: impl Fn(&[Dual<1>; 4]) -> Dual<1>,
+) -> LiftoffSensitivity<Q> {
+    let g_p = guard(&std::array::from_fn(|i| Dual { v: x[i], d: dx[i] }));
+    let g_t = guard_rate(&std::array::from_fn(|i| Dual { v: x[i], d: [xdot[i]] })).d[0];
+    let dt: [f64; Q] = std::array::from_fn(|j| -g_p.d[j] / g_t);
+    let dx = std::array::from_fn(|i| std::array::from_fn(|j| dx[i][j] + xdot[i] * dt[j]));
+    LiftoffSensitivity { t, x, dx, dt }
+}
+
+/// Integrates the stance with its variational equations from touchdown (`x_td` polar, r = 1)
+/// with the initial sensitivities `s0` (Cartesian, columns: two touchdown directions; tau0 and
+/// t_f start at zero), to liftoff with the sensitivities through the liftoff time.
+pub(crate) fn stance_sensitivity(
+    phase: &SlipVariational,
+    x_td: Polar,
+    s0: [[f64; 2]; 4],
+    settings: &Settings,
+) -> Result<LiftoffSensitivity<P>, Fall> {
+    let c0 = cartesian(&x_td);
+    let mut x0 = [0.0; NV];
+    x0[..4].copy_from_slice(&c0);
+    for (i, row) in s0.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            x0[4 + 4 * j + i] = *v;
+        }
+    }
+    let e = match solve(phase, 0.0, x0, T_STANCE_MAX, settings, &mut NoObserver)? {
+        PhaseEnd::Event(e) if e.guard == SlipGuard::Liftoff => e,
+        PhaseEnd::Event(e) => return Err(super::stance_fall(&polar(&[e.x[0], e.x[1], e.x[2], e.x[3]]))),
+        PhaseEnd::TimeLimit { .. } => return Err(Fall::NoLiftoff { t_max: T_STANCE_MAX }),
+    };
+    let x = [e.x[0], e.x[1], e.x[2], e.x[3]];
+    let dx = std::array::from_fn(|i| std::array::from_fn(|j| e.x[4 + 4 * j + i]));
+    let xdot = slip_rhs(phase.k, phase.c, phase.tau0 * (1.0 - e.t / phase.t_f), &x);
+    let (k, c) = (phase.k, phase.c);
+    Ok(through_event(e.t, x, dx, xdot, |y| leg_force(k, c, y).0, |y| leg_force(k, c, y).0))
 }

@@ -15,6 +15,7 @@
 //! fixed point in the searched range is reported; none found is a typed outcome.
 
 use crate::analysis::apex_map::{stride, Apex, Stride};
+use crate::analysis::sensitivity::{exact_apex_jacobian, Jacobian, JacobianMethod};
 use crate::analysis::stability::{apex_jacobian, classify, eigenvalues, Difference, Stability};
 use crate::ground::Flat;
 use crate::hybrid::{root::brent, Settings};
@@ -63,6 +64,7 @@ pub struct FixedPoint {
     /// max(|z_a1 - z*|, |ydot_a1 - ydot*|).
     pub residual: f64,
     pub jacobian: [[f64; 2]; 2],
+    pub jacobian_method: JacobianMethod,
     pub stability: Stability,
     pub stance_time: f64,
     pub theta_lo: f64,
@@ -121,6 +123,9 @@ pub struct Options {
     pub theta_samples: usize,
     /// A fixed point is accepted when one map application returns to within this.
     pub accept: f64,
+    /// The Jacobian from the variational equations (exact; the default) where the model has
+    /// them, else finite differences with `jacobian_step` and `scheme`.
+    pub exact_jacobian: bool,
 }
 
 impl Default for Options {
@@ -133,6 +138,7 @@ impl Default for Options {
             theta_max: 1.0,
             theta_samples: 96,
             accept: 1e-9,
+            exact_jacobian: true,
         }
     }
 }
@@ -180,18 +186,40 @@ fn all_roots(g: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, n: usize, xtol: f64)
     roots
 }
 
+/// The map's Jacobian at the target with `control`: exact where the model has it and `o` asks
+/// for it, else finite differences.
+pub fn jacobian_of(
+    model: &Model,
+    target: &Target,
+    control: &Control,
+    o: &Options,
+) -> Result<(Jacobian, JacobianMethod), Fall> {
+    if o.exact_jacobian {
+        if let Some(exact) = exact_apex_jacobian(model, target.z, target.vy, control, &o.settings) {
+            return exact;
+        }
+    }
+    let j = apex_jacobian(model, target.z, target.vy, control, &o.settings, o.jacobian_step, o.scheme)?;
+    let method = match o.scheme {
+        Difference::Forward => JacobianMethod::ForwardDifference,
+        Difference::Central => JacobianMethod::CentralDifference,
+    };
+    Ok((j, method))
+}
+
 /// Completes a candidate: one map application, residual, Jacobian and verdict.
 pub fn assess(model: &Model, target: &Target, control: Control, family: bool, o: &Options) -> Result<FixedPoint, Fall> {
     let s = run(model, target, &control, &o.settings);
     let next = s.next.clone()?;
     let residual = (next.z - target.z).abs().max((next.vy - target.vy).abs());
-    let jacobian = apex_jacobian(model, target.z, target.vy, &control, &o.settings, o.jacobian_step, o.scheme)?;
+    let (jacobian, jacobian_method) = jacobian_of(model, target, &control, o)?;
     let stability = classify(eigenvalues(&jacobian), family);
     Ok(FixedPoint {
         control,
         next,
         residual,
         jacobian,
+        jacobian_method,
         stability,
         stance_time: s.stance_time().unwrap_or(f64::NAN),
         theta_lo: s.liftoff.map(|l| l.theta).unwrap_or(f64::NAN),
@@ -530,11 +558,14 @@ mod tests {
             assert!(fp.residual <= 1e-9);
             let i = 1 - fp.stability.trivial.unwrap();
             let lam = fp.stability.eigenvalues[i];
-            assert!((lam.re - f("nontrivial_eigenvalue")).abs() < 1e-4, "{row}: {lam:?}");
+            // The exact (variational) Jacobian: the reference's own error (central differences,
+            // h = 1e-4) is about 1e-8.
+            assert_eq!(fp.jacobian_method, JacobianMethod::Variational);
+            assert!((lam.re - f("nontrivial_eigenvalue")).abs() < 1e-7, "{row}: {lam:?}");
             assert_eq!(fp.stability.stable, row["stable"].as_bool().unwrap());
-            // the trivial eigenvalue is 1
+            // the trivial eigenvalue is 1 (the gait family)
             let t = fp.stability.eigenvalues[fp.stability.trivial.unwrap()];
-            assert!((t.re - 1.0).abs() < 1e-4);
+            assert!((t.re - 1.0).abs() < 1e-9, "{t:?}");
         }
     }
 
@@ -551,7 +582,9 @@ mod tests {
         assert!((fp.control.theta_td - f("theta_td")).abs() < 1e-9);
         assert!(fp.residual < 1e-9);
         let i = 1 - fp.stability.trivial.unwrap();
-        assert!((fp.stability.eigenvalues[i].re - f("nontrivial_eigenvalue")).abs() < 1e-4);
+        assert_eq!(fp.jacobian_method, JacobianMethod::VariationalClosedForm);
+        let lam = fp.stability.eigenvalues[i].re;
+        assert!((lam - f("nontrivial_eigenvalue")).abs() < 1e-7, "{lam} vs {}", f("nontrivial_eigenvalue"));
     }
 
     #[test]
@@ -596,7 +629,7 @@ mod tests {
         let base = fixed_points(&model, t, Unknowns::Theta, &Options::default()).unwrap();
         let fp = base.iter().find(|f| (f.control.theta_td - 0.4349).abs() < 1e-3).unwrap();
         for (h, scheme) in [(1e-4, Difference::Forward), (1e-5, Difference::Central), (1e-6, Difference::Central)] {
-            let o = Options { jacobian_step: h, scheme, ..Options::default() };
+            let o = Options { jacobian_step: h, scheme, exact_jacobian: false, ..Options::default() };
             let other = assess(&model, &t, fp.control, true, &o).unwrap();
             for i in 0..2 {
                 let (a, b) = (fp.stability.eigenvalues[i], other.stability.eigenvalues[i]);

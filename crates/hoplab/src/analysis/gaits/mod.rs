@@ -5,6 +5,7 @@
 pub mod apex_map;
 pub mod fixed_point;
 pub mod gait_optimization;
+pub mod sensitivity;
 pub mod stability;
 pub mod stability_map;
 pub mod trajectory;

@@ -30,6 +30,8 @@ pub struct Run {
     /// The last apex reached, and the one before it (equal to `last` after fewer than 2 strides).
     pub last: Apex,
     pub previous: Apex,
+    /// Strides after which the state repeated bit for bit (flat ground): the rest were not run.
+    pub cycle_from: Option<usize>,
 }
 
 impl Run {
@@ -40,6 +42,12 @@ impl Run {
 }
 
 /// Up to `n` strides on `terrain` from `start` with a fixed control, without storing them.
+///
+/// On ground of constant height a stride is a function of (z_a, ydot_a) and the warm start
+/// alone, so once that state repeats bit for bit after p <= `CYCLE` strides, every later stride
+/// repeats the cycle: the run ends there with the apex the remaining strides would reach, the same
+/// bits (the cycle's t and y advanced by whole cycles, to rounding). Stable gaits settle on such a
+/// cycle within a few hundred strides, so most flat-ground strides of a sweep are never run.
 pub fn run_fixed<T: Terrain>(
     model: &Model,
     terrain: &T,
@@ -48,15 +56,65 @@ pub fn run_fixed<T: Terrain>(
     n: usize,
     settings: &Settings,
 ) -> Run {
+    run_fixed_with(model, terrain, start, control, n, settings, terrain.bounds().max_slope == 0.0)
+}
+
+fn run_fixed_with<T: Terrain>(
+    model: &Model,
+    terrain: &T,
+    start: Apex,
+    control: &Control,
+    n: usize,
+    settings: &Settings,
+    flat: bool,
+) -> Run {
     let mut warm = WarmStart::default();
     let (mut apex, mut previous) = (start, start);
+    let mut seen = Cycles::default();
     for i in 0..n {
+        if flat {
+            if let Some(run) = seen.record(i, apex, &warm, n) {
+                return run;
+            }
+        }
         match stride_warm(model, terrain, apex, control, settings, &mut warm).next {
             Ok(a) => (previous, apex) = (apex, a),
-            Err(f) => return Run { steps: i, fall: Some(f.code()), last: apex, previous },
+            Err(f) => return Run { steps: i, fall: Some(f.code()), last: apex, previous, cycle_from: None },
         }
     }
-    Run { steps: n, fall: None, last: apex, previous }
+    Run { steps: n, fall: None, last: apex, previous, cycle_from: None }
+}
+
+/// Longest cycle `run_fixed` detects (strides).
+const CYCLE: usize = 15;
+
+/// The last CYCLE + 1 states of a run on flat ground (a fixed ring: no allocation).
+#[derive(Default)]
+struct Cycles {
+    states: [Option<(Apex, [u64; 4])>; CYCLE + 1],
+}
+
+impl Cycles {
+    /// Records the state after `i` strides; if it equals the one p strides earlier, the run of
+    /// `n` strides is decided: its end.
+    fn record(&mut self, i: usize, apex: Apex, warm: &WarmStart, n: usize) -> Option<Run> {
+        let bits = |x: Option<f64>| x.map_or(u64::MAX, f64::to_bits);
+        let key = [apex.z.to_bits(), apex.vy.to_bits(), bits(warm.t_f), bits(warm.slope)];
+        let slot = |s: usize| s % (CYCLE + 1);
+        let found = (1..=CYCLE.min(i)).find(|&p| self.states[slot(i - p)].is_some_and(|(_, k)| k == key));
+        self.states[slot(i)] = Some((apex, key));
+        let p = found?;
+        let first = i - p; // states first..i-1 repeat for ever
+        let at = |m: usize| {
+            // The state after m >= first strides: the cycle's, advanced by whole cycles.
+            let j = first + (m - first) % p;
+            let (a, _) = self.states[slot(j)].expect("in the ring");
+            let (cycles, (base, _)) = (((m - j) / p) as f64, self.states[slot(first)].expect("in the ring"));
+            let (dt, dy) = (apex.t - base.t, apex.y - base.y);
+            Apex { t: a.t + cycles * dt, y: a.y + cycles * dy, ..a }
+        };
+        Some(Run { steps: n, fall: None, last: at(n), previous: at(n - 1), cycle_from: Some(i) })
+    }
 }
 
 /// One initial condition on one terrain.
@@ -315,6 +373,48 @@ mod tests {
 
     fn md() -> Model {
         Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap()
+    }
+
+    /// Ending a flat-ground run at its first bit-exact cycle gives the bits of running every
+    /// stride: each model, after a rough start, from 1 to 1000 strides (the cycle's phase at the
+    /// end included), and a run that falls.
+    #[test]
+    fn cycle_detection_gives_the_bits_of_the_full_run() {
+        let s = Settings::with_tolerance(1e-10, 1e-10);
+        let mut skipped = 0;
+        for kind in [ModelKind::Slip, ModelKind::TdSlip, ModelKind::MdSlip] {
+            let m = Model::new(kind, 36.0, if kind == ModelKind::Slip { 0.0 } else { 0.96 }).unwrap();
+            for target in [Target { z: 1.3, vy: 1.5 }, Target { z: 1.8, vy: 0.9 }, Target { z: 1.1, vy: 2.6 }] {
+                let Ok(gait) = gait_for(&m, target, &Options { settings: s, ..Options::default() }) else { continue };
+                let rough = run_fixed(
+                    &m,
+                    &Profile::paper(3).unwrap(),
+                    Apex::new(target.z, target.vy).unwrap(),
+                    &gait.control,
+                    20,
+                    &s,
+                );
+                for n in [1, 2, 7, 50, 333, 1000] {
+                    let fast = run_fixed_with(&m, &Flat, rough.last, &gait.control, n, &s, true);
+                    let full = run_fixed_with(&m, &Flat, rough.last, &gait.control, n, &s, false);
+                    assert_eq!((fast.steps, fast.fall), (full.steps, full.fall), "{kind:?} {target:?} n = {n}");
+                    assert!(full.cycle_from.is_none());
+                    for (a, b) in [(fast.last, full.last), (fast.previous, full.previous)] {
+                        assert_eq!(
+                            (a.z.to_bits(), a.vy.to_bits()),
+                            (b.z.to_bits(), b.vy.to_bits()),
+                            "{kind:?} {target:?} n = {n}"
+                        );
+                        assert!(
+                            (a.t - b.t).abs() < 1e-9 * b.t.abs().max(1.0)
+                                && (a.y - b.y).abs() < 1e-9 * b.y.abs().max(1.0)
+                        );
+                    }
+                    skipped += usize::from(fast.cycle_from.is_some());
+                }
+            }
+        }
+        assert!(skipped >= 6, "runs long enough settle on a bit-exact cycle: {skipped}");
     }
 
     #[test]
