@@ -98,6 +98,8 @@ pub enum NoGait {
     ActiveSymmetric,
     #[error("no control in the searched range makes (z = {z}, vy = {vy}) periodic")]
     NoControl { z: f64, vy: f64 },
+    #[error("every control in the searched box falls within one stride from (z = {z}, vy = {vy})")]
+    EveryControlFalls { z: f64, vy: f64 },
 }
 
 /// A target apex no periodic gait can have.
@@ -365,8 +367,92 @@ impl Bracket {
     }
 }
 
+/// TD-SLIP's alpha range of the complete gait search: |alpha| <= this.
+pub const TD_ALPHA_MAX: f64 = 4.0;
+/// Grid of the complete search over (theta_td, alpha).
+const TD_SCAN: (usize, usize) = (24, 25);
+
+/// The residual (z_a1 - z*, ydot_a1 - ydot*) of one TD-SLIP stride, `None` after a fall.
+fn td_residual(model: &Model, target: &Target, x: [f64; 2], s: &Settings) -> Option<[f64; 2]> {
+    let c = Control { theta_td: x[0], alpha: x[1], ..Control::default() };
+    c.validate().ok()?;
+    let a = run(model, target, &c, s).next.ok()?;
+    Some([a.z - target.z, a.vy - target.vy])
+}
+
+/// The complete TD-SLIP gait search: the residual over a grid of the box theta_td in
+/// [theta_min, theta_max] x alpha in [-TD_ALPHA_MAX, TD_ALPHA_MAX], damped Newton (with the exact
+/// (theta, alpha) Jacobian) from every local minimum of |residual|, the distinct solutions.
+pub fn td_box_gaits(model: &Model, target: &Target, o: &Options) -> BoxSearch {
+    let s = &o.settings;
+    let (nt, na) = TD_SCAN;
+    let at = |i: usize, j: usize| {
+        [
+            o.theta_min + (o.theta_max - o.theta_min) * i as f64 / (nt - 1) as f64,
+            -TD_ALPHA_MAX + 2.0 * TD_ALPHA_MAX * j as f64 / (na - 1) as f64,
+        ]
+    };
+    let norm = |r: Option<[f64; 2]>| r.map_or(f64::INFINITY, |r| r[0].abs().max(r[1].abs()));
+    let grid: Vec<f64> = (0..nt * na).map(|k| norm(td_residual(model, target, at(k / na, k % na), s))).collect();
+    let value = |i: isize, j: isize| {
+        if i < 0 || j < 0 || i >= nt as isize || j >= na as isize {
+            f64::INFINITY
+        } else {
+            grid[i as usize * na + j as usize]
+        }
+    };
+    let mut seeds: Vec<(f64, [f64; 2])> = (0..nt * na)
+        .filter_map(|k| {
+            let (i, j) = ((k / na) as isize, (k % na) as isize);
+            let v = grid[k];
+            let minimum = v.is_finite()
+                && (-1..=1).all(|di| (-1..=1).all(|dj| (di == 0 && dj == 0) || value(i + di, j + dj) >= v));
+            minimum.then(|| (v, at(k / na, k % na)))
+        })
+        .collect();
+    seeds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let f = |x: [f64; 2]| td_residual(model, target, x, s);
+    let jac = |x: [f64; 2], _: [f64; 2]| {
+        let c = Control { theta_td: x[0], alpha: x[1], ..Control::default() };
+        crate::analysis::sensitivity::td_control_jacobian(model, target.z, target.vy, &c, s).ok()
+    };
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    for (_, x0) in seeds.into_iter().take(12) {
+        if let Some(x) = newton2_with(&f, &jac, x0, 0.1 * o.accept) {
+            if out.iter().all(|y| (y[0] - x[0]).abs() > 1e-7 || (y[1] - x[1]).abs() > 1e-7) {
+                out.push(x);
+            }
+        }
+    }
+    BoxSearch { gaits: out, falls: grid.iter().filter(|v| v.is_infinite()).count(), points: nt * na }
+}
+
+/// The outcome of `td_box_gaits`: the gaits found, and how many grid points fell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxSearch {
+    pub gaits: Vec<[f64; 2]>,
+    pub falls: usize,
+    pub points: usize,
+}
+
 /// Damped Newton iteration on two unknowns with a forward-difference Jacobian.
 pub fn newton2(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x0: [f64; 2], tol: f64) -> Option<[f64; 2]> {
+    let fd = |x: [f64; 2], r: [f64; 2]| -> Option<[[f64; 2]; 2]> {
+        let h = 1e-7;
+        let c0 = f([x[0] + h, x[1]])?;
+        let c1 = f([x[0], x[1] + h])?;
+        Some([[(c0[0] - r[0]) / h, (c1[0] - r[0]) / h], [(c0[1] - r[1]) / h, (c1[1] - r[1]) / h]])
+    };
+    newton2_with(f, &fd, x0, tol)
+}
+
+/// Damped Newton iteration on two unknowns with the Jacobian `jac(x, f(x))`.
+pub fn newton2_with(
+    f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>,
+    jac: &dyn Fn([f64; 2], [f64; 2]) -> Option<[[f64; 2]; 2]>,
+    x0: [f64; 2],
+    tol: f64,
+) -> Option<[f64; 2]> {
     let norm = |r: [f64; 2]| r[0].abs().max(r[1].abs());
     let mut x = x0;
     let mut r = f(x)?;
@@ -374,10 +460,7 @@ pub fn newton2(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x0: [f64; 2], tol: f64)
         if norm(r) <= tol {
             return Some(x);
         }
-        let h = 1e-7;
-        let c0 = f([x[0] + h, x[1]])?;
-        let c1 = f([x[0], x[1] + h])?;
-        let j = [[(c0[0] - r[0]) / h, (c1[0] - r[0]) / h], [(c0[1] - r[1]) / h, (c1[1] - r[1]) / h]];
+        let j = jac(x, r)?;
         let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
         if det == 0.0 || !det.is_finite() {
             return None;
@@ -428,6 +511,7 @@ pub fn fixed_points(
         return Err(FixedPointError::InvalidTarget(BadTarget::Speed { vy: target.vy }));
     }
     let s = &o.settings;
+    let mut all_fall = false;
     let (candidates, family): (Vec<Control>, bool) = match unknowns {
         Unknowns::Theta => {
             let mut g = |th: f64| match run(model, &target, &Control::slip(th), s).next {
@@ -477,7 +561,7 @@ pub fn fixed_points(
                     run(model, &target, &Control { theta_td: x[0], alpha: x[1], ..Control::default() }, s).next.ok()?;
                 Some([a.z - target.z, a.vy - target.vy])
             };
-            let controls = roots
+            let mut controls: Vec<Control> = roots
                 .into_iter()
                 .filter_map(|th| {
                     ev.iter().min_by(|a, b| (a.0 - th).abs().total_cmp(&(b.0 - th).abs())).map(|p| [th, p.1])
@@ -485,6 +569,16 @@ pub fn fixed_points(
                 .map(|x| newton2(&residual, x, 0.1 * o.accept).unwrap_or(x))
                 .map(|x| Control { theta_td: x[0], alpha: x[1], ..Control::default() })
                 .collect();
+            // The nested search follows one branch of alpha >= 0 from the unactuated stance; the
+            // scan of the whole (theta, alpha) box finds the others (alpha of both signs).
+            let scan = td_box_gaits(model, &target, o);
+            all_fall = scan.falls == scan.points;
+            for x in scan.gaits {
+                let new = controls.iter().all(|c| (c.theta_td - x[0]).abs() > 1e-7 || (c.alpha - x[1]).abs() > 1e-7);
+                if new {
+                    controls.push(Control { theta_td: x[0], alpha: x[1], ..Control::default() });
+                }
+            }
             (controls, false)
         }
         Unknowns::MdC0C1 { theta } => {
@@ -499,7 +593,12 @@ pub fn fixed_points(
         .filter(|fp| fp.residual <= o.accept)
         .collect();
     if found.is_empty() {
-        return Err(FixedPointError::NoFixedPoint(NoGait::NoControl { z: target.z, vy: target.vy }));
+        let (z, vy) = (target.z, target.vy);
+        return Err(FixedPointError::NoFixedPoint(if all_fall {
+            NoGait::EveryControlFalls { z, vy }
+        } else {
+            NoGait::NoControl { z, vy }
+        }));
     }
     Ok(found)
 }
@@ -585,6 +684,73 @@ mod tests {
         assert_eq!(fp.jacobian_method, JacobianMethod::VariationalClosedForm);
         let lam = fp.stability.eigenvalues[i].re;
         assert!((lam - f("nontrivial_eigenvalue")).abs() < 1e-7, "{lam} vs {}", f("nontrivial_eigenvalue"));
+    }
+
+    /// The complete TD-SLIP search finds every gait that an exhaustive scan finds: Newton (with
+    /// difference Jacobians, independent of the search's) from every local minimum of the
+    /// residual on a 4x finer grid of the same box, on sample cells, among them the issue's
+    /// example (z = 2, vy = 0.512: theta 0.538474, alpha -1.69188, which the alpha >= 0 search missed).
+    #[test]
+    fn the_complete_td_slip_search_finds_every_gait_of_an_exhaustive_scan() {
+        let model = Model::new(ModelKind::TdSlip, 36.0, 0.96).unwrap();
+        let o = Options { settings: Settings::with_tolerance(1e-10, 1e-10), ..Options::default() };
+        let (mut found_total, mut exhaustive_total) = (0, 0);
+        for (z, vy) in [(2.0, 0.512), (1.3, 1.5), (1.6, 2.8), (1.05, 0.4), (1.9, 3.1)] {
+            let target = Target { z, vy };
+            let found: Vec<[f64; 2]> = fixed_points(&model, target, Unknowns::ThetaAlpha, &o)
+                .map(|v| v.iter().map(|g| [g.control.theta_td, g.control.alpha]).collect())
+                .unwrap_or_default();
+            let (nt, na) = (4 * TD_SCAN.0, 4 * TD_SCAN.1);
+            let at = |i: usize, j: usize| {
+                [
+                    o.theta_min + (o.theta_max - o.theta_min) * i as f64 / (nt - 1) as f64,
+                    -TD_ALPHA_MAX + 2.0 * TD_ALPHA_MAX * j as f64 / (na - 1) as f64,
+                ]
+            };
+            let norm = |r: Option<[f64; 2]>| r.map_or(f64::INFINITY, |r| r[0].abs().max(r[1].abs()));
+            let g: Vec<f64> =
+                (0..nt * na).map(|k| norm(td_residual(&model, &target, at(k / na, k % na), &o.settings))).collect();
+            let f = |x: [f64; 2]| td_residual(&model, &target, x, &o.settings);
+            let mut exhaustive: Vec<[f64; 2]> = Vec::new();
+            for k in 0..nt * na {
+                let (i, j) = (k / na, k % na);
+                let nb = |di: isize, dj: isize| {
+                    let (a, b) = (i as isize + di, j as isize + dj);
+                    if a < 0 || b < 0 || a >= nt as isize || b >= na as isize {
+                        f64::INFINITY
+                    } else {
+                        g[a as usize * na + b as usize]
+                    }
+                };
+                if !(g[k].is_finite()
+                    && (-1..=1).all(|di| (-1..=1).all(|dj| (di == 0 && dj == 0) || nb(di, dj) >= g[k])))
+                {
+                    continue;
+                }
+                if let Some(x) = newton2(&f, at(i, j), 1e-10) {
+                    let inside = x[0] >= o.theta_min && x[0] <= o.theta_max && x[1].abs() <= TD_ALPHA_MAX;
+                    if inside && exhaustive.iter().all(|y| (y[0] - x[0]).abs() > 1e-6 || (y[1] - x[1]).abs() > 1e-6) {
+                        exhaustive.push(x);
+                    }
+                }
+            }
+            for x in &exhaustive {
+                assert!(
+                    found.iter().any(|y| (y[0] - x[0]).abs() < 1e-6 && (y[1] - x[1]).abs() < 1e-6),
+                    "({z}, {vy}): the exhaustive scan's gait {x:?} is not among {found:?}"
+                );
+            }
+            found_total += found.len();
+            exhaustive_total += exhaustive.len();
+            eprintln!("({z}, {vy}): {} gaits found, {} by the exhaustive scan", found.len(), exhaustive.len());
+            if z == 2.0 {
+                assert!(
+                    found.iter().any(|y| (y[0] - 0.538474).abs() < 1e-5 && (y[1] + 1.69188).abs() < 1e-4),
+                    "{found:?}"
+                );
+            }
+        }
+        assert!(found_total >= 5 && exhaustive_total >= 4, "{found_total} found, {exhaustive_total} by the scan");
     }
 
     #[test]

@@ -12,7 +12,7 @@
 use crate::hybrid::Settings;
 use crate::models::flight::touchdown;
 use crate::models::slip::{stance_sensitivity, SlipVariational};
-use crate::models::{md_slip, Control, Fall, Model, WarmStart};
+use crate::models::{md_slip, Control, Fall, Model, Stance, WarmStart};
 
 /// d(z_a1, ydot_a1)/d(z_a0, ydot_a0).
 pub type Jacobian = [[f64; 2]; 2];
@@ -63,48 +63,94 @@ pub fn exact_apex_jacobian(
         }
         Model::ActiveSlip(_) => return None,
     };
-    Some((|| {
-        let th = control.theta_td;
-        let (s, c) = th.sin_cos();
-        let drop = z - c;
-        if drop <= 0.0 {
-            return Err(Fall::NoTouchdown);
+    Some(
+        slip_family_jacobian(leg, tau_law, control, z, vy, Inputs::Apex, settings)
+            .map(|j| (j, JacobianMethod::Variational)),
+    )
+}
+
+/// What a Jacobian differentiates with respect to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Inputs {
+    /// The apex state (z_a0, ydot_a0): stability (eq. 38).
+    Apex,
+    /// TD-SLIP's control (theta_td, alpha): Newton for its gaits and the deadbeat inverse map.
+    Control,
+}
+
+/// TD-SLIP's d(z_a1, ydot_a1)/d(theta_td, alpha) at the apex (z, vy), exact.
+pub fn td_control_jacobian(
+    model: &Model,
+    z: f64,
+    vy: f64,
+    control: &Control,
+    settings: &Settings,
+) -> Result<Jacobian, Fall> {
+    match model {
+        Model::TdSlip(m) => slip_family_jacobian(m.leg, Some(m), control, z, vy, Inputs::Control, settings),
+        _ => Err(Fall::SingularControl { why: "the (theta, alpha) Jacobian is TD-SLIP's" }),
+    }
+}
+
+fn slip_family_jacobian(
+    leg: crate::models::Leg,
+    tau_law: Option<&crate::models::td_slip::TdSlip>,
+    control: &Control,
+    z: f64,
+    vy: f64,
+    inputs: Inputs,
+    settings: &Settings,
+) -> Result<Jacobian, Fall> {
+    let th = control.theta_td;
+    let (s, c) = th.sin_cos();
+    let drop = z - c;
+    if drop <= 0.0 {
+        return Err(Fall::NoTouchdown);
+    }
+    let zd = -(2.0 * drop).sqrt(); // eq. 28
+    let x_td = touchdown(th, vy, zd); // R_td
+    let thd = x_td[3]; // thetadot_td = -(ydot cos + zdot sin) at r = 1
+                       // d(touchdown state)/d(inputs) in Cartesian coordinates about the toe (columns), with
+                       // d(thetadot_td) and d(alpha) per input. Apex: dzdot/dz = 1/zdot. Control: the toe moves
+                       // round the hip, p = (-sin, cos), and dzdot/dtheta = sin/zdot.
+    let (s0, dthd, dalpha) = match inputs {
+        Inputs::Apex => ([[0.0, 0.0], [0.0, 0.0], [0.0, 1.0], [1.0 / zd, 0.0]], [-s / zd, -c], [0.0, 0.0]),
+        Inputs::Control => {
+            let dzd = s / zd;
+            ([[-c, 0.0], [-s, 0.0], [0.0, 0.0], [dzd, 0.0]], [vy * s - dzd * s - zd * c, 0.0], [0.0, 1.0])
         }
-        let zd = -(2.0 * drop).sqrt(); // eq. 28
-        let x_td = touchdown(th, vy, zd); // R_td
-                                          // d(touchdown state)/d(z, vy) in Cartesian coordinates about the toe: dzdot/dz = 1/zdot.
-        let s0 = [[0.0, 0.0], [0.0, 0.0], [0.0, 1.0], [1.0 / zd, 0.0]];
-        // TD-SLIP: tau0 = alpha/thetadot_td with thetadot_td = -(ydot cos + zdot sin), and t_f.
-        let (tau0, t_f, dtau0) = match tau_law {
-            Some(td) if control.alpha != 0.0 => {
-                let thd = x_td[3];
-                if thd == 0.0 {
-                    return Err(Fall::SingularControl {
-                        why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0",
-                    });
-                }
-                let tau0 = control.alpha / thd;
-                let (t_f, _, _) = td.consistent_tf(x_td, tau0, settings, WarmStart::default())?;
-                let dthd = [-s / zd, -c];
-                (tau0, t_f, dthd.map(|d| -control.alpha / (thd * thd) * d))
+    };
+    // TD-SLIP: tau0 = alpha/thetadot_td, and t_f = T_lo(t_f) (at alpha = 0 the unactuated
+    // stance time, the limit of the torque's shape).
+    let (tau0, t_f, dtau0) = match tau_law {
+        Some(td) => {
+            if thd == 0.0 {
+                return Err(Fall::SingularControl { why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0" });
             }
-            _ => (0.0, 1.0, [0.0; 2]),
-        };
-        let phase = SlipVariational { k: leg.k, c: leg.c, tau0, t_f };
-        let lo = stance_sensitivity(&phase, x_td, s0, settings)?;
-        // t_f = T_lo(p, tau0(p), t_f): dt_f/dp = -(dT/dp + dT/dtau0 dtau0/dp) / (dT/dt_f - 1).
-        let dtf: [f64; 2] = if tau0 == 0.0 {
-            [0.0; 2]
-        } else {
-            std::array::from_fn(|j| -(lo.dt[j] + lo.dt[2] * dtau0[j]) / (lo.dt[3] - 1.0))
-        };
-        let total = |i: usize, j: usize| lo.dx[i][j] + lo.dx[i][2] * dtau0[j] + lo.dx[i][3] * dtf[j];
-        // F_lo^a (eq. 30) about a toe at height 0: z_a = p_z + pdot_z^2/2, ydot_a = pdot_y.
-        let j = std::array::from_fn(|i| {
-            std::array::from_fn(|col| if i == 0 { total(1, col) + lo.x[3] * total(3, col) } else { total(2, col) })
-        });
-        Ok((j, JacobianMethod::Variational))
-    })())
+            let tau0 = control.alpha / thd;
+            let t_f = if tau0 == 0.0 {
+                td.stance(x_td, control, settings, None)?.t
+            } else {
+                td.consistent_tf(x_td, tau0, settings, WarmStart::default())?.0
+            };
+            let dtau0: [f64; 2] = std::array::from_fn(|j| dalpha[j] / thd - control.alpha / (thd * thd) * dthd[j]);
+            (tau0, t_f, dtau0)
+        }
+        None => (0.0, 1.0, [0.0; 2]),
+    };
+    let phase = SlipVariational { k: leg.k, c: leg.c, tau0, t_f };
+    let lo = stance_sensitivity(&phase, x_td, s0, settings)?;
+    // t_f = T_lo(p, tau0(p), t_f): dt_f/dp = -(dT/dp + dT/dtau0 dtau0/dp) / (dT/dt_f - 1);
+    // without torque t_f does not enter.
+    let dtf: [f64; 2] = match tau_law {
+        Some(_) if tau0 != 0.0 => std::array::from_fn(|j| -(lo.dt[j] + lo.dt[2] * dtau0[j]) / (lo.dt[3] - 1.0)),
+        _ => [0.0; 2],
+    };
+    let total = |i: usize, j: usize| lo.dx[i][j] + lo.dx[i][2] * dtau0[j] + lo.dx[i][3] * dtf[j];
+    // F_lo^a (eq. 30) about a toe at height 0: z_a = p_z + pdot_z^2/2, ydot_a = pdot_y.
+    Ok(std::array::from_fn(|i| {
+        std::array::from_fn(|col| if i == 0 { total(1, col) + lo.x[3] * total(3, col) } else { total(2, col) })
+    }))
 }
 
 #[cfg(test)]
@@ -150,6 +196,48 @@ mod tests {
                             fd[i][j]
                         );
                     }
+                }
+            }
+        }
+    }
+
+    /// TD-SLIP's (theta, alpha) Jacobian against Richardson-extrapolated central differences in
+    /// the control, at alpha > 0, alpha < 0 and alpha = 0.
+    #[test]
+    fn td_control_jacobian_agrees_with_richardson_extrapolated_differences() {
+        let s = Settings::with_tolerance(1e-13, 1e-13);
+        let m = Model::new(crate::models::ModelKind::TdSlip, 36.0, 0.96).unwrap();
+        let map = |th: f64, al: f64| {
+            let c = Control { theta_td: th, alpha: al, ..Control::default() };
+            let a = crate::analysis::stride(
+                &m,
+                &crate::ground::Flat,
+                crate::analysis::Apex::new(1.4, 1.3).unwrap(),
+                &c,
+                &s,
+                None,
+            );
+            let a = a.next.unwrap();
+            [a.z, a.vy]
+        };
+        for (th, al) in [(0.4, 0.8), (0.45, -0.6), (0.35, 0.0)] {
+            let exact =
+                td_control_jacobian(&m, 1.4, 1.3, &Control { theta_td: th, alpha: al, ..Control::default() }, &s)
+                    .unwrap();
+            let cd = |h: f64, col: usize| -> [f64; 2] {
+                let (p, q) =
+                    if col == 0 { (map(th + h, al), map(th - h, al)) } else { (map(th, al + h), map(th, al - h)) };
+                [(p[0] - q[0]) / (2.0 * h), (p[1] - q[1]) / (2.0 * h)]
+            };
+            for col in 0..2 {
+                let (a, b) = (cd(1e-3, col), cd(5e-4, col));
+                for i in 0..2 {
+                    let fd = (4.0 * b[i] - a[i]) / 3.0;
+                    assert!(
+                        (exact[i][col] - fd).abs() < 1e-8 * (1.0 + fd.abs()),
+                        "({th}, {al}) J[{i}][{col}] = {} vs {fd}",
+                        exact[i][col]
+                    );
                 }
             }
         }
