@@ -202,6 +202,33 @@ fn an_interrupted_reproduction_resumes_its_sweeps() {
     let _ = std::fs::remove_dir_all(&cut);
 }
 
+/// `--ensemble N --seed S`: the same object twice, with mean, std, min, max of every percentage
+/// per model and terrain, and the paper's value and whether it lies inside the range.
+#[test]
+fn terrain_ensembles_are_reproducible_and_summarised() {
+    let run = |name: &str| -> serde_json::Value {
+        let out = tmp(name);
+        let o = out.display().to_string();
+        let args = ["rough-sweep", "--models", "md-slip", "--terrains", "3", "--grid", "3x3", "--steps", "40"];
+        let a: Vec<&str> =
+            args.iter().copied().chain(["--ensemble", "3", "--seed", "7", "--out", &o, "--json"]).collect();
+        let v = serde_json::from_slice(&run_ok(&a.iter().map(|s| s.to_string()).collect::<Vec<_>>()).stdout).unwrap();
+        assert_eq!(serde_json::from_slice::<serde_json::Value>(&read(&out.join("summary.json"))).unwrap(), v);
+        let _ = std::fs::remove_dir_all(&out);
+        v
+    };
+    let (a, b) = (run("ens-a"), run("ens-b"));
+    assert_eq!(a, b);
+    let e = &a["md-slip"]["3"]["ensemble"];
+    for k in ["mean", "std", "min", "max"] {
+        assert!(e[k]["fail_pct_robust"].is_number() && e[k]["fail_pct"].is_number(), "{e}");
+    }
+    assert_eq!(e["members"], 3);
+    assert_eq!(e["paper"]["fail_pct"], 37.5);
+    assert!(e["paper_inside_range"]["fail_pct"].is_boolean());
+    assert!(e["min"]["fail_pct"].as_f64() <= e["max"]["fail_pct"].as_f64());
+}
+
 #[test]
 fn three_shards_merge_to_the_tables_of_one_run() {
     let one = tmp("one");

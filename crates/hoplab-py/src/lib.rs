@@ -254,7 +254,7 @@ fn fixed_points<'py>(
             Err(e) => return Ok((PyList::empty(py), Some(e.to_string()))),
         },
     };
-    let mut o = Options { settings, ..Options::default() };
+    let mut o = Options::with_settings(settings);
     if let Some(h) = step {
         if !(h.is_finite() && h > 0.0 && h < 0.1) {
             return Err(value_error(format!(
@@ -354,7 +354,7 @@ fn stability_map<'py>(
     let grid = Grid { z_min, z_max, nz, vy_min, vy_max, nvy };
     grid.validate().map_err(value_error)?;
     let unknowns = Unknowns::natural(&m).map_err(|e| value_error(format!("model {model}: {e}")))?;
-    let options = Options { settings, ..Options::default() };
+    let options = Options::with_settings(settings);
     let cells = py.detach(|| map_cells(&m, unknowns, &grid, &options, &|| {})).map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("iz", cells.iter().map(|c| c.iz as u64).collect::<Vec<_>>().into_pyarray(py))?;
@@ -497,7 +497,7 @@ fn sweep_setup(
         return Err(value_error("models, terrains and grid must not be empty"));
     }
     let grid = hoplab::analysis::rough_terrain::paper_grid(grid.0, grid.1);
-    let options = Options { settings: experiment::settings(rtol).map_err(value_error)?, ..Options::default() };
+    let options = Options::with_settings(experiment::settings(rtol).map_err(value_error)?);
     Ok((models, profiles, grid, options))
 }
 
@@ -517,7 +517,7 @@ fn sweep_cells(models: &[(ModelKind, Model)], grid: &Grid) -> Vec<(usize, hoplab
 
 /// Paper 2, Tables 4-6 (see `hoplab.rough_sweep`): rows and summary as JSON text.
 #[pyfunction]
-#[pyo3(signature = (models, terrains, nz, nvy, *, steps, flat_steps, k, c, rtol))]
+#[pyo3(signature = (models, terrains, nz, nvy, *, steps, flat_steps, k, c, rtol, perturb=1e-6))]
 #[allow(clippy::too_many_arguments)]
 fn rough_sweep(
     py: Python<'_>,
@@ -530,15 +530,19 @@ fn rough_sweep(
     k: f64,
     c: f64,
     rtol: f64,
+    perturb: f64,
 ) -> PyResult<(String, String)> {
-    use hoplab::analysis::rough_terrain::{summarize, sweep_cell};
+    use hoplab::analysis::rough_terrain::{summarize, sweep_cell, OpenLoopSpec};
+    if !(perturb.is_finite() && (0.0..=1e-2).contains(&perturb)) {
+        return Err(value_error(format!("perturb = {perturb}: give a perturbation in [0, 1e-2] (default 1e-6; 0 runs none)")));
+    }
     let (models, profiles, grid, options) = sweep_setup(&models, &terrains, (nz, nvy), k, c, rtol)?;
     let cells = sweep_cells(&models, &grid);
-    let flat = flat_steps.unwrap_or(steps);
+    let spec = OpenLoopSpec { steps, flat_steps: flat_steps.unwrap_or(steps), perturb };
     let rows: Vec<_> = py.detach(|| {
         cells
             .par_iter()
-            .flat_map_iter(|(m, cell)| sweep_cell(models[*m].0, &models[*m].1, *cell, &profiles, &options, steps, flat))
+            .flat_map_iter(|(m, cell)| sweep_cell(models[*m].0, &models[*m].1, *cell, &profiles, &options, &spec))
             .collect()
     });
     let kinds: Vec<ModelKind> = models.iter().map(|m| m.0).collect();

@@ -100,7 +100,7 @@ pub fn execute(args: &DeadbeatArgs) -> Result<Option<Finished>> {
     let a = &args.sweep;
     let setup = a.setup("2-7")?;
     let terrains = setup.profiles()?;
-    let options = Options { settings: setup.settings, ..Options::default() };
+    let options = Options::with_settings(setup.settings);
     let grid = setup.grid;
     let spec = setup.spec(a, "deadbeat", serde_json::json!({}));
     let t0 = Instant::now();

@@ -115,11 +115,10 @@ pub fn report(args: &FixedPointArgs) -> Result<Report> {
         },
     };
     let o = Options {
-        settings,
         jacobian_step: args.step,
         scheme: if args.central { Difference::Central } else { Difference::Forward },
         exact_jacobian: !args.fd,
-        ..Options::default()
+        ..Options::with_settings(settings)
     };
     match fixed_points(&model, Target { z: args.z, vy: args.vy }, unknowns, &o) {
         Ok(fps) => answer(args, kind, c, fps.iter().map(|f| gait(kind, f)).collect(), None),

@@ -206,7 +206,7 @@ pub fn run(args: &OptimizeGaitArgs) -> Result<()> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("--out {}: cannot create the folder", args.out.display()))?;
-    let o = Options { settings, ..Options::default() };
+    let o = Options::with_settings(settings);
     let mut files = Vec::new();
     match (&args.grid, args.z, args.vy) {
         (Some(g), None, None) => {

@@ -1119,7 +1119,8 @@ fn names_in(sub: &Path, paths: &[PathBuf]) -> Vec<String> {
 fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
     use crate::commands::rough_sweep::{execute, paper_column, tables_markdown, RoughSweepArgs};
     use hoplab::analysis::rough_terrain::PAPER_TABLE_4;
-    let args = RoughSweepArgs { sweep: sweep_args(ctx, "rough-sweep"), flat_steps: None };
+    let args =
+        RoughSweepArgs { sweep: sweep_args(ctx, "rough-sweep"), flat_steps: None, perturb: 1e-6, ensemble: 0, seed: 1 };
     let f = execute(&args)?.context("the sweep did not complete")?;
     let s = &f.summary;
     let get = |m: &str, t: usize| s[m][&t.to_string()];

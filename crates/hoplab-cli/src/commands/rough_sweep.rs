@@ -9,7 +9,7 @@ use anyhow::Result;
 use clap::Args;
 use hoplab::analysis::fixed_point::Options;
 use hoplab::analysis::rough_terrain::{
-    summarize, sweep_cell, Cell, Rates, RoughRow, Summary, PAPER_TABLE_4, PAPER_TABLE_5, PAPER_TABLE_6,
+    summarize, sweep_cell, Cell, OpenLoopSpec, Rates, RoughRow, Summary, PAPER_TABLE_4, PAPER_TABLE_5, PAPER_TABLE_6,
 };
 use hoplab::analysis::stability_map::Grid;
 use hoplab::ground::Profile;
@@ -26,6 +26,19 @@ pub struct RoughSweepArgs {
     /// Strides on flat ground after the terrain (Table 5; default: --steps).
     #[arg(long)]
     pub flat_steps: Option<usize>,
+    /// Perturbation of the four extra runs per cell (+-EPS in z_a and in ydot_a) that make the
+    /// robust verdict `fail_pct_robust` (hoplab's reading of Tables 4-6, independent of rounding);
+    /// 0 runs none (the robust columns then read the plain run and the rest-length rule only).
+    #[arg(long, default_value_t = 1e-6)]
+    pub perturb: f64,
+    /// Also run the sweep on N terrains drawn per paper terrain (Table 3's mean, variance and
+    /// power, the 2x relation of 3, 5, 7, random phases of the same spectrum), and report each
+    /// percentage's `ensemble: {mean, std, min, max}` and whether the paper's value is inside.
+    #[arg(long, default_value_t = 0)]
+    pub ensemble: u64,
+    /// Seed of the ensemble's terrains: the same seed, the same numbers.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 /// Column of a model in the paper's tables.
@@ -42,12 +55,11 @@ fn compute_unit(
     setup: &SweepSetup,
     terrains: &[(usize, Profile)],
     options: &Options,
-    steps: usize,
-    flat_steps: usize,
+    spec: &OpenLoopSpec,
     unit: usize,
 ) -> Vec<RoughRow> {
     let ((kind, model), iz, ivy, target) = setup.unit(unit);
-    sweep_cell(*kind, model, Cell { iz, ivy, target }, terrains, options, steps, flat_steps)
+    sweep_cell(*kind, model, Cell { iz, ivy, target }, terrains, options, spec)
 }
 
 /// A finished sweep: its summary (Tables 4-6), the files written, and what it took.
@@ -58,6 +70,8 @@ pub struct Finished {
     pub files: Vec<PathBuf>,
     pub seconds: f64,
     pub strides: usize,
+    /// The summary as JSON, with the ensemble statistics when asked for.
+    pub json: serde_json::Value,
 }
 
 /// Runs (or resumes, or merges) the sweep; `None` when this shard is done but others are missing.
@@ -65,13 +79,18 @@ pub fn execute(args: &RoughSweepArgs) -> Result<Option<Finished>> {
     let a = &args.sweep;
     let setup = a.setup("1-7")?;
     let flat_steps = args.flat_steps.unwrap_or(a.steps);
+    if !(args.perturb.is_finite() && (0.0..=1e-2).contains(&args.perturb)) {
+        anyhow::bail!("--perturb = {}: give a perturbation in [0, 1e-2] (default 1e-6; 0 runs none)", args.perturb);
+    }
     let terrains = setup.profiles()?;
-    let options = Options { settings: setup.settings, ..Options::default() };
+    let options = Options::with_settings(setup.settings);
     let grid = setup.grid;
-    let spec = setup.spec(a, "rough-sweep", serde_json::json!({"flat_steps": flat_steps}));
+    let extra = serde_json::json!({"flat_steps": flat_steps, "perturb": args.perturb});
+    let spec = setup.spec(a, "rough-sweep", extra);
+    let run = OpenLoopSpec { steps: a.steps, flat_steps, perturb: args.perturb };
     let t0 = Instant::now();
     let outcome = sweep_store::run_with_progress(&spec, a.threads, "rough-sweep", |u| {
-        compute_unit(&setup, &terrains, &options, a.steps, flat_steps, u)
+        compute_unit(&setup, &terrains, &options, &run, u)
     })?;
     let seconds = t0.elapsed().as_secs_f64();
     let rows: Vec<RoughRow> = match outcome {
@@ -85,7 +104,100 @@ pub fn execute(args: &RoughSweepArgs) -> Result<Option<Finished>> {
     let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();
     let summary = summarize(&kinds, &setup.terrains, &rows);
     let files = write_outputs(&a.out, &setup.models, &setup.terrains, &grid, &rows, &summary, seconds, strides)?;
-    Ok(Some(Finished { summary, models: setup.models, terrains: setup.terrains, files, seconds, strides }))
+    let mut json = serde_json::to_value(&summary)?;
+    if args.ensemble > 0 {
+        ensemble(&setup, &options, &run, args, &mut json)?;
+        sweep_store::write_atomic(&a.out.join("summary.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+    }
+    Ok(Some(Finished { summary, models: setup.models, terrains: setup.terrains, files, seconds, strides, json }))
+}
+
+/// The sweep on `args.ensemble` terrains drawn per paper terrain (`Profile::paper_ensemble`):
+/// each percentage's mean, std (over the members, n - 1), min and max, beside the paper's value,
+/// put into `json` under model -> terrain -> "ensemble".
+fn ensemble(
+    setup: &SweepSetup,
+    options: &Options,
+    run: &OpenLoopSpec,
+    args: &RoughSweepArgs,
+    json: &mut serde_json::Value,
+) -> Result<()> {
+    use rayon::prelude::*;
+    let units = setup.models.len() * setup.grid.cells();
+    let n = args.ensemble;
+    let bar = indicatif::ProgressBar::new(units as u64 * n);
+    bar.set_message("ensemble");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.sweep.threads.unwrap_or(0)).build()?;
+    let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();
+    let mut members: Vec<serde_json::Value> = Vec::new();
+    for m in 0..n {
+        let profiles: Vec<(usize, Profile)> = setup
+            .terrains
+            .iter()
+            .map(|&t| Profile::paper_ensemble(t, args.seed, m).map(|p| (t, p)))
+            .collect::<Result<_, _>>()
+            .map_err(|e| anyhow::anyhow!("--terrains: {e}"))?;
+        let rows: Vec<RoughRow> = pool.install(|| {
+            (0..units)
+                .into_par_iter()
+                .flat_map_iter(|u| {
+                    bar.inc(1);
+                    compute_unit(setup, &profiles, options, run, u)
+                })
+                .collect()
+        });
+        members.push(serde_json::to_value(summarize(&kinds, &setup.terrains, &rows))?);
+    }
+    bar.finish_and_clear();
+    for (kind, _) in &setup.models {
+        for &t in &setup.terrains {
+            let key = (kind.name(), t.to_string());
+            let per: Vec<&serde_json::Map<String, serde_json::Value>> =
+                members.iter().filter_map(|v| v[key.0][&key.1].as_object()).collect();
+            let Some(first) = per.first() else { continue };
+            type Obj = serde_json::Map<String, serde_json::Value>;
+            let (mut mean, mut std, mut min, mut max, mut paper, mut inside) =
+                (Obj::new(), Obj::new(), Obj::new(), Obj::new(), Obj::new(), Obj::new());
+            for field in first.keys().filter(|k| k.contains("_pct")) {
+                let v: Vec<f64> = per.iter().filter_map(|o| o[field].as_f64()).collect();
+                let k = v.len() as f64;
+                let mu = v.iter().sum::<f64>() / k;
+                let sd = if v.len() > 1 {
+                    (v.iter().map(|x| (x - mu).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
+                } else {
+                    0.0
+                };
+                let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                mean.insert(field.clone(), mu.into());
+                std.insert(field.clone(), sd.into());
+                min.insert(field.clone(), lo.into());
+                max.insert(field.clone(), hi.into());
+                if let Some(p) = paper_value(*kind, t, field) {
+                    paper.insert(field.clone(), p.into());
+                    inside.insert(field.clone(), (lo <= p && p <= hi).into());
+                }
+            }
+            json[key.0][&key.1]["ensemble"] = serde_json::json!({
+                "members": n, "seed": args.seed, "mean": mean, "std": std, "min": min, "max": max,
+                "paper": paper, "paper_inside_range": inside,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The paper's value of a percentage field (Tables 4-6), if it has one.
+fn paper_value(kind: ModelKind, terrain: usize, field: &str) -> Option<f64> {
+    let table = if field.starts_with("fail_after_flat") {
+        &PAPER_TABLE_5
+    } else if field.starts_with("fail") {
+        &PAPER_TABLE_4
+    } else if field.starts_with("returned") || field.starts_with("periodic") {
+        &PAPER_TABLE_6
+    } else {
+        return None;
+    };
+    Some(table.get(terrain.checked_sub(1)?)?[paper_column(kind)?])
 }
 
 pub fn run(args: &RoughSweepArgs) -> Result<()> {
@@ -96,7 +208,7 @@ pub fn run(args: &RoughSweepArgs) -> Result<()> {
         return Ok(());
     };
     if args.sweep.json {
-        outln!("{}", serde_json::to_string_pretty(&f.summary)?);
+        outln!("{}", serde_json::to_string_pretty(&f.json)?);
     } else {
         outln!("{}", tables_markdown(&f.models, &f.terrains, &f.summary));
         outln!("{} strides in {:.1} s (this run); files:", f.strides, f.seconds);
@@ -232,6 +344,14 @@ fn write_outputs(
     t.push("vy_final", f(&|r| r.vy_final));
     t.push("distance", f(&|r| r.distance));
     t.push("last_step", f(&|r| r.last_step));
+    t.push("below_rest", Column::OptBool(rows.iter().map(|r| r.below_rest).collect()));
+    t.push("below_rest_flat", Column::OptBool(rows.iter().map(|r| r.below_rest_flat).collect()));
+    let count = |g: &dyn Fn(&RoughRow) -> Option<u8>| f(&|r| g(r).map(f64::from));
+    t.push("perturbed_falls", count(&|r| r.perturbed_falls));
+    t.push("perturbed_low", count(&|r| r.perturbed_low));
+    t.push("perturbed_low_after_flat", count(&|r| r.perturbed_low_after_flat));
+    t.push("perturbed_returned", count(&|r| r.perturbed_returned));
+    t.push("perturbed_periodic", count(&|r| r.perturbed_periodic));
     let csv = dir.join("rough-sweep.csv");
     let parquet = dir.join("rough-sweep.parquet");
     t.write_csv(&csv)?;

@@ -251,7 +251,7 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
     let probe = args.out.join(".hoplab-write-test");
     std::fs::write(&probe, b"").with_context(|| format!("--out {}: the folder is not writable", args.out.display()))?;
     let _ = std::fs::remove_file(&probe);
-    let options = Options { settings, ..Options::default() };
+    let options = Options::with_settings(settings);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0)).build()?;
     let versus = match args.versus {
         Some(v) => {

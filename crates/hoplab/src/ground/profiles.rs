@@ -64,6 +64,16 @@ const BASE_STATISTICS: [(f64, f64); 3] = [(-0.01719, 0.0055175), (0.06568, 0.002
 /// Period of the paper terrains, in leg rest lengths.
 pub const PAPER_PERIOD: f64 = 10.0;
 
+/// A uniform draw in [0, 1) from SplitMix64 (Steele et al. 2014): a few lines, no dependency, the
+/// same sequence on every platform (the ensembles' reproducibility rests on it).
+fn unit_draw(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
 impl Harmonics {
     /// A profile with the given mean and variance over its period, of shape `shape`.
     fn with_statistics(mean: f64, variance: f64, shape: &[(u32, f64, f64)]) -> Self {
@@ -87,6 +97,25 @@ impl Profile {
         let (mean, var) = BASE_STATISTICS[(base - 2) / 2];
         let h = Harmonics::with_statistics(mean, var, &SHAPES[(base - 2) / 2]);
         Ok(Profile::Harmonics(if i == base { h } else { h.scaled(2.0) }))
+    }
+
+    /// Member `member` of an ensemble of terrain `i` (seed `seed`): the paper terrain's harmonics
+    /// and amplitudes (its spectrum, Fig. 12) with phases drawn uniformly in [0, 2 pi). Mean,
+    /// variance and average power are Table 3's exactly (distinct harmonics over a period:
+    /// variance = sum A^2/2 whatever the phases), and terrains 3, 5, 7 are 2, 4, 6 of the same
+    /// draw scaled by two. The same (i, seed, member) gives the same terrain on every machine.
+    pub fn paper_ensemble(i: usize, seed: u64, member: u64) -> Result<Self, ParamError> {
+        match Self::paper(i)? {
+            Profile::Harmonics(h) => {
+                let base = 2 * ((i - 2) / 2) + 2; // 3 shares 2's draw, 5 4's, 7 6's
+                let mut state = seed
+                    ^ (base as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                    ^ member.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+                let terms = h.terms.iter().map(|&(n, a, _)| (n, a, TAU * unit_draw(&mut state))).collect();
+                Ok(Profile::Harmonics(Harmonics { terms, ..h }))
+            }
+            flat => Ok(flat),
+        }
     }
 
     /// Validates a user profile: finite numbers, increasing table abscissae.
@@ -226,6 +255,32 @@ mod tests {
     use super::*;
 
     /// Table 3 to its five printed decimals, and terrains 3, 5, 7 = 2 x terrains 2, 4, 6.
+    /// Ensemble members keep Table 3's statistics and the 2x relation, differ in shape, and are
+    /// reproducible from their seed.
+    #[test]
+    fn ensemble_terrains_keep_the_statistics_and_vary_the_shape() {
+        for i in 2..=7 {
+            let paper = Profile::paper(i).unwrap().statistics(20_000);
+            for member in 0..3 {
+                let e = Profile::paper_ensemble(i, 7, member).unwrap();
+                let (m, v, p) = e.statistics(20_000);
+                assert!((m - paper.0).abs() < 1e-12 && (v - paper.1).abs() < 1e-9 && (p - paper.2).abs() < 1e-9, "{i}");
+                assert_ne!(e, Profile::paper(i).unwrap());
+                assert_eq!(e, Profile::paper_ensemble(i, 7, member).unwrap());
+                assert_ne!(e, Profile::paper_ensemble(i, 7, member + 1).unwrap());
+            }
+            if i % 2 == 1 {
+                let (Profile::Harmonics(a), Profile::Harmonics(b)) =
+                    (Profile::paper_ensemble(i - 1, 7, 1).unwrap(), Profile::paper_ensemble(i, 7, 1).unwrap())
+                else {
+                    panic!("harmonics")
+                };
+                assert_eq!(a.scaled(2.0), b, "terrain {i} is terrain {} of the same draw, doubled", i - 1);
+            }
+        }
+        assert_eq!(Profile::paper_ensemble(1, 7, 0).unwrap(), Profile::Flat);
+    }
+
     #[test]
     fn paper_terrains_have_the_statistics_of_table_3() {
         for i in 1..=7 {

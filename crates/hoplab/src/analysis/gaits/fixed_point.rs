@@ -145,6 +145,15 @@ impl Default for Options {
     }
 }
 
+impl Options {
+    /// The default search with `settings`, its acceptance at least ten times the integrator's
+    /// tolerance (a map evaluated at rtol 1e-9 cannot return to 1e-9 reliably: at the old fixed
+    /// 1e-9, 12 % of the SLIP gaits of a sweep at rtol 1e-9 were rejected).
+    pub fn with_settings(settings: Settings) -> Self {
+        Self { settings, accept: (10.0 * settings.rtol).max(1e-9), ..Self::default() }
+    }
+}
+
 fn apex(t: &Target) -> Apex {
     Apex { t: 0.0, y: 0.0, z: t.z, vy: t.vy }
 }

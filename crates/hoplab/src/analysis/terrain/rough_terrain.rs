@@ -32,6 +32,8 @@ pub struct Run {
     pub previous: Apex,
     /// Strides after which the state repeated bit for bit (flat ground): the rest were not run.
     pub cycle_from: Option<usize>,
+    /// The lowest apex height reached (the start included).
+    pub min_z: f64,
 }
 
 impl Run {
@@ -71,18 +73,22 @@ fn run_fixed_with<T: Terrain>(
     let mut warm = WarmStart::default();
     let (mut apex, mut previous) = (start, start);
     let mut seen = Cycles::default();
+    let mut min_z = start.z;
     for i in 0..n {
         if flat {
             if let Some(run) = seen.record(i, apex, &warm, n) {
-                return run;
+                return Run { min_z, ..run };
             }
         }
         match stride_warm(model, terrain, apex, control, settings, &mut warm).next {
-            Ok(a) => (previous, apex) = (apex, a),
-            Err(f) => return Run { steps: i, fall: Some(f.code()), last: apex, previous, cycle_from: None },
+            Ok(a) => {
+                (previous, apex) = (apex, a);
+                min_z = min_z.min(a.z);
+            }
+            Err(f) => return Run { steps: i, fall: Some(f.code()), last: apex, previous, cycle_from: None, min_z },
         }
     }
-    Run { steps: n, fall: None, last: apex, previous, cycle_from: None }
+    Run { steps: n, fall: None, last: apex, previous, cycle_from: None, min_z }
 }
 
 /// Longest cycle `run_fixed` detects (strides).
@@ -113,7 +119,7 @@ impl Cycles {
             let (dt, dy) = (apex.t - base.t, apex.y - base.y);
             Apex { t: a.t + cycles * dt, y: a.y + cycles * dy, ..a }
         };
-        Some(Run { steps: n, fall: None, last: at(n), previous: at(n - 1), cycle_from: Some(i) })
+        Some(Run { steps: n, fall: None, last: at(n), previous: at(n - 1), cycle_from: Some(i), min_z: f64::NAN })
     }
 }
 
@@ -201,6 +207,19 @@ pub struct RoughRow {
     pub distance: Option<f64>,
     /// ||w_2000 - w_1999||: distance from a periodic gait at the end of the flat continuation.
     pub last_step: Option<f64>,
+    /// The plain run reached an apex below the leg's rest length (z_a < 1, where the leg cannot
+    /// swing through), on the terrain / on the flat continuation.
+    pub below_rest: Option<bool>,
+    pub below_rest_flat: Option<bool>,
+    /// Of the four runs from the gait's apex perturbed by +-eps in z_a and in ydot_a: how many
+    /// fell on the terrain, fell or went below rest length there, did so on the terrain or the
+    /// flat continuation, returned to the initial apex, ended periodic. `None` without
+    /// perturbed runs (no gait, eps = 0, or the plain run fell: every reading is then a failure).
+    pub perturbed_falls: Option<u8>,
+    pub perturbed_low: Option<u8>,
+    pub perturbed_low_after_flat: Option<u8>,
+    pub perturbed_returned: Option<u8>,
+    pub perturbed_periodic: Option<u8>,
 }
 
 impl RoughRow {
@@ -216,7 +235,46 @@ impl RoughRow {
     pub fn periodic(&self) -> bool {
         self.last_step.is_some_and(|d| d < RETURN_TOLERANCE)
     }
+    /// Table 4, reading "below rest length is a fall": the plain run fell or its apex went below 1.
+    pub fn failed_below_rest(&self) -> bool {
+        self.failed_rough() || self.below_rest == Some(true)
+    }
+    /// Table 4, reading "perturbed": the plain run or one of the four perturbed runs fell.
+    pub fn failed_perturbed(&self) -> bool {
+        self.failed_rough() || self.perturbed_falls.is_some_and(|n| n > 0)
+    }
+    /// Table 4, hoplab's reading (docs/paper-deviations.md): the plain run or a perturbed one fell,
+    /// or went below rest length. It does not depend on rounding.
+    pub fn failed_robust(&self) -> bool {
+        self.failed_below_rest() || self.perturbed_low.is_some_and(|n| n > 0)
+    }
+    /// Table 5 under the same reading, the flat continuation included.
+    pub fn failed_after_flat_robust(&self) -> bool {
+        self.failed_robust()
+            || self.failed_after_flat()
+            || self.below_rest_flat == Some(true)
+            || self.perturbed_low_after_flat.is_some_and(|n| n > 0)
+    }
+    /// Table 6 under the same reading: every run (plain and perturbed) returned / ended periodic.
+    pub fn returned_robust(&self) -> bool {
+        !self.failed_after_flat_robust() && self.returned() && self.perturbed_returned.is_none_or(|n| n == 4)
+    }
+    pub fn periodic_robust(&self) -> bool {
+        !self.failed_after_flat_robust() && self.periodic() && self.perturbed_periodic.is_none_or(|n| n == 4)
+    }
 }
+
+/// What each cell of a sweep runs: strides on the terrain, on flat ground after it, and the
+/// perturbation of the runs that make the robust verdict (0: none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OpenLoopSpec {
+    pub steps: usize,
+    pub flat_steps: usize,
+    pub perturb: f64,
+}
+
+/// Leg rest length (non-dimensional): an apex below it cannot swing the leg through.
+const REST_LENGTH: f64 = 1.0;
 
 /// One cell of a sweep's grid: its indices and apex.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -234,9 +292,9 @@ pub fn sweep_cell<T: Terrain>(
     cell: Cell,
     terrains: &[(usize, T)],
     options: &Options,
-    steps: usize,
-    flat_steps: usize,
+    spec: &OpenLoopSpec,
 ) -> Vec<RoughRow> {
+    let OpenLoopSpec { steps, flat_steps, perturb } = *spec;
     let Cell { iz, ivy, target } = cell;
     let gait = gait_for(model, target, options);
     terrains
@@ -264,6 +322,13 @@ pub fn sweep_cell<T: Terrain>(
                 vy_final: None,
                 distance: None,
                 last_step: None,
+                below_rest: None,
+                below_rest_flat: None,
+                perturbed_falls: None,
+                perturbed_low: None,
+                perturbed_low_after_flat: None,
+                perturbed_returned: None,
+                perturbed_periodic: None,
             };
             if let Ok(g) = &gait {
                 let c = g.control;
@@ -282,6 +347,33 @@ pub fn sweep_cell<T: Terrain>(
                     }
                 }
                 row.distance = r.distance;
+                row.below_rest = Some(r.rough.min_z < REST_LENGTH);
+                row.below_rest_flat = r.flat.map(|f| f.min_z < REST_LENGTH);
+                if perturb > 0.0 && !r.failed_rough() {
+                    let (mut falls, mut low, mut low_flat, mut returned, mut periodic) = (0, 0, 0, 0, 0);
+                    for (dz, dv) in [(perturb, 0.0), (-perturb, 0.0), (0.0, perturb), (0.0, -perturb)] {
+                        let start = Target { z: target.z + dz, vy: target.vy + dv };
+                        let p = open_loop(model, terrain, start, &c, steps, flat_steps, &options.settings);
+                        let low_rough = p.failed_rough() || p.rough.min_z < REST_LENGTH;
+                        falls += u8::from(p.failed_rough());
+                        low += u8::from(low_rough);
+                        low_flat += u8::from(
+                            low_rough || p.failed_after_flat() || p.flat.is_some_and(|f| f.min_z < REST_LENGTH),
+                        );
+                        // Returned to the cell's apex (not the perturbed one), as the plain run.
+                        let back = p
+                            .flat
+                            .filter(|f| f.fall.is_none())
+                            .map(|f| (f.last.z - target.z).hypot(f.last.vy - target.vy));
+                        returned += u8::from(back.is_some_and(|d| d < RETURN_TOLERANCE));
+                        periodic += u8::from(p.periodic());
+                    }
+                    row.perturbed_falls = Some(falls);
+                    row.perturbed_low = Some(low);
+                    row.perturbed_low_after_flat = Some(low_flat);
+                    row.perturbed_returned = Some(returned);
+                    row.perturbed_periodic = Some(periodic);
+                }
             }
             row
         })
@@ -296,6 +388,16 @@ pub struct Rates {
     pub returned_pct: f64,
     /// Table 6 by its title: ended on a periodic gait (any), ||w_n - w_(n-1)|| < 1e-4.
     pub periodic_pct: f64,
+    /// hoplab's reading of Tables 4-6 (docs/paper-deviations.md): a cell fails when its plain
+    /// run or one of four runs from its apex perturbed by +-eps falls or reaches an apex below the
+    /// leg's rest length; it returned / is periodic when all five did. Independent of rounding.
+    pub fail_pct_robust: f64,
+    pub fail_after_flat_pct_robust: f64,
+    pub returned_pct_robust: f64,
+    pub periodic_pct_robust: f64,
+    /// The other readings of Table 4: plain fall or apex below rest length; plain or perturbed fall.
+    pub fail_pct_below_rest: f64,
+    pub fail_pct_perturbed: f64,
     /// Cells whose flat-ground gait is not stable (or that have none): what the paper's
     /// flat-ground failures of Table 4 track (docs/paper-deviations.md).
     pub not_stable_pct: f64,
@@ -311,6 +413,12 @@ pub fn rates(rows: &[&RoughRow]) -> Rates {
         fail_after_flat_pct: pct(&|r| r.failed_after_flat()),
         returned_pct: pct(&|r| r.returned()),
         periodic_pct: pct(&|r| r.periodic()),
+        fail_pct_robust: pct(&|r| r.failed_robust()),
+        fail_after_flat_pct_robust: pct(&|r| r.failed_after_flat_robust()),
+        returned_pct_robust: pct(&|r| r.returned_robust()),
+        periodic_pct_robust: pct(&|r| r.periodic_robust()),
+        fail_pct_below_rest: pct(&|r| r.failed_below_rest()),
+        fail_pct_perturbed: pct(&|r| r.failed_perturbed()),
         not_stable_pct: pct(&|r| r.stable != Some(true)),
         cells: rows.len(),
         no_gait: rows.iter().filter(|r| !r.gait).count(),
@@ -415,6 +523,38 @@ mod tests {
             }
         }
         assert!(skipped >= 6, "runs long enough settle on a bit-exact cycle: {skipped}");
+    }
+
+    /// The robust verdict does not depend on rounding: SLIP cells on flat ground, whose plain
+    /// runs start on gaits that are often unstable (their fate then set by the integrator's
+    /// rounding), give the same robust verdict cell by cell at rtol 1e-9 and 1e-12; and a cell
+    /// whose gait is unstable fails it.
+    #[test]
+    fn the_robust_verdict_does_not_move_with_the_tolerance() {
+        let m = Model::new(ModelKind::Slip, 36.0, 0.0).unwrap();
+        let grid = paper_grid(4, 4);
+        let verdicts = |rtol: f64| -> Vec<(bool, Option<bool>)> {
+            let o = Options::with_settings(Settings::with_tolerance(rtol, rtol));
+            let spec = OpenLoopSpec { steps: 300, flat_steps: 10, perturb: 1e-6 };
+            (0..16)
+                .map(|k| {
+                    let target = Target { z: grid.z(k / 4), vy: grid.vy(k % 4) };
+                    let row = sweep_cell(
+                        ModelKind::Slip,
+                        &m,
+                        Cell { iz: k / 4, ivy: k % 4, target },
+                        &[(1, Flat)],
+                        &o,
+                        &spec,
+                    );
+                    (row[0].failed_robust(), row[0].stable)
+                })
+                .collect()
+        };
+        let (a, b) = (verdicts(1e-9), verdicts(1e-12));
+        assert_eq!(a, b);
+        assert!(a.iter().all(|&(fail, stable)| stable == Some(true) || fail), "{a:?}");
+        assert!(a.iter().any(|v| v.0) && a.iter().any(|v| !v.0), "{a:?}");
     }
 
     #[test]
