@@ -378,8 +378,8 @@ impl Bracket {
 
 /// TD-SLIP's alpha range of the complete gait search: |alpha| <= this.
 pub const TD_ALPHA_MAX: f64 = 4.0;
-/// Grid of the complete search over (theta_td, alpha).
-const TD_SCAN: (usize, usize) = (24, 25);
+/// Grid of the complete search over (theta_td, alpha) (every 0.09 rad by 0.67).
+const TD_SCAN: (usize, usize) = (12, 13);
 
 /// The residual (z_a1 - z*, ydot_a1 - ydot*) of one TD-SLIP stride, `None` after a fall.
 fn td_residual(model: &Model, target: &Target, x: [f64; 2], s: &Settings) -> Option<[f64; 2]> {
@@ -697,7 +697,7 @@ mod tests {
 
     /// The complete TD-SLIP search finds every gait that an exhaustive scan finds: Newton (with
     /// difference Jacobians, independent of the search's) from every local minimum of the
-    /// residual on a 4x finer grid of the same box, on sample cells, among them the issue's
+    /// residual on an 8x finer grid of the same box, on sample cells, among them the issue's
     /// example (z = 2, vy = 0.512: theta 0.538474, alpha -1.69188, which the alpha >= 0 search missed).
     #[test]
     fn the_complete_td_slip_search_finds_every_gait_of_an_exhaustive_scan() {
@@ -709,7 +709,7 @@ mod tests {
             let found: Vec<[f64; 2]> = fixed_points(&model, target, Unknowns::ThetaAlpha, &o)
                 .map(|v| v.iter().map(|g| [g.control.theta_td, g.control.alpha]).collect())
                 .unwrap_or_default();
-            let (nt, na) = (4 * TD_SCAN.0, 4 * TD_SCAN.1);
+            let (nt, na) = (96, 100); // 8x finer than the search's grid in each direction
             let at = |i: usize, j: usize| {
                 [
                     o.theta_min + (o.theta_max - o.theta_min) * i as f64 / (nt - 1) as f64,
