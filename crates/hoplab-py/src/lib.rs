@@ -534,7 +534,9 @@ fn rough_sweep(
 ) -> PyResult<(String, String)> {
     use hoplab::analysis::rough_terrain::{summarize, sweep_cell, OpenLoopSpec};
     if !(perturb.is_finite() && (0.0..=1e-2).contains(&perturb)) {
-        return Err(value_error(format!("perturb = {perturb}: give a perturbation in [0, 1e-2] (default 1e-6; 0 runs none)")));
+        return Err(value_error(format!(
+            "perturb = {perturb}: give a perturbation in [0, 1e-2] (default 1e-6; 0 runs none)"
+        )));
     }
     let (models, profiles, grid, options) = sweep_setup(&models, &terrains, (nz, nvy), k, c, rtol)?;
     let cells = sweep_cells(&models, &grid);
