@@ -250,11 +250,18 @@ where
             let t = 1.0 - (k - top) as f64 / (bottom - top) as f64;
             side.draw(&Rectangle::new([(10, k), (34, k + 1)], viridis(t).filled())).map_err(err)?;
         }
-        for i in 0..=4 {
-            let t = i as f64 / 4.0;
-            let v = cb.min + (cb.max - cb.min) * t;
+        // A count (whole-number ends, at most 10 apart) gets a tick per whole number; a
+        // continuous scale five ticks, without trailing zeros.
+        let span = cb.max - cb.min;
+        let whole = span > 0.0 && span <= 10.0 && span.fract() == 0.0 && cb.min.fract() == 0.0;
+        let ticks = if whole { span as usize } else { 4 };
+        for i in 0..=ticks {
+            let t = i as f64 / ticks as f64;
+            let v = cb.min + span * t;
             let k = bottom - ((bottom - top) as f64 * t) as i32;
-            side.draw(&Text::new(format!("{v:.3}"), (40, k - 7), font.clone())).map_err(err)?;
+            let text = format!("{v:.3}");
+            let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.') } else { &text };
+            side.draw(&Text::new(text.to_string(), (40, k - 7), font.clone())).map_err(err)?;
         }
     }
     root.present().map_err(err)?;

@@ -298,8 +298,8 @@ fn failure_map(kind: ModelKind, grid: &Grid, terrains: &[usize], rows: &[RoughRo
     }
     Heatmap {
         title: format!("{}: terrains survived (of {})", kind.name(), terrains.len()),
-        x_label: "apex speed ydot_a".into(),
-        y_label: "apex height z_a".into(),
+        x_label: "apex speed ydot_a [sqrt(g r0)]".into(),
+        y_label: "apex height z_a [r0]".into(),
         x_range: (grid.vy_min - dv / 2.0, grid.vy_max + dv / 2.0),
         y_range: (grid.z_min - dz / 2.0, grid.z_max + dz / 2.0),
         cells,
