@@ -33,6 +33,7 @@ pub(crate) fn emit(line: &str) {
 
 mod args;
 mod commands;
+mod ensemble;
 mod output;
 mod plot;
 mod sweep_store;

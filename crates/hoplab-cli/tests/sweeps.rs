@@ -282,6 +282,37 @@ fn deadbeat_and_terrain_summaries_have_the_named_fields() {
             }
         }
     }
+    // The readings of Table 7 (docs/paper-deviations.md): measured on the same runs, so falls
+    // included can only add runs, and the height reading changes P_z and P_a but not P_ydot.
+    for m in ["slip", "td-slip", "md-slip"] {
+        for t in ["2", "3"] {
+            let (e, r) = (&j[m][t], &j[m][t]["readings"]);
+            assert_eq!(r["ground"]["p_ydot"], e["p_ydot"], "{m} {t}");
+            assert_eq!(r["ground"]["runs"], e["runs"]);
+            assert!(r["datum_with_falls"]["runs"].as_u64() >= e["runs"].as_u64());
+            assert!(r["ground_with_falls"]["p_a"]["mean"].is_number());
+        }
+    }
+    let table = String::from_utf8_lossy(&read(&out.join("table7.md"))).to_string();
+    assert!(table.contains("ground below, falls included") && table.contains("lowest P_a"), "{table}");
+    // A deadbeat ensemble keeps each finished member, and --resume reads it back: same object.
+    let ens = |extra: &[&str]| -> serde_json::Value {
+        let mut a = vec!["deadbeat", "--models", "md-slip", "--grid", "2x2", "--steps", "15", "--terrains", "6"];
+        a.extend(["--ensemble", "2", "--seed", "3", "--out", &o, "--json"]);
+        a.extend(extra);
+        let r = hoplab(&a);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        serde_json::from_slice(&r.stdout).unwrap()
+    };
+    let _ = std::fs::remove_dir_all(&out);
+    let first = ens(&[]);
+    assert!(out.join("ensemble/seed-3-member-1.json").exists());
+    let e = &first["md-slip"]["6"]["ensemble"];
+    for k in ["mean", "std", "min", "max"] {
+        assert!(e[k]["p_a_mean"].is_number() && e[k]["p_z_std"].is_number(), "{e}");
+    }
+    assert_eq!(e["paper"]["p_a_mean"], 0.128);
+    assert_eq!(ens(&["--resume"]), first);
     let t = hoplab(&["terrain", "--id", "5", "--json"]);
     assert!(t.status.success());
     let j: serde_json::Value = serde_json::from_slice(&t.stdout).unwrap();
@@ -305,6 +336,9 @@ fn bad_sweep_flags_are_named_errors() {
         (vec!["rough-sweep", "--rtol", "0", "--out", &o], "--rtol"),
         (vec!["rough-sweep", "--k", "-1", "--out", &o], "k"),
         (vec!["deadbeat", "--c", "nan", "--out", &o], "c"),
+        (vec!["deadbeat", "--desired", "1.5", "--out", &o], "desired"),
+        (vec!["deadbeat", "--desired=-1,3", "--out", &o], "desired"),
+        (vec!["rough-sweep", "--perturb", "0.5", "--out", &o], "--perturb"),
         (vec!["terrain", "--id", "8"], "--id"),
     ] {
         let r = hoplab(&args);

@@ -572,7 +572,9 @@ fn deadbeat(
     let rows: Vec<_> = py.detach(|| {
         cells
             .par_iter()
-            .flat_map_iter(|(m, cell)| deadbeat_cell(models[*m].0, &models[*m].1, *cell, &profiles, &options, steps))
+            .flat_map_iter(|(m, cell)| {
+                deadbeat_cell(models[*m].0, &models[*m].1, *cell, &profiles, &options, steps, None)
+            })
             .collect()
     });
     let kinds: Vec<ModelKind> = models.iter().map(|m| m.0).collect();

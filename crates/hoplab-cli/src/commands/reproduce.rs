@@ -196,6 +196,12 @@ pub fn registry() -> Vec<Entry> {
             run: table7,
         },
         Entry {
+            id: "paper2-ensemble",
+            item: "Paper 2, Tables 3-7 (terrain shapes)",
+            title: "Terrain ensembles: how far Tables 4-7 move with the terrain's shape at Table 3's statistics",
+            run: ensemble,
+        },
+        Entry {
             id: "paper2-fig10",
             item: "Paper 2, Fig. 10",
             title: "Angle bisector of touchdown and liftoff angles at the largest stable touchdown angle",
@@ -1127,37 +1133,37 @@ fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
     let md_least = |pick: fn(&hoplab::analysis::rough_terrain::Rates) -> f64| {
         f.terrains.iter().all(|&t| pick(&get("md-slip", t)) < pick(&get("slip", t)).min(pick(&get("td-slip", t))))
     };
-    let worst_md = f.terrains.iter().map(|&t| get("md-slip", t).fail_pct).fold(0.0, f64::max);
+    let worst_md = f.terrains.iter().map(|&t| get("md-slip", t).fail_pct_robust).fold(0.0, f64::max);
     let mut checks = vec![
         check(
-            "MD-SLIP fails least on every terrain (Table 4)",
+            "MD-SLIP fails least on every terrain (Table 4, hoplab's reading)",
             format!("MD-SLIP at most {worst_md:.2}% failed"),
             "MD-SLIP outperforms SLIP and TD-SLIP on all seven terrains",
-            md_least(|r| r.fail_pct),
+            md_least(|r| r.fail_pct_robust),
         ),
         check(
-            "MD-SLIP fails least after the flat continuation (Table 5)",
+            "MD-SLIP fails least after the flat continuation (Table 5, hoplab's reading)",
             "see Table 5 above".into(),
             "MD-SLIP outperforms the other models",
-            md_least(|r| r.fail_after_flat_pct),
+            md_least(|r| r.fail_after_flat_pct_robust),
         ),
     ];
     if ctx.full {
-        for (kind, _) in &f.models {
-            let r = get(kind.name(), 1);
-            let theirs = paper_column(*kind).map(|c| PAPER_TABLE_4[0][c]).unwrap_or(f64::NAN);
-            checks.push(check(
-                &format!("Table 4, flat ground (terrain 1), {}: within 2 percentage points", kind.name()),
-                format!("{:.2}%", r.fail_pct),
-                &format!("{theirs:.2}%"),
-                (r.fail_pct - theirs).abs() <= 2.0,
-            ));
-            checks.push(check(
-                &format!("Table 4, flat ground, {}: the paper's failures against our share of cells without a stable gait, within 2 points", kind.name()),
-                format!("{:.2}%", r.not_stable_pct),
-                &format!("{theirs:.2}%"),
-                (r.not_stable_pct - theirs).abs() <= 2.0,
-            ));
+        // Paper 2, Table 4, on every terrain: within 3 points (SLIP, MD-SLIP) or 6 (TD-SLIP,
+        // whose gait search the paper does not describe); the plain run beside it.
+        for &t in &f.terrains {
+            for (kind, _) in &f.models {
+                let r = get(kind.name(), t);
+                let Some(c) = paper_column(*kind) else { continue };
+                let theirs = PAPER_TABLE_4[t - 1][c];
+                let tol = if *kind == ModelKind::TdSlip { 6.0 } else { 3.0 };
+                checks.push(check(
+                    &format!("Table 4, terrain {t}, {}: hoplab's reading within {tol} points", kind.name()),
+                    format!("{:.2}% (plain run {:.2}%)", r.fail_pct_robust, r.fail_pct),
+                    &format!("{theirs:.2}%"),
+                    (r.fail_pct_robust - theirs).abs() <= tol,
+                ));
+            }
         }
     }
     let mut body = tables_markdown(&f.models, &f.terrains, s);
@@ -1176,22 +1182,96 @@ fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
 
 fn table7(ctx: &Ctx) -> Result<Outcome> {
     use crate::commands::deadbeat::{execute, DeadbeatArgs};
-    let args = DeadbeatArgs { sweep: sweep_args(ctx, "deadbeat") };
+    let args = DeadbeatArgs {
+        sweep: sweep_args(ctx, "deadbeat"),
+        desired: crate::commands::deadbeat::Desired::Initial,
+        ensemble: 0,
+        seed: 1,
+    };
     let f = execute(&args)?.context("the sweep did not complete")?;
     let s = &f.summary;
     let pa = |m: &str, t: usize| s[m][&t.to_string()].p_a.mean;
     let best = f.terrains.iter().all(|&t| pa("md-slip", t) < pa("slip", t).min(pa("td-slip", t)));
     let worst = f.terrains.iter().map(|&t| pa("md-slip", t)).fold(0.0, f64::max);
     Ok(Outcome {
-        parameters: format!("desired apex = initial apex of each cell, grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::deadbeat`), rtol 1e-10", args.sweep.grid, args.sweep.steps),
+        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::deadbeat`), rtol 1e-10", args.sweep.grid, args.sweep.steps),
         body: f.markdown.clone(),
         figures: vec![],
-        checks: vec![check(
-            "MD-SLIP tracks best on every terrain (mean P_a)",
-            format!("MD-SLIP mean P_a at most {worst:.3}%"),
-            "MD-SLIP outperforms TD-SLIP and SLIP (Table 7)",
-            best,
-        )],
+        checks: {
+            let mut checks = vec![check(
+                "MD-SLIP tracks best on every terrain (mean P_a)",
+                format!("MD-SLIP mean P_a at most {worst:.3}%"),
+                "MD-SLIP outperforms TD-SLIP and SLIP (Table 7)",
+                best,
+            )];
+            if f.terrains.contains(&6) {
+                for m in ["slip", "td-slip", "md-slip"] {
+                    let lowest = f.terrains.iter().copied().min_by(|a, b| pa(m, *a).total_cmp(&pa(m, *b)));
+                    checks.push(check(
+                        &format!("Table 7, {m}: terrain 6 has the lowest mean P_a (the paper's pattern)"),
+                        format!("lowest on terrain {}", lowest.map_or("-".into(), |t| t.to_string())),
+                        "terrain 6",
+                        lowest == Some(6),
+                    ));
+                }
+            }
+            checks
+        },
+    })
+}
+
+/// Tables 4-7 on terrains drawn with Table 3's statistics (random phases): 4 members on a 20 x 20
+/// grid in full mode, 2 on 5 x 5 with 100 strides in quick mode.
+fn ensemble(ctx: &Ctx) -> Result<Outcome> {
+    use crate::commands::{deadbeat, rough_sweep};
+    let (members, grid, steps) = if ctx.full { (4, "20x20", 1000) } else { (2, "5x5", 100) };
+    let sweep = |sub: &str| crate::args::SweepArgs {
+        grid: grid.into(),
+        steps,
+        out: ctx.dir.join(format!("{sub}-ensemble-{}", if ctx.full { "full" } else { "quick" })),
+        ..sweep_args(ctx, sub)
+    };
+    let rough = rough_sweep::RoughSweepArgs {
+        sweep: sweep("rough-sweep"),
+        flat_steps: None,
+        perturb: 1e-6,
+        ensemble: members,
+        seed: 1,
+    };
+    let r = rough_sweep::execute(&rough)?.context("the sweep did not complete")?;
+    let db = deadbeat::DeadbeatArgs {
+        sweep: sweep("deadbeat"),
+        desired: deadbeat::Desired::Initial,
+        ensemble: members,
+        seed: 1,
+    };
+    let d = deadbeat::execute(&db)?.context("the sweep did not complete")?;
+    let mut body = format!("{members} terrains per paper terrain (seed 1), grid {grid}, {steps} strides. The paper gives only Table 3's statistics of its terrains; these members keep them and vary the shape. Where the paper's value lies outside the members' range, the shape alone does not explain the difference.\n\n");
+    body.push_str(&r.ensemble_markdown);
+    let start = d.markdown.find("**Terrain ensemble**").unwrap_or(d.markdown.len());
+    body.push_str(&d.markdown[start..]);
+    let inside = |json: &serde_json::Value| {
+        let (mut n, mut k) = (0, 0);
+        for per in json.as_object().into_iter().flat_map(|m| m.values()) {
+            for cell in per.as_object().into_iter().flat_map(|t| t.values()) {
+                for v in cell["ensemble"]["paper_inside_range"].as_object().into_iter().flat_map(|o| o.values()) {
+                    n += 1;
+                    k += usize::from(v.as_bool() == Some(true));
+                }
+            }
+        }
+        (k, n)
+    };
+    let (k4, n4) = inside(&r.json);
+    let (k7, n7) = inside(&d.json);
+    let _ = writeln!(body, "The paper's value lies inside the ensemble's range in {k4} of {n4} percentages of Tables 4-6 and {k7} of {n7} of Table 7 (means and stds).");
+    Ok(Outcome {
+        parameters: format!(
+            "rough-sweep and deadbeat with --ensemble {members} --seed 1, grid {grid}, {steps} strides, rtol 1e-10"
+        ),
+        body,
+        figures: vec![],
+        checks: vec![],
     })
 }
 

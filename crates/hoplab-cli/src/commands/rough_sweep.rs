@@ -72,6 +72,8 @@ pub struct Finished {
     pub strides: usize,
     /// The summary as JSON, with the ensemble statistics when asked for.
     pub json: serde_json::Value,
+    /// The ensemble table (empty without `--ensemble`).
+    pub ensemble_markdown: String,
 }
 
 /// Runs (or resumes, or merges) the sweep; `None` when this shard is done but others are missing.
@@ -105,84 +107,54 @@ pub fn execute(args: &RoughSweepArgs) -> Result<Option<Finished>> {
     let summary = summarize(&kinds, &setup.terrains, &rows);
     let files = write_outputs(&a.out, &setup.models, &setup.terrains, &grid, &rows, &summary, seconds, strides)?;
     let mut json = serde_json::to_value(&summary)?;
+    let mut ensemble_markdown = String::new();
     if args.ensemble > 0 {
-        ensemble(&setup, &options, &run, args, &mut json)?;
+        ensemble(&setup, &spec, &options, &run, args, &mut json)?;
         sweep_store::write_atomic(&a.out.join("summary.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+        let fields = [
+            ("Table 4 (robust)", "fail_pct_robust"),
+            ("Table 5 (robust)", "fail_after_flat_pct_robust"),
+            ("Table 6 returned (robust)", "returned_pct_robust"),
+        ];
+        ensemble_markdown = crate::ensemble::markdown(&setup, &json, &fields, |cell, f| cell[f].as_f64());
+        let tables = a.out.join("tables.md");
+        let mut md = std::fs::read_to_string(&tables).unwrap_or_default();
+        md.push_str(&ensemble_markdown);
+        sweep_store::write_atomic(&tables, md.as_bytes())?;
     }
-    Ok(Some(Finished { summary, models: setup.models, terrains: setup.terrains, files, seconds, strides, json }))
+    Ok(Some(Finished {
+        summary,
+        models: setup.models,
+        terrains: setup.terrains,
+        files,
+        seconds,
+        strides,
+        json,
+        ensemble_markdown,
+    }))
 }
 
-/// The sweep on `args.ensemble` terrains drawn per paper terrain (`Profile::paper_ensemble`):
-/// each percentage's mean, std (over the members, n - 1), min and max, beside the paper's value,
-/// put into `json` under model -> terrain -> "ensemble".
+/// The sweep on `args.ensemble` terrains drawn per paper terrain: each percentage's spread,
+/// beside the paper's value, put into `json` under model -> terrain -> "ensemble".
 fn ensemble(
     setup: &SweepSetup,
+    spec: &sweep_store::Spec,
     options: &Options,
     run: &OpenLoopSpec,
     args: &RoughSweepArgs,
     json: &mut serde_json::Value,
 ) -> Result<()> {
-    use rayon::prelude::*;
-    let units = setup.models.len() * setup.grid.cells();
-    let n = args.ensemble;
-    let bar = indicatif::ProgressBar::new(units as u64 * n);
-    bar.set_message("ensemble");
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.sweep.threads.unwrap_or(0)).build()?;
     let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();
-    let mut members: Vec<serde_json::Value> = Vec::new();
-    for m in 0..n {
-        let profiles: Vec<(usize, Profile)> = setup
-            .terrains
-            .iter()
-            .map(|&t| Profile::paper_ensemble(t, args.seed, m).map(|p| (t, p)))
-            .collect::<Result<_, _>>()
-            .map_err(|e| anyhow::anyhow!("--terrains: {e}"))?;
-        let rows: Vec<RoughRow> = pool.install(|| {
-            (0..units)
-                .into_par_iter()
-                .flat_map_iter(|u| {
-                    bar.inc(1);
-                    compute_unit(setup, &profiles, options, run, u)
-                })
-                .collect()
-        });
-        members.push(serde_json::to_value(summarize(&kinds, &setup.terrains, &rows))?);
-    }
-    bar.finish_and_clear();
-    for (kind, _) in &setup.models {
-        for &t in &setup.terrains {
-            let key = (kind.name(), t.to_string());
-            let per: Vec<&serde_json::Map<String, serde_json::Value>> =
-                members.iter().filter_map(|v| v[key.0][&key.1].as_object()).collect();
-            let Some(first) = per.first() else { continue };
-            type Obj = serde_json::Map<String, serde_json::Value>;
-            let (mut mean, mut std, mut min, mut max, mut paper, mut inside) =
-                (Obj::new(), Obj::new(), Obj::new(), Obj::new(), Obj::new(), Obj::new());
-            for field in first.keys().filter(|k| k.contains("_pct")) {
-                let v: Vec<f64> = per.iter().filter_map(|o| o[field].as_f64()).collect();
-                let k = v.len() as f64;
-                let mu = v.iter().sum::<f64>() / k;
-                let sd = if v.len() > 1 {
-                    (v.iter().map(|x| (x - mu).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
-                } else {
-                    0.0
-                };
-                let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-                mean.insert(field.clone(), mu.into());
-                std.insert(field.clone(), sd.into());
-                min.insert(field.clone(), lo.into());
-                max.insert(field.clone(), hi.into());
-                if let Some(p) = paper_value(*kind, t, field) {
-                    paper.insert(field.clone(), p.into());
-                    inside.insert(field.clone(), (lo <= p && p <= hi).into());
-                }
-            }
-            json[key.0][&key.1]["ensemble"] = serde_json::json!({
-                "members": n, "seed": args.seed, "mean": mean, "std": std, "min": min, "max": max,
-                "paper": paper, "paper_inside_range": inside,
-            });
-        }
-    }
+    let members = crate::ensemble::members(
+        setup,
+        spec,
+        args.ensemble,
+        args.seed,
+        args.sweep.threads,
+        |profiles, u| compute_unit(setup, profiles, options, run, u),
+        |rows| Ok(serde_json::to_value(summarize(&kinds, &setup.terrains, rows))?),
+    )?;
+    crate::ensemble::statistics(setup, &members, args.seed, |k| k.contains("_pct"), paper_value, json);
     Ok(())
 }
 
@@ -211,6 +183,7 @@ pub fn run(args: &RoughSweepArgs) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(&f.json)?);
     } else {
         outln!("{}", tables_markdown(&f.models, &f.terrains, &f.summary));
+        outln!("{}", f.ensemble_markdown);
         outln!("{} strides in {:.1} s (this run); files:", f.strides, f.seconds);
         for p in f.files {
             outln!("  {}", p.display());
@@ -219,29 +192,29 @@ pub fn run(args: &RoughSweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// Tables 4-6 as markdown, ours beside the paper's.
+/// Tables 4-6 as markdown: hoplab's robust reading, the plain run in brackets, the paper's;
+/// then every reading of Table 4 side by side.
 pub fn tables_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Summary) -> String {
-    let mut md = String::new();
-    type Column<'a> = (&'a str, &'a [[f64; 3]; 7], fn(&Rates) -> f64);
+    let mut md = String::from("Each entry: **hoplab's reading** (the plain run) / paper. hoplab's reading (docs/paper-deviations.md): a cell fails when its plain run or one of the four runs from its apex perturbed by +-eps falls or reaches an apex below the leg's rest length (it does not depend on rounding); the plain run is the one run from the gait's apex.\n\n");
+    type Column<'a> = (&'a str, &'a [[f64; 3]; 7], fn(&Rates) -> (f64, f64));
     let tables: [Column; 4] = [
         ("Table 4: % of initial conditions that failed to finish the strides on the terrain", &PAPER_TABLE_4, |r| {
-            r.fail_pct
+            (r.fail_pct_robust, r.fail_pct)
         }),
         ("Table 5: % that failed on the terrain or on the flat ground after it", &PAPER_TABLE_5, |r| {
-            r.fail_after_flat_pct
+            (r.fail_after_flat_pct_robust, r.fail_after_flat_pct)
         }),
         ("Table 6 (its text): % that returned to their initial apex, ||w_i - w_f|| < 1e-4", &PAPER_TABLE_6, |r| {
-            r.returned_pct
+            (r.returned_pct_robust, r.returned_pct)
         }),
         (
             "Table 6 (its title, \"accepted as fixed point periodic gaits\"): % that ended on a periodic gait, ||w_2000 - w_1999|| < 1e-4",
             &PAPER_TABLE_6,
-            |r| r.periodic_pct,
+            |r| (r.periodic_pct_robust, r.periodic_pct),
         ),
     ];
-    for (title, paper, get) in tables {
-        let _ = writeln!(md, "**{title}** (hoplab / paper)\n");
-        let _ = write!(md, "| terrain |");
+    let header = |md: &mut String, first: &str| {
+        let _ = write!(md, "| {first} |");
         for (k, _) in models {
             let _ = write!(md, " {} |", k.name());
         }
@@ -250,17 +223,40 @@ pub fn tables_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Su
             let _ = write!(md, "---|");
         }
         md.push('\n');
+    };
+    for (title, paper, get) in tables {
+        let _ = writeln!(md, "**{title}** (hoplab's reading (plain run) / paper)\n");
+        header(&mut md, "terrain");
         for &t in terrains {
             let _ = write!(md, "| {t} |");
             for (k, _) in models {
-                let ours = s[k.name()][&t.to_string()];
+                let (robust, plain) = get(&s[k.name()][&t.to_string()]);
                 let theirs = paper_column(*k).map(|c| paper[t - 1][c]);
-                let _ = write!(md, " {:.2} / {} |", get(&ours), theirs.map_or("-".into(), |v| format!("{v:.2}")));
+                let _ = write!(
+                    md,
+                    " **{robust:.2}** ({plain:.2}) / {} |",
+                    theirs.map_or("-".into(), |v| format!("{v:.2}"))
+                );
             }
             md.push('\n');
         }
         md.push('\n');
     }
+    md.push_str("**Readings of Table 4** (% failed): plain fall / plain fall or apex below rest length / plain or perturbed fall / **hoplab's reading** (any of the five runs falls or goes below rest length)\n\n");
+    header(&mut md, "terrain");
+    for &t in terrains {
+        let _ = write!(md, "| {t} |");
+        for (k, _) in models {
+            let r = s[k.name()][&t.to_string()];
+            let _ = write!(
+                md,
+                " {:.2} / {:.2} / {:.2} / **{:.2}** |",
+                r.fail_pct, r.fail_pct_below_rest, r.fail_pct_perturbed, r.fail_pct_robust
+            );
+        }
+        md.push('\n');
+    }
+    md.push('\n');
     if terrains.contains(&1) {
         md.push_str("**Table 4 on flat ground, explained**: a run fails only by falling. A run from an unstable gait leaves it, but on flat ground it mostly settles on another periodic gait instead of falling; the paper's flat-ground failures track the share of cells whose gait is not stable.\n\n| model | failed (hoplab) | failed (paper) | gait not stable or none (hoplab) |\n|---|---|---|---|\n");
         for (k, _) in models {

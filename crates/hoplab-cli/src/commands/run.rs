@@ -368,6 +368,18 @@ pub fn paper2_flags(s: &Paper2Scenario, out: &Path) -> (&'static str, Vec<String
             if let (Paper2Scenario::RoughSweep(_), Some(n)) = (s, a.flat_steps) {
                 flag("flat-steps", n.to_string());
             }
+            if let Some(e) = a.perturb {
+                flag("perturb", e.to_string());
+            }
+            if let Some(n) = a.ensemble {
+                flag("ensemble", n.to_string());
+            }
+            if let Some(n) = a.seed {
+                flag("seed", n.to_string());
+            }
+            if let Some(d) = &a.desired {
+                flag("desired", d.clone());
+            }
             flag("out", out.display().to_string());
             if matches!(s, Paper2Scenario::RoughSweep(_)) {
                 "rough-sweep"

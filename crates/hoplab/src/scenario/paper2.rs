@@ -170,6 +170,14 @@ pub struct SweepScenario {
     pub rtol: f64,
     /// Rough sweep only: strides on flat ground after the terrain (the command's default: steps).
     pub flat_steps: Option<usize>,
+    /// Rough sweep only: the apex perturbation of the robust verdict (`--perturb`, default 1e-6).
+    pub perturb: Option<f64>,
+    /// Rough sweep only: terrains drawn per paper terrain (`--ensemble`, default 0: none).
+    pub ensemble: Option<usize>,
+    /// Rough sweep only: the ensemble's seed (`--seed`, default 1).
+    pub seed: Option<u64>,
+    /// Deadbeat only: `"initial"` (default) or `"Z,VY"` (`--desired`).
+    pub desired: Option<String>,
 }
 
 /// The SLIP-family scenario kinds.
@@ -180,6 +188,25 @@ pub enum Paper2Scenario {
     StabilityMap(StabilityMapScenario),
     RoughSweep(SweepScenario),
     Deadbeat(SweepScenario),
+}
+
+/// The deadbeat sweep's desired apex: `"initial"`, or `"Z,VY"` with both positive and finite.
+pub fn desired(text: &str) -> Result<Option<(f64, f64)>, ParamError> {
+    if text == "initial" {
+        return Ok(None);
+    }
+    let bad = || {
+        ParamError::choice(
+            "desired",
+            format!("{text:?}: give \"initial\" or \"Z,VY\" with both positive and finite, for example \"1.5,3.2\""),
+        )
+    };
+    let (z, vy) = text.split_once(',').ok_or_else(bad)?;
+    let (z, vy): (f64, f64) = (z.trim().parse().map_err(|_| bad())?, vy.trim().parse().map_err(|_| bad())?);
+    if !(z > 0.0 && vy > 0.0 && z.is_finite() && vy.is_finite()) {
+        return Err(bad());
+    }
+    Ok(Some((z, vy)))
 }
 
 /// `"NZxNVY"` as the CLI's `--grid`: at least one cell.
@@ -249,6 +276,31 @@ impl Paper2Scenario {
                 }
                 if s.steps == 0 {
                     return Err(ParamError::new("steps", 0.0, "give at least one stride"));
+                }
+                let rough = matches!(self, Paper2Scenario::RoughSweep(_));
+                for (field, given, here) in [
+                    ("flat_steps", s.flat_steps.is_some(), rough),
+                    ("perturb", s.perturb.is_some(), rough),
+                    ("ensemble", s.ensemble.is_some(), rough),
+                    ("seed", s.seed.is_some(), rough),
+                    ("desired", s.desired.is_some(), !rough),
+                ] {
+                    if given && !here {
+                        let kind = if rough { "rough-sweep" } else { "deadbeat" };
+                        return Err(ParamError::choice(field, format!("not a field of kind = \"{kind}\": remove it")));
+                    }
+                }
+                if let Some(e) = s.perturb {
+                    if !(e.is_finite() && (0.0..=1e-2).contains(&e)) {
+                        return Err(ParamError::new(
+                            "perturb",
+                            e,
+                            "give a perturbation in [0, 1e-2] (default 1e-6; 0 runs none)",
+                        ));
+                    }
+                }
+                if let Some(d) = &s.desired {
+                    desired(d)?;
                 }
             }
         }

@@ -269,9 +269,14 @@ impl<'a> Deadbeat<'a> {
 pub struct ClosedLoop {
     pub steps: usize,
     pub fall: Option<&'static str>,
+    /// Apex height measured from the datum z = 0 (the reading of eq. 44 hoplab uses by default).
     pub p_z: f64,
     pub p_vy: f64,
     pub p_a: f64,
+    /// The "ground" reading of eq. 44: apex height measured from the terrain directly below the
+    /// apex, z_ai - h(y_ai) (the controller is the same; only the measurement differs).
+    pub p_z_ground: f64,
+    pub p_a_ground: f64,
     /// Inverse-map evaluations per stride.
     pub evaluations_per_step: f64,
 }
@@ -285,13 +290,30 @@ pub fn closed_loop<T: Terrain>(
     start_control: &Control,
     steps: usize,
     settings: &Settings,
+    on_apex: impl FnMut(&Apex, &Control),
+) -> Result<ClosedLoop, DeadbeatError> {
+    let start = Apex { t: 0.0, y: 0.0, z: desired.z, vy: desired.vy };
+    closed_loop_from(model, terrain, start, desired, start_control, steps, settings, on_apex)
+}
+
+/// As [`closed_loop`], from the apex `start` (the "fixed desired apex" reading of Table 7 starts
+/// every run at its grid cell and tracks one desired apex).
+#[allow(clippy::too_many_arguments)]
+pub fn closed_loop_from<T: Terrain>(
+    model: &Model,
+    terrain: &T,
+    start: Apex,
+    desired: Target,
+    start_control: &Control,
+    steps: usize,
+    settings: &Settings,
     mut on_apex: impl FnMut(&Apex, &Control),
 ) -> Result<ClosedLoop, DeadbeatError> {
     let mut db = Deadbeat::new(model, desired, *settings)?;
-    let mut apex = Apex { t: 0.0, y: 0.0, z: desired.z, vy: desired.vy };
+    let mut apex = start;
     let mut u = *start_control;
     let mut warm = WarmStart::default();
-    let (mut sz, mut sv, mut n) = (0.0, 0.0, 0usize);
+    let (mut sz, mut szg, mut sv, mut n) = (0.0, 0.0, 0.0, 0usize);
     let mut fall = None;
     for _ in 0..steps {
         u = db.control(apex, &u);
@@ -299,9 +321,11 @@ pub fn closed_loop<T: Terrain>(
             Ok(a) => {
                 apex = a;
                 on_apex(&apex, &u);
-                let ez = (a.z - desired.z) / desired.z;
-                let ev = (a.vy - desired.vy) / desired.vy;
+                let ez = (a.z - desired.z) / desired.z; // paper 2, eq. 44
+                let ezg = (a.z - terrain.height(a.y) - desired.z) / desired.z;
+                let ev = (a.vy - desired.vy) / desired.vy; // eq. 45
                 sz += ez * ez;
+                szg += ezg * ezg;
                 sv += ev * ev;
                 n += 1;
             }
@@ -317,7 +341,9 @@ pub fn closed_loop<T: Terrain>(
         fall,
         p_z: p(sz),
         p_vy: p(sv),
-        p_a: p(sz + sv),
+        p_a: p(sz + sv), // eq. 46
+        p_z_ground: p(szg),
+        p_a_ground: p(szg + sv),
         evaluations_per_step: db.evaluations as f64 / n.max(1) as f64,
     })
 }
@@ -360,6 +386,8 @@ pub struct DeadbeatRow {
     pub terrain: usize,
     pub iz: usize,
     pub ivy: usize,
+    /// The cell's apex: the desired apex (and the start) under the "initial" reading, the start
+    /// only under the "fixed" one.
     pub z: f64,
     pub vy: f64,
     pub gait: bool,
@@ -368,6 +396,11 @@ pub struct DeadbeatRow {
     pub p_z: Option<f64>,
     pub p_ydot: Option<f64>,
     pub p_a: Option<f64>,
+    /// Eqs. 44 and 46 with the apex height measured from the ground below the apex.
+    #[serde(default)]
+    pub p_z_ground: Option<f64>,
+    #[serde(default)]
+    pub p_a_ground: Option<f64>,
     pub evaluations_per_step: Option<f64>,
 }
 
@@ -378,7 +411,38 @@ pub struct Stat {
     pub std: f64,
 }
 
-/// Table 7 for one model and terrain: over the runs that finished all strides.
+/// Where eq. 44 measures the apex height from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Height {
+    /// The datum z = 0 of the terrain profile (hoplab's default).
+    Datum,
+    /// The terrain directly below the apex.
+    Ground,
+}
+
+/// Tracking errors over a set of runs under one reading of Table 7.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Metrics {
+    pub p_z: Stat,
+    pub p_ydot: Stat,
+    pub p_a: Stat,
+    /// Runs the statistics are over.
+    pub runs: usize,
+}
+
+/// The other readings of Table 7, measured on the same runs.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Readings {
+    /// Height from the ground below the apex, falls excluded.
+    pub ground: Metrics,
+    /// Height from the datum, fallen runs included over the apexes they reached.
+    pub datum_with_falls: Metrics,
+    /// Height from the ground below, fallen runs included.
+    pub ground_with_falls: Metrics,
+}
+
+/// Table 7 for one model and terrain: hoplab's reading (height from the datum, over the runs
+/// that finished all strides), the counts, and the other readings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Tracking {
     pub p_z: Stat,
@@ -387,9 +451,27 @@ pub struct Tracking {
     pub runs: usize,
     pub falls: usize,
     pub no_gait: usize,
+    pub readings: Readings,
 }
 
 pub type Summary = BTreeMap<String, BTreeMap<String, Tracking>>;
+
+/// Eqs. 44-46 over `rows` under one reading: apex height from `height`; fallen runs included
+/// (over the apexes they reached) when `with_falls`.
+pub fn metrics(rows: &[&DeadbeatRow], height: Height, with_falls: bool) -> Metrics {
+    let sel: Vec<&&DeadbeatRow> =
+        rows.iter().filter(|r| r.gait && r.p_a.is_some() && (with_falls || r.fall.is_none())).collect();
+    let stat = |g: &dyn Fn(&DeadbeatRow) -> Option<f64>| {
+        let v: Vec<f64> = sel.iter().filter_map(|r| g(r)).collect();
+        let (mean, std) = mean_std(&v);
+        Stat { mean, std }
+    };
+    let (p_z, p_a) = match height {
+        Height::Datum => (stat(&|r| r.p_z), stat(&|r| r.p_a)),
+        Height::Ground => (stat(&|r| r.p_z_ground), stat(&|r| r.p_a_ground)),
+    };
+    Metrics { p_z, p_ydot: stat(&|r| r.p_ydot), p_a, runs: sel.len() }
+}
 
 pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow]) -> Summary {
     let mut out = Summary::new();
@@ -397,21 +479,21 @@ pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow])
         let mut per = BTreeMap::new();
         for &t in terrains {
             let sel: Vec<&DeadbeatRow> = rows.iter().filter(|r| r.model == kind.name() && r.terrain == t).collect();
-            let done: Vec<&&DeadbeatRow> = sel.iter().filter(|r| r.gait && r.fall.is_none()).collect();
-            let stat = |g: &dyn Fn(&DeadbeatRow) -> Option<f64>| {
-                let v: Vec<f64> = done.iter().filter_map(|r| g(r)).collect();
-                let (mean, std) = mean_std(&v);
-                Stat { mean, std }
-            };
+            let main = metrics(&sel, Height::Datum, false);
             per.insert(
                 t.to_string(),
                 Tracking {
-                    p_z: stat(&|r| r.p_z),
-                    p_ydot: stat(&|r| r.p_ydot),
-                    p_a: stat(&|r| r.p_a),
-                    runs: done.len(),
+                    p_z: main.p_z,
+                    p_ydot: main.p_ydot,
+                    p_a: main.p_a,
+                    runs: main.runs,
                     falls: sel.iter().filter(|r| r.gait && r.fall.is_some()).count(),
                     no_gait: sel.iter().filter(|r| !r.gait).count(),
+                    readings: Readings {
+                        ground: metrics(&sel, Height::Ground, false),
+                        datum_with_falls: metrics(&sel, Height::Datum, true),
+                        ground_with_falls: metrics(&sel, Height::Ground, true),
+                    },
                 },
             );
         }
@@ -420,8 +502,11 @@ pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow])
     out
 }
 
-/// One desired apex of a Table 7 sweep: its flat-ground gait, then the closed loop on every
-/// terrain, one row each (a cell without a gait has no run).
+/// One cell of a Table 7 sweep: the closed loop on every terrain, one row each (a cell without a
+/// gait has no run). With `fixed = None` (the "initial" reading, hoplab's default) the cell's
+/// apex is both the start and the desired apex, and the run starts with the cell's flat-ground
+/// gait; with `fixed = Some(w)` every run starts at its cell's apex and tracks the one desired
+/// apex w, starting from w's gait control.
 pub fn deadbeat_cell<T: Terrain>(
     kind: ModelKind,
     model: &Model,
@@ -429,9 +514,12 @@ pub fn deadbeat_cell<T: Terrain>(
     terrains: &[(usize, T)],
     options: &Options,
     steps: usize,
+    fixed: Option<Target>,
 ) -> Vec<DeadbeatRow> {
-    let Cell { iz, ivy, target: desired } = cell;
+    let Cell { iz, ivy, target: apex } = cell;
+    let desired = fixed.unwrap_or(apex);
     let gait = gait_for(model, desired, options);
+    let start = Apex { t: 0.0, y: 0.0, z: apex.z, vy: apex.vy };
     terrains
         .iter()
         .map(|(id, terrain)| {
@@ -440,22 +528,27 @@ pub fn deadbeat_cell<T: Terrain>(
                 terrain: *id,
                 iz,
                 ivy,
-                z: desired.z,
-                vy: desired.vy,
+                z: apex.z,
+                vy: apex.vy,
                 gait: gait.is_ok(),
                 steps: 0,
                 fall: Some("no_gait".into()),
                 p_z: None,
                 p_ydot: None,
                 p_a: None,
+                p_z_ground: None,
+                p_a_ground: None,
                 evaluations_per_step: None,
             };
             if let Ok(g) = &gait {
-                if let Ok(r) = closed_loop(model, terrain, desired, &g.control, steps, &options.settings, |_, _| {}) {
+                let run =
+                    closed_loop_from(model, terrain, start, desired, &g.control, steps, &options.settings, |_, _| {});
+                if let Ok(r) = run {
                     row.steps = r.steps;
                     row.fall = r.fall.map(Into::into);
                     let some = |v: f64| v.is_finite().then_some(v);
                     (row.p_z, row.p_ydot, row.p_a) = (some(r.p_z), some(r.p_vy), some(r.p_a));
+                    (row.p_z_ground, row.p_a_ground) = (some(r.p_z_ground), some(r.p_a_ground));
                     row.evaluations_per_step = Some(r.evaluations_per_step);
                 }
             }
@@ -506,6 +599,54 @@ mod tests {
         assert_eq!((slip.fall, md.fall), (None, None));
         assert!(md.p_a < slip.p_a, "MD {md:?} vs SLIP {slip:?}");
         assert!(md.p_a > 0.0 && md.p_a < 5.0);
+    }
+
+    /// Table 7's "fixed desired apex" reading: from another apex on flat ground the first stride
+    /// lands on the desired apex, so the tracking errors over the run are those of the first
+    /// apex only (tiny); on flat ground the height from the ground below is the height from the
+    /// datum.
+    #[test]
+    fn a_fixed_desired_apex_is_reached_and_both_height_readings_agree_on_flat_ground() {
+        let model = Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap();
+        let desired = Target { z: 1.4, vy: 2.0 };
+        let gait = gait_for(&model, desired, &Options { settings: s(), ..Options::default() }).unwrap();
+        let start = Apex::new(1.36, 2.08).unwrap();
+        let r = closed_loop_from(&model, &Flat, start, desired, &gait.control, 8, &s(), |_, _| {}).unwrap();
+        assert_eq!((r.steps, r.fall), (8, None));
+        assert!(r.p_a < 1e-4, "{r:?}");
+        assert_eq!((r.p_z_ground, r.p_a_ground), (r.p_z, r.p_a));
+        // On terrain 6 (mean -0.071) the ground reading differs by about the terrain's offset.
+        let t6 = Profile::paper(6).unwrap();
+        let r = closed_loop(&model, &t6, desired, &gait.control, 20, &s(), |_, _| {}).unwrap();
+        assert!(r.fall.is_none() && r.p_z_ground > r.p_z && r.p_z_ground > 2.0, "{r:?}");
+    }
+
+    /// The readings' statistics: falls excluded or included over the apexes reached.
+    #[test]
+    fn table7_readings_select_their_runs() {
+        let row = |fall: Option<&str>, p: f64| DeadbeatRow {
+            model: "slip".into(),
+            terrain: 2,
+            iz: 0,
+            ivy: 0,
+            z: 1.5,
+            vy: 2.0,
+            gait: true,
+            steps: 3,
+            fall: fall.map(Into::into),
+            p_z: Some(p),
+            p_ydot: Some(p),
+            p_a: Some(p),
+            p_z_ground: Some(10.0 * p),
+            p_a_ground: Some(10.0 * p),
+            evaluations_per_step: None,
+        };
+        let rows = [row(None, 1.0), row(None, 3.0), row(Some("body_hits_terrain"), 8.0)];
+        let refs: Vec<&DeadbeatRow> = rows.iter().collect();
+        let ex = metrics(&refs, Height::Datum, false);
+        assert_eq!((ex.runs, ex.p_a.mean, ex.p_a.std), (2, 2.0, 1.0));
+        let inc = metrics(&refs, Height::Ground, true);
+        assert_eq!((inc.runs, inc.p_z.mean, inc.p_ydot.mean), (3, 40.0, 4.0));
     }
 
     #[test]
