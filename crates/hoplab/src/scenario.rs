@@ -854,6 +854,15 @@ mod tests {
         assert!(err(&map.replace("100x100", "100by100")).contains("grid"));
         let sweep = include_str!("../../../scenarios/paper2-tables4-6.toml");
         assert!(err(&sweep.replace("steps = 1000", "steps = 0")).contains("steps"));
+        // The sweeps' own fields: each kind refuses the other's, and bad values name the field.
+        let e = err(&sweep.replace("steps = 1000", "steps = 1000\ndesired = \"1.5,3.2\""));
+        assert!(e.contains("desired") && e.contains("remove it"), "{e}");
+        assert!(err(&sweep.replace("steps = 1000", "steps = 1000\nperturb = 0.5")).contains("perturb"));
+        let table7 = include_str!("../../../scenarios/paper2-table7.toml");
+        assert!(err(&table7.replace("steps = 1000", "steps = 1000\ndesired = \"1.5\"")).contains("desired"));
+        assert!(err(&table7.replace("steps = 1000", "steps = 1000\nperturb = 1e-6")).contains("perturb"));
+        let ok = table7.replace("steps = 1000", "steps = 1000\ndesired = \"1.5,3.2\"\nensemble = 2\nseed = 4");
+        assert!(Scenario::parse(&ok).is_ok());
     }
 
     #[test]

@@ -172,9 +172,9 @@ pub struct SweepScenario {
     pub flat_steps: Option<usize>,
     /// Rough sweep only: the apex perturbation of the robust verdict (`--perturb`, default 1e-6).
     pub perturb: Option<f64>,
-    /// Rough sweep only: terrains drawn per paper terrain (`--ensemble`, default 0: none).
+    /// Terrains drawn per paper terrain (`--ensemble`, default 0: none).
     pub ensemble: Option<usize>,
-    /// Rough sweep only: the ensemble's seed (`--seed`, default 1).
+    /// The ensemble's seed (`--seed`, default 1).
     pub seed: Option<u64>,
     /// Deadbeat only: `"initial"` (default) or `"Z,VY"` (`--desired`).
     pub desired: Option<String>,
@@ -281,8 +281,6 @@ impl Paper2Scenario {
                 for (field, given, here) in [
                     ("flat_steps", s.flat_steps.is_some(), rough),
                     ("perturb", s.perturb.is_some(), rough),
-                    ("ensemble", s.ensemble.is_some(), rough),
-                    ("seed", s.seed.is_some(), rough),
                     ("desired", s.desired.is_some(), !rough),
                 ] {
                     if given && !here {
