@@ -31,6 +31,7 @@ pub(crate) fn emit(line: &str) {
     }
 }
 
+mod animate;
 mod args;
 mod commands;
 mod ensemble;
@@ -90,6 +91,15 @@ enum Cmd {
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Strides per second of every model, against SciPy's solve_ivp in the same run.
     Bench(commands::bench::BenchArgs),
+    /// Rebuild DIR/animation.html (a self-contained page that plays the run) from the
+    /// animation.json that `trajectory` and `run` write beside it.
+    Animate(AnimateArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct AnimateArgs {
+    /// A folder written by `hoplab trajectory` or `hoplab run`.
+    dir: std::path::PathBuf,
 }
 
 fn main() -> ExitCode {
@@ -107,6 +117,7 @@ fn main() -> ExitCode {
         Cmd::Terrain(a) => commands::terrain::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
         Cmd::Run(a) => commands::run::run(a),
+        Cmd::Animate(a) => animate::rebuild(&a.dir).map(|p| outln!("  {}", p.display())),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -679,11 +679,29 @@ fn apex_plot(dir: &Path, title: &str, runs: &[(&str, &[StrideRow])]) -> Result<(
 
 fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
     let (mut regions, mut controllers, mut runs) = (Vec::new(), Vec::new(), Vec::new());
+    let mut animations = Vec::new();
     for &c in &s.controllers {
         let run = s.run(c)?;
         write_strides(dir, c.as_str(), &run.strides)?;
         if !run.samples.is_empty() {
             write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
+            let r = &s.robot;
+            let mut view =
+                crate::animate::monopod_view(c.as_str(), &run, r.length, r.body_mass, r.gravity, s.footprint);
+            view.regions = s
+                .region
+                .iter()
+                .map(|g| {
+                    (
+                        g.x_start,
+                        format!("{} ground: h_des {} m, xdot_des {} m/s", g.ground.label(), g.h_des, g.xdot_des),
+                    )
+                })
+                .collect();
+            if let Some(f) = &run.fell {
+                view.legend = format!("{}. This run fell: {f}", view.legend);
+            }
+            animations.push(view);
         }
         files_gait(dir, c.as_str(), &run)?;
         fig9(dir, &s.robot, &run)?;
@@ -696,6 +714,17 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
             energy_balance_error: run.energy_balance_error,
         });
         runs.push((c.as_str(), run.strides));
+    }
+    if !animations.is_empty() {
+        let page = crate::animate::Page {
+            title: s.title.clone(),
+            meta: "Detailed Model (paper 1, Sect. 4); SI units: metres, seconds, newtons. Choose the controller above."
+                .into(),
+            length_unit: "m".into(),
+            time_unit: "s".into(),
+            runs: animations,
+        };
+        crate::animate::write(dir, &page)?;
     }
     let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
     apex_plot(dir, &s.title, &views)?;

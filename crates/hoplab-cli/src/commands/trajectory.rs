@@ -86,7 +86,9 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
     let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, args.strides, args.dt, &s.settings);
     write_trajectory(&args.out, &traj.samples, &traj.strides)?;
     let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
-    let files = write_plot(&args.out, "trajectory", &title, &traj, &s.terrain)?;
+    let mut files = write_plot(&args.out, "trajectory", &title, &traj, &s.terrain)?;
+    let page = crate::animate::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain);
+    files.push(crate::animate::write(&args.out, &page)?);
     let done = traj.strides.iter().filter(|x| x.next.is_ok()).count();
     outln!("{done} of {} strides completed; wrote {} samples", args.strides, traj.samples.len());
     if let Some(Err(f)) = traj.strides.last().map(|x| &x.next) {

@@ -1,0 +1,360 @@
+//! Animation pages: one self-contained HTML file per run (`assets/animation.html` with the run's
+//! data inlined as JSON; no network, opens from file://). The page draws the hopper to scale
+//! (body, leg as a spring at its actual length, foot, ground with its craters, the ground force)
+//! and time plots linked to a cursor; it plays on load. `animation.json` beside it holds the same
+//! data, so `hoplab animate DIR` rebuilds the page.
+
+use anyhow::{Context, Result};
+use hoplab::analysis::monopod_run::{MonopodRun, Sample};
+use hoplab::analysis::trajectory::{PhaseName, Trajectory};
+use hoplab::ground::Terrain;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+static TEMPLATE: &str = include_str!("../assets/animation.html");
+const PLACEHOLDER: &str = "/*HOPLAB_DATA*/";
+
+/// Frames kept per run: about one per pixel column of the time plots, so a page stays small
+/// (a few hundred kB) however long the run.
+pub const MAX_FRAMES: usize = 2400;
+
+/// The data of a page.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Page {
+    pub title: String,
+    pub meta: String,
+    pub length_unit: String,
+    pub time_unit: String,
+    pub runs: Vec<RunView>,
+}
+
+/// One run as the page draws it (world coordinates: x forward, z up).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct RunView {
+    pub name: String,
+    pub legend: String,
+    pub t: Vec<f64>,
+    pub body_x: Vec<f64>,
+    pub body_z: Vec<f64>,
+    pub foot_x: Vec<f64>,
+    pub foot_z: Vec<f64>,
+    /// 1 in stance, 0 in flight.
+    pub stance: Vec<u8>,
+    /// Stride number (from 1) of each frame.
+    pub stride: Vec<u32>,
+    /// Ground force on the foot, drawn as an arrow of `force_scale` length units per force unit.
+    pub force_x: Option<Vec<f64>>,
+    pub force_z: Option<Vec<f64>>,
+    pub force_scale: f64,
+    /// Apex (stride start) times, for stride stepping.
+    pub stride_times: Vec<f64>,
+    pub series: Vec<SeriesView>,
+    pub ground_x: Vec<f64>,
+    pub ground_h: Vec<f64>,
+    pub craters: Vec<Crater>,
+    /// Vertical exaggeration of the craters (mm-deep in a m-wide view).
+    pub crater_scale: f64,
+    /// Typical length (leg rest length): sizes of the body and spring.
+    pub scale: f64,
+    /// Width of the view, grid spacing, trail length in frames.
+    pub view_width: f64,
+    pub grid: f64,
+    pub trail: usize,
+    /// Time units played per second at speed 1.
+    pub playback: f64,
+    /// Width of the time plots' window around the cursor (0: the whole run).
+    pub plot_window: f64,
+    /// Ground regions: where each starts and its label (paper 1's courses).
+    pub regions: Vec<(f64, String)>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SeriesView {
+    pub name: String,
+    pub unit: String,
+    pub values: Vec<f64>,
+}
+
+/// A crater of the viscoplastic ground: where, how wide, its depth over time ((t, depth) pairs).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Crater {
+    pub x: f64,
+    pub width: f64,
+    pub depth: f64,
+    /// Time of the first strike.
+    pub t: f64,
+    pub depth_at: Vec<(f64, f64)>,
+}
+
+/// Indices of the frames kept: at most `max`, evenly spaced in time, plus the first and last
+/// sample and every phase change (so touchdown and liftoff are never skipped).
+fn keep(t: &[f64], stance: &[u8], max: usize) -> Vec<usize> {
+    let n = t.len();
+    if n <= max {
+        return (0..n).collect();
+    }
+    let dt = (t[n - 1] - t[0]) / max as f64;
+    let mut out = vec![0];
+    let mut next = t[0] + dt;
+    for i in 1..n {
+        let edge = stance[i] != stance[i - 1] || (i + 1 < n && stance[i + 1] != stance[i]);
+        if t[i] >= next || edge || i == n - 1 {
+            out.push(i);
+            while next <= t[i] {
+                next += dt;
+            }
+        }
+    }
+    out
+}
+
+impl RunView {
+    /// Keeps only the frames `keep` selects in every per-frame vector.
+    fn decimate(mut self) -> Self {
+        let idx = keep(&self.t, &self.stance, MAX_FRAMES);
+        if idx.len() == self.t.len() {
+            return self;
+        }
+        let pick = |v: &[f64]| idx.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        self.t = pick(&self.t);
+        self.body_x = pick(&self.body_x);
+        self.body_z = pick(&self.body_z);
+        self.foot_x = pick(&self.foot_x);
+        self.foot_z = pick(&self.foot_z);
+        self.force_x = self.force_x.as_deref().map(pick);
+        self.force_z = self.force_z.as_deref().map(pick);
+        self.stance = idx.iter().map(|&i| self.stance[i]).collect();
+        self.stride = idx.iter().map(|&i| self.stride[i]).collect();
+        for s in &mut self.series {
+            s.values = pick(&s.values);
+        }
+        self
+    }
+}
+
+/// The page of a SLIP-family trajectory (paper 2; non-dimensional: lengths in r0, time in
+/// sqrt(r0/g), forces in m g). `k`, `c`: the leg; `theta_td`: the leg angle held in flight.
+pub fn slip_page(title: &str, traj: &Trajectory, k: f64, c: f64, theta_td: f64, terrain: &dyn Terrain) -> Page {
+    let mut v = RunView {
+        name: title.into(),
+        scale: 1.0,
+        view_width: 6.0,
+        grid: 1.0,
+        trail: 100_000,
+        playback: 1.0,
+        crater_scale: 1.0,
+        force_scale: 0.02,
+        ..RunView::default()
+    };
+    let (mut e, mut len, mut force, mut torque) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut fx, mut fz) = (Vec::new(), Vec::new());
+    for s in &traj.samples {
+        let stride = traj.strides.get(s.stride);
+        let stance = s.phase == PhaseName::Stance;
+        let toe = stride.and_then(|st| st.toe).filter(|_| stance);
+        let (foot, r) = match toe {
+            Some(toe) => (toe, ((s.y - toe.0).powi(2) + (s.z - toe.1).powi(2)).sqrt()),
+            None => ((s.y + theta_td.sin(), s.z - theta_td.cos()), 1.0),
+        };
+        // Axial leg force k (1 - r) - c rdot (massless leg; it pushes the body away from the toe).
+        let (ux, uz) = ((s.y - foot.0) / r, (s.z - foot.1) / r);
+        let rdot = ux * s.ydot + uz * s.zdot;
+        let f = if stance { (k * (1.0 - r) - c * rdot).max(0.0) } else { 0.0 };
+        v.t.push(s.t);
+        v.body_x.push(s.y);
+        v.body_z.push(s.z);
+        v.foot_x.push(foot.0);
+        v.foot_z.push(foot.1);
+        v.stance.push(u8::from(stance));
+        v.stride.push(s.stride as u32 + 1);
+        fx.push(f * ux);
+        fz.push(f * uz);
+        let spring = if stance { 0.5 * k * (1.0 - r).powi(2) } else { 0.0 };
+        e.push(0.5 * (s.ydot * s.ydot + s.zdot * s.zdot) + s.z + spring);
+        len.push(if stance { r } else { f64::NAN });
+        force.push(f);
+        torque.push(if stance { s.torque } else { f64::NAN });
+    }
+    v.stride_times = traj.strides.iter().map(|s| s.start.t).collect();
+    v.force_x = Some(fx);
+    v.force_z = Some(fz);
+    v.series = vec![
+        SeriesView { name: "energy: kinetic + potential + spring".into(), unit: "m g r0".into(), values: e },
+        SeriesView { name: "leg length r (stance)".into(), unit: "r0".into(), values: len },
+        SeriesView { name: "leg force".into(), unit: "m g".into(), values: force },
+        SeriesView { name: "hip torque (stance)".into(), unit: "m g r0".into(), values: torque },
+    ];
+    let (lo, hi) = v.body_x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    let (lo, hi) = if lo.is_finite() { (lo - 4.0, hi + 4.0) } else { (-4.0, 4.0) };
+    let n = 2000;
+    v.ground_x = (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect();
+    v.ground_h = v.ground_x.iter().map(|&x| terrain.height(x)).collect();
+    v.plot_window = 12.0;
+    v.legend = "blue: body; black spring: leg in flight (held at theta_td, rest length); orange: leg in stance, drawn at its length; green arrow: leg force on the ground's reaction".into();
+    Page {
+        title: title.into(),
+        meta: format!("{} strides; non-dimensional units (paper 2, Table 1): lengths in leg rest lengths r0, time in sqrt(r0/g), forces in m g; k = {k}, c = {c}", traj.strides.len()),
+        length_unit: "r0".into(),
+        time_unit: "sqrt(r0/g)".into(),
+        runs: vec![v.decimate()],
+    }
+}
+
+/// One run of the Detailed Model (paper 1; SI units). `leg_length`: the rest length [m], `mass`:
+/// the body mass [kg], `gravity` [m/s^2], `footprint`: crater radius [m].
+pub fn monopod_view(name: &str, run: &MonopodRun, leg_length: f64, mass: f64, gravity: f64, footprint: f64) -> RunView {
+    let s: &[Sample] = &run.samples;
+    let mut v = RunView {
+        name: name.into(),
+        scale: leg_length,
+        view_width: 8.0 * leg_length,
+        grid: 0.5,
+        trail: 100_000,
+        playback: 1.0,
+        crater_scale: 100.0,
+        ..RunView::default()
+    };
+    let apex_times: Vec<f64> = run.strides.iter().map(|r| r.t_apex).collect();
+    let fmax = s.iter().map(|x| x.f_normal.abs().max(x.f_tangential.abs())).fold(1e-9, f64::max);
+    v.force_scale = 0.6 * leg_length / fmax;
+    let (mut fx, mut fz, mut energy) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, x) in s.iter().enumerate() {
+        let (sg, cg) = x.gamma.sin_cos();
+        v.t.push(x.t);
+        v.body_x.push(x.body_x);
+        v.body_z.push(x.body_y);
+        v.foot_x.push(x.body_x + x.l * sg);
+        v.foot_z.push(x.body_y - x.l * cg);
+        v.stance.push(u8::from(x.stance));
+        v.stride.push(apex_times.iter().filter(|&&ta| ta <= x.t).count().max(1) as u32);
+        fx.push(if x.stance { x.f_tangential } else { 0.0 });
+        fz.push(if x.stance { x.f_normal } else { 0.0 });
+        // Body energy m g y + m |v|^2 / 2, the velocity by central differences of the samples.
+        let (a, b) = (s[i.saturating_sub(1)], s[(i + 1).min(s.len() - 1)]);
+        let dt = b.t - a.t;
+        let speed2 = if dt > 0.0 {
+            ((b.body_x - a.body_x) / dt).powi(2) + ((b.body_y - a.body_y) / dt).powi(2)
+        } else {
+            f64::NAN
+        };
+        energy.push(mass * gravity * x.body_y + 0.5 * mass * speed2);
+    }
+    v.stride_times = apex_times;
+    v.series = vec![
+        SeriesView { name: "body energy m g y + m v^2 / 2".into(), unit: "J".into(), values: energy },
+        SeriesView { name: "leg length l".into(), unit: "m".into(), values: s.iter().map(|x| x.l).collect() },
+        SeriesView {
+            name: "normal ground force".into(),
+            unit: "N".into(),
+            values: s.iter().map(|x| x.f_normal).collect(),
+        },
+        SeriesView {
+            name: "tangential ground force".into(),
+            unit: "N".into(),
+            values: s.iter().map(|x| x.f_tangential).collect(),
+        },
+        SeriesView { name: "hip torque".into(), unit: "N m".into(), values: s.iter().map(|x| x.torque).collect() },
+    ];
+    v.force_x = Some(fx);
+    v.force_z = Some(fz);
+    // Craters: each spot of the ground memory, its depth following the foot's penetration while
+    // struck and the permanent depth y_e after (the final y_e, reached over its impacts).
+    for &(cx, spot) in &run.ground_memory.spots {
+        let mut depth_at = Vec::new();
+        let mut deepest: f64 = 0.0;
+        let mut first = None;
+        for (i, x) in s.iter().enumerate() {
+            let (foot_x, foot_z) = (v.foot_x[i], v.foot_z[i]);
+            if x.stance && (foot_x - cx).abs() <= footprint.max(1e-3) {
+                first.get_or_insert(x.t);
+                deepest = deepest.max(-foot_z);
+                depth_at.push((x.t, (-foot_z).max(0.0)));
+            } else if first.is_some() && depth_at.last().is_some_and(|d: &(f64, f64)| d.1 > spot.y_e.min(deepest)) {
+                depth_at.push((x.t, spot.y_e.min(deepest)));
+            }
+        }
+        if let Some(t) = first {
+            v.craters.push(Crater { x: cx, width: 3.0 * footprint.max(0.005), depth: spot.y_e, t, depth_at });
+        }
+    }
+    let (lo, hi) = v.body_x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    let (lo, hi) = if lo.is_finite() { (lo - 5.0 * leg_length, hi + 5.0 * leg_length) } else { (-1.0, 1.0) };
+    v.ground_x = vec![lo, hi];
+    v.ground_h = vec![0.0, 0.0];
+    v.plot_window = 3.0;
+    v.legend = "blue: body; black spring: leg in flight, orange: in stance (drawn at its length l); green arrow: ground force on the foot; craters: permanent deformation of the viscoplastic ground".into();
+    v.decimate()
+}
+
+/// Writes `dir/animation.html` (and `animation.json`, its data).
+pub fn write(dir: &Path, page: &Page) -> Result<PathBuf> {
+    let json = serde_json::to_string(page)?;
+    crate::sweep_store::write_atomic(&dir.join("animation.json"), json.as_bytes())?;
+    render(dir, &json)
+}
+
+fn render(dir: &Path, json: &str) -> Result<PathBuf> {
+    // Inside <script> a "</" could end the element: JSON allows the escape "<\/".
+    let html = TEMPLATE.replacen(PLACEHOLDER, &json.replace("</", "<\\/"), 1);
+    let path = dir.join("animation.html");
+    crate::sweep_store::write_atomic(&path, html.as_bytes())?;
+    Ok(path)
+}
+
+/// `hoplab animate DIR`: rebuilds DIR/animation.html from DIR/animation.json.
+pub fn rebuild(dir: &Path) -> Result<PathBuf> {
+    let path = dir.join("animation.json");
+    let json = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "reading {}: animate needs the folder of a `hoplab trajectory` or `hoplab run` (it has animation.json)",
+            path.display()
+        )
+    })?;
+    let page: Page =
+        serde_json::from_str(&json).with_context(|| format!("{} is not an animation's data", path.display()))?;
+    if page.runs.is_empty() || page.runs.iter().any(|r| r.t.is_empty()) {
+        anyhow::bail!("{}: a run without samples has nothing to animate", path.display());
+    }
+    render(dir, &json)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_phase_changes_and_bounds_the_frames() {
+        let n = 50_000;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+        let stance: Vec<u8> = (0..n).map(|i| u8::from((i / 777) % 2 == 1)).collect();
+        let k = keep(&t, &stance, 1000);
+        assert!(k.len() < 1000 + 4 * (n / 777) + 2, "{}", k.len());
+        assert_eq!((k[0], *k.last().unwrap()), (0, n - 1));
+        for i in 1..n {
+            if stance[i] != stance[i - 1] {
+                assert!(k.contains(&i) && k.contains(&(i - 1)), "phase change at {i} dropped");
+            }
+        }
+        assert!(k.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
+    fn the_page_is_self_contained() {
+        let page = Page {
+            title: "</script><b>x".into(),
+            meta: String::new(),
+            length_unit: "m".into(),
+            time_unit: "s".into(),
+            runs: vec![],
+        };
+        let dir = std::env::temp_dir().join(format!("hoplab-animate-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let html = std::fs::read_to_string(write(&dir, &page).unwrap()).unwrap();
+        assert!(!html.contains(PLACEHOLDER));
+        assert_eq!(html.matches("</script>").count(), 2, "the data cannot close its script element");
+        for attr in ["src=", "href="] {
+            assert!(!html.contains(attr), "{attr} in a self-contained page");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
