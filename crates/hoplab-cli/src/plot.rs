@@ -54,10 +54,12 @@ pub struct Panel {
     pub equal_aspect: bool,
 }
 
-pub const BLUE: RGBColor = RGBColor(31, 119, 180);
-pub const ORANGE: RGBColor = RGBColor(255, 127, 14);
-pub const GREEN: RGBColor = RGBColor(44, 160, 44);
-pub const RED: RGBColor = RGBColor(214, 39, 40);
+// Colour-blind-safe palette (Okabe & Ito), shared by every plot and the animation pages.
+pub const BLUE: RGBColor = RGBColor(0, 114, 178);
+pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
+pub const GREEN: RGBColor = RGBColor(0, 158, 115);
+/// Vermillion: Okabe-Ito's red.
+pub const RED: RGBColor = RGBColor(213, 94, 0);
 pub const GRAY: RGBColor = RGBColor(110, 110, 110);
 pub const BLACK_RGB: RGBColor = RGBColor(0, 0, 0);
 
@@ -80,10 +82,62 @@ fn bounds(p: &Panel) -> (f64, f64, f64, f64) {
     (x0, x1, y0, y1)
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<()>
+/// A tick label: no trailing zeros, no "-0", exponents for tiny or huge values.
+pub fn tick(v: &f64) -> String {
+    let v = if v.abs() < 1e-12 { 0.0 } else { *v };
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e6).contains(&a) {
+        return format!("{v:.2e}");
+    }
+    let t = format!("{v:.6}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t == "-0" {
+        "0".into()
+    } else {
+        t.to_string()
+    }
+}
+
+/// A caption font size that fits the title in `width` pixels (at most 18 px).
+fn caption_size(title: &str, width: u32) -> u32 {
+    let chars = title.chars().count().max(1) as f64;
+    ((width as f64 - 20.0) / (0.56 * chars)).clamp(11.0, 18.0) as u32
+}
+
+/// Draws a legend entry's sample of the series' style at (x, y) (its left end, mid-height).
+fn legend_sample<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &Series, x: i32, y: i32) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("plot legend: {e}");
+    let st = s.color.stroke_width(s.width.max(2));
+    match s.style {
+        Style::Line => area.draw(&PathElement::new(vec![(x, y), (x + 26, y)], st)).map_err(err),
+        Style::Dashed => {
+            for k in 0..3 {
+                area.draw(&PathElement::new(vec![(x + 10 * k, y), (x + 10 * k + 6, y)], st)).map_err(err)?;
+            }
+            Ok(())
+        }
+        Style::Points => area.draw(&Circle::new((x + 13, y), 3, s.color.filled())).map_err(err),
+    }
+}
+
+/// Width of the legend column beside a panel's axes (0 without labelled series).
+fn legend_width(p: &Panel) -> u32 {
+    let longest = p.series.iter().filter_map(|s| s.label.as_ref()).map(|l| l.chars().count()).max();
+    longest.map_or(0, |n| (44 + 7 * n as u32).clamp(90, 260))
+}
+
+fn draw_panel<DB: DrawingBackend>(whole: &DrawingArea<DB, Shift>, p: &Panel) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    // The legend sits in its own column right of the axes, never over the data.
+    let (w, _) = whole.dim_in_pixel();
+    let lw = legend_width(p);
+    let (area, side) = whole.split_horizontally(w as i32 - lw as i32);
+    let area = &area;
     let (mut x0, mut x1, mut y0, mut y1) = bounds(p);
     if p.equal_aspect {
         let (w, h) = area.dim_in_pixel();
@@ -100,47 +154,47 @@ where
             x1 = mid + 0.5 * sy * pw;
         }
     }
+    let (aw, _) = area.dim_in_pixel();
     let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, ("sans-serif", 18))
+        .caption(&p.title, ("sans-serif", caption_size(&p.title, aw)))
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(60)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| anyhow::anyhow!("plot axes: {e}"))?;
+    // Whole-number data (strides, counts) gets whole-number ticks only.
+    let whole_x =
+        p.series.iter().all(|s| s.points.iter().all(|(x, _)| !x.is_finite() || x.fract() == 0.0)) && x1 - x0 >= 2.0;
+    let x_ticks = if whole_x { ((x1 - x0).floor() as usize + 1).min(11) } else { 10 };
     chart
         .configure_mesh()
         .x_desc(&p.x_label)
         .y_desc(&p.y_label)
+        .x_labels(x_ticks)
+        .x_label_formatter(&|v| if whole_x && v.fract().abs() > 1e-9 { String::new() } else { tick(v) })
+        .y_label_formatter(&tick)
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 15))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| anyhow::anyhow!("plot mesh: {e}"))?;
-    let mut labelled = false;
     for s in &p.series {
         let style = ShapeStyle { color: s.color.to_rgba(), filled: true, stroke_width: s.width };
         let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
-        let anno = match s.style {
+        match s.style {
             Style::Line => chart.draw_series(LineSeries::new(pts, style)),
             Style::Dashed => chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)),
             Style::Points => chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, style))),
         }
         .map_err(|e| anyhow::anyhow!("plot series: {e}"))?;
-        if let Some(label) = &s.label {
-            labelled = true;
-            let c = s.color;
-            anno.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
-        }
     }
-    if labelled {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|e| anyhow::anyhow!("plot legend: {e}"))?;
+    let font = ("sans-serif", 13).into_font();
+    let mut y = 44;
+    for s in p.series.iter().filter(|s| s.label.is_some()) {
+        legend_sample(&side, s, 4, y + 7)?;
+        let label = s.label.clone().unwrap_or_default();
+        side.draw(&Text::new(label, (36, y), font.clone())).map_err(|e| anyhow::anyhow!("plot legend: {e}"))?;
+        y += 20;
     }
     Ok(())
 }
@@ -216,8 +270,9 @@ where
     root.fill(&WHITE).map_err(err)?;
     let (w, _) = root.dim_in_pixel();
     let (main, side) = root.split_horizontally(w as i32 - 230);
+    let (mw, _) = main.dim_in_pixel();
     let mut chart = ChartBuilder::on(&main)
-        .caption(&h.title, ("sans-serif", 18))
+        .caption(&h.title, ("sans-serif", caption_size(&h.title, mw)))
         .margin(10)
         .x_label_area_size(45)
         .y_label_area_size(60)
@@ -228,6 +283,8 @@ where
         .disable_mesh()
         .x_desc(&h.x_label)
         .y_desc(&h.y_label)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 15))
         .draw()
@@ -259,9 +316,7 @@ where
             let t = i as f64 / ticks as f64;
             let v = cb.min + span * t;
             let k = bottom - ((bottom - top) as f64 * t) as i32;
-            let text = format!("{v:.3}");
-            let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.') } else { &text };
-            side.draw(&Text::new(text.to_string(), (40, k - 7), font.clone())).map_err(err)?;
+            side.draw(&Text::new(tick(&v), (40, k - 7), font.clone())).map_err(err)?;
         }
     }
     root.present().map_err(err)?;
@@ -279,4 +334,29 @@ pub fn save_heatmap(dir: &Path, stem: &str, h: &Heatmap, size: (u32, u32)) -> Re
     draw_heatmap(SVGBackend::new(&svg, size).into_drawing_area(), h)
         .with_context(|| format!("writing {}", svg.display()))?;
     Ok(vec![png, svg])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_have_no_trailing_zeros_and_no_negative_zero() {
+        assert_eq!(tick(&10.0), "10");
+        assert_eq!(tick(&-0.0), "0");
+        assert_eq!(tick(&-1e-15), "0");
+        assert_eq!(tick(&0.125), "0.125");
+        assert_eq!(tick(&0.30000000000000004), "0.3");
+        assert_eq!(tick(&2.5e-5), "2.50e-5");
+        assert_eq!(tick(&-3.0), "-3");
+    }
+
+    #[test]
+    fn long_titles_get_a_smaller_font_and_legends_a_column() {
+        assert_eq!(caption_size("short", 900), 18);
+        assert!(caption_size(&"x".repeat(150), 900) < 12);
+        let p = Panel { series: vec![Series::line("stance", RED, vec![(0.0, 1.0)])], ..Panel::default() };
+        assert!(legend_width(&p) >= 90);
+        assert_eq!(legend_width(&Panel::default()), 0);
+    }
 }

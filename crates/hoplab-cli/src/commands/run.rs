@@ -657,6 +657,15 @@ fn apex_plot(dir: &Path, title: &str, runs: &[(&str, &[StrideRow])]) -> Result<(
     vd.style = plot::Style::Dashed;
     hs.push(hd);
     vs.push(vd);
+    // Region boundaries (the ground changes) as dotted verticals across each panel.
+    for series in [&mut hs, &mut vs] {
+        let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).filter(|y| y.is_finite());
+        let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |a, y| (a.0.min(y), a.1.max(y)));
+        for w in longest.windows(2).filter(|w| w[1].segment != w[0].segment) {
+            let x = w[0].stride as f64 + 0.5;
+            series.push(Series::unlabelled(plot::GRAY, plot::Style::Dashed, vec![(x, lo), (x, hi)]));
+        }
+    }
     let panels = [
         Panel {
             title: format!("{title}: (a) apex height"),

@@ -32,15 +32,24 @@ pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBCol
     let path: Vec<(f64, f64)> = traj.samples.iter().map(|s| (s.y, s.z)).collect();
     let (y_min, y_max) = path.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.0), a.1.max(p.0)));
     series.push(Series::line("body path", color, path));
-    let stance: Vec<(f64, f64)> =
-        traj.samples.iter().filter(|s| s.phase == PhaseName::Stance).map(|s| (s.y, s.z)).collect();
-    series.push(Series {
-        label: Some("stance".into()),
-        points: stance,
-        color: plot::RED,
-        style: Style::Line,
-        width: 3,
-    });
+    // One polyline per stance (never bridging a flight phase), labelled once.
+    let mut stances: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut previous = None;
+    for s in &traj.samples {
+        if s.phase == PhaseName::Stance {
+            if previous != Some((s.stride, PhaseName::Stance)) {
+                stances.push(Vec::new());
+            }
+            if let Some(seg) = stances.last_mut() {
+                seg.push((s.y, s.z));
+            }
+        }
+        previous = Some((s.stride, s.phase));
+    }
+    for (k, points) in stances.into_iter().enumerate() {
+        let label = (k == 0).then(|| "stance".to_string());
+        series.push(Series { label, points, color: plot::RED, style: Style::Line, width: 3 });
+    }
     let (g0, g1) = (y_min - 0.3, y_max + 0.3);
     let ground_line = (0..=800).map(|k| g0 + (g1 - g0) * k as f64 / 800.0).map(|y| (y, ground.height(y))).collect();
     series.push(Series::unlabelled(plot::GRAY, Style::Line, ground_line));
