@@ -259,7 +259,7 @@ fn fig2(ctx: &Ctx) -> Result<Outcome> {
     )?;
     let dz = (next.z - s.start.z).abs().max((next.vy - s.start.vy).abs());
     Ok(Outcome {
-        parameters: format!("conservative SLIP, k = 36, c = 0, apex z_a = 1.02, ydot_a = 2.3, theta_td = {th} (the SLIP fixed point of ../shared/notes/reference-values.json)"),
+        parameters: format!("conservative SLIP, k = 36, c = 0, apex z_a = 1.02, ydot_a = 2.3, theta_td = {th} (the SLIP fixed point of the independent reference values, tests/data/reference-values.json in the hoplab repository)"),
         body,
         figures: names(&figures),
         checks: vec![
@@ -899,16 +899,10 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
     let mut body = String::from("| controller | ground | h_des [m] | h_mean [m] | error | xdot_des [m/s] | xdot_mean [m/s] | error | strides | fell |\n|---|---|---|---|---|---|---|---|---|---|\n");
     let (mut h_ok, mut v_ok, mut mp_err, mut raibert_fell, mut torque_ok) = (true, true, Vec::new(), false, true);
     let (mut worst_h, mut worst_v) = (0.0f64, 0.0f64);
-    let mut h_series = Vec::new();
-    let colours = [plot::RED, plot::ORANGE, plot::BLUE];
-    for (k, c) in [ControllerName::Raibert, ControllerName::Mp, ControllerName::XMpIi].into_iter().enumerate() {
+    let mut strides = Vec::new();
+    for c in [ControllerName::Raibert, ControllerName::Mp, ControllerName::XMpIi] {
         let run = s.run(c)?;
         torque_ok &= run.max_torque <= s.robot.tau_max + 1e-12;
-        h_series.push(Series::line(
-            c.as_str(),
-            colours[k],
-            run.strides.iter().map(|r| (r.stride as f64, r.apex_height)).collect(),
-        ));
         for r in s.regions(&run) {
             let (eh, ev) = (r.h_mean / r.h_des - 1.0, r.xdot_mean / r.xdot_des - 1.0);
             let _ = writeln!(
@@ -936,15 +930,13 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
                 ControllerName::Raibert => raibert_fell |= r.fell,
             }
         }
+        strides.push((c.as_str(), run.strides));
     }
-    let panel = Panel {
-        title: "Apex height per stride (paper 1, Fig. 10a); regions stiff / moderate / soft".into(),
-        x_label: "stride".into(),
-        y_label: "apex height [m]".into(),
-        series: h_series,
-        equal_aspect: false,
-    };
-    let files = plot::save(&ctx.dir, "paper1-fig10", &[panel], 1, (1000, 500))?;
+    // Fig. 10's panels: (a) apex height and (b) forward speed per stride, the commanded values
+    // dashed, the region boundaries (stiff / moderate / soft) dotted.
+    let views: Vec<(&str, &[hoplab::analysis::monopod_run::StrideRow])> =
+        strides.iter().map(|(n, r)| (*n, r.as_slice())).collect();
+    let files = crate::commands::run::apex_plot(&ctx.dir, "paper1-fig10", "Paper 1, Fig. 10", &views)?;
     body += "\nMeans over the last five strides of each region. Region lengths (4 m each), Raibert's gains (k_x = 0.05 s, stance torque -2 N m) and MP's reading are hoplab's choices (docs/paper-deviations.md).\n";
     let mp_grows = mp_err.windows(2).all(|w| w[1] > w[0]);
     Ok(Outcome {
@@ -961,7 +953,7 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
     })
 }
 
-fn paper1_fig12(_ctx: &Ctx) -> Result<Outcome> {
+fn paper1_fig12(ctx: &Ctx) -> Result<Outcome> {
     use hoplab::scenario::{ControllerName, Scenario};
     let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../../scenarios/paper1-fig12.toml"))? else {
         anyhow::bail!("paper1-fig12.toml is not a monopod scenario")
@@ -980,10 +972,16 @@ fn paper1_fig12(_ctx: &Ctx) -> Result<Outcome> {
         );
     }
     body += "\nThe crater memory is on (footprint 1 cm); the paper gives neither the stiffness nor the set points (docs/paper-deviations.md).\n";
+    let files = crate::commands::run::apex_plot(
+        &ctx.dir,
+        "paper1-fig12",
+        "Paper 1, Fig. 12: x-MP-II on viscoplastic grounds",
+        &[("x-mp-ii", &run.strides)],
+    )?;
     Ok(Outcome {
         parameters: "scenarios/paper1-fig12.toml: the DM of Table 4 with x-MP-II on viscoplastic grounds (k_g = 2e5 N/m^1.5, friction 0.6 / 0.5, eq. 20 with a = 0.5, 1, 2, beta = 1), set points 0.33 / 0.8, 0.34 / 0.9, 0.33 / 0.8".into(),
         body,
-        figures: vec![],
+        figures: names(&files),
         checks: vec![check(
             "x-MP-II reaches every set point on every deforming ground",
             format!("worst error {:.2}%{}", 100.0 * worst, run.fell.as_ref().map(|f| format!("; fell: {f}")).unwrap_or_default()),
@@ -1195,7 +1193,7 @@ fn table7(ctx: &Ctx) -> Result<Outcome> {
     let worst = f.terrains.iter().map(|&t| pa("md-slip", t)).fold(0.0, f64::max);
     Ok(Outcome {
         parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::deadbeat`), rtol 1e-10", args.sweep.grid, args.sweep.steps),
-        body: f.markdown.clone(),
+        body: f.markdown.lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n"),
         figures: vec![],
         checks: {
             let mut checks = vec![check(
@@ -1379,11 +1377,31 @@ fn write_report(dir: &Path, full: bool, done: &[(Entry, Result<Outcome>, f64)]) 
     let mut md = String::new();
     writeln!(md, "# hoplab reproduction report\n")?;
     writeln!(md, "hoplab {}, mode: {}. Paper 1: Vasilopoulos et al., *Monopod hopping on compliant terrains* (RAS 2018). Paper 2: Hamzacebi & Morgul, *On the periodic gait stability of a multi-actuated spring-mass hopper model via partial feedback linearization* (Nonlinear Dyn. 2017). Quantities of paper 2 are non-dimensional (Table 1).\n", env!("CARGO_PKG_VERSION"), if full { "full" } else { "quick" })?;
+    let (mut failed, mut total) = (0, 0);
+    for (_, r, _) in done {
+        if let Ok(o) = r {
+            total += o.checks.len();
+            failed += o.checks.iter().filter(|c| !c.pass).count();
+        }
+    }
+    let errors = done.iter().filter(|d| d.1.is_err()).count();
+    writeln!(md, "**{} of {total} checks pass; {failed} FAIL; {errors} entries ended in an error.** Every FAIL is a deviation from the paper, explained in the hoplab repository's docs/paper-deviations.md.\n", total - failed)?;
+    if !full {
+        writeln!(md, "**Quick mode** runs coarse grids (10 x 10 and 20 x 20 instead of 100 x 100, 100 strides instead of 1000), so it cannot make the checks that need the paper's resolution: Table 4's value per terrain and model, the flat-ground comparison of Tables 4-6, the full-grid stability shares and Table 7's values. `hoplab reproduce --full` makes them; the last full results are in the hoplab repository's docs/results/ (README.md there, with the date and the time they took). The quick checks are orderings and shapes; passing them does not mean the full-grid numbers agree.\n")?;
+    }
     writeln!(md, "| entry | paper item | checks | time [s] |\n|---|---|---|---|")?;
     for (e, r, secs) in done {
         let status = match r {
-            Ok(o) => format!("{}/{} pass", o.checks.iter().filter(|c| c.pass).count(), o.checks.len()),
-            Err(err) => format!("ERROR: {err}"),
+            Ok(o) => {
+                let pass = o.checks.iter().filter(|c| c.pass).count();
+                let fail = o.checks.len() - pass;
+                if fail > 0 {
+                    format!("**FAIL {fail}**, {pass}/{} pass", o.checks.len())
+                } else {
+                    format!("{pass}/{} pass", o.checks.len())
+                }
+            }
+            Err(err) => format!("**ERROR**: {err}"),
         };
         writeln!(md, "| [{}](#{}) | {} | {} | {:.2} |", e.id, e.id, e.item, status, secs)?;
     }
@@ -1407,10 +1425,30 @@ fn write_report(dir: &Path, full: bool, done: &[(Entry, Result<Outcome>, f64)]) 
         }
     }
     let path = dir.join("report.md");
-    let tmp = dir.join("report.md.part");
-    std::fs::write(&tmp, md).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, &path)?;
+    crate::sweep_store::write_atomic(&path, md.as_bytes())?;
+    crate::sweep_store::write_atomic(&dir.join("report.html"), report_html(&md, dir).as_bytes())?;
     Ok(path)
+}
+
+/// report.md as one HTML page: the figures inline (as files beside it), the animation pages of
+/// the run folders found under `dir` linked at the top.
+fn report_html(md: &str, dir: &Path) -> String {
+    use pulldown_cmark::{html, Options, Parser};
+    let mut body = String::new();
+    html::push_html(&mut body, Parser::new_ext(md, Options::ENABLE_TABLES));
+    let mut pages: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.path().join("animation.html").exists())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    pages.sort();
+    let links: String = pages.iter().map(|p| format!("<li><a href=\"{p}/animation.html\">{p}</a></li>")).collect();
+    let animations = if links.is_empty() { String::new() } else { format!("<h2>Animations</h2><ul>{links}</ul>") };
+    format!(
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>hoplab reproduction report</title><style>body{{font:15px/1.45 'DejaVu Sans',Arial,sans-serif;max-width:1100px;margin:20px auto;padding:0 12px;color:#222}}table{{border-collapse:collapse;margin:8px 0;font-size:13px}}td,th{{border:1px solid #ccc;padding:3px 6px}}th{{background:#f3f3f3}}img{{max-width:100%;border:1px solid #ddd}}strong{{color:#000}}</style></head><body>{animations}{body}</body></html>\n"
+    )
 }
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {

@@ -642,7 +642,7 @@ fn write_strides(dir: &Path, name: &str, strides: &[StrideRow]) -> Result<()> {
 
 /// Apex height and forward speed by stride for every run, with the commanded values of the
 /// longest run (paper 1, Figs. 2, 10, 12).
-fn apex_plot(dir: &Path, title: &str, runs: &[(&str, &[StrideRow])]) -> Result<()> {
+pub fn apex_plot(dir: &Path, stem: &str, title: &str, runs: &[(&str, &[StrideRow])]) -> Result<Vec<PathBuf>> {
     let colours = [plot::RED, plot::ORANGE, plot::BLUE, plot::GREEN, plot::GRAY];
     let (mut hs, mut vs) = (Vec::new(), Vec::new());
     for (k, (name, strides)) in runs.iter().enumerate() {
@@ -682,8 +682,7 @@ fn apex_plot(dir: &Path, title: &str, runs: &[(&str, &[StrideRow])]) -> Result<(
             equal_aspect: false,
         },
     ];
-    plot::save(dir, "apex", &panels, 1, (1000, 800))?;
-    Ok(())
+    plot::save(dir, stem, &panels, 1, (1000, 800))
 }
 
 fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
@@ -736,7 +735,7 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
         crate::animate::write(dir, &page)?;
     }
     let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
-    apex_plot(dir, &s.title, &views)?;
+    apex_plot(dir, "apex", &s.title, &views)?;
     if !json {
         outln!("{}", s.title);
         outln!(
@@ -869,7 +868,7 @@ fn simple_monopod(s: &hoplab::scenario::SimpleScenario, dir: &Path, json: bool, 
         runs.push((c.as_str(), run.strides));
     }
     let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
-    apex_plot(dir, &s.title, &views)?;
+    apex_plot(dir, "apex", &s.title, &views)?;
     if !json {
         outln!("{}", s.title);
         for r in &rows {
