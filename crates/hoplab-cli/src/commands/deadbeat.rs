@@ -94,19 +94,21 @@ fn parse_desired(s: &str) -> Result<Desired, String> {
     }
 }
 
+/// A markdown table's head: the `lead` columns, one per terrain, then the `extra` columns.
+fn terrain_head(lead: &[&str], terrains: &[usize], extra: &[&str]) -> String {
+    let names: Vec<String> = lead
+        .iter()
+        .map(|s| s.to_string())
+        .chain(terrains.iter().map(|t| format!("terrain {t}")))
+        .chain(extra.iter().map(|s| s.to_string()))
+        .collect();
+    format!("| {} |\n|{}\n", names.join(" | "), "---|".repeat(names.len()))
+}
+
 /// Table 7 as markdown: "ours mean ± std / paper mean ± std" per model, metric and terrain.
 pub fn table7_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Summary) -> String {
-    let mut md = String::from(
-        "**Table 7: tracking error [%] of the apex states, mean ± std (hoplab / paper)**\n\n| model | metric |",
-    );
-    for t in terrains {
-        let _ = write!(md, " terrain {t} |");
-    }
-    md.push_str("\n|---|---|");
-    for _ in terrains {
-        md.push_str("---|");
-    }
-    md.push('\n');
+    let mut md = String::from("**Table 7: tracking error [%] of the apex states, mean ± std (hoplab / paper)**\n\n");
+    md.push_str(&terrain_head(&["model", "metric"], terrains, &[]));
     let g3 = |v: f64| format!("{v:.3}");
     for (kind, _) in models {
         let col = crate::commands::rough_sweep::paper_column(*kind);
@@ -148,15 +150,8 @@ pub fn table7_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Su
 /// below; fallen runs excluded or included), with the terrain of the lowest error: the paper's
 /// Table 7 has terrain 6 lowest for every model and metric.
 pub fn readings_markdown(models: &[(ModelKind, Model)], terrains: &[usize], s: &Summary) -> String {
-    let mut md = String::from("\n**Readings of Table 7: mean P_z / mean P_a [%] per terrain, and the terrain where P_a is lowest (paper: terrain 6 for every model)**\n\n| model | reading |");
-    for t in terrains {
-        let _ = write!(md, " terrain {t} |");
-    }
-    md.push_str(" lowest P_a |\n|---|---|");
-    for _ in terrains {
-        md.push_str("---|");
-    }
-    md.push_str("---|\n");
+    let mut md = String::from("\n**Readings of Table 7: mean P_z / mean P_a [%] per terrain, and the terrain where P_a is lowest (paper: terrain 6 for every model)**\n\n");
+    md.push_str(&terrain_head(&["model", "reading"], terrains, &["lowest P_a"]));
     type Pick = fn(&Tracking) -> Metrics;
     let readings: [(&str, Pick); 4] = [
         ("datum, falls excluded (default)", |t| Metrics { p_z: t.p_z, p_ydot: t.p_ydot, p_a: t.p_a, runs: t.runs }),
