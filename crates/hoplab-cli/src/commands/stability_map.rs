@@ -128,9 +128,10 @@ pub fn table(m: &ModelMap) -> Table {
     t
 }
 
-pub const STABLE: RGBColor = RGBColor(44, 160, 44);
-pub const UNSTABLE: RGBColor = RGBColor(214, 39, 40);
-pub const ONLY_FIRST: RGBColor = RGBColor(31, 119, 180);
+// The shared colour-blind-safe palette (plot.rs): bluish green, vermillion, blue, black.
+pub const STABLE: RGBColor = plot::GREEN;
+pub const UNSTABLE: RGBColor = plot::RED;
+pub const ONLY_FIRST: RGBColor = plot::BLUE;
 pub const ONLY_SECOND: RGBColor = RGBColor(30, 30, 30);
 pub const NO_GAIT: RGBColor = RGBColor(215, 215, 215);
 
