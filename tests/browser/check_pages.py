@@ -24,6 +24,8 @@ PAGES = [
     ("td-slip on terrain 3", ["trajectory", "--model", "td-slip", "--z", "1.5", "--vy", "3.2",
                               "--theta", "0.45", "--alpha", "0.3", "--terrain", "3", "--strides", "4"]),
     ("monopod, paper 1 Fig. 10", ["run", "scenarios/paper1-fig10.toml"]),
+    ("drops, paper 1 Fig. 4", ["run", "scenarios/paper1-fig4.toml"]),
+    ("apex scenario, paper 2 Fig. 2", ["run", "scenarios/paper2-fig2.toml"]),
 ]
 
 

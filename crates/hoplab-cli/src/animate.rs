@@ -5,6 +5,7 @@
 //! data, so `hoplab animate DIR` rebuilds the page.
 
 use anyhow::{Context, Result};
+use hoplab::analysis::drop::ImpactSample;
 use hoplab::analysis::monopod_run::{MonopodRun, Sample};
 use hoplab::analysis::trajectory::{PhaseName, Trajectory};
 use hoplab::ground::Terrain;
@@ -283,6 +284,61 @@ pub fn monopod_view(name: &str, run: &MonopodRun, leg_length: f64, mass: f64, gr
     v.ground_h = vec![0.0, 0.0];
     v.plot_window = 3.0;
     v.legend = "blue: body; black spring: leg in flight, orange: in stance (drawn at its length l); green arrow: ground force on the foot; craters: permanent deformation of the viscoplastic ground".into();
+    v.decimate()
+}
+
+/// One drop onto compliant ground (paper 1, Sect. 3), in mm: the body (a disc resting on the
+/// contact point) pressed into the ground, the crater under it, the ground force; the impact is
+/// played over about four seconds at 1x.
+pub fn drop_view(label: &str, samples: &[ImpactSample], rebounds: &[[f64; 2]]) -> RunView {
+    let radius = 8.0; // drawn size of the body [mm]
+    let mut v = RunView {
+        name: label.into(),
+        scale: 20.0,
+        view_width: 80.0,
+        grid: 5.0,
+        trail: 0,
+        crater_scale: 1.0,
+        ..RunView::default()
+    };
+    let fmax = samples.iter().map(|x| x.force.abs()).fold(1e-9, f64::max);
+    v.force_scale = 15.0 / fmax;
+    let in_air = |t: f64| rebounds.iter().any(|[a, b]| t > *a && t < *b);
+    let mut depth_at = Vec::new();
+    for x in samples {
+        let d = 1e3 * x.depth; // mm into the ground
+        let contact = x.force > 0.0 && !in_air(x.t);
+        v.t.push(x.t);
+        v.body_x.push(0.0);
+        v.body_z.push(radius - d);
+        v.foot_x.push(0.0);
+        v.foot_z.push(-d);
+        v.stance.push(u8::from(contact));
+        v.stride.push(1);
+        depth_at.push((x.t, d.max(0.0)));
+    }
+    let (t0, t1) = (v.t.first().copied().unwrap_or(0.0), v.t.last().copied().unwrap_or(1.0));
+    v.playback = ((t1 - t0) / 4.0).max(1e-6);
+    v.force_x = Some(vec![0.0; samples.len()]);
+    v.force_z = Some(samples.iter().map(|x| x.force.max(0.0)).collect());
+    let deepest = depth_at.iter().map(|d| d.1).fold(0.0, f64::max);
+    v.craters.push(Crater { x: 0.0, width: 2.5 * radius, depth: deepest, t: t0, depth_at });
+    v.series = vec![
+        SeriesView {
+            name: "penetration".into(),
+            unit: "mm".into(),
+            values: samples.iter().map(|x| 1e3 * x.depth).collect(),
+        },
+        SeriesView {
+            name: "penetration rate dp/dt".into(),
+            unit: "m/s".into(),
+            values: samples.iter().map(|x| x.velocity).collect(),
+        },
+        SeriesView { name: "ground force".into(), unit: "N".into(), values: samples.iter().map(|x| x.force).collect() },
+    ];
+    v.ground_x = vec![-100.0, 100.0];
+    v.ground_h = vec![0.0, 0.0];
+    v.legend = "blue: the dropped body on its contact point; orange: in contact; green arrow: ground force; the surface follows the body down and keeps the permanent depth (to scale, in mm)".into();
     v.decimate()
 }
 

@@ -399,7 +399,9 @@ fn paper2(s: &Paper2Scenario, out: &Path, json: bool) -> Result<Option<String>> 
     let (_, mut argv) = paper2_flags(s, out);
     Ok(match s {
         Paper2Scenario::Apex(_) => {
-            let r = apex::report(&command_args::<apex::ApexArgs>(argv)?)?;
+            let a = command_args::<apex::ApexArgs>(argv)?;
+            let r = apex::report(&a)?;
+            crate::commands::trajectory::animation_for(&a.model, a.strides, out)?;
             if !json {
                 apex::print(&r, false)?; // with --json, `run` prints the summary: this report
             }
@@ -448,6 +450,19 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Scenario::Drops(s) => {
             let (rows, memory) = drops(s)?;
             let files = write_drops(s, &rows, memory.as_ref(), &args.out)?;
+            let runs = rows
+                .iter()
+                .filter(|r| !r.samples.is_empty())
+                .map(|r| crate::animate::drop_view(&r.label, &r.samples, &r.rebound_intervals))
+                .collect();
+            let page = crate::animate::Page {
+                title: s.title.clone(),
+                meta: "Paper 1, Sect. 3: the impact, from first contact; depth in mm (positive into the ground), time in s, played slowed down. Choose the drop above.".into(),
+                length_unit: "mm".into(),
+                time_unit: "s".into(),
+                runs,
+            };
+            crate::animate::write(&args.out, &page)?;
             if !args.json {
                 outln!("{}", s.title);
                 print_drops(&rows);
