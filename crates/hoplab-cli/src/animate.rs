@@ -191,7 +191,7 @@ pub fn slip_page(title: &str, traj: &Trajectory, k: f64, c: f64, theta_td: f64, 
     v.ground_x = (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect();
     v.ground_h = v.ground_x.iter().map(|&x| terrain.height(x)).collect();
     v.plot_window = 12.0;
-    v.legend = "blue: body; black spring: leg in flight (held at theta_td, rest length); orange: leg in stance, drawn at its length; green arrow: leg force on the ground's reaction".into();
+    v.legend = "blue: body; black spring: leg in flight (held at theta_td, rest length); orange: leg in stance, drawn at its length; green arrow: the ground's force on the foot (along the leg)".into();
     Page {
         title: title.into(),
         meta: format!("{} strides; non-dimensional units (paper 2, Table 1): lengths in leg rest lengths r0, time in sqrt(r0/g), forces in m g; k = {k}, c = {c}", traj.strides.len()),
