@@ -73,7 +73,15 @@ pub struct RunView {
 pub struct SeriesView {
     pub name: String,
     pub unit: String,
+    /// NaN where the quantity is undefined (leg length in flight); JSON null in the file.
+    #[serde(deserialize_with = "nan_for_null")]
     pub values: Vec<f64>,
+}
+
+/// JSON has no NaN: serde_json writes it as null; read null back as NaN.
+fn nan_for_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v: Vec<Option<f64>> = Deserialize::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
 }
 
 /// A crater of the viscoplastic ground: where, how wide, its depth over time ((t, depth) pairs).
@@ -392,6 +400,29 @@ mod tests {
             }
         }
         assert!(k.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    /// `hoplab animate DIR` rebuilds the same page from animation.json, NaNs included.
+    #[test]
+    fn a_page_rebuilds_from_its_data() {
+        let mut run = RunView { t: vec![0.0, 1.0], stance: vec![0, 1], ..RunView::default() };
+        run.series = vec![SeriesView { name: "r".into(), unit: "r0".into(), values: vec![f64::NAN, 0.9] }];
+        let page = Page {
+            title: "t".into(),
+            meta: String::new(),
+            length_unit: "r0".into(),
+            time_unit: "s".into(),
+            runs: vec![run],
+        };
+        let dir = std::env::temp_dir().join(format!("hoplab-animate-rebuild-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let first = std::fs::read(write(&dir, &page).unwrap()).unwrap();
+        std::fs::remove_file(dir.join("animation.html")).unwrap();
+        assert_eq!(std::fs::read(rebuild(&dir).unwrap()).unwrap(), first);
+        let back: Page = serde_json::from_str(&std::fs::read_to_string(dir.join("animation.json")).unwrap()).unwrap();
+        assert!(back.runs[0].series[0].values[0].is_nan() && back.runs[0].series[0].values[1] == 0.9);
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(rebuild(&dir).unwrap_err().to_string().contains("animation.json"));
     }
 
     #[test]
