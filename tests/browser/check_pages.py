@@ -26,6 +26,8 @@ PAGES = [
     ("monopod, paper 1 Fig. 10", ["run", "scenarios/paper1-fig10.toml"]),
     ("drops, paper 1 Fig. 4", ["run", "scenarios/paper1-fig4.toml"]),
     ("apex scenario, paper 2 Fig. 2", ["run", "scenarios/paper2-fig2.toml"]),
+    ("stick-slip block, paper 1 eq. 23", ["run", "scenarios/friction-block.toml"]),
+    ("vertical hopper on its crater", ["run", "scenarios/hopper-10s.toml"]),
 ]
 
 

@@ -7,7 +7,9 @@
 use anyhow::{Context, Result};
 use hoplab::analysis::drop::ImpactSample;
 use hoplab::analysis::monopod_run::{MonopodRun, Sample};
+use hoplab::analysis::sliding_block::SlideSample;
 use hoplab::analysis::trajectory::{PhaseName, Trajectory};
+use hoplab::analysis::vertical_hopper::{HopperOutcome, VerticalHopper};
 use hoplab::ground::Terrain;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -39,8 +41,14 @@ pub struct RunView {
     pub body_z: Vec<f64>,
     pub foot_x: Vec<f64>,
     pub foot_z: Vec<f64>,
-    /// 1 in stance, 0 in flight.
+    /// The phase of each frame, an index into `phase_names` (default: 0 flight, 1 stance); the
+    /// time plots shade every phase but 0.
     pub stance: Vec<u8>,
+    #[serde(default)]
+    pub phase_names: Vec<String>,
+    /// What is drawn: "" a hopper (body, spring leg, foot), "block" a block on a plane.
+    #[serde(default)]
+    pub shape: String,
     /// Stride number (from 1) of each frame.
     pub stride: Vec<u32>,
     /// Ground force on the foot, drawn as an arrow of `force_scale` length units per force unit.
@@ -136,6 +144,21 @@ impl RunView {
         self.stride = idx.iter().map(|&i| self.stride[i]).collect();
         for s in &mut self.series {
             s.values = pick(&s.values);
+        }
+        // A crater's depth history is sampled at frame times: keep the kept frames' entries (and
+        // its last, the final depth).
+        for c in &mut self.craters {
+            let last = c.depth_at.last().copied();
+            let mut kept = self.t.iter().peekable();
+            c.depth_at.retain(|&(t, _)| {
+                while kept.next_if(|&&k| k < t).is_some() {}
+                kept.peek().is_some_and(|&&k| k == t)
+            });
+            if let Some(l) = last {
+                if c.depth_at.last() != Some(&l) {
+                    c.depth_at.push(l);
+                }
+            }
         }
         self
     }
@@ -307,6 +330,7 @@ pub fn drop_view(label: &str, samples: &[ImpactSample], rebounds: &[[f64; 2]]) -
         grid: 5.0,
         trail: 0,
         crater_scale: 1.0,
+        phase_names: vec!["IN THE AIR".into(), "IN CONTACT".into()],
         ..RunView::default()
     };
     let fmax = samples.iter().map(|x| x.force.abs()).fold(1e-9, f64::max);
@@ -347,6 +371,136 @@ pub fn drop_view(label: &str, samples: &[ImpactSample], rebounds: &[[f64; 2]]) -
     v.ground_x = vec![-100.0, 100.0];
     v.ground_h = vec![0.0, 0.0];
     v.legend = "blue: the dropped body on its contact point; orange: in contact; green arrow: ground force; the surface follows the body down and keeps the permanent depth (to scale, in mm)".into();
+    v.decimate()
+}
+
+/// The pushed block of paper 1, eq. 23 (SI units; x along the plane): the block, the friction
+/// force on it as an arrow, stick and slip as phases.
+pub fn slide_view(name: &str, samples: &[SlideSample]) -> RunView {
+    let size = 0.2; // drawn width of the block [m]
+    let mut v = RunView {
+        name: name.into(),
+        scale: size,
+        grid: 0.1,
+        trail: 0,
+        playback: 1.0,
+        crater_scale: 1.0,
+        shape: "block".into(),
+        phase_names: vec!["STICK".into(), "SLIP forward".into(), "SLIP backward".into()],
+        ..RunView::default()
+    };
+    let fmax = samples.iter().map(|p| p.friction.abs()).fold(1e-9, f64::max);
+    v.force_scale = 1.5 * size / fmax;
+    for p in samples {
+        v.t.push(p.t);
+        v.body_x.push(p.x);
+        v.body_z.push(0.3 * size);
+        v.foot_x.push(p.x);
+        v.foot_z.push(0.0);
+        v.stance.push(match p.slip {
+            0 => 0,
+            d if d > 0 => 1,
+            _ => 2,
+        });
+        v.stride.push(1);
+    }
+    v.force_x = Some(samples.iter().map(|p| p.friction).collect());
+    v.force_z = Some(vec![0.0; samples.len()]);
+    v.series = vec![
+        SeriesView { name: "position x".into(), unit: "m".into(), values: samples.iter().map(|p| p.x).collect() },
+        SeriesView { name: "velocity".into(), unit: "m/s".into(), values: samples.iter().map(|p| p.v).collect() },
+        SeriesView {
+            name: "push - m g sin(incline)".into(),
+            unit: "N".into(),
+            values: samples.iter().map(|p| p.drive).collect(),
+        },
+        SeriesView { name: "friction".into(), unit: "N".into(), values: samples.iter().map(|p| p.friction).collect() },
+    ];
+    let (lo, hi) = v.body_x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 0.0) };
+    v.view_width = (hi - lo + 6.0 * size).max(1.0);
+    v.ground_x = vec![lo - v.view_width, hi + v.view_width];
+    v.ground_h = vec![0.0, 0.0];
+    v.legend = "blue block on the plane (x along the plane); outline orange while it slides; green arrow: the friction force on the block (it balances the push while sticking, -mu_c N against the motion while sliding)".into();
+    v.decimate()
+}
+
+/// The vertical hopper (two masses on one spot of viscoplastic ground; SI units): the body
+/// (upper mass), the leg spring to the foot (lower mass), the crater deepening under it.
+pub fn hopper_view(name: &str, hopper: &VerticalHopper, out: &HopperOutcome) -> RunView {
+    let b = &hopper.body;
+    let m = &out.motion;
+    let mut v = RunView {
+        name: name.into(),
+        scale: b.length,
+        view_width: 4.0 * b.length,
+        grid: 0.1,
+        trail: 0,
+        playback: 0.25,
+        crater_scale: 20.0,
+        ..RunView::default()
+    };
+    let fmax = m.iter().map(|p| p.ground_force).fold(1e-9, f64::max);
+    v.force_scale = 0.5 * b.length / fmax;
+    let mut hop = 1;
+    let mut depth_at = Vec::new();
+    let mut deepest: f64 = 0.0;
+    for (i, p) in m.iter().enumerate() {
+        let contact = p.contact;
+        if contact && i > 0 && !m[i - 1].contact {
+            hop += 1;
+            v.stride_times.push(p.t);
+        }
+        v.t.push(p.t);
+        v.body_x.push(0.0);
+        v.body_z.push(p.body);
+        v.foot_x.push(0.0);
+        v.foot_z.push(p.foot);
+        v.stance.push(u8::from(contact));
+        v.stride.push(hop);
+        if contact {
+            deepest = deepest.max(-p.foot);
+            depth_at.push((p.t, (-p.foot).max(0.0)));
+        } else if depth_at.last().is_some_and(|d| d.1 > out.crater_depth.min(deepest)) {
+            depth_at.push((p.t, out.crater_depth.min(deepest)));
+        }
+    }
+    let t0 = m.first().map_or(0.0, |p| p.t);
+    v.stride_times.insert(0, t0);
+    v.force_x = Some(vec![0.0; m.len()]);
+    v.force_z = Some(m.iter().map(|p| p.ground_force).collect());
+    v.craters.push(Crater { x: 0.0, width: 0.05, depth: out.crater_depth, t: t0, depth_at });
+    // Mechanical energy, the velocities by central differences of the samples.
+    let energy = (0..m.len())
+        .map(|i| {
+            let (a, c) = (m[i.saturating_sub(1)], m[(i + 1).min(m.len() - 1)]);
+            let dt = c.t - a.t;
+            if dt <= 0.0 {
+                return f64::NAN;
+            }
+            let (vu, vl) = ((c.body - a.body) / dt, (c.foot - a.foot) / dt);
+            let p = m[i];
+            0.5 * b.upper * vu * vu
+                + 0.5 * b.lower * vl * vl
+                + b.gravity * (b.upper * p.body + b.lower * p.foot)
+                + 0.5 * b.k * (p.body - p.foot - b.length).powi(2)
+        })
+        .collect();
+    v.series = vec![
+        SeriesView { name: "body height".into(), unit: "m".into(), values: m.iter().map(|p| p.body).collect() },
+        SeriesView { name: "mechanical energy".into(), unit: "J".into(), values: energy },
+        SeriesView { name: "leg length".into(), unit: "m".into(), values: m.iter().map(|p| p.body - p.foot).collect() },
+        SeriesView {
+            name: "ground force".into(),
+            unit: "N".into(),
+            values: m.iter().map(|p| p.ground_force).collect(),
+        },
+        SeriesView { name: "leg thrust".into(), unit: "N".into(), values: m.iter().map(|p| p.thrust).collect() },
+    ];
+    v.ground_x = vec![-1.0, 1.0];
+    v.ground_h = vec![0.0, 0.0];
+    v.plot_window = 1.0;
+    v.legend = "blue: body (upper mass); black spring: leg in the air, orange: foot on the ground; green arrow: ground force; the crater under the foot (depth drawn x20) deepens hop by hop; played at quarter speed".into();
     v.decimate()
 }
 
@@ -400,6 +554,27 @@ mod tests {
             }
         }
         assert!(k.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    /// The hopper's page stays small however long the run: frames and the crater's depth history
+    /// are bounded, every contact starts a stride, and the crater ends at the run's permanent depth.
+    #[test]
+    fn hopper_view_is_bounded_and_ends_at_the_crater_depth() {
+        let h = VerticalHopper::benchmark(2.9);
+        let out = h.run(&hoplab::hybrid::Settings::with_tolerance(1e-10, 1e-12), 1e-4).unwrap();
+        assert!(out.motion.len() > 10 * MAX_FRAMES);
+        let v = hopper_view("h", &h, &out);
+        assert!(v.t.len() <= MAX_FRAMES + 4 * out.contacts as usize + 2, "{} frames", v.t.len());
+        assert_eq!(v.stride_times.len(), out.contacts as usize);
+        let c = &v.craters[0];
+        assert!(c.depth_at.len() <= v.t.len() + 1 && c.depth_at.len() > 2 * out.contacts as usize);
+        // In the air the crater is the permanent depth; in contact the foot is at or below it.
+        let last = c.depth_at.last().unwrap().1;
+        match v.stance.last() {
+            Some(0) => assert!((last - out.crater_depth).abs() < 1e-15, "{last} vs {}", out.crater_depth),
+            _ => assert!(last >= out.crater_depth - 1e-15, "{last} vs {}", out.crater_depth),
+        }
+        assert!(v.series.iter().all(|s| s.values.len() == v.t.len()));
     }
 
     /// `hoplab animate DIR` rebuilds the same page from animation.json, NaNs included.

@@ -227,6 +227,12 @@ fn reproduce_quick_writes_a_passing_report() {
         assert!(dir.join(format!("{id}.png")).exists() && dir.join(format!("{id}.svg")).exists());
     }
     assert!(!md.contains("ERROR"));
+    // The animations: each entry's page written and linked from report.md and report.html.
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    for id in ["paper1-fig4", "paper1-fig10", "paper1-fig12", "paper2-fig2"] {
+        let page = format!("animations/{id}/animation.html");
+        assert!(dir.join(&page).exists() && md.contains(&page) && html.contains(&format!("href=\"{page}\"")), "{page}");
+    }
     // The open deviations in quick mode (docs/paper-deviations.md): Raibert's fall in Fig. 10,
     // and Table 7's terrain-6 pattern, which no reading reproduces; every other check passes.
     for section in md.split("\n## ").skip(1) {

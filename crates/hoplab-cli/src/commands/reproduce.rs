@@ -219,6 +219,16 @@ fn run_model(kind: ModelKind, c: f64, z: f64, vy: f64, control: Control, strides
     Ok(simulate(&model, &Flat, Apex::new(z, vy)?, &control, strides, 0.002, &tight()))
 }
 
+/// Writes an entry's animation page into DIR/animations/ID/ and returns the report line linking it.
+fn animation(ctx: &Ctx, id: &str, page: &crate::animate::Page) -> Result<String> {
+    let dir = ctx.dir.join("animations").join(id);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    crate::animate::write(&dir, page)?;
+    Ok(format!(
+        "\nAnimation: [animations/{id}/animation.html](animations/{id}/animation.html) (one self-contained page; open it in a browser, offline).\n"
+    ))
+}
+
 fn check(what: &str, ours: String, paper: &str, pass: bool) -> Check {
     Check { what: what.into(), ours, paper: paper.into(), pass }
 }
@@ -257,6 +267,10 @@ fn fig2(ctx: &Ctx) -> Result<Outcome> {
         1,
         (1000, 450),
     )?;
+    // The periodic gait over six strides, to watch.
+    let six = run_model(ModelKind::Slip, 0.0, 1.02, 2.3, Control::slip(th), 6)?;
+    let page = crate::animate::slip_page("SLIP periodic gait, k = 36, c = 0", &six, 36.0, 0.0, th, &Flat);
+    body += &animation(ctx, "paper2-fig2", &page)?;
     let dz = (next.z - s.start.z).abs().max((next.vy - s.start.vy).abs());
     Ok(Outcome {
         parameters: format!("conservative SLIP, k = 36, c = 0, apex z_a = 1.02, ydot_a = 2.3, theta_td = {th} (the SLIP fixed point of the independent reference values, tests/data/reference-values.json in the hoplab repository)"),
@@ -782,6 +796,7 @@ fn paper1_fig4(ctx: &Ctx) -> Result<Outcome> {
         1,
         (900, 600),
     )?;
+    body += &animation(ctx, "paper1-fig4", &crate::commands::run::drops_page(&s, &rows))?;
     Ok(Outcome {
         parameters: "scenarios/paper1-fig4.toml: 1 kg, dropped from rest at 0.5 m, g = 9.81; k_g = 8e4 N/m^1.5, n = 1.5, b_g = 1.5 c_a k_g with c_a = 0.2; lambda_c = 1, lambda_r = lambda fixed; DOP853 at rtol 1e-12 with every switch event-located".into(),
         body,
@@ -899,9 +914,10 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
     let mut body = String::from("| controller | ground | h_des [m] | h_mean [m] | error | xdot_des [m/s] | xdot_mean [m/s] | error | strides | fell |\n|---|---|---|---|---|---|---|---|---|---|\n");
     let (mut h_ok, mut v_ok, mut mp_err, mut raibert_fell, mut torque_ok) = (true, true, Vec::new(), false, true);
     let (mut worst_h, mut worst_v) = (0.0f64, 0.0f64);
-    let mut strides = Vec::new();
+    let (mut strides, mut views) = (Vec::new(), Vec::new());
     for c in [ControllerName::Raibert, ControllerName::Mp, ControllerName::XMpIi] {
         let run = s.run(c)?;
+        views.push(crate::commands::run::monopod_view(&s, c, &run));
         torque_ok &= run.max_torque <= s.robot.tau_max + 1e-12;
         for r in s.regions(&run) {
             let (eh, ev) = (r.h_mean / r.h_des - 1.0, r.xdot_mean / r.xdot_des - 1.0);
@@ -934,9 +950,11 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
     }
     // Fig. 10's panels: (a) apex height and (b) forward speed per stride, the commanded values
     // dashed, the region boundaries (stiff / moderate / soft) dotted.
+    let animations = views;
     let views: Vec<(&str, &[hoplab::analysis::monopod_run::StrideRow])> =
         strides.iter().map(|(n, r)| (*n, r.as_slice())).collect();
     let files = crate::commands::run::apex_plot(&ctx.dir, "paper1-fig10", "Paper 1, Fig. 10", &views)?;
+    body += &animation(ctx, "paper1-fig10", &crate::commands::run::monopod_page(&s, animations))?;
     body += "\nMeans over the last five strides of each region. Region lengths (4 m each), Raibert's gains (k_x = 0.05 s, stance torque -2 N m) and MP's reading are hoplab's choices (docs/paper-deviations.md).\n";
     let mp_grows = mp_err.windows(2).all(|w| w[1] > w[0]);
     Ok(Outcome {
@@ -972,6 +990,8 @@ fn paper1_fig12(ctx: &Ctx) -> Result<Outcome> {
         );
     }
     body += "\nThe crater memory is on (footprint 1 cm); the paper gives neither the stiffness nor the set points (docs/paper-deviations.md).\n";
+    let view = crate::commands::run::monopod_view(&s, ControllerName::XMpIi, &run);
+    body += &animation(ctx, "paper1-fig12", &crate::commands::run::monopod_page(&s, vec![view]))?;
     let files = crate::commands::run::apex_plot(
         &ctx.dir,
         "paper1-fig12",
@@ -1443,7 +1463,18 @@ fn report_html(md: &str, dir: &Path) -> String {
         .filter(|e| e.path().join("animation.html").exists())
         .map(|e| e.file_name().to_string_lossy().to_string())
         .collect();
+    // The entries' own pages (`animation`), then any run folder placed beside the report.
+    let mut own: Vec<String> = std::fs::read_dir(dir.join("animations"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.path().join("animation.html").exists())
+        .map(|e| format!("animations/{}", e.file_name().to_string_lossy()))
+        .collect();
+    own.sort();
     pages.sort();
+    own.extend(pages);
+    let pages = own;
     let links: String = pages.iter().map(|p| format!("<li><a href=\"{p}/animation.html\">{p}</a></li>")).collect();
     let animations = if links.is_empty() { String::new() } else { format!("<h2>Animations</h2><ul>{links}</ul>") };
     format!(

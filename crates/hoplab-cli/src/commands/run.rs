@@ -14,7 +14,7 @@ use hoplab::ground::contact::{GroundMemory, Spot};
 use hoplab::ground::friction::Tangential;
 use hoplab::models::ModelKind;
 use hoplab::scenario::{
-    Drop, DropsScenario, HopperScenario, MonopodScenario, Paper2Scenario, Plot, RegionSummary, Scenario,
+    ControllerName, Drop, DropsScenario, HopperScenario, MonopodScenario, Paper2Scenario, Plot, RegionSummary, Scenario,
 };
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -275,7 +275,8 @@ fn print_drops(rows: &[DropRow]) {
     }
 }
 
-pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>)>> {
+/// Runs each hopper: its summary row, contact samples and animation view.
+pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>, crate::animate::RunView)>> {
     let settings = s.solver.settings();
     let mut rows = Vec::new();
     for (i, spec) in s.hopper.iter().enumerate() {
@@ -283,8 +284,10 @@ pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>)>
         let mut o = h
             .run(&settings, s.solver.impact_sample_dt())
             .map_err(|e| anyhow::anyhow!("hopper[{i}] ({}): {e}", spec.label))?;
+        let view = crate::animate::hopper_view(&spec.label, &h, &o);
+        o.motion = Vec::new();
         let samples = std::mem::take(&mut o.samples);
-        rows.push((HopperRow { label: spec.label.clone(), outcome: o, duration: h.duration }, samples));
+        rows.push((HopperRow { label: spec.label.clone(), outcome: o, duration: h.duration }, samples, view));
     }
     Ok(rows)
 }
@@ -450,19 +453,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Scenario::Drops(s) => {
             let (rows, memory) = drops(s)?;
             let files = write_drops(s, &rows, memory.as_ref(), &args.out)?;
-            let runs = rows
-                .iter()
-                .filter(|r| !r.samples.is_empty())
-                .map(|r| crate::animate::drop_view(&r.label, &r.samples, &r.rebound_intervals))
-                .collect();
-            let page = crate::animate::Page {
-                title: s.title.clone(),
-                meta: "Paper 1, Sect. 3: the impact, from first contact; depth in mm (positive into the ground), time in s, played slowed down. Choose the drop above.".into(),
-                length_unit: "mm".into(),
-                time_unit: "s".into(),
-                runs,
-            };
-            crate::animate::write(&args.out, &page)?;
+            crate::animate::write(&args.out, &drops_page(s, &rows))?;
             if !args.json {
                 outln!("{}", s.title);
                 print_drops(&rows);
@@ -480,7 +471,21 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Scenario::SimpleMonopod(s) => simple_monopod(s, &args.out, args.json, name)?,
         Scenario::Slide(s) => {
             let block = s.block()?;
-            let switches = block.run(s.duration, &s.solver.settings()).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let (switches, samples) = block
+                .run_sampled(s.duration, &s.solver.settings(), s.solver.sample_dt.unwrap_or(1e-3))
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            write_csv(&args.out.join("motion.csv"), &samples)?;
+            let page = crate::animate::Page {
+                title: s.title.clone(),
+                meta: format!(
+                    "Paper 1, eq. 23: static-plus-Coulomb friction, mu_s = {}, mu_c = {}; SI units (m, s, N), x along the plane (incline {} rad)",
+                    s.friction.mu_s, s.friction.mu_c, s.incline
+                ),
+                length_unit: "m".into(),
+                time_unit: "s".into(),
+                runs: vec![crate::animate::slide_view(&s.title, &samples)],
+            };
+            crate::animate::write(&args.out, &page)?;
             let rows: Vec<SwitchRow> = switches
                 .iter()
                 .map(|w| SwitchRow {
@@ -539,7 +544,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Scenario::Hopper(s) => {
             let runs = hoppers(s)?;
             let mut rows = Vec::new();
-            for (i, (row, samples)) in runs.into_iter().enumerate() {
+            let mut views = Vec::new();
+            for (i, (row, samples, view)) in runs.into_iter().enumerate() {
+                views.push(view);
                 write_csv(&args.out.join(format!("{}.csv", slug(i, &row.label))), &samples)?;
                 let t0 = samples.first().map(|x| x.t).unwrap_or(0.0);
                 let panel = Panel {
@@ -574,6 +581,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 }
                 rows.push(row);
             }
+            let page = crate::animate::Page {
+                title: s.title.clone(),
+                meta: "Vertical hopper on one spot of viscoplastic ground (paper 1, Sects. 3-4: the Fig. 6 two-body system with a leg thrust); SI units (m, s, N). Choose the hopper above.".into(),
+                length_unit: "m".into(),
+                time_unit: "s".into(),
+                runs: views,
+            };
+            crate::animate::write(&args.out, &page)?;
             serde_json::to_string_pretty(&Summary {
                 title: &s.title,
                 kind: "hopper",
@@ -700,6 +715,49 @@ pub fn apex_plot(dir: &Path, stem: &str, title: &str, runs: &[(&str, &[StrideRow
     plot::save(dir, stem, &panels, 1, (1000, 800))
 }
 
+/// The animation view of one controller's run, the scenario's ground regions marked.
+pub fn monopod_view(s: &MonopodScenario, c: ControllerName, run: &MonopodRun) -> crate::animate::RunView {
+    let r = &s.robot;
+    let mut view = crate::animate::monopod_view(c.as_str(), run, r.length, r.body_mass, r.gravity, s.footprint);
+    view.regions = s
+        .region
+        .iter()
+        .map(|g| (g.x_start, format!("{} ground: h_des {} m, xdot_des {} m/s", g.ground.label(), g.h_des, g.xdot_des)))
+        .collect();
+    if let Some(f) = &run.fell {
+        view.legend = format!("{}. This run fell: {f}", view.legend);
+    }
+    view
+}
+
+/// The animation page of a monopod scenario: one view per controller.
+pub fn monopod_page(s: &MonopodScenario, views: Vec<crate::animate::RunView>) -> crate::animate::Page {
+    crate::animate::Page {
+        title: s.title.clone(),
+        meta: "Detailed Model (paper 1, Sect. 4); SI units: metres, seconds, newtons. Choose the controller above."
+            .into(),
+        length_unit: "m".into(),
+        time_unit: "s".into(),
+        runs: views,
+    }
+}
+
+/// The animation page of a drops scenario: one view per drop.
+pub fn drops_page(s: &DropsScenario, rows: &[DropRow]) -> crate::animate::Page {
+    let runs = rows
+        .iter()
+        .filter(|r| !r.samples.is_empty())
+        .map(|r| crate::animate::drop_view(&r.label, &r.samples, &r.rebound_intervals))
+        .collect();
+    crate::animate::Page {
+        title: s.title.clone(),
+        meta: "Paper 1, Sect. 3: the impact, from first contact; depth in mm (positive into the ground), time in s, played slowed down. Choose the drop above.".into(),
+        length_unit: "mm".into(),
+        time_unit: "s".into(),
+        runs,
+    }
+}
+
 fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
     let (mut regions, mut controllers, mut runs) = (Vec::new(), Vec::new(), Vec::new());
     let mut animations = Vec::new();
@@ -708,23 +766,7 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
         write_strides(dir, c.as_str(), &run.strides)?;
         if !run.samples.is_empty() {
             write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
-            let r = &s.robot;
-            let mut view =
-                crate::animate::monopod_view(c.as_str(), &run, r.length, r.body_mass, r.gravity, s.footprint);
-            view.regions = s
-                .region
-                .iter()
-                .map(|g| {
-                    (
-                        g.x_start,
-                        format!("{} ground: h_des {} m, xdot_des {} m/s", g.ground.label(), g.h_des, g.xdot_des),
-                    )
-                })
-                .collect();
-            if let Some(f) = &run.fell {
-                view.legend = format!("{}. This run fell: {f}", view.legend);
-            }
-            animations.push(view);
+            animations.push(monopod_view(s, c, &run));
         }
         files_gait(dir, c.as_str(), &run)?;
         fig9(dir, &s.robot, &run)?;
@@ -739,15 +781,7 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
         runs.push((c.as_str(), run.strides));
     }
     if !animations.is_empty() {
-        let page = crate::animate::Page {
-            title: s.title.clone(),
-            meta: "Detailed Model (paper 1, Sect. 4); SI units: metres, seconds, newtons. Choose the controller above."
-                .into(),
-            length_unit: "m".into(),
-            time_unit: "s".into(),
-            runs: animations,
-        };
-        crate::animate::write(dir, &page)?;
+        crate::animate::write(dir, &monopod_page(s, animations))?;
     }
     let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
     apex_plot(dir, "apex", &s.title, &views)?;

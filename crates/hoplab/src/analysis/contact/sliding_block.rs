@@ -8,7 +8,7 @@
 use crate::ground::friction::{Friction, FrictionGuard, Tangential};
 use crate::hybrid::driver::Limits;
 use crate::hybrid::{
-    simulate, EngineError, Flow, GuardSpec, Hybrid, Jump, NoObserver, Phase, PhaseEnd, Return, Settings,
+    simulate, EngineError, Flow, GuardSpec, Hybrid, Jump, Phase, PhaseEnd, Return, SampleEvery, Settings,
 };
 use crate::params::{finite, non_negative, positive, ParamError};
 
@@ -59,21 +59,59 @@ impl SlidingBlock {
 
     /// The stick-slip switches until `t_end` (the initial state first, at t = 0).
     pub fn run(&self, t_end: f64, settings: &Settings) -> Result<Vec<FrictionSwitch>, SlideError> {
+        Ok(self.run_sampled(t_end, settings, 0.0)?.0)
+    }
+
+    /// The switches and, every `dt` seconds (0: none), the block's state and forces.
+    pub fn run_sampled(
+        &self,
+        t_end: f64,
+        settings: &Settings,
+        dt: f64,
+    ) -> Result<(Vec<FrictionSwitch>, Vec<SlideSample>), SlideError> {
         self.validate()?;
         let state = self.friction.state(self.v0, self.normal(), self.drive(0.0));
-        let mut system = Sliding { block: self, switches: vec![FrictionSwitch { t: 0.0, x: 0.0, state }] };
+        let switches = vec![FrictionSwitch { t: 0.0, x: 0.0, state }];
+        let mut system = Sliding { block: self, switches, samples: Vec::new(), dt, next: 0 };
         let limits = Limits { t_end, max_jumps: MAX_SWITCHES };
         match simulate(&mut system, state, 0.0, [0.0, self.v0], limits, settings)? {
             Return::JumpLimit { .. } => Err(SlideError::Chattering(MAX_SWITCHES)),
-            Return::TimeLimit { .. } | Return::Stopped { .. } => Ok(system.switches),
+            Return::TimeLimit { .. } | Return::Stopped { .. } => Ok((system.switches, system.samples)),
         }
     }
+
+    /// The friction force on the block in `state` (paper 1, eq. 23): in stick it balances the
+    /// drive, in slip it is the Coulomb force against the motion.
+    pub fn friction_force(&self, state: Tangential, t: f64) -> f64 {
+        match state {
+            Tangential::Stick => -self.drive(t),
+            Tangential::Slip(d) => self.friction.slip_force(d, self.normal()),
+        }
+    }
+}
+
+/// The block at one sample time.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SlideSample {
+    pub t: f64,
+    /// Position [m] and velocity [m/s] along the plane.
+    pub x: f64,
+    pub v: f64,
+    /// Push plus gravity along the plane [N].
+    pub drive: f64,
+    pub friction: f64,
+    /// +1 sliding forward, -1 backward, 0 sticking.
+    pub slip: i8,
 }
 
 /// The block as a hybrid system: one mode per contact state, one guard (the friction switch).
 struct Sliding<'a> {
     block: &'a SlidingBlock,
     switches: Vec<FrictionSwitch>,
+    samples: Vec<SlideSample>,
+    /// Sample step (0: none) and the next sample's index.
+    dt: f64,
+    next: u64,
 }
 
 impl Hybrid<2> for Sliding<'_> {
@@ -82,7 +120,24 @@ impl Hybrid<2> for Sliding<'_> {
     type Outcome = std::convert::Infallible;
     type Error = EngineError;
     fn flow(&mut self, state: &Tangential, flow: Flow<'_, 2>) -> Result<PhaseEnd<2, FrictionGuard>, EngineError> {
-        flow.run(&Slide { block: self.block, state: *state }, &mut NoObserver)
+        let (b, state, samples) = (self.block, *state, &mut self.samples);
+        let slip = match state {
+            Tangential::Stick => 0,
+            Tangential::Slip(d) => d,
+        };
+        let mut sampler = SampleEvery::new(0.0, self.dt, self.next, |t, x: &[f64; 2]| {
+            samples.push(SlideSample {
+                t,
+                x: x[0],
+                v: x[1],
+                drive: b.drive(t),
+                friction: b.friction_force(state, t),
+                slip,
+            })
+        });
+        let end = flow.run(&Slide { block: b, state }, &mut sampler)?;
+        self.next = sampler.next;
+        Ok(end)
     }
     /// Both the stick and the slip guard end at rest (paper 1, eq. 23).
     fn jump(
@@ -211,6 +266,36 @@ mod tests {
         eprintln!("pushed block: t1 = {t1:.9}, t2 = {t2:.9}, t3 = {t3:.9}; worst error {worst:.1e} s");
         assert!(worst < 1e-6, "worst switch-time error {worst:e} s");
         assert!(worst < 1e-9, "event location is far better than the 1e-6 s acceptance: {worst:e}");
+    }
+
+    /// The sampled motion of the pushed block follows the closed form: at rest with the friction
+    /// balancing the push inside the static cone until t1, then v(t) of the test above with the
+    /// Coulomb force -mu_c N, and the same switches as without sampling.
+    #[test]
+    fn pushed_block_samples_follow_the_closed_form() {
+        let (m, a, w) = (2.0, 14.0, 2.0);
+        let b = block(0.0, a, w, 0.0);
+        let s = Settings::with_tolerance(1e-12, 1e-12);
+        let (sw, samples) = b.run_sampled(3.5, &s, 1e-3).unwrap();
+        assert_eq!(sw, b.run(3.5, &s).unwrap(), "sampling changes no switch");
+        assert_eq!(samples.len(), 3501, "one sample per ms, both ends included");
+        let (fs, fc) = (0.6 * m * G, 0.5 * m * G);
+        let (t1, t2) = (sw[1].t, sw[2].t);
+        let v = |t: f64| (a / w * ((w * t1).cos() - (w * t).cos()) - fc * (t - t1)) / m;
+        let mut worst: f64 = 0.0;
+        for p in &samples {
+            assert!((p.drive - a * (w * p.t).sin()).abs() < 1e-12);
+            if p.t < t1 || (p.t > t2 && p.t < sw[3].t) {
+                assert_eq!((p.slip, p.v), (0, 0.0), "at rest at {}", p.t);
+                assert!((p.friction + p.drive).abs() < 1e-12 && p.friction.abs() <= fs, "{p:?}");
+            } else if p.t > t1 && p.t < t2 {
+                assert_eq!(p.slip, 1);
+                assert!((p.friction + fc).abs() < 1e-12, "{p:?}");
+                worst = worst.max((p.v - v(p.t)).abs());
+            }
+        }
+        eprintln!("sampled slip velocity within {worst:.1e} m/s of the closed form");
+        assert!(worst < 1e-9, "{worst:e}");
     }
 
     #[test]

@@ -14,7 +14,9 @@ use crate::analysis::drop::{DropError, ImpactLog, ImpactSample};
 use crate::analysis::two_body_drop::{AirGuard, FootInAir, TwoBodyDrop};
 use crate::ground::contact::{ContactGuard, GroundMemory, Instance, Switch};
 use crate::hybrid::driver::Limits;
-use crate::hybrid::{simulate, Direction, EventLog, Flow, GuardSpec, Hybrid, Jump, Phase, PhaseEnd, Return, Settings};
+use crate::hybrid::{
+    simulate, Direction, EventLog, Flow, GuardSpec, Hybrid, Jump, Phase, PhaseEnd, Return, SampleEvery, Settings,
+};
 use crate::params::{positive, ParamError};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,6 +55,23 @@ pub struct HopperOutcome {
     pub phases: u32,
     #[serde(skip)]
     pub samples: Vec<ImpactSample>,
+    /// Both masses every sample step, in contact and in the air (for the animation page).
+    #[serde(skip)]
+    pub motion: Vec<HopperSample>,
+}
+
+/// The hopper at one sample time: heights above the original surface [m], forces [N].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct HopperSample {
+    pub t: f64,
+    /// Upper mass (body).
+    pub body: f64,
+    /// Lower mass (foot); negative inside the ground.
+    pub foot: f64,
+    pub ground_force: f64,
+    pub thrust: f64,
+    /// The foot on the ground (an impact instance running; the force may be zero at its ends).
+    pub contact: bool,
 }
 
 /// The thrust's state within one contact.
@@ -108,10 +127,11 @@ impl VerticalHopper {
             energy_balance_error: 0.0,
             phases: 0,
             samples: Vec::new(),
+            motion: Vec::new(),
         };
         // A strike on the spot under the foot (x = 0: the hopper stays on one spot).
         let mode = HopperMode::Contact(Instance::strike(&b.ground, &memory.spot_at(0.0)), Thrust::Armed);
-        let mut hopper = Hopping { hopper: self, memory, log: ImpactLog::new(t, dt), out };
+        let mut hopper = Hopping { hopper: self, memory, log: ImpactLog::new(t, dt), motion_next: 0, out };
         let limits = Limits { t_end: self.duration, max_jumps: usize::MAX };
         let x = match simulate(&mut hopper, mode, t, x, limits, settings)? {
             Return::TimeLimit { mode, x, .. } => {
@@ -156,7 +176,10 @@ enum HoppingGuard {
 struct Hopping<'a> {
     hopper: &'a VerticalHopper,
     memory: GroundMemory,
+    /// Contact samples (times from `log.t0` every `log.dt`).
     log: ImpactLog,
+    /// The next motion sample (same grid as `log`, but through the flights too).
+    motion_next: u64,
     out: HopperOutcome,
 }
 
@@ -174,13 +197,41 @@ impl Hybrid<7> for Hopping<'_> {
                     return Err(DropError::Chattering(MAX_PHASES));
                 }
                 let phase = HopperContact { hopper: self.hopper, inst, thrust };
-                let watch = &mut self.log.watch(|s: &[f64; 7]| inst.force(&b.ground, s[2], s[3]), 2);
-                flow.run(&phase, watch)?
+                let f_a = if matches!(thrust, Thrust::On(_)) { self.hopper.thrust } else { 0.0 };
+                let force = |s: &[f64; 7]| inst.force(&b.ground, s[2], s[3]);
+                let motion = &mut self.out.motion;
+                let sampler = SampleEvery::new(self.log.t0, self.log.dt, self.motion_next, |t, s: &[f64; 7]| {
+                    motion.push(HopperSample {
+                        t,
+                        body: s[0],
+                        foot: -s[2],
+                        ground_force: force(s),
+                        thrust: f_a,
+                        contact: true,
+                    })
+                });
+                let mut observer = (self.log.watch(force, 2), sampler);
+                let end = flow.run(&phase, &mut observer)?;
+                self.motion_next = observer.1.next;
+                end
             }
             HopperMode::Air => {
                 let air = FootInAir { drop: b, y_e: self.memory.spot_at(0.0).y_e };
-                let mut apexes = EventLog::default();
-                let end = flow.run(&air, &mut apexes)?;
+                let motion = &mut self.out.motion;
+                let sampler = SampleEvery::new(self.log.t0, self.log.dt, self.motion_next, |t, s: &[f64; 7]| {
+                    motion.push(HopperSample {
+                        t,
+                        body: s[0],
+                        foot: -s[2],
+                        ground_force: 0.0,
+                        thrust: 0.0,
+                        contact: false,
+                    })
+                });
+                let mut observer = (EventLog::default(), sampler);
+                let end = flow.run(&air, &mut observer)?;
+                self.motion_next = observer.1.next;
+                let apexes = observer.0;
                 for a in &apexes.0 {
                     self.out.hops += 1;
                     self.out.apex_heights.push(a.x[0]);
@@ -294,6 +345,16 @@ mod tests {
         assert!(out.energy_balance_error < 1e-6, "{}", out.energy_balance_error);
         assert!(out.actuator_work <= h.thrust * h.stroke * out.contacts as f64 * (1.0 + 1e-9));
         assert!(out.crater_depth > 0.0 && out.impacts > out.contacts);
+        // The motion samples (every 0.1 ms) see each apex to within g dt^2 / 2 and the leg never
+        // shorter than the two masses allow; the foot is above ground whenever the force is zero.
+        let dt = 1e-4;
+        let sampled = h.run(&Settings::with_tolerance(1e-10, 1e-12), dt).unwrap();
+        assert_eq!(sampled.motion.len(), ((h.duration - sampled.motion[0].t) / dt).floor() as usize + 1);
+        let highest = sampled.motion.iter().map(|m| m.body).fold(f64::MIN, f64::max);
+        let apex = sampled.apex_heights.iter().copied().fold(f64::MIN, f64::max);
+        assert!(highest <= apex + 1e-12 && apex - highest < 9.81 * dt * dt, "{highest} vs {apex}");
+        assert!(sampled.motion.iter().all(|m| m.body > m.foot && (m.contact || m.foot >= -out.crater_depth - 1e-12)));
+        assert_eq!(sampled.hops, out.hops);
         let tight = h.run(&Settings::with_tolerance(1e-12, 1e-14), 0.0).unwrap();
         assert_eq!((tight.hops, tight.contacts, tight.recompressions), (out.hops, out.contacts, out.recompressions));
         assert!((tight.crater_depth - out.crater_depth).abs() < 1e-9);
