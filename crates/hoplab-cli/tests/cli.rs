@@ -233,19 +233,54 @@ fn reproduce_quick_writes_a_passing_report() {
         let page = format!("animations/{id}/animation.html");
         assert!(dir.join(&page).exists() && md.contains(&page) && html.contains(&format!("href=\"{page}\"")), "{page}");
     }
-    // The open deviations in quick mode (docs/paper-deviations.md): Raibert's fall in Fig. 10,
-    // and Table 7's terrain-6 pattern, which no reading reproduces; every other check passes.
+    // The open deviations in quick mode (docs/paper-deviations.md): Table 7's terrain-6 pattern,
+    // which no reading reproduces, and x-MP-II as printed, whose speed falls short; every other
+    // check passes.
     for section in md.split("\n## ").skip(1) {
-        if section.starts_with("paper1-fig10") {
-            continue;
-        }
         for line in section.lines().filter(|l| l.contains("| FAIL |")) {
-            let known = section.starts_with("paper2-table7") && line.contains("terrain 6 has the lowest mean P_a");
+            let known = (section.starts_with("paper2-table7") && line.contains("terrain 6 has the lowest mean P_a"))
+                || (section.starts_with("paper1-fig10") && line.contains("as printed"));
             assert!(known, "unexpected FAIL in {}: {line}", &section[..40.min(section.len())]);
         }
     }
-    let strict = hoplab(&["reproduce", "--only", "paper1-fig10", "--strict", "--out", dir.to_str().unwrap()]);
+    let strict = hoplab(&["reproduce", "--only", "paper2-table7", "--strict", "--out", dir.to_str().unwrap()]);
     assert_eq!(strict.status.code(), Some(2), "--strict fails on a failed check");
+}
+
+/// Paper 1's maps (issue 14): the set-point map's cells, some fallen and some not, x-MP-II on
+/// target at Fig. 10's set point on every ground; Fig. 10 with the mapped Raibert gains falls on
+/// the moderate ground while x-MP-II stays within 1 % / 2 %.
+#[test]
+fn setpoint_map_and_fig10_tell_where_the_controllers_work() {
+    let dir = tmp("setpoint-map");
+    let j = json(&["run", "scenarios/paper1-setpoint-map.toml", "--out", dir.to_str().unwrap(), "--json"]);
+    let cells = j["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 3 * 3 * 45);
+    let fell = cells.iter().filter(|c| c["fell"].as_bool().unwrap()).count();
+    assert!(fell > 30 && fell < cells.len() - 30, "{fell} fallen");
+    for g in ["stiff", "moderate", "soft"] {
+        let c = cells
+            .iter()
+            .find(|c| {
+                c["controller"] == "x-mp-ii"
+                    && c["ground"] == g
+                    && c["xdot_des"] == 0.8
+                    && (c["h_des"].as_f64().unwrap() - 0.33).abs() < 1e-9
+            })
+            .unwrap();
+        assert!(!c["fell"].as_bool().unwrap() && c["h_err_pct"].as_f64().unwrap().abs() < 1.0, "{c}");
+    }
+    assert!(dir.join("cells.csv").exists() && dir.join("map-8-x-mp-ii-soft.png").exists());
+    let dir = tmp("fig10-json");
+    let j = json(&["run", "scenarios/paper1-fig10.toml", "--out", dir.to_str().unwrap(), "--json"]);
+    let regions = j["regions"].as_array().unwrap();
+    let r = |c: &str, i: u64| regions.iter().find(|r| r["controller"] == c && r["region"] == i).unwrap();
+    assert_eq!(r("raibert", 1)["fell"], true);
+    for i in 0..3 {
+        let x = r("x-mp-ii", i);
+        let err = |m: &str, d: &str| (x[m].as_f64().unwrap() / x[d].as_f64().unwrap() - 1.0).abs();
+        assert!(x["fell"] == false && err("h_mean", "h_des") < 0.01 && err("xdot_mean", "xdot_des") < 0.02, "{x}");
+    }
 }
 
 fn json(args: &[&str]) -> serde_json::Value {

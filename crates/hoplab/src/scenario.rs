@@ -22,7 +22,9 @@ use crate::params::{positive, ParamError};
 use std::collections::BTreeMap;
 
 mod locate;
+mod monopod_map;
 pub mod paper2;
+pub use monopod_map::{MapAxis, MapCell, MapParam, MonopodMap};
 pub use paper2::Paper2Scenario;
 
 /// A scenario file; its `kind` field says which.
@@ -128,8 +130,14 @@ pub struct MonopodScenario {
     pub servo: Servo,
     #[serde(default)]
     pub raibert: RaibertGains,
+    /// Which x-MP-II: hoplab's energy-balanced one (the default) or the paper's as printed.
+    #[serde(default)]
+    pub x_mp_ii: XMpIiOptions,
     /// The course: regions in order of x_start (the first from -infinity).
     pub region: Vec<RegionSpec>,
+    /// `kind = "setpoint-map"` only: the axes and grounds of the map (scenario/monopod_map.rs).
+    #[serde(default)]
+    pub map: Option<MonopodMap>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -148,6 +156,24 @@ impl ControllerName {
             ControllerName::XMpIi => "x-mp-ii",
         }
     }
+}
+
+/// `[x_mp_ii]`: the controller variant (controllers::xmp2::Variant, docs/paper-deviations.md).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct XMpIiOptions {
+    #[serde(default)]
+    pub variant: XMpIiVariant,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum XMpIiVariant {
+    /// hoplab's x-MP-II (eq. 41 solved, eqs. 43-44 in full, apex-to-apex energy balance).
+    #[default]
+    EnergyBalanced,
+    /// Table 2 as printed: eq. 42, eqs. 45-47, with only the documented errata.
+    AsPrinted,
 }
 
 /// The initial apex: body height [m] and forward speed [m/s].
@@ -299,7 +325,13 @@ impl MonopodScenario {
         let mut c: Box<dyn Controller> = match controller {
             ControllerName::Raibert => Box::new(Raibert::new(self.raibert, r.length, r.body_mass, r.k, v0, set0)),
             ControllerName::Mp => Box::new(XMp2::new(Variant::Mp, *r, v0, set0)),
-            ControllerName::XMpIi => Box::new(XMp2::new(Variant::XMp2, *r, v0, set0)),
+            ControllerName::XMpIi => {
+                let v = match self.x_mp_ii.variant {
+                    XMpIiVariant::EnergyBalanced => Variant::XMp2,
+                    XMpIiVariant::AsPrinted => Variant::XMp2AsPrinted,
+                };
+                Box::new(XMp2::new(v, *r, v0, set0))
+            }
         };
         let schedule = |seg: usize, _stride: u32| self.set_point(seg);
         m.run(c.as_mut(), &schedule, h0, v0, self.strides, &self.solver.settings())
@@ -463,11 +495,12 @@ pub struct HopperScenario {
 }
 
 /// The scenario kinds.
-pub const KINDS: [&str; 10] = [
+pub const KINDS: [&str; 11] = [
     "drops",
     "hopper",
     "slide",
     "monopod",
+    "setpoint-map",
     "simple-monopod",
     "apex",
     "fixed-point",
@@ -723,7 +756,7 @@ impl Scenario {
             Some("drops") => Scenario::Drops(toml::from_str(text)?),
             Some("hopper") => Scenario::Hopper(toml::from_str(text)?),
             Some("slide") => Scenario::Slide(toml::from_str(text)?),
-            Some("monopod") => Scenario::Monopod(toml::from_str(text)?),
+            Some("monopod") | Some("setpoint-map") => Scenario::Monopod(toml::from_str(text)?),
             Some("simple-monopod") => Scenario::SimpleMonopod(toml::from_str(text)?),
             Some("apex") => Scenario::Paper2(Paper2Scenario::Apex(toml::from_str(text)?)),
             Some("fixed-point") => Scenario::Paper2(Paper2Scenario::FixedPoint(toml::from_str(text)?)),
@@ -749,48 +782,59 @@ impl Scenario {
     }
 
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let solver = match self {
-            Scenario::Paper2(p) => return p.validate().map_err(|e| at("scenario", e)),
-            Scenario::Drops(d) => {
-                if d.drop.is_empty() {
-                    return Err(ScenarioError::Structure {
-                        at: "drop".into(),
-                        why: "give at least one [[drop]]".into(),
-                    });
+        let solver =
+            match self {
+                Scenario::Paper2(p) => return p.validate().map_err(|e| at("scenario", e)),
+                Scenario::Drops(d) => {
+                    if d.drop.is_empty() {
+                        return Err(ScenarioError::Structure {
+                            at: "drop".into(),
+                            why: "give at least one [[drop]]".into(),
+                        });
+                    }
+                    for (i, x) in d.drop.iter().enumerate() {
+                        x.build(i)?;
+                    }
+                    if let Some(f) = d.footprint {
+                        crate::params::non_negative("footprint", f).map_err(|e| at("scenario", e))?;
+                    }
+                    &d.solver
                 }
-                for (i, x) in d.drop.iter().enumerate() {
-                    x.build(i)?;
+                Scenario::Hopper(h) => {
+                    if h.hopper.is_empty() {
+                        return Err(ScenarioError::Structure {
+                            at: "hopper".into(),
+                            why: "give at least one [[hopper]]".into(),
+                        });
+                    }
+                    for (i, x) in h.hopper.iter().enumerate() {
+                        x.build(i)?;
+                    }
+                    &h.solver
                 }
-                if let Some(f) = d.footprint {
-                    crate::params::non_negative("footprint", f).map_err(|e| at("scenario", e))?;
+                Scenario::Slide(b) => {
+                    b.block()?;
+                    &b.solver
                 }
-                &d.solver
-            }
-            Scenario::Hopper(h) => {
-                if h.hopper.is_empty() {
-                    return Err(ScenarioError::Structure {
-                        at: "hopper".into(),
-                        why: "give at least one [[hopper]]".into(),
-                    });
+                Scenario::Monopod(m) => {
+                    m.validate()?;
+                    match (m.kind.as_str(), &m.map) {
+                        ("setpoint-map", _) => m.validate_map()?,
+                        (_, Some(_)) => return Err(ScenarioError::Structure {
+                            at: "map".into(),
+                            why:
+                                "a [map] table needs kind = \"setpoint-map\" (kind = \"monopod\" runs the course once)"
+                                    .into(),
+                        }),
+                        _ => {}
+                    }
+                    &m.solver
                 }
-                for (i, x) in h.hopper.iter().enumerate() {
-                    x.build(i)?;
+                Scenario::SimpleMonopod(m) => {
+                    m.validate()?;
+                    &m.solver
                 }
-                &h.solver
-            }
-            Scenario::Slide(b) => {
-                b.block()?;
-                &b.solver
-            }
-            Scenario::Monopod(m) => {
-                m.validate()?;
-                &m.solver
-            }
-            Scenario::SimpleMonopod(m) => {
-                m.validate()?;
-                &m.solver
-            }
-        };
+            };
         solver.validate().map_err(|e| at("solver", e))
     }
 
@@ -928,10 +972,37 @@ mod tests {
         assert!(e.contains("slide.mu_c = 0.8") && e.contains("must not exceed the static one"), "{e}");
     }
 
+    /// x-MP-II as printed (Table 2, scenarios/paper1-fig10-as-printed.toml) on the Fig. 10 course:
+    /// it hops through, its heights within 1 %, but its speed 8-15 % short on every ground (eqs.
+    /// 45-46 leave out the leg, eq. 47 sets an apex energy against a liftoff one;
+    /// docs/paper-deviations.md); the region summary names the variant.
+    #[test]
+    fn fig10_xmp2_as_printed_falls_short_in_speed() {
+        let Scenario::Monopod(s) =
+            Scenario::parse(include_str!("../../../scenarios/paper1-fig10-as-printed.toml")).unwrap()
+        else {
+            panic!("monopod scenario")
+        };
+        assert_eq!(s.x_mp_ii.variant, XMpIiVariant::AsPrinted);
+        let run = s.run(ControllerName::XMpIi).unwrap();
+        assert!(run.fell.is_none() && run.energy_balance_error < 1e-6);
+        for r in s.regions(&run) {
+            assert_eq!(r.controller, "x-mp-ii-as-printed");
+            let (eh, ev) = (r.h_mean / r.h_des - 1.0, r.xdot_mean / r.xdot_des - 1.0);
+            eprintln!("as printed, {}: height {:+.2}%, speed {:+.2}%", r.ground, 100.0 * eh, 100.0 * ev);
+            assert!(eh.abs() < 0.01 && (-0.15..-0.08).contains(&ev), "{r:?}");
+        }
+        let bad =
+            include_str!("../../../scenarios/paper1-fig10-as-printed.toml").replace("\"as-printed\"", "\"printed\"");
+        assert!(Scenario::parse(&bad).unwrap_err().to_string().contains("as-printed"));
+    }
+
     /// Paper 1, Fig. 10 (scenarios/paper1-fig10.toml): x-MP-II holds the commanded apex height
     /// within 1% and the speed within 2% on stiff, moderate and soft ground (last five strides of
-    /// each region); MP's height error grows as the ground softens; no run exceeds tau_max; every
-    /// run closes its energy balance.
+    /// each region); MP's height error grows as the ground softens; Raibert's controller (with
+    /// the gains chosen from scenarios/paper1-raibert-gains.toml) misses the speed on the stiff
+    /// ground and falls on the moderate one; no run exceeds tau_max; every run closes its energy
+    /// balance.
     #[test]
     fn fig10_xmp2_holds_the_apex_height_and_mp_drifts_as_the_ground_softens() {
         let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../scenarios/paper1-fig10.toml")).unwrap()
@@ -955,16 +1026,23 @@ mod tests {
                     100.0 * (r.xdot_mean / r.xdot_des - 1.0),
                     r.strides
                 );
-                assert!(r.strides >= 5 && !r.fell, "{} fell or too few strides on {}", r.controller, r.ground);
                 let h_err = (r.h_mean / r.h_des - 1.0).abs();
+                if c == ControllerName::Raibert {
+                    match r.region {
+                        0 => assert!(!r.fell && r.xdot_mean < 0.9 * r.xdot_des, "Raibert on stiff ground: {r:?}"),
+                        1 => assert!(r.fell, "Raibert falls on the moderate ground: {r:?}"),
+                        _ => assert!(!r.reached, "{r:?}"),
+                    }
+                    continue;
+                }
+                assert!(r.strides >= 5 && !r.fell, "{} fell or too few strides on {}", r.controller, r.ground);
                 match c {
                     ControllerName::XMpIi => {
                         assert!(h_err < 0.01, "x-MP-II height error {h_err} on {}", r.ground);
                         let v_err = (r.xdot_mean / r.xdot_des - 1.0).abs();
                         assert!(v_err < 0.02, "x-MP-II speed error {v_err} on {}", r.ground);
                     }
-                    ControllerName::Mp => mp_err.push(h_err),
-                    ControllerName::Raibert => {}
+                    _ => mp_err.push(h_err),
                 }
             }
         }

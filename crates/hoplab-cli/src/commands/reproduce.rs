@@ -105,6 +105,18 @@ pub fn registry() -> Vec<Entry> {
             run: paper1_fig10,
         },
         Entry {
+            id: "paper1-raibert-gains",
+            item: "Paper 1, Fig. 10 (Raibert's gains)",
+            title: "Where Raibert's controller falls on the Fig. 10 course, over k_x and the stance torque",
+            run: paper1_raibert_gains,
+        },
+        Entry {
+            id: "paper1-setpoint-map",
+            item: "Paper 1, Figs. 10 and 12 (set points)",
+            title: "Set-point feasibility: where each controller holds h_des / xdot_des on each ground",
+            run: paper1_setpoint_map,
+        },
+        Entry {
             id: "paper1-fig9-11-13",
             item: "Paper 1, Figs. 9, 11 and 13",
             title: "x-MP-II's stance prediction, MP's friction and leg angle over a gait, the motor torque",
@@ -915,8 +927,42 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
     let (mut h_ok, mut v_ok, mut mp_err, mut raibert_fell, mut torque_ok) = (true, true, Vec::new(), false, true);
     let (mut worst_h, mut worst_v) = (0.0f64, 0.0f64);
     let (mut strides, mut views) = (Vec::new(), Vec::new());
-    for c in [ControllerName::Raibert, ControllerName::Mp, ControllerName::XMpIi] {
-        let run = s.run(c)?;
+    let mut stiff_speed: Vec<(&str, f64)> = Vec::new();
+    // x-MP-II as printed (Table 2) runs beside hoplab's energy-balanced x-MP-II.
+    let mut printed = s.clone();
+    printed.x_mp_ii.variant = hoplab::scenario::XMpIiVariant::AsPrinted;
+    let (mut printed_h, mut printed_v, mut printed_fell) = (0.0f64, 0.0f64, false);
+    for (c, printed_run) in [
+        (ControllerName::Raibert, false),
+        (ControllerName::Mp, false),
+        (ControllerName::XMpIi, false),
+        (ControllerName::XMpIi, true),
+    ] {
+        let sc = if printed_run { &printed } else { &s };
+        let run = sc.run(c)?;
+        if printed_run {
+            for r in sc.regions(&run) {
+                let _ = writeln!(
+                    body,
+                    "| {} | {} | {:.3} | {:.4} | {:+.2}% | {:.2} | {:.4} | {:+.2}% | {} | {} |",
+                    r.controller,
+                    r.ground,
+                    r.h_des,
+                    r.h_mean,
+                    100.0 * (r.h_mean / r.h_des - 1.0),
+                    r.xdot_des,
+                    r.xdot_mean,
+                    100.0 * (r.xdot_mean / r.xdot_des - 1.0),
+                    r.strides,
+                    r.fell
+                );
+                printed_h = printed_h.max((r.h_mean / r.h_des - 1.0).abs());
+                printed_v = printed_v.max((r.xdot_mean / r.xdot_des - 1.0).abs());
+                printed_fell |= r.fell;
+            }
+            strides.push((run.controller, run.strides));
+            continue;
+        }
         views.push(crate::commands::run::monopod_view(&s, c, &run));
         torque_ok &= run.max_torque <= s.robot.tau_max + 1e-12;
         for r in s.regions(&run) {
@@ -945,6 +991,9 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
                 ControllerName::Mp => mp_err.push(eh.abs()),
                 ControllerName::Raibert => raibert_fell |= r.fell,
             }
+            if r.region == 0 && c != ControllerName::XMpIi && !r.fell {
+                stiff_speed.push((c.as_str(), ev));
+            }
         }
         strides.push((c.as_str(), run.strides));
     }
@@ -955,7 +1004,7 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
         strides.iter().map(|(n, r)| (*n, r.as_slice())).collect();
     let files = crate::commands::run::apex_plot(&ctx.dir, "paper1-fig10", "Paper 1, Fig. 10", &views)?;
     body += &animation(ctx, "paper1-fig10", &crate::commands::run::monopod_page(&s, animations))?;
-    body += "\nMeans over the last five strides of each region. Region lengths (4 m each), Raibert's gains (k_x = 0.05 s, stance torque -2 N m) and MP's reading are hoplab's choices (docs/paper-deviations.md).\n";
+    body += "\nMeans over the last five strides of each region. Region lengths (4 m each) and MP's reading are hoplab's choices; Raibert's gains (k_x = 0.125 s, stance torque -1 N m) come from the gain map of entry paper1-raibert-gains (docs/paper-deviations.md). x-mp-ii is hoplab's energy-balanced x-MP-II (the default); x-mp-ii-as-printed is Table 2 as printed (`[x_mp_ii] variant = \"as-printed\"`, scenarios/paper1-fig10-as-printed.toml), whose eqs. 45-46 leave out the leg's mass and eq. 47 sets an apex energy against a liftoff one.\n";
     let mp_grows = mp_err.windows(2).all(|w| w[1] > w[0]);
     Ok(Outcome {
         parameters: "scenarios/paper1-fig10.toml: the DM of Table 4 on Table 3's stiff, moderate and soft ground (Hunt-Crossley, c_a = 0.2, n = 1.5; friction mu_s / mu_c), h_des 0.32 / 0.33 / 0.34 m, xdot_des = 0.8 m/s, from h0 = 0.32 m, xdot0 = 1.0 m/s, 60 strides per controller, DOP853 at rtol 1e-8".into(),
@@ -964,9 +1013,125 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
         checks: vec![
             check("x-MP-II apex height within 1% on every ground", format!("worst {:.2}%", 100.0 * worst_h), "the x-MP-II always converges to the desired apex height", h_ok),
             check("x-MP-II forward speed within 2% on every ground", format!("worst {:.2}%", 100.0 * worst_v), "... and forward speed", v_ok),
+            check(
+                "x-MP-II as printed (Table 2: eqs. 42, 45-47) within 1% / 2% on every ground",
+                format!("worst height {:.2}%, speed {:.2}%{}", 100.0 * printed_h, 100.0 * printed_v, if printed_fell { ", fell" } else { "" }),
+                "the x-MP-II always converges to the desired apex height and forward speed",
+                !printed_fell && printed_h < 0.01 && printed_v < 0.02,
+            ),
             check("MP's errors grow as the ground softens", format!("height errors {:?}", mp_err.iter().map(|e| format!("{:.1}%", 100.0 * e)).collect::<Vec<_>>()), "the deviation from the desired goals increases", mp_grows),
+            check(
+                "Raibert's and MP's speeds miss 0.8 m/s on the stiff ground (by more than 2 %)",
+                stiff_speed.iter().map(|(c, e)| format!("{c} {:+.1}%", 100.0 * e)).collect::<Vec<_>>().join(", "),
+                "when the ground is stiff, Raibert's and the MP fail to reach the desired velocities",
+                stiff_speed.len() == 2 && stiff_speed.iter().all(|(_, e)| e.abs() > 0.02),
+            ),
             check("Raibert's controller fails on the moderate ground", if raibert_fell { "fell".into() } else { "did not fall (its height drifts instead)".into() }, "fails to maintain stability", raibert_fell),
             check("Torque never exceeds tau_max", if torque_ok { "within 4 N m".into() } else { "exceeded".into() }, "never violates the torque bounds (Fig. 13)", torque_ok),
+        ],
+    })
+}
+
+/// A committed setpoint-map scenario.
+fn map_scenario(text: &str) -> Result<hoplab::scenario::MonopodScenario> {
+    match hoplab::scenario::Scenario::parse(text)? {
+        hoplab::scenario::Scenario::Monopod(s) if s.map.is_some() => Ok(s),
+        _ => anyhow::bail!("not a setpoint-map scenario"),
+    }
+}
+
+fn paper1_raibert_gains(ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::scenario::Scenario;
+    let s = map_scenario(include_str!("../../../../scenarios/paper1-raibert-gains.toml"))?;
+    let (cells, _) = crate::commands::run::run_map(&s)?;
+    let m = s.map.as_ref().context("map")?;
+    let mut body = String::from("Each cell: where the 60-stride run fell (region 0 stiff, 1 moderate, 2 soft), or its apex height / speed error on the last region reached [%].\n\n| stance torque [N m] \\ k_x [s] |");
+    for i in 0..m.x.n {
+        let _ = write!(body, " {:.3} |", m.x.value(i));
+    }
+    body += "\n|---|";
+    body += &"---|".repeat(m.x.n);
+    for j in (0..m.y.n).rev() {
+        let _ = write!(body, "\n| {:.1} |", m.y.value(j));
+        for c in cells.iter().filter(|c| c.y == m.y.value(j)) {
+            let _ = match c.fell_region {
+                Some(r) => write!(body, " fell in {r} |"),
+                None => write!(body, " {:+.0} / {:+.0} |", c.h_err_pct, c.xdot_err_pct),
+            };
+        }
+    }
+    let narrative = cells.iter().filter(|c| c.fell_region == Some(1)).count();
+    let _ = write!(body, "\n\n{narrative} of {} gain pairs give the paper's narrative (survive the stiff ground, fall on the moderate one). scenarios/paper1-fig10.toml uses k_x = 0.125 s, stance torque -1 N m, the middle of the widest such band.\n", cells.len());
+    let Scenario::Monopod(fig10) = Scenario::parse(include_str!("../../../../scenarios/paper1-fig10.toml"))? else {
+        anyhow::bail!("paper1-fig10.toml is not a monopod scenario")
+    };
+    let (kx, tau) = (fig10.raibert.k_x, fig10.raibert.stance_torque);
+    let chosen = cells.iter().find(|c| (c.x - kx).abs() < 1e-9 && (c.y - tau).abs() < 1e-9);
+    let files = crate::commands::run::map_figures(&s, &cells, &ctx.dir, "paper1-raibert-gains")?;
+    Ok(Outcome {
+        parameters: "scenarios/paper1-raibert-gains.toml: Raibert's controller on the Fig. 10 course (scenarios/paper1-fig10.toml's regions), k_x 0 to 0.25 s x stance torque -3 to 0 N m, 60 strides per cell, DOP853 at rtol 1e-8".into(),
+        body,
+        figures: names(&files),
+        checks: vec![check(
+            "Fig. 10's Raibert gains fall on the moderate ground, from a band of the map",
+            format!("k_x = {kx} s, torque {tau} N m: {}", chosen.map_or("not a cell of the map".into(), |c| c.fall.clone().unwrap_or_else(|| "did not fall".into()))),
+            "Raibert's controller fails upon transition to terrain with moderate stiffness",
+            chosen.is_some_and(|c| c.fell_region == Some(1)) && narrative >= 3,
+        )],
+    })
+}
+
+fn paper1_setpoint_map(ctx: &Ctx) -> Result<Outcome> {
+    let s = map_scenario(include_str!("../../../../scenarios/paper1-setpoint-map.toml"))?;
+    let (cells, _) = crate::commands::run::run_map(&s)?;
+    let mut body = String::from("| controller | ground | cells | fell | on target (1 % / 2 %) | on-target h_des [m] | on-target xdot_des [m/s] |\n|---|---|---|---|---|---|---|\n");
+    let keys = crate::commands::run::map_keys(&cells);
+    let on_target =
+        |c: &str, g: &str| cells.iter().filter(|x| x.controller == c && x.ground == g && x.on_target()).count();
+    let span = |v: Vec<f64>| match (v.iter().copied().reduce(f64::min), v.iter().copied().reduce(f64::max)) {
+        (Some(a), Some(b)) => format!("{a:.2} to {b:.2}"),
+        _ => "none".into(),
+    };
+    for (c, g) in &keys {
+        let mine: Vec<_> = cells.iter().filter(|x| x.controller == *c && x.ground == *g).collect();
+        let ok: Vec<_> = mine.iter().filter(|x| x.on_target()).collect();
+        let _ = writeln!(
+            body,
+            "| {c} | {g} | {} | {} | {} | {} | {} |",
+            mine.len(),
+            mine.iter().filter(|x| x.fell).count(),
+            ok.len(),
+            span(ok.iter().map(|x| x.h_des).collect()),
+            span(ok.iter().map(|x| x.xdot_des).collect())
+        );
+    }
+    body += "\nFrom h0 = 0.32 m, xdot0 = 1.0 m/s, 30 strides on each ground alone. Fig. 12's \"always achieves the control objectives\" holds near the paper's set points only: x-MP-II falls for every h_des of 0.37 m and above, and misses the speed at 0.4 m/s. `map.from_set_point = true` starts each cell at its own set point instead.\n";
+    let paper = |x: &&hoplab::scenario::MapCell| {
+        x.controller == "x-mp-ii" && (x.xdot_des - 0.8).abs() < 1e-9 && (0.319..0.341).contains(&x.h_des)
+    };
+    let at_paper: Vec<_> = cells.iter().filter(paper).collect();
+    let wider = ["stiff", "moderate", "soft"]
+        .iter()
+        .all(|g| on_target("x-mp-ii", g) > on_target("mp", g).max(on_target("raibert", g)));
+    let xmp: Vec<_> = cells.iter().filter(|x| x.controller == "x-mp-ii").cloned().collect();
+    let files = crate::commands::run::map_figures(&s, &xmp, &ctx.dir, "paper1-setpoint-map")?;
+    Ok(Outcome {
+        parameters: "scenarios/paper1-setpoint-map.toml: the DM of Table 4 under Raibert (Fig. 10's gains), MP and x-MP-II on Table 3's stiff, moderate and soft ground, h_des 0.31 to 0.39 m x xdot_des 0.4 to 1.2 m/s, 30 strides per cell, DOP853 at rtol 1e-8; the figures are x-MP-II's maps".into(),
+        body,
+        figures: names(&files),
+        checks: vec![
+            check(
+                "x-MP-II on target at Figs. 10 / 12's set points (h_des 0.32-0.34 m, 0.8 m/s) on every ground",
+                format!("{} of {} cells", at_paper.iter().filter(|x| x.on_target()).count(), at_paper.len()),
+                "the robot follows the set points (Fig. 12)",
+                !at_paper.is_empty() && at_paper.iter().all(|x| x.on_target()),
+            ),
+            check(
+                "x-MP-II's on-target region is the largest on every ground",
+                ["stiff", "moderate", "soft"].iter().map(|g| format!("{g}: {} vs MP {} / Raibert {}", on_target("x-mp-ii", g), on_target("mp", g), on_target("raibert", g))).collect::<Vec<_>>().join("; "),
+                "x-MP-II achieves the objectives where Raibert's and MP fail (Sect. 5)",
+                wider,
+            ),
         ],
     })
 }

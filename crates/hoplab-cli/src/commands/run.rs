@@ -467,6 +467,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 ground_memory: memory.as_ref(),
             })?
         }
+        Scenario::Monopod(s) if s.map.is_some() => setpoint_map(s, &args.out, args.json, name)?,
         Scenario::Monopod(s) => monopod(s, &args.out, args.json, name)?,
         Scenario::SimpleMonopod(s) => simple_monopod(s, &args.out, args.json, name)?,
         Scenario::Slide(s) => {
@@ -713,6 +714,149 @@ pub fn apex_plot(dir: &Path, stem: &str, title: &str, runs: &[(&str, &[StrideRow
         },
     ];
     plot::save(dir, stem, &panels, 1, (1000, 800))
+}
+
+/// `kind = "setpoint-map"`: every cell run in parallel with a progress bar; summary.json with
+/// the `cells`, cells.csv, and one map per controller and ground (fell / misses / on target).
+fn setpoint_map(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
+    use hoplab::scenario::MapCell;
+    let m = s.map.as_ref().context("a [map] table")?;
+    let (cells, seconds) = run_map(s)?;
+    write_csv(&dir.join("cells.csv"), &cells)?;
+    map_figures(s, &cells, dir, "map")?;
+    let keys = map_keys(&cells);
+    #[derive(Serialize)]
+    struct MapSummary<'a> {
+        title: &'a str,
+        kind: &'a str,
+        scenario: String,
+        x: &'a hoplab::scenario::MapAxis,
+        y: &'a hoplab::scenario::MapAxis,
+        strides: u32,
+        seconds: f64,
+        cells: &'a [MapCell],
+    }
+    if !json {
+        outln!("{}", s.title);
+        outln!("{:<10} {:<28} {:>6} {:>10} {:>10}", "controller", "ground", "cells", "fell", "on target");
+        for (c, g) in &keys {
+            let mine: Vec<&MapCell> = cells.iter().filter(|x| x.controller == *c && x.ground == *g).collect();
+            let fell = mine.iter().filter(|x| x.fell).count();
+            let ok = mine.iter().filter(|x| x.on_target()).count();
+            outln!("{c:<10} {g:<28} {:>6} {fell:>10} {ok:>10}", mine.len());
+        }
+        outln!(
+            "{} cells in {seconds:.1} s; cells.csv, map-*.png/svg and summary.json in {}",
+            cells.len(),
+            dir.display()
+        );
+    }
+    Ok(serde_json::to_string_pretty(&MapSummary {
+        title: &s.title,
+        kind: "setpoint-map",
+        scenario: name,
+        x: &m.x,
+        y: &m.y,
+        strides: s.strides,
+        seconds,
+        cells: &cells,
+    })?)
+}
+
+/// The (controller, ground) pairs of a map's cells, in their order.
+pub fn map_keys(cells: &[hoplab::scenario::MapCell]) -> Vec<(&'static str, &str)> {
+    let mut keys: Vec<(&str, &str)> = Vec::new();
+    for c in cells {
+        if !keys.contains(&(c.controller, c.ground.as_str())) {
+            keys.push((c.controller, c.ground.as_str()));
+        }
+    }
+    keys
+}
+
+/// Runs a setpoint-map's cells with a progress bar; returns them and the wall time [s].
+pub fn run_map(s: &MonopodScenario) -> Result<(Vec<hoplab::scenario::MapCell>, f64)> {
+    let m = s.map.as_ref().context("a [map] table")?;
+    let grounds = if m.grounds.is_empty() { 1 } else { m.grounds.len() };
+    let total = s.controllers.len() * grounds * m.x.n * m.y.n;
+    let bar = indicatif::ProgressBar::new(total as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message("setpoint-map");
+    let t0 = std::time::Instant::now();
+    let cells = s.run_map(&|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
+    bar.finish_and_clear();
+    Ok((cells, t0.elapsed().as_secs_f64()))
+}
+
+/// One heat map per controller and ground (`PREFIX-K-CONTROLLER-GROUND.png/svg`): where the
+/// robot fell (on a course, in which region), hopped off target, or met 1 % / 2 %.
+pub fn map_figures(
+    s: &MonopodScenario,
+    cells: &[hoplab::scenario::MapCell],
+    dir: &Path,
+    prefix: &str,
+) -> Result<Vec<PathBuf>> {
+    use hoplab::scenario::MapCell;
+    let m = s.map.as_ref().context("a [map] table")?;
+    let mut files = Vec::new();
+    let keys = map_keys(cells);
+    let (hx, hy) = (m.x.half_step(), m.y.half_step());
+    let (miss_c, ok_c) = (plot::ORANGE, plot::GREEN);
+    // On a course of several regions, where it fell (Okabe-Ito vermillion, reddish purple, grey).
+    let fell_c = [plot::RED, plotters::style::RGBColor(204, 121, 167), plot::GRAY];
+    let course = m.grounds.is_empty() && s.region.len() > 1;
+    let fell_legend: Vec<(String, plotters::style::RGBColor)> = if course {
+        s.region
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (format!("fell in region {i} ({})", r.ground.label()), fell_c[i % fell_c.len()]))
+            .collect()
+    } else {
+        vec![("fell".into(), fell_c[0])]
+    };
+    for (k, (c, g)) in keys.iter().enumerate() {
+        let mine: Vec<&MapCell> = cells.iter().filter(|x| x.controller == *c && x.ground == *g).collect();
+        let heat = plot::Heatmap {
+            title: if course || m.grounds.is_empty() {
+                format!("{}: {c}", s.title)
+            } else {
+                format!("{}: {c} on {g} ground", s.title)
+            },
+            x_label: m.x.param.label().into(),
+            y_label: m.y.param.label().into(),
+            x_range: (m.x.from.min(m.x.to) - hx, m.x.from.max(m.x.to) + hx),
+            y_range: (m.y.from.min(m.y.to) - hy, m.y.from.max(m.y.to) + hy),
+            cells: mine
+                .iter()
+                .map(|x| {
+                    let col = match x.fell_region {
+                        Some(r) if course => fell_c[r % fell_c.len()],
+                        Some(_) => fell_c[0],
+                        None if x.on_target() => ok_c,
+                        None => miss_c,
+                    };
+                    (x.x - hx, x.x + hx, x.y - hy, x.y + hy, col)
+                })
+                .collect(),
+            legend: fell_legend
+                .iter()
+                .cloned()
+                .chain([("hops, misses 1 % / 2 %".into(), miss_c), ("on target (1 % / 2 %)".into(), ok_c)])
+                .collect(),
+            colorbar: None,
+        };
+        files.extend(plot::save_heatmap(
+            dir,
+            &format!("{prefix}-{}", slug(k, &format!("{c} {g}"))),
+            &heat,
+            (900, 650),
+        )?);
+    }
+    Ok(files)
 }
 
 /// The animation view of one controller's run, the scenario's ground regions marked.

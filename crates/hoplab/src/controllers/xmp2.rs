@@ -18,7 +18,15 @@ use crate::models::detailed_monopod::DetailedMonopod;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Variant {
+    /// x-MP-II as built here ("energy-balanced"): eq. 41 solved numerically with the measured
+    /// liftoff leg length in eq. 39, eqs. 43-44 in full, the leg's ringing energy in E_des, the
+    /// next apex energy predicted apex-to-apex, the slip compensation's work subtracted
+    /// (docs/paper-deviations.md, "Energies").
     XMp2,
+    /// x-MP-II as printed (Table 2): eq. 42 on its physical branch for the touchdown angle (eq. 39
+    /// with L), eqs. 45-46 for the energies, eq. 47 as it stands; only the documented errata
+    /// (eqs. 31, 44/46, 49, B.6).
+    XMp2AsPrinted,
     /// MP: the same prediction with the robot's nominal k' = k, b' = b_l, M' = M (no ground
     /// compliance), the torque from the nominal losses only (the leg and hip dampers), no slip
     /// compensation and no false-liftoff rejection.
@@ -176,8 +184,11 @@ impl XMp2 {
                                                                         // Eq. 39 with the leg length measured at the last liftoff (the DM lifts off when the
                                                                         // ground force vanishes, slightly beyond L), as the paper takes the foot's depth from it.
         let l_lo = if self.variant == Variant::XMp2 { st.l_lo } else { l };
-        let best = solve_eq41(&eq, self.set, y_apex, st.y_ft_lo, l_lo, dt, self.gamma);
         self.gamma_taylor = self.eq42(st, dt, y_apex);
+        if self.variant == Variant::XMp2AsPrinted {
+            return self.gamma_taylor.clamp(-0.9, 0.9); // Table 2: eq. 42
+        }
+        let best = solve_eq41(&eq, self.set, y_apex, st.y_ft_lo, l_lo, dt, self.gamma);
         best.unwrap_or(self.gamma_taylor).clamp(-0.9, 0.9)
     }
 
@@ -219,6 +230,7 @@ impl Controller for XMp2 {
     fn name(&self) -> &'static str {
         match self.variant {
             Variant::XMp2 => "x-mp-ii",
+            Variant::XMp2AsPrinted => "x-mp-ii-as-printed",
             Variant::Mp => "mp",
         }
     }
@@ -236,7 +248,7 @@ impl Controller for XMp2 {
     }
     fn slip_compensation(&self) -> (f64, f64) {
         match self.variant {
-            Variant::XMp2 => (self.slip, -self.robot.tau_max),
+            Variant::XMp2 | Variant::XMp2AsPrinted => (self.slip, -self.robot.tau_max),
             Variant::Mp => (0.0, 0.0),
         }
     }
@@ -245,7 +257,7 @@ impl Controller for XMp2 {
         let r = self.robot;
         let dt = st.t_liftoff - st.t_touchdown; // eq. 28
         let t_n = 2.0 * std::f64::consts::PI * (r.body_mass / r.k).sqrt(); // eq. 51
-        let xmp = self.variant == Variant::XMp2;
+        let xmp = self.variant != Variant::Mp;
         if xmp && dt <= 0.5 * t_n {
             return; // a false liftoff: keep gamma_td and tau_s (Table 2)
         }
@@ -268,12 +280,28 @@ impl Controller for XMp2 {
         // Eq. 43 and eq. 44 in full: with m_l / M = 0.125 (Table 4) the leg's share is not
         // negligible, and eqs. 45-46 leave the speed about 12% short (docs/paper-deviations.md).
         let ml = r.leg_mass;
+        let e_damp = st.damper_work + st.flight_damper_work; // eq. 49, the whole gait
+        if self.variant == Variant::XMp2AsPrinted {
+            let e_des = 0.5 * m * set.xdot_des.powi(2) + m * g * set.h_des; // eq. 45
+            let [_, y_lo, xd_lo, yd_lo] = st.body_lo;
+            let e_lo = 0.5 * m * (xd_lo * xd_lo + yd_lo * yd_lo)
+                + 0.5 * r.leg_inertia * st.gammadot_lo.powi(2)
+                + m * g * y_lo
+                + 0.5 * r.k * (r.length - st.l_lo).powi(2); // eq. 46 (errata: gammadot squared)
+            let e_ms = (e_des - e_lo) + ground + friction + e_damp - st.flight_actuator_work; // eq. 47
+            let sweep = st.gamma_lo - st.gamma_td;
+            if sweep.abs() > 1e-6 {
+                self.tau = (e_ms / sweep).clamp(-r.tau_max, r.tau_max); // eq. 50
+            }
+            self.slip = st.slip_start;
+            self.prev = Some(*st);
+            return;
+        }
         let e_des = 0.5 * (m + ml) * set.xdot_des.powi(2)
             + m * g * set.h_des
             + ml * g * (set.h_des - 0.5 * r.length * self.gamma.cos()) // eq. 43
             + self.internal; // the leg's ringing at the apex (docs/paper-deviations.md)
         let e_lo = st.energy_lo; // eq. 44
-        let e_damp = st.damper_work + st.flight_damper_work; // eq. 49, the whole gait
         let mut e_ms = (e_des - e_lo) + ground + friction + e_damp - st.flight_actuator_work; // eq. 47
         let sweep = st.gamma_lo - st.gamma_td;
         // Eq. 47 compares an apex energy (E_des) with a liftoff one (E_lo). x-MP-II as built here

@@ -1,0 +1,303 @@
+//! `kind = "setpoint-map"`: where each controller of paper 1 keeps the Detailed Model hopping.
+//! A monopod scenario with a `[map]` table: two axes, each over a set point (h_des, xdot_des) or a
+//! Raibert gain (k_x, stance torque), and optionally a list of grounds (one map each, the course
+//! replaced by that ground alone). Every cell runs the scenario's strides and records whether the
+//! robot fell and the steady apex and speed errors (paper 1, Figs. 10 and 12, over a whole
+//! region of set points instead of one).
+
+use super::{at, GroundSpec, MonopodScenario, RegionSpec, ScenarioError};
+use crate::params::ParamError;
+use rayon::prelude::*;
+
+/// What an axis varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapParam {
+    /// Commanded apex height [m] (every region).
+    HDes,
+    /// Commanded forward speed [m/s] (every region).
+    XdotDes,
+    /// Raibert's foot-placement gain [s] (eq. 7).
+    KX,
+    /// Raibert's constant stance torque [N m].
+    StanceTorque,
+}
+
+impl MapParam {
+    pub fn label(&self) -> &'static str {
+        match self {
+            MapParam::HDes => "h_des [m]",
+            MapParam::XdotDes => "xdot_des [m/s]",
+            MapParam::KX => "Raibert k_x [s]",
+            MapParam::StanceTorque => "Raibert stance torque [N m]",
+        }
+    }
+}
+
+/// `n` values evenly spaced from `from` to `to` (both included).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapAxis {
+    pub param: MapParam,
+    pub from: f64,
+    pub to: f64,
+    pub n: usize,
+}
+
+impl MapAxis {
+    pub fn value(&self, i: usize) -> f64 {
+        if self.n < 2 {
+            self.from
+        } else {
+            self.from + (self.to - self.from) * i as f64 / (self.n - 1) as f64
+        }
+    }
+    /// Half the spacing (cell half-width in a plot).
+    pub fn half_step(&self) -> f64 {
+        if self.n < 2 {
+            0.5 * self.from.abs().max(1e-3)
+        } else {
+            0.5 * (self.to - self.from).abs() / (self.n - 1) as f64
+        }
+    }
+    fn validate(&self, name: &str) -> Result<(), ScenarioError> {
+        crate::params::finite("from", self.from).map_err(|e| at(&format!("map.{name}"), e))?;
+        crate::params::finite("to", self.to).map_err(|e| at(&format!("map.{name}"), e))?;
+        if !(1..=200).contains(&self.n) {
+            return Err(ScenarioError::Invalid {
+                at: format!("map.{name}"),
+                err: ParamError::new("n", self.n as f64, "must be 1 to 200 values"),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The `[map]` table.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonopodMap {
+    pub x: MapAxis,
+    pub y: MapAxis,
+    /// One map per ground, each on that ground alone (empty: the scenario's course).
+    #[serde(default)]
+    pub grounds: Vec<GroundSpec>,
+    /// Start each cell at its own set point (apex h_des, speed xdot_des of the first region)
+    /// instead of `initial`: whether the gait can be held, not whether it can be reached.
+    #[serde(default)]
+    pub from_set_point: bool,
+}
+
+/// A cell's verdict.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MapCell {
+    pub controller: &'static str,
+    /// The ground's label, or "course" for the scenario's own course.
+    pub ground: String,
+    pub x: f64,
+    pub y: f64,
+    /// The set point of the last region and the Raibert gains used.
+    pub h_des: f64,
+    pub xdot_des: f64,
+    pub k_x: f64,
+    pub stance_torque: f64,
+    pub fell: bool,
+    /// The region where it fell, and why.
+    pub fell_region: Option<usize>,
+    pub fall: Option<String>,
+    pub strides: usize,
+    /// Mean apex height and speed over the last five strides, against the set point there [%]
+    /// (null after a fall).
+    pub h_err_pct: f64,
+    pub xdot_err_pct: f64,
+    /// Largest |hip torque| [N m], mean slip time per stance [s].
+    pub max_torque: f64,
+    pub slip_time: f64,
+}
+
+impl MapCell {
+    /// Reached the set point: standing, within 1 % in height and 2 % in speed (Fig. 10's check).
+    pub fn on_target(&self) -> bool {
+        !self.fell && self.h_err_pct.abs() < 1.0 && self.xdot_err_pct.abs() < 2.0
+    }
+}
+
+impl MonopodScenario {
+    pub(super) fn validate_map(&self) -> Result<(), ScenarioError> {
+        let Some(m) = &self.map else {
+            return Err(ScenarioError::Structure {
+                at: "map".into(),
+                why: "a setpoint-map needs a [map] table with x and y axes".into(),
+            });
+        };
+        m.x.validate("x")?;
+        m.y.validate("y")?;
+        if m.x.param == m.y.param {
+            return Err(ScenarioError::Structure {
+                at: "map.y".into(),
+                why: "the two axes must vary different parameters".into(),
+            });
+        }
+        for (g, _) in self.map_grounds() {
+            // Every cell's scenario must be valid: check the corners.
+            for (i, j) in [(0, 0), (m.x.n - 1, 0), (0, m.y.n - 1), (m.x.n - 1, m.y.n - 1)] {
+                self.cell_scenario(g, m.x.value(i), m.y.value(j)).validate()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The maps: `None` for the course as given, or the index of one of `map.grounds`, with labels.
+    fn map_grounds(&self) -> Vec<(Option<usize>, String)> {
+        match &self.map {
+            Some(m) if !m.grounds.is_empty() => {
+                m.grounds.iter().enumerate().map(|(i, g)| (Some(i), g.label())).collect()
+            }
+            _ => vec![(None, "course".into())],
+        }
+    }
+
+    /// The monopod scenario of one cell: the ground (or course) and the axes' values applied.
+    fn cell_scenario(&self, ground: Option<usize>, x: f64, y: f64) -> MonopodScenario {
+        let mut s = self.clone();
+        s.map = None;
+        s.kind = "monopod".into();
+        if let (Some(i), Some(m)) = (ground, &self.map) {
+            let first = &self.region[0];
+            s.region = vec![RegionSpec {
+                x_start: 0.0,
+                ground: m.grounds[i].clone(),
+                h_des: first.h_des,
+                xdot_des: first.xdot_des,
+            }];
+        }
+        if let Some(m) = &self.map {
+            for (axis, v) in [(m.x, x), (m.y, y)] {
+                match axis.param {
+                    MapParam::HDes => s.region.iter_mut().for_each(|r| r.h_des = v),
+                    MapParam::XdotDes => s.region.iter_mut().for_each(|r| r.xdot_des = v),
+                    MapParam::KX => s.raibert.k_x = v,
+                    MapParam::StanceTorque => s.raibert.stance_torque = v,
+                }
+            }
+        }
+        if self.map.as_ref().is_some_and(|m| m.from_set_point) {
+            s.initial = super::Initial { h0: s.region[0].h_des, xdot0: s.region[0].xdot_des };
+        }
+        s.solver.sample_dt = None;
+        s
+    }
+
+    /// Runs every cell (controllers x grounds x y x x, in that order) in parallel; the result is
+    /// in that order whatever the number of threads. `tick` is called per finished cell.
+    pub fn run_map(&self, tick: &(dyn Fn() + Sync)) -> Result<Vec<MapCell>, ScenarioError> {
+        self.validate_map()?;
+        let m = self.map.as_ref().expect("validated");
+        let grounds = self.map_grounds();
+        let mut jobs = Vec::new();
+        for &c in &self.controllers {
+            for (g, label) in &grounds {
+                for j in 0..m.y.n {
+                    for i in 0..m.x.n {
+                        jobs.push((c, *g, label.clone(), m.x.value(i), m.y.value(j)));
+                    }
+                }
+            }
+        }
+        jobs.into_par_iter()
+            .map(|(c, g, label, x, y)| {
+                let s = self.cell_scenario(g, x, y);
+                let run = s.run(c)?;
+                let fell_region = run.fell.map(|_| run.strides.last().map_or(0, |r| r.segment));
+                let last = &run.strides[run.strides.len().saturating_sub(5)..];
+                let n = last.len().max(1) as f64;
+                let (h_err, v_err) = match (run.fell, last.last()) {
+                    (None, Some(l)) => (
+                        100.0 * (last.iter().map(|r| r.apex_height).sum::<f64>() / n / l.h_des - 1.0),
+                        100.0 * (last.iter().map(|r| r.forward_speed).sum::<f64>() / n / l.xdot_des - 1.0),
+                    ),
+                    _ => (f64::NAN, f64::NAN),
+                };
+                let stances = run.strides.iter().filter(|r| r.stance.t_liftoff > r.stance.t_touchdown).count();
+                let cell = MapCell {
+                    controller: c.as_str(),
+                    ground: label,
+                    x,
+                    y,
+                    h_des: s.region.last().map_or(f64::NAN, |r| r.h_des),
+                    xdot_des: s.region.last().map_or(f64::NAN, |r| r.xdot_des),
+                    k_x: s.raibert.k_x,
+                    stance_torque: s.raibert.stance_torque,
+                    fell: run.fell.is_some(),
+                    fell_region,
+                    fall: run.fell.map(|f| f.to_string()),
+                    strides: run.strides.len(),
+                    h_err_pct: h_err,
+                    xdot_err_pct: v_err,
+                    max_torque: run.max_torque,
+                    slip_time: run.strides.iter().map(|r| r.stance.slip_time).sum::<f64>() / stances.max(1) as f64,
+                };
+                tick();
+                Ok(cell)
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{ControllerName, Scenario};
+
+    fn gain_map(x: &str, y: &str) -> super::MonopodScenario {
+        let text = include_str!("../../../../scenarios/paper1-raibert-gains.toml")
+            .replace(r#"x = { param = "k_x", from = 0.0, to = 0.25, n = 11 }"#, x)
+            .replace(r#"y = { param = "stance_torque", from = -3.0, to = 0.0, n = 7 }"#, y);
+        let Scenario::Monopod(s) = Scenario::parse(&text).unwrap() else { panic!("monopod") };
+        s
+    }
+
+    /// A map's cell is the run of its own scenario (Raibert at Fig. 10's gains falls on the
+    /// moderate ground, region 1), cells come in grid order, and the map is the same on 1 and on
+    /// 2 threads, bit for bit.
+    #[test]
+    fn map_cells_are_their_runs_in_grid_order_for_any_thread_count() {
+        let s = gain_map(
+            r#"x = { param = "k_x", from = 0.075, to = 0.125, n = 2 }"#,
+            r#"y = { param = "stance_torque", from = -1.0, to = -2.0, n = 2 }"#,
+        );
+        let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let one = pool(1).install(|| s.run_map(&|| {}).unwrap());
+        let two = pool(2).install(|| s.run_map(&|| {}).unwrap());
+        assert_eq!(format!("{one:?}"), format!("{two:?}"));
+        let order: Vec<(f64, f64)> = one.iter().map(|c| (c.x, c.y)).collect();
+        assert_eq!(order, [(0.075, -1.0), (0.125, -1.0), (0.075, -2.0), (0.125, -2.0)]);
+        let mut direct = s.clone();
+        (direct.map, direct.kind, direct.raibert.k_x, direct.raibert.stance_torque) =
+            (None, "monopod".into(), 0.125, -1.0);
+        let run = direct.run(ControllerName::Raibert).unwrap();
+        assert!(run.fell.is_some() && run.strides.last().unwrap().segment == 1);
+        assert_eq!((one[1].fell, one[1].fell_region, one[1].strides), (true, Some(1), run.strides.len()));
+        // Standing cells carry their steady errors; fallen ones none.
+        for c in &one {
+            assert_eq!(c.fell, c.h_err_pct.is_nan(), "{c:?}");
+        }
+    }
+
+    /// Invalid maps are refused with the field named: equal axes, too many values, a set point
+    /// below the leg.
+    #[test]
+    fn invalid_maps_are_refused() {
+        let same = r#"y = { param = "k_x", from = 0.0, to = 0.1, n = 2 }"#;
+        let text = include_str!("../../../../scenarios/paper1-raibert-gains.toml");
+        let e =
+            Scenario::parse(&text.replace(r#"y = { param = "stance_torque", from = -3.0, to = 0.0, n = 7 }"#, same));
+        assert!(e.unwrap_err().to_string().contains("map.y"));
+        let e = Scenario::parse(&text.replace("n = 11", "n = 1000")).unwrap_err().to_string();
+        assert!(e.contains("map.x") && e.contains("1 to 200"), "{e}");
+        let low = r#"x = { param = "h_des", from = 0.2, to = 0.3, n = 2 }"#;
+        let e = Scenario::parse(&text.replace(r#"x = { param = "k_x", from = 0.0, to = 0.25, n = 11 }"#, low));
+        assert!(e.unwrap_err().to_string().contains("h_des"));
+        let e = Scenario::parse(&text.replace(r#"kind = "setpoint-map""#, r#"kind = "monopod""#)).unwrap_err();
+        assert!(e.to_string().contains("setpoint-map"), "{e}");
+    }
+}
