@@ -283,6 +283,25 @@ fn setpoint_map_and_fig10_tell_where_the_controllers_work() {
     }
 }
 
+/// The Monte-Carlo scenario (issue 14): run twice, the same object (wall time aside); at least
+/// three levels, each with success_pct, the noiseless one not below the noisiest.
+#[test]
+fn noise_runs_are_reproducible() {
+    let run = |tag: &str| {
+        let mut j = json(&["run", "scenarios/paper1-noise.toml", "--out", tmp(tag).to_str().unwrap(), "--json"]);
+        j.as_object_mut().unwrap().remove("seconds");
+        j
+    };
+    let (a, b) = (run("noise-a"), run("noise-b"));
+    assert_eq!(a, b);
+    let levels = a["levels"].as_array().unwrap();
+    assert!(levels.len() >= 3);
+    let first = levels.iter().find(|l| l["controller"] == "x-mp-ii").unwrap();
+    let last = levels.iter().rev().find(|l| l["controller"] == "x-mp-ii").unwrap();
+    assert!(first["success_pct"].as_f64().unwrap() >= last["success_pct"].as_f64().unwrap());
+    assert!(levels.iter().all(|l| l["h_err_pct"]["mean"].is_number() || l["success_pct"] == 0.0));
+}
+
 fn json(args: &[&str]) -> serde_json::Value {
     let out = hoplab(args);
     assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));

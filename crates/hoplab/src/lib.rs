@@ -27,6 +27,7 @@ pub mod ground;
 pub mod hybrid;
 pub mod models;
 pub mod params;
+pub mod random;
 pub mod real;
 pub mod scenario;
 pub mod units;

@@ -9,6 +9,7 @@ use crate::analysis::sliding_block::SlidingBlock;
 use crate::analysis::two_body_drop::TwoBodyDrop;
 use crate::analysis::vertical_hopper::VerticalHopper;
 use crate::controllers::mp_simple::MpSimple;
+use crate::controllers::noisy::{Noisy, SensorNoise};
 use crate::controllers::raibert::{Raibert, RaibertGains};
 use crate::controllers::xmp2::{Variant, XMp2};
 use crate::controllers::{Controller, SetPoint};
@@ -19,12 +20,15 @@ use crate::hybrid::{MethodKind, Settings};
 use crate::models::detailed_monopod::DetailedMonopod;
 use crate::models::simple_monopod::SimpleMonopod;
 use crate::params::{positive, ParamError};
+use crate::random::SplitMix64;
 use std::collections::BTreeMap;
 
 mod locate;
 mod monopod_map;
+mod monte_carlo;
 pub mod paper2;
 pub use monopod_map::{MapAxis, MapCell, MapParam, MonopodMap};
+pub use monte_carlo::{LevelOutcome, MonteCarlo, NoiseLevel, Stat};
 pub use paper2::Paper2Scenario;
 
 /// A scenario file; its `kind` field says which.
@@ -138,6 +142,9 @@ pub struct MonopodScenario {
     /// `kind = "setpoint-map"` only: the axes and grounds of the map (scenario/monopod_map.rs).
     #[serde(default)]
     pub map: Option<MonopodMap>,
+    /// `kind = "monte-carlo"` only: noise levels and runs (scenario/monte_carlo.rs).
+    #[serde(default)]
+    pub monte_carlo: Option<MonteCarlo>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -310,6 +317,17 @@ impl MonopodScenario {
 
     /// Runs one controller over the course.
     pub fn run(&self, controller: ControllerName) -> Result<MonopodRun, ScenarioError> {
+        self.run_sensing(controller, &self.robot, None)
+    }
+
+    /// Runs one controller over the course, the controller knowing the robot as `nominal` (the
+    /// simulated one is `self.robot`) and sensing through `noise` if given.
+    pub fn run_sensing(
+        &self,
+        controller: ControllerName,
+        nominal: &DetailedMonopod,
+        noise: Option<(SensorNoise, SplitMix64)>,
+    ) -> Result<MonopodRun, ScenarioError> {
         let segments = self.segments()?;
         let m = Monopod {
             robot: self.robot,
@@ -321,7 +339,7 @@ impl MonopodScenario {
         };
         let set0 = self.set_point(m.segment_at(0.0));
         let (h0, v0) = (self.initial.h0, self.initial.xdot0);
-        let r = &self.robot;
+        let r = nominal;
         let mut c: Box<dyn Controller> = match controller {
             ControllerName::Raibert => Box::new(Raibert::new(self.raibert, r.length, r.body_mass, r.k, v0, set0)),
             ControllerName::Mp => Box::new(XMp2::new(Variant::Mp, *r, v0, set0)),
@@ -333,6 +351,10 @@ impl MonopodScenario {
                 Box::new(XMp2::new(v, *r, v0, set0))
             }
         };
+        if let Some((noise, draw)) = noise {
+            let (mass, true_mass, gravity, length) = (r.body_mass, self.robot.body_mass, r.gravity, r.length);
+            c = Box::new(Noisy { inner: c, noise, draw, mass, true_mass, gravity, length });
+        }
         let schedule = |seg: usize, _stride: u32| self.set_point(seg);
         m.run(c.as_mut(), &schedule, h0, v0, self.strides, &self.solver.settings())
             .map_err(|e| ScenarioError::Run { at: controller.as_str(), source: e })
@@ -495,12 +517,13 @@ pub struct HopperScenario {
 }
 
 /// The scenario kinds.
-pub const KINDS: [&str; 11] = [
+pub const KINDS: [&str; 12] = [
     "drops",
     "hopper",
     "slide",
     "monopod",
     "setpoint-map",
+    "monte-carlo",
     "simple-monopod",
     "apex",
     "fixed-point",
@@ -756,7 +779,7 @@ impl Scenario {
             Some("drops") => Scenario::Drops(toml::from_str(text)?),
             Some("hopper") => Scenario::Hopper(toml::from_str(text)?),
             Some("slide") => Scenario::Slide(toml::from_str(text)?),
-            Some("monopod") | Some("setpoint-map") => Scenario::Monopod(toml::from_str(text)?),
+            Some("monopod") | Some("setpoint-map") | Some("monte-carlo") => Scenario::Monopod(toml::from_str(text)?),
             Some("simple-monopod") => Scenario::SimpleMonopod(toml::from_str(text)?),
             Some("apex") => Scenario::Paper2(Paper2Scenario::Apex(toml::from_str(text)?)),
             Some("fixed-point") => Scenario::Paper2(Paper2Scenario::FixedPoint(toml::from_str(text)?)),
@@ -818,14 +841,21 @@ impl Scenario {
                 }
                 Scenario::Monopod(m) => {
                     m.validate()?;
-                    match (m.kind.as_str(), &m.map) {
-                        ("setpoint-map", _) => m.validate_map()?,
-                        (_, Some(_)) => return Err(ScenarioError::Structure {
+                    match (m.kind.as_str(), &m.map, &m.monte_carlo) {
+                        ("setpoint-map", _, None) => m.validate_map()?,
+                        ("monte-carlo", None, _) => m.validate_monte_carlo()?,
+                        (_, Some(_), _) => return Err(ScenarioError::Structure {
                             at: "map".into(),
                             why:
                                 "a [map] table needs kind = \"setpoint-map\" (kind = \"monopod\" runs the course once)"
                                     .into(),
                         }),
+                        (_, _, Some(_)) => {
+                            return Err(ScenarioError::Structure {
+                                at: "monte_carlo".into(),
+                                why: "a [monte_carlo] table needs kind = \"monte-carlo\"".into(),
+                            })
+                        }
                         _ => {}
                     }
                     &m.solver

@@ -117,6 +117,12 @@ pub fn registry() -> Vec<Entry> {
             run: paper1_setpoint_map,
         },
         Entry {
+            id: "paper1-noise",
+            item: "Paper 1, Sect. 4 (Discussion: robustness)",
+            title: "x-MP-II (both variants) under sensor noise, ground and mass error on the Fig. 10 course",
+            run: paper1_noise,
+        },
+        Entry {
             id: "paper1-fig9-11-13",
             item: "Paper 1, Figs. 9, 11 and 13",
             title: "x-MP-II's stance prediction, MP's friction and leg angle over a gait, the motor torque",
@@ -1131,6 +1137,54 @@ fn paper1_setpoint_map(ctx: &Ctx) -> Result<Outcome> {
                 ["stiff", "moderate", "soft"].iter().map(|g| format!("{g}: {} vs MP {} / Raibert {}", on_target("x-mp-ii", g), on_target("mp", g), on_target("raibert", g))).collect::<Vec<_>>().join("; "),
                 "x-MP-II achieves the objectives where Raibert's and MP fail (Sect. 5)",
                 wider,
+            ),
+        ],
+    })
+}
+
+fn paper1_noise(ctx: &Ctx) -> Result<Outcome> {
+    use hoplab::scenario::Scenario;
+    let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../../scenarios/paper1-noise.toml"))? else {
+        anyhow::bail!("paper1-noise.toml is not a monopod scenario")
+    };
+    let levels = s.run_monte_carlo(&|| {}).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut body = String::from("| level | controller | runs | not fallen | within 1 % / 2 % | h_err [%] mean +- std | xdot_err [%] mean +- std |\n|---|---|---|---|---|---|---|\n");
+    for l in &levels {
+        let _ = writeln!(
+            body,
+            "| {} | {} | {} | {:.1}% | {:.1}% | {:+.2} +- {:.2} | {:+.2} +- {:.2} |",
+            l.name,
+            l.controller,
+            l.runs,
+            l.success_pct,
+            l.on_target_pct,
+            l.h_err_pct.mean,
+            l.h_err_pct.std,
+            l.xdot_err_pct.mean,
+            l.xdot_err_pct.std
+        );
+    }
+    body += "\nLevels (standard deviations): low = 0.5 mm, 5 mrad, 0.01 m/s, ground 10 %, mass 2 %; medium = 1 mm, 10 mrad, 0.02 m/s, 25 %, 5 %; high = 2 mm, 20 mrad, 0.05 m/s, 50 %, 10 % (scenarios/paper1-noise.toml). The energy-balanced x-MP-II is the more accurate one at low noise and the more noise-sensitive in speed: its apex-to-apex balance differences sensed energies of consecutive gaits.\n";
+    let files = crate::commands::run::noise_figure(&s, &levels, &ctx.dir, "paper1-noise")?;
+    let of = |c: &str| levels.iter().filter(|l| l.controller == c).collect::<Vec<_>>();
+    let xmp = of("x-mp-ii");
+    let monotone = xmp.windows(2).all(|w| w[1].success_pct <= w[0].success_pct);
+    Ok(Outcome {
+        parameters: "scenarios/paper1-noise.toml: x-MP-II, energy-balanced and as printed, on the Fig. 10 course, 60 strides, 40 seeded runs per level (seed 2026; the same draws for both variants), DOP853 at rtol 1e-8".into(),
+        body,
+        figures: names(&files),
+        checks: vec![
+            check(
+                "x-MP-II keeps hopping under low and medium noise (every run)",
+                xmp.iter().map(|l| format!("{} {:.0}%", l.name, l.success_pct)).collect::<Vec<_>>().join(", "),
+                "it is expected that this controller would demonstrate robustness in measurement noise and uncertainties",
+                xmp.len() >= 3 && xmp[..3].iter().all(|l| l.success_pct == 100.0),
+            ),
+            check(
+                "x-MP-II's success does not grow with the noise",
+                format!("noiseless {:.0}%, noisiest {:.0}%", xmp.first().map_or(f64::NAN, |l| l.success_pct), xmp.last().map_or(f64::NAN, |l| l.success_pct)),
+                "(consistency)",
+                monotone,
             ),
         ],
     })

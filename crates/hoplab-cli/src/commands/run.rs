@@ -468,6 +468,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             })?
         }
         Scenario::Monopod(s) if s.map.is_some() => setpoint_map(s, &args.out, args.json, name)?,
+        Scenario::Monopod(s) if s.monte_carlo.is_some() => monte_carlo(s, &args.out, args.json, name)?,
         Scenario::Monopod(s) => monopod(s, &args.out, args.json, name)?,
         Scenario::SimpleMonopod(s) => simple_monopod(s, &args.out, args.json, name)?,
         Scenario::Slide(s) => {
@@ -763,6 +764,202 @@ fn setpoint_map(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Re
     })?)
 }
 
+/// `kind = "monte-carlo"`: the runs in parallel with a progress bar; summary.json with the
+/// `levels`, levels.csv, and success and errors against the noise level (noise.png/svg).
+fn monte_carlo(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
+    use hoplab::scenario::LevelOutcome;
+    let mc = s.monte_carlo.as_ref().context("a [monte_carlo] table")?;
+    let per_level =
+        s.controllers.iter().map(|c| if *c == ControllerName::XMpIi { mc.variants.len() } else { 1 }).sum::<usize>();
+    let bar = progress_bar((mc.level.len() * per_level * mc.runs) as u64, "monte-carlo", "runs");
+    let t0 = std::time::Instant::now();
+    let levels = s.run_monte_carlo(&|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
+    bar.finish_and_clear();
+    let seconds = t0.elapsed().as_secs_f64();
+    #[derive(Serialize)]
+    struct Row<'a> {
+        level: usize,
+        name: &'a str,
+        controller: &'a str,
+        runs: usize,
+        success_pct: f64,
+        on_target_pct: f64,
+        h_err_mean_pct: f64,
+        h_err_std_pct: f64,
+        xdot_err_mean_pct: f64,
+        xdot_err_std_pct: f64,
+    }
+    let rows: Vec<Row> = levels
+        .iter()
+        .map(|l| Row {
+            level: l.level,
+            name: &l.name,
+            controller: l.controller,
+            runs: l.runs,
+            success_pct: l.success_pct,
+            on_target_pct: l.on_target_pct,
+            h_err_mean_pct: l.h_err_pct.mean,
+            h_err_std_pct: l.h_err_pct.std,
+            xdot_err_mean_pct: l.xdot_err_pct.mean,
+            xdot_err_std_pct: l.xdot_err_pct.std,
+        })
+        .collect();
+    write_csv(&dir.join("levels.csv"), &rows)?;
+    noise_figure(s, &levels, dir, "noise")?;
+    if !json {
+        outln!("{}", s.title);
+        outln!(
+            "{:<7} {:<20} {:>5} {:>9} {:>10} {:>16} {:>16}",
+            "level",
+            "controller",
+            "runs",
+            "success",
+            "on target",
+            "h_err [%]",
+            "xdot_err [%]"
+        );
+        for l in &levels {
+            outln!(
+                "{:<7} {:<20} {:>5} {:>8.1}% {:>9.1}% {:>+8.2} +- {:<5.2} {:>+8.2} +- {:<5.2}",
+                l.name,
+                l.controller,
+                l.runs,
+                l.success_pct,
+                l.on_target_pct,
+                l.h_err_pct.mean,
+                l.h_err_pct.std,
+                l.xdot_err_pct.mean,
+                l.xdot_err_pct.std
+            );
+        }
+        outln!(
+            "{} runs in {seconds:.1} s; levels.csv, noise.png/svg and summary.json in {}",
+            levels.iter().map(|l| l.runs).sum::<usize>(),
+            dir.display()
+        );
+    }
+    #[derive(Serialize)]
+    struct McSummary<'a> {
+        title: &'a str,
+        kind: &'a str,
+        scenario: String,
+        runs: usize,
+        seed: u64,
+        strides: u32,
+        seconds: f64,
+        levels: &'a [LevelOutcome],
+    }
+    Ok(serde_json::to_string_pretty(&McSummary {
+        title: &s.title,
+        kind: "monte-carlo",
+        scenario: name,
+        runs: mc.runs,
+        seed: mc.seed,
+        strides: s.strides,
+        seconds,
+        levels: &levels,
+    })?)
+}
+
+/// Success, on-target share and steady speed error (mean +- std) against the noise level, one
+/// line per controller.
+pub fn noise_figure(
+    s: &MonopodScenario,
+    levels: &[hoplab::scenario::LevelOutcome],
+    dir: &Path,
+    stem: &str,
+) -> Result<Vec<PathBuf>> {
+    let colours = [plot::BLUE, plot::ORANGE, plot::GREEN, plot::RED];
+    let mut names: Vec<&str> = Vec::new();
+    for l in levels {
+        if !names.contains(&l.controller) {
+            names.push(l.controller);
+        }
+    }
+    let (mut ok, mut speed, mut height) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, c) in names.iter().enumerate() {
+        let mine: Vec<_> = levels.iter().filter(|l| l.controller == *c).collect();
+        let col = colours[k % colours.len()];
+        ok.push(Series::line(
+            &format!("{c}: not fallen"),
+            col,
+            mine.iter().map(|l| (l.level as f64, l.success_pct)).collect(),
+        ));
+        let mut on = Series::line(
+            &format!("{c}: within 1 % / 2 %"),
+            col,
+            mine.iter().map(|l| (l.level as f64, l.on_target_pct)).collect(),
+        );
+        on.style = plot::Style::Dashed;
+        ok.push(on);
+        type Pick = fn(&hoplab::scenario::LevelOutcome) -> hoplab::scenario::Stat;
+        let picks: [(&mut Vec<Series>, Pick); 2] = [(&mut speed, |l| l.xdot_err_pct), (&mut height, |l| l.h_err_pct)];
+        for (panel, f) in picks {
+            panel.push(Series::line(
+                &format!("{c}: mean"),
+                col,
+                mine.iter().map(|l| (l.level as f64, f(l).mean)).collect(),
+            ));
+            let mut band = Series::line(
+                &format!("{c}: mean +- std"),
+                col,
+                mine.iter().map(|l| (l.level as f64, f(l).mean + f(l).std)).collect(),
+            );
+            band.style = plot::Style::Dashed;
+            panel.push(band);
+            panel.push(Series::unlabelled(
+                col,
+                plot::Style::Dashed,
+                mine.iter().map(|l| (l.level as f64, f(l).mean - f(l).std)).collect(),
+            ));
+        }
+    }
+    let names_of_levels = s
+        .monte_carlo
+        .as_ref()
+        .map(|m| m.level.iter().enumerate().map(|(i, l)| format!("{i} {}", l.name)).collect::<Vec<_>>().join(", "))
+        .unwrap_or_default();
+    let x_label = format!("noise level ({names_of_levels})");
+    let panels = [
+        Panel {
+            title: format!("{}: runs that kept hopping", s.title),
+            x_label: x_label.clone(),
+            y_label: "runs [%]".into(),
+            series: ok,
+            equal_aspect: false,
+        },
+        Panel {
+            title: "steady forward-speed error".into(),
+            x_label: x_label.clone(),
+            y_label: "xdot error [%]".into(),
+            series: speed,
+            equal_aspect: false,
+        },
+        Panel {
+            title: "steady apex-height error".into(),
+            x_label,
+            y_label: "h error [%]".into(),
+            series: height,
+            equal_aspect: false,
+        },
+    ];
+    plot::save(dir, stem, &panels, 1, (1000, 1100))
+}
+
+/// A progress bar on stderr: `msg [=====>   ] pos/len unit, elapsed, ETA`.
+fn progress_bar(len: u64, msg: &'static str, unit: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{msg}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ETA {{eta}}"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_message(msg);
+    bar
+}
+
 /// The (controller, ground) pairs of a map's cells, in their order.
 pub fn map_keys(cells: &[hoplab::scenario::MapCell]) -> Vec<(&'static str, &str)> {
     let mut keys: Vec<(&str, &str)> = Vec::new();
@@ -779,13 +976,7 @@ pub fn run_map(s: &MonopodScenario) -> Result<(Vec<hoplab::scenario::MapCell>, f
     let m = s.map.as_ref().context("a [map] table")?;
     let grounds = if m.grounds.is_empty() { 1 } else { m.grounds.len() };
     let total = s.controllers.len() * grounds * m.x.n * m.y.n;
-    let bar = indicatif::ProgressBar::new(total as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, ETA {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar.set_message("setpoint-map");
+    let bar = progress_bar(total as u64, "setpoint-map", "cells");
     let t0 = std::time::Instant::now();
     let cells = s.run_map(&|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();

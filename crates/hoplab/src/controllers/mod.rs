@@ -4,6 +4,7 @@
 //! state), never the ground parameters.
 
 pub mod mp_simple;
+pub mod noisy;
 pub mod raibert;
 pub mod xmp2;
 

@@ -64,16 +64,6 @@ const BASE_STATISTICS: [(f64, f64); 3] = [(-0.01719, 0.0055175), (0.06568, 0.002
 /// Period of the paper terrains, in leg rest lengths.
 pub const PAPER_PERIOD: f64 = 10.0;
 
-/// A uniform draw in [0, 1) from SplitMix64 (Steele et al. 2014): a few lines, no dependency, the
-/// same sequence on every platform (the ensembles' reproducibility rests on it).
-fn unit_draw(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
-
 impl Harmonics {
     /// A profile with the given mean and variance over its period, of shape `shape`.
     fn with_statistics(mean: f64, variance: f64, shape: &[(u32, f64, f64)]) -> Self {
@@ -108,10 +98,12 @@ impl Profile {
         match Self::paper(i)? {
             Profile::Harmonics(h) => {
                 let base = 2 * ((i - 2) / 2) + 2; // 3 shares 2's draw, 5 4's, 7 6's
-                let mut state = seed
-                    ^ (base as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
-                    ^ member.wrapping_mul(0xbf58_476d_1ce4_e5b9);
-                let terms = h.terms.iter().map(|&(n, a, _)| (n, a, TAU * unit_draw(&mut state))).collect();
+                                                  // The ensembles' reproducibility rests on this draw (crate::random).
+                let mut draw = crate::random::SplitMix64(
+                    seed ^ (base as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                        ^ member.wrapping_mul(0xbf58_476d_1ce4_e5b9),
+                );
+                let terms = h.terms.iter().map(|&(n, a, _)| (n, a, TAU * draw.unit())).collect();
                 Ok(Profile::Harmonics(Harmonics { terms, ..h }))
             }
             flat => Ok(flat),

@@ -122,6 +122,20 @@ impl MapCell {
     }
 }
 
+/// The steady apex height and speed errors of a run [%]: the mean of its last five strides
+/// against the set point of the last one (NaN after a fall).
+pub(super) fn steady_errors(run: &crate::analysis::monopod_run::MonopodRun) -> (f64, f64) {
+    let last = &run.strides[run.strides.len().saturating_sub(5)..];
+    let n = last.len().max(1) as f64;
+    match (run.fell, last.last()) {
+        (None, Some(l)) => (
+            100.0 * (last.iter().map(|r| r.apex_height).sum::<f64>() / n / l.h_des - 1.0),
+            100.0 * (last.iter().map(|r| r.forward_speed).sum::<f64>() / n / l.xdot_des - 1.0),
+        ),
+        _ => (f64::NAN, f64::NAN),
+    }
+}
+
 impl MonopodScenario {
     pub(super) fn validate_map(&self) -> Result<(), ScenarioError> {
         let Some(m) = &self.map else {
@@ -160,8 +174,7 @@ impl MonopodScenario {
     /// The monopod scenario of one cell: the ground (or course) and the axes' values applied.
     fn cell_scenario(&self, ground: Option<usize>, x: f64, y: f64) -> MonopodScenario {
         let mut s = self.clone();
-        s.map = None;
-        s.kind = "monopod".into();
+        (s.map, s.monte_carlo, s.kind) = (None, None, "monopod".into());
         if let (Some(i), Some(m)) = (ground, &self.map) {
             let first = &self.region[0];
             s.region = vec![RegionSpec {
@@ -209,15 +222,7 @@ impl MonopodScenario {
                 let s = self.cell_scenario(g, x, y);
                 let run = s.run(c)?;
                 let fell_region = run.fell.map(|_| run.strides.last().map_or(0, |r| r.segment));
-                let last = &run.strides[run.strides.len().saturating_sub(5)..];
-                let n = last.len().max(1) as f64;
-                let (h_err, v_err) = match (run.fell, last.last()) {
-                    (None, Some(l)) => (
-                        100.0 * (last.iter().map(|r| r.apex_height).sum::<f64>() / n / l.h_des - 1.0),
-                        100.0 * (last.iter().map(|r| r.forward_speed).sum::<f64>() / n / l.xdot_des - 1.0),
-                    ),
-                    _ => (f64::NAN, f64::NAN),
-                };
+                let (h_err, v_err) = steady_errors(&run);
                 let stances = run.strides.iter().filter(|r| r.stance.t_liftoff > r.stance.t_touchdown).count();
                 let cell = MapCell {
                     controller: c.as_str(),

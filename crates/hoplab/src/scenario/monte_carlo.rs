@@ -1,0 +1,275 @@
+//! `kind = "monte-carlo"`: robustness of paper 1's controllers to measurement noise and model
+//! error (the paper expects x-MP-II to be robust, Sect. 4, Discussion, and shows no test). A
+//! monopod scenario with a `[monte_carlo]` table: noise levels, each run `runs` times with its own
+//! draws of
+//! - Gaussian noise on every sensed quantity (controllers::noisy::SensorNoise),
+//! - the ground: each region's k_g, and lambda (viscoplastic ground), off by a log-normal factor
+//!   exp(ground_sd N(0, 1)) that the controller does not know,
+//! - the robot: the body mass off by exp(mass_sd N(0, 1)), the controller knowing the nominal one.
+//!
+//! Run k of level l draws from SplitMix64 stream (seed, l * 2^32 + k): the same numbers for every
+//! controller and x-MP-II variant (common random numbers) and for any thread count.
+
+use super::monopod_map::steady_errors;
+use super::{at, ControllerName, MonopodScenario, ScenarioError, XMpIiVariant};
+use crate::controllers::noisy::SensorNoise;
+use crate::ground::compliant::NormalContact;
+use crate::ground::contact::Lambda;
+use crate::random::SplitMix64;
+use rayon::prelude::*;
+
+/// One noise level.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseLevel {
+    #[serde(default)]
+    pub name: String,
+    /// Sensor noise: leg length, body and foot heights [m]; leg angles [rad]; velocities [m/s]
+    /// (controllers::noisy::SensorNoise).
+    #[serde(default)]
+    pub length_sd: f64,
+    #[serde(default)]
+    pub angle_sd: f64,
+    #[serde(default)]
+    pub speed_sd: f64,
+    /// Relative spread of the ground's k_g and lambda, and of the body mass (log-normal).
+    #[serde(default)]
+    pub ground_sd: f64,
+    #[serde(default)]
+    pub mass_sd: f64,
+}
+
+/// The `[monte_carlo]` table.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarlo {
+    /// Runs per level (and controller).
+    pub runs: usize,
+    pub seed: u64,
+    /// x-MP-II variants to run when x-mp-ii is a controller (default: both).
+    #[serde(default = "both_variants")]
+    pub variants: Vec<XMpIiVariant>,
+    pub level: Vec<NoiseLevel>,
+}
+
+fn both_variants() -> Vec<XMpIiVariant> {
+    vec![XMpIiVariant::EnergyBalanced, XMpIiVariant::AsPrinted]
+}
+
+/// Mean and standard deviation (NaN when there are no values).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Stat {
+    pub mean: f64,
+    pub std: f64,
+}
+
+impl Stat {
+    fn of(v: &[f64]) -> Self {
+        let n = v.len() as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        let std = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+        Self { mean, std: if v.len() > 1 { std } else { f64::NAN } }
+    }
+}
+
+/// One level's outcome for one controller.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LevelOutcome {
+    pub level: usize,
+    pub name: String,
+    pub controller: &'static str,
+    pub noise: NoiseLevel,
+    pub runs: usize,
+    /// Runs that hopped all their strides [%], and of them those within 1 % / 2 % [%].
+    pub success_pct: f64,
+    pub on_target_pct: f64,
+    /// Steady errors over the runs that did not fall [%].
+    pub h_err_pct: Stat,
+    pub xdot_err_pct: Stat,
+}
+
+impl MonopodScenario {
+    pub(super) fn validate_monte_carlo(&self) -> Result<(), ScenarioError> {
+        let Some(mc) = &self.monte_carlo else {
+            return Err(ScenarioError::Structure {
+                at: "monte_carlo".into(),
+                why: "a monte-carlo scenario needs a [monte_carlo] table (runs, seed, [[monte_carlo.level]])".into(),
+            });
+        };
+        if !(1..=100_000).contains(&mc.runs) {
+            return Err(ScenarioError::Structure {
+                at: "monte_carlo.runs".into(),
+                why: format!("{}: give 1 to 100000 runs per level", mc.runs),
+            });
+        }
+        if mc.level.is_empty() || mc.variants.is_empty() {
+            return Err(ScenarioError::Structure {
+                at: "monte_carlo.level".into(),
+                why: "give at least one [[monte_carlo.level]] and one variant".into(),
+            });
+        }
+        for (i, l) in mc.level.iter().enumerate() {
+            let p = format!("monte_carlo.level[{i}]");
+            for (name, v) in [
+                ("length_sd", l.length_sd),
+                ("angle_sd", l.angle_sd),
+                ("speed_sd", l.speed_sd),
+                ("ground_sd", l.ground_sd),
+                ("mass_sd", l.mass_sd),
+            ] {
+                crate::params::non_negative(name, v).map_err(|e| at(&p, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The controllers run: x-mp-ii once per variant.
+    fn monte_carlo_controllers(&self, mc: &MonteCarlo) -> Vec<(ControllerName, XMpIiVariant)> {
+        let mut out = Vec::new();
+        for &c in &self.controllers {
+            match c {
+                ControllerName::XMpIi => out.extend(mc.variants.iter().map(|&v| (c, v))),
+                _ => out.push((c, XMpIiVariant::EnergyBalanced)),
+            }
+        }
+        out
+    }
+
+    /// The scenario of run `k` of a level: the ground and robot drawn, the sensor stream after.
+    fn drawn(&self, level: &NoiseLevel, draw: &mut SplitMix64) -> MonopodScenario {
+        let mut s = self.clone();
+        (s.monte_carlo, s.kind) = (None, "monopod".into());
+        s.solver.sample_dt = None;
+        let factor = |sd: f64, d: &mut SplitMix64| if sd > 0.0 { (sd * d.gaussian()).exp() } else { 1.0 };
+        for r in &mut s.region {
+            let Ok(mut g) = r.ground.ground() else { continue };
+            let (fk, fl) = (factor(level.ground_sd, draw), factor(level.ground_sd, draw));
+            match &mut g.normal {
+                NormalContact::KelvinVoigt { k_g, b_g } => (*k_g, *b_g) = (*k_g * fk, *b_g * fk),
+                NormalContact::HuntCrossley { k_g, .. } => *k_g *= fk,
+                NormalContact::Viscoplastic { k_g, lambda, .. } => {
+                    *k_g *= fk;
+                    // lambda >= 1: its excess over 1 (the permanent part) scales.
+                    match lambda {
+                        Lambda::Fixed { compression, restitution } => {
+                            (*compression, *restitution) =
+                                (1.0 + (*compression - 1.0) * fl, 1.0 + (*restitution - 1.0) * fl)
+                        }
+                        Lambda::Growth { a, .. } => *a *= fl,
+                    }
+                }
+                NormalContact::Rigid {} => {}
+            }
+            r.ground = super::GroundSpec::Custom(g);
+        }
+        s.robot.body_mass *= factor(level.mass_sd, draw);
+        s
+    }
+
+    /// Runs every level, controller and run in parallel; the outcome is the same for any number
+    /// of threads. `tick` is called per finished run.
+    pub fn run_monte_carlo(&self, tick: &(dyn Fn() + Sync)) -> Result<Vec<LevelOutcome>, ScenarioError> {
+        self.validate_monte_carlo()?;
+        let mc = self.monte_carlo.as_ref().expect("validated");
+        let controllers = self.monte_carlo_controllers(mc);
+        let jobs: Vec<(usize, usize, usize)> = (0..mc.level.len())
+            .flat_map(|l| (0..controllers.len()).flat_map(move |c| (0..mc.runs).map(move |k| (l, c, k))))
+            .collect();
+        let results: Vec<(bool, f64, f64)> = jobs
+            .par_iter()
+            .map(|&(l, c, k)| {
+                let level = &mc.level[l];
+                let mut draw = SplitMix64::stream(mc.seed, ((l as u64) << 32) + k as u64);
+                let mut s = self.drawn(level, &mut draw);
+                let (name, variant) = controllers[c];
+                s.x_mp_ii.variant = variant;
+                let sensor =
+                    SensorNoise { length_sd: level.length_sd, angle_sd: level.angle_sd, speed_sd: level.speed_sd };
+                let run = s.run_sensing(name, &self.robot, Some((sensor, draw)))?;
+                let (h, v) = steady_errors(&run);
+                tick();
+                Ok((run.fell.is_some(), h, v))
+            })
+            .collect::<Result<_, ScenarioError>>()?;
+        let mut out = Vec::new();
+        for (l, level) in mc.level.iter().enumerate() {
+            for (c, &(name, variant)) in controllers.iter().enumerate() {
+                let mine: Vec<&(bool, f64, f64)> =
+                    jobs.iter().zip(&results).filter(|(j, _)| j.0 == l && j.1 == c).map(|(_, r)| r).collect();
+                let up: Vec<&&(bool, f64, f64)> = mine.iter().filter(|r| !r.0).collect();
+                let on = up.iter().filter(|r| r.1.abs() < 1.0 && r.2.abs() < 2.0).count();
+                let n = mine.len() as f64;
+                out.push(LevelOutcome {
+                    level: l,
+                    name: level.name.clone(),
+                    controller: match (name, variant) {
+                        (ControllerName::XMpIi, XMpIiVariant::AsPrinted) => "x-mp-ii-as-printed",
+                        _ => name.as_str(),
+                    },
+                    noise: level.clone(),
+                    runs: mine.len(),
+                    success_pct: 100.0 * up.len() as f64 / n,
+                    on_target_pct: 100.0 * on as f64 / n,
+                    h_err_pct: Stat::of(&up.iter().map(|r| r.1).collect::<Vec<_>>()),
+                    xdot_err_pct: Stat::of(&up.iter().map(|r| r.2).collect::<Vec<_>>()),
+                });
+            }
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{ControllerName, Scenario};
+
+    fn noise(runs: &str) -> super::MonopodScenario {
+        let text = include_str!("../../../../scenarios/paper1-noise.toml").replace("runs = 40", runs);
+        let Scenario::Monopod(s) = Scenario::parse(&text).unwrap() else { panic!("monopod") };
+        s
+    }
+
+    /// The same seed gives the same levels on 1 and 2 threads; the noiseless level is the plain
+    /// Fig. 10 run (zero spread, its errors); every level reports each variant.
+    #[test]
+    fn monte_carlo_is_reproducible_and_its_noiseless_level_is_the_plain_run() {
+        let s = noise("runs = 3");
+        let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let one = pool(1).install(|| s.run_monte_carlo(&|| {}).unwrap());
+        let two = pool(2).install(|| s.run_monte_carlo(&|| {}).unwrap());
+        assert_eq!(format!("{one:?}"), format!("{two:?}"));
+        assert_eq!(one.len(), 4 * 2);
+        let mut plain = s.clone();
+        (plain.monte_carlo, plain.kind) = (None, "monopod".into());
+        let (h, v) = super::steady_errors(&plain.run(ControllerName::XMpIi).unwrap());
+        let quiet = &one[0];
+        assert_eq!((quiet.controller, quiet.success_pct, quiet.runs), ("x-mp-ii", 100.0, 3));
+        assert!((quiet.h_err_pct.mean - h).abs() < 1e-12 && (quiet.xdot_err_pct.mean - v).abs() < 1e-12);
+        assert!(quiet.h_err_pct.std == 0.0 && quiet.xdot_err_pct.std == 0.0);
+        assert_eq!(one[1].controller, "x-mp-ii-as-printed");
+        // Noise spreads the outcomes.
+        assert!(one[2].xdot_err_pct.std > 0.0);
+    }
+
+    /// A body mass off by 2 % (log-normal) from the one the controller believes: x-MP-II senses
+    /// energies with its own model (the runner's are restated), and stays within 1 % / 2 % in
+    /// every run, its speed spread below 1 % (with the simulated robot's energies handed over
+    /// unrestated it was 12.7 %).
+    #[test]
+    fn a_mass_error_alone_keeps_x_mp_ii_on_target() {
+        let mut s = noise("runs = 6");
+        let mc = s.monte_carlo.as_mut().unwrap();
+        mc.variants = vec![super::XMpIiVariant::EnergyBalanced];
+        mc.level = vec![super::NoiseLevel {
+            name: "mass".into(),
+            length_sd: 0.0,
+            angle_sd: 0.0,
+            speed_sd: 0.0,
+            ground_sd: 0.0,
+            mass_sd: 0.02,
+        }];
+        let out = s.run_monte_carlo(&|| {}).unwrap();
+        assert_eq!(out[0].on_target_pct, 100.0, "{:?}", out[0]);
+        assert!(out[0].xdot_err_pct.std > 0.0 && out[0].xdot_err_pct.std < 1.0, "{:?}", out[0]);
+    }
+}
