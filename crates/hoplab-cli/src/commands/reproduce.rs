@@ -867,7 +867,21 @@ fn paper1_fig5_6(ctx: &Ctx) -> Result<Outcome> {
         }
     }
     let o = at3.context("B = 3 run")?;
-    body += "\nThe paper does not state the leg damping; B = 3 N s/m is the leg damping b of its simple model (Sect. 2). **Deviation**: the remaining compression is 0.28 mm against the paper's \"about 0.45 mm\", for every damping tried (0-10 N s/m); not explained yet, and not a check here (docs/paper-deviations.md).\n";
+    // Sect. 5: the paper's simulations end an impact when the force drops below 5 N. The depth at
+    // the last fall through 5 N (linear between the 10 us samples) is its remaining compression.
+    let at_5n = o
+        .samples
+        .windows(2)
+        .filter(|w| w[0].force >= 5.0 && w[1].force < 5.0)
+        .last()
+        .map(|w| w[0].depth + (w[1].depth - w[0].depth) * (w[0].force - 5.0) / (w[0].force - w[1].force))
+        .context("the force never fell through 5 N")?;
+    let _ = write!(
+        body,
+        "\nThe paper does not state the leg damping; B = 3 N s/m is the leg damping b of its simple model (Sect. 2). The remaining compression at force zero is {:.3} mm against the paper's \"about 0.45 mm\", for every damping tried (0-10 N s/m). The paper ends an impact when the force drops below 5 N (Sect. 5): read there, the foot is {:.3} mm deep (B = 3 N s/m).\n",
+        1e3 * o.residual_depth,
+        1e3 * at_5n
+    );
     let panel = Panel {
         title: "Two-body drop, B = 3 N s/m: ground force against the foot's depth (paper 1, Fig. 6)".into(),
         x_label: "penetration depth [mm]".into(),
@@ -886,6 +900,12 @@ fn paper1_fig5_6(ctx: &Ctx) -> Result<Outcome> {
         figures: names(&files),
         checks: vec![
             check("Recompressions at B = 3 N s/m", format!("{}", o.recompressions), "5 recompressions (Fig. 6)", o.recompressions == 5),
+            check(
+                "Remaining compression under the paper's 5 N end-of-impact reading, within 25 % of 0.45 mm",
+                format!("{:.3} mm at 5 N ({:.3} mm at force zero)", 1e3 * at_5n, 1e3 * o.residual_depth),
+                "about 0.45 mm remaining compression (Fig. 6)",
+                (at_5n / 0.45e-3 - 1.0).abs() < 0.25,
+            ),
             check("Work-energy balance of every drop", format!("worst {worst_balance:.1e}"), "closes to 1e-6 (issue)", worst_balance < 1e-6),
             check("Counts and depth unchanged with the tolerance tightened 100 times", if stable_tol { "unchanged".into() } else { "changed".into() }, "insensitive to the integrator", stable_tol),
         ],
@@ -1243,7 +1263,31 @@ fn paper1_fig2(ctx: &Ctx) -> Result<Outcome> {
     };
     let (mh, mv) = (mean(&mp, |r| r.apex_height), mean(&mp, |r| r.forward_speed));
     let (rh, rv) = (mean(&ra, |r| r.apex_height), mean(&ra, |r| r.forward_speed));
-    let body = format!("| controller | apex height [m] (h_des {}) | forward speed [m/s] (xdot_des {}) |\n|---|---|---|\n| Raibert | {rh:.4} | {rv:.4} |\n| MP | {mh:.4} | {mv:.4} |\n\nMeans over the last five of 30 strides; set point and initial apex are hoplab's choice (the paper gives neither).\n", s.h_des, s.xdot_des);
+    // Strides until the speed enters a 2 % band around `target` for good (None: never).
+    let settle = |r: &hoplab::analysis::simple_run::SimpleRun, target: f64| {
+        let off = |x: &hoplab::analysis::monopod_run::StrideRow| (x.forward_speed / target - 1.0).abs() >= 0.02;
+        match r.strides.iter().rposition(off) {
+            None => Some(0),
+            Some(i) if i + 1 < r.strides.len() => Some(r.strides[i + 1].stride),
+            Some(_) => None,
+        }
+    };
+    let show = |n: Option<u32>| n.map_or("never".to_string(), |n| format!("stride {n}"));
+    let (ra_des, mp_des) = (settle(&ra, s.xdot_des), settle(&mp, s.xdot_des));
+    let (ra_own, mp_own) = (settle(&ra, rv), settle(&mp, mv));
+    let faster = matches!((ra_des, mp_des), (Some(a), Some(b)) if a < b);
+    let mut body = format!("| controller | apex height [m] (h_des {}) | forward speed [m/s] (xdot_des {}) |\n|---|---|---|\n| Raibert | {rh:.4} | {rv:.4} |\n| MP | {mh:.4} | {mv:.4} |\n\nMeans over the last five of 30 strides; set point and initial apex are hoplab's choice (the paper gives neither).\n", s.h_des, s.xdot_des);
+    let _ = write!(
+        body,
+        "\nSpeed within 2 % for good: of xdot_des, Raibert {} and MP {}; of its own final speed, Raibert {} and MP {}. Raibert's settles {:+.1} % off the command (its constant stance torque pushes on; k_x = {} s, torque {} N m are hoplab's choice).\n",
+        show(ra_des),
+        show(mp_des),
+        show(ra_own),
+        show(mp_own),
+        100.0 * (rv / s.xdot_des - 1.0),
+        s.raibert.k_x,
+        s.raibert.stance_torque
+    );
     let series = |f: fn(&hoplab::analysis::monopod_run::StrideRow) -> f64| {
         vec![
             Series::line("Raibert", plot::RED, ra.strides.iter().map(|r| (r.stride as f64, f(r))).collect()),
@@ -1275,6 +1319,12 @@ fn paper1_fig2(ctx: &Ctx) -> Result<Outcome> {
             check("MP regulates the apex height", format!("{mh:.4} m"), "the MP controller is capable of regulating both the forward speed and the apex height", (mh / s.h_des - 1.0).abs() < 0.01),
             check("MP regulates the forward speed", format!("{mv:.4} m/s"), "(same)", (mv / s.xdot_des - 1.0).abs() < 0.02),
             check("Raibert's controller does not regulate the height", format!("{rh:.4} m"), "its goal here is the forward velocity only", (rh / s.h_des - 1.0).abs() > 0.01),
+            check(
+                "Raibert's speed reaches xdot_des (within 2 % for good) in fewer strides than MP's",
+                format!("Raibert {}, MP {}", show(ra_des), show(mp_des)),
+                "Raibert's controller converges faster to the desired forward speed",
+                faster,
+            ),
         ],
     })
 }
@@ -1312,6 +1362,17 @@ fn paper1_fig9_11_13(ctx: &Ctx) -> Result<Outcome> {
                 format!("{:.2} mm off", 1e3 * dh),
                 "the predicted motion of the body over the next stance",
                 dh < 1e-3,
+            ),
+            check(
+                "Fig. 9: eq. 40's liftoff velocity within 5 % of the simulated one",
+                format!(
+                    "{:.4} vs {:.4} m/s ({:+.1} %)",
+                    f("liftoff_velocity_predicted"),
+                    f("liftoff_velocity_actual"),
+                    100.0 * (f("liftoff_velocity_predicted") / f("liftoff_velocity_actual") - 1.0)
+                ),
+                "the velocity needed to reach h_des (eq. 40) is what the stance delivers",
+                (f("liftoff_velocity_predicted") / f("liftoff_velocity_actual") - 1.0).abs() < 0.05,
             ),
             check(
                 "Fig. 11: the foot slips just after touchdown and just before liftoff",
