@@ -254,7 +254,7 @@ fn reproduce_quick_writes_a_passing_report() {
 #[test]
 fn setpoint_map_and_fig10_tell_where_the_controllers_work() {
     let dir = tmp("setpoint-map");
-    let j = json(&["run", "scenarios/paper1-setpoint-map.toml", "--out", dir.to_str().unwrap(), "--json"]);
+    let j = json(&["run", &scenario("paper1-setpoint-map.toml"), "--out", dir.to_str().unwrap(), "--json"]);
     let cells = j["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 3 * 3 * 45);
     let fell = cells.iter().filter(|c| c["fell"].as_bool().unwrap()).count();
@@ -273,7 +273,7 @@ fn setpoint_map_and_fig10_tell_where_the_controllers_work() {
     }
     assert!(dir.join("cells.csv").exists() && dir.join("map-8-x-mp-ii-soft.png").exists());
     let dir = tmp("fig10-json");
-    let j = json(&["run", "scenarios/paper1-fig10.toml", "--out", dir.to_str().unwrap(), "--json"]);
+    let j = json(&["run", &scenario("paper1-fig10.toml"), "--out", dir.to_str().unwrap(), "--json"]);
     let regions = j["regions"].as_array().unwrap();
     let r = |c: &str, i: u64| regions.iter().find(|r| r["controller"] == c && r["region"] == i).unwrap();
     assert_eq!(r("raibert", 1)["fell"], true);
@@ -289,7 +289,7 @@ fn setpoint_map_and_fig10_tell_where_the_controllers_work() {
 #[test]
 fn noise_runs_are_reproducible() {
     let run = |tag: &str| {
-        let mut j = json(&["run", "scenarios/paper1-noise.toml", "--out", tmp(tag).to_str().unwrap(), "--json"]);
+        let mut j = json(&["run", &scenario("paper1-noise.toml"), "--out", tmp(tag).to_str().unwrap(), "--json"]);
         j.as_object_mut().unwrap().remove("seconds");
         j
     };
@@ -643,8 +643,12 @@ fn monopod_scenario_json_has_the_region_summary_and_bad_files_are_refused() {
     let regions = j["regions"].as_array().unwrap();
     assert_eq!(regions.len(), 9, "3 controllers x 3 regions");
     for r in regions {
-        for key in ["ground", "h_des", "xdot_des", "strides", "fell", "h_mean", "xdot_mean"] {
+        for key in ["ground", "h_des", "xdot_des", "strides", "fell", "reached"] {
             assert!(!r[key].is_null(), "{key} in {r}");
+        }
+        // A region after a fall (Raibert's soft ground) has no means.
+        for key in ["h_mean", "xdot_mean"] {
+            assert_eq!(r[key].is_null(), r["reached"] == false, "{key} in {r}");
         }
     }
     for f in ["x-mp-ii-strides.csv", "x-mp-ii-strides.parquet", "raibert-strides.csv", "mp-strides.parquet", "apex.png"]
