@@ -171,6 +171,13 @@ impl ControllerName {
 pub struct XMpIiOptions {
     #[serde(default)]
     pub variant: XMpIiVariant,
+    /// Each of hoplab's departures from Table 2 (controllers::xmp2::Switches), on or off over the
+    /// variant's; a run with any changed is named x-mp-ii-custom.
+    pub eq41: Option<bool>,
+    pub measured_leg_length: Option<bool>,
+    pub full_energies: Option<bool>,
+    pub ringing: Option<bool>,
+    pub apex_to_apex: Option<bool>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
@@ -348,7 +355,21 @@ impl MonopodScenario {
                     XMpIiVariant::EnergyBalanced => Variant::XMp2,
                     XMpIiVariant::AsPrinted => Variant::XMp2AsPrinted,
                 };
-                Box::new(XMp2::new(v, *r, v0, set0))
+                let mut x = XMp2::new(v, *r, v0, set0);
+                let o = &self.x_mp_ii;
+                let sw = &mut x.switches;
+                for (field, value) in [
+                    (&mut sw.eq41, o.eq41),
+                    (&mut sw.measured_leg_length, o.measured_leg_length),
+                    (&mut sw.full_energies, o.full_energies),
+                    (&mut sw.ringing, o.ringing),
+                    (&mut sw.apex_to_apex, o.apex_to_apex),
+                ] {
+                    if let Some(v) = value {
+                        *field = v;
+                    }
+                }
+                Box::new(x)
             }
         };
         if let Some((noise, draw)) = noise {
@@ -1000,6 +1021,40 @@ mod tests {
         let text = include_str!("../../../scenarios/friction-block.toml");
         let e = Scenario::parse(&text.replace("mu_c = 0.5", "mu_c = 0.8")).unwrap_err().to_string();
         assert!(e.contains("slide.mu_c = 0.8") && e.contains("must not exceed the static one"), "{e}");
+    }
+
+    /// hoplab's departures from Table 2 switched on one by one (eq. 41 solved numerically
+    /// throughout): the worst steady speed error on the Fig. 10 course shrinks at every step, from
+    /// about 12 % (eqs. 45-47 as printed) to within 2 % (docs/paper-deviations.md, "Energies"); the
+    /// runs in between are named x-mp-ii-custom.
+    #[test]
+    fn xmp2_switches_close_the_speed_gap_step_by_step() {
+        let Scenario::Monopod(mut s) =
+            Scenario::parse(include_str!("../../../scenarios/paper1-fig10-as-printed.toml")).unwrap()
+        else {
+            panic!("monopod scenario")
+        };
+        s.solver.sample_dt = None;
+        s.x_mp_ii.eq41 = Some(true);
+        let mut worst = Vec::new();
+        for step in 0..5 {
+            let o = &mut s.x_mp_ii;
+            o.full_energies = Some(step >= 1);
+            o.ringing = Some(step >= 2);
+            o.apex_to_apex = Some(step >= 3);
+            o.measured_leg_length = Some(step >= 4);
+            let run = s.run(ControllerName::XMpIi).unwrap();
+            assert!(run.fell.is_none());
+            assert_eq!(run.controller, "x-mp-ii-custom");
+            let w = s.regions(&run).iter().map(|r| (r.xdot_mean / r.xdot_des - 1.0).abs()).fold(0.0, f64::max);
+            worst.push(w);
+        }
+        eprintln!(
+            "worst speed error by step: {:?}",
+            worst.iter().map(|w| format!("{:.2}%", 100.0 * w)).collect::<Vec<_>>()
+        );
+        assert!(worst.windows(2).all(|w| w[1] < w[0]), "{worst:?}");
+        assert!(worst[0] > 0.08 && worst[4] < 0.02, "{worst:?}");
     }
 
     /// x-MP-II as printed (Table 2, scenarios/paper1-fig10-as-printed.toml) on the Fig. 10 course:

@@ -33,10 +33,49 @@ pub enum Variant {
     Mp,
 }
 
+/// hoplab's departures from Table 2, each a switch (docs/paper-deviations.md, "Energies"): all on
+/// in the energy-balanced x-MP-II, all off as printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Switches {
+    /// The touchdown angle from eq. 41 solved numerically (off: eq. 42, Table 2).
+    pub eq41: bool,
+    /// Eq. 39 with the leg length measured at the last liftoff (off: L).
+    pub measured_leg_length: bool,
+    /// Eqs. 43-44 in full, the leg's mass included (off: eqs. 45-46).
+    pub full_energies: bool,
+    /// The leg's ringing energy at the last apex added to E_des.
+    pub ringing: bool,
+    /// The next apex energy predicted apex-to-apex, the slip compensation's work subtracted (off:
+    /// eq. 47 as it stands, an apex energy against a liftoff one).
+    pub apex_to_apex: bool,
+}
+
+impl Variant {
+    /// The switches of each variant.
+    pub fn switches(&self) -> Switches {
+        let on =
+            Switches { eq41: true, measured_leg_length: true, full_energies: true, ringing: true, apex_to_apex: true };
+        match self {
+            Variant::XMp2 => on,
+            Variant::XMp2AsPrinted => Switches {
+                eq41: false,
+                measured_leg_length: false,
+                full_energies: false,
+                ringing: false,
+                apex_to_apex: false,
+            },
+            Variant::Mp => Switches { measured_leg_length: false, apex_to_apex: false, ..on },
+        }
+    }
+}
+
 /// x-MP-II's knowledge of the robot (never of the ground).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct XMp2 {
     pub variant: Variant,
+    /// The departures from Table 2 in use (the variant's unless overridden).
+    pub switches: Switches,
     pub robot: DetailedMonopod,
     set: SetPoint,
     /// Equivalent stiffness k' [N/m] and damping b' [N s/m] (M' = M).
@@ -161,6 +200,7 @@ impl XMp2 {
         let gamma = (xdot0 * dt / (2.0 * robot.length)).clamp(-0.9, 0.9).asin();
         Self {
             variant,
+            switches: variant.switches(),
             robot,
             set,
             k_eq: robot.k,
@@ -183,9 +223,9 @@ impl XMp2 {
         let y_apex = st.body_lo[1] + st.body_lo[3].powi(2) / (2.0 * g); // eq. 37
                                                                         // Eq. 39 with the leg length measured at the last liftoff (the DM lifts off when the
                                                                         // ground force vanishes, slightly beyond L), as the paper takes the foot's depth from it.
-        let l_lo = if self.variant == Variant::XMp2 { st.l_lo } else { l };
+        let l_lo = if self.switches.measured_leg_length { st.l_lo } else { l };
         self.gamma_taylor = self.eq42(st, dt, y_apex);
-        if self.variant == Variant::XMp2AsPrinted {
+        if !self.switches.eq41 {
             return self.gamma_taylor.clamp(-0.9, 0.9); // Table 2: eq. 42
         }
         let best = solve_eq41(&eq, self.set, y_apex, st.y_ft_lo, l_lo, dt, self.gamma);
@@ -229,6 +269,7 @@ impl XMp2 {
 impl Controller for XMp2 {
     fn name(&self) -> &'static str {
         match self.variant {
+            _ if self.switches != self.variant.switches() => "x-mp-ii-custom",
             Variant::XMp2 => "x-mp-ii",
             Variant::XMp2AsPrinted => "x-mp-ii-as-printed",
             Variant::Mp => "mp",
@@ -281,27 +322,22 @@ impl Controller for XMp2 {
         // negligible, and eqs. 45-46 leave the speed about 12% short (docs/paper-deviations.md).
         let ml = r.leg_mass;
         let e_damp = st.damper_work + st.flight_damper_work; // eq. 49, the whole gait
-        if self.variant == Variant::XMp2AsPrinted {
-            let e_des = 0.5 * m * set.xdot_des.powi(2) + m * g * set.h_des; // eq. 45
+        let sw = self.switches;
+        let (e_des, e_lo) = if sw.full_energies {
+            let e_des = 0.5 * (m + ml) * set.xdot_des.powi(2)
+                + m * g * set.h_des
+                + ml * g * (set.h_des - 0.5 * r.length * self.gamma.cos()); // eq. 43
+            (e_des, st.energy_lo) // eq. 44
+        } else {
             let [_, y_lo, xd_lo, yd_lo] = st.body_lo;
             let e_lo = 0.5 * m * (xd_lo * xd_lo + yd_lo * yd_lo)
                 + 0.5 * r.leg_inertia * st.gammadot_lo.powi(2)
                 + m * g * y_lo
                 + 0.5 * r.k * (r.length - st.l_lo).powi(2); // eq. 46 (errata: gammadot squared)
-            let e_ms = (e_des - e_lo) + ground + friction + e_damp - st.flight_actuator_work; // eq. 47
-            let sweep = st.gamma_lo - st.gamma_td;
-            if sweep.abs() > 1e-6 {
-                self.tau = (e_ms / sweep).clamp(-r.tau_max, r.tau_max); // eq. 50
-            }
-            self.slip = st.slip_start;
-            self.prev = Some(*st);
-            return;
-        }
-        let e_des = 0.5 * (m + ml) * set.xdot_des.powi(2)
-            + m * g * set.h_des
-            + ml * g * (set.h_des - 0.5 * r.length * self.gamma.cos()) // eq. 43
-            + self.internal; // the leg's ringing at the apex (docs/paper-deviations.md)
-        let e_lo = st.energy_lo; // eq. 44
+            (0.5 * m * set.xdot_des.powi(2) + m * g * set.h_des, e_lo) // eq. 45
+        };
+        // The leg's ringing at the apex (docs/paper-deviations.md).
+        let e_des = if sw.ringing { e_des + self.internal } else { e_des };
         let mut e_ms = (e_des - e_lo) + ground + friction + e_damp - st.flight_actuator_work; // eq. 47
         let sweep = st.gamma_lo - st.gamma_td;
         // Eq. 47 compares an apex energy (E_des) with a liftoff one (E_lo). x-MP-II as built here
@@ -309,7 +345,7 @@ impl Controller for XMp2 {
         // the last flight gained from liftoff to apex, and the other changes over a gait (ground,
         // dampers, servo) are the last gait's measured ones (docs/paper-deviations.md).
         let mut slip_extra = 0.0;
-        if let (true, Some(prev)) = (xmp, self.prev.filter(|_| self.apex_energy.is_finite())) {
+        if let (true, Some(prev)) = (xmp && sw.apex_to_apex, self.prev.filter(|_| self.apex_energy.is_finite())) {
             let gain_up = self.apex_energy - prev.energy_lo; // liftoff j-2 -> apex j-1
             let next_apex = e_lo + gain_up;
             let other = next_apex - self.apex_energy - st.actuator_work; // the last gait without its stance work
