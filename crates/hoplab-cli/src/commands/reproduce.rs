@@ -872,8 +872,7 @@ fn paper1_fig5_6(ctx: &Ctx) -> Result<Outcome> {
     let at_5n = o
         .samples
         .windows(2)
-        .filter(|w| w[0].force >= 5.0 && w[1].force < 5.0)
-        .last()
+        .rfind(|w| w[0].force >= 5.0 && w[1].force < 5.0)
         .map(|w| w[0].depth + (w[1].depth - w[0].depth) * (w[0].force - 5.0) / (w[0].force - w[1].force))
         .context("the force never fell through 5 N")?;
     let _ = write!(
