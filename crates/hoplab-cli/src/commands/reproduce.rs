@@ -943,6 +943,24 @@ fn paper1_fig7(ctx: &Ctx) -> Result<Outcome> {
     })
 }
 
+/// One region of a monopod run as a row of Fig. 10's table (errors in %).
+fn region_row(body: &mut String, r: &hoplab::scenario::RegionSummary) {
+    let _ = writeln!(
+        body,
+        "| {} | {} | {:.3} | {:.4} | {:+.2}% | {:.2} | {:.4} | {:+.2}% | {} | {} |",
+        r.controller,
+        r.ground,
+        r.h_des,
+        r.h_mean,
+        100.0 * (r.h_mean / r.h_des - 1.0),
+        r.xdot_des,
+        r.xdot_mean,
+        100.0 * (r.xdot_mean / r.xdot_des - 1.0),
+        r.strides,
+        r.fell
+    );
+}
+
 fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
     use hoplab::scenario::{ControllerName, Scenario};
     let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../../scenarios/paper1-fig10.toml"))? else {
@@ -967,20 +985,7 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
         let run = sc.run(c)?;
         if printed_run {
             for r in sc.regions(&run) {
-                let _ = writeln!(
-                    body,
-                    "| {} | {} | {:.3} | {:.4} | {:+.2}% | {:.2} | {:.4} | {:+.2}% | {} | {} |",
-                    r.controller,
-                    r.ground,
-                    r.h_des,
-                    r.h_mean,
-                    100.0 * (r.h_mean / r.h_des - 1.0),
-                    r.xdot_des,
-                    r.xdot_mean,
-                    100.0 * (r.xdot_mean / r.xdot_des - 1.0),
-                    r.strides,
-                    r.fell
-                );
+                region_row(&mut body, &r);
                 printed_h = printed_h.max((r.h_mean / r.h_des - 1.0).abs());
                 printed_v = printed_v.max((r.xdot_mean / r.xdot_des - 1.0).abs());
                 printed_fell |= r.fell;
@@ -992,20 +997,7 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
         torque_ok &= run.max_torque <= s.robot.tau_max + 1e-12;
         for r in s.regions(&run) {
             let (eh, ev) = (r.h_mean / r.h_des - 1.0, r.xdot_mean / r.xdot_des - 1.0);
-            let _ = writeln!(
-                body,
-                "| {} | {} | {:.3} | {:.4} | {:+.2}% | {:.2} | {:.4} | {:+.2}% | {} | {} |",
-                r.controller,
-                r.ground,
-                r.h_des,
-                r.h_mean,
-                100.0 * eh,
-                r.xdot_des,
-                r.xdot_mean,
-                100.0 * ev,
-                r.strides,
-                r.fell
-            );
+            region_row(&mut body, &r);
             match c {
                 ControllerName::XMpIi => {
                     h_ok &= eh.abs() < 0.01;
