@@ -394,6 +394,8 @@ fn scenario_kind(text: &str) -> PyResult<&'static str> {
             Paper2Scenario::Deadbeat(_) => "deadbeat",
         },
         Scenario::SimpleMonopod(_) => "simple-monopod",
+        Scenario::Monopod(s) if s.map.is_some() => "setpoint-map",
+        Scenario::Monopod(s) if s.monte_carlo.is_some() => "monte-carlo",
         Scenario::Monopod(_) => "monopod",
         Scenario::Drops(_) => "drops",
         Scenario::Hopper(_) => "hopper",
@@ -432,6 +434,25 @@ fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v).map_err(value_error)
 }
 
+/// Runs a setpoint-map (its `cells`) or monte-carlo scenario (its `levels`), the same records
+/// as `hoplab run --json`, as JSON text; in parallel, the GIL released.
+#[pyfunction]
+fn run_monopod_study(py: Python<'_>, text: &str) -> PyResult<String> {
+    use hoplab::scenario::Scenario;
+    let Scenario::Monopod(s) = Scenario::parse(text).map_err(value_error)? else {
+        return Err(value_error("kind: not a setpoint-map or monte-carlo scenario"));
+    };
+    if s.map.is_some() {
+        let cells = py.detach(|| s.run_map(&|| {})).map_err(value_error)?;
+        Ok(format!("{{\"title\":{},\"cells\":{}}}", json(&s.title)?, json(&cells)?))
+    } else if s.monte_carlo.is_some() {
+        let levels = py.detach(|| s.run_monte_carlo(&|| {})).map_err(value_error)?;
+        Ok(format!("{{\"title\":{},\"levels\":{}}}", json(&s.title)?, json(&levels)?))
+    } else {
+        Err(value_error("kind: not a setpoint-map or monte-carlo scenario"))
+    }
+}
+
 /// Runs a monopod or simple-monopod scenario (paper 1): per controller, its per-stride records,
 /// region summary (monopod), time series (monopod, with `sample_dt`) and outcome, as JSON text
 /// (the Python layer turns it into dicts and DataFrames).
@@ -441,6 +462,9 @@ fn run_monopod(py: Python<'_>, text: &str) -> PyResult<String> {
     let scenario = Scenario::parse(text).map_err(value_error)?;
     let mut runs = Vec::new();
     match &scenario {
+        Scenario::Monopod(s) if s.map.is_some() || s.monte_carlo.is_some() => {
+            return Err(value_error("kind: a setpoint-map or monte-carlo scenario runs with run_monopod_study"));
+        }
         Scenario::Monopod(s) => {
             for &c in &s.controllers {
                 let run = py.detach(|| s.run(c)).map_err(value_error)?;
@@ -664,6 +688,7 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(terrain_height, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_kind, m)?)?;
     m.add_function(wrap_pyfunction!(run_monopod, m)?)?;
+    m.add_function(wrap_pyfunction!(run_monopod_study, m)?)?;
     m.add_function(wrap_pyfunction!(paper2_fields, m)?)?;
     m.add_function(wrap_pyfunction!(rough_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(deadbeat, m)?)?;

@@ -218,6 +218,19 @@ def test_run_scenario_runs_paper1_monopods_into_dataframes():
     assert abs(last["apex_height"] - 0.35) < 0.01 * 0.35 and abs(last["forward_speed"] - 1.0) < 0.02
 
 
+def test_run_scenario_runs_paper1_maps_and_noise():
+    text = (SCENARIOS / "paper1-raibert-gains.toml").read_text()
+    out = hoplab.run_scenario(text, as_dataframe=False)
+    assert out["kind"] == "setpoint-map" and len(out["cells"]["fell"]) == 77
+    # Fig. 10's Raibert gains (k_x 0.125 s, -1 N m) fall on the moderate ground, region 1.
+    i = [j for j, (x, y) in enumerate(zip(out["cells"]["x"], out["cells"]["y"])) if abs(x - 0.125) < 1e-9 and y == -1.0][0]
+    assert out["cells"]["fell_region"][i] == 1
+    noisy = (SCENARIOS / "paper1-noise.toml").read_text().replace("runs = 40", "runs = 2")
+    a, b = hoplab.run_scenario(noisy), hoplab.run_scenario(noisy)
+    assert a == b and a["kind"] == "monte-carlo" and len(a["levels"]) == 8
+    assert a["levels"][0]["controller"] == "x-mp-ii" and a["levels"][0]["success_pct"] == 100.0
+
+
 @pytest.mark.skipif(_cli() is None, reason="the hoplab CLI is not built")
 def test_sweeps_equal_the_cli_rows_and_summaries(tmp_path):
     for name, fn, extra in [("rough-sweep", hoplab.rough_sweep, ["--terrains", "1,3"]), ("deadbeat", hoplab.deadbeat, ["--terrains", "3"])]:

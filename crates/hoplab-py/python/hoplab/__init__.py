@@ -600,6 +600,11 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
       "fell", "max_torque", "regions" (monopod: the per-region summary of ``hoplab run --json``),
       "strides": DataFrame, "series": DataFrame (monopod, with [solver] sample_dt)}]}``.
 
+    - paper 1, ``setpoint-map``: ``{"kind", "title", "cells": DataFrame}`` (one row per cell:
+      controller, ground, set point, gains, fell, steady errors in %); ``monte-carlo``:
+      ``{"kind", "title", "levels": [dict]}`` (per level and controller: success_pct,
+      on_target_pct, h_err_pct and xdot_err_pct as {"mean", "std"}); the same records as
+      ``hoplab run FILE --json``, computed in parallel.
     - paper 2, ``rough-sweep`` and ``deadbeat``: ``{"kind", "title", "rows": DataFrame,
       "summary": dict}`` (:func:`rough_sweep`, :func:`deadbeat`).
 
@@ -623,6 +628,14 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
                 if key in run:
                     rows = run[key]
                     run[key] = _frame({k: [r[k] for r in rows] for k in (rows[0] if rows else {})}, as_dataframe)
+        return {"kind": kind, **out}
+    if kind in ("setpoint-map", "monte-carlo"):
+        import json
+
+        out = json.loads(_hoplab.run_monopod_study(text))
+        if kind == "setpoint-map":
+            rows = out["cells"]
+            out["cells"] = _frame({k: [r[k] for r in rows] for k in (rows[0] if rows else {})}, as_dataframe)
         return {"kind": kind, **out}
     if kind not in ("apex", "fixed-point", "stability-map", "rough-sweep", "deadbeat"):
         raise NotImplementedError(
