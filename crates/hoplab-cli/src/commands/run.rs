@@ -682,7 +682,9 @@ pub fn apex_plot(dir: &Path, stem: &str, title: &str, runs: &[(&str, &[StrideRow
         hs.push(Series::line(name, col, strides.iter().map(|r| (r.stride as f64, r.apex_height)).collect()));
         vs.push(Series::line(name, col, strides.iter().map(|r| (r.stride as f64, r.forward_speed)).collect()));
     }
-    let longest = runs.iter().map(|r| r.1).max_by_key(|s| s.len()).unwrap_or(&[]);
+    // The commanded line and the region boundaries follow the first of the longest runs (the
+    // runs cross the boundaries at their own strides).
+    let longest = runs.iter().map(|r| r.1).rev().max_by_key(|s| s.len()).unwrap_or(&[]);
     let mut hd = Series::line("commanded", plot::GRAY, longest.iter().map(|r| (r.stride as f64, r.h_des)).collect());
     let mut vd = Series::line("commanded", plot::GRAY, longest.iter().map(|r| (r.stride as f64, r.xdot_des)).collect());
     hd.style = plot::Style::Dashed;
