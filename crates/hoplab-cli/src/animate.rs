@@ -126,6 +126,10 @@ fn keep(t: &[f64], stance: &[u8], max: usize) -> Vec<usize> {
 }
 
 impl RunView {
+    /// The body's horizontal range over the run (infinite bounds when there are no frames).
+    fn body_span(&self) -> (f64, f64) {
+        self.body_x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)))
+    }
     /// Keeps only the frames `keep` selects in every per-frame vector.
     fn decimate(mut self) -> Self {
         let idx = keep(&self.t, &self.stance, MAX_FRAMES);
@@ -216,7 +220,7 @@ pub fn slip_page(title: &str, traj: &Trajectory, k: f64, c: f64, theta_td: f64, 
         SeriesView { name: "leg force".into(), unit: "m g".into(), values: force },
         SeriesView { name: "hip torque (stance)".into(), unit: "m g r0".into(), values: torque },
     ];
-    let (lo, hi) = v.body_x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    let (lo, hi) = v.body_span();
     let (lo, hi) = if lo.is_finite() { (lo - 4.0, hi + 4.0) } else { (-4.0, 4.0) };
     let n = 2000;
     v.ground_x = (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect();
@@ -309,7 +313,7 @@ pub fn monopod_view(name: &str, run: &MonopodRun, leg_length: f64, mass: f64, gr
             v.craters.push(Crater { x: cx, width: 3.0 * footprint.max(0.005), depth: spot.y_e, t, depth_at });
         }
     }
-    let (lo, hi) = v.body_x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    let (lo, hi) = v.body_span();
     let (lo, hi) = if lo.is_finite() { (lo - 5.0 * leg_length, hi + 5.0 * leg_length) } else { (-1.0, 1.0) };
     v.ground_x = vec![lo, hi];
     v.ground_h = vec![0.0, 0.0];
@@ -416,7 +420,7 @@ pub fn slide_view(name: &str, samples: &[SlideSample]) -> RunView {
         },
         SeriesView { name: "friction".into(), unit: "N".into(), values: samples.iter().map(|p| p.friction).collect() },
     ];
-    let (lo, hi) = v.body_x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    let (lo, hi) = v.body_span();
     let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 0.0) };
     v.view_width = (hi - lo + 6.0 * size).max(1.0);
     v.ground_x = vec![lo - v.view_width, hi + v.view_width];

@@ -6,6 +6,21 @@ use hoplab::analysis::Stride;
 use serde::Serialize;
 use std::path::Path;
 
+/// A progress bar on stderr: `msg [=====>   ] pos/len unit, elapsed, ETA` (the one style of
+/// every long run).
+pub fn progress_bar(len: u64, msg: impl Into<std::borrow::Cow<'static, str>>, unit: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{msg:>12}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ETA {{eta}}"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_message(msg);
+    bar
+}
+
 /// Writes rows as CSV with a header, to a temporary name first and then renamed, so that a
 /// partial file is never mistaken for a finished one.
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {

@@ -189,15 +189,7 @@ where
     R: Serialize + DeserializeOwned + Send,
     F: Fn(usize) -> Vec<R> + Sync + Send,
 {
-    let bar = indicatif::ProgressBar::new(pending_units(spec) as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg:>12} [{bar:40}] {pos}/{len} initial conditions, {elapsed} elapsed, ETA {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
-    bar.set_message(label.to_string());
+    let bar = crate::output::progress_bar(pending_units(spec) as u64, label.to_string(), "initial conditions");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
     let out = pool.install(|| run(spec, compute, &|| bar.inc(1)));
     bar.finish_and_clear();

@@ -385,7 +385,7 @@ impl MonopodScenario {
     /// whether the run fell there (in the region of its last stride, or the first region when it
     /// fell before any), and the mean apex height and forward speed over its last five strides.
     pub fn regions(&self, run: &MonopodRun) -> Vec<RegionSummary> {
-        let fell_in = run.fell.map(|_| run.strides.last().map_or(0, |s| s.segment));
+        let fell_in = run.fell_segment();
         (0..self.region.len())
             .map(|i| {
                 let rows: Vec<&StrideRow> = run.strides.iter().filter(|s| s.segment == i).collect();

@@ -773,7 +773,7 @@ fn monte_carlo(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Res
     let mc = s.monte_carlo.as_ref().context("a [monte_carlo] table")?;
     let per_level =
         s.controllers.iter().map(|c| if *c == ControllerName::XMpIi { mc.variants.len() } else { 1 }).sum::<usize>();
-    let bar = progress_bar((mc.level.len() * per_level * mc.runs) as u64, "monte-carlo", "runs");
+    let bar = crate::output::progress_bar((mc.level.len() * per_level * mc.runs) as u64, "monte-carlo", "runs");
     let t0 = std::time::Instant::now();
     let levels = s.run_monte_carlo(&|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();
@@ -948,20 +948,6 @@ pub fn noise_figure(
     plot::save(dir, stem, &panels, 1, (1000, 1100))
 }
 
-/// A progress bar on stderr: `msg [=====>   ] pos/len unit, elapsed, ETA`.
-fn progress_bar(len: u64, msg: &'static str, unit: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{{msg}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ETA {{eta}}"
-        ))
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
-    bar.set_message(msg);
-    bar
-}
-
 /// The (controller, ground) pairs of a map's cells, in their order.
 pub fn map_keys(cells: &[hoplab::scenario::MapCell]) -> Vec<(&'static str, &str)> {
     let mut keys: Vec<(&str, &str)> = Vec::new();
@@ -978,7 +964,7 @@ pub fn run_map(s: &MonopodScenario) -> Result<(Vec<hoplab::scenario::MapCell>, f
     let m = s.map.as_ref().context("a [map] table")?;
     let grounds = if m.grounds.is_empty() { 1 } else { m.grounds.len() };
     let total = s.controllers.len() * grounds * m.x.n * m.y.n;
-    let bar = progress_bar(total as u64, "setpoint-map", "cells");
+    let bar = crate::output::progress_bar(total as u64, "setpoint-map", "cells");
     let t0 = std::time::Instant::now();
     let cells = s.run_map(&|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();

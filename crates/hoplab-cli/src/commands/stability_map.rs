@@ -82,13 +82,7 @@ pub struct ModelMap {
 /// Computes a model's map with a progress bar on stderr.
 pub fn compute(kind: ModelKind, model: &Model, c: f64, grid: &Grid, options: &Options) -> Result<ModelMap> {
     let unknowns = Unknowns::natural(model).map_err(|e| anyhow::anyhow!("--model {}: {e}", kind.name()))?;
-    let bar = indicatif::ProgressBar::new(grid.cells() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg:>16} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, ETA {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar.set_message(kind.name());
+    let bar = crate::output::progress_bar(grid.cells() as u64, kind.name(), "cells");
     let t0 = Instant::now();
     let cells = stability_map(model, unknowns, grid, options, &|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();

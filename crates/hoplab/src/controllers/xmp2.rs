@@ -308,8 +308,8 @@ impl Controller for XMp2 {
             self.k_eq = w * w * m; // eq. 27
             let dl = (r.length - st.y_min).max(1e-6); // eq. 29 (y_min above the foot's level)
             let losses = st.ground_work + st.friction_work + st.damper_work; // eqs. 32-33
+                                                                             // Eq. 31, capped below critical damping so that a2 stays real.
             self.b_eq = (losses / (dl * dl * w * w * dt / 2.0)).min(1.99 * (m * self.k_eq).sqrt());
-            // eq. 31
         }
         // MP predicts its stance with the nominal spring: half its natural period.
         let dt_pred = if xmp { dt } else { 0.5 * t_n };
@@ -345,7 +345,7 @@ impl Controller for XMp2 {
         // the last flight gained from liftoff to apex, and the other changes over a gait (ground,
         // dampers, servo) are the last gait's measured ones (docs/paper-deviations.md).
         let mut slip_extra = 0.0;
-        if let (true, Some(prev)) = (xmp && sw.apex_to_apex, self.prev.filter(|_| self.apex_energy.is_finite())) {
+        if let (true, Some(prev)) = (sw.apex_to_apex, self.prev.filter(|_| self.apex_energy.is_finite())) {
             let gain_up = self.apex_energy - prev.energy_lo; // liftoff j-2 -> apex j-1
             let next_apex = e_lo + gain_up;
             let other = next_apex - self.apex_energy - st.actuator_work; // the last gait without its stance work

@@ -118,8 +118,13 @@ pub struct MapCell {
 impl MapCell {
     /// Reached the set point: standing, within 1 % in height and 2 % in speed (Fig. 10's check).
     pub fn on_target(&self) -> bool {
-        !self.fell && self.h_err_pct.abs() < 1.0 && self.xdot_err_pct.abs() < 2.0
+        !self.fell && on_target(self.h_err_pct, self.xdot_err_pct)
     }
+}
+
+/// Steady errors [%] within Fig. 10's check: 1 % in apex height, 2 % in forward speed.
+pub(super) fn on_target(h_err_pct: f64, xdot_err_pct: f64) -> bool {
+    h_err_pct.abs() < 1.0 && xdot_err_pct.abs() < 2.0
 }
 
 /// The steady apex height and speed errors of a run [%]: the mean of its last five strides
@@ -221,7 +226,7 @@ impl MonopodScenario {
             .map(|(c, g, label, x, y)| {
                 let s = self.cell_scenario(g, x, y);
                 let run = s.run(c)?;
-                let fell_region = run.fell.map(|_| run.strides.last().map_or(0, |r| r.segment));
+                let fell_region = run.fell_segment();
                 let (h_err, v_err) = steady_errors(&run);
                 let stances = run.strides.iter().filter(|r| r.stance.t_liftoff > r.stance.t_touchdown).count();
                 let cell = MapCell {

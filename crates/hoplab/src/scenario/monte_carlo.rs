@@ -10,7 +10,7 @@
 //! Run k of level l draws from SplitMix64 stream (seed, l * 2^32 + k): the same numbers for every
 //! controller and x-MP-II variant (common random numbers) and for any thread count.
 
-use super::monopod_map::steady_errors;
+use super::monopod_map::{on_target, steady_errors};
 use super::{at, ControllerName, MonopodScenario, ScenarioError, XMpIiVariant};
 use crate::controllers::noisy::SensorNoise;
 use crate::ground::compliant::NormalContact;
@@ -50,6 +50,13 @@ pub struct MonteCarlo {
     #[serde(default = "both_variants")]
     pub variants: Vec<XMpIiVariant>,
     pub level: Vec<NoiseLevel>,
+}
+
+impl NoiseLevel {
+    /// The level's sensor noise.
+    pub fn sensor(&self) -> SensorNoise {
+        SensorNoise { length_sd: self.length_sd, angle_sd: self.angle_sd, speed_sd: self.speed_sd }
+    }
 }
 
 fn both_variants() -> Vec<XMpIiVariant> {
@@ -175,7 +182,8 @@ impl MonopodScenario {
         let jobs: Vec<(usize, usize, usize)> = (0..mc.level.len())
             .flat_map(|l| (0..controllers.len()).flat_map(move |c| (0..mc.runs).map(move |k| (l, c, k))))
             .collect();
-        let results: Vec<(bool, f64, f64)> = jobs
+        // (controller name, fell, steady errors) per job, in job order.
+        let results: Vec<(&'static str, bool, f64, f64)> = jobs
             .par_iter()
             .map(|&(l, c, k)| {
                 let level = &mc.level[l];
@@ -183,38 +191,34 @@ impl MonopodScenario {
                 let mut s = self.drawn(level, &mut draw);
                 let (name, variant) = controllers[c];
                 s.x_mp_ii.variant = variant;
-                let sensor =
-                    SensorNoise { length_sd: level.length_sd, angle_sd: level.angle_sd, speed_sd: level.speed_sd };
-                let run = s.run_sensing(name, &self.robot, Some((sensor, draw)))?;
+                let run = s.run_sensing(name, &self.robot, Some((level.sensor(), draw)))?;
                 let (h, v) = steady_errors(&run);
                 tick();
-                Ok((run.fell.is_some(), h, v))
+                Ok((run.controller, run.fell.is_some(), h, v))
             })
             .collect::<Result<_, ScenarioError>>()?;
-        let mut out = Vec::new();
-        for (l, level) in mc.level.iter().enumerate() {
-            for (c, &(name, variant)) in controllers.iter().enumerate() {
-                let mine: Vec<&(bool, f64, f64)> =
-                    jobs.iter().zip(&results).filter(|(j, _)| j.0 == l && j.1 == c).map(|(_, r)| r).collect();
-                let up: Vec<&&(bool, f64, f64)> = mine.iter().filter(|r| !r.0).collect();
-                let on = up.iter().filter(|r| r.1.abs() < 1.0 && r.2.abs() < 2.0).count();
+        // Jobs run level by level, controller by controller, `runs` at a time.
+        let out = results
+            .chunks(mc.runs)
+            .enumerate()
+            .map(|(i, mine)| {
+                let l = i / controllers.len();
+                let up: Vec<_> = mine.iter().filter(|r| !r.1).collect();
+                let on = up.iter().filter(|r| on_target(r.2, r.3)).count();
                 let n = mine.len() as f64;
-                out.push(LevelOutcome {
+                LevelOutcome {
                     level: l,
-                    name: level.name.clone(),
-                    controller: match (name, variant) {
-                        (ControllerName::XMpIi, XMpIiVariant::AsPrinted) => "x-mp-ii-as-printed",
-                        _ => name.as_str(),
-                    },
-                    noise: level.clone(),
+                    name: mc.level[l].name.clone(),
+                    controller: mine[0].0,
+                    noise: mc.level[l].clone(),
                     runs: mine.len(),
                     success_pct: 100.0 * up.len() as f64 / n,
                     on_target_pct: 100.0 * on as f64 / n,
-                    h_err_pct: Stat::of(&up.iter().map(|r| r.1).collect::<Vec<_>>()),
-                    xdot_err_pct: Stat::of(&up.iter().map(|r| r.2).collect::<Vec<_>>()),
-                });
-            }
-        }
+                    h_err_pct: Stat::of(&up.iter().map(|r| r.2).collect::<Vec<_>>()),
+                    xdot_err_pct: Stat::of(&up.iter().map(|r| r.3).collect::<Vec<_>>()),
+                }
+            })
+            .collect();
         Ok(out)
     }
 }

@@ -229,6 +229,12 @@ pub struct PredictionCheck {
 }
 
 impl MonopodRun {
+    /// The ground segment where the run fell: that of its last stride (the first segment when it
+    /// fell before completing one), or None when it did not fall.
+    pub fn fell_segment(&self) -> Option<usize> {
+        self.fell.map(|_| self.strides.last().map_or(0, |s| s.segment))
+    }
+
     /// The Fig. 9 check of this run's x-MP-II (or MP) plan; None without samples, without
     /// three strides, or for a controller that keeps no plan.
     pub fn prediction_check(&self, robot: &DetailedMonopod) -> Option<PredictionCheck> {
