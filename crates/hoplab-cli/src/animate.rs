@@ -46,7 +46,8 @@ pub struct RunView {
     pub stance: Vec<u8>,
     #[serde(default)]
     pub phase_names: Vec<String>,
-    /// What is drawn: "" a hopper (body, spring leg, foot), "block" a block on a plane.
+    /// What is drawn: "" a hopper (body, spring leg, foot), "block" a block on a plane, "ball" a
+    /// body resting on its contact point (the drops).
     #[serde(default)]
     pub shape: String,
     /// Stride number (from 1) of each frame.
@@ -335,6 +336,7 @@ pub fn drop_view(label: &str, samples: &[ImpactSample], rebounds: &[[f64; 2]]) -
         trail: 0,
         crater_scale: 1.0,
         phase_names: vec!["IN THE AIR".into(), "IN CONTACT".into()],
+        shape: "ball".into(),
         ..RunView::default()
     };
     let fmax = samples.iter().map(|x| x.force.abs()).fold(1e-9, f64::max);
@@ -374,7 +376,7 @@ pub fn drop_view(label: &str, samples: &[ImpactSample], rebounds: &[[f64; 2]]) -
     ];
     v.ground_x = vec![-100.0, 100.0];
     v.ground_h = vec![0.0, 0.0];
-    v.legend = "blue: the dropped body on its contact point; orange: in contact; green arrow: ground force; the surface follows the body down and keeps the permanent depth (to scale, in mm)".into();
+    v.legend = "blue: the dropped body, resting on its contact point (orange dot in contact); green arrow: ground force; the surface follows the body down and keeps the permanent depth (to scale, in mm)".into();
     v.decimate()
 }
 

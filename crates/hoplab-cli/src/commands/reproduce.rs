@@ -1279,10 +1279,14 @@ fn paper1_fig2(ctx: &Ctx) -> Result<Outcome> {
         s.raibert.k_x,
         s.raibert.stance_torque
     );
-    let series = |f: fn(&hoplab::analysis::monopod_run::StrideRow) -> f64| {
+    let n = ra.strides.len().max(mp.strides.len()) as f64;
+    let series = |f: fn(&hoplab::analysis::monopod_run::StrideRow) -> f64, commanded: f64| {
+        let mut c = Series::line("commanded", plot::GRAY, vec![(1.0, commanded), (n, commanded)]);
+        c.style = Style::Dashed;
         vec![
             Series::line("Raibert", plot::RED, ra.strides.iter().map(|r| (r.stride as f64, f(r))).collect()),
-            Series::line("MP", plot::ORANGE, mp.strides.iter().map(|r| (r.stride as f64, f(r))).collect()),
+            Series::line("MP", plot::BLUE, mp.strides.iter().map(|r| (r.stride as f64, f(r))).collect()),
+            c,
         ]
     };
     let panels = [
@@ -1290,14 +1294,14 @@ fn paper1_fig2(ctx: &Ctx) -> Result<Outcome> {
             title: "(a) apex height (paper 1, Fig. 2)".into(),
             x_label: "stride".into(),
             y_label: "apex height [m]".into(),
-            series: series(|r| r.apex_height),
+            series: series(|r| r.apex_height, s.h_des),
             equal_aspect: false,
         },
         Panel {
             title: "(b) forward velocity".into(),
             x_label: "stride".into(),
             y_label: "forward speed [m/s]".into(),
-            series: series(|r| r.forward_speed),
+            series: series(|r| r.forward_speed, s.xdot_des),
             equal_aspect: false,
         },
     ];
