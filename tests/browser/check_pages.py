@@ -83,10 +83,29 @@ def content(path):
 
 
 def chrome(binary, url, budget_ms, extra):
-    cmd = [binary, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-           "--window-size=1000,700", f"--virtual-time-budget={budget_ms}",
-           "--enable-logging=stderr", "--v=0"] + extra + [url]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    """One headless Chromium call on a profile of its own: a browser left over from the call
+    before holds the default profile's lock, and a second one would hand its work to it and
+    print nothing (seen on CI as a page that 'did not draw')."""
+    with tempfile.TemporaryDirectory(prefix="hoplab-chromium-") as profile:
+        cmd = [binary, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+               "--no-first-run", "--no-default-browser-check", f"--user-data-dir={profile}",
+               "--window-size=1000,700", f"--virtual-time-budget={budget_ms}",
+               "--enable-logging=stderr", "--v=0"] + extra + [url]
+        try:
+            return subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+        except subprocess.TimeoutExpired as e:
+            return subprocess.CompletedProcess(cmd, -1, e.stdout or "", f"timed out after 180 s: {e.stderr or ''}")
+
+
+def frame_of(browser, url, budget_ms, attempts=3):
+    """The frame drawn at a virtual time, with the DOM call; retried when Chromium prints no
+    DOM (a failed browser start, not a page fault). The last call's diagnostics go with a None."""
+    for _ in range(attempts):
+        dom = chrome(browser, url, budget_ms, ["--dump-dom"])
+        m = re.search(r'data-frame="(\d+)"', dom.stdout)
+        if m or "<body" in dom.stdout:
+            return (int(m.group(1)) if m else None), dom
+    return None, dom
 
 
 def main():
@@ -118,9 +137,12 @@ def main():
             url = "file://" + os.path.abspath(page)
             frames, shots = [], []
             for t in (300, 2500):
-                dom = chrome(browser, url, t, ["--dump-dom"])
-                m = re.search(r'data-frame="(\d+)"', dom.stdout)
-                frames.append(int(m.group(1)) if m else None)
+                frame, dom = frame_of(browser, url, t)
+                frames.append(frame)
+                if frame is None:
+                    tail = " | ".join(dom.stderr.strip().splitlines()[-3:])[:400]
+                    problems.append(f"no frame at {t} ms: Chromium exited {dom.returncode}, "
+                                    f"{len(dom.stdout)} bytes of DOM; stderr: {tail}")
                 err = re.search(r'<div id="error">([^<]*)</div>', dom.stdout)
                 if err and err.group(1).strip():
                     problems.append(f"page error at {t} ms: {err.group(1).strip()}")
@@ -128,7 +150,10 @@ def main():
                 if logs:
                     problems.append(f"console at {t} ms: {logs[0][:300]}")
                 shot = os.path.join(d, f"screenshot-{t}ms.png")
-                chrome(browser, url, t, [f"--screenshot={shot}"])
+                for _ in range(3):
+                    chrome(browser, url, t, [f"--screenshot={shot}"])
+                    if os.path.exists(shot):
+                        break
                 if not os.path.exists(shot):
                     problems.append(f"no screenshot at {t} ms")
                     continue
