@@ -21,6 +21,16 @@ fn tf_tol(settings: &Settings) -> f64 {
     settings.rtol.max(1e-14)
 }
 
+/// How far below the t_f tolerance the secant's last step must be for its stance to be
+/// interpolated rather than integrated (a margin for second derivatives up to 1e3; the test
+/// `interpolated_liftoffs_agree_with_integrated_ones` measures them).
+const INTERPOLATION_MARGIN: f64 = 1e-3;
+
+/// a + w (b - a), componentwise: the liftoff at a t_f between (or just beyond) two solved ones.
+fn interpolate(a: &Liftoff, b: &Liftoff, w: f64) -> Liftoff {
+    Liftoff { t: a.t + w * (b.t - a.t), x: std::array::from_fn(|i| a.x[i] + w * (b.x[i] - a.x[i])) }
+}
+
 impl TdSlip {
     fn liftoff_with(
         &self,
@@ -69,6 +79,7 @@ impl TdSlip {
             None => a + ha, // a plain iteration
         };
         let mut b = if first.is_finite() && first > 0.0 { first } else { a + ha };
+        let mut lo_a = lo;
         let (mut hb, mut lo) = eval(b)?;
         let mut slope = warm.slope;
         for _ in 0..30 {
@@ -81,9 +92,17 @@ impl TdSlip {
             }
             let next = if denom != 0.0 { b - hb * (b - a) / denom } else { b + hb };
             let next = if next.is_finite() && next > 0.0 { next } else { b + hb };
+            // The secant step's error and the error of the liftoff interpolated linearly in t_f
+            // between the last two stances are both of order |next - a| |next - b| (times the
+            // second derivatives, O(1) here): far below the tolerance, that stance needs no
+            // integration (docs/sensitivities.md, "TD-SLIP's t_f").
+            if denom != 0.0 && (next - a).abs() * (next - b).abs() <= INTERPOLATION_MARGIN * tol {
+                return Ok((next, slope, interpolate(&lo_a, &lo, (next - a) / (b - a))));
+            }
             a = b;
             ha = hb;
             b = next;
+            lo_a = lo;
             (hb, lo) = eval(b)?;
         }
         Err(Fall::SingularControl { why: "TD-SLIP: t_f = liftoff time did not converge" })
@@ -171,6 +190,32 @@ mod tests {
         for i in 0..4 {
             assert!((lo10.x[i] - lo.x[i]).abs() < 1e-9, "{:?} vs {:?}", lo10.x, lo.x);
         }
+    }
+
+    /// A warm-started sequence of touchdowns like those of a run on rough ground (the leg angle
+    /// held, the touchdown speeds varying by up to 30 %): every t_f solves t_f = T_lo(t_f) to the
+    /// tolerance, and every liftoff, interpolated or integrated, agrees with the stance integrated
+    /// at that t_f to 1e-12 (rtol 1e-10); most solves end on an interpolated stance.
+    #[test]
+    fn interpolated_liftoffs_agree_with_integrated_ones() {
+        let m = TdSlip { leg: Leg::new(36.0, 0.96).unwrap() };
+        let s = Settings::with_tolerance(1e-10, 1e-10);
+        let mut warm = WarmStart::default();
+        let (mut interpolated, mut worst) = (0, 0.0f64);
+        for i in 0..40 {
+            let w = (i as f64 * 2.399).sin(); // a deterministic scatter in [-1, 1]
+            let x_td = [1.0, 0.431, -1.45 - 0.25 * w, -0.97 + 0.08 * (1.7 * i as f64).cos()];
+            let tau0 = 1.12 / x_td[3];
+            let (t_f, slope, lo) = m.consistent_tf(x_td, tau0, &s, warm).unwrap();
+            warm = WarmStart { t_f: Some(t_f), slope };
+            let direct = m.liftoff_with(x_td, tau0, t_f, &s, None).unwrap();
+            assert!((direct.t - t_f).abs() <= tf_tol(&s) * 1.01, "{i}: T_lo {} vs t_f {t_f}", direct.t);
+            let err = (0..4).map(|k| (lo.x[k] - direct.x[k]).abs()).fold((lo.t - direct.t).abs(), f64::max);
+            worst = worst.max(err);
+            interpolated += usize::from(lo != direct);
+        }
+        assert!(worst < 1e-12, "worst {worst:e}");
+        assert!(interpolated >= 10, "{interpolated} of 40 interpolated");
     }
 
     /// Warm-started strides agree with cold ones to the iteration tolerance.

@@ -25,9 +25,11 @@ use std::collections::BTreeMap;
 /// Largest number of inputs (MD-SLIP).
 const M: usize = 3;
 
-/// Residual below which the inverse map counts as solved (relative; far below the tracking
-/// errors measured, which are 1e-4 and up).
-pub const SOLVE_TOLERANCE: f64 = 1e-8;
+/// Residual below which the inverse map counts as solved (relative): 100 times below the smallest
+/// tracking error measured (1e-4 and up; P_a of Table 7 is 1e-3 to 1e-2), 1000 times above the
+/// map's noise (rtol 1e-10). At 1e-8 the solve took a third map evaluation in most strides for
+/// digits Table 7 cannot show (docs/performance.md).
+pub const SOLVE_TOLERANCE: f64 = 1e-6;
 
 /// Below this residual a step that does not decrease it is the integration's noise floor (or, for
 /// the one-input SLIP, the least-squares minimum): the solve stops there.
@@ -183,7 +185,21 @@ impl<'a> Deadbeat<'a> {
         }
         let mut refreshed = false;
         for _ in 0..MAX_ITERATIONS {
-            if norm(r) <= SOLVE_TOLERANCE {
+            // Solved when the residual left in the range of J is within tolerance: all of it for
+            // two or three inputs, its projection on J for the one-input SLIP, whose least-squares
+            // minimum is not zero once rounding has moved its energy off the desired apex's.
+            let reachable = match (self.m, self.jacobian) {
+                (1, Some(j)) => {
+                    let jj = j[0][0].hypot(j[1][0]);
+                    if jj > 0.0 {
+                        (j[0][0] * r[0] + j[1][0] * r[1]).abs() / jj
+                    } else {
+                        norm(r)
+                    }
+                }
+                _ => norm(r),
+            };
+            if reachable <= SOLVE_TOLERANCE {
                 break;
             }
             let j = match self.jacobian {
@@ -582,7 +598,8 @@ mod tests {
             let start = Apex::new(1.35, 2.05).unwrap();
             let u = db.control(start, &gait.control);
             let a = stride_warm(&model, &Flat, start, &u, &s(), &mut WarmStart::default()).next.unwrap();
-            assert!((a.z - desired.z).abs() < 5e-8 && (a.vy - desired.vy).abs() < 5e-8, "{kind:?}: {a:?} with {u:?}");
+            let (ez, ev) = ((a.z - desired.z) / desired.z, (a.vy - desired.vy) / desired.vy);
+            assert!(ez.abs().max(ev.abs()) <= SOLVE_TOLERANCE, "{kind:?}: {a:?} with {u:?}");
         }
     }
 
