@@ -182,6 +182,11 @@ pub struct WarmStart {
     pub t_f: Option<f64>,
     /// d(T_lo(t_f) - t_f)/dt_f at the previous solution.
     pub slope: Option<f64>,
+    /// The previous solve's (theta_td, rdot_td, thetadot_td, tau0), and the gradient of t_f in
+    /// them learned from the solves so far (Broyden's rank-one update): the next solve starts
+    /// from the prediction t_f + gradient . (x - inputs).
+    pub inputs: Option<[f64; 4]>,
+    pub gradient: [f64; 4],
 }
 
 /// A stance model: from the touchdown state (r = 1) to liftoff, or a fall.

@@ -31,6 +31,47 @@ fn interpolate(a: &Liftoff, b: &Liftoff, w: f64) -> Liftoff {
     Liftoff { t: a.t + w * (b.t - a.t), x: std::array::from_fn(|i| a.x[i] + w * (b.x[i] - a.x[i])) }
 }
 
+/// What the t_f predictor reads: (theta_td, rdot_td, thetadot_td, tau0).
+fn predictor_inputs(x_td: &Polar, tau0: f64) -> [f64; 4] {
+    [x_td[1], x_td[2], x_td[3], tau0]
+}
+
+/// The previous solve's t_f moved by the learned gradient; the previous t_f itself when the
+/// prediction moves it by more than a tenth (a gradient not yet learned along that direction).
+fn predicted_tf(warm: &WarmStart, t_f: f64, x: &[f64; 4]) -> f64 {
+    let Some(p) = warm.inputs else { return t_f };
+    let step: f64 = (0..4).map(|i| warm.gradient[i] * (x[i] - p[i])).sum();
+    if step.is_finite() && step.abs() <= 0.1 * t_f {
+        t_f + step
+    } else {
+        t_f
+    }
+}
+
+/// Smallest input change that updates the gradient: below it the solves' own error (the
+/// tolerance, 1e-10) would dominate the difference quotient.
+const LEARN_MIN_STEP: f64 = 1e-6;
+
+/// The warm start after a solve at inputs `x`: t_f, slope, and the gradient updated along the
+/// step from the previous inputs (Broyden: the one change that makes it exact for that step).
+fn learned(warm: &WarmStart, x: [f64; 4], t_f: f64, slope: Option<f64>) -> WarmStart {
+    let mut gradient = warm.gradient;
+    if let (Some(p), Some(t_prev)) = (warm.inputs, warm.t_f) {
+        let dx: [f64; 4] = std::array::from_fn(|i| x[i] - p[i]);
+        let ss: f64 = dx.iter().map(|v| v * v).sum();
+        if ss >= LEARN_MIN_STEP * LEARN_MIN_STEP {
+            let miss = t_f - t_prev - (0..4).map(|i| gradient[i] * dx[i]).sum::<f64>();
+            for i in 0..4 {
+                gradient[i] += miss * dx[i] / ss;
+            }
+            if !gradient.iter().all(|g| g.is_finite()) {
+                gradient = [0.0; 4];
+            }
+        }
+    }
+    WarmStart { t_f: Some(t_f), slope, inputs: Some(x), gradient }
+}
+
 impl TdSlip {
     fn liftoff_with(
         &self,
@@ -62,7 +103,7 @@ impl TdSlip {
         warm: WarmStart,
     ) -> Result<(f64, Option<f64>, Liftoff), Fall> {
         let t0 = match warm.t_f.filter(|g| g.is_finite() && *g > 0.0) {
-            Some(g) => g,
+            Some(g) => predicted_tf(&warm, g, &predictor_inputs(&x_td, tau0)),
             None => self.liftoff_with(x_td, 0.0, 1.0, settings, None)?.t,
         };
         let eval = |tf: f64| -> Result<(f64, Liftoff), Fall> {
@@ -157,7 +198,7 @@ impl Stance for TdSlip {
     ) -> Result<Liftoff, Fall> {
         let (tau0, t_f, lo, slope) = self.solve(x_td, control, settings, *warm)?;
         if tau0 != 0.0 {
-            *warm = WarmStart { t_f: Some(t_f), slope };
+            *warm = learned(warm, predictor_inputs(&x_td, tau0), t_f, slope);
         }
         Ok(lo)
     }
@@ -195,19 +236,25 @@ mod tests {
     /// A warm-started sequence of touchdowns like those of a run on rough ground (the leg angle
     /// held, the touchdown speeds varying by up to 30 %): every t_f solves t_f = T_lo(t_f) to the
     /// tolerance, and every liftoff, interpolated or integrated, agrees with the stance integrated
-    /// at that t_f to 1e-12 (rtol 1e-10); most solves end on an interpolated stance.
+    /// at that t_f to 1e-12 (rtol 1e-10); a quarter or more end on an interpolated stance; the
+    /// learned predictor starts closer to t_f than the previous solve's t_f.
     #[test]
     fn interpolated_liftoffs_agree_with_integrated_ones() {
         let m = TdSlip { leg: Leg::new(36.0, 0.96).unwrap() };
         let s = Settings::with_tolerance(1e-10, 1e-10);
         let mut warm = WarmStart::default();
         let (mut interpolated, mut worst) = (0, 0.0f64);
+        let (mut naive, mut predictor) = (0.0, 0.0);
         for i in 0..40 {
             let w = (i as f64 * 2.399).sin(); // a deterministic scatter in [-1, 1]
             let x_td = [1.0, 0.431, -1.45 - 0.25 * w, -0.97 + 0.08 * (1.7 * i as f64).cos()];
             let tau0 = 1.12 / x_td[3];
             let (t_f, slope, lo) = m.consistent_tf(x_td, tau0, &s, warm).unwrap();
-            warm = WarmStart { t_f: Some(t_f), slope };
+            if let Some(previous) = warm.t_f {
+                let predicted = predicted_tf(&warm, previous, &predictor_inputs(&x_td, tau0));
+                (naive, predictor) = (naive + (previous - t_f).abs(), predictor + (predicted - t_f).abs());
+            }
+            warm = learned(&warm, predictor_inputs(&x_td, tau0), t_f, slope);
             let direct = m.liftoff_with(x_td, tau0, t_f, &s, None).unwrap();
             assert!((direct.t - t_f).abs() <= tf_tol(&s) * 1.01, "{i}: T_lo {} vs t_f {t_f}", direct.t);
             let err = (0..4).map(|k| (lo.x[k] - direct.x[k]).abs()).fold((lo.t - direct.t).abs(), f64::max);
@@ -216,6 +263,8 @@ mod tests {
         }
         assert!(worst < 1e-12, "worst {worst:e}");
         assert!(interpolated >= 10, "{interpolated} of 40 interpolated");
+        // The learned gradient predicts t_f better than the previous t_f does.
+        assert!(predictor < 0.5 * naive, "predictor off by {predictor:e} in all, previous t_f by {naive:e}");
     }
 
     /// Warm-started strides agree with cold ones to the iteration tolerance.
