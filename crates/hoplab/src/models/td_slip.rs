@@ -21,6 +21,11 @@ fn tf_tol(settings: &Settings) -> f64 {
     settings.rtol.max(1e-14)
 }
 
+/// The scout's tolerance relative to the solve's, and the loosest scout used (at rtol above
+/// 1e-9 the scout would save too little to pay for a less accurate first secant point).
+const SCOUT: f64 = 1e3;
+const SCOUT_MAX_RTOL: f64 = 1e-6;
+
 /// How far below the t_f tolerance the secant's last step must be for its stance to be
 /// interpolated rather than integrated (a margin for second derivatives up to 1e3; the test
 /// `interpolated_liftoffs_agree_with_integrated_ones` measures them).
@@ -111,16 +116,37 @@ impl TdSlip {
             Ok((lo.t - tf, lo))
         };
         let tol = tf_tol(settings);
-        let (mut a, (mut ha, lo)) = (t0, eval(t0)?);
-        if ha.abs() <= tol {
-            return Ok((a, warm.slope, lo));
-        }
-        let first = match warm.slope.filter(|s| s.is_finite() && *s != 0.0) {
-            Some(slope) => a - ha / slope,
-            None => a + ha, // a plain iteration
+        // The first step: Newton with the previous solve's slope, or a plain iteration.
+        let first = |a: f64, ha: f64| {
+            let f = match warm.slope.filter(|s| s.is_finite() && *s != 0.0) {
+                Some(slope) => a - ha / slope,
+                None => a + ha,
+            };
+            if f.is_finite() && f > 0.0 {
+                f
+            } else {
+                a + ha
+            }
         };
-        let mut b = if first.is_finite() && first > 0.0 { first } else { a + ha };
-        let mut lo_a = lo;
+        // A scout: the first stance only positions the secant, so it is integrated at SCOUT x the
+        // tolerance (2.4x fewer DOP853 steps); it is never returned nor interpolated from. When it
+        // lands within its own accuracy of the root, or falls, the stance is integrated in full.
+        let scout_settings = Settings { rtol: settings.rtol * SCOUT, atol: settings.atol * SCOUT, ..*settings };
+        let scout = (settings.rtol * SCOUT <= SCOUT_MAX_RTOL)
+            .then(|| self.liftoff_with(x_td, tau0, t0, &scout_settings, None).ok())
+            .flatten()
+            .filter(|lo| (lo.t - t0).abs() > SCOUT * tol);
+        let (mut a, mut ha, mut lo_a, mut a_exact) = match scout {
+            Some(lo) => (t0, lo.t - t0, lo, false),
+            None => {
+                let (h, lo) = eval(t0)?;
+                if h.abs() <= tol {
+                    return Ok((t0, warm.slope, lo));
+                }
+                (t0, h, lo, true)
+            }
+        };
+        let mut b = first(a, ha);
         let (mut hb, mut lo) = eval(b)?;
         let mut slope = warm.slope;
         for _ in 0..30 {
@@ -137,13 +163,14 @@ impl TdSlip {
             // between the last two stances are both of order |next - a| |next - b| (times the
             // second derivatives, O(1) here): far below the tolerance, that stance needs no
             // integration (docs/sensitivities.md, "TD-SLIP's t_f").
-            if denom != 0.0 && (next - a).abs() * (next - b).abs() <= INTERPOLATION_MARGIN * tol {
+            if a_exact && denom != 0.0 && (next - a).abs() * (next - b).abs() <= INTERPOLATION_MARGIN * tol {
                 return Ok((next, slope, interpolate(&lo_a, &lo, (next - a) / (b - a))));
             }
             a = b;
             ha = hb;
             b = next;
             lo_a = lo;
+            a_exact = true;
             (hb, lo) = eval(b)?;
         }
         Err(Fall::SingularControl { why: "TD-SLIP: t_f = liftoff time did not converge" })
