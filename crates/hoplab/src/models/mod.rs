@@ -187,6 +187,8 @@ pub struct WarmStart {
     /// from the prediction t_f + gradient . (x - inputs).
     pub inputs: Option<[f64; 4]>,
     pub gradient: [f64; 4],
+    /// How far the previous solve's prediction was from its t_f.
+    pub miss: Option<f64>,
 }
 
 /// A stance model: from the touchdown state (r = 1) to liftoff, or a fall.

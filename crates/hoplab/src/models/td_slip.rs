@@ -25,6 +25,12 @@ fn tf_tol(settings: &Settings) -> f64 {
 /// 1e-9 the scout would save too little to pay for a less accurate first secant point).
 const SCOUT: f64 = 1e3;
 const SCOUT_MAX_RTOL: f64 = 1e-6;
+/// No scout when the previous solve's prediction missed its t_f by less than this many
+/// tolerances: a full first stance then already lands within interpolation distance.
+const SCOUT_MIN_MISS: f64 = 1e5;
+/// Nor when the touchdown moved less than this from the previous solve's (the inverse map's
+/// evaluations at nearby controls): the prediction is then far better than the last miss.
+const SCOUT_MIN_MOVE: f64 = 1e-3;
 
 /// How far below the t_f tolerance the secant's last step must be for its stance to be
 /// interpolated rather than integrated (a margin for second derivatives up to 1e3; the test
@@ -74,7 +80,8 @@ fn learned(warm: &WarmStart, x: [f64; 4], t_f: f64, slope: Option<f64>) -> WarmS
             }
         }
     }
-    WarmStart { t_f: Some(t_f), slope, inputs: Some(x), gradient }
+    let miss = warm.t_f.map(|t_prev| (predicted_tf(warm, t_prev, &x) - t_f).abs());
+    WarmStart { t_f: Some(t_f), slope, inputs: Some(x), gradient, miss }
 }
 
 impl TdSlip {
@@ -132,7 +139,10 @@ impl TdSlip {
         // tolerance (2.4x fewer DOP853 steps); it is never returned nor interpolated from. When it
         // lands within its own accuracy of the root, or falls, the stance is integrated in full.
         let scout_settings = Settings { rtol: settings.rtol * SCOUT, atol: settings.atol * SCOUT, ..*settings };
-        let scout = (settings.rtol * SCOUT <= SCOUT_MAX_RTOL)
+        let x = predictor_inputs(&x_td, tau0);
+        let moved = warm.inputs.is_none_or(|p| (0..4).any(|i| (x[i] - p[i]).abs() > SCOUT_MIN_MOVE));
+        let far = moved && warm.miss.is_none_or(|m| m > SCOUT_MIN_MISS * tol);
+        let scout = (far && settings.rtol * SCOUT <= SCOUT_MAX_RTOL)
             .then(|| self.liftoff_with(x_td, tau0, t0, &scout_settings, None).ok())
             .flatten()
             .filter(|lo| (lo.t - t0).abs() > SCOUT * tol);

@@ -64,7 +64,7 @@ pub fn exact_apex_jacobian(
         Model::ActiveSlip(_) => return None,
     };
     Some(
-        slip_family_jacobian(leg, tau_law, control, z, vy, Inputs::Apex, settings)
+        slip_family_jacobian(leg, tau_law, control, z, vy, Inputs::Apex, settings, WarmStart::default())
             .map(|j| (j, JacobianMethod::Variational)),
     )
 }
@@ -87,11 +87,32 @@ pub fn td_control_jacobian(
     settings: &Settings,
 ) -> Result<Jacobian, Fall> {
     match model {
-        Model::TdSlip(m) => slip_family_jacobian(m.leg, Some(m), control, z, vy, Inputs::Control, settings),
+        Model::TdSlip(_) => control_jacobian(model, z, vy, control, settings, WarmStart::default()),
         _ => Err(Fall::SingularControl { why: "the (theta, alpha) Jacobian is TD-SLIP's" }),
     }
 }
 
+/// d(z_a1, ydot_a1)/d(theta_td, alpha) at the apex (z, vy), exact, for the numerically integrated
+/// SLIP family: TD-SLIP's two inputs, or the SLIP's theta_td (its alpha column is zero). `warm`
+/// starts TD-SLIP's t_f solve (a run's own warm start, or the default).
+pub fn control_jacobian(
+    model: &Model,
+    z: f64,
+    vy: f64,
+    control: &Control,
+    settings: &Settings,
+    warm: WarmStart,
+) -> Result<Jacobian, Fall> {
+    match model {
+        Model::TdSlip(m) => slip_family_jacobian(m.leg, Some(m), control, z, vy, Inputs::Control, settings, warm),
+        Model::Slip(m) => slip_family_jacobian(m.leg, None, control, z, vy, Inputs::Control, settings, warm),
+        _ => {
+            Err(Fall::SingularControl { why: "a control Jacobian by the variational equations needs SLIP or TD-SLIP" })
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn slip_family_jacobian(
     leg: crate::models::Leg,
     tau_law: Option<&crate::models::td_slip::TdSlip>,
@@ -100,6 +121,7 @@ fn slip_family_jacobian(
     vy: f64,
     inputs: Inputs,
     settings: &Settings,
+    warm: WarmStart,
 ) -> Result<Jacobian, Fall> {
     let th = control.theta_td;
     let (s, c) = th.sin_cos();
@@ -131,7 +153,7 @@ fn slip_family_jacobian(
             let t_f = if tau0 == 0.0 {
                 td.stance(x_td, control, settings, None)?.t
             } else {
-                td.consistent_tf(x_td, tau0, settings, WarmStart::default())?.0
+                td.consistent_tf(x_td, tau0, settings, warm)?.0
             };
             let dtau0: [f64; 2] = std::array::from_fn(|j| dalpha[j] / thd - control.alpha / (thd * thd) * dthd[j]);
             (tau0, t_f, dtau0)

@@ -17,6 +17,7 @@
 use crate::analysis::apex_map::{stride_warm, Apex};
 use crate::analysis::fixed_point::{Options, Target};
 use crate::analysis::rough_terrain::{gait_for, Cell};
+use crate::analysis::sensitivity::{control_jacobian, exact_apex_jacobian};
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
 use crate::models::{Control, Model, ModelKind, WarmStart};
@@ -181,7 +182,11 @@ impl<'a> Deadbeat<'a> {
             }
         };
         if self.state_jacobian.is_none() {
-            self.state_jacobian = self.fd_state_jacobian(apex, prev, &u, r);
+            let c = self.control_of(prev, &u);
+            self.state_jacobian = match self.exact_state_jacobian(apex, &c) {
+                Some(j) => Some(j),
+                None => self.fd_state_jacobian(apex, prev, &u, r),
+            };
         }
         let mut refreshed = false;
         for _ in 0..MAX_ITERATIONS {
@@ -202,8 +207,15 @@ impl<'a> Deadbeat<'a> {
             if reachable <= SOLVE_TOLERANCE {
                 break;
             }
-            let j = match self.jacobian {
-                Some(j) => j,
+            let exact = match self.jacobian {
+                Some(_) => None,
+                None => self.exact_control_jacobian(apex, &self.control_of(prev, &u)),
+            };
+            let j = match self.jacobian.or(exact) {
+                Some(j) => {
+                    refreshed |= exact.is_some();
+                    j
+                }
                 None => match self.fd_jacobian(apex, prev, &u, r) {
                     Some(j) => {
                         refreshed = true;
@@ -260,6 +272,27 @@ impl<'a> Deadbeat<'a> {
         }
         self.last = Some((apex, u, r));
         self.control_of(prev, &u)
+    }
+
+    /// d r / d u from the variational equations (SLIP: theta_td; TD-SLIP: theta_td, alpha),
+    /// one evaluation with sensitivities; `None` for MD-SLIP (forward differences) or a failed
+    /// stride.
+    fn exact_control_jacobian(&mut self, apex: Apex, control: &Control) -> Option<[[f64; M]; 2]> {
+        if matches!(self.model, Model::MdSlip(_)) {
+            return None;
+        }
+        self.evaluations += 1;
+        let j = control_jacobian(self.model, apex.z, apex.vy, control, &self.settings, self.warm).ok()?;
+        let d = [self.desired.z, self.desired.vy];
+        Some(std::array::from_fn(|i| std::array::from_fn(|k| if k < self.m { j[i][k] / d[i] } else { 0.0 })))
+    }
+
+    /// d r / d (z_a, ydot_a), exact (variational equations; MD-SLIP's closed form on duals).
+    fn exact_state_jacobian(&mut self, apex: Apex, control: &Control) -> Option<[[f64; 2]; 2]> {
+        self.evaluations += 1;
+        let (j, _) = exact_apex_jacobian(self.model, apex.z, apex.vy, control, &self.settings)?.ok()?;
+        let d = [self.desired.z, self.desired.vy];
+        Some(std::array::from_fn(|i| std::array::from_fn(|k| j[i][k] / d[i])))
     }
 
     /// d r / d (z_a, ydot_a) by forward differences.
@@ -600,6 +633,42 @@ mod tests {
             let a = stride_warm(&model, &Flat, start, &u, &s(), &mut WarmStart::default()).next.unwrap();
             let (ez, ev) = ((a.z - desired.z) / desired.z, (a.vy - desired.vy) / desired.vy);
             assert!(ez.abs().max(ev.abs()) <= SOLVE_TOLERANCE, "{kind:?}: {a:?} with {u:?}");
+        }
+    }
+
+    /// The exact Jacobians the controller uses (variational equations; MD-SLIP's closed form)
+    /// agree with its forward differences (step 1e-7, at rtol 1e-12: good to about 1e-6), inputs
+    /// and scaling by the desired apex included, for every model and input it has.
+    #[test]
+    fn exact_jacobians_agree_with_forward_differences() {
+        let tight = Settings::with_tolerance(1e-12, 1e-12);
+        for (kind, c) in [(ModelKind::Slip, 0.0), (ModelKind::TdSlip, 0.96), (ModelKind::MdSlip, 0.96)] {
+            let model = Model::new(kind, 36.0, c).unwrap();
+            let desired = Target { z: 1.4, vy: 2.0 };
+            let gait = gait_for(&model, desired, &Options { settings: tight, ..Options::default() }).unwrap();
+            let mut db = Deadbeat::new(&model, desired, tight).unwrap();
+            let apex = Apex::new(1.38, 2.03).unwrap();
+            let u = db.inputs_of(&gait.control);
+            let r = db.residual(apex, &gait.control, &u).unwrap();
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-5 * (1.0 + b.abs());
+            let exact = db.exact_state_jacobian(apex, &gait.control).unwrap();
+            let fd = db.fd_state_jacobian(apex, &gait.control, &u, r).unwrap();
+            for i in 0..2 {
+                for k in 0..2 {
+                    assert!(close(exact[i][k], fd[i][k]), "{kind:?} state J[{i}][{k}]: {exact:?} vs {fd:?}");
+                }
+            }
+            match db.exact_control_jacobian(apex, &gait.control) {
+                Some(exact) => {
+                    let fd = db.fd_jacobian(apex, &gait.control, &u, r).unwrap();
+                    for i in 0..2 {
+                        for k in 0..M {
+                            assert!(close(exact[i][k], fd[i][k]), "{kind:?} control J[{i}][{k}]: {exact:?} vs {fd:?}");
+                        }
+                    }
+                }
+                None => assert_eq!(kind, ModelKind::MdSlip),
+            }
         }
     }
 

@@ -97,7 +97,7 @@ const CYCLE: usize = 15;
 /// The last CYCLE + 1 states of a run on flat ground (a fixed ring: no allocation).
 #[derive(Default)]
 struct Cycles {
-    states: [Option<(Apex, [u64; 12])>; CYCLE + 1],
+    states: [Option<(Apex, [u64; 13])>; CYCLE + 1],
 }
 
 impl Cycles {
@@ -119,6 +119,7 @@ impl Cycles {
             g[1].to_bits(),
             g[2].to_bits(),
             g[3].to_bits(),
+            bits(warm.miss),
         ];
         let slot = |s: usize| s % (CYCLE + 1);
         let found = (1..=CYCLE.min(i)).find(|&p| self.states[slot(i - p)].is_some_and(|(_, k)| k == key));
