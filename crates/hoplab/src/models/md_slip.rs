@@ -10,8 +10,9 @@
 //! - liftoff (eq. 33): the leg force F = k (1 + Delta r_act - r) - c rdot reaches zero; with
 //!   eq. 13 the damping cancels: F(t) = cos(theta) - r thetadot^2 + k (1 - A0 + C0 t - r).
 //!   F(0) = 0; liftoff is the first downward zero crossing after F became positive, bracketed on
-//!   a grid of w t steps of pi/40 (40 samples per half-period of the leg spring) and refined with
-//!   Brent's method to 1e-14.
+//!   a grid of w t steps of pi/20 (20 samples per half-period of the leg spring) and refined with
+//!   Brent's method to 1e-14; falls and reversals are checked at the same samples, the liftoff
+//!   first when both fall in one interval.
 
 use super::angular_law::AngularLaw;
 use super::flight::{liftoff_velocity, touchdown_rates};
@@ -118,7 +119,7 @@ impl MdStance {
 
     /// First liftoff time (eq. 33), or a fall.
     pub fn liftoff_time(&self) -> Result<f64, Fall> {
-        let dt = std::f64::consts::PI / (40.0 * self.w);
+        let dt = std::f64::consts::PI / (20.0 * self.w);
         let mut t = 0.0;
         let mut f = 0.0;
         let mut loaded = false;
@@ -131,21 +132,25 @@ impl MdStance {
             if !x.iter().all(|v| v.is_finite()) {
                 return Err(Fall::SingularControl { why: "MD-SLIP: the closed form left its domain" });
             }
+            let f_next = self.leg_force_at(t_next, &x);
+            // The liftoff first: once the leg force has fallen through zero inside this sample
+            // interval, the stance ended there, and what the state does after it (a fall, a
+            // reversal) belongs to the flight (the caller's checks at liftoff).
+            if loaded && f_next <= 0.0 {
+                return brent(|s| self.leg_force(s), t, t_next, f, f_next, 1e-14)
+                    .ok_or(Fall::SingularControl { why: "MD-SLIP: liftoff root not bracketed" });
+            }
             if x[0] * x[1].cos() <= 0.0 || x[0] <= 0.0 {
                 return Err(stance_fall(&x));
             }
             if x[3] >= 0.0 {
                 return Err(Fall::StanceReversed);
             }
-            let f_next = self.leg_force_at(t_next, &x);
             if !loaded {
                 if f_next < 0.0 {
                     return Err(Fall::LegPullsGround);
                 }
                 loaded = f_next > 0.0;
-            } else if f_next <= 0.0 {
-                return brent(|s| self.leg_force(s), t, t_next, f, f_next, 1e-14)
-                    .ok_or(Fall::SingularControl { why: "MD-SLIP: liftoff root not bracketed" });
             }
             t = t_next;
             f = f_next;
