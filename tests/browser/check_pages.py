@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Animation pages in a real browser (headless Chromium): each kind of page hoplab writes is
-rendered at virtual times 0.3 s and 2.5 s. A page fails if it refers to anything outside
+rendered at virtual times 0.3 s and 2.5 s (2.0 s or 3.0 s when Chromium prints no DOM at 2.5 s). A page fails if it refers to anything outside
 itself (src/href), if the browser reports a script error, if a screenshot is blank (almost all
 one colour), or if the two screenshots and frames are the same (it does not play on load).
 
@@ -138,6 +138,15 @@ def main():
             frames, shots = [], []
             for t in (300, 2500):
                 frame, dom = frame_of(browser, url, t)
+                if frame is None and t > 300:
+                    # A late frame the browser did not print: the same question ("has it moved on?")
+                    # asked at two other virtual times before calling the page broken.
+                    for alt in (2000, 3000):
+                        frame, dom = frame_of(browser, url, alt)
+                        if frame is not None:
+                            print(f"     (no DOM at {t} ms; the late frame is the one at {alt} ms)")
+                            t = alt
+                            break
                 frames.append(frame)
                 if frame is None:
                     tail = " | ".join(dom.stderr.strip().splitlines()[-3:])[:400]
