@@ -191,6 +191,28 @@ pub struct WarmStart {
     pub miss: Option<f64>,
 }
 
+impl WarmStart {
+    /// Its bits, field by field (a missing value as u64::MAX): two equal keys start the next
+    /// stance identically (the flat-ground cycle detection's state).
+    pub fn key(&self) -> [u64; 11] {
+        let bits = |x: Option<f64>| x.map_or(u64::MAX, f64::to_bits);
+        let (i, g) = (self.inputs.map(|v| v.map(f64::to_bits)).unwrap_or([u64::MAX; 4]), self.gradient);
+        [
+            bits(self.t_f),
+            bits(self.slope),
+            i[0],
+            i[1],
+            i[2],
+            i[3],
+            g[0].to_bits(),
+            g[1].to_bits(),
+            g[2].to_bits(),
+            g[3].to_bits(),
+            bits(self.miss),
+        ]
+    }
+}
+
 /// A stance model: from the touchdown state (r = 1) to liftoff, or a fall.
 pub trait Stance {
     fn leg(&self) -> Leg;

@@ -63,9 +63,10 @@ fn predicted_tf(warm: &WarmStart, t_f: f64, x: &[f64; 4]) -> f64 {
 /// tolerance, 1e-10) would dominate the difference quotient.
 const LEARN_MIN_STEP: f64 = 1e-6;
 
-/// The warm start after a solve at inputs `x`: t_f, slope, and the gradient updated along the
-/// step from the previous inputs (Broyden: the one change that makes it exact for that step).
-fn learned(warm: &WarmStart, x: [f64; 4], t_f: f64, slope: Option<f64>) -> WarmStart {
+/// The warm start after a solve at inputs `x` that started from `t0`: t_f, slope, the
+/// prediction's miss, and the gradient updated along the step from the previous inputs (Broyden:
+/// the one change that makes it exact for that step).
+fn learned(warm: &WarmStart, x: [f64; 4], t0: f64, t_f: f64, slope: Option<f64>) -> WarmStart {
     let mut gradient = warm.gradient;
     if let (Some(p), Some(t_prev)) = (warm.inputs, warm.t_f) {
         let dx: [f64; 4] = std::array::from_fn(|i| x[i] - p[i]);
@@ -80,7 +81,7 @@ fn learned(warm: &WarmStart, x: [f64; 4], t_f: f64, slope: Option<f64>) -> WarmS
             }
         }
     }
-    let miss = warm.t_f.map(|t_prev| (predicted_tf(warm, t_prev, &x) - t_f).abs());
+    let miss = warm.t_f.map(|_| (t0 - t_f).abs());
     WarmStart { t_f: Some(t_f), slope, inputs: Some(x), gradient, miss }
 }
 
@@ -105,17 +106,18 @@ impl TdSlip {
 
     /// Solves t_f = T_lo(t_f) by secant iteration on h(t_f) = T_lo(t_f) - t_f, starting from
     /// `warm` (the previous stance's t_f and slope dh/dt_f, for a Newton first step) or else from
-    /// the unactuated stance time and a plain iteration. Returns t_f, the last secant slope and the
-    /// liftoff of that stance.
+    /// the unactuated stance time and a plain iteration. Returns t_f, the warm start for the next
+    /// solve and the liftoff of that stance.
     pub fn consistent_tf(
         &self,
         x_td: Polar,
         tau0: f64,
         settings: &Settings,
         warm: WarmStart,
-    ) -> Result<(f64, Option<f64>, Liftoff), Fall> {
+    ) -> Result<(f64, WarmStart, Liftoff), Fall> {
+        let x = predictor_inputs(&x_td, tau0);
         let t0 = match warm.t_f.filter(|g| g.is_finite() && *g > 0.0) {
-            Some(g) => predicted_tf(&warm, g, &predictor_inputs(&x_td, tau0)),
+            Some(g) => predicted_tf(&warm, g, &x),
             None => self.liftoff_with(x_td, 0.0, 1.0, settings, None)?.t,
         };
         let eval = |tf: f64| -> Result<(f64, Liftoff), Fall> {
@@ -123,6 +125,7 @@ impl TdSlip {
             Ok((lo.t - tf, lo))
         };
         let tol = tf_tol(settings);
+        let done = |t_f: f64, slope: Option<f64>| learned(&warm, x, t0, t_f, slope);
         // The first step: Newton with the previous solve's slope, or a plain iteration.
         let first = |a: f64, ha: f64| {
             let f = match warm.slope.filter(|s| s.is_finite() && *s != 0.0) {
@@ -139,7 +142,6 @@ impl TdSlip {
         // tolerance (2.4x fewer DOP853 steps); it is never returned nor interpolated from. When it
         // lands within its own accuracy of the root, or falls, the stance is integrated in full.
         let scout_settings = Settings { rtol: settings.rtol * SCOUT, atol: settings.atol * SCOUT, ..*settings };
-        let x = predictor_inputs(&x_td, tau0);
         let moved = warm.inputs.is_none_or(|p| (0..4).any(|i| (x[i] - p[i]).abs() > SCOUT_MIN_MOVE));
         let far = moved && warm.miss.is_none_or(|m| m > SCOUT_MIN_MISS * tol);
         let scout = (far && settings.rtol * SCOUT <= SCOUT_MAX_RTOL)
@@ -151,7 +153,7 @@ impl TdSlip {
             None => {
                 let (h, lo) = eval(t0)?;
                 if h.abs() <= tol {
-                    return Ok((t0, warm.slope, lo));
+                    return Ok((t0, done(t0, warm.slope), lo));
                 }
                 (t0, h, lo, true)
             }
@@ -161,7 +163,7 @@ impl TdSlip {
         let mut slope = warm.slope;
         for _ in 0..30 {
             if hb.abs() <= tol {
-                return Ok((b, slope, lo));
+                return Ok((b, done(b, slope), lo));
             }
             let denom = hb - ha;
             if denom != 0.0 && b != a {
@@ -174,7 +176,7 @@ impl TdSlip {
             // second derivatives, O(1) here): far below the tolerance, that stance needs no
             // integration (docs/sensitivities.md, "TD-SLIP's t_f").
             if a_exact && denom != 0.0 && (next - a).abs() * (next - b).abs() <= INTERPOLATION_MARGIN * tol {
-                return Ok((next, slope, interpolate(&lo_a, &lo, (next - a) / (b - a))));
+                return Ok((next, done(next, slope), interpolate(&lo_a, &lo, (next - a) / (b - a))));
             }
             a = b;
             ha = hb;
@@ -188,14 +190,15 @@ impl TdSlip {
 }
 
 impl TdSlip {
-    /// tau0, the consistent t_f and the liftoff of a stance (no torque: tau0 = 0, t_f = 1).
+    /// tau0, the consistent t_f, the liftoff of a stance and the next warm start (no torque:
+    /// tau0 = 0, t_f = 1, no warm start).
     fn solve(
         &self,
         x_td: Polar,
         control: &Control,
         settings: &Settings,
         warm: WarmStart,
-    ) -> Result<(f64, f64, Liftoff, Option<f64>), Fall> {
+    ) -> Result<(f64, f64, Liftoff, Option<WarmStart>), Fall> {
         let thd_td = x_td[3];
         if thd_td == 0.0 {
             return Err(Fall::SingularControl { why: "TD-SLIP: tau0 = alpha / thetadot_td with thetadot_td = 0" });
@@ -204,8 +207,8 @@ impl TdSlip {
         if tau0 == 0.0 {
             return Ok((0.0, 1.0, self.liftoff_with(x_td, 0.0, 1.0, settings, None)?, None));
         }
-        let (t_f, slope, lo) = self.consistent_tf(x_td, tau0, settings, warm)?;
-        Ok((tau0, t_f, lo, slope))
+        let (t_f, next, lo) = self.consistent_tf(x_td, tau0, settings, warm)?;
+        Ok((tau0, t_f, lo, Some(next)))
     }
 }
 
@@ -233,9 +236,9 @@ impl Stance for TdSlip {
         settings: &Settings,
         warm: &mut WarmStart,
     ) -> Result<Liftoff, Fall> {
-        let (tau0, t_f, lo, slope) = self.solve(x_td, control, settings, *warm)?;
-        if tau0 != 0.0 {
-            *warm = learned(warm, predictor_inputs(&x_td, tau0), t_f, slope);
+        let (_, _, lo, next) = self.solve(x_td, control, settings, *warm)?;
+        if let Some(next) = next {
+            *warm = next;
         }
         Ok(lo)
     }
@@ -286,12 +289,12 @@ mod tests {
             let w = (i as f64 * 2.399).sin(); // a deterministic scatter in [-1, 1]
             let x_td = [1.0, 0.431, -1.45 - 0.25 * w, -0.97 + 0.08 * (1.7 * i as f64).cos()];
             let tau0 = 1.12 / x_td[3];
-            let (t_f, slope, lo) = m.consistent_tf(x_td, tau0, &s, warm).unwrap();
+            let (t_f, next, lo) = m.consistent_tf(x_td, tau0, &s, warm).unwrap();
             if let Some(previous) = warm.t_f {
                 let predicted = predicted_tf(&warm, previous, &predictor_inputs(&x_td, tau0));
                 (naive, predictor) = (naive + (previous - t_f).abs(), predictor + (predicted - t_f).abs());
             }
-            warm = learned(&warm, predictor_inputs(&x_td, tau0), t_f, slope);
+            warm = next;
             let direct = m.liftoff_with(x_td, tau0, t_f, &s, None).unwrap();
             assert!((direct.t - t_f).abs() <= tf_tol(&s) * 1.01, "{i}: T_lo {} vs t_f {t_f}", direct.t);
             let err = (0..4).map(|k| (lo.x[k] - direct.x[k]).abs()).fold((lo.t - direct.t).abs(), f64::max);

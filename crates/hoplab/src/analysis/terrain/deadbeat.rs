@@ -182,11 +182,8 @@ impl<'a> Deadbeat<'a> {
             }
         };
         if self.state_jacobian.is_none() {
-            let c = self.control_of(prev, &u);
-            self.state_jacobian = match self.exact_state_jacobian(apex, &c) {
-                Some(j) => Some(j),
-                None => self.fd_state_jacobian(apex, prev, &u, r),
-            };
+            let exact = self.exact_state_jacobian(apex, &self.control_of(prev, &u));
+            self.state_jacobian = exact.or_else(|| self.fd_state_jacobian(apex, prev, &u, r));
         }
         let mut refreshed = false;
         for _ in 0..MAX_ITERATIONS {
@@ -207,22 +204,19 @@ impl<'a> Deadbeat<'a> {
             if reachable <= SOLVE_TOLERANCE {
                 break;
             }
-            let exact = match self.jacobian {
-                Some(_) => None,
-                None => self.exact_control_jacobian(apex, &self.control_of(prev, &u)),
-            };
-            let j = match self.jacobian.or(exact) {
-                Some(j) => {
-                    refreshed |= exact.is_some();
-                    j
-                }
-                None => match self.fd_jacobian(apex, prev, &u, r) {
-                    Some(j) => {
-                        refreshed = true;
-                        j
+            let j = match self.jacobian {
+                Some(j) => j,
+                None => {
+                    // A refresh: exact where the model has it, else forward differences.
+                    let exact = self.exact_control_jacobian(apex, &self.control_of(prev, &u));
+                    match exact.or_else(|| self.fd_jacobian(apex, prev, &u, r)) {
+                        Some(j) => {
+                            refreshed = true;
+                            j
+                        }
+                        None => break,
                     }
-                    None => break,
-                },
+                }
             };
             self.jacobian = Some(j);
             let Some(du) = self.step(&j, r) else {
@@ -283,16 +277,20 @@ impl<'a> Deadbeat<'a> {
         }
         self.evaluations += 1;
         let j = control_jacobian(self.model, apex.z, apex.vy, control, &self.settings, self.warm).ok()?;
-        let d = [self.desired.z, self.desired.vy];
-        Some(std::array::from_fn(|i| std::array::from_fn(|k| if k < self.m { j[i][k] / d[i] } else { 0.0 })))
+        Some(self.relative(std::array::from_fn(|i| std::array::from_fn(|k| if k < self.m { j[i][k] } else { 0.0 }))))
     }
 
     /// d r / d (z_a, ydot_a), exact (variational equations; MD-SLIP's closed form on duals).
     fn exact_state_jacobian(&mut self, apex: Apex, control: &Control) -> Option<[[f64; 2]; 2]> {
         self.evaluations += 1;
         let (j, _) = exact_apex_jacobian(self.model, apex.z, apex.vy, control, &self.settings)?.ok()?;
+        Some(self.relative(j))
+    }
+
+    /// A Jacobian of the apex (z_a1, ydot_a1) as one of the relative residual (eq. 46's scaling).
+    fn relative<const K: usize>(&self, j: [[f64; K]; 2]) -> [[f64; K]; 2] {
         let d = [self.desired.z, self.desired.vy];
-        Some(std::array::from_fn(|i| std::array::from_fn(|k| j[i][k] / d[i])))
+        std::array::from_fn(|i| j[i].map(|v| v / d[i]))
     }
 
     /// d r / d (z_a, ydot_a) by forward differences.

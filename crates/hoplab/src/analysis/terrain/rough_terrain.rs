@@ -104,23 +104,8 @@ impl Cycles {
     /// Records the state after `i` strides; if it equals the one p strides earlier, the run of
     /// `n` strides is decided: its end.
     fn record(&mut self, i: usize, apex: Apex, warm: &WarmStart, n: usize) -> Option<Run> {
-        let bits = |x: Option<f64>| x.map_or(u64::MAX, f64::to_bits);
-        let (inputs, g) = (warm.inputs.unwrap_or([f64::NAN; 4]), warm.gradient);
-        let key = [
-            apex.z.to_bits(),
-            apex.vy.to_bits(),
-            bits(warm.t_f),
-            bits(warm.slope),
-            inputs[0].to_bits(),
-            inputs[1].to_bits(),
-            inputs[2].to_bits(),
-            inputs[3].to_bits(),
-            g[0].to_bits(),
-            g[1].to_bits(),
-            g[2].to_bits(),
-            g[3].to_bits(),
-            bits(warm.miss),
-        ];
+        let mut key = [apex.z.to_bits(), apex.vy.to_bits(), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0];
+        key[2..].copy_from_slice(&warm.key());
         let slot = |s: usize| s % (CYCLE + 1);
         let found = (1..=CYCLE.min(i)).find(|&p| self.states[slot(i - p)].is_some_and(|(_, k)| k == key));
         self.states[slot(i)] = Some((apex, key));
