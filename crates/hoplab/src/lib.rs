@@ -30,4 +30,5 @@ pub mod params;
 pub mod random;
 pub mod real;
 pub mod scenario;
+pub mod study;
 pub mod units;

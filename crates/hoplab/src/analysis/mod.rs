@@ -7,6 +7,7 @@
 pub mod contact;
 pub mod gaits;
 pub mod monopod;
+pub mod robustness;
 pub mod terrain;
 
 // The analyses by their old flat paths (`analysis::apex_map`, ...), used throughout.

@@ -1,0 +1,548 @@
+//! Metastability on stochastic ground (Byl & Tedrake, "Metastable walking machines", IJRR 2009):
+//! the ground height under every touchdown is drawn afresh from N(0, sigma^2), a policy picks the
+//! touchdown angle at every apex, and a Markov chain over a mesh of the apex state, with one
+//! absorbing "fallen" state, gives the mean first-passage time (MFPT) to a fall from every state,
+//! its second eigenvalue lambda_2 (MFPT ~ 1 / (1 - lambda_2)) and the quasi-stationary
+//! distribution. The chain is checked against direct Monte Carlo of the same runs.
+//!
+//! The model is paper 2's conservative SLIP. A stride with the ground at height h is the flat
+//! map in the ground's frame, (z - h, ydot) -> (z' - h, ydot'), and keeps the energy
+//! E = z + ydot^2 / 2 about the datum, so the chain's state is the apex height z alone on that
+//! energy level (ydot = sqrt(2 (E - z))).
+//!
+//! Discretisation (docs/robustness.md):
+//! - the mesh: `nodes` apex heights evenly spaced over [z_min, z_max];
+//! - the ground height: `cells` equal-width cells over +-`H_SPAN` sigma, each with its exact
+//!   normal probability (the tails beyond go to the end cells), evaluated at its centre; where
+//!   two neighbouring cells differ in falling, the boundary height is located by bisection and the
+//!   probability between it and the cell edge moved to the side it belongs to, so fall
+//!   probabilities in the tails (the whole MFPT) are exact to the bisection's width;
+//! - next states: linear interpolation onto the two mesh nodes around them (barycentric in one
+//!   dimension); next states beyond the mesh go to its end node (their mass is reported).
+
+use crate::analysis::apex_map::{stride, Apex};
+use crate::analysis::deadbeat::Deadbeat;
+use crate::analysis::fixed_point::Target;
+use crate::ground::Flat;
+use crate::hybrid::Settings;
+use crate::models::{Control, Model};
+use crate::params::{positive, ParamError};
+use crate::random::SplitMix64;
+use rayon::prelude::*;
+
+/// Ground heights are integrated over +-H_SPAN sigma (the mass beyond, 2e-9, joins the end cells).
+pub const H_SPAN: f64 = 6.0;
+/// Bisection steps on a fall boundary: its height to 2^-40 of a cell.
+const BISECTIONS: usize = 40;
+
+/// The normal CDF.
+pub fn normal_cdf(x: f64) -> f64 {
+    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
+}
+
+/// A policy: the touchdown angle at an apex.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Policy {
+    /// One touchdown angle at every apex.
+    Fixed { theta: f64 },
+    /// Paper 2's deadbeat controller (Sect. 5.2): the flat-ground inverse apex map towards the
+    /// desired apex, blind to the ground height.
+    Deadbeat { desired: Target },
+    /// A touchdown angle per mesh node (the value iteration's answer); between nodes the nearest.
+    Table { theta: Vec<f64> },
+}
+
+/// The conservative SLIP on ground whose height is drawn per stride.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StochasticSlip {
+    pub model: Model,
+    /// E = z + ydot^2 / 2 about the datum.
+    pub energy: f64,
+    pub sigma: f64,
+    pub settings: Settings,
+}
+
+impl StochasticSlip {
+    pub fn new(model: Model, energy: f64, sigma: f64, settings: Settings) -> Result<Self, ParamError> {
+        Ok(Self { model, energy: positive("energy", energy)?, sigma: positive("sigma", sigma)?, settings })
+    }
+    /// ydot at apex height z on the energy level.
+    pub fn speed(&self, z: f64) -> f64 {
+        (2.0 * (self.energy - z)).max(0.0).sqrt()
+    }
+    /// One stride from apex (z, ydot) with touchdown angle `theta` over ground at height `h`: the
+    /// next apex (datum frame), or `None` for a fall (the foot below the ground at the apex, any
+    /// fall of the stride, a next apex not moving forward).
+    pub fn step(&self, z: f64, vy: f64, theta: f64, h: f64) -> Option<(f64, f64)> {
+        let control = Control::slip(theta);
+        if control.validate().is_err() || z - h <= 0.0 {
+            return None;
+        }
+        let start = Apex { t: 0.0, y: 0.0, z: z - h, vy };
+        let next = stride(&self.model, &Flat, start, &control, &self.settings, None).next.ok()?;
+        (next.vy > 0.0).then_some((next.z + h, next.vy))
+    }
+}
+
+/// The mesh over the apex height.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Mesh {
+    pub z_min: f64,
+    pub z_max: f64,
+    pub nodes: usize,
+    /// Ground-height cells per stride.
+    pub cells: usize,
+}
+
+impl Mesh {
+    pub fn validate(&self, energy: f64) -> Result<(), ParamError> {
+        if !(self.z_min.is_finite() && self.z_min > 0.0) {
+            return Err(ParamError::new("z_min", self.z_min, "the mesh's lowest apex height must be above the datum"));
+        }
+        if !(self.z_max > self.z_min && self.z_max < energy) {
+            return Err(ParamError::new(
+                "z_max",
+                self.z_max,
+                format!("must lie between z_min and the energy E = {energy} (the apex needs forward speed)"),
+            ));
+        }
+        if !(3..=20_000).contains(&self.nodes) {
+            return Err(ParamError::new("nodes", self.nodes as f64, "the mesh needs 3 to 20000 nodes"));
+        }
+        if !(4..=10_000).contains(&self.cells) {
+            return Err(ParamError::new("cells", self.cells as f64, "the ground needs 4 to 10000 cells per stride"));
+        }
+        Ok(())
+    }
+    pub fn z(&self, i: usize) -> f64 {
+        self.z_min + (self.z_max - self.z_min) * i as f64 / (self.nodes - 1) as f64
+    }
+    /// The same range with twice as fine a mesh and ground (each direction halved).
+    pub fn refined(&self) -> Self {
+        Self { nodes: 2 * self.nodes - 1, cells: 2 * self.cells, ..*self }
+    }
+    /// Linear interpolation weights of z onto the nodes: (lower node, weight of the upper), clamped.
+    fn locate(&self, z: f64) -> (usize, f64, bool) {
+        let u = (z - self.z_min) / (self.z_max - self.z_min) * (self.nodes - 1) as f64;
+        if u <= 0.0 {
+            return (0, 0.0, u < 0.0);
+        }
+        if u >= (self.nodes - 1) as f64 {
+            return (self.nodes - 2, 1.0, u > (self.nodes - 1) as f64);
+        }
+        let i = u.floor() as usize;
+        (i, u - i as f64, false)
+    }
+    /// The value of `f` (one per node) at z, interpolated as the chain does.
+    pub fn interpolate(&self, f: &[f64], z: f64) -> f64 {
+        let (i, w, _) = self.locate(z);
+        (1.0 - w) * f[i] + w * f[i + 1]
+    }
+    /// The nearest node of z.
+    pub fn nearest(&self, z: f64) -> usize {
+        let (i, w, _) = self.locate(z);
+        if w < 0.5 {
+            i
+        } else {
+            i + 1
+        }
+    }
+}
+
+/// One stride's outcomes from a state: (probability, next apex height) pairs and the fall
+/// probability.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Outcomes {
+    pub next: Vec<(f64, f64)>,
+    pub fall: f64,
+}
+
+/// The outcomes of one stride from apex height z with `theta`, integrated over the ground height
+/// on `cells` cells (module doc).
+pub fn outcomes(sys: &StochasticSlip, z: f64, vy: f64, theta: f64, cells: usize) -> Outcomes {
+    let s = sys.sigma;
+    let width = 2.0 * H_SPAN / cells as f64;
+    let edge = |j: usize| {
+        if j == 0 {
+            f64::NEG_INFINITY
+        } else if j == cells {
+            f64::INFINITY
+        } else {
+            -H_SPAN + width * j as f64
+        }
+    };
+    let centre = |j: usize| -H_SPAN + width * (j as f64 + 0.5);
+    let cdf = |u: f64| normal_cdf(u);
+    let result: Vec<Option<f64>> = (0..cells).map(|j| sys.step(z, vy, theta, s * centre(j)).map(|n| n.0)).collect();
+    let mut mass: Vec<f64> = (0..cells).map(|j| cdf(edge(j + 1)) - cdf(edge(j))).collect();
+    // Moved mass: (from cell, to the outcome of cell, amount).
+    let mut fall = 0.0;
+    let mut extra: Vec<(f64, f64)> = Vec::new();
+    for j in 0..cells - 1 {
+        if result[j].is_some() == result[j + 1].is_some() {
+            continue;
+        }
+        // Bisection between the two centres (in sigma units) on "does it fall?".
+        let falls_at = |u: f64| sys.step(z, vy, theta, s * u).is_none();
+        let (mut a, mut b) = (centre(j), centre(j + 1));
+        let fa = result[j].is_none();
+        for _ in 0..BISECTIONS {
+            let m = 0.5 * (a + b);
+            if falls_at(m) == fa {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        let boundary = 0.5 * (a + b);
+        let e = edge(j + 1);
+        // Probability between the cells' shared edge and the boundary: it belongs to cell j's
+        // outcome when the boundary lies above the edge, to cell j + 1's otherwise.
+        let (amount, from, to) =
+            if boundary > e { (cdf(boundary) - cdf(e), j + 1, j) } else { (cdf(e) - cdf(boundary), j, j + 1) };
+        mass[from] -= amount;
+        match result[to] {
+            Some(zn) => extra.push((amount, zn)),
+            None => fall += amount,
+        }
+    }
+    let mut next = extra;
+    for j in 0..cells {
+        match result[j] {
+            Some(zn) => next.push((mass[j], zn)),
+            None => fall += mass[j],
+        }
+    }
+    Outcomes { next, fall }
+}
+
+/// The touchdown angle a policy gives at mesh node i (apex height z).
+fn policy_theta(sys: &StochasticSlip, policy: &Policy, mesh: &Mesh, z: f64, base: &Control) -> f64 {
+    match policy {
+        Policy::Fixed { theta } => *theta,
+        Policy::Table { theta } => theta[mesh.nearest(z)],
+        Policy::Deadbeat { desired } => {
+            let Ok(mut db) = Deadbeat::new(&sys.model, *desired, sys.settings) else { return base.theta_td };
+            db.control(Apex { t: 0.0, y: 0.0, z, vy: sys.speed(z) }, base).theta_td
+        }
+    }
+}
+
+/// The transient part Q of the chain in compressed rows, and every node's fall probability.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    pub mesh: Mesh,
+    pub row_start: Vec<usize>,
+    pub col: Vec<usize>,
+    pub value: Vec<f64>,
+    pub fall: Vec<f64>,
+    /// Probability mass of next states beyond the mesh (sent to its end nodes), largest per row.
+    pub outside: f64,
+    /// The touchdown angle used at every node.
+    pub theta: Vec<f64>,
+}
+
+/// Adds the outcomes of a stride to a dense row (interpolated onto the mesh); returns the mass
+/// beyond the mesh.
+fn scatter(mesh: &Mesh, o: &Outcomes, row: &mut [f64]) -> f64 {
+    let mut outside = 0.0;
+    for &(p, zn) in &o.next {
+        let (i, w, out) = mesh.locate(zn);
+        row[i] += (1.0 - w) * p;
+        row[i + 1] += w * p;
+        if out {
+            outside += p;
+        }
+    }
+    outside
+}
+
+fn sparse_row(row: &[f64]) -> Vec<(usize, f64)> {
+    row.iter().enumerate().filter(|(_, &v)| v != 0.0).map(|(k, &v)| (k, v)).collect()
+}
+
+impl Chain {
+    /// Builds the chain of `policy` (in parallel over nodes; deterministic).
+    pub fn build(sys: &StochasticSlip, mesh: &Mesh, policy: &Policy, base: &Control, tick: &(dyn Fn() + Sync)) -> Self {
+        let rows: Vec<(Vec<(usize, f64)>, f64, f64, f64)> = (0..mesh.nodes)
+            .into_par_iter()
+            .map(|i| {
+                let z = mesh.z(i);
+                let theta = policy_theta(sys, policy, mesh, z, base);
+                let o = outcomes(sys, z, sys.speed(z), theta, mesh.cells);
+                let mut row = vec![0.0; mesh.nodes];
+                let outside = scatter(mesh, &o, &mut row);
+                tick();
+                (sparse_row(&row), o.fall, outside, theta)
+            })
+            .collect();
+        Self::from_rows(*mesh, rows)
+    }
+    fn from_rows(mesh: Mesh, rows: Vec<(Vec<(usize, f64)>, f64, f64, f64)>) -> Self {
+        let mut c = Chain {
+            mesh,
+            row_start: vec![0],
+            col: Vec::new(),
+            value: Vec::new(),
+            fall: Vec::new(),
+            outside: 0.0,
+            theta: Vec::new(),
+        };
+        for (row, fall, outside, theta) in rows {
+            for (k, v) in row {
+                c.col.push(k);
+                c.value.push(v);
+            }
+            c.row_start.push(c.col.len());
+            c.fall.push(fall.clamp(0.0, 1.0));
+            c.outside = c.outside.max(outside);
+            c.theta.push(theta);
+        }
+        c
+    }
+    fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        (self.row_start[i]..self.row_start[i + 1]).map(|e| (self.col[e], self.value[e]))
+    }
+    /// The MFPT from every node: the solution of (I - Q) m = 1 (dense LU: the mesh is one
+    /// dimension, a few thousand nodes at most).
+    pub fn mfpt(&self) -> Result<Vec<f64>, MfptError> {
+        let n = self.mesh.nodes;
+        let mut a = nalgebra::DMatrix::<f64>::identity(n, n);
+        for i in 0..n {
+            for (k, v) in self.row(i) {
+                a[(i, k)] -= v;
+            }
+        }
+        let b = nalgebra::DVector::<f64>::from_element(n, 1.0);
+        let m = a.lu().solve(&b).ok_or(MfptError::NeverFalls)?;
+        if m.iter().any(|v| !v.is_finite() || *v < 0.0) {
+            return Err(MfptError::NeverFalls);
+        }
+        Ok(m.iter().copied().collect())
+    }
+    /// lambda_2 (the spectral radius of Q) and the quasi-stationary distribution (its left
+    /// eigenvector, summing to 1), by power iteration.
+    pub fn quasi_stationary(&self) -> (f64, Vec<f64>, usize) {
+        let n = self.mesh.nodes;
+        let mut pi = vec![1.0 / n as f64; n];
+        let mut lambda = 0.0;
+        let mut next = vec![0.0; n];
+        for it in 1..=200_000 {
+            next.iter_mut().for_each(|v| *v = 0.0);
+            for i in 0..n {
+                if pi[i] != 0.0 {
+                    for (k, v) in self.row(i) {
+                        next[k] += pi[i] * v;
+                    }
+                }
+            }
+            let total: f64 = next.iter().sum();
+            if total <= 0.0 {
+                return (0.0, next, it);
+            }
+            next.iter_mut().for_each(|v| *v /= total);
+            let change: f64 = next.iter().zip(&pi).map(|(a, b)| (a - b).abs()).sum();
+            let done = (total - lambda).abs() < 1e-15 && change < 1e-13;
+            lambda = total;
+            std::mem::swap(&mut pi, &mut next);
+            if done {
+                return (lambda, pi, it);
+            }
+        }
+        (lambda, pi, 200_000)
+    }
+    /// The MFPT from an apex off the mesh: its first stride exactly, then the nodes' MFPT.
+    pub fn mfpt_from(&self, sys: &StochasticSlip, m: &[f64], z: f64, vy: f64, theta: f64) -> f64 {
+        let o = outcomes(sys, z, vy, theta, self.mesh.cells);
+        1.0 + o.next.iter().map(|&(p, zn)| p * self.mesh.interpolate(m, zn)).sum::<f64>()
+    }
+}
+
+/// Why the MFPT has no finite value.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum MfptError {
+    #[error("the chain never falls from some mesh states (I - Q is singular): widen the mesh or raise sigma")]
+    NeverFalls,
+}
+
+/// Direct Monte Carlo of the same stochastic runs.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MonteCarlo {
+    pub episodes: usize,
+    /// Mean strides to the fall (the falling stride counted, as the chain's MFPT counts it).
+    pub mean: f64,
+    /// Its 95 % interval (normal approximation, mean +- 1.96 sd / sqrt(n)).
+    pub low: f64,
+    pub high: f64,
+    /// Episodes still standing at `max_strides` (counted at that length: a lower bound then).
+    pub censored: usize,
+    pub max_strides: usize,
+}
+
+/// `episodes` runs from apex (z, vy), the ground height of every stride drawn from seeded streams
+/// (episode e uses stream e of `seed`: any thread count gives the same numbers).
+pub fn monte_carlo(
+    sys: &StochasticSlip,
+    policy: &Policy,
+    mesh: &Mesh,
+    base: &Control,
+    z: f64,
+    vy: f64,
+    episodes: usize,
+    max_strides: usize,
+    seed: u64,
+    tick: &(dyn Fn() + Sync),
+) -> MonteCarlo {
+    let lengths: Vec<(usize, bool)> = (0..episodes)
+        .into_par_iter()
+        .map(|e| {
+            let mut rng = SplitMix64::stream(seed, e as u64);
+            let (mut z, mut vy) = (z, vy);
+            let mut deadbeat = match policy {
+                Policy::Deadbeat { desired } => Deadbeat::new(&sys.model, *desired, sys.settings).ok(),
+                _ => None,
+            };
+            let mut prev = *base;
+            let mut out = (max_strides, true);
+            for k in 1..=max_strides {
+                let theta = match (policy, deadbeat.as_mut()) {
+                    (Policy::Fixed { theta }, _) => *theta,
+                    (Policy::Table { theta }, _) => theta[mesh.nearest(z)],
+                    (Policy::Deadbeat { .. }, Some(db)) => db.control(Apex { t: 0.0, y: 0.0, z, vy }, &prev).theta_td,
+                    (Policy::Deadbeat { .. }, None) => base.theta_td,
+                };
+                prev = Control::slip(theta);
+                let h = sys.sigma * rng.gaussian();
+                match sys.step(z, vy, theta, h) {
+                    Some(n) => (z, vy) = n,
+                    None => {
+                        out = (k, false);
+                        break;
+                    }
+                }
+            }
+            tick();
+            out
+        })
+        .collect();
+    let n = lengths.len().max(1) as f64;
+    let mean = lengths.iter().map(|l| l.0 as f64).sum::<f64>() / n;
+    let var = lengths.iter().map(|l| (l.0 as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    let half = 1.96 * (var / n).sqrt();
+    MonteCarlo {
+        episodes,
+        mean,
+        low: mean - half,
+        high: mean + half,
+        censored: lengths.iter().filter(|l| l.1).count(),
+        max_strides,
+    }
+}
+
+/// The MFPT-optimal table of touchdown angles over `actions`: value iteration on the Bellman
+/// equation m(x) = max_theta [1 + sum Q_theta(x, x') m(x')], each greedy update followed by the
+/// exact evaluation of its policy (Howard's policy iteration: the same fixed point in a few
+/// sweeps, where plain value iteration converges at the rate lambda_2 ~ 1 - 1/MFPT, i.e. needs
+/// thousands of sweeps). Starts from `start` (a policy table), stops when the policy repeats.
+pub fn optimal_policy(
+    sys: &StochasticSlip,
+    mesh: &Mesh,
+    actions: &[f64],
+    start: &[f64],
+    tick: &(dyn Fn() + Sync),
+) -> Result<(Vec<f64>, Vec<f64>, usize), MfptError> {
+    let n = mesh.nodes;
+    // Every node's row under every action, once.
+    let rows: Vec<Vec<(Vec<(usize, f64)>, f64, f64)>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let z = mesh.z(i);
+            let r = actions
+                .iter()
+                .map(|&th| {
+                    let o = outcomes(sys, z, sys.speed(z), th, mesh.cells);
+                    let mut row = vec![0.0; n];
+                    let outside = scatter(mesh, &o, &mut row);
+                    (sparse_row(&row), o.fall, outside)
+                })
+                .collect();
+            tick();
+            r
+        })
+        .collect();
+    let chain_of = |choice: &[usize]| {
+        let rows: Vec<_> = (0..n)
+            .map(|i| {
+                let (r, f, o) = rows[i][choice[i]].clone();
+                (r, f, o, actions[choice[i]])
+            })
+            .collect();
+        Chain::from_rows(*mesh, rows)
+    };
+    let nearest_action = |th: f64| {
+        (0..actions.len()).min_by(|&a, &b| (actions[a] - th).abs().total_cmp(&(actions[b] - th).abs())).unwrap_or(0)
+    };
+    let mut choice: Vec<usize> = start.iter().map(|&th| nearest_action(th)).collect();
+    let mut m = chain_of(&choice).mfpt()?;
+    for sweep in 1..=100 {
+        let mut changed = false;
+        for i in 0..n {
+            let value = |a: usize| 1.0 + rows[i][a].0.iter().map(|&(k, v)| v * m[k]).sum::<f64>();
+            let current = value(choice[i]);
+            let (best, best_value) =
+                (0..actions.len())
+                    .map(|a| (a, value(a)))
+                    .fold((choice[i], current), |acc, x| if x.1 > acc.1 { x } else { acc });
+            // Keep the current action unless another is better by more than rounding.
+            if best != choice[i] && best_value > current * (1.0 + 1e-12) {
+                choice[i] = best;
+                changed = true;
+            }
+        }
+        if !changed {
+            return Ok((choice.iter().map(|&a| actions[a]).collect(), m, sweep));
+        }
+        m = chain_of(&choice).mfpt()?;
+    }
+    Ok((choice.iter().map(|&a| actions[a]).collect(), m, 100))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::ModelKind;
+
+    #[test]
+    fn normal_cdf_matches_reference_values() {
+        // scipy.stats.norm.cdf at 0, 1, -3, -6.
+        for (x, p) in [
+            (0.0, 0.5),
+            (1.0, 0.841_344_746_068_542_9),
+            (-3.0, 0.001_349_898_031_630_094_6),
+            (-6.0, 9.865_876_450_376_98e-10),
+        ] {
+            assert!((normal_cdf(x) - p).abs() <= 1e-15 + 1e-13 * p, "{x}: {}", normal_cdf(x));
+        }
+    }
+
+    /// The outcomes of a stride sum to one, and the fall probability with the boundary located
+    /// equals the normal tail beyond the located boundary (a state that falls when the ground
+    /// rises past z - cos(theta), the foot then below the ground at the apex).
+    #[test]
+    fn outcome_mass_is_one_and_tails_are_exact() {
+        let model = Model::new(ModelKind::Slip, 36.0, 0.0).unwrap();
+        let sys =
+            StochasticSlip::new(model, 1.02 + 0.5 * 2.3 * 2.3, 0.05, Settings::with_tolerance(1e-10, 1e-10)).unwrap();
+        let (z, th) = (1.02, 0.4349372362269446);
+        for cells in [16, 64, 256] {
+            let o = outcomes(&sys, z, sys.speed(z), th, cells);
+            let total: f64 = o.fall + o.next.iter().map(|p| p.0).sum::<f64>();
+            assert!((total - 1.0).abs() < 1e-13, "{cells}: {total}");
+            // Coarse and fine cells agree on the fall probability to the bisection's accuracy
+            // where the falls come from one boundary.
+            let fine = outcomes(&sys, z, sys.speed(z), th, 1024);
+            assert!((o.fall - fine.fall).abs() < 1e-9 + 1e-6 * fine.fall, "{cells}: {} vs {}", o.fall, fine.fall);
+        }
+    }
+}

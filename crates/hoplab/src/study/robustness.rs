@@ -1,0 +1,743 @@
+//! The robustness studies as typed configs: viability (`hoplab viability`, `hoplab.viability`,
+//! `kind = "viability"`), basins (`hoplab basins`, `hoplab.basins`, `kind = "basins"`) and the
+//! mean first-passage time (`hoplab mfpt`, `hoplab.mfpt`, `kind = "mfpt"`). Each front end fills
+//! the same struct, `validate()` names the field at fault, and `build()`/`run()` compute.
+
+use crate::analysis::fixed_point::{preferred_gait, FixedPoint, Options, Target, Unknowns};
+use crate::analysis::robustness::basins::{basin, linspace, Basin, BasinRule, BasinStates};
+use crate::analysis::robustness::metastability::{
+    monte_carlo, optimal_policy, Chain, Mesh, MfptError, MonteCarlo, Policy, StochasticSlip,
+};
+use crate::analysis::robustness::return_maps::{ActionParam, ApexStates, SlipAtEnergy};
+use crate::analysis::robustness::viability::{
+    state_transitions, viable_sets, Axis, Grids, Transition, TransitionMap, Viability,
+};
+use crate::experiment;
+use crate::hybrid::Settings;
+use crate::models::{Control, Model, ModelKind};
+use crate::params::{positive, ParamError};
+use serde::{Deserialize, Serialize};
+
+fn k36() -> f64 {
+    experiment::DEFAULT_K
+}
+fn rtol12() -> f64 {
+    experiment::DEFAULT_RTOL
+}
+
+/// A grid axis as data: `{ from, to, n }` (evenly spaced, both ends included) or a list.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AxisSpec {
+    Range { from: f64, to: f64, n: usize },
+    Values(Vec<f64>),
+}
+
+impl AxisSpec {
+    pub fn values(&self, name: &'static str) -> Result<Vec<f64>, ParamError> {
+        match self {
+            AxisSpec::Range { from, to, n } => {
+                if *n == 0 || *n > 100_000 {
+                    return Err(ParamError::new(name, *n as f64, "an axis needs 1 to 100000 points"));
+                }
+                Ok(linspace(*from, *to, *n))
+            }
+            AxisSpec::Values(v) => Ok(v.clone()),
+        }
+    }
+    pub fn axis(&self, name: &'static str) -> Result<Axis, ParamError> {
+        Axis::new(name, self.values(name)?)
+    }
+    /// "FROM:TO:N" or "V1,V2,...", as the CLI writes an axis.
+    pub fn parse(name: &'static str, text: &str) -> Result<Self, ParamError> {
+        let num = |t: &str| {
+            t.trim().parse::<f64>().map_err(|_| {
+                ParamError::choice(name, format!("{t:?} is not a number (write FROM:TO:N or a list V1,V2,...)"))
+            })
+        };
+        let parts: Vec<&str> = text.split(':').collect();
+        if parts.len() == 3 {
+            let n = parts[2]
+                .trim()
+                .parse::<usize>()
+                .map_err(|_| ParamError::choice(name, format!("{:?} is not a point count", parts[2])))?;
+            return Ok(AxisSpec::Range { from: num(parts[0])?, to: num(parts[1])?, n });
+        }
+        Ok(AxisSpec::Values(text.split(',').map(num).collect::<Result<_, _>>()?))
+    }
+}
+
+/// `kind = "viability"`: vibly's viability over a state x action grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViabilityConfig {
+    pub model: ModelKind,
+    #[serde(default = "k36")]
+    pub k: f64,
+    /// Leg damping (the model's default when absent).
+    #[serde(default)]
+    pub c: Option<f64>,
+    #[serde(default = "rtol12")]
+    pub rtol: f64,
+    /// The conservative SLIP on vibly's state: its energy E and the normalised heights s.
+    #[serde(default)]
+    pub energy: Option<f64>,
+    #[serde(default)]
+    pub s: Option<AxisSpec>,
+    /// Apex states (z, ydot) for every other reading.
+    #[serde(default)]
+    pub z: Option<AxisSpec>,
+    #[serde(default)]
+    pub vy: Option<AxisSpec>,
+    /// Action axes; the control parameters without one are 0.
+    pub theta: AxisSpec,
+    #[serde(default)]
+    pub alpha: Option<AxisSpec>,
+    #[serde(default)]
+    pub c0: Option<AxisSpec>,
+    #[serde(default)]
+    pub c1: Option<AxisSpec>,
+}
+
+/// The system a viability study maps.
+pub enum ViabilitySystem {
+    Energy(SlipAtEnergy),
+    Apex(ApexStates),
+}
+
+/// A validated viability study: its grids and its system.
+pub struct ViabilityStudy {
+    pub grids: Grids,
+    pub system: ViabilitySystem,
+}
+
+/// The answer of a viability study.
+pub struct ViabilityReport {
+    pub grids: Grids,
+    pub map: TransitionMap,
+    pub viability: Viability,
+    pub summary: ViabilitySummary,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ViabilitySummary {
+    pub model: ModelKind,
+    pub states: usize,
+    pub actions: usize,
+    pub pairs: usize,
+    /// Shares of the pairs in Q_F and in Q_V, and of the states in S_V.
+    pub failed_share: f64,
+    pub viable_share: f64,
+    pub kernel_share: f64,
+    /// Mean of S_M over the kernel's states.
+    pub kernel_mean_measure: f64,
+}
+
+impl ViabilityConfig {
+    /// The study on vibly's regression set-up for the conservative SLIP (non-dimensional).
+    pub fn vibly_slip() -> Self {
+        let k = 8200.0 / (80.0 * 9.81);
+        let energy = 0.85 + 5.5 * 5.5 / (2.0 * 9.81);
+        let s: Vec<f64> = linspace(0.1, 1.0, 181)[..180].to_vec();
+        let theta: Vec<f64> = linspace(-10.0f64.to_radians(), 70.0f64.to_radians(), 161);
+        Self {
+            model: ModelKind::Slip,
+            k,
+            c: None,
+            rtol: rtol12(),
+            energy: Some(energy),
+            s: Some(AxisSpec::Values(s)),
+            z: None,
+            vy: None,
+            theta: AxisSpec::Values(theta),
+            alpha: None,
+            c0: None,
+            c1: None,
+        }
+    }
+
+    pub fn build(&self) -> Result<ViabilityStudy, ParamError> {
+        let settings = experiment::settings(self.rtol)?;
+        let mut actions = vec![self.theta.axis("theta")?];
+        let mut params = vec![ActionParam::Theta];
+        for (p, name, spec) in [
+            (ActionParam::Alpha, "alpha", &self.alpha),
+            (ActionParam::C0, "c0", &self.c0),
+            (ActionParam::C1, "c1", &self.c1),
+        ] {
+            if let Some(spec) = spec {
+                actions.push(spec.axis(name)?);
+                params.push(p);
+            }
+        }
+        match (self.energy, &self.s, &self.z, &self.vy) {
+            (Some(e), Some(s), None, None) => {
+                if self.model != ModelKind::Slip || self.c.is_some_and(|c| c != 0.0) {
+                    return Err(ParamError::choice(
+                        "energy",
+                        "the energy reading (state s) is the conservative SLIP's: use model slip, or give z and vy",
+                    ));
+                }
+                if params.len() > 1 {
+                    return Err(ParamError::choice("alpha", "the conservative SLIP has one action, theta"));
+                }
+                let axis = s.axis("s")?;
+                if let Some(v) = axis.values.iter().find(|v| !(**v > 0.0 && **v <= 1.0)) {
+                    return Err(ParamError::new("s", *v, "normalised heights s = z / E lie in (0, 1]"));
+                }
+                let system = SlipAtEnergy::new(self.k, e, settings)?;
+                Ok(ViabilityStudy { grids: Grids::new(vec![axis], actions)?, system: ViabilitySystem::Energy(system) })
+            }
+            (None, None, Some(z), Some(vy)) => {
+                let (model, _) = experiment::model(self.model, self.k, self.c)?;
+                let system = ApexStates::new(model, self.model, params, Control::default(), settings)?;
+                let grids = Grids::new(vec![z.axis("z")?, vy.axis("vy")?], actions)?;
+                Ok(ViabilityStudy { grids, system: ViabilitySystem::Apex(system) })
+            }
+            _ => Err(ParamError::choice(
+                "states",
+                "give either energy and s (the conservative SLIP, vibly's normalised height) or z and vy (apex states)",
+            )),
+        }
+    }
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.build().map(|_| ())
+    }
+}
+
+impl ViabilityStudy {
+    /// The transitions of every action of state `s` (the unit of a chunked run).
+    pub fn state_row(&self, s: usize) -> Vec<Transition> {
+        match &self.system {
+            ViabilitySystem::Energy(m) => state_transitions(m, &self.grids, s),
+            ViabilitySystem::Apex(m) => state_transitions(m, &self.grids, s),
+        }
+    }
+    /// The report from every state's transitions in state order.
+    pub fn finish(&self, model: ModelKind, rows: impl IntoIterator<Item = Transition>) -> ViabilityReport {
+        let map = TransitionMap::from_transitions(&self.grids, rows);
+        let viability = viable_sets(&self.grids, &map);
+        let pairs = self.grids.n_pairs();
+        let failed = map.fail.iter().filter(|&&f| f).count();
+        let kernel: Vec<f64> =
+            viability.s_measure.iter().zip(&viability.s_viable).filter(|(_, &v)| v).map(|(m, _)| *m).collect();
+        let summary = ViabilitySummary {
+            model,
+            states: self.grids.n_states(),
+            actions: self.grids.n_actions(),
+            pairs,
+            failed_share: failed as f64 / pairs as f64,
+            viable_share: viability.viable_share(),
+            kernel_share: viability.kernel_share(),
+            kernel_mean_measure: if kernel.is_empty() { 0.0 } else { kernel.iter().sum::<f64>() / kernel.len() as f64 },
+        };
+        ViabilityReport { grids: self.grids.clone(), map, viability, summary }
+    }
+    /// The whole study in memory, in parallel over states (`tick` once per state).
+    pub fn run(&self, model: ModelKind, tick: &(dyn Fn() + Sync)) -> ViabilityReport {
+        use rayon::prelude::*;
+        let rows: Vec<Vec<Transition>> = (0..self.grids.n_states())
+            .into_par_iter()
+            .map(|s| {
+                let r = self.state_row(s);
+                tick();
+                r
+            })
+            .collect();
+        self.finish(model, rows.into_iter().flatten())
+    }
+}
+
+/// `kind = "basins"`: the basin of one gait, or every cell's gait over the Fig. 6/7 grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasinsConfig {
+    pub model: ModelKind,
+    #[serde(default = "k36")]
+    pub k: f64,
+    #[serde(default)]
+    pub c: Option<f64>,
+    #[serde(default = "rtol10")]
+    pub rtol: f64,
+    /// The gait's apex (one gait); absent with `cells`.
+    #[serde(default)]
+    pub z: Option<f64>,
+    #[serde(default)]
+    pub vy: Option<f64>,
+    /// The Fig. 6/7 grid of gaits (NZ, NVY over z in [1.01, 2], ydot in [0.032, 3.2]).
+    #[serde(default)]
+    pub cells: Option<(usize, usize)>,
+    /// Initial states: (z, ydot) axes for TD-SLIP and MD-SLIP, s for the conservative SLIP.
+    #[serde(default)]
+    pub states_z: Option<AxisSpec>,
+    #[serde(default)]
+    pub states_vy: Option<AxisSpec>,
+    #[serde(default)]
+    pub states_s: Option<AxisSpec>,
+    #[serde(default)]
+    pub rule: BasinRule,
+}
+
+fn rtol10() -> f64 {
+    1e-10
+}
+
+/// Default initial states of a basin: 10 x 10 over the paper's apex domain, or 40 s values.
+pub fn default_basin_states(kind: ModelKind) -> BasinStates {
+    match kind {
+        ModelKind::Slip => BasinStates::Energy { s: linspace(0.1, 0.99, 40) },
+        _ => BasinStates::Apex { z: linspace(1.01, 2.0, 10), vy: linspace(0.032, 3.2, 10) },
+    }
+}
+
+/// One gait's basin.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GaitBasin {
+    pub iz: usize,
+    pub ivy: usize,
+    pub z: f64,
+    pub vy: f64,
+    /// The gait's control and its largest counting eigenvalue magnitude; `None` without a gait.
+    pub control: Option<Control>,
+    pub max_eigenvalue: Option<f64>,
+    pub stable: Option<bool>,
+    /// The basin's share of the initial states (0 without a gait), and the share that fell.
+    pub share: f64,
+    pub fell_share: f64,
+}
+
+/// A validated basin study.
+pub struct BasinsStudy {
+    pub kind: ModelKind,
+    pub model: Model,
+    pub options: Options,
+    pub states: BasinStates,
+    pub rule: BasinRule,
+    /// The gait apexes: one, or the cells of a grid (row-major over z, then ydot).
+    pub gaits: Vec<(usize, usize, Target)>,
+}
+
+impl BasinsConfig {
+    pub fn build(&self) -> Result<BasinsStudy, ParamError> {
+        let settings = experiment::settings(self.rtol)?;
+        let model = experiment::sweep_model(self.model, self.k, self.c.unwrap_or(experiment::default_c(self.model)))?;
+        Unknowns::natural(&model).map_err(|e| ParamError::choice("model", e.to_string()))?;
+        self.rule.validate()?;
+        let states = match (self.model, &self.states_s, &self.states_z, &self.states_vy) {
+            (_, None, None, None) => default_basin_states(self.model),
+            (ModelKind::Slip, Some(s), None, None) => BasinStates::Energy { s: s.values("states_s")? },
+            (ModelKind::Slip, _, _, _) => return Err(ParamError::choice("states_s", "the conservative SLIP keeps its energy: its initial states are normalised heights s at the gait's energy (states_s), not (z, vy)")),
+            (_, None, Some(z), Some(vy)) => BasinStates::Apex { z: z.values("states_z")?, vy: vy.values("states_vy")? },
+            _ => return Err(ParamError::choice("states_z", "give both states_z and states_vy (s is the conservative SLIP's)")),
+        };
+        if states.is_empty() {
+            return Err(ParamError::choice("states", "the initial states are empty"));
+        }
+        let gaits = match (self.z, self.vy, self.cells) {
+            (Some(z), Some(vy), None) => {
+                vec![(0, 0, Target { z: positive("z", z)?, vy: crate::params::finite("vy", vy)? })]
+            }
+            (None, None, Some((nz, nvy))) => {
+                if nz == 0 || nvy == 0 || nz * nvy > 1_000_000 {
+                    return Err(ParamError::choice("cells", "give 1 to 1e6 cells, e.g. 100 x 100"));
+                }
+                let g = crate::analysis::rough_terrain::paper_grid(nz, nvy);
+                (0..nz * nvy).map(|i| (i / nvy, i % nvy, Target { z: g.z(i / nvy), vy: g.vy(i % nvy) })).collect()
+            }
+            _ => {
+                return Err(ParamError::choice(
+                    "z",
+                    "give the gait's apex (z and vy) or a grid of gaits (cells), not both",
+                ))
+            }
+        };
+        Ok(BasinsStudy {
+            kind: self.model,
+            model,
+            options: Options::with_settings(settings),
+            states,
+            rule: self.rule,
+            gaits,
+        })
+    }
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.build().map(|_| ())
+    }
+}
+
+impl BasinsStudy {
+    /// The flat-ground gait of a cell, as the rough sweep holds it (`rough_terrain::gait_for`).
+    pub fn gait(&self, target: Target) -> Option<FixedPoint> {
+        let unknowns = Unknowns::natural(&self.model).ok()?;
+        preferred_gait(&self.model, target, unknowns, &self.options).0.ok()
+    }
+    /// The basin of gait `i` (of `gaits`), with the gait given (from a rough sweep's rows) or
+    /// solved.
+    pub fn basin_of(&self, i: usize, given: Option<(Control, f64, bool)>) -> (GaitBasin, Option<Basin>) {
+        let (iz, ivy, target) = self.gaits[i];
+        let gait = given.or_else(|| self.gait(target).map(|g| (g.control, g.stability.max_abs, g.stability.stable)));
+        let mut row = GaitBasin {
+            iz,
+            ivy,
+            z: target.z,
+            vy: target.vy,
+            control: None,
+            max_eigenvalue: None,
+            stable: None,
+            share: 0.0,
+            fell_share: 0.0,
+        };
+        let Some((control, max_abs, stable)) = gait else { return (row, None) };
+        let b = basin(&self.model, target, &control, max_abs, &self.states, &self.rule, &self.options.settings);
+        (row.control, row.max_eigenvalue, row.stable, row.share, row.fell_share) =
+            (Some(control), Some(max_abs), Some(stable), b.share, b.fell_share);
+        (row, Some(b))
+    }
+}
+
+/// Which policy an MFPT study evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PolicyKind {
+    /// One touchdown angle (`theta`, else the flat-ground gait's).
+    Fixed,
+    /// Paper 2's deadbeat controller towards the start apex.
+    Deadbeat,
+    /// The MFPT-optimal table of touchdown angles (value iteration).
+    Optimal,
+}
+
+impl PolicyKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            PolicyKind::Fixed => "fixed",
+            PolicyKind::Deadbeat => "deadbeat",
+            PolicyKind::Optimal => "optimal",
+        }
+    }
+    pub fn parse(s: &str) -> Result<Self, ParamError> {
+        match s.trim() {
+            "fixed" => Ok(PolicyKind::Fixed),
+            "deadbeat" => Ok(PolicyKind::Deadbeat),
+            "optimal" => Ok(PolicyKind::Optimal),
+            o => Err(ParamError::choice("policies", format!("{o:?} is not a policy: give fixed, deadbeat or optimal"))),
+        }
+    }
+}
+
+fn default_sigmas() -> Vec<f64> {
+    vec![0.02, 0.03, 0.04]
+}
+fn default_policies() -> Vec<PolicyKind> {
+    vec![PolicyKind::Fixed, PolicyKind::Deadbeat]
+}
+fn z102() -> f64 {
+    1.02
+}
+fn vy23() -> f64 {
+    2.3
+}
+fn nodes() -> usize {
+    600
+}
+fn cells() -> usize {
+    200
+}
+fn episodes() -> usize {
+    10_000
+}
+fn max_strides() -> usize {
+    100_000
+}
+fn seed1() -> u64 {
+    1
+}
+fn action_count() -> usize {
+    41
+}
+
+/// `kind = "mfpt"`: metastability of the conservative SLIP on stochastic ground.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MfptConfig {
+    #[serde(default = "k36")]
+    pub k: f64,
+    #[serde(default = "rtol10")]
+    pub rtol: f64,
+    /// The start apex (also the deadbeat's desired apex and the fixed angle's gait).
+    #[serde(default = "z102")]
+    pub z: f64,
+    #[serde(default = "vy23")]
+    pub vy: f64,
+    /// The fixed policy's touchdown angle; the flat-ground gait's at (z, vy) when absent.
+    #[serde(default)]
+    pub theta: Option<f64>,
+    /// Standard deviations of the ground height per stride (leg lengths).
+    #[serde(default = "default_sigmas")]
+    pub sigmas: Vec<f64>,
+    #[serde(default = "default_policies")]
+    pub policies: Vec<PolicyKind>,
+    /// The mesh: nodes over [z_min, z_max] (defaults 0.5 z and min(1.6 z, E - 0.02)), ground cells.
+    #[serde(default = "nodes")]
+    pub nodes: usize,
+    #[serde(default = "cells")]
+    pub cells: usize,
+    #[serde(default)]
+    pub z_min: Option<f64>,
+    #[serde(default)]
+    pub z_max: Option<f64>,
+    /// Also solve on a mesh twice as fine in each direction and report the change in log10 MFPT.
+    #[serde(default)]
+    pub refine: bool,
+    /// Monte Carlo episodes (0: none), their stride cap and seed.
+    #[serde(default = "episodes")]
+    pub episodes: usize,
+    #[serde(default = "max_strides")]
+    pub max_strides: usize,
+    #[serde(default = "seed1")]
+    pub seed: u64,
+    /// The optimal policy's touchdown angles: this many, evenly over theta +- 0.15 rad.
+    #[serde(default = "action_count")]
+    pub actions: usize,
+}
+
+impl Default for MfptConfig {
+    fn default() -> Self {
+        toml::from_str("").expect("every field has a default")
+    }
+}
+
+/// One policy at one sigma.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MfptRow {
+    pub sigma: f64,
+    pub policy: PolicyKind,
+    /// The chain's MFPT from the start apex (strides, the falling one counted).
+    pub mfpt: f64,
+    pub lambda2: f64,
+    /// 1 / (1 - lambda_2).
+    pub mfpt_from_lambda2: f64,
+    pub power_iterations: usize,
+    pub nodes: usize,
+    pub cells: usize,
+    /// Largest probability of a stride's next states beyond the mesh.
+    pub outside_mesh: f64,
+    /// On the mesh twice as fine: its MFPT and |log10 change|.
+    pub mfpt_fine: Option<f64>,
+    pub log10_change: Option<f64>,
+    pub monte_carlo: Option<MonteCarlo>,
+    /// |chain - MC| / MC, and whether it is within 5 % or the MC's 95 % interval.
+    pub mc_relative_error: Option<f64>,
+    pub agrees: Option<bool>,
+    /// The quasi-stationary distribution's mean apex height and the policy's angle at the start.
+    pub qsd_mean_z: f64,
+    pub theta_at_start: f64,
+}
+
+/// An MFPT study's answer: a row per sigma and policy, and the chains' node values.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MfptReport {
+    pub energy: f64,
+    pub theta_fixed: f64,
+    pub mesh: Mesh,
+    pub rows: Vec<MfptRow>,
+    /// Per row: mesh heights, MFPT per node, the quasi-stationary distribution, the policy.
+    pub curves: Vec<MfptCurve>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MfptCurve {
+    pub sigma: f64,
+    pub policy: PolicyKind,
+    pub z: Vec<f64>,
+    pub mfpt: Vec<f64>,
+    pub qsd: Vec<f64>,
+    pub theta: Vec<f64>,
+}
+
+/// Why an MFPT study could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MfptStudyError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error("sigma = {sigma}, policy {policy}: {why}")]
+    Chain { sigma: f64, policy: &'static str, why: MfptError },
+}
+
+impl MfptConfig {
+    pub fn energy(&self) -> f64 {
+        self.z + 0.5 * self.vy * self.vy
+    }
+    pub fn mesh(&self) -> Mesh {
+        let e = self.energy();
+        Mesh {
+            z_min: self.z_min.unwrap_or(0.5 * self.z),
+            z_max: self.z_max.unwrap_or((1.6 * self.z).min(e - 0.02)),
+            nodes: self.nodes,
+            cells: self.cells,
+        }
+    }
+    pub fn validate(&self) -> Result<(), ParamError> {
+        crate::analysis::Apex::new(self.z, self.vy)?;
+        if self.vy <= 0.0 {
+            return Err(ParamError::new("vy", self.vy, "the start apex must move forward"));
+        }
+        experiment::settings(self.rtol)?;
+        Model::new(ModelKind::Slip, self.k, 0.0)?;
+        if self.sigmas.is_empty() || self.policies.is_empty() {
+            return Err(ParamError::choice("sigmas", "give at least one sigma and one policy"));
+        }
+        for &s in &self.sigmas {
+            positive("sigmas", s)?;
+            if s > 0.5 {
+                return Err(ParamError::new(
+                    "sigmas",
+                    s,
+                    "a ground height spread over half a leg length leaves no gait to study",
+                ));
+            }
+        }
+        if let Some(t) = self.theta {
+            Control::slip(t).validate()?;
+        }
+        self.mesh().validate(self.energy())?;
+        if self.max_strides == 0 {
+            return Err(ParamError::new("max_strides", 0.0, "must be at least 1"));
+        }
+        if self.policies.contains(&PolicyKind::Optimal) && !(2..=1000).contains(&self.actions) {
+            return Err(ParamError::new(
+                "actions",
+                self.actions as f64,
+                "the optimal policy needs 2 to 1000 touchdown angles",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The fixed touchdown angle: `theta`, or the stable flat-ground gait's through (z, vy).
+    pub fn fixed_theta(&self, model: &Model, settings: Settings) -> Result<f64, ParamError> {
+        if let Some(t) = self.theta {
+            return Ok(t);
+        }
+        let (g, _) = preferred_gait(
+            model,
+            Target { z: self.z, vy: self.vy },
+            Unknowns::Theta,
+            &Options::with_settings(settings),
+        );
+        g.map(|g| g.control.theta_td).map_err(|e| {
+            ParamError::choice(
+                "theta",
+                format!("no gait through the start apex to take the angle from ({e}); give theta"),
+            )
+        })
+    }
+
+    /// Every (sigma, policy): the chain, its MFPT, lambda_2 and QSD, the refined mesh and the
+    /// Monte Carlo. `tick(label)` reports progress by stage.
+    pub fn run(&self, tick: &(dyn Fn(&str) + Sync)) -> Result<MfptReport, MfptStudyError> {
+        self.validate()?;
+        let settings = experiment::settings(self.rtol)?;
+        let model = Model::new(ModelKind::Slip, self.k, 0.0)?;
+        let theta = self.fixed_theta(&model, settings)?;
+        let energy = self.energy();
+        let mesh = self.mesh();
+        let base = Control::slip(theta);
+        let mut rows = Vec::new();
+        let mut curves = Vec::new();
+        for &sigma in &self.sigmas {
+            let sys = StochasticSlip::new(model, energy, sigma, settings)?;
+            for &kind in &self.policies {
+                let err = |why| MfptStudyError::Chain { sigma, policy: kind.name(), why };
+                tick(&format!("sigma {sigma}, {} policy: chain", kind.name()));
+                let policy = match kind {
+                    PolicyKind::Fixed => Policy::Fixed { theta },
+                    PolicyKind::Deadbeat => Policy::Deadbeat { desired: Target { z: self.z, vy: self.vy } },
+                    PolicyKind::Optimal => {
+                        let actions = linspace(theta - 0.15, theta + 0.15, self.actions);
+                        let start = vec![theta; mesh.nodes];
+                        let (table, _, _) = optimal_policy(&sys, &mesh, &actions, &start, &|| {}).map_err(err)?;
+                        Policy::Table { theta: table }
+                    }
+                };
+                let chain = Chain::build(&sys, &mesh, &policy, &base, &|| {});
+                let m = chain.mfpt().map_err(err)?;
+                let (lambda2, qsd, iterations) = chain.quasi_stationary();
+                let theta_start = match &policy {
+                    Policy::Fixed { theta } => *theta,
+                    Policy::Table { theta } => theta[mesh.nearest(self.z)],
+                    Policy::Deadbeat { desired } => {
+                        let mut db = crate::analysis::deadbeat::Deadbeat::new(&model, *desired, settings)
+                            .map_err(|e| ParamError::choice("z", e.to_string()))?;
+                        db.control(crate::analysis::Apex { t: 0.0, y: 0.0, z: self.z, vy: self.vy }, &base).theta_td
+                    }
+                };
+                let mfpt = chain.mfpt_from(&sys, &m, self.z, self.vy, theta_start);
+                let (mfpt_fine, log10_change) = if self.refine {
+                    tick(&format!("sigma {sigma}, {} policy: refined mesh", kind.name()));
+                    let fine_mesh = mesh.refined();
+                    let fine_policy = match &policy {
+                        // The table on the fine mesh: each fine node takes its coarse node's angle.
+                        Policy::Table { theta } => Policy::Table {
+                            theta: (0..fine_mesh.nodes).map(|i| theta[mesh.nearest(fine_mesh.z(i))]).collect(),
+                        },
+                        p => p.clone(),
+                    };
+                    let fine = Chain::build(&sys, &fine_mesh, &fine_policy, &base, &|| {});
+                    let mf = fine.mfpt().map_err(err)?;
+                    let v = fine.mfpt_from(&sys, &mf, self.z, self.vy, theta_start);
+                    (Some(v), Some((v.log10() - mfpt.log10()).abs()))
+                } else {
+                    (None, None)
+                };
+                let mc = (self.episodes > 0).then(|| {
+                    tick(&format!("sigma {sigma}, {} policy: Monte Carlo", kind.name()));
+                    monte_carlo(
+                        &sys,
+                        &policy,
+                        &mesh,
+                        &base,
+                        self.z,
+                        self.vy,
+                        self.episodes,
+                        self.max_strides,
+                        self.seed,
+                        &|| {},
+                    )
+                });
+                let mc_relative_error = mc.map(|mc| (mfpt - mc.mean).abs() / mc.mean);
+                let agrees = mc.map(|mc| (mfpt - mc.mean).abs() <= (0.05 * mc.mean).max(mc.high - mc.mean));
+                let total: f64 = qsd.iter().sum();
+                let qsd_mean_z =
+                    (0..mesh.nodes).map(|i| qsd[i] * mesh.z(i)).sum::<f64>() / total.max(f64::MIN_POSITIVE);
+                rows.push(MfptRow {
+                    sigma,
+                    policy: kind,
+                    mfpt,
+                    lambda2,
+                    mfpt_from_lambda2: 1.0 / (1.0 - lambda2),
+                    power_iterations: iterations,
+                    nodes: mesh.nodes,
+                    cells: mesh.cells,
+                    outside_mesh: chain.outside,
+                    mfpt_fine,
+                    log10_change,
+                    monte_carlo: mc,
+                    mc_relative_error,
+                    agrees,
+                    qsd_mean_z,
+                    theta_at_start: theta_start,
+                });
+                curves.push(MfptCurve {
+                    sigma,
+                    policy: kind,
+                    z: (0..mesh.nodes).map(|i| mesh.z(i)).collect(),
+                    mfpt: m,
+                    qsd,
+                    theta: chain.theta.clone(),
+                });
+            }
+        }
+        Ok(MfptReport { energy, theta_fixed: theta, mesh, rows, curves })
+    }
+}
