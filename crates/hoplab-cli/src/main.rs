@@ -79,6 +79,17 @@ enum Cmd {
     /// Closed-loop apex tracking on the terrains of paper 2 with the deadbeat controller (Sect.
     /// 5.2, Fig. 13, Table 7): P_z, P_ydot, P_a (eqs. 44-46) per initial apex, mean and std.
     Deadbeat(commands::deadbeat::DeadbeatArgs),
+    /// Viability (Heim & Sproewitz 2019, vibly's definitions): the viable set Q_V, the kernel S_V
+    /// and the measure S_M of a return map over a state x action grid. Chunked and resumable.
+    Viability(commands::viability::ViabilityArgs),
+    /// Basins of attraction of gaits under their fixed control: one gait's over a grid of apex
+    /// states, or every cell's of the Fig. 6/7 grid (with paper 2's Remark 3 tested on a
+    /// rough sweep's rows).
+    Basins(commands::basins::BasinsArgs),
+    /// Metastability on stochastic ground (Byl & Tedrake 2009): the mean first-passage time to a
+    /// fall, lambda_2 and the quasi-stationary distribution, against Monte Carlo; the MFPT-optimal
+    /// touchdown-angle policy.
+    Mfpt(commands::mfpt::MfptArgs),
     /// Statistics (Table 3), profile (Fig. 11) and Welch PSD (Fig. 12) of a terrain of paper 2.
     Terrain(commands::terrain::TerrainArgs),
     /// A body dropped onto compliant ground (paper 1, Sect. 3, Fig. 4): viscoplastic impact with
@@ -115,6 +126,9 @@ fn main() -> ExitCode {
         Cmd::Deadbeat(a) => commands::deadbeat::run(a),
         Cmd::Drop(a) => commands::drop::run(a),
         Cmd::Terrain(a) => commands::terrain::run(a),
+        Cmd::Viability(a) => commands::viability::run(a),
+        Cmd::Basins(a) => commands::basins::run(a),
+        Cmd::Mfpt(a) => commands::mfpt::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
         Cmd::Run(a) => commands::run::run(a),
         Cmd::Animate(a) => animate::rebuild(&a.dir).map(|p| outln!("  {}", p.display())),

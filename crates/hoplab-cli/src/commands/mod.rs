@@ -1,9 +1,11 @@
 pub mod apex;
+pub mod basins;
 pub mod bench;
 pub mod bench_contact;
 pub mod deadbeat;
 pub mod drop;
 pub mod fixed_point;
+pub mod mfpt;
 pub mod optimize_gait;
 pub mod reproduce;
 pub mod rough_sweep;
@@ -11,3 +13,4 @@ pub mod run;
 pub mod stability_map;
 pub mod terrain;
 pub mod trajectory;
+pub mod viability;

@@ -216,6 +216,9 @@ impl ViabilityStudy {
     /// The report from every state's transitions in state order.
     pub fn finish(&self, model: ModelKind, rows: impl IntoIterator<Item = Transition>) -> ViabilityReport {
         let map = TransitionMap::from_transitions(&self.grids, rows);
+        self.report(model, map)
+    }
+    fn report(&self, model: ModelKind, map: TransitionMap) -> ViabilityReport {
         let viability = viable_sets(&self.grids, &map);
         let pairs = self.grids.n_pairs();
         let failed = map.fail.iter().filter(|&&f| f).count();
@@ -232,6 +235,11 @@ impl ViabilityStudy {
             kernel_mean_measure: if kernel.is_empty() { 0.0 } else { kernel.iter().sum::<f64>() / kernel.len() as f64 },
         };
         ViabilityReport { grids: self.grids.clone(), map, viability, summary }
+    }
+    /// The report from every pair's next bin (`None`: failed), in pair order (a chunked run).
+    pub fn finish_bins(&self, model: ModelKind, bins: impl IntoIterator<Item = Option<u32>>) -> ViabilityReport {
+        let map = TransitionMap::from_bins(&self.grids, bins);
+        self.report(model, map)
     }
     /// The whole study in memory, in parallel over states (`tick` once per state).
     pub fn run(&self, model: ModelKind, tick: &(dyn Fn() + Sync)) -> ViabilityReport {
@@ -370,6 +378,21 @@ impl BasinsStudy {
     pub fn gait(&self, target: Target) -> Option<FixedPoint> {
         let unknowns = Unknowns::natural(&self.model).ok()?;
         preferred_gait(&self.model, target, unknowns, &self.options).0.ok()
+    }
+    /// Gait `i`'s row where there is no gait (a rough sweep found none): no basin.
+    pub fn no_gait(&self, i: usize) -> GaitBasin {
+        let (iz, ivy, t) = self.gaits[i];
+        GaitBasin {
+            iz,
+            ivy,
+            z: t.z,
+            vy: t.vy,
+            control: None,
+            max_eigenvalue: None,
+            stable: None,
+            share: 0.0,
+            fell_share: 0.0,
+        }
     }
     /// The basin of gait `i` (of `gaits`), with the gait given (from a rough sweep's rows) or
     /// solved.

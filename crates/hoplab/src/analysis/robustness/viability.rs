@@ -209,6 +209,14 @@ impl TransitionMap {
         }
         Self { next_bin, fail, next_state, dims }
     }
+    /// Assembles the map from next bins alone (`None`: failed), the next states unknown (NaN):
+    /// the form a chunked run stores.
+    pub fn from_bins(grids: &Grids, bins: impl IntoIterator<Item = Option<u32>>) -> Self {
+        let dims = grids.states.len();
+        let (next_bin, fail): (Vec<u32>, Vec<bool>) = bins.into_iter().map(|b| (b.unwrap_or(0), b.is_none())).unzip();
+        let next_state = vec![f64::NAN; next_bin.len() * dims];
+        Self { next_bin, fail, next_state, dims }
+    }
     /// Computes every pair, in parallel over states (deterministic for any thread count: each
     /// state's actions run in order on one thread); `tick` is called once per state.
     pub fn compute<M: ReturnMap>(map: &M, grids: &Grids, tick: &(dyn Fn() + Sync)) -> Self {

@@ -1,0 +1,254 @@
+//! `hoplab mfpt`: metastability of the conservative SLIP on ground whose height is drawn per
+//! stride from N(0, sigma^2): the mean first-passage time to a fall from a Markov chain over the
+//! apex height (Byl & Tedrake 2009), lambda_2, the quasi-stationary distribution, the
+//! MFPT-optimal touchdown-angle policy, and the Monte Carlo of the same runs beside it.
+
+use crate::plot::{self, Panel, Series};
+use crate::table::{Column, Table};
+use anyhow::{anyhow, Result};
+use clap::Args;
+use hoplab::study::robustness::{MfptConfig, MfptReport, PolicyKind};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct MfptArgs {
+    /// Leg stiffness k (non-dimensional).
+    #[arg(long, default_value_t = 36.0)]
+    pub k: f64,
+    /// Integrator tolerance.
+    #[arg(long, default_value_t = 1e-10)]
+    pub rtol: f64,
+    /// Start apex height z_a (also the deadbeat's desired apex; its energy is the chain's).
+    #[arg(long, default_value_t = 1.02)]
+    pub z: f64,
+    /// Start apex speed ydot_a.
+    #[arg(long, default_value_t = 2.3)]
+    pub vy: f64,
+    /// The fixed policy's touchdown angle [rad] (default: the stable flat-ground gait's at z, vy).
+    #[arg(long)]
+    pub theta: Option<f64>,
+    /// Ground-height standard deviations, comma-separated [r0].
+    #[arg(long, default_value = "0.02,0.03,0.04")]
+    pub sigmas: String,
+    /// Policies, comma-separated: fixed, deadbeat, optimal.
+    #[arg(long, default_value = "fixed,deadbeat")]
+    pub policies: String,
+    /// Mesh nodes over the apex height.
+    #[arg(long, default_value_t = 600)]
+    pub nodes: usize,
+    /// Ground-height cells per stride.
+    #[arg(long, default_value_t = 200)]
+    pub cells: usize,
+    /// Mesh range (default: 0.5 z to min(1.6 z, E - 0.02)).
+    #[arg(long)]
+    pub z_min: Option<f64>,
+    #[arg(long)]
+    pub z_max: Option<f64>,
+    /// Also solve on a mesh twice as fine and report the change of log10 MFPT.
+    #[arg(long)]
+    pub refine: bool,
+    /// Monte Carlo episodes (0: none).
+    #[arg(long, default_value_t = 10_000)]
+    pub episodes: usize,
+    /// Longest Monte Carlo episode (strides).
+    #[arg(long, default_value_t = 100_000)]
+    pub max_strides: usize,
+    /// Seed of the Monte Carlo's ground heights.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Touchdown angles the optimal policy chooses from (evenly over theta +- 0.15 rad).
+    #[arg(long, default_value_t = 41)]
+    pub actions: usize,
+    /// Worker threads (default: all cores). The result does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output folder (summary.json, mfpt.csv, curves.csv, plots).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl MfptArgs {
+    pub fn config(&self) -> Result<MfptConfig> {
+        let sigmas = self
+            .sigmas
+            .split(',')
+            .map(|s| s.trim().parse::<f64>().map_err(|_| anyhow!("--sigmas: {s:?} is not a number (write 0.02,0.03)")))
+            .collect::<Result<Vec<_>>>()?;
+        let policies = self
+            .policies
+            .split(',')
+            .map(|p| PolicyKind::parse(p).map_err(|e| anyhow!("--{e}")))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(MfptConfig {
+            k: self.k,
+            rtol: self.rtol,
+            z: self.z,
+            vy: self.vy,
+            theta: self.theta,
+            sigmas,
+            policies,
+            nodes: self.nodes,
+            cells: self.cells,
+            z_min: self.z_min,
+            z_max: self.z_max,
+            refine: self.refine,
+            episodes: self.episodes,
+            max_strides: self.max_strides,
+            seed: self.seed,
+            actions: self.actions,
+        })
+    }
+}
+
+pub fn run(a: &MfptArgs) -> Result<()> {
+    let config = a.config()?;
+    run_config(&config, &a.out, a.threads, a.json)
+}
+
+/// Runs an MFPT config into `out` (also `hoplab run` of a `kind = "mfpt"` file).
+pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json: bool) -> Result<()> {
+    config.validate().map_err(|e| anyhow!("--{e}"))?;
+    std::fs::create_dir_all(out)?;
+    let started = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let stages = (config.sigmas.len() * config.policies.len() * (2 + config.refine as usize)) as u64;
+    let bar = crate::output::progress_bar(stages, "mfpt", "stages");
+    let report = pool.install(|| {
+        config.run(&|stage| {
+            bar.set_message(stage.to_string());
+            bar.inc(1);
+        })
+    });
+    bar.finish_and_clear();
+    let report = report.map_err(|e| anyhow!("{e}"))?;
+    let seconds = started.elapsed().as_secs_f64();
+    let files = write(&report, out)?;
+    let summary = serde_json::json!({
+        "energy": report.energy, "theta_fixed": report.theta_fixed, "mesh": report.mesh,
+        "rows": report.rows, "seconds": seconds, "config": config, "files": files,
+    });
+    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)?)?;
+    if json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
+    outln!("conservative SLIP at E = {:.4}, start apex ({}, {}), fixed theta {:.6} rad; mesh {} nodes x {} ground cells; {seconds:.1} s", report.energy, config.z, config.vy, report.theta_fixed, report.mesh.nodes, report.mesh.cells);
+    outln!("| sigma | policy | MFPT (chain) | 1/(1-lambda_2) | Monte Carlo mean [95 % interval] | agrees | log10 change (2x mesh) |");
+    outln!("|---|---|---|---|---|---|---|");
+    for r in &report.rows {
+        let mc = r.monte_carlo.map_or("-".into(), |m| {
+            format!(
+                "{:.4} [{:.4}, {:.4}]{}",
+                m.mean,
+                m.low,
+                m.high,
+                if m.censored > 0 { format!(" ({} censored)", m.censored) } else { String::new() }
+            )
+        });
+        outln!(
+            "| {} | {} | {:.4} | {:.4} | {mc} | {} | {} |",
+            r.sigma,
+            r.policy.name(),
+            r.mfpt,
+            r.mfpt_from_lambda2,
+            r.agrees.map_or("-".into(), |a| a.to_string()),
+            r.log10_change.map_or("-".into(), |c| format!("{c:.4}"))
+        );
+    }
+    for f in &files {
+        outln!("  {}", f.display());
+    }
+    Ok(())
+}
+
+fn write(r: &MfptReport, out: &Path) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let mut t = Table::default();
+    let rows = &r.rows;
+    let f = |g: fn(&hoplab::study::robustness::MfptRow) -> f64| Column::F64(rows.iter().map(g).collect());
+    t.push("sigma", f(|x| x.sigma));
+    t.push("policy", Column::Str(rows.iter().map(|x| Some(x.policy.name().to_string())).collect()));
+    t.push("mfpt", f(|x| x.mfpt));
+    t.push("lambda2", f(|x| x.lambda2));
+    t.push("mfpt_from_lambda2", f(|x| x.mfpt_from_lambda2));
+    t.push("mfpt_fine", f(|x| x.mfpt_fine.unwrap_or(f64::NAN)));
+    t.push("log10_change", f(|x| x.log10_change.unwrap_or(f64::NAN)));
+    t.push("mc_mean", f(|x| x.monte_carlo.map_or(f64::NAN, |m| m.mean)));
+    t.push("mc_low", f(|x| x.monte_carlo.map_or(f64::NAN, |m| m.low)));
+    t.push("mc_high", f(|x| x.monte_carlo.map_or(f64::NAN, |m| m.high)));
+    t.push("mc_censored", Column::U64(rows.iter().map(|x| x.monte_carlo.map_or(0, |m| m.censored as u64)).collect()));
+    t.push("qsd_mean_z", f(|x| x.qsd_mean_z));
+    t.push("theta_at_start", f(|x| x.theta_at_start));
+    let p = out.join("mfpt.csv");
+    t.write_csv(&p)?;
+    files.push(p);
+    let mut c = Table::default();
+    let n: usize = r.curves.iter().map(|c| c.z.len()).sum();
+    let mut cols: [Vec<f64>; 5] = Default::default();
+    let mut pol = Vec::with_capacity(n);
+    for cv in &r.curves {
+        for i in 0..cv.z.len() {
+            for (k, v) in [cv.sigma, cv.z[i], cv.mfpt[i], cv.qsd[i], cv.theta[i]].into_iter().enumerate() {
+                cols[k].push(v);
+            }
+            pol.push(Some(cv.policy.name().to_string()));
+        }
+    }
+    let [sigma, z, m, q, th] = cols;
+    c.push("sigma", Column::F64(sigma));
+    c.push("policy", Column::Str(pol));
+    c.push("z", Column::F64(z));
+    c.push("mfpt", Column::F64(m));
+    c.push("qsd", Column::F64(q));
+    c.push("theta", Column::F64(th));
+    let p = out.join("curves.csv");
+    c.write_csv(&p)?;
+    files.push(p);
+    let colors = [plot::BLUE, plot::ORANGE, plot::GREEN, plot::RED, plot::GRAY];
+    let series = |value: fn(&hoplab::study::robustness::MfptCurve, usize) -> f64| -> Vec<Series> {
+        r.curves
+            .iter()
+            .enumerate()
+            .map(|(k, cv)| {
+                let mut s = Series::line(
+                    &format!("sigma {} {}", cv.sigma, cv.policy.name()),
+                    colors[k % colors.len()],
+                    (0..cv.z.len()).map(|i| (cv.z[i], value(cv, i))).collect(),
+                );
+                if cv.policy == PolicyKind::Deadbeat {
+                    s.style = plot::Style::Dashed;
+                }
+                s
+            })
+            .collect()
+    };
+    let panels = [
+        Panel {
+            title: format!("MFPT to a fall from every apex height (E = {:.3})", r.energy),
+            x_label: "apex height z_a [r0]".into(),
+            y_label: "log10 MFPT [strides]".into(),
+            series: series(|c, i| c.mfpt[i].max(1.0).log10()),
+            equal_aspect: false,
+        },
+        Panel {
+            title: "quasi-stationary distribution".into(),
+            x_label: "apex height z_a [r0]".into(),
+            y_label: "probability per node".into(),
+            series: series(|c, i| c.qsd[i]),
+            equal_aspect: false,
+        },
+        Panel {
+            title: "touchdown angle of the policy".into(),
+            x_label: "apex height z_a [r0]".into(),
+            y_label: "theta [rad]".into(),
+            series: series(|c, i| c.theta[i]),
+            equal_aspect: false,
+        },
+    ];
+    files.extend(plot::save(out, "mfpt", &panels, 1, (1000, 1200))?);
+    Ok(files)
+}

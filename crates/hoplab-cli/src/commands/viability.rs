@@ -1,0 +1,344 @@
+//! `hoplab viability`: the viable set Q_V, the viability kernel S_V and the measure S_M of a
+//! SLIP-family return map over a state x action grid (vibly's definitions; docs/robustness.md).
+//! Chunked over states like the sweeps: resumable and shardable.
+
+use crate::args::ModelName;
+use crate::plot::{self, ColorBar, Heatmap, Panel, Series};
+use crate::sweep_store::{self, Outcome};
+use crate::table::{Column, Table};
+use anyhow::{anyhow, Result};
+use clap::Args;
+use hoplab::models::ModelKind;
+use hoplab::study::robustness::{AxisSpec, ViabilityConfig, ViabilityReport};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct ViabilityArgs {
+    /// Model (slip: the conservative SLIP on vibly's normalised height when --energy is given).
+    #[arg(long, value_enum, default_value = "slip")]
+    pub model: ModelName,
+    /// Leg stiffness k (non-dimensional). Default: vibly's 8200 / (80 * 9.81) with the default
+    /// SLIP set-up, else paper 2's 36.
+    #[arg(long, allow_negative_numbers = true)]
+    pub k: Option<f64>,
+    /// Leg damping c (the model's default when absent).
+    #[arg(long, allow_negative_numbers = true)]
+    pub c: Option<f64>,
+    /// Integrator tolerance.
+    #[arg(long, default_value_t = 1e-12)]
+    pub rtol: f64,
+    /// The conservative SLIP's energy E = z + ydot^2 / 2 (states: s = z / E). Without any state
+    /// axis, the slip model runs vibly's regression set-up (E = 0.85 + 5.5^2 / 19.62).
+    #[arg(long)]
+    pub energy: Option<f64>,
+    /// Normalised heights s as FROM:TO:N or a list (with --energy).
+    #[arg(long)]
+    pub s: Option<String>,
+    /// Apex heights z_a (FROM:TO:N or a list), with --vy: the (z, ydot) state grid.
+    #[arg(long)]
+    pub z: Option<String>,
+    /// Apex speeds ydot_a.
+    #[arg(long)]
+    pub vy: Option<String>,
+    /// Touchdown angles [rad] (default: vibly's -10 to 70 degrees, 161 values).
+    #[arg(long, allow_hyphen_values = true)]
+    pub theta: Option<String>,
+    /// TD-SLIP's torque parameter alpha as an action axis.
+    #[arg(long, allow_hyphen_values = true)]
+    pub alpha: Option<String>,
+    /// MD-SLIP's C0 and C1 as action axes.
+    #[arg(long, allow_hyphen_values = true)]
+    pub c0: Option<String>,
+    #[arg(long, allow_hyphen_values = true)]
+    pub c1: Option<String>,
+    /// Output folder (summary.json, states.csv/.parquet, pairs.parquet, plots, chunks/).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue an interrupted study in --out.
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only shard i of N (0 <= i < N).
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// States per chunk file.
+    #[arg(long, default_value_t = 20)]
+    pub chunk: usize,
+    /// Worker threads (default: all cores). The result does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn axis(name: &'static str, s: &Option<String>) -> Result<Option<AxisSpec>> {
+    s.as_deref().map(|t| AxisSpec::parse(name, t).map_err(|e| anyhow!("--{e}"))).transpose()
+}
+
+impl ViabilityArgs {
+    /// The config these flags describe.
+    pub fn config(&self) -> Result<ViabilityConfig> {
+        let kind: ModelKind = self.model.into();
+        let no_states = self.energy.is_none() && self.s.is_none() && self.z.is_none() && self.vy.is_none();
+        if kind == ModelKind::Slip && no_states {
+            let mut c = ViabilityConfig::vibly_slip();
+            c.rtol = self.rtol;
+            if let Some(k) = self.k {
+                c.k = k;
+            }
+            if let Some(t) = axis("theta", &self.theta)? {
+                c.theta = t;
+            }
+            return Ok(c);
+        }
+        Ok(ViabilityConfig {
+            model: kind,
+            k: self.k.unwrap_or(hoplab::experiment::DEFAULT_K),
+            c: self.c,
+            rtol: self.rtol,
+            energy: self.energy,
+            s: axis("s", &self.s)?,
+            z: axis("z", &self.z)?,
+            vy: axis("vy", &self.vy)?,
+            theta: axis("theta", &self.theta)?
+                .ok_or_else(|| anyhow!("--theta: give the touchdown angles, e.g. 0.1:0.8:40"))?,
+            alpha: axis("alpha", &self.alpha)?,
+            c0: axis("c0", &self.c0)?,
+            c1: axis("c1", &self.c1)?,
+        })
+    }
+}
+
+/// A chunk row: one state's next bins ("f" for a failed pair), space-separated in action order.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+struct StateRow {
+    state: usize,
+    bins: String,
+}
+
+pub fn run(a: &ViabilityArgs) -> Result<()> {
+    let config = a.config()?;
+    run_config(&config, &a.out, a.resume, a.shard.as_deref(), a.chunk, a.threads, a.json)
+}
+
+/// Runs a viability config into `out` (also `hoplab run` of a `kind = "viability"` file).
+pub fn run_config(
+    config: &ViabilityConfig,
+    out: &Path,
+    resume: bool,
+    shard: Option<&str>,
+    chunk: usize,
+    threads: Option<usize>,
+    json: bool,
+) -> Result<()> {
+    let study = config.build().map_err(|e| anyhow!("--{e}"))?;
+    if chunk == 0 {
+        anyhow::bail!("--chunk 0: give at least one state per chunk");
+    }
+    let started = Instant::now();
+    let spec = sweep_store::Spec {
+        name: "viability",
+        out: out.to_path_buf(),
+        manifest: serde_json::json!({ "command": "viability", "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk }),
+        units: study.grids.n_states(),
+        chunk,
+        resume,
+        shard: shard.map(sweep_store::parse_shard).transpose()?,
+    };
+    let outcome = sweep_store::run_with_progress(&spec, threads, "viability", |s| {
+        let bins: Vec<String> = study
+            .state_row(s)
+            .into_iter()
+            .map(|t| {
+                t.next.map_or_else(|| "f".to_string(), |x| study.grids.bin(&x[..study.grids.states.len()]).to_string())
+            })
+            .collect();
+        vec![StateRow { state: s, bins: bins.join(" ") }]
+    })?;
+    let rows = match outcome {
+        Outcome::Complete(rows) => rows,
+        Outcome::Partial { present, total } => {
+            sweep_store::partial_note(&spec, started.elapsed().as_secs_f64(), present, total);
+            return if json { sweep_store::partial_json(out) } else { Ok(()) };
+        }
+    };
+    let mut bins = Vec::with_capacity(study.grids.n_pairs());
+    for r in &rows {
+        for b in r.bins.split(' ') {
+            bins.push(if b == "f" {
+                None
+            } else {
+                Some(b.parse::<u32>().map_err(|_| anyhow!("chunk row {}: {b:?} is not a bin", r.state))?)
+            });
+        }
+    }
+    if bins.len() != study.grids.n_pairs() {
+        anyhow::bail!(
+            "{}: the chunks hold {} pairs, the grid {}: remove the folder and run again",
+            out.display(),
+            bins.len(),
+            study.grids.n_pairs()
+        );
+    }
+    let report = study.finish_bins(config.model, bins);
+    let seconds = started.elapsed().as_secs_f64();
+    let files = write(&report, out)?;
+    let summary =
+        serde_json::json!({ "summary": report.summary, "seconds": seconds, "config": config, "files": files });
+    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)?)?;
+    if json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        let s = &report.summary;
+        outln!(
+            "{} pairs ({} states x {} actions) in {seconds:.1} s: failed {:.2} %, viable {:.2} %, kernel {:.2} % of the states (mean S_M there {:.3})",
+            s.pairs,
+            s.states,
+            s.actions,
+            100.0 * s.failed_share,
+            100.0 * s.viable_share,
+            100.0 * s.kernel_share,
+            s.kernel_mean_measure
+        );
+        for f in &files {
+            outln!("  {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+/// Per-state and per-pair tables, and the pictures: Q over state x action (failed / not viable /
+/// viable) with S_M beside it for one state axis; S_M over (z, ydot) for two.
+fn write(r: &ViabilityReport, out: &Path) -> Result<Vec<PathBuf>> {
+    let g = &r.grids;
+    let (ns, na, ds, da) = (g.n_states(), g.n_actions(), g.states.len(), g.actions.len());
+    let mut files = Vec::new();
+    let mut states = Table::default();
+    let mut x = [0.0; 2];
+    let coords: Vec<[f64; 2]> = (0..ns)
+        .map(|s| {
+            g.state(s, &mut x[..ds]);
+            x
+        })
+        .collect();
+    states.push("state", Column::U64((0..ns as u64).collect()));
+    for d in 0..ds {
+        states.push(g.states[d].name, Column::F64(coords.iter().map(|c| c[d]).collect()));
+    }
+    states.push("s_viable", Column::Bool(r.viability.s_viable.clone()));
+    states.push("s_measure", Column::F64(r.viability.s_measure.clone()));
+    for (ext, w) in [("csv", Table::write_csv as fn(&Table, &Path) -> Result<()>), ("parquet", Table::write_parquet)] {
+        let p = out.join(format!("states.{ext}"));
+        w(&states, &p)?;
+        files.push(p);
+    }
+    let mut pairs = Table::default();
+    let np = g.n_pairs();
+    pairs.push("state", Column::U64((0..np as u64).map(|q| q / na as u64).collect()));
+    pairs.push("action", Column::U64((0..np as u64).map(|q| q % na as u64).collect()));
+    let mut u = [0.0; 3];
+    let actions: Vec<[f64; 3]> = (0..na)
+        .map(|a| {
+            g.action(a, &mut u[..da]);
+            u
+        })
+        .collect();
+    for d in 0..da {
+        pairs.push(g.actions[d].name, Column::F64((0..np).map(|q| actions[q % na][d]).collect()));
+    }
+    pairs.push("failed", Column::Bool(r.map.fail.clone()));
+    pairs.push("next_bin", Column::U64(r.map.next_bin.iter().map(|&b| b as u64).collect()));
+    pairs.push("viable", Column::Bool(r.viability.q_viable.clone()));
+    pairs.push("q_measure", Column::F64(r.viability.q_measure.clone()));
+    let p = out.join("pairs.parquet");
+    pairs.write_parquet(&p)?;
+    files.push(p);
+    if np <= 500_000 {
+        let p = out.join("pairs.csv");
+        pairs.write_csv(&p)?;
+        files.push(p);
+    }
+    let model = r.summary.model.name();
+    if ds == 1 && da == 1 {
+        // Q over (action, state), vibly's picture, and S_M beside it.
+        let (sv, av) = (&g.states[0].values, &g.actions[0].values);
+        let half = |v: &[f64], i: usize| {
+            let lo = if i == 0 { v[0] - 0.5 * (v[1.min(v.len() - 1)] - v[0]) } else { 0.5 * (v[i - 1] + v[i]) };
+            let hi =
+                if i + 1 == v.len() { v[i] + 0.5 * (v[i] - v[i.saturating_sub(1)]) } else { 0.5 * (v[i] + v[i + 1]) };
+            (lo, hi)
+        };
+        let mut cells = Vec::with_capacity(np);
+        for q in 0..np {
+            let (s, a) = (q / na, q % na);
+            let (x0, x1) = half(av, a);
+            let (y0, y1) = half(sv, s);
+            let c = if r.map.fail[q] {
+                plot::GRAY
+            } else if r.viability.q_viable[q] {
+                plot::BLUE
+            } else {
+                plot::ORANGE
+            };
+            cells.push((x0, x1, y0, y1, c));
+        }
+        let h = Heatmap {
+            title: format!(
+                "{model}: viable set Q_V over state x action ({:.1} % of the pairs, kernel {:.1} % of the states)",
+                100.0 * r.summary.viable_share,
+                100.0 * r.summary.kernel_share
+            ),
+            x_label: format!("{} [rad]", g.actions[0].name),
+            y_label: format!("{}", g.states[0].name),
+            x_range: (half(av, 0).0, half(av, av.len() - 1).1),
+            y_range: (half(sv, 0).0, half(sv, sv.len() - 1).1),
+            cells,
+            legend: vec![
+                ("failed (Q_F)".into(), plot::GRAY),
+                ("not viable".into(), plot::ORANGE),
+                ("viable (Q_V)".into(), plot::BLUE),
+            ],
+            colorbar: None,
+        };
+        files.extend(plot::save_heatmap(out, "viability", &h, (1000, 700))?);
+        let panel = Panel {
+            title: format!("{model}: viability measure S_M (share of viable actions per state)"),
+            x_label: g.states[0].name.to_string(),
+            y_label: "S_M".into(),
+            series: vec![Series::line(
+                "S_M",
+                plot::BLUE,
+                sv.iter().zip(&r.viability.s_measure).map(|(s, m)| (*s, *m)).collect(),
+            )],
+            equal_aspect: false,
+        };
+        files.extend(plot::save(out, "measure", &[panel], 1, (900, 500))?);
+    } else if ds == 2 {
+        let (zv, vv) = (&g.states[0].values, &g.states[1].values);
+        let step = |v: &[f64]| if v.len() > 1 { (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64 } else { 1.0 };
+        let (dz, dv) = (step(zv), step(vv));
+        let cells = (0..ns)
+            .map(|s| {
+                let (i, j) = (s / vv.len(), s % vv.len());
+                let c = if r.viability.s_viable[s] { plot::viridis(r.viability.s_measure[s]) } else { plot::GRAY };
+                (vv[j] - dv / 2.0, vv[j] + dv / 2.0, zv[i] - dz / 2.0, zv[i] + dz / 2.0, c)
+            })
+            .collect();
+        let h = Heatmap {
+            title: format!(
+                "{model}: viability measure S_M over apex states (kernel {:.1} % of the states)",
+                100.0 * r.summary.kernel_share
+            ),
+            x_label: "apex speed ydot_a [sqrt(g r0)]".into(),
+            y_label: "apex height z_a [r0]".into(),
+            x_range: (vv[0] - dv / 2.0, vv[vv.len() - 1] + dv / 2.0),
+            y_range: (zv[0] - dz / 2.0, zv[zv.len() - 1] + dz / 2.0),
+            cells,
+            legend: vec![("outside S_V".into(), plot::GRAY)],
+            colorbar: Some(ColorBar { min: 0.0, max: 1.0, label: "S_M".into() }),
+        };
+        files.extend(plot::save_heatmap(out, "measure", &h, (1000, 700))?);
+    }
+    Ok(files)
+}
