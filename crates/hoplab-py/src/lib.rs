@@ -400,6 +400,11 @@ fn scenario_kind(text: &str) -> PyResult<&'static str> {
         Scenario::Drops(_) => "drops",
         Scenario::Hopper(_) => "hopper",
         Scenario::Slide(_) => "slide",
+        Scenario::Robustness(r) => match r {
+            hoplab::scenario::RobustnessScenario::Viability(_) => "viability",
+            hoplab::scenario::RobustnessScenario::Basins(_) => "basins",
+            hoplab::scenario::RobustnessScenario::Mfpt(_) => "mfpt",
+        },
     })
 }
 
@@ -677,6 +682,187 @@ fn terrain_height<'py>(
     Ok(y.as_slice()?.iter().map(|&v| p.height(v)).collect::<Vec<_>>().into_pyarray(py))
 }
 
+/// An axis from an optional 1-D array.
+fn axis_of(a: Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Option<hoplab::study::robustness::AxisSpec>> {
+    a.map(|a| Ok(hoplab::study::robustness::AxisSpec::Values(a.as_slice()?.to_vec()))).transpose()
+}
+
+/// Viability (see `hoplab.viability`): flat arrays over the pairs and states, the grid shapes,
+/// and the summary as JSON text.
+#[pyfunction]
+#[pyo3(signature = (model, *, k, c, rtol, energy, s_grid, z_grid, vy_grid, theta_grid, alpha_grid, c0_grid, c1_grid))]
+#[allow(clippy::too_many_arguments)]
+fn viability<'py>(
+    py: Python<'py>,
+    model: &str,
+    k: f64,
+    c: Option<f64>,
+    rtol: Option<f64>,
+    energy: Option<f64>,
+    s_grid: Option<PyReadonlyArray1<'py, f64>>,
+    z_grid: Option<PyReadonlyArray1<'py, f64>>,
+    vy_grid: Option<PyReadonlyArray1<'py, f64>>,
+    theta_grid: PyReadonlyArray1<'py, f64>,
+    alpha_grid: Option<PyReadonlyArray1<'py, f64>>,
+    c0_grid: Option<PyReadonlyArray1<'py, f64>>,
+    c1_grid: Option<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hoplab::study::robustness::{AxisSpec, ViabilityConfig};
+    let config = ViabilityConfig {
+        kind: None,
+        title: None,
+        model: experiment::model_kind(model).map_err(value_error)?,
+        k,
+        c,
+        rtol: rtol.unwrap_or(experiment::DEFAULT_RTOL),
+        energy,
+        s: axis_of(s_grid)?,
+        z: axis_of(z_grid)?,
+        vy: axis_of(vy_grid)?,
+        theta: AxisSpec::Values(theta_grid.as_slice()?.to_vec()),
+        alpha: axis_of(alpha_grid)?,
+        c0: axis_of(c0_grid)?,
+        c1: axis_of(c1_grid)?,
+    };
+    let study = config.build().map_err(value_error)?;
+    let r = py.detach(|| study.run(config.model, &|| {}));
+    let d = PyDict::new(py);
+    d.set_item("q_fail", r.map.fail.clone().into_pyarray(py))?;
+    d.set_item("q_viable", r.viability.q_viable.clone().into_pyarray(py))?;
+    d.set_item("q_map", r.map.next_bin.iter().map(|&b| b as i64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("q_measure", r.viability.q_measure.clone().into_pyarray(py))?;
+    d.set_item("next_state", r.map.next_state.clone().into_pyarray(py))?;
+    d.set_item("s_viable", r.viability.s_viable.clone().into_pyarray(py))?;
+    d.set_item("s_measure", r.viability.s_measure.clone().into_pyarray(py))?;
+    d.set_item("state_shape", r.grids.states.iter().map(|a| a.len()).collect::<Vec<_>>())?;
+    d.set_item("action_shape", r.grids.actions.iter().map(|a| a.len()).collect::<Vec<_>>())?;
+    d.set_item("state_names", r.grids.states.iter().map(|a| a.name).collect::<Vec<_>>())?;
+    d.set_item("action_names", r.grids.actions.iter().map(|a| a.name).collect::<Vec<_>>())?;
+    d.set_item("summary", json(&r.summary)?)?;
+    Ok(d)
+}
+
+/// Basins (see `hoplab.basins`): one gait's arrivals, or every cell's basin share.
+#[pyfunction]
+#[pyo3(signature = (model, *, k, c, rtol, z, vy, cells, states_z, states_vy, states_s, strides, tolerance))]
+#[allow(clippy::too_many_arguments)]
+fn basins<'py>(
+    py: Python<'py>,
+    model: &str,
+    k: f64,
+    c: Option<f64>,
+    rtol: Option<f64>,
+    z: Option<f64>,
+    vy: Option<f64>,
+    cells: Option<(usize, usize)>,
+    states_z: Option<PyReadonlyArray1<'py, f64>>,
+    states_vy: Option<PyReadonlyArray1<'py, f64>>,
+    states_s: Option<PyReadonlyArray1<'py, f64>>,
+    strides: usize,
+    tolerance: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hoplab::analysis::robustness::basins::{Arrival, BasinRule};
+    use hoplab::study::robustness::BasinsConfig;
+    let config = BasinsConfig {
+        kind: None,
+        title: None,
+        model: experiment::model_kind(model).map_err(value_error)?,
+        k,
+        c,
+        rtol: rtol.unwrap_or(1e-10),
+        z,
+        vy,
+        cells,
+        states_z: axis_of(states_z)?,
+        states_vy: axis_of(states_vy)?,
+        states_s: axis_of(states_s)?,
+        rule: BasinRule { strides, tolerance },
+    };
+    let study = config.build().map_err(value_error)?;
+    let d = PyDict::new(py);
+    if cells.is_none() {
+        let (row, basin) = py.detach(|| study.basin_of(0, None));
+        let Some(b) = basin else {
+            return Err(value_error(format!("no flat-ground gait of {model} through (z = {}, vy = {})", row.z, row.vy)));
+        };
+        let (_, _, target) = study.gaits[0];
+        let apex: Vec<(f64, f64)> = (0..study.states.len()).map(|i| study.states.apex(i, target)).collect();
+        d.set_item("z", apex.iter().map(|a| a.0).collect::<Vec<_>>().into_pyarray(py))?;
+        d.set_item("vy", apex.iter().map(|a| a.1).collect::<Vec<_>>().into_pyarray(py))?;
+        let code = |a: &Arrival| match a {
+            Arrival::Converged => "converged",
+            Arrival::Elsewhere => "elsewhere",
+            Arrival::Fell => "fell",
+        };
+        d.set_item("arrival", PyList::new(py, b.arrivals.iter().map(code))?)?;
+        d.set_item("converged", b.arrivals.iter().map(|a| *a == Arrival::Converged).collect::<Vec<_>>().into_pyarray(py))?;
+        d.set_item("strides", b.strides.iter().map(|&s| s as u64).collect::<Vec<_>>().into_pyarray(py))?;
+        d.set_item("share", b.share)?;
+        d.set_item("fell_share", b.fell_share)?;
+        d.set_item("gait", json(&row)?)?;
+        return Ok(d);
+    }
+    let rows: Vec<_> = py.detach(|| (0..study.gaits.len()).into_par_iter().map(|i| study.basin_of(i, None).0).collect());
+    d.set_item("iz", rows.iter().map(|r| r.iz as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("ivy", rows.iter().map(|r| r.ivy as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("z", rows.iter().map(|r| r.z).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("vy", rows.iter().map(|r| r.vy).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("gait", rows.iter().map(|r| r.control.is_some()).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("theta_td", rows.iter().map(|r| r.control.map_or(f64::NAN, |u| u.theta_td)).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("max_eigenvalue", rows.iter().map(|r| r.max_eigenvalue.unwrap_or(f64::NAN)).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("share", rows.iter().map(|r| r.share).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("fell_share", rows.iter().map(|r| r.fell_share).collect::<Vec<_>>().into_pyarray(py))?;
+    Ok(d)
+}
+
+/// MFPT (see `hoplab.mfpt`): the rows as JSON text, and per row the node arrays.
+#[pyfunction]
+#[pyo3(signature = (*, k, rtol, z, vy, theta, sigmas, policies, nodes, cells, z_min, z_max, refine, episodes, max_strides, seed, mc_max_mfpt, actions))]
+#[allow(clippy::too_many_arguments)]
+fn mfpt<'py>(
+    py: Python<'py>,
+    k: f64,
+    rtol: f64,
+    z: f64,
+    vy: f64,
+    theta: Option<f64>,
+    sigmas: Vec<f64>,
+    policies: Vec<String>,
+    nodes: usize,
+    cells: usize,
+    z_min: Option<f64>,
+    z_max: Option<f64>,
+    refine: bool,
+    episodes: usize,
+    max_strides: usize,
+    seed: u64,
+    mc_max_mfpt: f64,
+    actions: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hoplab::study::robustness::{MfptConfig, PolicyKind};
+    let policies = policies.iter().map(|p| PolicyKind::parse(p)).collect::<Result<Vec<_>, _>>().map_err(value_error)?;
+    let config = MfptConfig { kind: None, title: None, k, rtol, z, vy, theta, sigmas, policies, nodes, cells, z_min, z_max, refine, episodes, max_strides, seed, mc_max_mfpt, actions };
+    config.validate().map_err(value_error)?;
+    let report = py.detach(|| config.run(&|_| {})).map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("rows", json(&report.rows)?)?;
+    d.set_item("energy", report.energy)?;
+    d.set_item("theta_fixed", report.theta_fixed)?;
+    let curves = PyList::empty(py);
+    for c in &report.curves {
+        let x = PyDict::new(py);
+        x.set_item("sigma", c.sigma)?;
+        x.set_item("policy", c.policy.name())?;
+        x.set_item("z", c.z.clone().into_pyarray(py))?;
+        x.set_item("mfpt", c.mfpt.clone().into_pyarray(py))?;
+        x.set_item("qsd", c.qsd.clone().into_pyarray(py))?;
+        x.set_item("theta", c.theta.clone().into_pyarray(py))?;
+        curves.append(x)?;
+    }
+    d.set_item("curves", curves)?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(apex_map, m)?)?;
@@ -693,6 +879,9 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rough_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(deadbeat, m)?)?;
     m.add_function(wrap_pyfunction!(drop_body, m)?)?;
+    m.add_function(wrap_pyfunction!(viability, m)?)?;
+    m.add_function(wrap_pyfunction!(basins, m)?)?;
+    m.add_function(wrap_pyfunction!(mfpt, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -36,6 +36,9 @@ pub use paper2::Paper2Scenario;
 pub enum Scenario {
     /// Paper 2's experiments (apex, fixed-point, stability-map, rough-sweep, deadbeat).
     Paper2(Paper2Scenario),
+    /// The robustness studies (viability, basins, mfpt): the file's fields are the study's
+    /// config (`study::robustness`), beside `kind` and an optional `title`.
+    Robustness(RobustnessScenario),
     SimpleMonopod(SimpleScenario),
     Drops(DropsScenario),
     Hopper(HopperScenario),
@@ -537,8 +540,35 @@ pub struct HopperScenario {
     pub hopper: Vec<HopperSpec>,
 }
 
+/// A robustness study from a scenario file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RobustnessScenario {
+    Viability(crate::study::robustness::ViabilityConfig),
+    Basins(crate::study::robustness::BasinsConfig),
+    Mfpt(crate::study::robustness::MfptConfig),
+}
+
+impl RobustnessScenario {
+    /// The study's config straight from the file (its `kind` and `title` are fields of the
+    /// config that the study ignores; unknown fields are refused, with their line).
+    fn parse(kind: &str, text: &str) -> Result<Self, ScenarioError> {
+        Ok(match kind {
+            "viability" => RobustnessScenario::Viability(toml::from_str(text)?),
+            "basins" => RobustnessScenario::Basins(toml::from_str(text)?),
+            _ => RobustnessScenario::Mfpt(toml::from_str(text)?),
+        })
+    }
+    pub fn validate(&self) -> Result<(), ParamError> {
+        match self {
+            RobustnessScenario::Viability(c) => c.validate(),
+            RobustnessScenario::Basins(c) => c.validate(),
+            RobustnessScenario::Mfpt(c) => c.validate(),
+        }
+    }
+}
+
 /// The scenario kinds.
-pub const KINDS: [&str; 12] = [
+pub const KINDS: [&str; 15] = [
     "drops",
     "hopper",
     "slide",
@@ -551,6 +581,9 @@ pub const KINDS: [&str; 12] = [
     "stability-map",
     "rough-sweep",
     "deadbeat",
+    "viability",
+    "basins",
+    "mfpt",
 ];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -807,6 +840,7 @@ impl Scenario {
             Some("stability-map") => Scenario::Paper2(Paper2Scenario::StabilityMap(toml::from_str(text)?)),
             Some("rough-sweep") => Scenario::Paper2(Paper2Scenario::RoughSweep(toml::from_str(text)?)),
             Some("deadbeat") => Scenario::Paper2(Paper2Scenario::Deadbeat(toml::from_str(text)?)),
+            Some(k @ ("viability" | "basins" | "mfpt")) => Scenario::Robustness(RobustnessScenario::parse(k, text)?),
             other => {
                 let e = match other {
                     Some(k) => ScenarioError::Structure {
@@ -829,6 +863,7 @@ impl Scenario {
         let solver =
             match self {
                 Scenario::Paper2(p) => return p.validate().map_err(|e| at("scenario", e)),
+                Scenario::Robustness(r) => return r.validate().map_err(|e| at("scenario", e)),
                 Scenario::Drops(d) => {
                     if d.drop.is_empty() {
                         return Err(ScenarioError::Structure {
@@ -892,6 +927,9 @@ impl Scenario {
     pub fn title(&self) -> &str {
         match self {
             Scenario::Paper2(p) => p.title(),
+            Scenario::Robustness(RobustnessScenario::Viability(_)) => "viability",
+            Scenario::Robustness(RobustnessScenario::Basins(_)) => "basins",
+            Scenario::Robustness(RobustnessScenario::Mfpt(_)) => "mfpt",
             Scenario::Drops(d) => &d.title,
             Scenario::Hopper(h) => &h.title,
             Scenario::Slide(b) => &b.title,

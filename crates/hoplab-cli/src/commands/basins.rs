@@ -81,6 +81,8 @@ impl BasinsArgs {
             (z, vy, _) => (z, vy),
         };
         Ok(BasinsConfig {
+            kind: None,
+            title: None,
             model: self.model.into(),
             k: self.k,
             c: self.c,

@@ -29,18 +29,18 @@ pub struct MfptArgs {
     #[arg(long)]
     pub theta: Option<f64>,
     /// Ground-height standard deviations, comma-separated [r0].
-    #[arg(long, default_value = "0.02,0.03,0.04")]
+    #[arg(long, default_value = "0.035,0.04,0.06")]
     pub sigmas: String,
     /// Policies, comma-separated: fixed, deadbeat, optimal.
     #[arg(long, default_value = "fixed,deadbeat")]
     pub policies: String,
     /// Mesh nodes over the apex height.
-    #[arg(long, default_value_t = 600)]
+    #[arg(long, default_value_t = 1000)]
     pub nodes: usize,
     /// Ground-height cells per stride.
     #[arg(long, default_value_t = 200)]
     pub cells: usize,
-    /// Mesh range (default: 0.5 z to min(1.6 z, E - 0.02)).
+    /// Mesh range (default: 0.05 E to 0.995 E; next states beyond it count as falls).
     #[arg(long)]
     pub z_min: Option<f64>,
     #[arg(long)]
@@ -57,6 +57,9 @@ pub struct MfptArgs {
     /// Seed of the Monte Carlo's ground heights.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Monte Carlo only where the chain's MFPT is at most this many strides.
+    #[arg(long, default_value_t = 2000.0)]
+    pub mc_max_mfpt: f64,
     /// Touchdown angles the optimal policy chooses from (evenly over theta +- 0.15 rad).
     #[arg(long, default_value_t = 41)]
     pub actions: usize,
@@ -84,6 +87,8 @@ impl MfptArgs {
             .map(|p| PolicyKind::parse(p).map_err(|e| anyhow!("--{e}")))
             .collect::<Result<Vec<_>>>()?;
         Ok(MfptConfig {
+            kind: None,
+            title: None,
             k: self.k,
             rtol: self.rtol,
             z: self.z,
@@ -99,6 +104,7 @@ impl MfptArgs {
             episodes: self.episodes,
             max_strides: self.max_strides,
             seed: self.seed,
+            mc_max_mfpt: self.mc_max_mfpt,
             actions: self.actions,
         })
     }
@@ -150,10 +156,14 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
             )
         });
         outln!(
-            "| {} | {} | {:.4} | {:.4} | {mc} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {mc} | {} | {} |",
             r.sigma,
             r.policy.name(),
-            r.mfpt,
+            if r.resolved {
+                format!("{:.4}", r.mfpt)
+            } else {
+                format!("> {:.0e} (no fall within +-6 sigma)", hoplab::study::robustness::MFPT_RESOLVED)
+            },
             r.mfpt_from_lambda2,
             r.agrees.map_or("-".into(), |a| a.to_string()),
             r.log10_change.map_or("-".into(), |c| format!("{c:.4}"))

@@ -446,6 +446,18 @@ pub fn run(args: &RunArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let name = args.file.display().to_string();
     let summary = match &scenario {
+        Scenario::Robustness(s) => {
+            use hoplab::scenario::RobustnessScenario as R;
+            return match s {
+                R::Viability(c) => {
+                    crate::commands::viability::run_config(c, &args.out, true, None, 20, None, args.json)
+                }
+                R::Basins(c) => {
+                    crate::commands::basins::run_config(c, &args.out, None, true, None, 50, None, args.json)
+                }
+                R::Mfpt(c) => crate::commands::mfpt::run_config(c, &args.out, None, args.json),
+            };
+        }
         Scenario::Paper2(s) => match paper2(s, &args.out, args.json)? {
             Some(summary) => summary,
             None => return Ok(()),

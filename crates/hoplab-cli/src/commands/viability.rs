@@ -93,6 +93,8 @@ impl ViabilityArgs {
             return Ok(c);
         }
         Ok(ViabilityConfig {
+            kind: None,
+            title: None,
             model: kind,
             k: self.k.unwrap_or(hoplab::experiment::DEFAULT_K),
             c: self.c,

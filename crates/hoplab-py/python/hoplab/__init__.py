@@ -38,6 +38,10 @@ __all__ = [
     "rough_sweep",
     "deadbeat",
     "drop",
+    "viability",
+    "Viability",
+    "basins",
+    "mfpt",
 ]
 
 _DEFAULTS = _hoplab.defaults()
@@ -420,6 +424,193 @@ def deadbeat(
         models, terrains, nz, nvy, steps=_int("steps", steps, 1), k=float(k), c=float(c), rtol=float(rtol)
     )
     return _rows_frame(json.loads(rows), as_dataframe), json.loads(summary)
+
+
+def _grid(name: str, v) -> Optional[np.ndarray]:
+    if v is None:
+        return None
+    a = np.ascontiguousarray(np.atleast_1d(np.asarray(v, dtype=np.float64)))
+    if a.ndim != 1:
+        raise ValueError(f"{name}: give a 1-D grid of values")
+    return a
+
+
+@dataclass
+class Viability:
+    """A viability study's answer, arrays shaped ``states + actions`` (vibly's layout):
+    ``q_fail`` (Q_F), ``q_viable`` (Q_V), ``q_map`` (next-state bin as ``np.digitize`` numbers
+    it, raveled over bins of n + 1 per state axis; 0 where failed), ``q_measure`` (Q_M),
+    ``next_state`` (``states + actions + (state dims,)``, NaN where failed); per state
+    ``s_viable`` (S_V) and ``s_measure`` (S_M); ``summary`` (shares of Q_F, Q_V, S_V)."""
+
+    q_fail: np.ndarray
+    q_viable: np.ndarray
+    q_map: np.ndarray
+    q_measure: np.ndarray
+    next_state: np.ndarray
+    s_viable: np.ndarray
+    s_measure: np.ndarray
+    state_names: List[str]
+    action_names: List[str]
+    summary: dict
+
+
+def viability(
+    model: str,
+    *,
+    k: float = DEFAULT_K,
+    c: Optional[float] = None,
+    energy: Optional[float] = None,
+    s_grid=None,
+    z_grid=None,
+    vy_grid=None,
+    theta_grid=None,
+    alpha_grid=None,
+    c0_grid=None,
+    c1_grid=None,
+    rtol: Optional[float] = None,
+) -> Viability:
+    """Viability of the apex map over a state x action grid, with vibly's definitions (Heim &
+    Sproewitz 2019): the transition map, the failure set Q_F, the viable set Q_V and kernel S_V
+    (a pair stays viable only if every grid corner around its next state's bin is in S_V), and
+    the measure S_M (the share of viable actions per state) with its map back Q_M.
+
+    States: ``energy`` and ``s_grid`` (vibly's normalised apex height s = z / (z + ydot^2/2) at a
+    fixed non-dimensional energy; the conservative ``"slip"`` only), or ``z_grid`` and
+    ``vy_grid`` (apex height and speed, any model). Actions: ``theta_grid`` (touchdown angle
+    [rad]), and ``alpha_grid`` (TD-SLIP), ``c0_grid``/``c1_grid`` (MD-SLIP); parameters without a
+    grid are 0. vibly's SLIP regression set-up is
+    ``viability("slip", k=8200/(80*9.81), energy=0.85+5.5**2/(2*9.81),
+    s_grid=np.linspace(0.1, 1, 181)[:-1], theta_grid=np.radians(np.linspace(-10, 70, 161)))``.
+    Runs on all cores with the GIL released; results do not depend on the thread count."""
+    if theta_grid is None:
+        raise ValueError("theta_grid: give the touchdown angles [rad]")
+    d = _hoplab.viability(
+        model,
+        k=float(k),
+        c=None if c is None else float(c),
+        rtol=None if rtol is None else float(rtol),
+        energy=None if energy is None else float(energy),
+        s_grid=_grid("s_grid", s_grid),
+        z_grid=_grid("z_grid", z_grid),
+        vy_grid=_grid("vy_grid", vy_grid),
+        theta_grid=_grid("theta_grid", theta_grid),
+        alpha_grid=_grid("alpha_grid", alpha_grid),
+        c0_grid=_grid("c0_grid", c0_grid),
+        c1_grid=_grid("c1_grid", c1_grid),
+    )
+    import json
+
+    shape = tuple(d["state_shape"]) + tuple(d["action_shape"])
+    return Viability(
+        q_fail=d["q_fail"].reshape(shape),
+        q_viable=d["q_viable"].reshape(shape),
+        q_map=d["q_map"].reshape(shape),
+        q_measure=d["q_measure"].reshape(shape),
+        next_state=d["next_state"].reshape(shape + (len(d["state_shape"]),)),
+        s_viable=d["s_viable"].reshape(tuple(d["state_shape"])),
+        s_measure=d["s_measure"].reshape(tuple(d["state_shape"])),
+        state_names=list(d["state_names"]),
+        action_names=list(d["action_names"]),
+        summary=json.loads(d["summary"]),
+    )
+
+
+def basins(
+    model: str,
+    *,
+    z: Optional[float] = None,
+    vy: Optional[float] = None,
+    cells: Optional[Sequence[int]] = None,
+    states_z=None,
+    states_vy=None,
+    states_s=None,
+    strides: int = 100,
+    tolerance: float = 1e-4,
+    k: float = DEFAULT_K,
+    c: Optional[float] = None,
+    rtol: Optional[float] = None,
+    as_dataframe: Optional[bool] = None,
+):
+    """Basins of attraction under a gait's fixed control, as ``hoplab basins``. With ``z``,
+    ``vy``: the flat-ground gait through that apex, and for every initial state (``states_z`` x
+    ``states_vy`` for td-slip and md-slip, default 10 x 10 over the paper's apex domain;
+    ``states_s``, normalised heights at the gait's energy, for slip) where its run of ``strides``
+    strides went (``arrival``: converged within ``tolerance`` of the gait's apex, elsewhere, fell);
+    returns a dict with those arrays and ``share``. With ``cells`` = (n_z, n_vy): every cell's gait
+    of the Fig. 6/7 grid and its basin ``share`` (a DataFrame when pandas is installed)."""
+    d = _hoplab.basins(
+        model,
+        k=float(k),
+        c=None if c is None else float(c),
+        rtol=None if rtol is None else float(rtol),
+        z=None if z is None else float(z),
+        vy=None if vy is None else float(vy),
+        cells=None if cells is None else (_int("cells[0]", cells[0], 1), _int("cells[1]", cells[1], 1)),
+        states_z=_grid("states_z", states_z),
+        states_vy=_grid("states_vy", states_vy),
+        states_s=_grid("states_s", states_s),
+        strides=_int("strides", strides, 1),
+        tolerance=float(tolerance),
+    )
+    if cells is None:
+        import json
+
+        d["gait"] = json.loads(d["gait"])
+        d["arrival"] = np.asarray(d["arrival"], dtype=object)
+        return d
+    return _frame(d, as_dataframe)
+
+
+def mfpt(
+    *,
+    z: float = 1.02,
+    vy: float = 2.3,
+    theta: Optional[float] = None,
+    sigmas: Sequence[float] = (0.035, 0.04, 0.06),
+    policies: Sequence[str] = ("fixed", "deadbeat"),
+    nodes: int = 1000,
+    cells: int = 200,
+    z_min: Optional[float] = None,
+    z_max: Optional[float] = None,
+    refine: bool = False,
+    episodes: int = 10_000,
+    max_strides: int = 100_000,
+    seed: int = 1,
+    mc_max_mfpt: float = 2000.0,
+    actions: int = 41,
+    k: float = DEFAULT_K,
+    rtol: float = 1e-10,
+):
+    """Metastability of the conservative SLIP on ground whose height is drawn per stride from
+    N(0, sigma^2), as ``hoplab mfpt``: for every sigma and policy (``"fixed"`` touchdown angle,
+    paper 2's ``"deadbeat"`` controller, the MFPT-``"optimal"`` table by value iteration) the
+    Markov chain over the apex height's mesh gives the mean first-passage time to a fall from the
+    start apex (``mfpt``), ``lambda2`` and the quasi-stationary distribution; a seeded Monte Carlo
+    of ``episodes`` runs is beside it. Returns ``(rows, curves)``: a list of dicts (one per sigma
+    and policy) and per row the node arrays ``z``, ``mfpt``, ``qsd``, ``theta``."""
+    import json
+
+    d = _hoplab.mfpt(
+        k=float(k),
+        rtol=float(rtol),
+        z=float(z),
+        vy=float(vy),
+        theta=None if theta is None else float(theta),
+        sigmas=[float(s) for s in sigmas],
+        policies=[policies] if isinstance(policies, str) else list(policies),
+        nodes=_int("nodes", nodes, 3),
+        cells=_int("cells", cells, 4),
+        z_min=None if z_min is None else float(z_min),
+        z_max=None if z_max is None else float(z_max),
+        refine=bool(refine),
+        episodes=_int("episodes", episodes, 0),
+        max_strides=_int("max_strides", max_strides, 1),
+        seed=_int("seed", seed, 0),
+        mc_max_mfpt=float(mc_max_mfpt),
+        actions=_int("actions", actions, 2),
+    )
+    return json.loads(d["rows"]), d["curves"]
 
 
 def drop(

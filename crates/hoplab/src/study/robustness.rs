@@ -71,6 +71,11 @@ impl AxisSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ViabilityConfig {
+    /// A scenario file's `kind` and `title` (the study ignores them).
+    #[serde(default, skip_serializing)]
+    pub kind: Option<String>,
+    #[serde(default, skip_serializing)]
+    pub title: Option<String>,
     pub model: ModelKind,
     #[serde(default = "k36")]
     pub k: f64,
@@ -141,6 +146,8 @@ impl ViabilityConfig {
         let s: Vec<f64> = linspace(0.1, 1.0, 181)[..180].to_vec();
         let theta: Vec<f64> = linspace(-10.0f64.to_radians(), 70.0f64.to_radians(), 161);
         Self {
+            kind: None,
+            title: None,
             model: ModelKind::Slip,
             k,
             c: None,
@@ -260,6 +267,11 @@ impl ViabilityStudy {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BasinsConfig {
+    /// A scenario file's `kind` and `title` (the study ignores them).
+    #[serde(default, skip_serializing)]
+    pub kind: Option<String>,
+    #[serde(default, skip_serializing)]
+    pub title: Option<String>,
     pub model: ModelKind,
     #[serde(default = "k36")]
     pub k: f64,
@@ -449,7 +461,7 @@ impl PolicyKind {
 }
 
 fn default_sigmas() -> Vec<f64> {
-    vec![0.02, 0.03, 0.04]
+    vec![0.035, 0.04, 0.06]
 }
 fn default_policies() -> Vec<PolicyKind> {
     vec![PolicyKind::Fixed, PolicyKind::Deadbeat]
@@ -461,7 +473,7 @@ fn vy23() -> f64 {
     2.3
 }
 fn nodes() -> usize {
-    600
+    1000
 }
 fn cells() -> usize {
     200
@@ -475,6 +487,9 @@ fn max_strides() -> usize {
 fn seed1() -> u64 {
     1
 }
+fn mc_max_mfpt() -> f64 {
+    2000.0
+}
 fn action_count() -> usize {
     41
 }
@@ -483,6 +498,11 @@ fn action_count() -> usize {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MfptConfig {
+    /// A scenario file's `kind` and `title` (the study ignores them).
+    #[serde(default, skip_serializing)]
+    pub kind: Option<String>,
+    #[serde(default, skip_serializing)]
+    pub title: Option<String>,
     #[serde(default = "k36")]
     pub k: f64,
     #[serde(default = "rtol10")]
@@ -500,7 +520,8 @@ pub struct MfptConfig {
     pub sigmas: Vec<f64>,
     #[serde(default = "default_policies")]
     pub policies: Vec<PolicyKind>,
-    /// The mesh: nodes over [z_min, z_max] (defaults 0.5 z and min(1.6 z, E - 0.02)), ground cells.
+    /// The mesh: nodes over [z_min, z_max] (defaults 0.05 E and 0.995 E: the apex heights of the
+    /// energy level, vibly's s from 0.05 to 0.995), ground cells per stride.
     #[serde(default = "nodes")]
     pub nodes: usize,
     #[serde(default = "cells")]
@@ -519,6 +540,10 @@ pub struct MfptConfig {
     pub max_strides: usize,
     #[serde(default = "seed1")]
     pub seed: u64,
+    /// Monte Carlo only where the chain's MFPT is at most this (longer runs cost MFPT strides
+    /// per episode).
+    #[serde(default = "mc_max_mfpt")]
+    pub mc_max_mfpt: f64,
     /// The optimal policy's touchdown angles: this many, evenly over theta +- 0.15 rad.
     #[serde(default = "action_count")]
     pub actions: usize,
@@ -530,6 +555,9 @@ impl Default for MfptConfig {
     }
 }
 
+/// MFPTs the ground quadrature resolves: a tenth of 1 / P(|h| > H_SPAN sigma).
+pub const MFPT_RESOLVED: f64 = 0.1 / 1.973_175_290_075_402_4e-9;
+
 /// One policy at one sigma.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MfptRow {
@@ -537,6 +565,10 @@ pub struct MfptRow {
     pub policy: PolicyKind,
     /// The chain's MFPT from the start apex (strides, the falling one counted).
     pub mfpt: f64,
+    /// Whether the MFPT is within what the ground quadrature resolves: below a tenth of
+    /// 1 / P(|h| > H_SPAN sigma) (5e7 strides). Above it the policy does not fall for any ground
+    /// height within +-H_SPAN sigma, and the number says only that.
+    pub resolved: bool,
     pub lambda2: f64,
     /// 1 / (1 - lambda_2).
     pub mfpt_from_lambda2: f64,
@@ -594,8 +626,8 @@ impl MfptConfig {
     pub fn mesh(&self) -> Mesh {
         let e = self.energy();
         Mesh {
-            z_min: self.z_min.unwrap_or(0.5 * self.z),
-            z_max: self.z_max.unwrap_or((1.6 * self.z).min(e - 0.02)),
+            z_min: self.z_min.unwrap_or(0.05 * e),
+            z_max: self.z_max.unwrap_or(0.995 * e),
             nodes: self.nodes,
             cells: self.cells,
         }
@@ -713,7 +745,7 @@ impl MfptConfig {
                 } else {
                     (None, None)
                 };
-                let mc = (self.episodes > 0).then(|| {
+                let mc = (self.episodes > 0 && mfpt <= self.mc_max_mfpt).then(|| {
                     tick(&format!("sigma {sigma}, {} policy: Monte Carlo", kind.name()));
                     monte_carlo(
                         &sys,
@@ -737,6 +769,7 @@ impl MfptConfig {
                     sigma,
                     policy: kind,
                     mfpt,
+                    resolved: mfpt < MFPT_RESOLVED,
                     lambda2,
                     mfpt_from_lambda2: 1.0 / (1.0 - lambda2),
                     power_iterations: iterations,

@@ -18,7 +18,9 @@
 //!   probability between it and the cell edge moved to the side it belongs to, so fall
 //!   probabilities in the tails (the whole MFPT) are exact to the bisection's width;
 //! - next states: linear interpolation onto the two mesh nodes around them (barycentric in one
-//!   dimension); next states beyond the mesh go to its end node (their mass is reported).
+//!   dimension); a next state beyond the mesh is absorbed as a fall (the mesh is the state space
+//!   studied: sending it to the end node instead would make a reflecting wall that a policy can
+//!   exploit), and that mass is reported.
 
 use crate::analysis::apex_map::{stride, Apex};
 use crate::analysis::deadbeat::Deadbeat;
@@ -32,6 +34,9 @@ use rayon::prelude::*;
 
 /// Ground heights are integrated over +-H_SPAN sigma (the mass beyond, 2e-9, joins the end cells).
 pub const H_SPAN: f64 = 6.0;
+/// A hazard added to every stride: MFPTs are bounded by its inverse (1e13 strides), and move by
+/// MFPT x 1e-13 relative below it (1e-10 at an MFPT of 1000).
+pub const HAZARD_FLOOR: f64 = 1e-13;
 /// Bisection steps on a fall boundary: its height to 2^-40 of a cell.
 const BISECTIONS: usize = 40;
 
@@ -237,23 +242,24 @@ pub struct Chain {
     pub col: Vec<usize>,
     pub value: Vec<f64>,
     pub fall: Vec<f64>,
-    /// Probability mass of next states beyond the mesh (sent to its end nodes), largest per row.
+    /// Probability of next states beyond the mesh (absorbed), largest over the rows.
     pub outside: f64,
     /// The touchdown angle used at every node.
     pub theta: Vec<f64>,
 }
 
 /// Adds the outcomes of a stride to a dense row (interpolated onto the mesh); returns the mass
-/// beyond the mesh.
+/// beyond the mesh (absorbed: it joins the fall probability).
 fn scatter(mesh: &Mesh, o: &Outcomes, row: &mut [f64]) -> f64 {
     let mut outside = 0.0;
     for &(p, zn) in &o.next {
         let (i, w, out) = mesh.locate(zn);
-        row[i] += (1.0 - w) * p;
-        row[i + 1] += w * p;
         if out {
             outside += p;
+            continue;
         }
+        row[i] += (1.0 - w) * p;
+        row[i + 1] += w * p;
     }
     outside
 }
@@ -274,7 +280,7 @@ impl Chain {
                 let mut row = vec![0.0; mesh.nodes];
                 let outside = scatter(mesh, &o, &mut row);
                 tick();
-                (sparse_row(&row), o.fall, outside, theta)
+                (sparse_row(&row), o.fall + outside, outside, theta)
             })
             .collect();
         Self::from_rows(*mesh, rows)
@@ -304,14 +310,15 @@ impl Chain {
     fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         (self.row_start[i]..self.row_start[i + 1]).map(|e| (self.col[e], self.value[e]))
     }
-    /// The MFPT from every node: the solution of (I - Q) m = 1 (dense LU: the mesh is one
-    /// dimension, a few thousand nodes at most).
+    /// The MFPT from every node: the solution of (I - (1 - HAZARD_FLOOR) Q) m = 1 (dense LU: the
+    /// mesh is one dimension, a few thousand nodes at most). The floor bounds the MFPT by
+    /// 1 / HAZARD_FLOOR where no ground height within +-H_SPAN sigma makes a policy fall.
     pub fn mfpt(&self) -> Result<Vec<f64>, MfptError> {
         let n = self.mesh.nodes;
         let mut a = nalgebra::DMatrix::<f64>::identity(n, n);
         for i in 0..n {
             for (k, v) in self.row(i) {
-                a[(i, k)] -= v;
+                a[(i, k)] -= (1.0 - HAZARD_FLOOR) * v;
             }
         }
         let b = nalgebra::DVector::<f64>::from_element(n, 1.0);
@@ -355,7 +362,8 @@ impl Chain {
     /// The MFPT from an apex off the mesh: its first stride exactly, then the nodes' MFPT.
     pub fn mfpt_from(&self, sys: &StochasticSlip, m: &[f64], z: f64, vy: f64, theta: f64) -> f64 {
         let o = outcomes(sys, z, vy, theta, self.mesh.cells);
-        1.0 + o.next.iter().map(|&(p, zn)| p * self.mesh.interpolate(m, zn)).sum::<f64>()
+        let inside = |zn: f64| !self.mesh.locate(zn).2;
+        1.0 + o.next.iter().filter(|n| inside(n.1)).map(|&(p, zn)| p * self.mesh.interpolate(m, zn)).sum::<f64>()
     }
 }
 
@@ -380,7 +388,8 @@ pub struct MonteCarlo {
     pub max_strides: usize,
 }
 
-/// `episodes` runs from apex (z, vy), the ground height of every stride drawn from seeded streams
+/// `episodes` runs from apex (z, vy) (a next apex beyond the mesh's heights ends a run as a fall,
+/// as the chain absorbs it), the ground height of every stride drawn from seeded streams
 /// (episode e uses stream e of `seed`: any thread count gives the same numbers).
 pub fn monte_carlo(
     sys: &StochasticSlip,
@@ -414,7 +423,8 @@ pub fn monte_carlo(
                 };
                 prev = Control::slip(theta);
                 let h = sys.sigma * rng.gaussian();
-                match sys.step(z, vy, theta, h) {
+                // A next state beyond the mesh counts as a fall, as in the chain.
+                match sys.step(z, vy, theta, h).filter(|n| !mesh.locate(n.0).2) {
                     Some(n) => (z, vy) = n,
                     None => {
                         out = (k, false);
@@ -464,7 +474,7 @@ pub fn optimal_policy(
                     let o = outcomes(sys, z, sys.speed(z), th, mesh.cells);
                     let mut row = vec![0.0; n];
                     let outside = scatter(mesh, &o, &mut row);
-                    (sparse_row(&row), o.fall, outside)
+                    (sparse_row(&row), o.fall + outside, outside)
                 })
                 .collect();
             tick();
@@ -543,6 +553,69 @@ mod tests {
             // where the falls come from one boundary.
             let fine = outcomes(&sys, z, sys.speed(z), th, 1024);
             assert!((o.fall - fine.fall).abs() < 1e-9 + 1e-6 * fine.fall, "{cells}: {} vs {}", o.fall, fine.fall);
+        }
+    }
+
+    fn slip(sigma: f64) -> (StochasticSlip, f64) {
+        let model = Model::new(ModelKind::Slip, 36.0, 0.0).unwrap();
+        let sys =
+            StochasticSlip::new(model, 1.02 + 0.5 * 2.3 * 2.3, sigma, Settings::with_tolerance(1e-10, 1e-10)).unwrap();
+        (sys, 0.434_937_236_226_944_6)
+    }
+
+    fn mesh(sys: &StochasticSlip, nodes: usize, cells: usize) -> Mesh {
+        Mesh { z_min: 0.05 * sys.energy, z_max: 0.995 * sys.energy, nodes, cells }
+    }
+
+    /// The chain's MFPT from the gait's apex agrees with a Monte Carlo of the same runs (within
+    /// its 95 % interval or 5 %), with 1 / (1 - lambda_2), and with a mesh twice as fine
+    /// (log10 within 0.1): sigma = 0.06, where the MFPT is about 16 strides.
+    #[test]
+    fn chain_agrees_with_monte_carlo_lambda2_and_a_finer_mesh() {
+        let (sys, theta) = slip(0.06);
+        let (z, vy) = (1.02, 2.3);
+        let policy = Policy::Fixed { theta };
+        let base = Control::slip(theta);
+        let m = mesh(&sys, 400, 100);
+        let chain = Chain::build(&sys, &m, &policy, &base, &|| {});
+        let v = chain.mfpt().unwrap();
+        let mfpt = chain.mfpt_from(&sys, &v, z, vy, theta);
+        let mc = monte_carlo(&sys, &policy, &m, &base, z, vy, 4000, 100_000, 3, &|| {});
+        assert_eq!(mc.censored, 0);
+        let tol = (0.05 * mc.mean).max(mc.high - mc.mean);
+        assert!((mfpt - mc.mean).abs() <= tol, "chain {mfpt}, Monte Carlo {} [{}, {}]", mc.mean, mc.low, mc.high);
+        let (lambda2, qsd, _) = chain.quasi_stationary();
+        assert!((qsd.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        // From the quasi-stationary distribution the MFPT is exactly 1 / (1 - lambda_2); the
+        // gait's apex lies inside it, so the two agree closely.
+        let from_qsd: f64 = qsd.iter().zip(&v).map(|(p, m)| p * m).sum();
+        assert!((from_qsd * (1.0 - lambda2) - 1.0).abs() < 1e-6, "{from_qsd} vs {}", 1.0 / (1.0 - lambda2));
+        assert!((mfpt * (1.0 - lambda2) - 1.0).abs() < 0.1);
+        let fine_mesh = m.refined();
+        let fine = Chain::build(&sys, &fine_mesh, &policy, &base, &|| {});
+        let fv = fine.mfpt().unwrap();
+        let fine_mfpt = fine.mfpt_from(&sys, &fv, z, vy, theta);
+        assert!((fine_mfpt.log10() - mfpt.log10()).abs() < 0.1, "{mfpt} vs {fine_mfpt}");
+    }
+
+    /// Policy iteration never lowers the MFPT of any node below the policy it starts from, and
+    /// the result is greedy: no single action improves any node by more than rounding.
+    #[test]
+    fn optimal_policy_dominates_the_fixed_angle() {
+        let (sys, theta) = slip(0.08);
+        let m = mesh(&sys, 120, 60);
+        let actions = crate::analysis::robustness::basins::linspace(theta - 0.1, theta + 0.1, 9);
+        let fixed =
+            Chain::build(&sys, &m, &Policy::Fixed { theta: actions[4] }, &Control::slip(theta), &|| {}).mfpt().unwrap();
+        let (table, best, sweeps) = optimal_policy(&sys, &m, &actions, &vec![actions[4]; m.nodes], &|| {}).unwrap();
+        assert!(sweeps < 100);
+        for i in 0..m.nodes {
+            assert!(best[i] >= fixed[i] * (1.0 - 1e-9), "node {i}: {} < {}", best[i], fixed[i]);
+        }
+        let again =
+            Chain::build(&sys, &m, &Policy::Table { theta: table }, &Control::slip(theta), &|| {}).mfpt().unwrap();
+        for i in 0..m.nodes {
+            assert!((again[i] - best[i]).abs() <= 1e-9 * best[i], "node {i}");
         }
     }
 }
