@@ -29,7 +29,7 @@ pub struct BasinsArgs {
     pub c: Option<f64>,
     #[arg(long, default_value_t = 1e-10)]
     pub rtol: f64,
-    /// The gait's apex (one gait). Default 1.3, 1.5 unless --cells is given.
+    /// The gait's apex (one gait). Default 1.8, 1.0 (a stable TD-SLIP gait) unless --cells is given.
     #[arg(long)]
     pub z: Option<f64>,
     #[arg(long)]
@@ -77,7 +77,7 @@ impl BasinsArgs {
         };
         let cells = self.cells.as_deref().map(crate::commands::stability_map::parse_grid).transpose()?;
         let (z, vy) = match (self.z, self.vy, cells) {
-            (None, None, None) => (Some(1.3), Some(1.5)),
+            (None, None, None) => (Some(1.8), Some(1.0)),
             (z, vy, _) => (z, vy),
         };
         Ok(BasinsConfig {
@@ -467,11 +467,11 @@ fn single(study: &BasinsStudy, out: &Path, threads: Option<usize>, json: bool, s
                 target.vy + dv / 6.0,
                 target.z - dz / 6.0,
                 target.z + dz / 6.0,
-                plot::RED,
+                plot::BLACK_RGB,
             ));
             Heatmap {
                 title: format!(
-                    "{}: basin of the gait at (z {}, ydot {}): {:.1} % of the states (red: the gait)",
+                    "{}: basin of the gait at (z {}, ydot {}): {:.1} % of the states (black: the gait)",
                     study.kind.name(),
                     target.z,
                     target.vy,

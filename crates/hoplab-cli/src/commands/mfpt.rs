@@ -156,7 +156,7 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
             )
         });
         outln!(
-            "| {} | {} | {} | {:.4} | {mc} | {} | {} |",
+            "| {} | {} | {} | {} | {mc} | {} | {} |",
             r.sigma,
             r.policy.name(),
             if r.resolved {
@@ -164,7 +164,7 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
             } else {
                 format!("> {:.0e} (no fall within +-6 sigma)", hoplab::study::robustness::MFPT_RESOLVED)
             },
-            r.mfpt_from_lambda2,
+            if r.resolved { format!("{:.4}", r.mfpt_from_lambda2) } else { "-".into() },
             r.agrees.map_or("-".into(), |a| a.to_string()),
             r.log10_change.map_or("-".into(), |c| format!("{c:.4}"))
         );

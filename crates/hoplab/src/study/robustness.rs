@@ -575,7 +575,8 @@ pub struct MfptRow {
     pub power_iterations: usize,
     pub nodes: usize,
     pub cells: usize,
-    /// Largest probability of a stride's next states beyond the mesh.
+    /// Probability per stride of a next state beyond the mesh (absorbed as a fall), in the
+    /// quasi-stationary regime (weighted by the QSD).
     pub outside_mesh: f64,
     /// On the mesh twice as fine: its MFPT and |log10 change|.
     pub mfpt_fine: Option<f64>,
@@ -775,7 +776,8 @@ impl MfptConfig {
                     power_iterations: iterations,
                     nodes: mesh.nodes,
                     cells: mesh.cells,
-                    outside_mesh: chain.outside,
+                    outside_mesh: qsd.iter().zip(&chain.outside).map(|(p, o)| p * o).sum::<f64>()
+                        / total.max(f64::MIN_POSITIVE),
                     mfpt_fine,
                     log10_change,
                     monte_carlo: mc,

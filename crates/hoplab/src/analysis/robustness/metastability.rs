@@ -242,8 +242,8 @@ pub struct Chain {
     pub col: Vec<usize>,
     pub value: Vec<f64>,
     pub fall: Vec<f64>,
-    /// Probability of next states beyond the mesh (absorbed), largest over the rows.
-    pub outside: f64,
+    /// Every node's probability of a next state beyond the mesh (absorbed).
+    pub outside: Vec<f64>,
     /// The touchdown angle used at every node.
     pub theta: Vec<f64>,
 }
@@ -292,7 +292,7 @@ impl Chain {
             col: Vec::new(),
             value: Vec::new(),
             fall: Vec::new(),
-            outside: 0.0,
+            outside: Vec::new(),
             theta: Vec::new(),
         };
         for (row, fall, outside, theta) in rows {
@@ -302,7 +302,7 @@ impl Chain {
             }
             c.row_start.push(c.col.len());
             c.fall.push(fall.clamp(0.0, 1.0));
-            c.outside = c.outside.max(outside);
+            c.outside.push(outside);
             c.theta.push(theta);
         }
         c
