@@ -423,6 +423,36 @@ fn single(study: &BasinsStudy, out: &Path, threads: Option<usize>, json: bool, s
     let Some(basin) = basin else {
         bail!("no flat-ground gait of {} through (z = {}, vy = {}): choose another apex (hoplab fixed-point lists the gaits)", study.kind.name(), target.z, target.vy);
     };
+    let files = write_single(study, &basin, out)?;
+    let n = study.states.len();
+    let seconds = started.elapsed().as_secs_f64();
+    let summary = serde_json::json!({ "model": study.kind.name(), "gait": row, "share": basin.share, "fell_share": basin.fell_share, "states": n, "rule": study.rule, "seconds": seconds, "files": files });
+    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)?)?;
+    if json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        outln!(
+            "{}: basin of the gait at (z {}, vy {}) holds {:.2} % of {n} initial states ({:.2} % fell); {seconds:.1} s",
+            study.kind.name(),
+            target.z,
+            target.vy,
+            100.0 * basin.share,
+            100.0 * basin.fell_share
+        );
+        for f in &files {
+            outln!("  {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+/// One gait's basin as basin.csv and a picture.
+pub(crate) fn write_single(
+    study: &BasinsStudy,
+    basin: &hoplab::analysis::robustness::basins::Basin,
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    let (_, _, target) = study.gaits[0];
     let n = study.states.len();
     let apex: Vec<(f64, f64)> = (0..n).map(|i| study.states.apex(i, target)).collect();
     let mut t = Table::default();
@@ -508,23 +538,5 @@ fn single(study: &BasinsStudy, out: &Path, threads: Option<usize>, json: bool, s
         }
     };
     files.extend(plot::save_heatmap(out, "basin", &h, (1000, 600))?);
-    let seconds = started.elapsed().as_secs_f64();
-    let summary = serde_json::json!({ "model": study.kind.name(), "gait": row, "share": basin.share, "fell_share": basin.fell_share, "states": n, "rule": study.rule, "seconds": seconds, "files": files });
-    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)?)?;
-    if json {
-        outln!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        outln!(
-            "{}: basin of the gait at (z {}, vy {}) holds {:.2} % of {n} initial states ({:.2} % fell); {seconds:.1} s",
-            study.kind.name(),
-            target.z,
-            target.vy,
-            100.0 * basin.share,
-            100.0 * basin.fell_share
-        );
-        for f in &files {
-            outln!("  {}", f.display());
-        }
-    }
-    Ok(())
+    Ok(files)
 }

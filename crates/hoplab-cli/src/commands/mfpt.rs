@@ -29,7 +29,7 @@ pub struct MfptArgs {
     #[arg(long)]
     pub theta: Option<f64>,
     /// Ground-height standard deviations, comma-separated [r0].
-    #[arg(long, default_value = "0.035,0.04,0.06")]
+    #[arg(long, default_value = "0.035,0.04,0.06", allow_hyphen_values = true)]
     pub sigmas: String,
     /// Policies, comma-separated: fixed, deadbeat, optimal.
     #[arg(long, default_value = "fixed,deadbeat")]
@@ -175,7 +175,7 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
     Ok(())
 }
 
-fn write(r: &MfptReport, out: &Path) -> Result<Vec<PathBuf>> {
+pub(crate) fn write(r: &MfptReport, out: &Path) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     let mut t = Table::default();
     let rows = &r.rows;

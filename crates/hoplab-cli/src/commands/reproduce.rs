@@ -225,6 +225,24 @@ pub fn registry() -> Vec<Entry> {
             title: "Angle bisector of touchdown and liftoff angles at the largest stable touchdown angle",
             run: fig10,
         },
+        Entry {
+            id: "robustness-viability",
+            item: "Beyond the papers: viability (Heim & Sproewitz 2019)",
+            title: "The SLIP's viable set and kernel on vibly's regression set-up",
+            run: super::reproduce_robustness::viability,
+        },
+        Entry {
+            id: "robustness-basins",
+            item: "Beyond the papers: paper 2, Remark 3",
+            title: "The basin of attraction of a stable TD-SLIP gait under its fixed control",
+            run: super::reproduce_robustness::basins,
+        },
+        Entry {
+            id: "robustness-mfpt",
+            item: "Beyond the papers: metastability (Byl & Tedrake 2009)",
+            title: "Mean first-passage time to a fall on stochastic ground: Markov chain against Monte Carlo",
+            run: super::reproduce_robustness::mfpt,
+        },
     ]
 }
 

@@ -212,7 +212,7 @@ pub fn run_config(
 
 /// Per-state and per-pair tables, and the pictures: Q over state x action (failed / not viable /
 /// viable) with S_M beside it for one state axis; S_M over (z, ydot) for two.
-fn write(r: &ViabilityReport, out: &Path) -> Result<Vec<PathBuf>> {
+pub(crate) fn write(r: &ViabilityReport, out: &Path) -> Result<Vec<PathBuf>> {
     let g = &r.grids;
     let (ns, na, ds, da) = (g.n_states(), g.n_actions(), g.states.len(), g.actions.len());
     let mut files = Vec::new();
