@@ -791,6 +791,7 @@ fn basins<'py>(
         d.set_item("vy", apex.iter().map(|a| a.1).collect::<Vec<_>>().into_pyarray(py))?;
         let code = |a: &Arrival| match a {
             Arrival::Converged => "converged",
+            Arrival::Settled => "settled",
             Arrival::Elsewhere => "elsewhere",
             Arrival::Fell => "fell",
         };
@@ -799,6 +800,7 @@ fn basins<'py>(
         d.set_item("strides", b.strides.iter().map(|&s| s as u64).collect::<Vec<_>>().into_pyarray(py))?;
         d.set_item("share", b.share)?;
         d.set_item("fell_share", b.fell_share)?;
+        d.set_item("settled_share", b.settled_share)?;
         d.set_item("gait", json(&row)?)?;
         return Ok(d);
     }
@@ -812,6 +814,7 @@ fn basins<'py>(
     d.set_item("max_eigenvalue", rows.iter().map(|r| r.max_eigenvalue.unwrap_or(f64::NAN)).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("share", rows.iter().map(|r| r.share).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("fell_share", rows.iter().map(|r| r.fell_share).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("settled_share", rows.iter().map(|r| r.settled_share).collect::<Vec<_>>().into_pyarray(py))?;
     Ok(d)
 }
 

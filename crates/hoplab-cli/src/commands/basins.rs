@@ -143,6 +143,8 @@ fn read_rough(path: &Path, kind: ModelKind) -> Result<(SweepGaits, Vec<RoughRow>
 #[derive(Debug, serde::Serialize)]
 struct Remark3 {
     model: &'static str,
+    /// Which basin: of the gait itself, or of any periodic gait.
+    basin: &'static str,
     terrain: Option<usize>,
     #[serde(flatten)]
     correlation: RankCorrelation,
@@ -151,9 +153,23 @@ struct Remark3 {
     mean_share_fallen: f64,
 }
 
+/// The Remark 3 lines of both basin measures: to the gait itself (`share`) and to any periodic
+/// gait (`settled_share`, the basin of the gait's family).
 fn remark3(kind: ModelKind, basins: &[GaitBasin], rows: &[RoughRow]) -> Vec<Remark3> {
+    let mut out = remark3_of(kind, basins, rows, "gait", |b| b.share);
+    out.extend(remark3_of(kind, basins, rows, "any periodic gait", |b| b.settled_share));
+    out
+}
+
+fn remark3_of(
+    kind: ModelKind,
+    basins: &[GaitBasin],
+    rows: &[RoughRow],
+    measure: &'static str,
+    of: fn(&GaitBasin) -> f64,
+) -> Vec<Remark3> {
     let share: BTreeMap<(usize, usize), f64> =
-        basins.iter().filter(|b| b.control.is_some()).map(|b| ((b.iz, b.ivy), b.share)).collect();
+        basins.iter().filter(|b| b.control.is_some()).map(|b| ((b.iz, b.ivy), of(b))).collect();
     let mut terrains: Vec<usize> = rows.iter().map(|r| r.terrain).filter(|&t| t >= 2).collect();
     terrains.sort_unstable();
     terrains.dedup();
@@ -169,18 +185,19 @@ fn remark3(kind: ModelKind, basins: &[GaitBasin], rows: &[RoughRow]) -> Vec<Rema
                 *survived_count.entry((r.iz, r.ivy)).or_default() += ok;
             }
         }
-        out.push(line(kind, Some(t), &x, &y));
+        out.push(line(kind, measure, Some(t), &x, &y));
     }
     let (x, y): (Vec<f64>, Vec<f64>) = survived_count.iter().map(|(c, n)| (share[c], *n)).unzip();
-    out.push(line(kind, None, &x, &y));
+    out.push(line(kind, measure, None, &x, &y));
     out
 }
 
-fn line(kind: ModelKind, terrain: Option<usize>, x: &[f64], y: &[f64]) -> Remark3 {
+fn line(kind: ModelKind, measure: &'static str, terrain: Option<usize>, x: &[f64], y: &[f64]) -> Remark3 {
     let mean = |v: Vec<f64>| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
     let survivor = |yi: f64| if terrain.is_some() { yi > 0.5 } else { yi > 0.0 };
     Remark3 {
         model: kind.name(),
+        basin: measure,
         terrain,
         correlation: spearman(x, y),
         survived_pct: 100.0 * y.iter().filter(|&&v| survivor(v)).count() as f64 / y.len().max(1) as f64,
@@ -254,10 +271,11 @@ pub fn run_config(
         let p = out.join("remark3.json");
         std::fs::write(&p, serde_json::to_string_pretty(c)?)?;
         files.push(p);
-        let mut md = format!("**Paper 2, Remark 3, on its own data: basin share of each cell's gait against surviving Table 4's rough terrains (robust reading), {}**\n\nSpearman's rho over the cells with a gait, 95 % interval (Fisher's z, variance 1.06 / (n - 3)).\n\n| terrain | n | rho | 95 % interval | survived [%] | mean share, survivors | mean share, fallen |\n|---|---|---|---|---|---|---|\n", study.kind.name());
+        let mut md = format!("**Paper 2, Remark 3, on its own data: basin share of each cell's gait against surviving Table 4's rough terrains (robust reading), {}**\n\nSpearman's rho over the cells with a gait, 95 % interval (Fisher's z, variance 1.06 / (n - 3)).\n\nBasin of the gait: initial states that come to the gait's apex (to the tolerance); of any periodic gait: those that end on one (the gait's family, for MD-SLIP's symmetric gaits).\n\n| basin | terrain | n | rho | 95 % interval | survived [%] | mean share, survivors | mean share, fallen |\n|---|---|---|---|---|---|---|---|\n", study.kind.name());
         for l in c {
             md.push_str(&format!(
-                "| {} | {} | {:.3} | [{:.3}, {:.3}] | {:.2} | {:.3} | {:.3} |\n",
+                "| {} | {} | {} | {:.3} | [{:.3}, {:.3}] | {:.2} | {:.3} | {:.3} |\n",
+                l.basin,
                 l.terrain.map_or("terrains survived (0-6)".into(), |t| t.to_string()),
                 l.correlation.n,
                 l.correlation.rho,
@@ -285,7 +303,8 @@ pub fn run_config(
         if let Some(c) = &correlations {
             for l in c {
                 outln!(
-                    "  Remark 3, terrain {}: rho {:.3} [{:.3}, {:.3}] over {} cells",
+                    "  Remark 3, basin of {}, terrain {}: rho {:.3} [{:.3}, {:.3}] over {} cells",
+                    l.basin,
                     l.terrain.map_or("all (count)".into(), |t| t.to_string()),
                     l.correlation.rho,
                     l.correlation.low,
@@ -317,6 +336,7 @@ struct CellRow {
     stable: Option<bool>,
     share: f64,
     fell_share: f64,
+    settled_share: f64,
 }
 
 impl From<&GaitBasin> for CellRow {
@@ -336,6 +356,7 @@ impl From<&GaitBasin> for CellRow {
             stable: b.stable,
             share: b.share,
             fell_share: b.fell_share,
+            settled_share: b.settled_share,
         }
     }
 }
@@ -358,6 +379,7 @@ impl CellRow {
             stable: self.stable,
             share: self.share,
             fell_share: self.fell_share,
+            settled_share: self.settled_share,
         }
     }
 }
@@ -375,6 +397,7 @@ fn write_map(study: &BasinsStudy, cells: &[GaitBasin], out: &Path) -> Result<Vec
     t.push("theta_td", f(|c| c.control.map_or(f64::NAN, |u| u.theta_td)));
     t.push("share", f(|c| c.share));
     t.push("fell_share", f(|c| c.fell_share));
+    t.push("settled_share", f(|c| c.settled_share));
     let mut files = Vec::new();
     for (ext, w) in [("csv", Table::write_csv as fn(&Table, &Path) -> Result<()>), ("parquet", Table::write_parquet)] {
         let p = out.join(format!("basins.{ext}"));
@@ -463,6 +486,7 @@ pub(crate) fn write_single(
     }
     let name = |a: &Arrival| match a {
         Arrival::Converged => "converged",
+        Arrival::Settled => "settled",
         Arrival::Elsewhere => "elsewhere",
         Arrival::Fell => "fell",
     };
@@ -472,11 +496,16 @@ pub(crate) fn write_single(
     t.write_csv(&files[0])?;
     let colour = |a: &Arrival| match a {
         Arrival::Converged => plot::BLUE,
+        Arrival::Settled => plot::GREEN,
         Arrival::Elsewhere => plot::ORANGE,
         Arrival::Fell => plot::GRAY,
     };
-    let legend =
-        vec![("converged".into(), plot::BLUE), ("elsewhere after N".into(), plot::ORANGE), ("fell".into(), plot::GRAY)];
+    let legend = vec![
+        ("converged".into(), plot::BLUE),
+        ("another periodic gait".into(), plot::GREEN),
+        ("elsewhere after N".into(), plot::ORANGE),
+        ("fell".into(), plot::GRAY),
+    ];
     let h = match &study.states {
         BasinStates::Apex { z, vy } => {
             let step = |v: &[f64]| if v.len() > 1 { (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64 } else { 0.1 };

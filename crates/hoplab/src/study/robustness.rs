@@ -324,6 +324,8 @@ pub struct GaitBasin {
     /// The basin's share of the initial states (0 without a gait), and the share that fell.
     pub share: f64,
     pub fell_share: f64,
+    /// The share that ended on any periodic gait (the basin of the gait's family).
+    pub settled_share: f64,
 }
 
 /// A validated basin study.
@@ -404,28 +406,19 @@ impl BasinsStudy {
             stable: None,
             share: 0.0,
             fell_share: 0.0,
+            settled_share: 0.0,
         }
     }
     /// The basin of gait `i` (of `gaits`), with the gait given (from a rough sweep's rows) or
     /// solved.
     pub fn basin_of(&self, i: usize, given: Option<(Control, f64, bool)>) -> (GaitBasin, Option<Basin>) {
-        let (iz, ivy, target) = self.gaits[i];
+        let (_, _, target) = self.gaits[i];
         let gait = given.or_else(|| self.gait(target).map(|g| (g.control, g.stability.max_abs, g.stability.stable)));
-        let mut row = GaitBasin {
-            iz,
-            ivy,
-            z: target.z,
-            vy: target.vy,
-            control: None,
-            max_eigenvalue: None,
-            stable: None,
-            share: 0.0,
-            fell_share: 0.0,
-        };
+        let mut row = self.no_gait(i);
         let Some((control, max_abs, stable)) = gait else { return (row, None) };
         let b = basin(&self.model, target, &control, max_abs, &self.states, &self.rule, &self.options.settings);
-        (row.control, row.max_eigenvalue, row.stable, row.share, row.fell_share) =
-            (Some(control), Some(max_abs), Some(stable), b.share, b.fell_share);
+        (row.control, row.max_eigenvalue, row.stable, row.share, row.fell_share, row.settled_share) =
+            (Some(control), Some(max_abs), Some(stable), b.share, b.fell_share, b.settled_share);
         (row, Some(b))
     }
 }

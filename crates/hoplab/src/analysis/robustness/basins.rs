@@ -89,7 +89,10 @@ pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 pub enum Arrival {
     /// Came to the gait's apex.
     Converged,
-    /// Ran N strides elsewhere (another gait, a slow approach, wandering).
+    /// Ran N strides and ended on another periodic gait (||w_N - w_(N-1)|| < tolerance: a
+    /// neighbouring member of a gait family, or another gait).
+    Settled,
+    /// Ran N strides elsewhere (a slow approach, wandering).
     Elsewhere,
     /// Fell (or started infeasibly: the foot below the ground at the apex).
     Fell,
@@ -112,17 +115,24 @@ pub fn arrival(
     }
     let dist = |a: &Apex| (a.z - gait.z).hypot(a.vy - gait.vy);
     let mut apex = Apex { t: 0.0, y: 0.0, z, vy };
+    let mut previous = apex;
     let mut warm = WarmStart::default();
     for k in 0..rule.strides {
         if strictly_stable && dist(&apex) < 1e-2 * rule.tolerance {
             return (Arrival::Converged, k);
         }
         match stride_warm(model, &Flat, apex, control, settings, &mut warm).next {
-            Ok(a) if a.vy > 0.0 => apex = a,
+            Ok(a) if a.vy > 0.0 => (previous, apex) = (apex, a),
             _ => return (Arrival::Fell, k),
         }
     }
-    let end = if dist(&apex) < rule.tolerance { Arrival::Converged } else { Arrival::Elsewhere };
+    let end = if dist(&apex) < rule.tolerance {
+        Arrival::Converged
+    } else if (apex.z - previous.z).hypot(apex.vy - previous.vy) < rule.tolerance {
+        Arrival::Settled
+    } else {
+        Arrival::Elsewhere
+    };
     (end, rule.strides)
 }
 
@@ -134,6 +144,8 @@ pub struct Basin {
     pub strides: Vec<usize>,
     /// Share of the states that converged.
     pub share: f64,
+    /// Share that ended on a periodic gait, this one or another (converged or settled).
+    pub settled_share: f64,
     /// Share that fell.
     pub fell_share: f64,
 }
@@ -159,7 +171,8 @@ pub fn basin(
     let n = arrivals.len().max(1) as f64;
     let share = arrivals.iter().filter(|a| **a == Arrival::Converged).count() as f64 / n;
     let fell_share = arrivals.iter().filter(|a| **a == Arrival::Fell).count() as f64 / n;
-    Basin { arrivals, strides, share, fell_share }
+    let settled_share = share + arrivals.iter().filter(|a| **a == Arrival::Settled).count() as f64 / n;
+    Basin { arrivals, strides, share, settled_share, fell_share }
 }
 
 /// The normalised height of a gait's own apex (where a conservative SLIP basin is centred).
