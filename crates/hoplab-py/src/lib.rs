@@ -783,7 +783,10 @@ fn basins<'py>(
     if cells.is_none() {
         let (row, basin) = py.detach(|| study.basin_of(0, None));
         let Some(b) = basin else {
-            return Err(value_error(format!("no flat-ground gait of {model} through (z = {}, vy = {})", row.z, row.vy)));
+            return Err(value_error(format!(
+                "no flat-ground gait of {model} through (z = {}, vy = {})",
+                row.z, row.vy
+            )));
         };
         let (_, _, target) = study.gaits[0];
         let apex: Vec<(f64, f64)> = (0..study.states.len()).map(|i| study.states.apex(i, target)).collect();
@@ -796,7 +799,10 @@ fn basins<'py>(
             Arrival::Fell => "fell",
         };
         d.set_item("arrival", PyList::new(py, b.arrivals.iter().map(code))?)?;
-        d.set_item("converged", b.arrivals.iter().map(|a| *a == Arrival::Converged).collect::<Vec<_>>().into_pyarray(py))?;
+        d.set_item(
+            "converged",
+            b.arrivals.iter().map(|a| *a == Arrival::Converged).collect::<Vec<_>>().into_pyarray(py),
+        )?;
         d.set_item("strides", b.strides.iter().map(|&s| s as u64).collect::<Vec<_>>().into_pyarray(py))?;
         d.set_item("share", b.share)?;
         d.set_item("fell_share", b.fell_share)?;
@@ -804,14 +810,21 @@ fn basins<'py>(
         d.set_item("gait", json(&row)?)?;
         return Ok(d);
     }
-    let rows: Vec<_> = py.detach(|| (0..study.gaits.len()).into_par_iter().map(|i| study.basin_of(i, None).0).collect());
+    let rows: Vec<_> =
+        py.detach(|| (0..study.gaits.len()).into_par_iter().map(|i| study.basin_of(i, None).0).collect());
     d.set_item("iz", rows.iter().map(|r| r.iz as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("ivy", rows.iter().map(|r| r.ivy as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("z", rows.iter().map(|r| r.z).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("vy", rows.iter().map(|r| r.vy).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("gait", rows.iter().map(|r| r.control.is_some()).collect::<Vec<_>>().into_pyarray(py))?;
-    d.set_item("theta_td", rows.iter().map(|r| r.control.map_or(f64::NAN, |u| u.theta_td)).collect::<Vec<_>>().into_pyarray(py))?;
-    d.set_item("max_eigenvalue", rows.iter().map(|r| r.max_eigenvalue.unwrap_or(f64::NAN)).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item(
+        "theta_td",
+        rows.iter().map(|r| r.control.map_or(f64::NAN, |u| u.theta_td)).collect::<Vec<_>>().into_pyarray(py),
+    )?;
+    d.set_item(
+        "max_eigenvalue",
+        rows.iter().map(|r| r.max_eigenvalue.unwrap_or(f64::NAN)).collect::<Vec<_>>().into_pyarray(py),
+    )?;
     d.set_item("share", rows.iter().map(|r| r.share).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("fell_share", rows.iter().map(|r| r.fell_share).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("settled_share", rows.iter().map(|r| r.settled_share).collect::<Vec<_>>().into_pyarray(py))?;
@@ -844,7 +857,27 @@ fn mfpt<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     use hoplab::study::robustness::{MfptConfig, PolicyKind};
     let policies = policies.iter().map(|p| PolicyKind::parse(p)).collect::<Result<Vec<_>, _>>().map_err(value_error)?;
-    let config = MfptConfig { kind: None, title: None, k, rtol, z, vy, theta, sigmas, policies, nodes, cells, z_min, z_max, refine, episodes, max_strides, seed, mc_max_mfpt, actions };
+    let config = MfptConfig {
+        kind: None,
+        title: None,
+        k,
+        rtol,
+        z,
+        vy,
+        theta,
+        sigmas,
+        policies,
+        nodes,
+        cells,
+        z_min,
+        z_max,
+        refine,
+        episodes,
+        max_strides,
+        seed,
+        mc_max_mfpt,
+        actions,
+    };
     config.validate().map_err(value_error)?;
     let report = py.detach(|| config.run(&|_| {})).map_err(value_error)?;
     let d = PyDict::new(py);

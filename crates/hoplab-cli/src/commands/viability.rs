@@ -246,8 +246,8 @@ pub(crate) fn write(r: &ViabilityReport, out: &Path) -> Result<Vec<PathBuf>> {
             u
         })
         .collect();
-    for d in 0..da {
-        pairs.push(g.actions[d].name, Column::F64((0..np).map(|q| actions[q % na][d]).collect()));
+    for (d, axis) in g.actions.iter().enumerate() {
+        pairs.push(axis.name, Column::F64((0..np).map(|q| actions[q % na][d]).collect()));
     }
     pairs.push("failed", Column::Bool(r.map.fail.clone()));
     pairs.push("next_bin", Column::U64(r.map.next_bin.iter().map(|&b| b as u64).collect()));
@@ -292,7 +292,7 @@ pub(crate) fn write(r: &ViabilityReport, out: &Path) -> Result<Vec<PathBuf>> {
                 100.0 * r.summary.kernel_share
             ),
             x_label: format!("{} [rad]", g.actions[0].name),
-            y_label: format!("{}", g.states[0].name),
+            y_label: g.states[0].name.to_string(),
             x_range: (half(av, 0).0, half(av, av.len() - 1).1),
             y_range: (half(sv, 0).0, half(sv, sv.len() - 1).1),
             cells,

@@ -100,6 +100,7 @@ pub enum Arrival {
 
 /// A run of up to `rule.strides` strides from (z, vy) with `control`: where it ended, and after
 /// how many strides.
+#[allow(clippy::too_many_arguments)]
 pub fn arrival(
     model: &Model,
     gait: Target,
@@ -110,7 +111,7 @@ pub fn arrival(
     rule: &BasinRule,
     settings: &Settings,
 ) -> (Arrival, usize) {
-    if !(z > 0.0) || z < control.theta_td.cos() {
+    if z.is_nan() || z <= 0.0 || z < control.theta_td.cos() {
         return (Arrival::Fell, 0);
     }
     let dist = |a: &Apex| (a.z - gait.z).hypot(a.vy - gait.vy);

@@ -234,6 +234,12 @@ fn policy_theta(sys: &StochasticSlip, policy: &Policy, mesh: &Mesh, z: f64, base
     }
 }
 
+/// One node's row of the chain: its sparse transitions, fall probability, probability of leaving
+/// the mesh, and the touchdown angle used.
+type NodeRow = (Vec<(usize, f64)>, f64, f64, f64);
+/// One node's row under one action (the angle is the action's).
+type ActionRow = (Vec<(usize, f64)>, f64, f64);
+
 /// The transient part Q of the chain in compressed rows, and every node's fall probability.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
@@ -271,7 +277,7 @@ fn sparse_row(row: &[f64]) -> Vec<(usize, f64)> {
 impl Chain {
     /// Builds the chain of `policy` (in parallel over nodes; deterministic).
     pub fn build(sys: &StochasticSlip, mesh: &Mesh, policy: &Policy, base: &Control, tick: &(dyn Fn() + Sync)) -> Self {
-        let rows: Vec<(Vec<(usize, f64)>, f64, f64, f64)> = (0..mesh.nodes)
+        let rows: Vec<NodeRow> = (0..mesh.nodes)
             .into_par_iter()
             .map(|i| {
                 let z = mesh.z(i);
@@ -285,7 +291,7 @@ impl Chain {
             .collect();
         Self::from_rows(*mesh, rows)
     }
-    fn from_rows(mesh: Mesh, rows: Vec<(Vec<(usize, f64)>, f64, f64, f64)>) -> Self {
+    fn from_rows(mesh: Mesh, rows: Vec<NodeRow>) -> Self {
         let mut c = Chain {
             mesh,
             row_start: vec![0],
@@ -391,6 +397,7 @@ pub struct MonteCarlo {
 /// `episodes` runs from apex (z, vy) (a next apex beyond the mesh's heights ends a run as a fall,
 /// as the chain absorbs it), the ground height of every stride drawn from seeded streams
 /// (episode e uses stream e of `seed`: any thread count gives the same numbers).
+#[allow(clippy::too_many_arguments)]
 pub fn monte_carlo(
     sys: &StochasticSlip,
     policy: &Policy,
@@ -464,7 +471,7 @@ pub fn optimal_policy(
 ) -> Result<(Vec<f64>, Vec<f64>, usize), MfptError> {
     let n = mesh.nodes;
     // Every node's row under every action, once.
-    let rows: Vec<Vec<(Vec<(usize, f64)>, f64, f64)>> = (0..n)
+    let rows: Vec<Vec<ActionRow>> = (0..n)
         .into_par_iter()
         .map(|i| {
             let z = mesh.z(i);
