@@ -219,19 +219,24 @@ pub(crate) fn write(r: &MfptReport, out: &Path) -> Result<Vec<PathBuf>> {
     c.write_csv(&p)?;
     files.push(p);
     let colors = [plot::BLUE, plot::ORANGE, plot::GREEN, plot::RED, plot::GRAY];
+    let mut sigmas: Vec<f64> = r.curves.iter().map(|c| c.sigma).collect();
+    sigmas.dedup();
     let series = |value: fn(&hoplab::study::robustness::MfptCurve, usize) -> f64| -> Vec<Series> {
         r.curves
             .iter()
-            .enumerate()
-            .map(|(k, cv)| {
+            .map(|cv| {
+                // One colour per sigma, one line style per policy.
+                let k = sigmas.iter().position(|&s| s == cv.sigma).unwrap_or(0);
                 let mut s = Series::line(
                     &format!("sigma {} {}", cv.sigma, cv.policy.name()),
                     colors[k % colors.len()],
                     (0..cv.z.len()).map(|i| (cv.z[i], value(cv, i))).collect(),
                 );
-                if cv.policy == PolicyKind::Deadbeat {
-                    s.style = plot::Style::Dashed;
-                }
+                s.style = match cv.policy {
+                    PolicyKind::Fixed => plot::Style::Line,
+                    PolicyKind::Deadbeat => plot::Style::Dashed,
+                    PolicyKind::Optimal => plot::Style::Points,
+                };
                 s
             })
             .collect()
