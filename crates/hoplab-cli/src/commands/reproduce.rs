@@ -265,7 +265,7 @@ fn animation(ctx: &Ctx, id: &str, page: &crate::animate::Page) -> Result<String>
     ))
 }
 
-fn check(what: &str, ours: String, paper: &str, pass: bool) -> Check {
+pub(crate) fn check(what: &str, ours: String, paper: &str, pass: bool) -> Check {
     Check { what: what.into(), ours, paper: paper.into(), pass }
 }
 

@@ -2,7 +2,7 @@
 //! TD-SLIP gait's basin, and the MFPT chain against its Monte Carlo. Quick mode runs small sizes;
 //! `--full` the studies' defaults.
 
-use super::reproduce::{Check, Ctx, Outcome};
+use super::reproduce::{check, Ctx, Outcome};
 use anyhow::Result;
 use hoplab::study::robustness::{BasinsConfig, MfptConfig, PolicyKind, ViabilityConfig};
 use std::path::PathBuf;
@@ -15,10 +15,6 @@ fn sub(ctx: &Ctx, name: &str) -> Result<PathBuf> {
     let d = ctx.dir.join(name);
     std::fs::create_dir_all(&d)?;
     Ok(d)
-}
-
-fn check(what: &str, ours: String, paper: &str, pass: bool) -> Check {
-    Check { what: what.into(), ours, paper: paper.into(), pass }
 }
 
 /// vibly's SLIP regression set-up: the fixture's counts (23,909 failed pairs, 5,066 viable, 170

@@ -220,11 +220,6 @@ impl ViabilityStudy {
             ViabilitySystem::Apex(m) => state_transitions(m, &self.grids, s),
         }
     }
-    /// The report from every state's transitions in state order.
-    pub fn finish(&self, model: ModelKind, rows: impl IntoIterator<Item = Transition>) -> ViabilityReport {
-        let map = TransitionMap::from_transitions(&self.grids, rows);
-        self.report(model, map)
-    }
     fn report(&self, model: ModelKind, map: TransitionMap) -> ViabilityReport {
         let viability = viable_sets(&self.grids, &map);
         let pairs = self.grids.n_pairs();
@@ -250,16 +245,11 @@ impl ViabilityStudy {
     }
     /// The whole study in memory, in parallel over states (`tick` once per state).
     pub fn run(&self, model: ModelKind, tick: &(dyn Fn() + Sync)) -> ViabilityReport {
-        use rayon::prelude::*;
-        let rows: Vec<Vec<Transition>> = (0..self.grids.n_states())
-            .into_par_iter()
-            .map(|s| {
-                let r = self.state_row(s);
-                tick();
-                r
-            })
-            .collect();
-        self.finish(model, rows.into_iter().flatten())
+        let map = match &self.system {
+            ViabilitySystem::Energy(m) => TransitionMap::compute(m, &self.grids, tick),
+            ViabilitySystem::Apex(m) => TransitionMap::compute(m, &self.grids, tick),
+        };
+        self.report(model, map)
     }
 }
 
