@@ -34,7 +34,6 @@ pub(crate) fn emit(line: &str) {
 mod animate;
 mod args;
 mod commands;
-mod ensemble;
 mod output;
 mod plot;
 mod sweep_store;

@@ -79,7 +79,7 @@ pub fn stride_rows(strides: &[Stride]) -> Vec<StrideRow> {
             stance_time: s.stance_time(),
             next_z: s.next.as_ref().ok().map(|a| a.z),
             next_vy: s.next.as_ref().ok().map(|a| a.vy),
-            fall: s.next.as_ref().err().map(|f| f.code()),
+            fall: s.next.as_ref().err().map(|f| f.code().as_str()),
         })
         .collect()
 }

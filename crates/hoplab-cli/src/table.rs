@@ -8,69 +8,24 @@ use arrow_schema::{DataType, Field, Schema};
 use std::path::Path;
 use std::sync::Arc;
 
-pub enum Column {
-    F64(Vec<f64>),
-    U64(Vec<u64>),
-    Bool(Vec<bool>),
-    /// Booleans with missing values (CSV: "true", "false" or empty; Parquet: nullable boolean).
-    OptBool(Vec<Option<bool>>),
-    Str(Vec<Option<String>>),
+pub use hoplab::study::columns::{Column, Table};
+
+/// Writes a library table as files.
+pub trait TableFiles {
+    fn write_csv(&self, path: &Path) -> Result<()>;
+    fn write_parquet(&self, path: &Path) -> Result<()>;
 }
 
-impl Column {
-    fn len(&self) -> usize {
-        match self {
-            Column::F64(v) => v.len(),
-            Column::U64(v) => v.len(),
-            Column::Bool(v) => v.len(),
-            Column::OptBool(v) => v.len(),
-            Column::Str(v) => v.len(),
-        }
-    }
-    fn cell(&self, i: usize) -> String {
-        match self {
-            Column::F64(v) if v[i].is_nan() => String::new(),
-            Column::F64(v) => format!("{}", v[i]),
-            Column::U64(v) => v[i].to_string(),
-            Column::Bool(v) => v[i].to_string(),
-            Column::OptBool(v) => v[i].map(|b| b.to_string()).unwrap_or_default(),
-            Column::Str(v) => v[i].clone().unwrap_or_default(),
-        }
-    }
+fn rename(tmp: &Path, path: &Path) -> Result<()> {
+    std::fs::rename(tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }
 
-#[derive(Default)]
-pub struct Table {
-    pub columns: Vec<(&'static str, Column)>,
-}
-
-impl Table {
-    pub fn push(&mut self, name: &'static str, col: Column) {
-        self.columns.push((name, col));
-    }
-    fn rows(&self) -> usize {
-        self.columns.first().map(|c| c.1.len()).unwrap_or(0)
+impl TableFiles for Table {
+    fn write_csv(&self, path: &Path) -> Result<()> {
+        Ok(hoplab::study::executor::write_atomic(path, &self.to_csv())?)
     }
 
-    fn rename(tmp: &Path, path: &Path) -> Result<()> {
-        std::fs::rename(tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
-    }
-
-    pub fn write_csv(&self, path: &Path) -> Result<()> {
-        let tmp = path.with_extension("csv.part");
-        {
-            let mut w = csv::Writer::from_path(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-            w.write_record(self.columns.iter().map(|c| c.0))?;
-            for i in 0..self.rows() {
-                w.write_record(self.columns.iter().map(|c| c.1.cell(i)))?;
-            }
-            w.flush()?;
-        }
-        Self::rename(&tmp, path)
-    }
-
-    pub fn write_parquet(&self, path: &Path) -> Result<()> {
-        let fields: Vec<Field> = self
+    fn write_parquet(&self, path: &Path) -> Result<()> {        let fields: Vec<Field> = self
             .columns
             .iter()
             .map(|(n, c)| {
@@ -104,6 +59,6 @@ impl Table {
             w.write(&batch)?;
             w.close()?;
         }
-        Self::rename(&tmp, path)
+        rename(&tmp, path)
     }
 }

@@ -1,6 +1,7 @@
 //! `hoplab apex`: the apex-to-apex return map applied N times.
 
-use crate::args::ModelArgs;
+use crate::args::{flag_error, ModelArgs};
+use hoplab::study::gaits::ApexConfig;
 use anyhow::Result;
 use clap::Args;
 use hoplab::analysis::{stride, LegEvent};
@@ -46,13 +47,14 @@ pub struct ApexReport {
     pub fall_code: Option<&'static str>,
 }
 
-pub fn report(args: &ApexArgs) -> Result<ApexReport> {
-    hoplab::experiment::strides(args.strides, hoplab::experiment::MAX_STRIDES).map_err(|e| anyhow::anyhow!("--{e}"))?;
-    let s = args.model.setup()?;
+/// The report of an apex study (flags or a scenario file).
+pub fn report(config: &ApexConfig) -> Result<ApexReport> {
+    hoplab::experiment::strides(config.strides, hoplab::experiment::MAX_STRIDES).map_err(flag_error)?;
+    let s = config.setup().map_err(flag_error)?;
     // Only the last stride is reported: keep it alone, not all of them.
     let mut last = stride(&s.model, &s.terrain, s.apex, &s.control, &s.settings, None);
     let mut completed = usize::from(last.next.is_ok());
-    while completed < args.strides {
+    while completed < config.strides {
         let Ok(a) = &last.next else { break };
         last = stride(&s.model, &s.terrain, *a, &s.control, &s.settings, None);
         completed += usize::from(last.next.is_ok());
@@ -70,7 +72,7 @@ pub fn report(args: &ApexArgs) -> Result<ApexReport> {
         c0: s.control.c0,
         c1: s.control.c1,
         outcome: if last.next.is_ok() { "apex" } else { "fall" },
-        strides_requested: args.strides,
+        strides_requested: config.strides,
         strides_completed: completed,
         z: end.z,
         vy: end.vy,
@@ -80,7 +82,7 @@ pub fn report(args: &ApexArgs) -> Result<ApexReport> {
         touchdown: last.touchdown,
         liftoff: last.liftoff,
         fall_reason: last.next.as_ref().err().map(|f| f.to_string()),
-        fall_code: last.next.as_ref().err().map(|f| f.code()),
+        fall_code: last.next.as_ref().err().map(|f| f.code().as_str()),
     })
 }
 
@@ -92,7 +94,7 @@ fn event_line(name: &str, e: &LegEvent) -> String {
 }
 
 pub fn run(args: &ApexArgs) -> Result<()> {
-    print(&report(args)?, args.json)
+    print(&report(&args.model.config(args.strides))?, args.json)
 }
 
 /// Prints the report as the command does: JSON, or the text summary.

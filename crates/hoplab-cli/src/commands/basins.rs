@@ -4,10 +4,8 @@
 //! tested on its own data: the rank correlation between a cell's basin share and its survival of
 //! Table 4's rough terrains (robust reading) from a rough-sweep's rows.
 
-use crate::args::ModelName;
 use crate::plot::{self, ColorBar, Heatmap};
-use crate::sweep_store::{self, Outcome};
-use crate::table::{Column, Table};
+use crate::table::{Column, Table, TableFiles};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use hoplab::analysis::robustness::basins::{spearman, Arrival, BasinRule, BasinStates, RankCorrelation};
@@ -21,8 +19,8 @@ use std::time::Instant;
 #[derive(Debug, Args)]
 pub struct BasinsArgs {
     /// Model: slip (basins on the gait's energy level), td-slip or md-slip (damping --c).
-    #[arg(long, value_enum, default_value = "td-slip")]
-    pub model: ModelName,
+    #[arg(long, value_parser = crate::args::model_parser(), default_value = "td-slip")]
+    pub model: ModelKind,
     #[arg(long, default_value_t = 36.0)]
     pub k: f64,
     #[arg(long, allow_negative_numbers = true)]
@@ -75,7 +73,7 @@ impl BasinsArgs {
         let axis = |name: &'static str, s: &Option<String>| {
             s.as_deref().map(|t| AxisSpec::parse(name, t).map_err(|e| anyhow!("--{e}"))).transpose()
         };
-        let cells = self.cells.as_deref().map(crate::commands::stability_map::parse_grid).transpose()?;
+        let cells = self.cells.as_deref().map(crate::args::parse_grid).transpose()?.map(|g| (g.nz, g.nvy));
         let (z, vy) = match (self.z, self.vy, cells) {
             (None, None, None) => (Some(1.8), Some(1.0)),
             (z, vy, _) => (z, vy),
@@ -83,7 +81,7 @@ impl BasinsArgs {
         Ok(BasinsConfig {
             kind: None,
             title: None,
-            model: self.model.into(),
+            model: self.model,
             k: self.k,
             c: self.c,
             rtol: self.rtol,
@@ -113,7 +111,7 @@ fn read_rough(path: &Path, kind: ModelKind) -> Result<(SweepGaits, Vec<RoughRow>
     let mut rows = Vec::new();
     for row in r.deserialize::<RoughRow>() {
         let row = row.with_context(|| format!("reading {}", path.display()))?;
-        if row.model != kind.name() {
+        if row.model != kind {
             continue;
         }
         let gait = match (row.gait, row.theta_td, row.max_eigenvalue, row.stable) {
@@ -238,16 +236,15 @@ pub fn run_config(
             bail!("--rough-sweep has no row for cell ({iz}, {ivy}): give the sweep of the same --cells grid");
         }
     }
-    let spec = sweep_store::Spec {
+    let run = crate::sweep_store::Run {
         name: "basins",
-        out: out.to_path_buf(),
-        manifest: serde_json::json!({ "command": "basins", "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "gaits_from": rough.map(|p| p.display().to_string()), "chunk": chunk }),
-        units: study.gaits.len(),
-        chunk,
+        out,
         resume,
-        shard: shard.map(sweep_store::parse_shard).transpose()?,
+        shard: shard.map(crate::sweep_store::parse_shard).transpose()?,
+        threads,
     };
-    let outcome = sweep_store::run_with_progress(&spec, threads, "basins", |i| {
+    let manifest = serde_json::json!({ "command": "basins", "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "gaits_from": rough.map(|p| p.display().to_string()), "chunk": chunk });
+    let outcome = run.units(&manifest, study.gaits.len(), chunk, |i| {
         let (iz, ivy, _) = study.gaits[i];
         let row = match gaits.as_ref().map(|g| g[&(iz, ivy)]) {
             Some(None) => study.no_gait(i),
@@ -256,13 +253,10 @@ pub fn run_config(
         };
         vec![CellRow::from(&row)]
     })?;
-    let cells: Vec<GaitBasin> = match outcome {
-        Outcome::Complete(rows) => rows.into_iter().map(CellRow::into_basin).collect(),
-        Outcome::Partial { present, total } => {
-            sweep_store::partial_note(&spec, started.elapsed().as_secs_f64(), present, total);
-            return if json { sweep_store::partial_json(out) } else { Ok(()) };
-        }
+    let Some(cell_rows) = outcome else {
+        return if json { crate::sweep_store::partial_json(out) } else { Ok(()) };
     };
+    let cells: Vec<GaitBasin> = cell_rows.into_iter().map(CellRow::into_basin).collect();
     let mut files = write_map(&study, &cells, out)?;
     let with_gait: Vec<&GaitBasin> = cells.iter().filter(|c| c.control.is_some()).collect();
     let mean_share = with_gait.iter().map(|c| c.share).sum::<f64>() / with_gait.len().max(1) as f64;

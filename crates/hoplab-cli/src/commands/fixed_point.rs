@@ -3,7 +3,8 @@
 use crate::args::LegArgs;
 use anyhow::{bail, Result};
 use clap::Args;
-use hoplab::analysis::fixed_point::{fixed_points, FixedPoint, FixedPointError, Options, Target, Unknowns};
+use hoplab::analysis::fixed_point::{fixed_points, FixedPoint, FixedPointError, Options, Unknowns};
+use hoplab::study::gaits::FixedPointConfig;
 use hoplab::analysis::stability::Difference;
 use hoplab::models::ModelKind;
 use serde::Serialize;
@@ -94,15 +95,36 @@ fn gait(kind: ModelKind, fp: &FixedPoint) -> Gait {
 }
 
 pub fn run(args: &FixedPointArgs) -> Result<()> {
-    print(&report(args)?, args.json)
+    print(&report(&args.config())?, args.json)
+}
+
+impl FixedPointArgs {
+    /// The study the flags describe.
+    pub fn config(&self) -> FixedPointConfig {
+        FixedPointConfig {
+            kind: None,
+            title: None,
+            description: None,
+            model: self.leg.model,
+            k: self.leg.k,
+            c: self.leg.c,
+            rtol: self.leg.rtol,
+            z: self.z,
+            vy: self.vy,
+            theta: self.theta,
+            fd: self.fd,
+            step: self.step,
+            central: self.central,
+        }
+    }
 }
 
 /// The gaits the command finds (or why there are none).
-pub fn report(args: &FixedPointArgs) -> Result<Report> {
-    let (kind, model, c, settings) = args.leg.build()?;
-    if !(args.step.is_finite() && args.step > 0.0 && args.step < 0.1) {
-        bail!("--step = {}: the Jacobian step must be a small positive number (the paper uses 1e-5)", args.step);
-    }
+pub fn report(args: &FixedPointConfig) -> Result<Report> {
+    args.validate().map_err(crate::args::flag_error)?;
+    let (model, c, settings) =
+        hoplab::study::gaits::leg(args.model, args.k, args.c, args.rtol).map_err(crate::args::flag_error)?;
+    let kind = args.model;
     let unknowns = match (kind, args.theta) {
         (ModelKind::MdSlip, Some(theta)) => {
             hoplab::models::Control::slip(theta).validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
@@ -120,15 +142,15 @@ pub fn report(args: &FixedPointArgs) -> Result<Report> {
         exact_jacobian: !args.fd,
         ..Options::with_settings(settings)
     };
-    match fixed_points(&model, Target { z: args.z, vy: args.vy }, unknowns, &o) {
+    match fixed_points(&model, args.target(), unknowns, &o) {
         Ok(fps) => answer(args, kind, c, fps.iter().map(|f| gait(kind, f)).collect(), None),
         Err(FixedPointError::InvalidTarget(why)) => bail!("--{why}"),
         Err(e @ FixedPointError::NoFixedPoint(_)) => answer(args, kind, c, Vec::new(), Some(e.to_string())),
     }
 }
 
-fn answer(args: &FixedPointArgs, kind: ModelKind, c: f64, gaits: Vec<Gait>, reason: Option<String>) -> Result<Report> {
-    Ok(Report { model: kind.name(), k: args.leg.k, c, z: args.z, vy: args.vy, fixed_points: gaits, reason })
+fn answer(args: &FixedPointConfig, kind: ModelKind, c: f64, gaits: Vec<Gait>, reason: Option<String>) -> Result<Report> {
+    Ok(Report { model: kind.name(), k: args.k, c, z: args.z, vy: args.vy, fixed_points: gaits, reason })
 }
 
 /// Prints the report as the command does: JSON, or the text summary.

@@ -4,7 +4,7 @@
 //! MFPT-optimal touchdown-angle policy, and the Monte Carlo of the same runs beside it.
 
 use crate::plot::{self, Panel, Series};
-use crate::table::{Column, Table};
+use crate::table::{Column, Table, TableFiles};
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hoplab::study::robustness::{MfptConfig, MfptReport, PolicyKind};

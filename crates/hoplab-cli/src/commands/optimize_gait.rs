@@ -4,9 +4,10 @@
 //! that gait (Fig. 10).
 
 use crate::args::LegArgs;
-use crate::commands::stability_map::{grid_frame, grid_rects, parse_grid, NO_GAIT};
+use crate::args::parse_grid;
+use crate::commands::stability_map::{grid_frame, grid_rects, NO_GAIT};
 use crate::plot::{self, ColorBar, Heatmap, Panel, Series, Style};
-use crate::table::{Column, Table};
+use crate::table::{Column, Table, TableFiles};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use hoplab::analysis::fixed_point::{Options, Target};
@@ -210,8 +211,8 @@ pub fn run(args: &OptimizeGaitArgs) -> Result<()> {
     let mut files = Vec::new();
     match (&args.grid, args.z, args.vy) {
         (Some(g), None, None) => {
-            let (nz, nvy) = parse_grid(g)?;
-            let grid = Grid::paper(nz, nvy);
+            let g = parse_grid(g)?;
+            let grid = Grid::paper(g.nz, g.nvy);
             let r = optimize_grid(&model, grid, args.step, &o)?;
             files.extend(write_all(&args.out, "md-slip-optimized", &grid_table(&r))?);
             files.extend(plot::save_heatmap(&args.out, "md-slip-max-stable-theta", &fig9_heatmap(&r), (1000, 650))?);

@@ -3,6 +3,7 @@
 //! our numbers, and the paper's numbers or claims where it states them.
 
 use crate::commands::optimize_gait as og;
+use hoplab::study::sweep::GridSize;
 use crate::commands::stability_map::{self as sm, ModelMap};
 use crate::commands::trajectory::path_panel;
 use crate::plot::{self, Panel, Series, Style};
@@ -1403,26 +1404,24 @@ fn paper1_fig9_11_13(ctx: &Ctx) -> Result<Outcome> {
     })
 }
 
-/// The sweep flags of Sect. 5 for a reproduction: the paper's grid and strides in full mode, a
-/// 10 x 10 grid and 100 strides in quick mode. Sweeps resume in DIR/SUBDIR, so an interrupted
-/// full reproduction continues where it stopped.
-fn sweep_args(ctx: &Ctx, subdir: &str) -> crate::args::SweepArgs {
-    let mode = if ctx.full { "full" } else { "quick" };
-    crate::args::SweepArgs {
-        models: "slip,td-slip,md-slip".into(),
-        terrains: None,
-        grid: if ctx.full { "100x100" } else { "10x10" }.into(),
-        steps: if ctx.full { 1000 } else { 100 },
-        k: 36.0,
-        c: 0.96,
-        rtol: 1e-10,
-        out: ctx.dir.join(format!("{subdir}-{mode}")),
-        resume: true,
-        shard: None,
-        chunk: 50,
-        threads: None,
-        json: false,
+/// The Sect. 5 sweeps of a reproduction: the paper's grid and strides in full mode, a 10 x 10
+/// grid and 100 strides in quick mode. Sweeps resume in DIR/SUBDIR-MODE, so an interrupted full
+/// reproduction continues where it stopped.
+fn sweep_size(ctx: &Ctx) -> (GridSize, usize) {
+    if ctx.full {
+        (GridSize { nz: 100, nvy: 100 }, 1000)
+    } else {
+        (GridSize { nz: 10, nvy: 10 }, 100)
     }
+}
+
+fn sweep_dir(ctx: &Ctx, subdir: &str) -> PathBuf {
+    ctx.dir.join(format!("{subdir}-{}", if ctx.full { "full" } else { "quick" }))
+}
+
+/// A reproduction's sweep runs in its folder, resuming what is there.
+fn sweep_run<'a>(name: &'a str, out: &'a Path) -> crate::sweep_store::Run<'a> {
+    crate::sweep_store::Run { name, out, resume: true, shard: None, threads: None }
 }
 
 /// Figure names under a sub-folder of the report.
@@ -1434,17 +1433,23 @@ fn names_in(sub: &Path, paths: &[PathBuf]) -> Vec<String> {
 }
 
 fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
-    use crate::commands::rough_sweep::{execute, paper_column, tables_markdown, RoughSweepArgs};
     use hoplab::analysis::rough_terrain::PAPER_TABLE_4;
-    let args =
-        RoughSweepArgs { sweep: sweep_args(ctx, "rough-sweep"), flat_steps: None, perturb: 1e-6, ensemble: 0, seed: 1 };
-    let f = execute(&args)?.context("the sweep did not complete")?;
-    let s = &f.summary;
-    let get = |m: &str, t: usize| s[m][&t.to_string()];
+    use hoplab::study::rough_sweep::{tables_markdown, RoughSweepConfig};
+    use hoplab::study::sweep::paper_column;
+    let (grid, steps) = sweep_size(ctx);
+    let config = RoughSweepConfig { grid, steps, ..Default::default() };
+    let out = sweep_dir(ctx, "rough-sweep");
+    let f = crate::commands::rough_sweep::execute(&config, &sweep_run("rough-sweep", &out))?
+        .context("the sweep did not complete")?;
+    let (r, s) = (&f.report, &f.report.summary);
+    let terrains = &r.setup.terrains;
+    let get = |m: ModelKind, t: usize| s[(m, t)];
     let md_least = |pick: fn(&hoplab::analysis::rough_terrain::Rates) -> f64| {
-        f.terrains.iter().all(|&t| pick(&get("md-slip", t)) < pick(&get("slip", t)).min(pick(&get("td-slip", t))))
+        terrains.iter().all(|&t| {
+            pick(&get(ModelKind::MdSlip, t)) < pick(&get(ModelKind::Slip, t)).min(pick(&get(ModelKind::TdSlip, t)))
+        })
     };
-    let worst_md = f.terrains.iter().map(|&t| get("md-slip", t).fail_pct_robust).fold(0.0, f64::max);
+    let worst_md = terrains.iter().map(|&t| get(ModelKind::MdSlip, t).fail_pct_robust).fold(0.0, f64::max);
     let mut checks = vec![
         check(
             "MD-SLIP fails least on every terrain (Table 4, hoplab's reading)",
@@ -1462,14 +1467,14 @@ fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
     if ctx.full {
         // Paper 2, Table 4, on every terrain: within 3 points (SLIP, MD-SLIP) or 6 (TD-SLIP,
         // whose gait search the paper does not describe); the plain run beside it.
-        for &t in &f.terrains {
-            for (kind, _) in &f.models {
-                let r = get(kind.name(), t);
-                let Some(c) = paper_column(*kind) else { continue };
+        for &t in terrains {
+            for kind in r.models() {
+                let r = get(kind, t);
+                let Some(c) = paper_column(kind) else { continue };
                 let theirs = PAPER_TABLE_4[t - 1][c];
-                let tol = if *kind == ModelKind::TdSlip { 6.0 } else { 3.0 };
+                let tol = if kind == ModelKind::TdSlip { 6.0 } else { 3.0 };
                 checks.push(check(
-                    &format!("Table 4, terrain {t}, {}: hoplab's reading within {tol} points", kind.name()),
+                    &format!("Table 4, terrain {t}, {kind}: hoplab's reading within {tol} points"),
                     format!("{:.2}% (plain run {:.2}%)", r.fail_pct_robust, r.fail_pct),
                     &format!("{theirs:.2}%"),
                     (r.fail_pct_robust - theirs).abs() <= tol,
@@ -1477,14 +1482,14 @@ fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
             }
         }
     }
-    let mut body = tables_markdown(&f.models, &f.terrains, s);
-    let _ = writeln!(body, "{} strides (this run: {:.1} s; chunks already on disk are merged, not recomputed). Data: `{}` (CSV, Parquet), per cell and terrain; failure maps below: colour = number of terrains finished, grey = no flat-ground gait.", f.strides, f.seconds, args.sweep.out.display());
+    let mut body = tables_markdown(&r.models(), terrains, s);
+    let _ = writeln!(body, "{} strides (this run: {:.1} s; chunks already on disk are merged, not recomputed). Data: `{}` (CSV, Parquet), per cell and terrain; failure maps below: colour = number of terrains finished, grey = no flat-ground gait.", r.strides, r.seconds, out.display());
     let figures = names_in(
-        &args.sweep.out,
+        &out,
         &f.files.iter().filter(|p| p.extension().is_some_and(|e| e == "png")).cloned().collect::<Vec<_>>(),
     );
     Ok(Outcome {
-        parameters: format!("models slip (c = 0), td-slip and md-slip (k = 36, c = 0.96); grid {} of z_a in [1.01, 2] x ydot_a in [0.032, 3.2]; {} strides on each terrain, then {} on flat ground; control of each cell's flat-ground gait (`rough_terrain::gait_for`); rtol 1e-10", args.sweep.grid, args.sweep.steps, args.sweep.steps),
+        parameters: format!("models slip (c = 0), td-slip and md-slip (k = 36, c = 0.96); grid {} of z_a in [1.01, 2] x ydot_a in [0.032, 3.2]; {} strides on each terrain, then {} on flat ground; control of each cell's flat-ground gait (`rough_terrain::gait_for`); rtol 1e-10", grid, steps, steps),
         body,
         figures,
         checks,
@@ -1492,21 +1497,20 @@ fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
 }
 
 fn table7(ctx: &Ctx) -> Result<Outcome> {
-    use crate::commands::deadbeat::{execute, DeadbeatArgs};
-    let args = DeadbeatArgs {
-        sweep: sweep_args(ctx, "deadbeat"),
-        desired: crate::commands::deadbeat::Desired::Initial,
-        ensemble: 0,
-        seed: 1,
-    };
-    let f = execute(&args)?.context("the sweep did not complete")?;
-    let s = &f.summary;
-    let pa = |m: &str, t: usize| s[m][&t.to_string()].p_a.mean;
-    let best = f.terrains.iter().all(|&t| pa("md-slip", t) < pa("slip", t).min(pa("td-slip", t)));
-    let worst = f.terrains.iter().map(|&t| pa("md-slip", t)).fold(0.0, f64::max);
+    use hoplab::study::deadbeat::DeadbeatConfig;
+    let (grid, steps) = sweep_size(ctx);
+    let config = DeadbeatConfig { grid, steps, ..Default::default() };
+    let out = sweep_dir(ctx, "deadbeat");
+    let f = crate::commands::deadbeat::execute(&config, &sweep_run("deadbeat", &out))?
+        .context("the sweep did not complete")?;
+    let (s, terrains) = (&f.report.summary, &f.report.setup.terrains);
+    let pa = |m: ModelKind, t: usize| s[(m, t)].p_a.mean;
+    let (slip, td, md) = (ModelKind::Slip, ModelKind::TdSlip, ModelKind::MdSlip);
+    let best = terrains.iter().all(|&t| pa(md, t) < pa(slip, t).min(pa(td, t)));
+    let worst = terrains.iter().map(|&t| pa(md, t)).fold(0.0, f64::max);
     Ok(Outcome {
-        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::deadbeat`), rtol 1e-10", args.sweep.grid, args.sweep.steps),
-        body: f.markdown.lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n"),
+        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::deadbeat`), rtol 1e-10", grid, steps),
+        body: f.report.markdown().lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n"),
         figures: vec![],
         checks: {
             let mut checks = vec![check(
@@ -1515,9 +1519,9 @@ fn table7(ctx: &Ctx) -> Result<Outcome> {
                 "MD-SLIP outperforms TD-SLIP and SLIP (Table 7)",
                 best,
             )];
-            if f.terrains.contains(&6) {
-                for m in ["slip", "td-slip", "md-slip"] {
-                    let lowest = f.terrains.iter().copied().min_by(|a, b| pa(m, *a).total_cmp(&pa(m, *b)));
+            if terrains.contains(&6) {
+                for m in [slip, td, md] {
+                    let lowest = terrains.iter().copied().min_by(|a, b| pa(m, *a).total_cmp(&pa(m, *b)));
                     checks.push(check(
                         &format!("Table 7, {m}: terrain 6 has the lowest mean P_a (the paper's pattern)"),
                         format!("lowest on terrain {}", lowest.map_or("-".into(), |t| t.to_string())),
@@ -1534,33 +1538,25 @@ fn table7(ctx: &Ctx) -> Result<Outcome> {
 /// Tables 4-7 on terrains drawn with Table 3's statistics (random phases): 4 members on a 20 x 20
 /// grid in full mode, 2 on 5 x 5 with 100 strides in quick mode.
 fn ensemble(ctx: &Ctx) -> Result<Outcome> {
-    use crate::commands::{deadbeat, rough_sweep};
-    let (members, grid, steps) = if ctx.full { (4, "20x20", 1000) } else { (2, "5x5", 100) };
-    let sweep = |sub: &str| crate::args::SweepArgs {
-        grid: grid.into(),
-        steps,
-        out: ctx.dir.join(format!("{sub}-ensemble-{}", if ctx.full { "full" } else { "quick" })),
-        ..sweep_args(ctx, sub)
-    };
-    let rough = rough_sweep::RoughSweepArgs {
-        sweep: sweep("rough-sweep"),
-        flat_steps: None,
-        perturb: 1e-6,
-        ensemble: members,
-        seed: 1,
-    };
-    let r = rough_sweep::execute(&rough)?.context("the sweep did not complete")?;
-    let db = deadbeat::DeadbeatArgs {
-        sweep: sweep("deadbeat"),
-        desired: deadbeat::Desired::Initial,
-        ensemble: members,
-        seed: 1,
-    };
-    let d = deadbeat::execute(&db)?.context("the sweep did not complete")?;
+    use hoplab::study::{deadbeat::DeadbeatConfig, rough_sweep::RoughSweepConfig};
+    let (members, grid, steps) =
+        if ctx.full { (4, GridSize { nz: 20, nvy: 20 }, 1000) } else { (2, GridSize { nz: 5, nvy: 5 }, 100) };
+    let out = |sub: &str| ctx.dir.join(format!("{sub}-ensemble-{}", if ctx.full { "full" } else { "quick" }));
+    let rough = RoughSweepConfig { grid, steps, ensemble: members, ..Default::default() };
+    let dir = out("rough-sweep");
+    let r = crate::commands::rough_sweep::execute(&rough, &sweep_run("rough-sweep", &dir))?
+        .context("the sweep did not complete")?
+        .report;
+    let db = DeadbeatConfig { grid, steps, ensemble: members, ..Default::default() };
+    let dir = out("deadbeat");
+    let d = crate::commands::deadbeat::execute(&db, &sweep_run("deadbeat", &dir))?
+        .context("the sweep did not complete")?
+        .report;
+    let d_markdown = d.markdown();
     let mut body = format!("{members} terrains per paper terrain (seed 1), grid {grid}, {steps} strides. The paper gives only Table 3's statistics of its terrains; these members keep them and vary the shape. Where the paper's value lies outside the members' range, the shape alone does not explain the difference.\n\n");
     body.push_str(&r.ensemble_markdown);
-    let start = d.markdown.find("**Terrain ensemble**").unwrap_or(d.markdown.len());
-    body.push_str(&d.markdown[start..]);
+    let start = d_markdown.find("**Terrain ensemble**").unwrap_or(d_markdown.len());
+    body.push_str(&d_markdown[start..]);
     let inside = |json: &serde_json::Value| {
         let (mut n, mut k) = (0, 0);
         for per in json.as_object().into_iter().flat_map(|m| m.values()) {
@@ -1573,8 +1569,8 @@ fn ensemble(ctx: &Ctx) -> Result<Outcome> {
         }
         (k, n)
     };
-    let (k4, n4) = inside(&r.json);
-    let (k7, n7) = inside(&d.json);
+    let (k4, n4) = r.ensemble.as_ref().map_or((0, 0), inside);
+    let (k7, n7) = d.ensemble.as_ref().map_or((0, 0), inside);
     let _ = writeln!(body, "The paper's value lies inside the ensemble's range in {k4} of {n4} percentages of Tables 4-6 and {k7} of {n7} of Table 7 (means and stds).");
     Ok(Outcome {
         parameters: format!(

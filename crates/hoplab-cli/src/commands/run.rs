@@ -3,7 +3,7 @@
 
 use crate::output::write_csv;
 use crate::plot::{self, Panel, Series};
-use crate::table::Table;
+use crate::table::{Table, TableFiles};
 use anyhow::{Context, Result};
 use clap::Args;
 use hoplab::analysis::drop::{DropError, DropOutcome, ImpactSample};
@@ -12,7 +12,6 @@ use hoplab::analysis::two_body_drop::TwoBodyOutcome;
 use hoplab::controllers::ControllerRecord;
 use hoplab::ground::contact::{GroundMemory, Spot};
 use hoplab::ground::friction::Tangential;
-use hoplab::models::ModelKind;
 use hoplab::scenario::{
     ControllerName, Drop, DropsScenario, HopperScenario, MonopodScenario, Paper2Scenario, Plot, RegionSummary, Scenario,
 };
@@ -292,149 +291,39 @@ pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>, 
     Ok(rows)
 }
 
-/// Parses a command's flags (`hoplab <command> ARGV`) into its arguments.
-fn command_args<A: clap::Args>(argv: Vec<String>) -> Result<A> {
-    #[derive(clap::Parser)]
-    #[command(no_binary_name = true)]
-    struct Flags<A: clap::Args> {
-        #[command(flatten)]
-        args: A,
-    }
-    use clap::Parser;
-    Ok(Flags::<A>::try_parse_from(&argv)
-        .map_err(|e| anyhow::anyhow!("the scenario's fields as flags {argv:?}: {e}"))?
-        .args)
-}
-
-/// The flags of the command a paper-2 scenario stands for: the equivalent command line.
-pub fn paper2_flags(s: &Paper2Scenario, out: &Path) -> (&'static str, Vec<String>) {
-    let mut v: Vec<String> = Vec::new();
-    let mut flag = |name: &str, value: String| {
-        v.push(format!("--{name}"));
-        v.push(value);
-    };
-    let leg = |flag: &mut dyn FnMut(&str, String), model: ModelKind, k: f64, c: Option<f64>, rtol: f64| {
-        flag("model", model.name().into());
-        flag("k", k.to_string());
-        if let Some(c) = c {
-            flag("c", c.to_string());
-        }
-        flag("rtol", rtol.to_string());
-    };
-    let command = match s {
-        Paper2Scenario::Apex(a) => {
-            leg(&mut flag, a.model, a.k, a.c, a.rtol);
-            for (name, x) in
-                [("z", a.z), ("vy", a.vy), ("theta", a.theta), ("alpha", a.alpha), ("c0", a.c0), ("c1", a.c1)]
-            {
-                flag(name, x.to_string());
-            }
-            flag("strides", a.strides.to_string());
-            flag("terrain", a.terrain.arg());
-            "apex"
-        }
-        Paper2Scenario::FixedPoint(a) => {
-            leg(&mut flag, a.model, a.k, a.c, a.rtol);
-            flag("z", a.z.to_string());
-            flag("vy", a.vy.to_string());
-            if let Some(t) = a.theta {
-                flag("theta", t.to_string());
-            }
-            flag("step", a.step.to_string());
-            if a.central {
-                v.push("--central".into());
-            }
-            "fixed-point"
-        }
-        Paper2Scenario::StabilityMap(a) => {
-            leg(&mut flag, a.model, a.k, a.c, a.rtol);
-            if let Some(m) = a.versus {
-                flag("versus", m.name().into());
-            }
-            flag("grid", a.grid.clone());
-            for (name, x) in [("z-min", a.z_min), ("z-max", a.z_max), ("vy-min", a.vy_min), ("vy-max", a.vy_max)] {
-                flag(name, x.to_string());
-            }
-            flag("out", out.display().to_string());
-            "stability-map"
-        }
-        Paper2Scenario::RoughSweep(a) | Paper2Scenario::Deadbeat(a) => {
-            flag("models", a.models.iter().map(|m| m.name()).collect::<Vec<_>>().join(","));
-            if let Some(t) = &a.terrains {
-                flag("terrains", t.clone());
-            }
-            flag("grid", a.grid.clone());
-            flag("steps", a.steps.to_string());
-            flag("k", a.k.to_string());
-            flag("c", a.c.to_string());
-            flag("rtol", a.rtol.to_string());
-            if let (Paper2Scenario::RoughSweep(_), Some(n)) = (s, a.flat_steps) {
-                flag("flat-steps", n.to_string());
-            }
-            if let Some(e) = a.perturb {
-                flag("perturb", e.to_string());
-            }
-            if let Some(n) = a.ensemble {
-                flag("ensemble", n.to_string());
-            }
-            if let Some(n) = a.seed {
-                flag("seed", n.to_string());
-            }
-            if let Some(d) = &a.desired {
-                flag("desired", d.clone());
-            }
-            flag("out", out.display().to_string());
-            if matches!(s, Paper2Scenario::RoughSweep(_)) {
-                "rough-sweep"
-            } else {
-                "deadbeat"
-            }
-        }
-    };
-    (command, v)
-}
-
-/// Runs a paper-2 scenario through its command (`paper2_flags`): the same numbers as that
-/// command line. Returns the summary to write (apex, fixed-point), or None when the command
+/// Runs a paper-2 scenario: its config is the one its command builds from flags, so the two give
+/// the same numbers. Returns the summary to write (apex, fixed-point), or None when the study
 /// writes its own outputs into `out` (the maps and sweeps).
 fn paper2(s: &Paper2Scenario, out: &Path, json: bool) -> Result<Option<String>> {
     use crate::commands::{apex, deadbeat, fixed_point, rough_sweep, stability_map};
-    let (_, mut argv) = paper2_flags(s, out);
+    // Sweeps resume the finished chunks of an interrupted run of the same scenario in `out`.
+    let sweep = |name| crate::sweep_store::Run { name, out, resume: true, shard: None, threads: None };
     Ok(match s {
-        Paper2Scenario::Apex(_) => {
-            let a = command_args::<apex::ApexArgs>(argv)?;
-            let r = apex::report(&a)?;
-            crate::commands::trajectory::animation_for(&a.model, a.strides, out)?;
+        Paper2Scenario::Apex(c) => {
+            let r = apex::report(c)?;
+            crate::commands::trajectory::animation_for(c, out)?;
             if !json {
                 apex::print(&r, false)?; // with --json, `run` prints the summary: this report
             }
             Some(serde_json::to_string_pretty(&r)?)
         }
-        Paper2Scenario::FixedPoint(_) => {
-            let r = fixed_point::report(&command_args::<fixed_point::FixedPointArgs>(argv)?)?;
+        Paper2Scenario::FixedPoint(c) => {
+            let r = fixed_point::report(c)?;
             if !json {
                 fixed_point::print(&r, false)?;
             }
             Some(serde_json::to_string_pretty(&r)?)
         }
-        Paper2Scenario::StabilityMap(_) => {
-            if json {
-                argv.push("--json".into());
-            }
-            stability_map::run(&command_args::<stability_map::StabilityMapArgs>(argv)?)?;
+        Paper2Scenario::StabilityMap(c) => {
+            stability_map::run_config(c, out, None, json)?;
             None
         }
-        Paper2Scenario::RoughSweep(_) | Paper2Scenario::Deadbeat(_) => {
-            // Resume finished chunks of an interrupted run of the same scenario into the same folder.
-            argv.push("--resume".into());
-            if json {
-                argv.push("--json".into());
-            }
-            if matches!(s, Paper2Scenario::RoughSweep(_)) {
-                rough_sweep::run(&command_args::<rough_sweep::RoughSweepArgs>(argv)?)?;
-            } else {
-                deadbeat::run(&command_args::<deadbeat::DeadbeatArgs>(argv)?)?;
-            }
+        Paper2Scenario::RoughSweep(c) => {
+            rough_sweep::run_config(c, &sweep("rough-sweep"), json)?;
+            None
+        }
+        Paper2Scenario::Deadbeat(c) => {
+            deadbeat::run_config(c, &sweep("deadbeat"), json)?;
             None
         }
     })
@@ -1307,20 +1196,27 @@ pub fn fig9(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::commands::{apex, deadbeat, fixed_point, rough_sweep, stability_map};
 
-    /// Parses both command lines into the command's arguments and compares them.
-    fn same<A: clap::Args + std::fmt::Debug>(ours: Vec<String>, documented: Vec<String>) -> (String, String) {
-        let a = format!("{:?}", command_args::<A>(ours).unwrap());
-        let b = format!("{:?}", command_args::<A>(documented).unwrap());
-        (a, b)
+    /// A scenario's config without the file's own fields (kind, title, description).
+    fn bare(s: &Paper2Scenario) -> Paper2Scenario {
+        let mut s = s.clone();
+        match &mut s {
+            Paper2Scenario::Apex(c) => (c.kind, c.title, c.description) = (None, None, None),
+            Paper2Scenario::FixedPoint(c) => (c.kind, c.title, c.description) = (None, None, None),
+            Paper2Scenario::StabilityMap(c) => (c.kind, c.title, c.description) = (None, None, None),
+            Paper2Scenario::RoughSweep(c) => (c.kind, c.title, c.description) = (None, None, None),
+            Paper2Scenario::Deadbeat(c) => (c.kind, c.title, c.description) = (None, None, None),
+        }
+        s
     }
 
     /// Every scenarios/paper2-*.toml states the command it stands for ("# Same as: hoplab ...");
-    /// the scenario's fields give exactly that command's arguments (defaults included), so that
+    /// that command line's flags build exactly the scenario's config (defaults included), so that
     /// `hoplab run` on the file and the command give the same numbers.
     #[test]
     fn paper2_scenarios_are_their_documented_commands() {
+        use crate::{Cli, Cmd};
+        use clap::Parser;
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
         let mut n = 0;
         for entry in std::fs::read_dir(dir).unwrap() {
@@ -1331,26 +1227,17 @@ mod tests {
             let text = std::fs::read_to_string(&path).unwrap();
             let Scenario::Paper2(s) = Scenario::parse(&text).unwrap() else { panic!("{}", path.display()) };
             let line = text.lines().find_map(|l| l.strip_prefix("# Same as: hoplab ")).expect("a 'Same as' line");
-            let mut words = line.split_whitespace().map(|w| if w == "DIR" { "D".to_string() } else { w.to_string() });
-            let command = words.next().unwrap();
-            let mut documented: Vec<String> = words.collect();
-            let (ours_command, mut ours) = paper2_flags(&s, Path::new("D"));
-            assert_eq!(command, ours_command, "{}", path.display());
-            if matches!(s, Paper2Scenario::RoughSweep(_) | Paper2Scenario::Deadbeat(_)) {
-                ours.push("--resume".into()); // as `paper2` runs it
-                if !documented.iter().any(|w| w == "--resume") {
-                    documented.push("--resume".into());
-                }
-            }
-            let (a, b) = match ours_command {
-                "apex" => same::<apex::ApexArgs>(ours, documented),
-                "fixed-point" => same::<fixed_point::FixedPointArgs>(ours, documented),
-                "stability-map" => same::<stability_map::StabilityMapArgs>(ours, documented),
-                "rough-sweep" => same::<rough_sweep::RoughSweepArgs>(ours, documented),
-                "deadbeat" => same::<deadbeat::DeadbeatArgs>(ours, documented),
-                other => panic!("{other}"),
+            let words = std::iter::once("hoplab").chain(line.split_whitespace());
+            let cli = Cli::try_parse_from(words).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let documented = match cli.command {
+                Cmd::Apex(a) => Paper2Scenario::Apex(a.model.config(a.strides)),
+                Cmd::FixedPoint(a) => Paper2Scenario::FixedPoint(a.config()),
+                Cmd::StabilityMap(a) => Paper2Scenario::StabilityMap(a.config().unwrap()),
+                Cmd::RoughSweep(a) => Paper2Scenario::RoughSweep(a.config().unwrap()),
+                Cmd::Deadbeat(a) => Paper2Scenario::Deadbeat(a.config().unwrap()),
+                _ => panic!("{}: not a paper-2 command", path.display()),
             };
-            assert_eq!(a, b, "{}", path.display());
+            assert_eq!(bare(&s), documented, "{}", path.display());
             n += 1;
         }
         assert!(n >= 10);

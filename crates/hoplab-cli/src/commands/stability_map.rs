@@ -1,10 +1,11 @@
 //! `hoplab stability-map`: periodic gaits and their stability over a grid of apex states
 //! (paper 2, Figs. 5-7), as CSV/Parquet tables and PNG/SVG maps.
 
-use crate::args::{LegArgs, ModelName};
+use crate::args::LegArgs;
+use hoplab::study::gaits::StabilityMapConfig;
 use crate::plot::{self, ColorBar, Heatmap};
-use crate::table::{Column, Table};
-use anyhow::{bail, Context, Result};
+use crate::table::{Column, Table, TableFiles};
+use anyhow::{Context, Result};
 use clap::Args;
 use hoplab::analysis::fixed_point::{Options, Unknowns};
 use hoplab::analysis::stability_map::{stability_map, stable_share, Cell, Grid};
@@ -19,8 +20,8 @@ pub struct StabilityMapArgs {
     pub leg: LegArgs,
     /// A second model to compare with, cell by cell (paper 2, Fig. 6: slip vs md-slip; Fig. 7:
     /// td-slip vs md-slip). It uses the same k, and its own default damping unless --c is given.
-    #[arg(long, value_enum)]
-    pub versus: Option<ModelName>,
+    #[arg(long, value_parser = crate::args::model_parser())]
+    pub versus: Option<ModelKind>,
     /// Grid as NZxNVY: NZ apex heights in [z-min, z-max] by NVY apex speeds in [vy-min, vy-max].
     #[arg(long, default_value = "100x100")]
     pub grid: String,
@@ -56,19 +57,6 @@ struct MapSummary {
     cells: usize,
     stable_pct: f64,
     seconds: f64,
-}
-
-/// Parses "100x100".
-pub fn parse_grid(s: &str) -> Result<(usize, usize)> {
-    let (a, b) =
-        s.split_once(['x', 'X']).with_context(|| format!("--grid {s:?}: write it as NZxNVY, for example 100x100"))?;
-    let parse =
-        |t: &str| t.trim().parse::<usize>().with_context(|| format!("--grid {s:?}: {t:?} is not a whole number"));
-    let (nz, nvy) = (parse(a)?, parse(b)?);
-    if nz == 0 || nvy == 0 {
-        bail!("--grid {s}: the grid has no cells; give at least 1x1 (for example 100x100)");
-    }
-    Ok((nz, nvy))
 }
 
 /// One computed map.
@@ -235,24 +223,48 @@ pub fn write(dir: &Path, grid: &Grid, m: &ModelMap) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+impl StabilityMapArgs {
+    /// The study the flags describe.
+    pub fn config(&self) -> Result<StabilityMapConfig> {
+        Ok(StabilityMapConfig {
+            kind: None,
+            title: None,
+            description: None,
+            model: self.leg.model,
+            versus: self.versus,
+            k: self.leg.k,
+            c: self.leg.c,
+            rtol: self.leg.rtol,
+            grid: self.grid.parse().map_err(|e: hoplab::params::ParamError| anyhow::anyhow!("--{e}"))?,
+            z_min: self.z_min,
+            z_max: self.z_max,
+            vy_min: self.vy_min,
+            vy_max: self.vy_max,
+        })
+    }
+}
+
 pub fn run(args: &StabilityMapArgs) -> Result<()> {
-    let (nz, nvy) = parse_grid(&args.grid)?;
-    let grid = Grid { z_min: args.z_min, z_max: args.z_max, nz, vy_min: args.vy_min, vy_max: args.vy_max, nvy };
-    grid.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
-    let (kind, model, c, settings) = args.leg.build()?;
+    run_config(&args.config()?, &args.out, args.threads, args.json)
+}
+
+/// The command's work for a config (flags or a scenario file).
+pub fn run_config(config: &StabilityMapConfig, out: &Path, threads: Option<usize>, json: bool) -> Result<()> {
+    let grid = config.grid().map_err(crate::args::flag_error)?;
+    let (model, c, settings) =
+        hoplab::study::gaits::leg(config.model, config.k, config.c, config.rtol).map_err(crate::args::flag_error)?;
+    let kind = config.model;
     // Fail on an unwritable folder before the long computation.
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("--out {}: cannot create the folder", args.out.display()))?;
-    let probe = args.out.join(".hoplab-write-test");
-    std::fs::write(&probe, b"").with_context(|| format!("--out {}: the folder is not writable", args.out.display()))?;
+    std::fs::create_dir_all(out).with_context(|| format!("--out {}: cannot create the folder", out.display()))?;
+    let probe = out.join(".hoplab-write-test");
+    std::fs::write(&probe, b"").with_context(|| format!("--out {}: the folder is not writable", out.display()))?;
     let _ = std::fs::remove_file(&probe);
     let options = Options::with_settings(settings);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0)).build()?;
-    let versus = match args.versus {
-        Some(v) => {
-            let vk: ModelKind = v.into();
-            let vc = hoplab::experiment::versus_c(vk, args.leg.c);
-            Some((vk, Model::new(vk, args.leg.k, vc).map_err(|e| anyhow::anyhow!("--versus: {e}"))?, vc))
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let versus = match config.versus {
+        Some(vk) => {
+            let vc = hoplab::experiment::versus_c(vk, config.c);
+            Some((vk, Model::new(vk, config.k, vc).map_err(|e| anyhow::anyhow!("--versus: {e}"))?, vc))
         }
         None => None,
     };
@@ -261,9 +273,9 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
     // Compute, write and report one model's map.
     let mut map_of = |kind: ModelKind, model: &Model, c: f64| -> Result<ModelMap> {
         let m = pool.install(|| compute(kind, model, c, &grid, &options))?;
-        files.extend(write(&args.out, &grid, &m)?);
+        files.extend(write(out, &grid, &m)?);
         let (share, n) = (100.0 * stable_share(&m.cells), m.cells.len());
-        if !args.json {
+        if !json {
             outln!("{}: {share:.1}% of {n} cells stable ({:.2} s)", kind.name(), m.seconds);
         }
         maps.push(MapSummary { model: kind.name(), c, cells: n, stable_pct: share, seconds: m.seconds });
@@ -273,12 +285,12 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
     if let Some((vk, vm, vc)) = versus {
         let second = map_of(vk, &vm, vc)?;
         let stem = format!("{}-vs-{}", kind.name(), vk.name());
-        files.extend(plot::save_heatmap(&args.out, &stem, &versus_heatmap(&grid, &first, &second), (1000, 650))?);
+        files.extend(plot::save_heatmap(out, &stem, &versus_heatmap(&grid, &first, &second), (1000, 650))?);
     }
     let summary = serde_json::json!({ "grid": grid, "maps": maps, "files": files });
     let text = serde_json::to_string_pretty(&summary)?;
-    crate::sweep_store::write_atomic(&args.out.join("summary.json"), text.as_bytes())?;
-    if args.json {
+    crate::sweep_store::write_atomic(&out.join("summary.json"), text.as_bytes())?;
+    if json {
         outln!("{text}");
     } else {
         for f in files {

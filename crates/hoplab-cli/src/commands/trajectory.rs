@@ -86,16 +86,16 @@ pub fn write_plot(
 
 /// The animation page of up to 50 strides from the model's apex, without the CSVs and plots
 /// (`hoplab run` writes it beside an apex scenario's answer).
-pub fn animation_for(model: &ModelArgs, strides: usize, out: &Path) -> Result<PathBuf> {
-    let s = model.setup()?;
-    let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, strides.clamp(1, 50), 0.005, &s.settings);
+pub fn animation_for(config: &hoplab::study::gaits::ApexConfig, out: &Path) -> Result<PathBuf> {
+    let s = config.setup().map_err(crate::args::flag_error)?;
+    let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, config.strides.clamp(1, 50), 0.005, &s.settings);
     let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
     std::fs::create_dir_all(out)?;
     crate::animate::write(out, &crate::animate::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain))
 }
 
 pub fn run(args: &TrajectoryArgs) -> Result<()> {
-    let s = args.model.setup()?;
+    let s = args.model.config(args.strides).setup().map_err(crate::args::flag_error)?;
     if !(args.dt.is_finite() && args.dt > 0.0) {
         anyhow::bail!("--dt = {}: the sampling interval must be a positive number (for example 0.005)", args.dt);
     }

@@ -2,10 +2,8 @@
 //! SLIP-family return map over a state x action grid (vibly's definitions; docs/robustness.md).
 //! Chunked over states like the sweeps: resumable and shardable.
 
-use crate::args::ModelName;
 use crate::plot::{self, ColorBar, Heatmap, Panel, Series};
-use crate::sweep_store::{self, Outcome};
-use crate::table::{Column, Table};
+use crate::table::{Column, Table, TableFiles};
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hoplab::models::ModelKind;
@@ -16,8 +14,8 @@ use std::time::Instant;
 #[derive(Debug, Args)]
 pub struct ViabilityArgs {
     /// Model (slip: the conservative SLIP on vibly's normalised height when --energy is given).
-    #[arg(long, value_enum, default_value = "slip")]
-    pub model: ModelName,
+    #[arg(long, value_parser = crate::args::model_parser(), default_value = "slip")]
+    pub model: ModelKind,
     /// Leg stiffness k (non-dimensional). Default: vibly's 8200 / (80 * 9.81) with the default
     /// SLIP set-up, else paper 2's 36.
     #[arg(long, allow_negative_numbers = true)]
@@ -79,7 +77,7 @@ fn axis(name: &'static str, s: &Option<String>) -> Result<Option<AxisSpec>> {
 impl ViabilityArgs {
     /// The config these flags describe.
     pub fn config(&self) -> Result<ViabilityConfig> {
-        let kind: ModelKind = self.model.into();
+        let kind = self.model;
         let no_states = self.energy.is_none() && self.s.is_none() && self.z.is_none() && self.vy.is_none();
         if kind == ModelKind::Slip && no_states {
             let mut c = ViabilityConfig::vibly_slip();
@@ -139,16 +137,15 @@ pub fn run_config(
         anyhow::bail!("--chunk 0: give at least one state per chunk");
     }
     let started = Instant::now();
-    let spec = sweep_store::Spec {
+    let run = crate::sweep_store::Run {
         name: "viability",
-        out: out.to_path_buf(),
-        manifest: serde_json::json!({ "command": "viability", "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk }),
-        units: study.grids.n_states(),
-        chunk,
+        out,
         resume,
-        shard: shard.map(sweep_store::parse_shard).transpose()?,
+        shard: shard.map(crate::sweep_store::parse_shard).transpose()?,
+        threads,
     };
-    let outcome = sweep_store::run_with_progress(&spec, threads, "viability", |s| {
+    let manifest = serde_json::json!({ "command": "viability", "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk });
+    let outcome = run.units(&manifest, study.grids.n_states(), chunk, |s| {
         let bins: Vec<String> = study
             .state_row(s)
             .into_iter()
@@ -158,12 +155,8 @@ pub fn run_config(
             .collect();
         vec![StateRow { state: s, bins: bins.join(" ") }]
     })?;
-    let rows = match outcome {
-        Outcome::Complete(rows) => rows,
-        Outcome::Partial { present, total } => {
-            sweep_store::partial_note(&spec, started.elapsed().as_secs_f64(), present, total);
-            return if json { sweep_store::partial_json(out) } else { Ok(()) };
-        }
+    let Some(rows) = outcome else {
+        return if json { crate::sweep_store::partial_json(out) } else { Ok(()) };
     };
     let mut bins = Vec::with_capacity(study.grids.n_pairs());
     for r in &rows {

@@ -122,21 +122,78 @@ pub enum Fall {
 
 impl Fall {
     /// Short machine-readable code (as in `../shared/notes/conventions.md`).
-    pub fn code(&self) -> &'static str {
+    pub fn code(&self) -> FallCode {
         match self {
-            Fall::NoTouchdown => "no_touchdown",
-            Fall::NoCompression => "no_compression",
-            Fall::FallGround => "fall_ground",
-            Fall::BodyHitsTerrain => "body_hits_terrain",
-            Fall::LegPastHorizontal => "leg_past_horizontal",
-            Fall::NoLiftoff { .. } => "no_liftoff",
-            Fall::NoAscent => "no_ascent",
-            Fall::Backward => "backward",
-            Fall::StanceReversed => "stance_reversed",
-            Fall::LegPullsGround => "leg_pulls_ground",
-            Fall::SingularControl { .. } => "singular_control",
-            Fall::Numerical(_) => "numerical",
+            Fall::NoTouchdown => FallCode::NoTouchdown,
+            Fall::NoCompression => FallCode::NoCompression,
+            Fall::FallGround => FallCode::FallGround,
+            Fall::BodyHitsTerrain => FallCode::BodyHitsTerrain,
+            Fall::LegPastHorizontal => FallCode::LegPastHorizontal,
+            Fall::NoLiftoff { .. } => FallCode::NoLiftoff,
+            Fall::NoAscent => FallCode::NoAscent,
+            Fall::Backward => FallCode::Backward,
+            Fall::StanceReversed => FallCode::StanceReversed,
+            Fall::LegPullsGround => FallCode::LegPullsGround,
+            Fall::SingularControl { .. } => FallCode::SingularControl,
+            Fall::Numerical(_) => FallCode::Numerical,
         }
+    }
+}
+
+/// A [`Fall`] without its details: what sweep rows hold (written as its snake_case name).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FallCode {
+    NoTouchdown,
+    NoCompression,
+    FallGround,
+    BodyHitsTerrain,
+    LegPastHorizontal,
+    NoLiftoff,
+    NoAscent,
+    Backward,
+    StanceReversed,
+    LegPullsGround,
+    SingularControl,
+    Numerical,
+}
+
+impl FallCode {
+    pub const ALL: [FallCode; 12] = [
+        FallCode::NoTouchdown,
+        FallCode::NoCompression,
+        FallCode::FallGround,
+        FallCode::BodyHitsTerrain,
+        FallCode::LegPastHorizontal,
+        FallCode::NoLiftoff,
+        FallCode::NoAscent,
+        FallCode::Backward,
+        FallCode::StanceReversed,
+        FallCode::LegPullsGround,
+        FallCode::SingularControl,
+        FallCode::Numerical,
+    ];
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FallCode::NoTouchdown => "no_touchdown",
+            FallCode::NoCompression => "no_compression",
+            FallCode::FallGround => "fall_ground",
+            FallCode::BodyHitsTerrain => "body_hits_terrain",
+            FallCode::LegPastHorizontal => "leg_past_horizontal",
+            FallCode::NoLiftoff => "no_liftoff",
+            FallCode::NoAscent => "no_ascent",
+            FallCode::Backward => "backward",
+            FallCode::StanceReversed => "stance_reversed",
+            FallCode::LegPullsGround => "leg_pulls_ground",
+            FallCode::SingularControl => "singular_control",
+            FallCode::Numerical => "numerical",
+        }
+    }
+}
+
+impl std::fmt::Display for FallCode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 
@@ -245,8 +302,8 @@ pub enum Model {
     MdSlip(MdSlip),
 }
 
-/// Model names as the CLI spells them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+/// Model names as the CLI, scenario files and Python spell them (`FromStr` and `Display`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ModelKind {
     Slip,
@@ -267,6 +324,23 @@ impl ModelKind {
             ModelKind::TdSlip => "td-slip",
             ModelKind::MdSlip => "md-slip",
         }
+    }
+}
+
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ModelKind {
+    type Err = ParamError;
+    fn from_str(s: &str) -> Result<Self, ParamError> {
+        let s = s.trim();
+        ModelKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = ModelKind::ALL.iter().map(|k| k.name()).collect();
+            ParamError::choice("model", format!("{s:?} is not one of {}", names.join(", ")))
+        })
     }
 }
 

@@ -20,8 +20,8 @@ use crate::analysis::rough_terrain::{gait_for, Cell};
 use crate::analysis::sensitivity::{control_jacobian, exact_apex_jacobian};
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
-use crate::models::{Control, Model, ModelKind, WarmStart};
-use std::collections::BTreeMap;
+use super::Failure;
+use crate::models::{Control, FallCode, Model, ModelKind, WarmStart};
 
 /// Largest number of inputs (MD-SLIP).
 const M: usize = 3;
@@ -315,7 +315,7 @@ impl<'a> Deadbeat<'a> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosedLoop {
     pub steps: usize,
-    pub fall: Option<&'static str>,
+    pub fall: Option<FallCode>,
     /// Apex height measured from the datum z = 0 (the reading of eq. 44 hoplab uses by default).
     pub p_z: f64,
     pub p_vy: f64,
@@ -429,7 +429,7 @@ pub const PAPER_TABLE_7: [[[(f64, f64); 6]; 3]; 3] = [
 /// One closed-loop run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DeadbeatRow {
-    pub model: String,
+    pub model: ModelKind,
     pub terrain: usize,
     pub iz: usize,
     pub ivy: usize,
@@ -439,7 +439,7 @@ pub struct DeadbeatRow {
     pub vy: f64,
     pub gait: bool,
     pub steps: usize,
-    pub fall: Option<String>,
+    pub fall: Option<Failure>,
     pub p_z: Option<f64>,
     pub p_ydot: Option<f64>,
     pub p_a: Option<f64>,
@@ -501,7 +501,7 @@ pub struct Tracking {
     pub readings: Readings,
 }
 
-pub type Summary = BTreeMap<String, BTreeMap<String, Tracking>>;
+pub type Summary = super::Summary<Tracking>;
 
 /// Eqs. 44-46 over `rows` under one reading: apex height from `height`; fallen runs included
 /// (over the apexes they reached) when `with_falls`.
@@ -521,14 +521,14 @@ pub fn metrics(rows: &[&DeadbeatRow], height: Height, with_falls: bool) -> Metri
 }
 
 pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow]) -> Summary {
-    let mut out = Summary::new();
-    for kind in models {
-        let mut per = BTreeMap::new();
+    let mut out = Summary::default();
+    for &kind in models {
         for &t in terrains {
-            let sel: Vec<&DeadbeatRow> = rows.iter().filter(|r| r.model == kind.name() && r.terrain == t).collect();
+            let sel: Vec<&DeadbeatRow> = rows.iter().filter(|r| r.model == kind && r.terrain == t).collect();
             let main = metrics(&sel, Height::Datum, false);
-            per.insert(
-                t.to_string(),
+            out.insert(
+                kind,
+                t,
                 Tracking {
                     p_z: main.p_z,
                     p_ydot: main.p_ydot,
@@ -544,7 +544,6 @@ pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow])
                 },
             );
         }
-        out.insert(kind.name().to_string(), per);
     }
     out
 }
@@ -571,7 +570,7 @@ pub fn deadbeat_cell<T: Terrain>(
         .iter()
         .map(|(id, terrain)| {
             let mut row = DeadbeatRow {
-                model: kind.name().into(),
+                model: kind,
                 terrain: *id,
                 iz,
                 ivy,
@@ -579,7 +578,7 @@ pub fn deadbeat_cell<T: Terrain>(
                 vy: apex.vy,
                 gait: gait.is_ok(),
                 steps: 0,
-                fall: Some("no_gait".into()),
+                fall: Some(Failure::NoGait),
                 p_z: None,
                 p_ydot: None,
                 p_a: None,
@@ -708,8 +707,8 @@ mod tests {
     /// The readings' statistics: falls excluded or included over the apexes reached.
     #[test]
     fn table7_readings_select_their_runs() {
-        let row = |fall: Option<&str>, p: f64| DeadbeatRow {
-            model: "slip".into(),
+        let row = |fall: Option<FallCode>, p: f64| DeadbeatRow {
+            model: ModelKind::Slip,
             terrain: 2,
             iz: 0,
             ivy: 0,
@@ -725,7 +724,7 @@ mod tests {
             p_a_ground: Some(10.0 * p),
             evaluations_per_step: None,
         };
-        let rows = [row(None, 1.0), row(None, 3.0), row(Some("body_hits_terrain"), 8.0)];
+        let rows = [row(None, 1.0), row(None, 3.0), row(Some(FallCode::BodyHitsTerrain), 8.0)];
         let refs: Vec<&DeadbeatRow> = rows.iter().collect();
         let ex = metrics(&refs, Height::Datum, false);
         assert_eq!((ex.runs, ex.p_a.mean, ex.p_a.std), (2, 2.0, 1.0));

@@ -9,8 +9,8 @@ use crate::analysis::fixed_point::{preferred_gait, FixedPoint, FixedPointError, 
 use crate::analysis::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
-use crate::models::{Control, Model, ModelKind, WarmStart};
-use std::collections::BTreeMap;
+use super::Failure;
+use crate::models::{Control, FallCode, Model, ModelKind, WarmStart};
 
 /// Paper 2, Sect. 5.1: 100 z_a in [1.01, 2] x 100 ydot_a in [0.032, 3.2].
 pub fn paper_grid(nz: usize, nvy: usize) -> Grid {
@@ -26,7 +26,7 @@ pub struct Run {
     /// Strides completed (an apex reached).
     pub steps: usize,
     /// The fall that ended it early, if any.
-    pub fall: Option<&'static str>,
+    pub fall: Option<FallCode>,
     /// The last apex reached, and the one before it (equal to `last` after fewer than 2 strides).
     pub last: Apex,
     pub previous: Apex,
@@ -184,7 +184,7 @@ pub fn gait_for(model: &Model, target: Target, options: &Options) -> Result<Fixe
 /// One initial condition of one model on one terrain.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RoughRow {
-    pub model: String,
+    pub model: ModelKind,
     pub terrain: usize,
     pub iz: usize,
     pub ivy: usize,
@@ -199,9 +199,9 @@ pub struct RoughRow {
     pub c0: Option<f64>,
     pub c1: Option<f64>,
     pub steps_rough: usize,
-    pub fall_rough: Option<String>,
+    pub fall_rough: Option<Failure>,
     pub steps_flat: Option<usize>,
-    pub fall_flat: Option<String>,
+    pub fall_flat: Option<Failure>,
     pub z_final: Option<f64>,
     pub vy_final: Option<f64>,
     pub distance: Option<f64>,
@@ -301,7 +301,7 @@ pub fn sweep_cell<T: Terrain>(
         .iter()
         .map(|(id, terrain)| {
             let mut row = RoughRow {
-                model: kind.name().into(),
+                model: kind,
                 terrain: *id,
                 iz,
                 ivy,
@@ -315,7 +315,7 @@ pub fn sweep_cell<T: Terrain>(
                 c0: None,
                 c1: None,
                 steps_rough: 0,
-                fall_rough: Some("no_gait".into()),
+                fall_rough: Some(Failure::NoGait),
                 steps_flat: None,
                 fall_flat: None,
                 z_final: None,
@@ -425,21 +425,17 @@ pub fn rates(rows: &[&RoughRow]) -> Rates {
     }
 }
 
-/// Tables 4-6 by model and terrain (names as strings, for JSON).
-pub type Summary = BTreeMap<String, BTreeMap<String, Rates>>;
+/// Tables 4-6 by model and terrain.
+pub type Summary = super::Summary<Rates>;
 
 /// The rates of every model and terrain of a sweep's rows.
 pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[RoughRow]) -> Summary {
-    let mut out = Summary::new();
-    for kind in models {
-        let per: BTreeMap<String, Rates> = terrains
-            .iter()
-            .map(|&t| {
-                let sel: Vec<&RoughRow> = rows.iter().filter(|r| r.model == kind.name() && r.terrain == t).collect();
-                (t.to_string(), rates(&sel))
-            })
-            .collect();
-        out.insert(kind.name().to_string(), per);
+    let mut out = Summary::default();
+    for &kind in models {
+        for &t in terrains {
+            let sel: Vec<&RoughRow> = rows.iter().filter(|r| r.model == kind && r.terrain == t).collect();
+            out.insert(kind, t, rates(&sel));
+        }
     }
     out
 }

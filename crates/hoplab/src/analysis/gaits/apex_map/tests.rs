@@ -33,7 +33,7 @@ fn slip_apex_map_matches_reference_values() {
         let s = one(&model, f("za0"), f("yd0"), Control::slip(f("theta_td")), &tight());
         let status = match &s.next {
             Ok(_) => "ok",
-            Err(fall) => fall.code(),
+            Err(fall) => fall.code().as_str(),
         };
         assert_eq!(status, row["status"].as_str().unwrap(), "row {row}");
         let td = s.touchdown.unwrap();

@@ -1,0 +1,365 @@
+//! `kind = "rough-sweep"`, `hoplab rough-sweep`, `hoplab.rough_sweep`: open-loop robustness on
+//! the seven terrains (paper 2, Sect. 5.1, Tables 4-6). Every initial apex of the grid runs with
+//! the control of its own flat-ground gait.
+
+use super::columns::{Columns, Table};
+use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
+use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
+use crate::analysis::fixed_point::Options;
+use crate::analysis::rough_terrain::{
+    summarize, sweep_cell, OpenLoopSpec, Rates, RoughRow, Summary, PAPER_TABLE_4, PAPER_TABLE_5, PAPER_TABLE_6,
+};
+use crate::ground::Profile;
+use crate::models::ModelKind;
+use crate::params::ParamError;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+fn all_terrains() -> TerrainSet {
+    TerrainSet((1..=7).collect())
+}
+fn perturb6() -> f64 {
+    1e-6
+}
+
+/// Tables 4-6's sweep. Defaults are the paper's (Sect. 5.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoughSweepConfig {
+    /// A scenario file's `kind`, `title` and `description` (the study ignores them).
+    #[serde(default, skip_serializing)]
+    pub kind: Option<String>,
+    #[serde(default, skip_serializing)]
+    pub title: Option<String>,
+    #[serde(default, skip_serializing)]
+    pub description: Option<String>,
+    /// slip (c = 0), td-slip and md-slip (damping `c`).
+    #[serde(default = "sweep::sweep_models")]
+    pub models: Vec<ModelKind>,
+    #[serde(default = "all_terrains")]
+    pub terrains: TerrainSet,
+    /// Initial conditions: z_a in [1.01, 2] by ydot_a in [0.032, 3.2] (paper: 100x100).
+    #[serde(default = "sweep::grid100")]
+    pub grid: GridSize,
+    /// Strides on each terrain (paper: 1000).
+    #[serde(default = "sweep::steps1000")]
+    pub steps: usize,
+    #[serde(default = "sweep::k36")]
+    pub k: f64,
+    #[serde(default = "sweep::c096")]
+    pub c: f64,
+    #[serde(default = "sweep::rtol10")]
+    pub rtol: f64,
+    /// Strides on flat ground after the terrain (Table 5; default: `steps`).
+    #[serde(default)]
+    pub flat_steps: Option<usize>,
+    /// The +-eps of the four perturbed runs of the robust verdict; 0 runs none.
+    #[serde(default = "perturb6")]
+    pub perturb: f64,
+    /// Terrains drawn per paper terrain (0: none), and their seed.
+    #[serde(default)]
+    pub ensemble: u64,
+    #[serde(default = "sweep::seed1")]
+    pub seed: u64,
+    /// Initial conditions per chunk.
+    #[serde(default = "sweep::chunk50")]
+    pub chunk: usize,
+}
+
+impl Default for RoughSweepConfig {
+    fn default() -> Self {
+        Self {
+            kind: None,
+            title: None,
+            description: None,
+            models: sweep::sweep_models(),
+            terrains: all_terrains(),
+            grid: sweep::grid100(),
+            steps: sweep::steps1000(),
+            k: sweep::k36(),
+            c: sweep::c096(),
+            rtol: sweep::rtol10(),
+            flat_steps: None,
+            perturb: perturb6(),
+            ensemble: 0,
+            seed: 1,
+            chunk: sweep::chunk50(),
+        }
+    }
+}
+
+/// Checks the perturbation of the robust verdict.
+pub fn check_perturb(e: f64) -> Result<f64, ParamError> {
+    if e.is_finite() && (0.0..=1e-2).contains(&e) {
+        Ok(e)
+    } else {
+        Err(ParamError::new("perturb", e, "give a perturbation in [0, 1e-2] (default 1e-6; 0 runs none)"))
+    }
+}
+
+/// A finished sweep.
+pub struct RoughSweepReport {
+    pub setup: SweepSetup,
+    pub rows: Vec<RoughRow>,
+    pub summary: Summary,
+    /// Strides run (terrain and flat continuation) over all rows.
+    pub strides: usize,
+    /// Seconds this run computed (chunks already in the store are merged, not recomputed).
+    pub seconds: f64,
+    /// With an ensemble: the summary as JSON with each entry's ensemble statistics.
+    pub ensemble: Option<serde_json::Value>,
+    /// The ensemble table (empty without an ensemble).
+    pub ensemble_markdown: String,
+}
+
+impl RoughSweepConfig {
+    fn fields(&self) -> SweepFields<'_> {
+        SweepFields {
+            models: &self.models,
+            terrains: &self.terrains.0,
+            grid: self.grid,
+            steps: self.steps,
+            k: self.k,
+            c: self.c,
+            rtol: self.rtol,
+            chunk: self.chunk,
+        }
+    }
+
+    pub fn validate(&self) -> Result<SweepSetup, ParamError> {
+        check_perturb(self.perturb)?;
+        if self.flat_steps == Some(0) {
+            return Err(ParamError::new("flat_steps", 0.0, "give at least one stride (default: steps)"));
+        }
+        self.fields().setup()
+    }
+
+    /// The parameters that define the result.
+    pub fn manifest(&self, setup: &SweepSetup) -> serde_json::Value {
+        let extra = serde_json::json!({"flat_steps": self.flat_steps.unwrap_or(self.steps), "perturb": self.perturb});
+        self.fields().manifest(setup, "rough-sweep", extra)
+    }
+
+    /// Units of work (model x cell): for a progress bar.
+    pub fn units(&self) -> Result<usize, ParamError> {
+        Ok(self.validate()?.units())
+    }
+
+    /// Runs (or resumes, or merges) the sweep in `store`; `Partial` when this shard is done but
+    /// others are missing, or the run was stopped.
+    pub fn run(&self, exec: &Executor, store: &dyn ChunkStore) -> Result<Outcome<RoughSweepReport>, StudyError> {
+        let setup = self.validate()?;
+        let exec = Executor { chunk: self.chunk, ..*exec };
+        let terrains = setup.profiles()?;
+        let options = Options::with_settings(setup.settings);
+        let run = OpenLoopSpec { steps: self.steps, flat_steps: self.flat_steps.unwrap_or(self.steps), perturb: self.perturb };
+        let manifest = self.manifest(&setup);
+        let compute = |profiles: &[(usize, Profile)], u: usize| {
+            let ((kind, model), cell) = setup.unit(u);
+            sweep_cell(*kind, model, cell, profiles, &options, &run)
+        };
+        let t0 = std::time::Instant::now();
+        let rows: Vec<RoughRow> = match exec.run(store, &manifest, setup.units(), |u| compute(&terrains, u))? {
+            Outcome::Complete(rows) => rows,
+            Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+        };
+        let seconds = t0.elapsed().as_secs_f64();
+        let strides: usize = rows.iter().map(|r| r.steps_rough + r.steps_flat.unwrap_or(0)).sum();
+        let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();
+        let summary = summarize(&kinds, &setup.terrains, &rows);
+        let (mut ensemble, mut ensemble_markdown) = (None, String::new());
+        if self.ensemble > 0 {
+            let mut json = serde_json::to_value(&summary).map_err(|e| StudyError::Store(e.to_string()))?;
+            let members = sweep::ensemble_members(
+                &setup,
+                &exec,
+                store,
+                &manifest,
+                self.ensemble,
+                self.seed,
+                compute,
+                |rows| serde_json::to_value(summarize(&kinds, &setup.terrains, rows)).unwrap_or_default(),
+            )?;
+            sweep::ensemble_statistics(&setup, &members, self.seed, |k| k.contains("_pct"), paper_value, &mut json);
+            let fields = [
+                ("Table 4 (robust)", "fail_pct_robust"),
+                ("Table 5 (robust)", "fail_after_flat_pct_robust"),
+                ("Table 6 returned (robust)", "returned_pct_robust"),
+            ];
+            ensemble_markdown = sweep::ensemble_markdown(&setup, &json, &fields, |cell, f| cell[f].as_f64());
+            ensemble = Some(json);
+        }
+        Ok(Outcome::Complete(RoughSweepReport { setup, rows, summary, strides, seconds, ensemble, ensemble_markdown }))
+    }
+}
+
+/// The paper's value of a percentage field (Tables 4-6), if it has one.
+pub fn paper_value(kind: ModelKind, terrain: usize, field: &str) -> Option<f64> {
+    let table = if field.starts_with("fail_after_flat") {
+        &PAPER_TABLE_5
+    } else if field.starts_with("fail") {
+        &PAPER_TABLE_4
+    } else if field.starts_with("returned") || field.starts_with("periodic") {
+        &PAPER_TABLE_6
+    } else {
+        return None;
+    };
+    Some(table.get(terrain.checked_sub(1)?)?[paper_column(kind)?])
+}
+
+impl RoughSweepReport {
+    pub fn models(&self) -> Vec<ModelKind> {
+        self.setup.models.iter().map(|m| m.0).collect()
+    }
+
+    /// The rows as columns (`rough-sweep.csv`, `.parquet`, Python's arrays).
+    pub fn table(&self) -> Table {
+        let count = |g: fn(&RoughRow) -> Option<u8>| move |r: &RoughRow| g(r).map(f64::from);
+        Columns::of(&self.rows)
+            .str("model", |r| Some(r.model.to_string()))
+            .u64("terrain", |r| r.terrain)
+            .u64("iz", |r| r.iz)
+            .u64("ivy", |r| r.ivy)
+            .f64("z", |r| Some(r.z))
+            .f64("vy", |r| Some(r.vy))
+            .bool("gait", |r| r.gait)
+            .opt_bool("stable", |r| r.stable)
+            .f64("max_eigenvalue", |r| r.max_eigenvalue)
+            .f64("theta_td", |r| r.theta_td)
+            .f64("alpha", |r| r.alpha)
+            .f64("c0", |r| r.c0)
+            .f64("c1", |r| r.c1)
+            .u64("steps_rough", |r| r.steps_rough)
+            .str("fall_rough", |r| r.fall_rough.map(|f| f.to_string()))
+            .f64("steps_flat", |r| r.steps_flat.map(|v| v as f64))
+            .str("fall_flat", |r| r.fall_flat.map(|f| f.to_string()))
+            .f64("z_final", |r| r.z_final)
+            .f64("vy_final", |r| r.vy_final)
+            .f64("distance", |r| r.distance)
+            .f64("last_step", |r| r.last_step)
+            .opt_bool("below_rest", |r| r.below_rest)
+            .opt_bool("below_rest_flat", |r| r.below_rest_flat)
+            .f64("perturbed_falls", count(|r| r.perturbed_falls))
+            .f64("perturbed_low", count(|r| r.perturbed_low))
+            .f64("perturbed_low_after_flat", count(|r| r.perturbed_low_after_flat))
+            .f64("perturbed_returned", count(|r| r.perturbed_returned))
+            .f64("perturbed_periodic", count(|r| r.perturbed_periodic))
+            .table()
+    }
+
+    /// `summary.json`: Tables 4-6 by model and terrain (with the ensemble's statistics).
+    pub fn summary_json(&self) -> String {
+        match &self.ensemble {
+            Some(json) => serde_json::to_string_pretty(json),
+            None => serde_json::to_string_pretty(&self.summary),
+        }
+        .unwrap_or_default()
+    }
+
+    /// `tables.md`: the heading, Tables 4-6 and the ensemble table.
+    pub fn markdown(&self) -> String {
+        let g = &self.setup.grid;
+        let mut md = format!(
+            "# Rough-terrain sweep (paper 2, Sect. 5.1)\n\n{} x {} initial conditions, {} strides; the run that wrote this file took {:.1} s (chunks already on disk are merged, not recomputed).\n\n",
+            g.nz, g.nvy, self.strides, self.seconds
+        );
+        md.push_str(&tables_markdown(&self.models(), &self.setup.terrains, &self.summary));
+        md.push_str(&self.ensemble_markdown);
+        md
+    }
+
+    /// Writes `rough-sweep.csv`, `tables.md` and `summary.json` into `dir` (each through a
+    /// temporary file and a rename); returns their paths.
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+        let files = [
+            ("rough-sweep.csv", self.table().to_csv()),
+            ("tables.md", self.markdown().into_bytes()),
+            ("summary.json", self.summary_json().into_bytes()),
+        ];
+        files
+            .into_iter()
+            .map(|(name, bytes)| {
+                let p = dir.join(name);
+                write_atomic(&p, &bytes).map(|_| p)
+            })
+            .collect()
+    }
+}
+
+/// Tables 4-6 as markdown: hoplab's robust reading, the plain run in brackets, the paper's;
+/// then every reading of Table 4 side by side.
+pub fn tables_markdown(models: &[ModelKind], terrains: &[usize], s: &Summary) -> String {
+    let mut md = String::from("Each entry: **hoplab's reading** (the plain run) / paper. hoplab's reading (docs/paper-deviations.md): a cell fails when its plain run or one of the four runs from its apex perturbed by +-eps falls or reaches an apex below the leg's rest length (it does not depend on rounding); the plain run is the one run from the gait's apex.\n\n");
+    type Column<'a> = (&'a str, &'a [[f64; 3]; 7], fn(&Rates) -> (f64, f64));
+    let tables: [Column; 4] = [
+        ("Table 4: % of initial conditions that failed to finish the strides on the terrain", &PAPER_TABLE_4, |r| {
+            (r.fail_pct_robust, r.fail_pct)
+        }),
+        ("Table 5: % that failed on the terrain or on the flat ground after it", &PAPER_TABLE_5, |r| {
+            (r.fail_after_flat_pct_robust, r.fail_after_flat_pct)
+        }),
+        ("Table 6 (its text): % that returned to their initial apex, ||w_i - w_f|| < 1e-4", &PAPER_TABLE_6, |r| {
+            (r.returned_pct_robust, r.returned_pct)
+        }),
+        (
+            "Table 6 (its title, \"accepted as fixed point periodic gaits\"): % that ended on a periodic gait, ||w_2000 - w_1999|| < 1e-4",
+            &PAPER_TABLE_6,
+            |r| (r.periodic_pct_robust, r.periodic_pct),
+        ),
+    ];
+    let header = |md: &mut String, first: &str| {
+        let _ = write!(md, "| {first} |");
+        for k in models {
+            let _ = write!(md, " {k} |");
+        }
+        let _ = write!(md, "\n|---|");
+        for _ in models {
+            let _ = write!(md, "---|");
+        }
+        md.push('\n');
+    };
+    for (title, paper, get) in tables {
+        let _ = writeln!(md, "**{title}** (hoplab's reading (plain run) / paper)\n");
+        header(&mut md, "terrain");
+        for &t in terrains {
+            let _ = write!(md, "| {t} |");
+            for &k in models {
+                let (robust, plain) = get(&s[(k, t)]);
+                let theirs = paper_column(k).map(|c| paper[t - 1][c]);
+                let _ = write!(
+                    md,
+                    " **{robust:.2}** ({plain:.2}) / {} |",
+                    theirs.map_or("-".into(), |v| format!("{v:.2}"))
+                );
+            }
+            md.push('\n');
+        }
+        md.push('\n');
+    }
+    md.push_str("**Readings of Table 4** (% failed): plain fall / plain fall or apex below rest length / plain or perturbed fall / **hoplab's reading** (any of the five runs falls or goes below rest length)\n\n");
+    header(&mut md, "terrain");
+    for &t in terrains {
+        let _ = write!(md, "| {t} |");
+        for &k in models {
+            let r = s[(k, t)];
+            let _ = write!(
+                md,
+                " {:.2} / {:.2} / {:.2} / **{:.2}** |",
+                r.fail_pct, r.fail_pct_below_rest, r.fail_pct_perturbed, r.fail_pct_robust
+            );
+        }
+        md.push('\n');
+    }
+    md.push('\n');
+    if terrains.contains(&1) {
+        md.push_str("**Table 4 on flat ground, explained**: a run fails only by falling. A run from an unstable gait leaves it, but on flat ground it mostly settles on another periodic gait instead of falling; the paper's flat-ground failures track the share of cells whose gait is not stable.\n\n| model | failed (hoplab) | failed (paper) | gait not stable or none (hoplab) |\n|---|---|---|---|\n");
+        for &k in models {
+            let r = s[(k, 1)];
+            let paper = paper_column(k).map_or("-".into(), |c| format!("{:.2}", PAPER_TABLE_4[0][c]));
+            let _ = writeln!(md, "| {k} | {:.2} | {paper} | {:.2} |", r.fail_pct, r.not_stable_pct);
+        }
+        md.push('\n');
+    }
+    md
+}

@@ -1,0 +1,392 @@
+//! What paper 2's Sect. 5 sweeps share (`rough-sweep`, Tables 4-6; `deadbeat`, Table 7): the
+//! models, terrains and apex grid as types, the validated set-up, the cell schedule (models
+//! outer, grid cells inner), the manifest that defines a result, and terrain ensembles.
+
+use super::executor::{Executor, StudyError};
+use crate::analysis::fixed_point::Target;
+use crate::analysis::gaits::stability_map::Grid;
+use crate::experiment;
+use crate::ground::Profile;
+use crate::models::{Model, ModelKind};
+use crate::params::ParamError;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+/// An apex grid's size, `NZxNVY` (a scenario's `grid = "100x100"`, Python's `grid=(100, 100)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "GridText", into = "String")]
+pub struct GridSize {
+    pub nz: usize,
+    pub nvy: usize,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum GridText {
+    Text(String),
+    Pair([usize; 2]),
+}
+
+impl TryFrom<GridText> for GridSize {
+    type Error = ParamError;
+    fn try_from(g: GridText) -> Result<Self, ParamError> {
+        match g {
+            GridText::Text(t) => t.parse(),
+            GridText::Pair([nz, nvy]) => GridSize::new(nz, nvy),
+        }
+    }
+}
+
+impl GridSize {
+    pub fn new(nz: usize, nvy: usize) -> Result<Self, ParamError> {
+        if nz == 0 || nvy == 0 {
+            return Err(ParamError::choice("grid", format!("{nz}x{nvy}: give at least one cell each way")));
+        }
+        Ok(Self { nz, nvy })
+    }
+}
+
+impl std::str::FromStr for GridSize {
+    type Err = ParamError;
+    /// "NZxNVY" with whole numbers >= 1.
+    fn from_str(text: &str) -> Result<Self, ParamError> {
+        let bad = || {
+            ParamError::choice("grid", format!("{text:?}: write it as NZxNVY with whole numbers >= 1, for example 100x100"))
+        };
+        let (a, b) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+        let (nz, nvy) = (a.trim().parse::<usize>().map_err(|_| bad())?, b.trim().parse::<usize>().map_err(|_| bad())?);
+        GridSize::new(nz, nvy).map_err(|_| bad())
+    }
+}
+
+impl std::fmt::Display for GridSize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}x{}", self.nz, self.nvy)
+    }
+}
+
+impl From<GridSize> for String {
+    fn from(g: GridSize) -> String {
+        g.to_string()
+    }
+}
+
+/// Terrains of paper 2 (Fig. 11, Table 3) by number: "1-7", "2,3,5" or "4" (or a list).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "TerrainText", into = "String")]
+pub struct TerrainSet(pub Vec<usize>);
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum TerrainText {
+    Text(String),
+    List(Vec<usize>),
+}
+
+impl TryFrom<TerrainText> for TerrainSet {
+    type Error = ParamError;
+    fn try_from(t: TerrainText) -> Result<Self, ParamError> {
+        match t {
+            TerrainText::Text(s) => s.parse(),
+            TerrainText::List(v) => {
+                let text = v.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",");
+                text.parse()
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for TerrainSet {
+    type Err = ParamError;
+    fn from_str(s: &str) -> Result<Self, ParamError> {
+        experiment::terrains(s).map(TerrainSet)
+    }
+}
+
+impl From<TerrainSet> for String {
+    fn from(t: TerrainSet) -> String {
+        t.0.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",")
+    }
+}
+
+/// The models of Sect. 5's sweeps.
+pub const SWEEP_MODELS: [ModelKind; 3] = [ModelKind::Slip, ModelKind::TdSlip, ModelKind::MdSlip];
+
+pub(crate) fn sweep_models() -> Vec<ModelKind> {
+    SWEEP_MODELS.to_vec()
+}
+pub(crate) fn grid100() -> GridSize {
+    GridSize { nz: 100, nvy: 100 }
+}
+pub(crate) fn steps1000() -> usize {
+    1000
+}
+pub(crate) fn k36() -> f64 {
+    experiment::DEFAULT_K
+}
+pub(crate) fn c096() -> f64 {
+    0.96
+}
+pub(crate) fn rtol10() -> f64 {
+    1e-10
+}
+pub(crate) fn chunk50() -> usize {
+    50
+}
+pub(crate) fn seed1() -> u64 {
+    1
+}
+
+/// The column of a model in paper 2's Tables 4-7.
+pub fn paper_column(kind: ModelKind) -> Option<usize> {
+    SWEEP_MODELS.iter().position(|&m| m == kind)
+}
+
+/// A validated sweep set-up.
+#[derive(Debug, Clone)]
+pub struct SweepSetup {
+    pub models: Vec<(ModelKind, Model)>,
+    pub terrains: Vec<usize>,
+    pub grid: Grid,
+    pub settings: crate::hybrid::Settings,
+}
+
+/// The fields every sweep has, borrowed from its config.
+pub struct SweepFields<'a> {
+    pub models: &'a [ModelKind],
+    pub terrains: &'a [usize],
+    pub grid: GridSize,
+    pub steps: usize,
+    pub k: f64,
+    pub c: f64,
+    pub rtol: f64,
+    pub chunk: usize,
+}
+
+impl SweepFields<'_> {
+    /// The checks every sweep makes, naming the field.
+    pub fn setup(&self) -> Result<SweepSetup, ParamError> {
+        if self.models.is_empty() {
+            return Err(ParamError::choice("models", "give at least one model"));
+        }
+        let mut models: Vec<(ModelKind, Model)> = Vec::new();
+        for &kind in self.models {
+            if !SWEEP_MODELS.contains(&kind) {
+                return Err(ParamError::choice(
+                    "models",
+                    format!("{kind} is not one of slip, td-slip, md-slip (the models of paper 2, Sect. 5)"),
+                ));
+            }
+            if !models.iter().any(|m| m.0 == kind) {
+                models.push((kind, experiment::sweep_model(kind, self.k, self.c)?));
+            }
+        }
+        let settings = experiment::settings(self.rtol)?;
+        if self.steps == 0 {
+            return Err(ParamError::new("steps", 0.0, "give at least one stride (paper: 1000)"));
+        }
+        if self.chunk == 0 {
+            return Err(ParamError::new("chunk", 0.0, "give at least one initial condition per chunk"));
+        }
+        let grid = crate::analysis::rough_terrain::paper_grid(self.grid.nz, self.grid.nvy);
+        Ok(SweepSetup { models, terrains: self.terrains.to_vec(), grid, settings })
+    }
+
+    /// The parameters that define a sweep's result (a resumed or merged run must match them),
+    /// plus `extra`.
+    pub fn manifest(&self, setup: &SweepSetup, command: &str, extra: Value) -> Value {
+        let mut manifest = serde_json::json!({
+            "command": command,
+            "hoplab": env!("CARGO_PKG_VERSION"),
+            "models": setup.models.iter().map(|m| m.0.name()).collect::<Vec<_>>(),
+            "terrains": setup.terrains,
+            "grid": setup.grid,
+            "steps": self.steps,
+            "k": self.k,
+            "c": self.c,
+            "rtol": self.rtol,
+            "chunk": self.chunk,
+        });
+        if let (Some(m), Some(e)) = (manifest.as_object_mut(), extra.as_object()) {
+            m.extend(e.clone());
+        }
+        manifest
+    }
+}
+
+impl SweepSetup {
+    /// The paper terrains of the sweep, by number.
+    pub fn profiles(&self) -> Result<Vec<(usize, Profile)>, ParamError> {
+        self.terrains.iter().map(|&i| Profile::paper(i).map(|p| (i, p))).collect()
+    }
+    /// Units of work: every model at every grid cell.
+    pub fn units(&self) -> usize {
+        self.models.len() * self.grid.cells()
+    }
+    /// Unit `u` of the sweep (models outer, grid cells inner): the model and its cell.
+    pub fn unit(&self, u: usize) -> (&(ModelKind, Model), crate::analysis::rough_terrain::Cell) {
+        let cells = self.grid.cells();
+        let cell = u % cells;
+        let (iz, ivy) = (cell / self.grid.nvy, cell % self.grid.nvy);
+        let target = Target { z: self.grid.z(iz), vy: self.grid.vy(ivy) };
+        (&self.models[u / cells], crate::analysis::rough_terrain::Cell { iz, ivy, target })
+    }
+}
+
+/// Runs the sweep's units on each of `n` terrain ensembles (seeded by `seed`: Table 3's mean,
+/// variance and power, random phases, `Profile::paper_ensemble`) and returns each member's
+/// summary (model -> terrain -> object of numbers). Each finished member is kept in the store
+/// as `ensemble/seed-S-member-M.json` beside the manifest; a resumed run reads it back.
+#[allow(clippy::too_many_arguments)]
+pub fn ensemble_members<R: Send>(
+    setup: &SweepSetup,
+    exec: &Executor,
+    store: &dyn super::executor::ChunkStore,
+    manifest: &Value,
+    n: u64,
+    seed: u64,
+    compute: impl Fn(&[(usize, Profile)], usize) -> Vec<R> + Sync + Send,
+    summarize: impl Fn(&[R]) -> Value,
+) -> Result<Vec<Value>, StudyError> {
+    use rayon::prelude::*;
+    let units = setup.units();
+    let mut out = Vec::new();
+    for m in 0..n {
+        let name = format!("ensemble/seed-{seed}-member-{m}.json");
+        if exec.resume {
+            let kept: Option<Value> = store.record(&name).and_then(|t| serde_json::from_slice(&t).ok());
+            if let Some(k) = kept.filter(|k| &k["manifest"] == manifest) {
+                if let Some(p) = exec.progress {
+                    p(units);
+                }
+                out.push(k["summary"].clone());
+                continue;
+            }
+        }
+        let profiles: Vec<(usize, Profile)> = setup
+            .terrains
+            .iter()
+            .map(|&t| Profile::paper_ensemble(t, seed, m).map(|p| (t, p)))
+            .collect::<Result<_, _>>()?;
+        let rows: Vec<R> = exec.install(|| {
+            (0..units)
+                .into_par_iter()
+                .flat_map_iter(|u| {
+                    if let Some(p) = exec.progress {
+                        p(1);
+                    }
+                    compute(&profiles, u)
+                })
+                .collect()
+        })?;
+        let summary = summarize(&rows);
+        let kept = serde_json::json!({ "manifest": manifest, "seed": seed, "member": m, "summary": summary });
+        store.put_record(&name, serde_json::to_string_pretty(&kept).unwrap_or_default().as_bytes())?;
+        out.push(summary);
+    }
+    Ok(out)
+}
+
+/// Puts under `json[model][terrain]["ensemble"]` the mean, std (n - 1), min and max over the
+/// members of every numeric field `keep` selects, the paper's value where `paper` has one, and
+/// whether it lies inside [min, max].
+pub fn ensemble_statistics(
+    setup: &SweepSetup,
+    members: &[Value],
+    seed: u64,
+    keep: impl Fn(&str) -> bool,
+    paper: impl Fn(ModelKind, usize, &str) -> Option<f64>,
+    json: &mut Value,
+) {
+    for (kind, _) in &setup.models {
+        for &t in &setup.terrains {
+            let key = (kind.name(), t.to_string());
+            let per: Vec<&Map<String, Value>> = members.iter().filter_map(|v| v[key.0][&key.1].as_object()).collect();
+            let Some(first) = per.first() else { continue };
+            let (mut mean, mut std, mut min, mut max, mut theirs, mut inside) =
+                (Map::new(), Map::new(), Map::new(), Map::new(), Map::new(), Map::new());
+            for field in first.keys().filter(|k| keep(k)) {
+                let v: Vec<f64> = per.iter().filter_map(|o| o[field].as_f64()).collect();
+                if v.is_empty() {
+                    continue;
+                }
+                let k = v.len() as f64;
+                let mu = v.iter().sum::<f64>() / k;
+                let sd = if v.len() > 1 {
+                    (v.iter().map(|x| (x - mu).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
+                } else {
+                    0.0
+                };
+                let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                mean.insert(field.clone(), mu.into());
+                std.insert(field.clone(), sd.into());
+                min.insert(field.clone(), lo.into());
+                max.insert(field.clone(), hi.into());
+                if let Some(p) = paper(*kind, t, field) {
+                    theirs.insert(field.clone(), p.into());
+                    inside.insert(field.clone(), (lo <= p && p <= hi).into());
+                }
+            }
+            json[key.0][&key.1]["ensemble"] = serde_json::json!({
+                "members": members.len(), "seed": seed, "mean": mean, "std": std, "min": min, "max": max,
+                "paper": theirs, "paper_inside_range": inside,
+            });
+        }
+    }
+}
+
+/// The ensemble statistics of `json` (after [`ensemble_statistics`]) as a markdown table: for
+/// each model, terrain and field, the paper terrain's value, the members' mean ± std [min, max],
+/// the paper's value and whether it lies inside the range.
+pub fn ensemble_markdown(
+    setup: &SweepSetup,
+    json: &Value,
+    fields: &[(&str, &str)],
+    value: impl Fn(&Value, &str) -> Option<f64>,
+) -> String {
+    use std::fmt::Write as _;
+    let mut md = String::new();
+    let Some(first) =
+        setup.models.first().and_then(|m| setup.terrains.first().map(|t| &json[m.0.name()][t.to_string()]["ensemble"]))
+    else {
+        return md;
+    };
+    if first.is_null() {
+        return md;
+    }
+    let _ = writeln!(
+        md,
+        "**Terrain ensemble** ({} members per paper terrain, seed {}: Table 3's mean, variance and power, random phases): the paper terrain's value, the members' mean ± std [min, max], the paper's value, and whether it lies inside the range\n",
+        first["members"], first["seed"]
+    );
+    md.push_str(
+        "| model | terrain | quantity | hoplab terrain | ensemble | paper | inside |\n|---|---|---|---|---|---|---|\n",
+    );
+    let num = |v: &Value| v.as_f64().map_or("-".to_string(), |x| format!("{x:.3}"));
+    for (kind, _) in &setup.models {
+        for &t in &setup.terrains {
+            let cell = &json[kind.name()][t.to_string()];
+            let e = &cell["ensemble"];
+            for (label, field) in fields {
+                let inside = match e["paper_inside_range"][*field].as_bool() {
+                    Some(true) => "yes",
+                    Some(false) => "no",
+                    None => "-",
+                };
+                let _ = writeln!(
+                    md,
+                    "| {} | {t} | {label} | {} | {} ± {} [{}, {}] | {} | {inside} |",
+                    kind.name(),
+                    value(cell, field).map_or("-".to_string(), |x| format!("{x:.3}")),
+                    num(&e["mean"][*field]),
+                    num(&e["std"][*field]),
+                    num(&e["min"][*field]),
+                    num(&e["max"][*field]),
+                    num(&e["paper"][*field]),
+                );
+            }
+        }
+    }
+    md.push('\n');
+    md
+}
