@@ -415,7 +415,7 @@ fn bad_map_and_fixed_point_requests_give_clear_errors() {
     assert_clean_error(&["stability-map", "--model", "slip", "--grid", "ten", "--out", o], "NZxNVY");
     assert_clean_error(
         &["stability-map", "--model", "slip", "--grid", "3x3", "--z-min", "0.5", "--out", o],
-        "z_min = 0.5",
+        "--z-min = 0.5",
     );
     assert_clean_error(&["stability-map", "--model", "unicycle", "--grid", "3x3", "--out", o], "invalid value");
     assert_clean_error(&["stability-map", "--model", "slip", "--grid", "3x3", "--out", "/proc/forbidden"], "--out");

@@ -26,13 +26,15 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 
+mod study;
+
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
 /// A SLIP-family model, its damping and the settings, from the keyword arguments.
 fn setup(model: &str, k: f64, c: Option<f64>, rtol: Option<f64>) -> PyResult<(ModelKind, Model, f64, Settings)> {
-    let kind = experiment::model_kind(model).map_err(value_error)?;
+    let kind = model.parse::<ModelKind>().map_err(value_error)?;
     let (m, c) = experiment::model(kind, k, c).map_err(value_error)?;
     let settings = experiment::settings(rtol.unwrap_or(experiment::DEFAULT_RTOL)).map_err(value_error)?;
     Ok((kind, m, c, settings))
@@ -70,7 +72,7 @@ fn element(strides: &[Stride]) -> Element {
     let last = strides.last();
     let (z, vy, fall) = match last.map(|s| &s.next) {
         Some(Ok(a)) => (a.z, a.vy, ""),
-        Some(Err(f)) => (f64::NAN, f64::NAN, f.code()),
+        Some(Err(f)) => (f64::NAN, f64::NAN, f.code().as_str()),
         None => (f64::NAN, f64::NAN, ""),
     };
     Element { z, vy, done, fall, touchdown: last.and_then(|s| s.touchdown), liftoff: last.and_then(|s| s.liftoff) }
@@ -184,7 +186,7 @@ fn stride<'py>(
             d.set_item("fall_code", "")?;
         }
         Err(f) => {
-            d.set_item("fall_code", f.code())?;
+            d.set_item("fall_code", f.code().as_str())?;
             d.set_item("fall", f.to_string())?;
         }
     }
@@ -384,36 +386,15 @@ fn stability_map<'py>(
 /// Parses and validates a scenario (TOML text); returns its kind. Errors name the field.
 #[pyfunction]
 fn scenario_kind(text: &str) -> PyResult<&'static str> {
-    use hoplab::scenario::{Paper2Scenario, Scenario};
-    Ok(match Scenario::parse(text).map_err(value_error)? {
-        Scenario::Paper2(p) => match p {
-            Paper2Scenario::Apex(_) => "apex",
-            Paper2Scenario::FixedPoint(_) => "fixed-point",
-            Paper2Scenario::StabilityMap(_) => "stability-map",
-            Paper2Scenario::RoughSweep(_) => "rough-sweep",
-            Paper2Scenario::Deadbeat(_) => "deadbeat",
-        },
-        Scenario::SimpleMonopod(_) => "simple-monopod",
-        Scenario::Monopod(s) if s.map.is_some() => "setpoint-map",
-        Scenario::Monopod(s) if s.monte_carlo.is_some() => "monte-carlo",
-        Scenario::Monopod(_) => "monopod",
-        Scenario::Drops(_) => "drops",
-        Scenario::Hopper(_) => "hopper",
-        Scenario::Slide(_) => "slide",
-        Scenario::Robustness(r) => match r {
-            hoplab::scenario::RobustnessScenario::Viability(_) => "viability",
-            hoplab::scenario::RobustnessScenario::Basins(_) => "basins",
-            hoplab::scenario::RobustnessScenario::Mfpt(_) => "mfpt",
-        },
-    })
+    Ok(hoplab::scenario::Scenario::parse(text).map_err(value_error)?.kind())
 }
 
-/// A paper-2 scenario's fields with every default applied, and what its command derives from
-/// them (the grid's counts, the sweep's terrains, the versus model's damping), as JSON text: the
-/// Python layer runs the scenario from these, with no defaults of its own.
+/// A paper-2 scenario's config with every default applied (what its command runs), its title,
+/// and what the command derives from it (the versus model's damping), as JSON text: the Python
+/// layer runs the scenario from these, with no defaults of its own.
 #[pyfunction]
 fn paper2_fields(text: &str) -> PyResult<String> {
-    use hoplab::scenario::{paper2, Paper2Scenario, Scenario};
+    use hoplab::scenario::{Paper2Scenario, Scenario};
     let Scenario::Paper2(p) = Scenario::parse(text).map_err(value_error)? else {
         return Err(value_error("kind: not a paper-2 scenario"));
     };
@@ -421,18 +402,13 @@ fn paper2_fields(text: &str) -> PyResult<String> {
         Paper2Scenario::Apex(a) => (json(a)?, String::new()),
         Paper2Scenario::FixedPoint(a) => (json(a)?, String::new()),
         Paper2Scenario::StabilityMap(a) => {
-            let (nz, nvy) = paper2::grid(&a.grid).map_err(value_error)?;
             let vc = a.versus.map(|v| experiment::versus_c(v, a.c));
-            (json(a)?, format!(",\"grid_n\":[{nz},{nvy}],\"versus_c\":{}", json(&vc)?))
+            (json(a)?, format!(",\"grid_n\":[{},{}],\"versus_c\":{}", a.grid.nz, a.grid.nvy, json(&vc)?))
         }
-        Paper2Scenario::RoughSweep(a) | Paper2Scenario::Deadbeat(a) => {
-            let (nz, nvy) = paper2::grid(&a.grid).map_err(value_error)?;
-            let default = if matches!(p, Paper2Scenario::RoughSweep(_)) { "1-7" } else { "2-7" };
-            let ids = experiment::terrains(a.terrains.as_deref().unwrap_or(default)).map_err(value_error)?;
-            (json(a)?, format!(",\"grid_n\":[{nz},{nvy}],\"terrain_ids\":{}", json(&ids)?))
-        }
+        Paper2Scenario::RoughSweep(a) => (json(a)?, String::new()),
+        Paper2Scenario::Deadbeat(a) => (json(a)?, String::new()),
     };
-    Ok(format!("{{\"fields\":{fields}{extra}}}"))
+    Ok(format!("{{\"title\":{},\"fields\":{fields}{extra}}}", json(&p.title())?))
 }
 
 fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
@@ -500,114 +476,6 @@ fn run_monopod(py: Python<'_>, text: &str) -> PyResult<String> {
         _ => return Err(value_error("run_monopod takes a monopod or simple-monopod scenario")),
     }
     Ok(format!("{{\"title\":{},\"runs\":[{}]}}", json(&scenario.title())?, runs.join(",")))
-}
-
-/// A terrain sweep's models, paper terrains, grid and options.
-type SweepSetup = (Vec<(ModelKind, Model)>, Vec<(usize, Profile)>, Grid, Options);
-
-/// The models, paper terrains, grid and options of a terrain sweep, checked.
-fn sweep_setup(
-    models: &[String],
-    terrains: &[usize],
-    grid: (usize, usize),
-    k: f64,
-    c: f64,
-    rtol: f64,
-) -> PyResult<SweepSetup> {
-    let models = models
-        .iter()
-        .map(|m| {
-            let kind = experiment::model_kind(m).map_err(value_error)?;
-            Ok((kind, experiment::sweep_model(kind, k, c).map_err(value_error)?))
-        })
-        .collect::<PyResult<Vec<_>>>()?;
-    let profiles = terrains.iter().map(|&i| Ok((i, terrain(Some(i))?))).collect::<PyResult<Vec<_>>>()?;
-    if models.is_empty() || profiles.is_empty() || grid.0 == 0 || grid.1 == 0 {
-        return Err(value_error("models, terrains and grid must not be empty"));
-    }
-    let grid = hoplab::analysis::rough_terrain::paper_grid(grid.0, grid.1);
-    let options = Options::with_settings(experiment::settings(rtol).map_err(value_error)?);
-    Ok((models, profiles, grid, options))
-}
-
-/// The cells of a sweep (models outer, grid cells inner), as `hoplab rough-sweep` orders them.
-fn sweep_cells(models: &[(ModelKind, Model)], grid: &Grid) -> Vec<(usize, hoplab::analysis::rough_terrain::Cell)> {
-    let n = grid.cells();
-    (0..models.len() * n)
-        .map(|u| {
-            let (iz, ivy) = ((u % n) / grid.nvy, (u % n) % grid.nvy);
-            (
-                u / n,
-                hoplab::analysis::rough_terrain::Cell { iz, ivy, target: Target { z: grid.z(iz), vy: grid.vy(ivy) } },
-            )
-        })
-        .collect()
-}
-
-/// Paper 2, Tables 4-6 (see `hoplab.rough_sweep`): rows and summary as JSON text.
-#[pyfunction]
-#[pyo3(signature = (models, terrains, nz, nvy, *, steps, flat_steps, k, c, rtol, perturb=1e-6))]
-#[allow(clippy::too_many_arguments)]
-fn rough_sweep(
-    py: Python<'_>,
-    models: Vec<String>,
-    terrains: Vec<usize>,
-    nz: usize,
-    nvy: usize,
-    steps: usize,
-    flat_steps: Option<usize>,
-    k: f64,
-    c: f64,
-    rtol: f64,
-    perturb: f64,
-) -> PyResult<(String, String)> {
-    use hoplab::analysis::rough_terrain::{summarize, sweep_cell, OpenLoopSpec};
-    if !(perturb.is_finite() && (0.0..=1e-2).contains(&perturb)) {
-        return Err(value_error(format!(
-            "perturb = {perturb}: give a perturbation in [0, 1e-2] (default 1e-6; 0 runs none)"
-        )));
-    }
-    let (models, profiles, grid, options) = sweep_setup(&models, &terrains, (nz, nvy), k, c, rtol)?;
-    let cells = sweep_cells(&models, &grid);
-    let spec = OpenLoopSpec { steps, flat_steps: flat_steps.unwrap_or(steps), perturb };
-    let rows: Vec<_> = py.detach(|| {
-        cells
-            .par_iter()
-            .flat_map_iter(|(m, cell)| sweep_cell(models[*m].0, &models[*m].1, *cell, &profiles, &options, &spec))
-            .collect()
-    });
-    let kinds: Vec<ModelKind> = models.iter().map(|m| m.0).collect();
-    Ok((json(&rows)?, json(&summarize(&kinds, &terrains, &rows))?))
-}
-
-/// Paper 2, Table 7 (see `hoplab.deadbeat`): rows and summary as JSON text.
-#[pyfunction]
-#[pyo3(signature = (models, terrains, nz, nvy, *, steps, k, c, rtol))]
-#[allow(clippy::too_many_arguments)]
-fn deadbeat(
-    py: Python<'_>,
-    models: Vec<String>,
-    terrains: Vec<usize>,
-    nz: usize,
-    nvy: usize,
-    steps: usize,
-    k: f64,
-    c: f64,
-    rtol: f64,
-) -> PyResult<(String, String)> {
-    use hoplab::analysis::deadbeat::{deadbeat_cell, summarize};
-    let (models, profiles, grid, options) = sweep_setup(&models, &terrains, (nz, nvy), k, c, rtol)?;
-    let cells = sweep_cells(&models, &grid);
-    let rows: Vec<_> = py.detach(|| {
-        cells
-            .par_iter()
-            .flat_map_iter(|(m, cell)| {
-                deadbeat_cell(models[*m].0, &models[*m].1, *cell, &profiles, &options, steps, None)
-            })
-            .collect()
-    });
-    let kinds: Vec<ModelKind> = models.iter().map(|m| m.0).collect();
-    Ok((json(&rows)?, json(&summarize(&kinds, &terrains, &rows))?))
 }
 
 /// Paper 1, Sect. 3 (see `hoplab.drop`): a ball (`ball` = mass) or the two-body system (`upper`,
@@ -711,7 +579,7 @@ fn viability<'py>(
     let config = ViabilityConfig {
         kind: None,
         title: None,
-        model: experiment::model_kind(model).map_err(value_error)?,
+        model: model.parse::<ModelKind>().map_err(value_error)?,
         k,
         c,
         rtol: rtol.unwrap_or(experiment::DEFAULT_RTOL),
@@ -766,7 +634,7 @@ fn basins<'py>(
     let config = BasinsConfig {
         kind: None,
         title: None,
-        model: experiment::model_kind(model).map_err(value_error)?,
+        model: model.parse::<ModelKind>().map_err(value_error)?,
         k,
         c,
         rtol: rtol.unwrap_or(1e-10),
@@ -912,8 +780,10 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_monopod, m)?)?;
     m.add_function(wrap_pyfunction!(run_monopod_study, m)?)?;
     m.add_function(wrap_pyfunction!(paper2_fields, m)?)?;
-    m.add_function(wrap_pyfunction!(rough_sweep, m)?)?;
-    m.add_function(wrap_pyfunction!(deadbeat, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_run, m)?)?;
+    m.add("FALL_CODES", hoplab::models::FallCode::ALL.map(|c| c.as_str()).to_vec())?;
     m.add_function(wrap_pyfunction!(drop_body, m)?)?;
     m.add_function(wrap_pyfunction!(viability, m)?)?;
     m.add_function(wrap_pyfunction!(basins, m)?)?;

@@ -139,17 +139,6 @@ pub fn drop_settings(rtol: f64) -> Result<Settings, ParamError> {
     Ok(Settings::with_tolerance(settings(rtol)?.rtol, 1e-2 * rtol))
 }
 
-/// The model kind from its name as the CLI spells it (slip, dissipative-slip, active-slip,
-/// td-slip, md-slip).
-pub fn model_kind(name: &str) -> Result<ModelKind, ParamError> {
-    ModelKind::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| {
-        ParamError::choice(
-            "model",
-            format!("{name:?} is not a model: give one of slip, dissipative-slip, active-slip, td-slip, md-slip"),
-        )
-    })
-}
-
 /// The most strides one apex-map request runs (about 3 s of the slowest model per apex).
 pub const MAX_STRIDES: usize = 1_000_000;
 /// The most strides, and samples, one sampled trajectory writes (about 100 MB of CSV).
@@ -213,8 +202,8 @@ mod tests {
         assert_eq!(control(ModelKind::Slip, 0.1, 0.3, 0.0, 0.0).unwrap_err().field, "alpha");
         assert_eq!(control(ModelKind::TdSlip, 0.1, 0.0, 0.0, 0.2).unwrap_err().field, "c1");
         assert_eq!(control(ModelKind::Slip, 2.0, 0.0, 0.0, 0.0).unwrap_err().field, "theta");
-        assert_eq!(model_kind("md-slip").unwrap(), ModelKind::MdSlip);
-        assert_eq!(model_kind("unicycle").unwrap_err().field, "model");
+        assert_eq!("md-slip".parse::<ModelKind>().unwrap(), ModelKind::MdSlip);
+        assert_eq!("unicycle".parse::<ModelKind>().unwrap_err().field, "model");
         assert_eq!(terrains("3, 1-2,2").unwrap(), [1, 2, 3]);
         assert_eq!(terrains("0-7").unwrap_err().field, "terrains");
         assert_eq!((versus_c(ModelKind::Slip, Some(0.96)), versus_c(ModelKind::MdSlip, None)), (0.0, 0.96));

@@ -818,6 +818,27 @@ impl HopperSpec {
 }
 
 impl Scenario {
+    /// The scenario's kind, as its file spells it (one of [`KINDS`]).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Scenario::Paper2(Paper2Scenario::Apex(_)) => "apex",
+            Scenario::Paper2(Paper2Scenario::FixedPoint(_)) => "fixed-point",
+            Scenario::Paper2(Paper2Scenario::StabilityMap(_)) => "stability-map",
+            Scenario::Paper2(Paper2Scenario::RoughSweep(_)) => "rough-sweep",
+            Scenario::Paper2(Paper2Scenario::Deadbeat(_)) => "deadbeat",
+            Scenario::SimpleMonopod(_) => "simple-monopod",
+            Scenario::Monopod(s) if s.map.is_some() => "setpoint-map",
+            Scenario::Monopod(s) if s.monte_carlo.is_some() => "monte-carlo",
+            Scenario::Monopod(_) => "monopod",
+            Scenario::Drops(_) => "drops",
+            Scenario::Hopper(_) => "hopper",
+            Scenario::Slide(_) => "slide",
+            Scenario::Robustness(RobustnessScenario::Viability(_)) => "viability",
+            Scenario::Robustness(RobustnessScenario::Basins(_)) => "basins",
+            Scenario::Robustness(RobustnessScenario::Mfpt(_)) => "mfpt",
+        }
+    }
+
     /// Parses and validates a scenario (TOML errors carry their line and column).
     pub fn parse(text: &str) -> Result<Self, ScenarioError> {
         #[derive(serde::Deserialize)]
@@ -987,9 +1008,10 @@ mod tests {
         assert!(err(&map.replace("100x100", "100by100")).contains("grid"));
         let sweep = include_str!("../../../scenarios/paper2-tables4-6.toml");
         assert!(err(&sweep.replace("steps = 1000", "steps = 0")).contains("steps"));
-        // The sweeps' own fields: each kind refuses the other's, and bad values name the field.
+        // The sweeps' own fields: each kind refuses the other's (its config has no such field,
+        // so the TOML error names it with its line), and bad values name the field.
         let e = err(&sweep.replace("steps = 1000", "steps = 1000\ndesired = \"1.5,3.2\""));
-        assert!(e.contains("desired") && e.contains("remove it"), "{e}");
+        assert!(e.contains("unknown field `desired`") && e.contains("line"), "{e}");
         assert!(err(&sweep.replace("steps = 1000", "steps = 1000\nperturb = 0.5")).contains("perturb"));
         let table7 = include_str!("../../../scenarios/paper2-table7.toml");
         assert!(err(&table7.replace("steps = 1000", "steps = 1000\ndesired = \"1.5\"")).contains("desired"));

@@ -47,21 +47,8 @@ __all__ = [
 _DEFAULTS = _hoplab.defaults()
 DEFAULT_K: float = _DEFAULTS["k"]
 
-#: Every fall code (paper 2 strides), as in the CLI's JSON.
-FALL_CODES = (
-    "no_touchdown",
-    "no_compression",
-    "fall_ground",
-    "body_hits_terrain",
-    "leg_past_horizontal",
-    "no_liftoff",
-    "no_ascent",
-    "backward",
-    "stance_reversed",
-    "leg_pulls_ground",
-    "singular_control",
-    "numerical",
-)
+#: Every fall code (paper 2 strides), as in the CLI's JSON (the library's own list).
+FALL_CODES = tuple(_hoplab.FALL_CODES)
 
 ArrayLike = Union[float, Sequence[float], np.ndarray]
 
@@ -355,12 +342,94 @@ def _rows_frame(rows: list, as_dataframe: Optional[bool]):
     return _frame(cols, as_dataframe)
 
 
-def _sweep_args(models, terrains, grid):
+def _sweep_config(models, terrains, grid, **fields) -> dict:
     models = [models] if isinstance(models, str) else list(models)
     terrains = [terrains] if isinstance(terrains, int) else list(terrains)
     if len(grid) != 2:
         raise ValueError(f"grid = {grid!r}: give (n_z, n_vy)")
-    return models, [_int("terrains", t, 1) for t in terrains], _int("grid[0]", grid[0], 1), _int("grid[1]", grid[1], 1)
+    config = dict(
+        models=models,
+        terrains=[_int("terrains", t, 1) for t in terrains],
+        grid=[_int("grid[0]", grid[0], 1), _int("grid[1]", grid[1], 1)],
+        **fields,
+    )
+    return config
+
+
+def _progress_bar(progress, total: int, label: str):
+    """A tqdm bar when asked (or, by default, when tqdm is installed), else None."""
+    if progress is False or total == 0:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        if progress:
+            raise
+        return None
+    return tqdm(total=total, desc=label, unit="initial conditions")
+
+
+def _run_shard(kind: str, config: str, index: int, count: int, skip: list) -> dict:
+    """One shard of a study, run where an executor puts it (a process, a Dask worker)."""
+    return _hoplab.study_shard(kind, config, index, count, skip)
+
+
+def _workers(executor) -> int:
+    for attr in ("_max_workers", "_processes"):
+        n = getattr(executor, attr, None)
+        if isinstance(n, int) and n > 0:
+            return n
+    info = getattr(executor, "scheduler_info", None)  # a dask.distributed.Client
+    if callable(info):
+        n = len(info().get("workers", {}))
+        if n > 0:
+            return n
+    return 2
+
+
+def _study(kind: str, config: dict, *, out, shard, threads, executor, shards, progress, as_dataframe, _stop_after_chunks):
+    """Runs a sweep study on the library's executor: in ``out`` (resumable; the CLI's files), in
+    memory, or as shards on ``executor`` whose chunks merge here bit-identically."""
+    import json
+
+    text = json.dumps(config)
+    out = None if out is None else str(out)
+    units, n_chunks, present = _hoplab.study_plan(kind, text, out)
+    chunks = None
+    if executor is not None:
+        if shard is not None:
+            raise ValueError("shard and executor: give one (the executor runs every shard)")
+        n = _int("shards", shards, 1) if shards is not None else _workers(executor)
+        futures = [executor.submit(_run_shard, kind, text, i, n, present) for i in range(n)]
+        chunks = {}
+        for f in futures:
+            chunks.update(f.result())
+    todo = units if executor is not None else units * (n_chunks - len(present)) // max(n_chunks, 1)
+    bar = _progress_bar(progress if executor is None else False, todo, kind)
+    last = [0]
+
+    def tick(done: int):
+        if bar is not None and done > last[0]:
+            bar.update(done - last[0])
+            last[0] = done
+
+    try:
+        r = _hoplab.study_run(
+            kind,
+            text,
+            out=out,
+            chunks=chunks,
+            shard=None if shard is None else (_int("shard[0]", shard[0], 0), _int("shard[1]", shard[1], 1)),
+            threads=None if threads is None else _int("threads", threads, 1),
+            progress=tick if bar is not None else None,
+            stop_after_chunks=_stop_after_chunks,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    if r is None:
+        return None
+    return _frame(r["columns"], as_dataframe), json.loads(r["summary"])
 
 
 def rough_sweep(
@@ -373,32 +442,56 @@ def rough_sweep(
     k: float = DEFAULT_K,
     c: float = 0.96,
     rtol: float = 1e-10,
+    perturb: float = 1e-6,
+    ensemble: int = 0,
+    seed: int = 1,
+    chunk: int = 50,
+    out=None,
+    shard: Optional[Sequence[int]] = None,
+    threads: Optional[int] = None,
+    executor=None,
+    shards: Optional[int] = None,
+    progress: Optional[bool] = None,
     as_dataframe: Optional[bool] = None,
+    _stop_after_chunks: Optional[int] = None,
 ):
-    """Paper 2, Tables 4-6, exactly as ``hoplab rough-sweep``: every initial apex of the grid
-    (z_a in [1.01, 2], ydot_a in [0.032, 3.2]) runs ``steps`` strides on each terrain with its
-    flat-ground gait's control held fixed, then ``flat_steps`` (default ``steps``) on flat ground.
-    The conservative SLIP runs with c = 0, the others with ``c``.
+    """Paper 2, Tables 4-6, exactly as ``hoplab rough-sweep`` (the same library config): every
+    initial apex of the grid (z_a in [1.01, 2], ydot_a in [0.032, 3.2]) runs ``steps`` strides
+    on each terrain with its flat-ground gait's control held fixed, then ``flat_steps`` (default
+    ``steps``) on flat ground; ``perturb`` is the +-eps of the robust verdict's four extra runs
+    (0: none); ``ensemble`` terrains per paper terrain are drawn with ``seed``. The conservative
+    SLIP runs with c = 0, the others with ``c``.
+
+    Running it: ``out=DIR`` writes rough-sweep.csv, tables.md and summary.json there (the CLI's
+    bytes) and keeps every finished chunk, so a call stopped part way (Ctrl-C) and called again
+    with the same ``out`` continues where it stopped; ``shard=(i, n)`` computes only chunks
+    k = i mod n (merge by calling again without it); ``executor=`` (any
+    ``concurrent.futures.Executor``, a ``dask.distributed.Client``, ...) runs ``shards`` shards
+    there (default: its worker count) and merges their chunks here, bit-identically to the
+    in-process run; ``threads`` sets the cores used in this process; ``progress`` shows a tqdm
+    bar (default: when tqdm is installed).
 
     Returns ``(rows, summary)``: one row per model, cell and terrain (the columns of
-    rough-sweep.csv, docs/data.md; a DataFrame when pandas is installed) and the summary of
-    ``--json`` (``fail_pct``, ``fail_after_flat_pct``, ``returned_pct``, ``periodic_pct``, ... by
-    model and terrain). Runs on all cores; the full grid takes about 11 minutes on 2 cores."""
-    import json
-
-    models, terrains, nz, nvy = _sweep_args(models, terrains, grid)
-    rows, summary = _hoplab.rough_sweep(
+    rough-sweep.csv, docs/data.md; a DataFrame when pandas is installed, else a dict of NumPy
+    arrays) and the summary of ``--json`` (``fail_pct``, ``fail_after_flat_pct``,
+    ``returned_pct``, ``periodic_pct``, ... by model and terrain); None while chunks are missing
+    (a shard's part done)."""
+    config = _sweep_config(
         models,
         terrains,
-        nz,
-        nvy,
+        grid,
         steps=_int("steps", steps, 1),
-        flat_steps=None if flat_steps is None else _int("flat_steps", flat_steps, 0),
+        flat_steps=None if flat_steps is None else _int("flat_steps", flat_steps, 1),
         k=float(k),
         c=float(c),
         rtol=float(rtol),
+        perturb=float(perturb),
+        ensemble=_int("ensemble", ensemble, 0),
+        seed=_int("seed", seed, 0),
+        chunk=_int("chunk", chunk, 1),
     )
-    return _rows_frame(json.loads(rows), as_dataframe), json.loads(summary)
+    return _study("rough-sweep", config, out=out, shard=shard, threads=threads, executor=executor, shards=shards,
+                  progress=progress, as_dataframe=as_dataframe, _stop_after_chunks=_stop_after_chunks)
 
 
 def deadbeat(
@@ -410,20 +503,44 @@ def deadbeat(
     k: float = DEFAULT_K,
     c: float = 0.96,
     rtol: float = 1e-10,
+    desired: Union[str, Sequence[float]] = "initial",
+    ensemble: int = 0,
+    seed: int = 1,
+    chunk: int = 50,
+    out=None,
+    shard: Optional[Sequence[int]] = None,
+    threads: Optional[int] = None,
+    executor=None,
+    shards: Optional[int] = None,
+    progress: Optional[bool] = None,
     as_dataframe: Optional[bool] = None,
+    _stop_after_chunks: Optional[int] = None,
 ):
     """Paper 2, Table 7, exactly as ``hoplab deadbeat``: every apex of the grid is the desired
     apex of a closed-loop run of ``steps`` strides on each terrain under the deadbeat controller
-    (the inverse flat-ground apex map at every apex). Returns ``(rows, summary)``: the columns of
-    deadbeat.csv and the ``--json`` summary (``p_z``, ``p_ydot``, ``p_a`` as ``{mean, std}``,
-    ``runs``, ``falls``, ``no_gait`` by model and terrain)."""
-    import json
-
-    models, terrains, nz, nvy = _sweep_args(models, terrains, grid)
-    rows, summary = _hoplab.deadbeat(
-        models, terrains, nz, nvy, steps=_int("steps", steps, 1), k=float(k), c=float(c), rtol=float(rtol)
+    (the inverse flat-ground apex map at every apex); ``desired=(z, vy)`` makes every run track
+    that one apex instead. ``out``, ``shard``, ``executor``, ``threads`` and ``progress`` as in
+    :func:`rough_sweep`. Returns ``(rows, summary)``: the columns of deadbeat.csv and the
+    ``--json`` summary (``p_z``, ``p_ydot``, ``p_a`` as ``{mean, std}``, ``runs``, ``falls``,
+    ``no_gait`` by model and terrain); None while chunks are missing."""
+    if not isinstance(desired, str):
+        z, vy = (float(v) for v in desired)
+        desired = f"{z!r},{vy!r}"
+    config = _sweep_config(
+        models,
+        terrains,
+        grid,
+        steps=_int("steps", steps, 1),
+        k=float(k),
+        c=float(c),
+        rtol=float(rtol),
+        desired=desired,
+        ensemble=_int("ensemble", ensemble, 0),
+        seed=_int("seed", seed, 0),
+        chunk=_int("chunk", chunk, 1),
     )
-    return _rows_frame(json.loads(rows), as_dataframe), json.loads(summary)
+    return _study("deadbeat", config, out=out, shard=shard, threads=threads, executor=executor, shards=shards,
+                  progress=progress, as_dataframe=as_dataframe, _stop_after_chunks=_stop_after_chunks)
 
 
 def _grid(name: str, v) -> Optional[np.ndarray]:
@@ -837,7 +954,7 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
     # The library's reading of the file: every default applied, nothing decided here.
     resolved = json.loads(_hoplab.paper2_fields(text))
     f = resolved["fields"]
-    title = f["title"]
+    title = resolved["title"]
     if kind == "apex":
         terrain = f["terrain"]
         if isinstance(terrain, str) and terrain != "flat":
@@ -858,11 +975,7 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
         if f["versus"] is not None:
             cells[f["versus"]] = stability_map(f["versus"], k=f["k"], c=resolved["versus_c"], **common)
         return {"kind": kind, "title": title, "cells": cells}
-    common = dict(grid=tuple(resolved["grid_n"]), steps=f["steps"], k=f["k"], c=f["c"], rtol=f["rtol"],
-                  as_dataframe=as_dataframe)
-    if kind == "rough-sweep":
-        rows, summary = rough_sweep(f["models"], resolved["terrain_ids"], flat_steps=f["flat_steps"], **common)
-    else:
-        rows, summary = deadbeat(f["models"], resolved["terrain_ids"], **common)
+    rows, summary = _study(kind, f, out=None, shard=None, threads=None, executor=None, shards=None,
+                           progress=None, as_dataframe=as_dataframe, _stop_after_chunks=None)
     return {"kind": kind, "title": title, "rows": rows, "summary": summary}
 

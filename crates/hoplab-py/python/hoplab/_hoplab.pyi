@@ -82,21 +82,22 @@ def terrain_height(id: int, y: npt.NDArray[np.float64]) -> npt.NDArray[np.float6
 def scenario_kind(text: str) -> str: ...
 def run_monopod(text: str) -> str: ...
 def run_monopod_study(text: str) -> str: ...
-def rough_sweep(
-    models: list[str],
-    terrains: list[int],
-    nz: int,
-    nvy: int,
+FALL_CODES: list[str]
+def study_plan(kind: str, config: str, out: Optional[str] = None) -> tuple[int, int, list[int]]: ...
+def study_shard(
+    kind: str, config: str, index: int, count: int, skip: list[int], threads: Optional[int] = None
+) -> dict[int, bytes]: ...
+def study_run(
+    kind: str,
+    config: str,
     *,
-    steps: int,
-    flat_steps: Optional[int],
-    k: float,
-    c: float,
-    rtol: float,
-) -> tuple[str, str]: ...
-def deadbeat(
-    models: list[str], terrains: list[int], nz: int, nvy: int, *, steps: int, k: float, c: float, rtol: float
-) -> tuple[str, str]: ...
+    out: Optional[str] = None,
+    chunks: Optional[dict[int, bytes]] = None,
+    shard: Optional[tuple[int, int]] = None,
+    threads: Optional[int] = None,
+    progress: Optional[Any] = None,
+    stop_after_chunks: Optional[int] = None,
+) -> Optional[dict]: ...
 def drop(
     *,
     ball: Optional[float],

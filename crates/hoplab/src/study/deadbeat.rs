@@ -283,13 +283,14 @@ impl DeadbeatReport {
             .table()
     }
 
-    /// `summary.json`: Table 7 by model and terrain (with the ensemble's statistics).
+    /// `summary.json`: Table 7 by model and terrain (with the ensemble's statistics), every
+    /// object's keys in text order.
     pub fn summary_json(&self) -> String {
-        match &self.ensemble {
-            Some(json) => serde_json::to_string_pretty(json),
-            None => serde_json::to_string_pretty(&self.summary),
-        }
-        .unwrap_or_default()
+        let json = match &self.ensemble {
+            Some(json) => json.clone(),
+            None => serde_json::to_value(&self.summary).unwrap_or_default(),
+        };
+        serde_json::to_string_pretty(&json).unwrap_or_default()
     }
 
     /// `table7.md`.

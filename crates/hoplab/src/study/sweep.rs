@@ -40,7 +40,10 @@ impl TryFrom<GridText> for GridSize {
 impl GridSize {
     pub fn new(nz: usize, nvy: usize) -> Result<Self, ParamError> {
         if nz == 0 || nvy == 0 {
-            return Err(ParamError::choice("grid", format!("{nz}x{nvy}: give at least one cell each way")));
+            return Err(ParamError::choice(
+                "grid",
+                format!("{nz}x{nvy}: the grid has no cells; give at least 1x1 (for example 100x100)"),
+            ));
         }
         Ok(Self { nz, nvy })
     }
@@ -55,7 +58,7 @@ impl std::str::FromStr for GridSize {
         };
         let (a, b) = text.split_once(['x', 'X']).ok_or_else(bad)?;
         let (nz, nvy) = (a.trim().parse::<usize>().map_err(|_| bad())?, b.trim().parse::<usize>().map_err(|_| bad())?);
-        GridSize::new(nz, nvy).map_err(|_| bad())
+        GridSize::new(nz, nvy)
     }
 }
 
