@@ -158,7 +158,10 @@ impl SweepArgs {
     }
     /// `--terrains`, when given.
     pub fn terrains(&self) -> Result<Option<TerrainSet>> {
-        self.terrains.as_deref().map(|t| t.parse::<TerrainSet>().map_err(|e| anyhow::anyhow!("--terrains {}", e.why))).transpose()
+        self.terrains
+            .as_deref()
+            .map(|t| t.parse::<TerrainSet>().map_err(|e| anyhow::anyhow!("--terrains {}", e.why)))
+            .transpose()
     }
     pub fn grid(&self) -> Result<GridSize> {
         parse_grid(&self.grid)

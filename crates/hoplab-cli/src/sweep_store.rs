@@ -75,7 +75,13 @@ impl Run<'_> {
     }
 
     /// A batch of `units` rows by `compute(unit)` with the manifest `manifest`.
-    pub fn units<R, F>(&self, manifest: &serde_json::Value, units: usize, chunk: usize, compute: F) -> Result<Option<Vec<R>>>
+    pub fn units<R, F>(
+        &self,
+        manifest: &serde_json::Value,
+        units: usize,
+        chunk: usize,
+        compute: F,
+    ) -> Result<Option<Vec<R>>>
     where
         R: Serialize + DeserializeOwned + Send,
         F: Fn(usize) -> Vec<R> + Sync + Send,

@@ -25,7 +25,8 @@ impl TableFiles for Table {
         Ok(hoplab::study::executor::write_atomic(path, &self.to_csv())?)
     }
 
-    fn write_parquet(&self, path: &Path) -> Result<()> {        let fields: Vec<Field> = self
+    fn write_parquet(&self, path: &Path) -> Result<()> {
+        let fields: Vec<Field> = self
             .columns
             .iter()
             .map(|(n, c)| {

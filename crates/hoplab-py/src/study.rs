@@ -81,7 +81,12 @@ impl Study {
         .unwrap_or(0)
     }
     /// Runs the study; with `out`, writes its files there (the CLI's CSV, markdown and JSON).
-    fn run(&self, exec: &Executor, store: &dyn ChunkStore, out: Option<&PathBuf>) -> Result<Option<Finished>, StudyError> {
+    fn run(
+        &self,
+        exec: &Executor,
+        store: &dyn ChunkStore,
+        out: Option<&PathBuf>,
+    ) -> Result<Option<Finished>, StudyError> {
         let done = |table: Table, summary: String, files: Vec<PathBuf>| Some(Finished { table, summary, files });
         Ok(match self {
             Study::Rough(c) => match c.run(exec, store)? {
@@ -199,6 +204,9 @@ pub fn study_shard<'py>(
         return Err(PyValueError::new_err(format!("shard = {index}/{count}: need 0 <= i < N")));
     }
     let placeholder: BTreeMap<usize, Vec<u8>> = skip.iter().map(|&k| (k, Vec::new())).collect();
+    // A pool of its own: a worker forked from a process that already ran a study (the default
+    // ProcessPoolExecutor on Linux) inherits rayon's global pool without its threads.
+    let threads = threads.or_else(|| std::thread::available_parallelism().ok().map(|n| n.get()));
     let store = MemoryStore::with_chunks(placeholder);
     let shard = Some(Shard { index, count });
     detached(py, None, |_, cancel| {

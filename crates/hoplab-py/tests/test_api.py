@@ -286,6 +286,8 @@ def test_run_scenario_reads_the_file_as_the_library_does():
     text = (SCENARIOS / "paper2-table7-quick.toml").read_text().replace('grid = "10x10"', 'grid = "3x2"\nterrains = "3, 2"')
     out = hoplab.run_scenario(text, as_dataframe=False)
     rows, summary = hoplab.deadbeat(terrains=[2, 3], grid=(3, 2), steps=100, as_dataframe=False)
-    assert out["summary"] == summary and out["rows"] == rows
+    assert out["summary"] == summary and out["rows"].keys() == rows.keys()
+    for k, v in rows.items():
+        assert np.array_equal(np.asarray(out["rows"][k]), np.asarray(v), equal_nan=np.asarray(v).dtype.kind == "f"), k
     with pytest.raises(ValueError, match="terrains"):
         hoplab.run_scenario(text.replace('"3, 2"', '"0-9"'))

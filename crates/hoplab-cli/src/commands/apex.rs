@@ -1,10 +1,10 @@
 //! `hoplab apex`: the apex-to-apex return map applied N times.
 
 use crate::args::{flag_error, ModelArgs};
-use hoplab::study::gaits::ApexConfig;
 use anyhow::Result;
 use clap::Args;
 use hoplab::analysis::{stride, LegEvent};
+use hoplab::study::gaits::ApexConfig;
 use serde::Serialize;
 
 #[derive(Debug, Args)]

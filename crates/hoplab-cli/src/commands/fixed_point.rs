@@ -4,9 +4,9 @@ use crate::args::LegArgs;
 use anyhow::{bail, Result};
 use clap::Args;
 use hoplab::analysis::fixed_point::{fixed_points, FixedPoint, FixedPointError, Options, Unknowns};
-use hoplab::study::gaits::FixedPointConfig;
 use hoplab::analysis::stability::Difference;
 use hoplab::models::ModelKind;
+use hoplab::study::gaits::FixedPointConfig;
 use serde::Serialize;
 
 #[derive(Debug, Args)]
@@ -149,7 +149,13 @@ pub fn report(args: &FixedPointConfig) -> Result<Report> {
     }
 }
 
-fn answer(args: &FixedPointConfig, kind: ModelKind, c: f64, gaits: Vec<Gait>, reason: Option<String>) -> Result<Report> {
+fn answer(
+    args: &FixedPointConfig,
+    kind: ModelKind,
+    c: f64,
+    gaits: Vec<Gait>,
+    reason: Option<String>,
+) -> Result<Report> {
     Ok(Report { model: kind.name(), k: args.k, c, z: args.z, vy: args.vy, fixed_points: gaits, reason })
 }
 

@@ -3,8 +3,8 @@
 //! (Fig. 8); over a grid the largest stable touchdown angle (Fig. 9) and the angle bisector of
 //! that gait (Fig. 10).
 
-use crate::args::LegArgs;
 use crate::args::parse_grid;
+use crate::args::LegArgs;
 use crate::commands::stability_map::{grid_frame, grid_rects, NO_GAIT};
 use crate::plot::{self, ColorBar, Heatmap, Panel, Series, Style};
 use crate::table::{Column, Table, TableFiles};

@@ -3,7 +3,6 @@
 //! our numbers, and the paper's numbers or claims where it states them.
 
 use crate::commands::optimize_gait as og;
-use hoplab::study::sweep::GridSize;
 use crate::commands::stability_map::{self as sm, ModelMap};
 use crate::commands::trajectory::path_panel;
 use crate::plot::{self, Panel, Series, Style};
@@ -17,6 +16,7 @@ use hoplab::ground::Flat;
 use hoplab::hybrid::Settings;
 use hoplab::models::md_slip::symmetric_times;
 use hoplab::models::{Control, Leg, Model, ModelKind};
+use hoplab::study::sweep::GridSize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

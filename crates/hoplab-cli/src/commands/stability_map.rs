@@ -2,7 +2,6 @@
 //! (paper 2, Figs. 5-7), as CSV/Parquet tables and PNG/SVG maps.
 
 use crate::args::LegArgs;
-use hoplab::study::gaits::StabilityMapConfig;
 use crate::plot::{self, ColorBar, Heatmap};
 use crate::table::{Column, Table, TableFiles};
 use anyhow::{Context, Result};
@@ -10,6 +9,7 @@ use clap::Args;
 use hoplab::analysis::fixed_point::{Options, Unknowns};
 use hoplab::analysis::stability_map::{stability_map, stable_share, Cell, Grid};
 use hoplab::models::{Model, ModelKind};
+use hoplab::study::gaits::StabilityMapConfig;
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -405,11 +405,14 @@ def _study(kind: str, config: dict, *, out, shard, threads, executor, shards, pr
         for f in futures:
             chunks.update(f.result())
     todo = units if executor is not None else units * (n_chunks - len(present)) // max(n_chunks, 1)
-    bar = _progress_bar(progress if executor is None else False, todo, kind)
+    call = progress if callable(progress) else None
+    bar = None if call is not None or executor is not None else _progress_bar(progress, todo, kind)
     last = [0]
 
     def tick(done: int):
-        if bar is not None and done > last[0]:
+        if call is not None:
+            call(done, todo)
+        elif bar is not None and done > last[0]:
             bar.update(done - last[0])
             last[0] = done
 
@@ -421,7 +424,7 @@ def _study(kind: str, config: dict, *, out, shard, threads, executor, shards, pr
             chunks=chunks,
             shard=None if shard is None else (_int("shard[0]", shard[0], 0), _int("shard[1]", shard[1], 1)),
             threads=None if threads is None else _int("threads", threads, 1),
-            progress=tick if bar is not None else None,
+            progress=tick if bar is not None or call is not None else None,
             stop_after_chunks=_stop_after_chunks,
         )
     finally:
@@ -469,7 +472,9 @@ def rough_sweep(
     ``concurrent.futures.Executor``, a ``dask.distributed.Client``, ...) runs ``shards`` shards
     there (default: its worker count) and merges their chunks here, bit-identically to the
     in-process run; ``threads`` sets the cores used in this process; ``progress`` shows a tqdm
-    bar (default: when tqdm is installed).
+    bar (default: when tqdm is installed; False: none) or is called as ``progress(done, total)``
+    about ten times a second (an exception it raises stops the sweep, as Ctrl-C does: finished
+    chunks are kept in ``out``).
 
     Returns ``(rows, summary)``: one row per model, cell and terrain (the columns of
     rough-sweep.csv, docs/data.md; a DataFrame when pandas is installed, else a dict of NumPy

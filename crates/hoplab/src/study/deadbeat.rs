@@ -5,7 +5,9 @@
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
-use crate::analysis::deadbeat::{deadbeat_cell, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7};
+use crate::analysis::deadbeat::{
+    deadbeat_cell, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
+};
 use crate::analysis::fixed_point::{Options, Target};
 use crate::ground::Profile;
 use crate::models::ModelKind;
@@ -44,7 +46,9 @@ impl std::str::FromStr for Desired {
         let bad = || {
             ParamError::choice(
                 "desired",
-                format!("{text:?}: give \"initial\" or \"Z,VY\" with both positive and finite, for example \"1.5,3.2\""),
+                format!(
+                    "{text:?}: give \"initial\" or \"Z,VY\" with both positive and finite, for example \"1.5,3.2\""
+                ),
             )
         };
         let (z, vy) = text.split_once(',').ok_or_else(bad)?;
@@ -197,16 +201,10 @@ impl DeadbeatConfig {
         let (mut ensemble, mut ensemble_markdown) = (None, String::new());
         if self.ensemble > 0 {
             let mut json = serde_json::to_value(&summary).map_err(|e| StudyError::Store(e.to_string()))?;
-            let members = sweep::ensemble_members(
-                &setup,
-                &exec,
-                store,
-                &manifest,
-                self.ensemble,
-                self.seed,
-                compute,
-                |rows| flat_table7(&summarize(&kinds, &setup.terrains, rows)),
-            )?;
+            let members =
+                sweep::ensemble_members(&setup, &exec, store, &manifest, self.ensemble, self.seed, compute, |rows| {
+                    flat_table7(&summarize(&kinds, &setup.terrains, rows))
+                })?;
             sweep::ensemble_statistics(&setup, &members, self.seed, |k| k.starts_with("p_"), paper_value, &mut json);
             let fields = [("P_z mean", "p_z_mean"), ("P_ydot mean", "p_ydot_mean"), ("P_a mean", "p_a_mean")];
             ensemble_markdown = sweep::ensemble_markdown(&setup, &json, &fields, |cell, f| {

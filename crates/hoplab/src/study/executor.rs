@@ -235,7 +235,15 @@ pub struct Executor<'a> {
 
 impl Default for Executor<'_> {
     fn default() -> Self {
-        Self { chunk: 50, shard: None, resume: false, threads: None, progress: None, cancel: None, stop_after_chunks: None }
+        Self {
+            chunk: 50,
+            shard: None,
+            resume: false,
+            threads: None,
+            progress: None,
+            cancel: None,
+            stop_after_chunks: None,
+        }
     }
 }
 
@@ -324,7 +332,9 @@ impl<'a> Executor<'a> {
         for k in 0..total {
             let bytes = store.get(k)?;
             for row in csv::Reader::from_reader(bytes.as_slice()).deserialize() {
-                rows.push(row.map_err(|e| StudyError::Store(format!("chunk {k} is not readable ({e}); delete it and resume")))?);
+                rows.push(row.map_err(|e| {
+                    StudyError::Store(format!("chunk {k} is not readable ({e}); delete it and resume"))
+                })?);
             }
         }
         Ok(Outcome::Complete(rows))
@@ -394,7 +404,10 @@ mod tests {
         // Stopped after two chunks, then resumed; and cancelled before any.
         let dir = DirStore::new(base.join("stopped"), "t");
         let stop = Executor { stop_after_chunks: Some(2), ..ex(false, None) };
-        assert!(matches!(stop.run::<Row, _>(&dir, &m, 23, compute).unwrap(), Outcome::Partial { present: 2, total: 6 }));
+        assert!(matches!(
+            stop.run::<Row, _>(&dir, &m, 23, compute).unwrap(),
+            Outcome::Partial { present: 2, total: 6 }
+        ));
         std::fs::write(base.join("stopped/chunks/.t-00003.csv.part-1"), "garbage").unwrap();
         assert_eq!(complete(ex(true, None).run(&dir, &m, 23, compute).unwrap()), all);
         let flag = AtomicBool::new(true);

@@ -153,7 +153,11 @@ impl RoughSweepConfig {
         let exec = Executor { chunk: self.chunk, ..*exec };
         let terrains = setup.profiles()?;
         let options = Options::with_settings(setup.settings);
-        let run = OpenLoopSpec { steps: self.steps, flat_steps: self.flat_steps.unwrap_or(self.steps), perturb: self.perturb };
+        let run = OpenLoopSpec {
+            steps: self.steps,
+            flat_steps: self.flat_steps.unwrap_or(self.steps),
+            perturb: self.perturb,
+        };
         let manifest = self.manifest(&setup);
         let compute = |profiles: &[(usize, Profile)], u: usize| {
             let ((kind, model), cell) = setup.unit(u);
@@ -171,16 +175,10 @@ impl RoughSweepConfig {
         let (mut ensemble, mut ensemble_markdown) = (None, String::new());
         if self.ensemble > 0 {
             let mut json = serde_json::to_value(&summary).map_err(|e| StudyError::Store(e.to_string()))?;
-            let members = sweep::ensemble_members(
-                &setup,
-                &exec,
-                store,
-                &manifest,
-                self.ensemble,
-                self.seed,
-                compute,
-                |rows| serde_json::to_value(summarize(&kinds, &setup.terrains, rows)).unwrap_or_default(),
-            )?;
+            let members =
+                sweep::ensemble_members(&setup, &exec, store, &manifest, self.ensemble, self.seed, compute, |rows| {
+                    serde_json::to_value(summarize(&kinds, &setup.terrains, rows)).unwrap_or_default()
+                })?;
             sweep::ensemble_statistics(&setup, &members, self.seed, |k| k.contains("_pct"), paper_value, &mut json);
             let fields = [
                 ("Table 4 (robust)", "fail_pct_robust"),

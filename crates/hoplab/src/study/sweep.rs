@@ -54,7 +54,10 @@ impl std::str::FromStr for GridSize {
     /// "NZxNVY" with whole numbers >= 1.
     fn from_str(text: &str) -> Result<Self, ParamError> {
         let bad = || {
-            ParamError::choice("grid", format!("{text:?}: write it as NZxNVY with whole numbers >= 1, for example 100x100"))
+            ParamError::choice(
+                "grid",
+                format!("{text:?}: write it as NZxNVY with whole numbers >= 1, for example 100x100"),
+            )
         };
         let (a, b) = text.split_once(['x', 'X']).ok_or_else(bad)?;
         let (nz, nvy) = (a.trim().parse::<usize>().map_err(|_| bad())?, b.trim().parse::<usize>().map_err(|_| bad())?);

@@ -14,13 +14,13 @@
 //! Broyden's update; a step is halved until the residual decreases. Each stride starts from a
 //! predictor: the previous solution moved by the state Jacobian d r / d w times the apex change.
 
+use super::Failure;
 use crate::analysis::apex_map::{stride_warm, Apex};
 use crate::analysis::fixed_point::{Options, Target};
 use crate::analysis::rough_terrain::{gait_for, Cell};
 use crate::analysis::sensitivity::{control_jacobian, exact_apex_jacobian};
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
-use super::Failure;
 use crate::models::{Control, FallCode, Model, ModelKind, WarmStart};
 
 /// Largest number of inputs (MD-SLIP).

@@ -43,7 +43,11 @@ impl TryFrom<String> for Failure {
         if s == "no_gait" {
             return Ok(Failure::NoGait);
         }
-        FallCode::ALL.into_iter().find(|c| c.as_str() == s).map(Failure::Fall).ok_or_else(|| format!("{s:?} is not a fall code"))
+        FallCode::ALL
+            .into_iter()
+            .find(|c| c.as_str() == s)
+            .map(Failure::Fall)
+            .ok_or_else(|| format!("{s:?} is not a fall code"))
     }
 }
 

@@ -4,12 +4,12 @@
 //! ground (Table 5), and its final apex is compared with the initial one (Table 6:
 //! ||w_i - w_f|| < 1e-4).
 
+use super::Failure;
 use crate::analysis::apex_map::{stride_warm, Apex};
 use crate::analysis::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
 use crate::analysis::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
-use super::Failure;
 use crate::models::{Control, FallCode, Model, ModelKind, WarmStart};
 
 /// Paper 2, Sect. 5.1: 100 z_a in [1.01, 2] x 100 ydot_a in [0.032, 3.2].
