@@ -5,11 +5,11 @@
 //! data, so `hoplab animate DIR` rebuilds the page.
 
 use anyhow::{Context, Result};
-use hoplab::analysis::drop::ImpactSample;
-use hoplab::analysis::monopod_run::{MonopodRun, Sample};
-use hoplab::analysis::sliding_block::SlideSample;
-use hoplab::analysis::trajectory::{PhaseName, Trajectory};
-use hoplab::analysis::vertical_hopper::{HopperOutcome, VerticalHopper};
+use hoplab::analysis::contact::drop::ImpactSample;
+use hoplab::analysis::contact::sliding_block::SlideSample;
+use hoplab::analysis::contact::vertical_hopper::{HopperOutcome, VerticalHopper};
+use hoplab::analysis::gaits::trajectory::{PhaseName, Trajectory};
+use hoplab::analysis::monopod::monopod_run::{MonopodRun, Sample};
 use hoplab::ground::Terrain;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

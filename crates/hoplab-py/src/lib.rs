@@ -8,13 +8,13 @@
 // Element loops index several input columns at once.
 #![allow(clippy::needless_range_loop)]
 
-use hoplab::analysis::apex_map::{run_strides, LegEvent, Stride};
-use hoplab::analysis::fixed_point::{
+use hoplab::analysis::gaits::apex_map::{run_strides, LegEvent, Stride};
+use hoplab::analysis::gaits::fixed_point::{
     fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Target, Unknowns,
 };
-use hoplab::analysis::stability_map::{stability_map as map_cells, Grid};
-use hoplab::analysis::trajectory::{simulate, PhaseName};
-use hoplab::analysis::Apex;
+use hoplab::analysis::gaits::stability_map::{stability_map as map_cells, Grid};
+use hoplab::analysis::gaits::trajectory::{simulate, PhaseName};
+use hoplab::analysis::gaits::apex_map::Apex;
 use hoplab::experiment;
 use hoplab::ground::{Profile, Terrain};
 use hoplab::hybrid::Settings;
@@ -176,7 +176,7 @@ fn stride<'py>(
     let mut apex = Apex::new(z, vy).map_err(value_error)?;
     (apex.t, apex.y) =
         (hoplab::params::finite("t", t).map_err(value_error)?, hoplab::params::finite("y", y).map_err(value_error)?);
-    let s = py.detach(|| hoplab::analysis::stride(&m, &ground, apex, &control, &settings, None));
+    let s = py.detach(|| hoplab::analysis::gaits::apex_map::stride(&m, &ground, apex, &control, &settings, None));
     let d = PyDict::new(py);
     match &s.next {
         Ok(a) => {
@@ -315,7 +315,7 @@ fn trajectory<'py>(
         PhaseName::Stance => "stance",
     });
     d.set_item("phase", PyList::new(py, phases)?)?;
-    type Field = fn(&hoplab::analysis::trajectory::PathSample) -> f64;
+    type Field = fn(&hoplab::analysis::gaits::trajectory::PathSample) -> f64;
     let fields: [(&str, Field); 9] = [
         ("t", |p| p.t),
         ("y", |p| p.y),
@@ -504,8 +504,8 @@ fn drop_body(
     rtol: f64,
     dt: f64,
 ) -> PyResult<(String, String)> {
-    use hoplab::analysis::drop::BallDrop;
-    use hoplab::analysis::two_body_drop::TwoBodyDrop;
+    use hoplab::analysis::contact::drop::BallDrop;
+    use hoplab::analysis::contact::two_body_drop::TwoBodyDrop;
     let ground = experiment::drop_ground(ground, kg, ca, n, lambda_, a, beta, bg).map_err(value_error)?;
     let settings = experiment::drop_settings(rtol).map_err(value_error)?;
     hoplab::params::non_negative("dt", dt).map_err(value_error)?;

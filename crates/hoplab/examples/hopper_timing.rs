@@ -1,7 +1,7 @@
 //! Times the 10 s vertical-hopper run (docs/performance.md) and prints its outcome.
 //! `cargo run --release -p hoplab --example hopper_timing -- [thrust] [stroke] [duration] [rtol]`
 
-use hoplab::analysis::vertical_hopper::VerticalHopper;
+use hoplab::analysis::contact::vertical_hopper::VerticalHopper;
 use hoplab::hybrid::Settings;
 use std::time::Instant;
 

@@ -1,6 +1,6 @@
 //! Timing aid: stability maps of each model on an n x n grid (`cargo run --release --example map_timing -- 20`).
-use hoplab::analysis::fixed_point::{Options, Unknowns};
-use hoplab::analysis::stability_map::{stability_map, stable_share, Grid};
+use hoplab::analysis::gaits::fixed_point::{Options, Unknowns};
+use hoplab::analysis::gaits::stability_map::{stability_map, stable_share, Grid};
 use hoplab::models::{Model, ModelKind};
 fn main() {
     let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(20);

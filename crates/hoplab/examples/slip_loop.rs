@@ -1,5 +1,5 @@
 //! Profiling aid: one SLIP stride in a loop (`perf record` target).
-use hoplab::analysis::{stride, Apex};
+use hoplab::analysis::gaits::apex_map::{stride, Apex};
 use hoplab::ground::Flat;
 use hoplab::hybrid::Settings;
 use hoplab::models::{Control, Model, ModelKind};

@@ -1,8 +1,8 @@
 //! Timing aid: open-loop and deadbeat runs on an n x n paper grid, terrain 3
 //! (`cargo run --release --example sweep_timing -- 6 1000`).
-use hoplab::analysis::deadbeat::closed_loop;
-use hoplab::analysis::fixed_point::{Options, Target};
-use hoplab::analysis::rough_terrain::{gait_for, open_loop, paper_grid};
+use hoplab::analysis::gaits::fixed_point::{Options, Target};
+use hoplab::analysis::terrain::deadbeat::closed_loop;
+use hoplab::analysis::terrain::rough_terrain::{gait_for, open_loop, paper_grid};
 use hoplab::ground::Profile;
 use hoplab::hybrid::Settings;
 use hoplab::models::{Model, ModelKind};

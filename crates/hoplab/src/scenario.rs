@@ -2,12 +2,12 @@
 //! Schema in docs/scenarios.md. Every field is checked: unknown fields are refused with their line
 //! and column, and out-of-range values name the field (`drop[2].ground.k_g = -1: ...`).
 
-use crate::analysis::drop::BallDrop;
-use crate::analysis::monopod_run::{GroundSegment, Monopod, MonopodRun, RunError, StrideRow};
-use crate::analysis::simple_run::{SimpleRun, SimpleRunError};
-use crate::analysis::sliding_block::SlidingBlock;
-use crate::analysis::two_body_drop::TwoBodyDrop;
-use crate::analysis::vertical_hopper::VerticalHopper;
+use crate::analysis::contact::drop::BallDrop;
+use crate::analysis::contact::sliding_block::SlidingBlock;
+use crate::analysis::contact::two_body_drop::TwoBodyDrop;
+use crate::analysis::contact::vertical_hopper::VerticalHopper;
+use crate::analysis::monopod::monopod_run::{GroundSegment, Monopod, MonopodRun, RunError, StrideRow};
+use crate::analysis::monopod::simple_run::{SimpleRun, SimpleRunError};
 use crate::controllers::mp_simple::MpSimple;
 use crate::controllers::noisy::{Noisy, SensorNoise};
 use crate::controllers::raibert::{Raibert, RaibertGains};
@@ -25,7 +25,7 @@ use std::collections::BTreeMap;
 
 mod locate;
 mod monopod_map;
-mod monte_carlo;
+pub mod monte_carlo;
 pub mod paper2;
 pub use monopod_map::{MapAxis, MapCell, MapParam, MonopodMap};
 pub use monte_carlo::{LevelOutcome, MonteCarlo, NoiseLevel, Stat};
@@ -106,7 +106,7 @@ impl SimpleScenario {
             ControllerName::Raibert => Box::new(Raibert::new(self.raibert, r.length, r.body_mass, r.k, v0, set)),
             _ => Box::new(MpSimple::new(*r, v0, set)),
         };
-        crate::analysis::simple_run::run(r, c.as_mut(), set, h0, v0, self.strides, &self.solver.settings())
+        crate::analysis::monopod::simple_run::run(r, c.as_mut(), set, h0, v0, self.strides, &self.solver.settings())
             .map_err(|e| ScenarioError::SimpleRun { at: controller.as_str(), source: e })
     }
 }

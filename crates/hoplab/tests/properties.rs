@@ -5,10 +5,10 @@
 //! The default run is short (CI); `PROPTEST_CASES=1000000 cargo test --release --test properties
 //! -- --ignored` is the long one.
 
-use hoplab::analysis::drop::BallDrop;
-use hoplab::analysis::fixed_point::{fixed_points, Options, Target, Unknowns};
-use hoplab::analysis::monopod_run::{GroundSegment, Monopod};
-use hoplab::analysis::{stride, Apex};
+use hoplab::analysis::contact::drop::BallDrop;
+use hoplab::analysis::gaits::apex_map::{stride, Apex};
+use hoplab::analysis::gaits::fixed_point::{fixed_points, Options, Target, Unknowns};
+use hoplab::analysis::monopod::monopod_run::{GroundSegment, Monopod};
 use hoplab::controllers::raibert::{Raibert, RaibertGains};
 use hoplab::controllers::SetPoint;
 use hoplab::ground::compliant::GroundType;

@@ -9,7 +9,7 @@ use crate::table::{Column, Table, TableFiles};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use hoplab::analysis::robustness::basins::{spearman, Arrival, BasinRule, BasinStates, RankCorrelation};
-use hoplab::analysis::rough_terrain::RoughRow;
+use hoplab::analysis::terrain::rough_terrain::RoughRow;
 use hoplab::models::{Control, ModelKind};
 use hoplab::study::robustness::{AxisSpec, BasinsConfig, BasinsStudy, GaitBasin};
 use std::collections::BTreeMap;
@@ -400,7 +400,7 @@ fn write_map(study: &BasinsStudy, cells: &[GaitBasin], out: &Path) -> Result<Vec
     }
     let nvy = cells.iter().map(|c| c.ivy).max().unwrap_or(0) + 1;
     let nz = cells.iter().map(|c| c.iz).max().unwrap_or(0) + 1;
-    let g = hoplab::analysis::rough_terrain::paper_grid(nz, nvy);
+    let g = hoplab::analysis::terrain::rough_terrain::paper_grid(nz, nvy);
     let (dz, dv) = ((g.z_max - g.z_min) / (nz.max(2) - 1) as f64, (g.vy_max - g.vy_min) / (nvy.max(2) - 1) as f64);
     let h = Heatmap {
         title: format!(

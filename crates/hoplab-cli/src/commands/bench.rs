@@ -5,7 +5,7 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use hoplab::analysis::{stride, Apex};
+use hoplab::analysis::gaits::apex_map::{stride, Apex};
 use hoplab::ground::Flat;
 use hoplab::hybrid::Settings;
 use hoplab::models::{Control, Model, ModelKind};

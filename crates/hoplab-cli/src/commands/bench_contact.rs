@@ -6,9 +6,9 @@
 
 use super::bench::BenchArgs;
 use anyhow::{Context, Result};
-use hoplab::analysis::monopod_run::{GroundSegment, Monopod, StanceEnd};
-use hoplab::analysis::two_body_drop::TwoBodyDrop;
-use hoplab::analysis::vertical_hopper::VerticalHopper;
+use hoplab::analysis::contact::two_body_drop::TwoBodyDrop;
+use hoplab::analysis::contact::vertical_hopper::VerticalHopper;
+use hoplab::analysis::monopod::monopod_run::{GroundSegment, Monopod, StanceEnd};
 use hoplab::controllers::StanceRecord;
 use hoplab::ground::compliant::GroundType;
 use hoplab::ground::contact::Spot;

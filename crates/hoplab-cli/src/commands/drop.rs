@@ -7,7 +7,7 @@ use super::run::{force_depth, DropRow};
 use crate::plot;
 use anyhow::{bail, Result};
 use clap::Args;
-use hoplab::analysis::drop::BallDrop;
+use hoplab::analysis::contact::drop::BallDrop;
 use hoplab::ground::contact::Viscoplastic;
 use hoplab::hybrid::Settings;
 use std::path::PathBuf;
@@ -93,7 +93,7 @@ fn ground(args: &DropArgs, lambda: f64) -> Result<Viscoplastic> {
 }
 
 fn two_body(args: &DropArgs, upper: f64, lower: f64) -> Result<()> {
-    use hoplab::analysis::two_body_drop::TwoBodyDrop;
+    use hoplab::analysis::contact::two_body_drop::TwoBodyDrop;
     let d = TwoBodyDrop {
         upper,
         lower,
@@ -140,7 +140,7 @@ pub fn run(args: &DropArgs) -> Result<()> {
     let s = settings(args.rtol)?;
     let dt = if args.plot.is_some() { 1e-5 } else { 0.0 };
     let out = drop.run(&s, dt).map_err(|e| match e {
-        hoplab::analysis::drop::DropError::Param(p) => anyhow::anyhow!("--{p}"),
+        hoplab::analysis::contact::drop::DropError::Param(p) => anyhow::anyhow!("--{p}"),
         other => anyhow::anyhow!("{other}"),
     })?;
     if let Some(dir) = &args.plot {

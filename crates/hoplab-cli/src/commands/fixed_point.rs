@@ -3,8 +3,8 @@
 use crate::args::LegArgs;
 use anyhow::{bail, Result};
 use clap::Args;
-use hoplab::analysis::fixed_point::{fixed_points, FixedPoint, FixedPointError, Options, Unknowns};
-use hoplab::analysis::stability::Difference;
+use hoplab::analysis::gaits::fixed_point::{fixed_points, FixedPoint, FixedPointError, Options, Unknowns};
+use hoplab::analysis::gaits::stability::Difference;
 use hoplab::models::ModelKind;
 use hoplab::study::gaits::FixedPointConfig;
 use serde::Serialize;

@@ -10,11 +10,11 @@ use crate::plot::{self, ColorBar, Heatmap, Panel, Series, Style};
 use crate::table::{Column, Table, TableFiles};
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use hoplab::analysis::fixed_point::{Options, Target};
-use hoplab::analysis::gait_optimization::{
+use hoplab::analysis::gaits::fixed_point::{Options, Target};
+use hoplab::analysis::gaits::gait_optimization::{
     family, max_stable_theta, minimize_max_eigenvalue, symmetric_theta, FamilyGait,
 };
-use hoplab::analysis::stability_map::{grid_map, Grid};
+use hoplab::analysis::gaits::stability_map::{grid_map, Grid};
 use hoplab::models::{Model, ModelKind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -8,10 +8,10 @@ use crate::commands::trajectory::path_panel;
 use crate::plot::{self, Panel, Series, Style};
 use anyhow::{Context, Result};
 use clap::Args;
-use hoplab::analysis::fixed_point::{Options as FpOptions, Target};
-use hoplab::analysis::stability_map::{stable_share, Grid};
-use hoplab::analysis::trajectory::{simulate, PhaseName, Trajectory};
-use hoplab::analysis::Apex;
+use hoplab::analysis::gaits::apex_map::Apex;
+use hoplab::analysis::gaits::fixed_point::{Options as FpOptions, Target};
+use hoplab::analysis::gaits::stability_map::{stable_share, Grid};
+use hoplab::analysis::gaits::trajectory::{simulate, PhaseName, Trajectory};
 use hoplab::ground::Flat;
 use hoplab::hybrid::Settings;
 use hoplab::models::md_slip::symmetric_times;
@@ -364,7 +364,7 @@ fn fig3(ctx: &Ctx) -> Result<Outcome> {
 fn stance_panels(traj: &Trajectory, label: &str) -> Vec<Panel> {
     let st: Vec<_> = traj.samples.iter().filter(|p| p.phase == PhaseName::Stance && p.stride == 0).collect();
     let t0 = st.first().map(|p| p.t).unwrap_or(0.0);
-    let series = |f: &dyn Fn(&hoplab::analysis::trajectory::PathSample) -> f64, name: &str, color| {
+    let series = |f: &dyn Fn(&hoplab::analysis::gaits::trajectory::PathSample) -> f64, name: &str, color| {
         Series::line(name, color, st.iter().map(|p| (p.t - t0, f(p))).collect())
     };
     vec![
@@ -557,7 +557,7 @@ fn fig6(ctx: &Ctx) -> Result<Outcome> {
 fn fig7(ctx: &Ctx) -> Result<Outcome> {
     versus_entry(ctx, "paper2-fig7", ModelKind::TdSlip, 0.96, &|md, td, _| {
         let (a, b) = (stable_share(&md.cells), stable_share(&td.cells));
-        let only_td: Vec<&hoplab::analysis::stability_map::Cell> = (0..md.cells.len())
+        let only_td: Vec<&hoplab::analysis::gaits::stability_map::Cell> = (0..md.cells.len())
             .filter(|&i| !md.cells[i].stable() && td.cells[i].stable())
             .map(|i| &td.cells[i])
             .collect();
@@ -848,7 +848,7 @@ fn paper1_fig4(ctx: &Ctx) -> Result<Outcome> {
 }
 
 fn paper1_fig5_6(ctx: &Ctx) -> Result<Outcome> {
-    use hoplab::analysis::two_body_drop::TwoBodyDrop;
+    use hoplab::analysis::contact::two_body_drop::TwoBodyDrop;
     let text = include_str!("../../../../scenarios/paper1-fig5-6.toml");
     let hoplab::scenario::Scenario::Drops(s) = hoplab::scenario::Scenario::parse(text)? else {
         anyhow::bail!("paper1-fig5-6.toml is not a drops scenario")
@@ -1036,7 +1036,7 @@ fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
     // Fig. 10's panels: (a) apex height and (b) forward speed per stride, the commanded values
     // dashed, the region boundaries (stiff / moderate / soft) dotted.
     let animations = views;
-    let views: Vec<(&str, &[hoplab::analysis::monopod_run::StrideRow])> =
+    let views: Vec<(&str, &[hoplab::analysis::monopod::monopod_run::StrideRow])> =
         strides.iter().map(|(n, r)| (*n, r.as_slice())).collect();
     let files = crate::commands::run::apex_plot(&ctx.dir, "paper1-fig10", "Paper 1, Fig. 10", &views)?;
     body += &animation(ctx, "paper1-fig10", &crate::commands::run::monopod_page(&s, animations))?;
@@ -1110,7 +1110,7 @@ fn paper1_raibert_gains(ctx: &Ctx) -> Result<Outcome> {
         figures: names(&files),
         checks: vec![check(
             "Fig. 10's Raibert gains fall on the moderate ground, from a band of the map",
-            format!("k_x = {kx} s, torque {tau} N m: {}", chosen.map_or("not a cell of the map".into(), |c| c.fall.clone().unwrap_or_else(|| "did not fall".into()))),
+            format!("k_x = {kx} s, torque {tau} N m: {}", chosen.map_or("not a cell of the map".into(), |c| c.fall.map_or("did not fall".into(), |f| f.to_string()))),
             "Raibert's controller fails upon transition to terrain with moderate stiffness",
             chosen.is_some_and(|c| c.fell_region == Some(1)) && narrative >= 3,
         )],
@@ -1178,22 +1178,7 @@ fn paper1_noise(ctx: &Ctx) -> Result<Outcome> {
         anyhow::bail!("paper1-noise.toml is not a monopod scenario")
     };
     let levels = s.run_monte_carlo(&|| {}).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut body = String::from("| level | controller | runs | not fallen | within 1 % / 2 % | h_err [%] mean +- std | xdot_err [%] mean +- std |\n|---|---|---|---|---|---|---|\n");
-    for l in &levels {
-        let _ = writeln!(
-            body,
-            "| {} | {} | {} | {:.1}% | {:.1}% | {:+.2} +- {:.2} | {:+.2} +- {:.2} |",
-            l.name,
-            l.controller,
-            l.runs,
-            l.success_pct,
-            l.on_target_pct,
-            l.h_err_pct.mean,
-            l.h_err_pct.std,
-            l.xdot_err_pct.mean,
-            l.xdot_err_pct.std
-        );
-    }
+    let mut body = hoplab::scenario::monte_carlo::levels_markdown(&levels);
     body += "\nLevels (standard deviations): low = 0.5 mm, 5 mrad, 0.01 m/s, ground 10 %, mass 2 %; medium = 1 mm, 10 mrad, 0.02 m/s, 25 %, 5 %; high = 2 mm, 20 mrad, 0.05 m/s, 50 %, 10 % (scenarios/paper1-noise.toml). The energy-balanced x-MP-II is the more accurate one at low noise and the more noise-sensitive in speed: its apex-to-apex balance differences sensed energies of consecutive gaits.\n";
     let files = crate::commands::run::noise_figure(&s, &levels, &ctx.dir, "paper1-noise")?;
     let of = |c: &str| levels.iter().filter(|l| l.controller == c).collect::<Vec<_>>();
@@ -1266,16 +1251,17 @@ fn paper1_fig2(ctx: &Ctx) -> Result<Outcome> {
         anyhow::bail!("paper1-fig2.toml is not a simple-monopod scenario")
     };
     let (ra, mp) = (s.run(ControllerName::Raibert)?, s.run(ControllerName::Mp)?);
-    let mean = |r: &hoplab::analysis::simple_run::SimpleRun,
-                f: fn(&hoplab::analysis::monopod_run::StrideRow) -> f64| {
+    let mean = |r: &hoplab::analysis::monopod::simple_run::SimpleRun,
+                f: fn(&hoplab::analysis::monopod::monopod_run::StrideRow) -> f64| {
         let tail = &r.strides[r.strides.len().saturating_sub(5)..];
         tail.iter().map(f).sum::<f64>() / tail.len().max(1) as f64
     };
     let (mh, mv) = (mean(&mp, |r| r.apex_height), mean(&mp, |r| r.forward_speed));
     let (rh, rv) = (mean(&ra, |r| r.apex_height), mean(&ra, |r| r.forward_speed));
     // Strides until the speed enters a 2 % band around `target` for good (None: never).
-    let settle = |r: &hoplab::analysis::simple_run::SimpleRun, target: f64| {
-        let off = |x: &hoplab::analysis::monopod_run::StrideRow| (x.forward_speed / target - 1.0).abs() >= 0.02;
+    let settle = |r: &hoplab::analysis::monopod::simple_run::SimpleRun, target: f64| {
+        let off =
+            |x: &hoplab::analysis::monopod::monopod_run::StrideRow| (x.forward_speed / target - 1.0).abs() >= 0.02;
         match r.strides.iter().rposition(off) {
             None => Some(0),
             Some(i) if i + 1 < r.strides.len() => Some(r.strides[i + 1].stride),
@@ -1299,7 +1285,7 @@ fn paper1_fig2(ctx: &Ctx) -> Result<Outcome> {
         s.raibert.stance_torque
     );
     let n = ra.strides.len().max(mp.strides.len()) as f64;
-    let series = |f: fn(&hoplab::analysis::monopod_run::StrideRow) -> f64, commanded: f64| {
+    let series = |f: fn(&hoplab::analysis::monopod::monopod_run::StrideRow) -> f64, commanded: f64| {
         let mut c = Series::line("commanded", plot::GRAY, vec![(1.0, commanded), (n, commanded)]);
         c.style = Style::Dashed;
         vec![
@@ -1433,7 +1419,7 @@ fn names_in(sub: &Path, paths: &[PathBuf]) -> Vec<String> {
 }
 
 fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
-    use hoplab::analysis::rough_terrain::PAPER_TABLE_4;
+    use hoplab::analysis::terrain::rough_terrain::PAPER_TABLE_4;
     use hoplab::study::rough_sweep::{tables_markdown, RoughSweepConfig};
     use hoplab::study::sweep::paper_column;
     let (grid, steps) = sweep_size(ctx);
@@ -1444,7 +1430,7 @@ fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
     let (r, s) = (&f.report, &f.report.summary);
     let terrains = &r.setup.terrains;
     let get = |m: ModelKind, t: usize| s[(m, t)];
-    let md_least = |pick: fn(&hoplab::analysis::rough_terrain::Rates) -> f64| {
+    let md_least = |pick: fn(&hoplab::analysis::terrain::rough_terrain::Rates) -> f64| {
         terrains.iter().all(|&t| {
             pick(&get(ModelKind::MdSlip, t)) < pick(&get(ModelKind::Slip, t)).min(pick(&get(ModelKind::TdSlip, t)))
         })
@@ -1509,7 +1495,7 @@ fn table7(ctx: &Ctx) -> Result<Outcome> {
     let best = terrains.iter().all(|&t| pa(md, t) < pa(slip, t).min(pa(td, t)));
     let worst = terrains.iter().map(|&t| pa(md, t)).fold(0.0, f64::max);
     Ok(Outcome {
-        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::deadbeat`), rtol 1e-10", grid, steps),
+        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::terrain::deadbeat`), rtol 1e-10", grid, steps),
         body: f.report.markdown().lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n"),
         figures: vec![],
         checks: {
@@ -1583,8 +1569,8 @@ fn ensemble(ctx: &Ctx) -> Result<Outcome> {
 }
 
 fn fig14(ctx: &Ctx) -> Result<Outcome> {
-    use hoplab::analysis::deadbeat::closed_loop;
-    use hoplab::analysis::rough_terrain::gait_for;
+    use hoplab::analysis::terrain::deadbeat::closed_loop;
+    use hoplab::analysis::terrain::rough_terrain::gait_for;
     use hoplab::ground::profiles::Profile;
     use hoplab::ground::Terrain;
     let terrain = Profile::paper(3)?;
@@ -1783,25 +1769,30 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             registry().iter().map(|e| e.id).collect::<Vec<_>>().join(", ")
         );
     }
-    let mut done = Vec::new();
-    let (mut failed, mut errors) = (0, 0);
-    for e in entries {
-        let t0 = Instant::now();
-        let r = (e.run)(&ctx);
-        let secs = t0.elapsed().as_secs_f64();
-        match &r {
-            Ok(o) => {
-                let pass = o.checks.iter().filter(|c| c.pass).count();
-                failed += o.checks.len() - pass;
-                errln!("{:<28} {}/{} checks pass  ({secs:.2} s)", e.id, pass, o.checks.len());
+    // The entries are independent (each writes its own files): they run side by side on every
+    // core, each line printed as its entry finishes, the report in registry order.
+    use rayon::prelude::*;
+    let started = Instant::now();
+    let done: Vec<(Entry, Result<Outcome>, f64)> = entries
+        .into_par_iter()
+        .map(|e| {
+            let t0 = Instant::now();
+            let r = (e.run)(&ctx);
+            let secs = t0.elapsed().as_secs_f64();
+            match &r {
+                Ok(o) => {
+                    let pass = o.checks.iter().filter(|c| c.pass).count();
+                    errln!("{:<28} {}/{} checks pass  ({secs:.2} s)", e.id, pass, o.checks.len());
+                }
+                Err(err) => errln!("{:<28} ERROR {err:#}", e.id),
             }
-            Err(err) => {
-                errors += 1;
-                errln!("{:<28} ERROR {err:#}", e.id);
-            }
-        }
-        done.push((e, r, secs));
-    }
+            (e, r, secs)
+        })
+        .collect();
+    let errors = done.iter().filter(|d| d.1.is_err()).count();
+    let failed: usize =
+        done.iter().filter_map(|d| d.1.as_ref().ok()).map(|o| o.checks.iter().filter(|c| !c.pass).count()).sum();
+    errln!("{} entries in {:.1} s", done.len(), started.elapsed().as_secs_f64());
     let path = write_report(&args.out, ctx.full, &done)?;
     outln!("wrote {}", path.display());
     if errors > 0 {

@@ -6,9 +6,9 @@ use crate::plot::{self, Panel, Series};
 use crate::table::{Table, TableFiles};
 use anyhow::{Context, Result};
 use clap::Args;
-use hoplab::analysis::drop::{DropError, DropOutcome, ImpactSample};
-use hoplab::analysis::monopod_run::{MonopodRun, StrideRow};
-use hoplab::analysis::two_body_drop::TwoBodyOutcome;
+use hoplab::analysis::contact::drop::{DropError, DropOutcome, ImpactSample};
+use hoplab::analysis::contact::two_body_drop::TwoBodyOutcome;
+use hoplab::analysis::monopod::monopod_run::{MonopodRun, StrideRow};
 use hoplab::controllers::ControllerRecord;
 use hoplab::ground::contact::{GroundMemory, Spot};
 use hoplab::ground::friction::Tangential;
@@ -59,7 +59,7 @@ pub struct DropRow {
 pub struct HopperRow {
     pub label: String,
     #[serde(flatten)]
-    pub outcome: hoplab::analysis::vertical_hopper::HopperOutcome,
+    pub outcome: hoplab::analysis::contact::vertical_hopper::HopperOutcome,
     pub duration: f64,
 }
 
@@ -402,7 +402,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 })
                 .collect();
             write_csv(&args.out.join("switches.csv"), &rows)?;
-            let drive = |t: f64| s.push_amplitude * (s.push_omega * t).sin() - s.mass * s.gravity * s.incline.sin();
+            let drive = |t: f64| block.drive(t);
             let n = 600;
             let push: Vec<(f64, f64)> = (0..=n)
                 .map(|k| {
@@ -410,7 +410,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     (t, drive(t))
                 })
                 .collect();
-            let cone = s.friction.mu_s * s.mass * s.gravity * s.incline.cos();
+            let cone = s.friction.mu_s * block.normal();
             let mut marks = Series::line(
                 "switch (stick/slip)",
                 plot::RED,
@@ -711,30 +711,7 @@ fn monte_carlo(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Res
     noise_figure(s, &levels, dir, "noise")?;
     if !json {
         outln!("{}", s.title);
-        outln!(
-            "{:<7} {:<20} {:>5} {:>9} {:>10} {:>16} {:>16}",
-            "level",
-            "controller",
-            "runs",
-            "success",
-            "on target",
-            "h_err [%]",
-            "xdot_err [%]"
-        );
-        for l in &levels {
-            outln!(
-                "{:<7} {:<20} {:>5} {:>8.1}% {:>9.1}% {:>+8.2} +- {:<5.2} {:>+8.2} +- {:<5.2}",
-                l.name,
-                l.controller,
-                l.runs,
-                l.success_pct,
-                l.on_target_pct,
-                l.h_err_pct.mean,
-                l.h_err_pct.std,
-                l.xdot_err_pct.mean,
-                l.xdot_err_pct.std
-            );
-        }
+        outln!("{}", hoplab::scenario::monte_carlo::levels_markdown(&levels));
         outln!(
             "{} runs in {seconds:.1} s; levels.csv, noise.png/svg and summary.json in {}",
             levels.iter().map(|l| l.runs).sum::<usize>(),

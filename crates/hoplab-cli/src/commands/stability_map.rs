@@ -6,8 +6,8 @@ use crate::plot::{self, ColorBar, Heatmap};
 use crate::table::{Column, Table, TableFiles};
 use anyhow::{Context, Result};
 use clap::Args;
-use hoplab::analysis::fixed_point::{Options, Unknowns};
-use hoplab::analysis::stability_map::{stability_map, stable_share, Cell, Grid};
+use hoplab::analysis::gaits::fixed_point::{Options, Unknowns};
+use hoplab::analysis::gaits::stability_map::{stability_map, stable_share, Cell, Grid};
 use hoplab::models::{Model, ModelKind};
 use hoplab::study::gaits::StabilityMapConfig;
 use plotters::style::RGBColor;
@@ -86,7 +86,7 @@ pub fn compute(kind: ModelKind, model: &Model, c: f64, grid: &Grid, options: &Op
 
 /// The map's rows: one per cell.
 pub fn table(m: &ModelMap) -> Table {
-    let g = |f: &dyn Fn(&hoplab::analysis::fixed_point::FixedPoint) -> f64| -> Column {
+    let g = |f: &dyn Fn(&hoplab::analysis::gaits::fixed_point::FixedPoint) -> f64| -> Column {
         Column::F64(m.cells.iter().map(|c| c.gait.as_ref().map(f).unwrap_or(f64::NAN)).collect())
     };
     let mut t = Table::default();

@@ -6,7 +6,7 @@ use crate::output::write_trajectory;
 use crate::plot::{self, Panel, Series, Style};
 use anyhow::Result;
 use clap::Args;
-use hoplab::analysis::trajectory::{simulate, PhaseName, Trajectory};
+use hoplab::analysis::gaits::trajectory::{simulate, PhaseName, Trajectory};
 use hoplab::experiment;
 use hoplab::ground::Terrain;
 use std::path::{Path, PathBuf};

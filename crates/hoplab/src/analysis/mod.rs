@@ -10,14 +10,6 @@ pub mod monopod;
 pub mod robustness;
 pub mod terrain;
 
-// The analyses by their old flat paths (`analysis::apex_map`, ...), used throughout.
-pub use contact::{drop, sliding_block, two_body_drop, vertical_hopper};
-pub use gaits::{apex_map, fixed_point, gait_optimization, sensitivity, stability, stability_map, trajectory};
-pub use monopod::{monopod_run, simple_run};
-pub use terrain::{deadbeat, rough_terrain};
-
-pub use apex_map::{run_strides, stride, stride_warm, Apex, LegEvent, Stride};
-
 /// The work-energy balance error of a run: |energy change - net work| relative to the gross work
 /// done, or to the initial energy `e0` when that is larger (a run that ends before any contact
 /// does almost no work, and a ratio to ~0 would report noise as a huge error).

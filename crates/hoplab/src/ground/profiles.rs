@@ -316,7 +316,7 @@ mod tests {
 #[cfg(test)]
 mod stride_tests {
     use super::*;
-    use crate::analysis::{run_strides, stride, Apex};
+    use crate::analysis::gaits::apex_map::{run_strides, stride, Apex};
     use crate::hybrid::Settings;
     use crate::models::{Control, Model, ModelKind};
 

@@ -1,6 +1,6 @@
 //! The spring-mass templates of paper 2: point mass, massless leg of rest length 1, stance about
 //! the foot, ballistic flight. Each file holds one stance model; the apex map
-//! (`analysis::apex_map`) composes flight, resets and stance for all of them.
+//! (`analysis::gaits::apex_map`) composes flight, resets and stance for all of them.
 //!
 //! Polar stance state `x = [r, theta, rdot, thetadot]`, time from touchdown. `theta` is measured
 //! from the vertical, positive when the toe is ahead of the hip: body at

@@ -247,7 +247,7 @@ impl Stance for TdSlip {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::{run_strides, stride_warm, Apex};
+    use crate::analysis::gaits::apex_map::{run_strides, stride_warm, Apex};
     use crate::ground::Profile;
     use crate::models::{Model, ModelKind};
 

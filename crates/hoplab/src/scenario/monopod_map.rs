@@ -6,6 +6,7 @@
 //! region of set points instead of one).
 
 use super::{at, GroundSpec, MonopodScenario, RegionSpec, ScenarioError};
+use crate::analysis::monopod::monopod_run::MonopodFall;
 use crate::params::ParamError;
 use rayon::prelude::*;
 
@@ -88,6 +89,10 @@ pub struct MonopodMap {
     pub from_set_point: bool,
 }
 
+fn fall_message<S: serde::Serializer>(f: &Option<MonopodFall>, s: S) -> Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(&f.map(|f| f.to_string()), s)
+}
+
 /// A cell's verdict.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MapCell {
@@ -104,7 +109,9 @@ pub struct MapCell {
     pub fell: bool,
     /// The region where it fell, and why.
     pub fell_region: Option<usize>,
-    pub fall: Option<String>,
+    /// Written as its message (the CSV's and JSON's `fall` column).
+    #[serde(serialize_with = "fall_message")]
+    pub fall: Option<MonopodFall>,
     pub strides: usize,
     /// Mean apex height and speed over the last five strides, against the set point there [%]
     /// (null after a fall).
@@ -129,7 +136,7 @@ pub(super) fn on_target(h_err_pct: f64, xdot_err_pct: f64) -> bool {
 
 /// The steady apex height and speed errors of a run [%]: the mean of its last five strides
 /// against the set point of the last one (NaN after a fall).
-pub(super) fn steady_errors(run: &crate::analysis::monopod_run::MonopodRun) -> (f64, f64) {
+pub(super) fn steady_errors(run: &crate::analysis::monopod::monopod_run::MonopodRun) -> (f64, f64) {
     let last = &run.strides[run.strides.len().saturating_sub(5)..];
     let n = last.len().max(1) as f64;
     match (run.fell, last.last()) {
@@ -240,7 +247,7 @@ impl MonopodScenario {
                     stance_torque: s.raibert.stance_torque,
                     fell: run.fell.is_some(),
                     fell_region,
-                    fall: run.fell.map(|f| f.to_string()),
+                    fall: run.fell,
                     strides: run.strides.len(),
                     h_err_pct: h_err,
                     xdot_err_pct: v_err,

@@ -95,6 +95,28 @@ pub struct LevelOutcome {
     pub xdot_err_pct: Stat,
 }
 
+/// The levels as a markdown table (the report's and `hoplab run`'s).
+pub fn levels_markdown(levels: &[LevelOutcome]) -> String {
+    use std::fmt::Write as _;
+    let mut md = String::from("| level | controller | runs | not fallen | within 1 % / 2 % | h_err [%] mean +- std | xdot_err [%] mean +- std |\n|---|---|---|---|---|---|---|\n");
+    for l in levels {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.1}% | {:.1}% | {:+.2} +- {:.2} | {:+.2} +- {:.2} |",
+            l.name,
+            l.controller,
+            l.runs,
+            l.success_pct,
+            l.on_target_pct,
+            l.h_err_pct.mean,
+            l.h_err_pct.std,
+            l.xdot_err_pct.mean,
+            l.xdot_err_pct.std
+        );
+    }
+    md
+}
+
 impl MonopodScenario {
     pub(super) fn validate_monte_carlo(&self) -> Result<(), ScenarioError> {
         let Some(mc) = &self.monte_carlo else {

@@ -5,10 +5,10 @@
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
-use crate::analysis::deadbeat::{
+use crate::analysis::gaits::fixed_point::{Options, Target};
+use crate::analysis::terrain::deadbeat::{
     deadbeat_cell, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
 };
-use crate::analysis::fixed_point::{Options, Target};
 use crate::ground::Profile;
 use crate::models::ModelKind;
 use crate::params::ParamError;

@@ -4,9 +4,9 @@
 //! grid, `hoplab stability-map`). Defaults are the commands'.
 
 use super::sweep::GridSize;
-use crate::analysis::fixed_point::Target;
+use crate::analysis::gaits::apex_map::Apex;
+use crate::analysis::gaits::fixed_point::Target;
 use crate::analysis::gaits::stability_map::Grid;
-use crate::analysis::Apex;
 use crate::experiment;
 use crate::ground::profiles::{Profile, Table};
 use crate::hybrid::Settings;

@@ -3,7 +3,7 @@
 //! mean first-passage time (`hoplab mfpt`, `hoplab.mfpt`, `kind = "mfpt"`). Each front end fills
 //! the same struct, `validate()` names the field at fault, and `build()`/`run()` compute.
 
-use crate::analysis::fixed_point::{preferred_gait, FixedPoint, Options, Target, Unknowns};
+use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, Options, Target, Unknowns};
 use crate::analysis::robustness::basins::{basin, linspace, Basin, BasinRule, BasinStates};
 use crate::analysis::robustness::metastability::{
     monte_carlo, optimal_policy, Chain, Mesh, MfptError, MonteCarlo, Policy, StochasticSlip,
@@ -353,7 +353,7 @@ impl BasinsConfig {
                 if nz == 0 || nvy == 0 || nz * nvy > 1_000_000 {
                     return Err(ParamError::choice("cells", "give 1 to 1e6 cells, e.g. 100 x 100"));
                 }
-                let g = crate::analysis::rough_terrain::paper_grid(nz, nvy);
+                let g = crate::analysis::terrain::rough_terrain::paper_grid(nz, nvy);
                 (0..nz * nvy).map(|i| (i / nvy, i % nvy, Target { z: g.z(i / nvy), vy: g.vy(i % nvy) })).collect()
             }
             _ => {
@@ -617,7 +617,7 @@ impl MfptConfig {
         }
     }
     pub fn validate(&self) -> Result<(), ParamError> {
-        crate::analysis::Apex::new(self.z, self.vy)?;
+        crate::analysis::gaits::apex_map::Apex::new(self.z, self.vy)?;
         if self.vy <= 0.0 {
             return Err(ParamError::new("vy", self.vy, "the start apex must move forward"));
         }
@@ -706,9 +706,13 @@ impl MfptConfig {
                     Policy::Fixed { theta } => *theta,
                     Policy::Table { theta } => theta[mesh.nearest(self.z)],
                     Policy::Deadbeat { desired } => {
-                        let mut db = crate::analysis::deadbeat::Deadbeat::new(&model, *desired, settings)
+                        let mut db = crate::analysis::terrain::deadbeat::Deadbeat::new(&model, *desired, settings)
                             .map_err(|e| ParamError::choice("z", e.to_string()))?;
-                        db.control(crate::analysis::Apex { t: 0.0, y: 0.0, z: self.z, vy: self.vy }, &base).theta_td
+                        db.control(
+                            crate::analysis::gaits::apex_map::Apex { t: 0.0, y: 0.0, z: self.z, vy: self.vy },
+                            &base,
+                        )
+                        .theta_td
                     }
                 };
                 let mfpt = chain.mfpt_from(&sys, &m, self.z, self.vy, theta_start);

@@ -5,8 +5,8 @@
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
-use crate::analysis::fixed_point::Options;
-use crate::analysis::rough_terrain::{
+use crate::analysis::gaits::fixed_point::Options;
+use crate::analysis::terrain::rough_terrain::{
     summarize, sweep_cell, OpenLoopSpec, Rates, RoughRow, Summary, PAPER_TABLE_4, PAPER_TABLE_5, PAPER_TABLE_6,
 };
 use crate::ground::Profile;

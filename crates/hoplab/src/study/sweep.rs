@@ -3,7 +3,7 @@
 //! outer, grid cells inner), the manifest that defines a result, and terrain ensembles.
 
 use super::executor::{Executor, StudyError};
-use crate::analysis::fixed_point::Target;
+use crate::analysis::gaits::fixed_point::Target;
 use crate::analysis::gaits::stability_map::Grid;
 use crate::experiment;
 use crate::ground::Profile;
@@ -194,7 +194,7 @@ impl SweepFields<'_> {
         if self.chunk == 0 {
             return Err(ParamError::new("chunk", 0.0, "give at least one initial condition per chunk"));
         }
-        let grid = crate::analysis::rough_terrain::paper_grid(self.grid.nz, self.grid.nvy);
+        let grid = crate::analysis::terrain::rough_terrain::paper_grid(self.grid.nz, self.grid.nvy);
         Ok(SweepSetup { models, terrains: self.terrains.to_vec(), grid, settings })
     }
 
@@ -230,12 +230,12 @@ impl SweepSetup {
         self.models.len() * self.grid.cells()
     }
     /// Unit `u` of the sweep (models outer, grid cells inner): the model and its cell.
-    pub fn unit(&self, u: usize) -> (&(ModelKind, Model), crate::analysis::rough_terrain::Cell) {
+    pub fn unit(&self, u: usize) -> (&(ModelKind, Model), crate::analysis::terrain::rough_terrain::Cell) {
         let cells = self.grid.cells();
         let cell = u % cells;
         let (iz, ivy) = (cell / self.grid.nvy, cell % self.grid.nvy);
         let target = Target { z: self.grid.z(iz), vy: self.grid.vy(ivy) };
-        (&self.models[u / cells], crate::analysis::rough_terrain::Cell { iz, ivy, target })
+        (&self.models[u / cells], crate::analysis::terrain::rough_terrain::Cell { iz, ivy, target })
     }
 }
 

@@ -48,12 +48,13 @@ impl SlidingBlock {
         self.friction.validate()
     }
 
-    fn normal(&self) -> f64 {
+    /// The normal force m g cos(incline).
+    pub fn normal(&self) -> f64 {
         self.mass * self.gravity * self.incline.cos()
     }
 
     /// The tangential forces other than friction: gravity down the plane and the push.
-    fn drive(&self, t: f64) -> f64 {
+    pub fn drive(&self, t: f64) -> f64 {
         self.push_amplitude * (self.push_omega * t).sin() - self.mass * self.gravity * self.incline.sin()
     }
 

@@ -9,7 +9,7 @@
 //! p = -y_l and its rate, the work absorbed by the ground (integral of F dp) and by the leg
 //! damper, and the work done by a leg actuator (zero here; `vertical_hopper` thrusts).
 
-use crate::analysis::drop::{DropError, ImpactLog, ImpactSample};
+use crate::analysis::contact::drop::{DropError, ImpactLog, ImpactSample};
 use crate::ground::contact::{ContactGuard, Damping, Instance, Lambda, Spot, Switch, Viscoplastic};
 use crate::hybrid::driver::Limits;
 use crate::hybrid::{

@@ -10,8 +10,8 @@
 //! `thrust` newtons along the leg until the leg has extended by `stroke` from there (or the
 //! contact ends), so that each hop receives at most thrust * stroke joules.
 
-use crate::analysis::drop::{DropError, ImpactLog, ImpactSample};
-use crate::analysis::two_body_drop::{AirGuard, FootInAir, TwoBodyDrop};
+use crate::analysis::contact::drop::{DropError, ImpactLog, ImpactSample};
+use crate::analysis::contact::two_body_drop::{AirGuard, FootInAir, TwoBodyDrop};
 use crate::ground::contact::{ContactGuard, GroundMemory, Instance, Switch};
 use crate::hybrid::driver::Limits;
 use crate::hybrid::{

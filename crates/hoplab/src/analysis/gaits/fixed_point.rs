@@ -14,9 +14,9 @@
 //! One-dimensional unknowns are bracketed on a grid and refined with Brent's method, so that every
 //! fixed point in the searched range is reported; none found is a typed outcome.
 
-use crate::analysis::apex_map::{stride, Apex, Stride};
-use crate::analysis::sensitivity::{exact_apex_jacobian, Jacobian, JacobianMethod};
-use crate::analysis::stability::{apex_jacobian, classify, eigenvalues, Difference, Stability};
+use crate::analysis::gaits::apex_map::{stride, Apex, Stride};
+use crate::analysis::gaits::sensitivity::{exact_apex_jacobian, Jacobian, JacobianMethod};
+use crate::analysis::gaits::stability::{apex_jacobian, classify, eigenvalues, Difference, Stability};
 use crate::ground::Flat;
 use crate::hybrid::{root::brent, Settings};
 use crate::models::md_slip::symmetric_times;
@@ -423,7 +423,7 @@ pub fn td_box_gaits(model: &Model, target: &Target, o: &Options) -> BoxSearch {
     let f = |x: [f64; 2]| td_residual(model, target, x, s);
     let jac = |x: [f64; 2], _: [f64; 2]| {
         let c = Control { theta_td: x[0], alpha: x[1], ..Control::default() };
-        crate::analysis::sensitivity::td_control_jacobian(model, target.z, target.vy, &c, s).ok()
+        crate::analysis::gaits::sensitivity::td_control_jacobian(model, target.z, target.vy, &c, s).ok()
     };
     let mut out: Vec<[f64; 2]> = Vec::new();
     for (_, x0) in seeds.into_iter().take(12) {
@@ -817,7 +817,7 @@ mod tests {
 #[cfg(test)]
 mod closed_form_jacobian {
     use super::*;
-    use crate::analysis::stability::{classify, eigenvalues};
+    use crate::analysis::gaits::stability::{classify, eigenvalues};
     use crate::models::md_slip::{symmetric_apex_map, symmetric_jacobian};
     use crate::models::ModelKind;
 

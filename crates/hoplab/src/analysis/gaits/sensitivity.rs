@@ -178,8 +178,8 @@ fn slip_family_jacobian(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::fixed_point::{fixed_points, Options, Target, Unknowns};
-    use crate::analysis::stability::{apex_jacobian, Difference};
+    use crate::analysis::gaits::fixed_point::{fixed_points, Options, Target, Unknowns};
+    use crate::analysis::gaits::stability::{apex_jacobian, Difference};
 
     /// Central differences of the map at steps h and h/2, Richardson-extrapolated (error O(h^4)).
     fn richardson(model: &Model, z: f64, vy: f64, control: &Control, s: &Settings) -> [[f64; 2]; 2] {
@@ -231,10 +231,10 @@ mod tests {
         let m = Model::new(crate::models::ModelKind::TdSlip, 36.0, 0.96).unwrap();
         let map = |th: f64, al: f64| {
             let c = Control { theta_td: th, alpha: al, ..Control::default() };
-            let a = crate::analysis::stride(
+            let a = crate::analysis::gaits::apex_map::stride(
                 &m,
                 &crate::ground::Flat,
-                crate::analysis::Apex::new(1.4, 1.3).unwrap(),
+                crate::analysis::gaits::apex_map::Apex::new(1.4, 1.3).unwrap(),
                 &c,
                 &s,
                 None,

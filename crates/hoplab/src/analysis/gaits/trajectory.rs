@@ -1,7 +1,7 @@
 //! Sampled trajectories over several strides: flight in closed form, stance from the model's
 //! dense output or closed form. For plots and CSV output; the apex map itself samples nothing.
 
-use crate::analysis::apex_map::{stride, Apex, Stride};
+use crate::analysis::gaits::apex_map::{stride, Apex, Stride};
 use crate::ground::Terrain;
 use crate::hybrid::Settings;
 use crate::models::flight::{to_cartesian, Cartesian};

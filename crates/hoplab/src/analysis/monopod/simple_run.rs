@@ -3,7 +3,7 @@
 //! foot (eqs. 1-2) until the leg force vanishes (a located event), under a controller acting at
 //! the stride events.
 
-use crate::analysis::monopod_run::StrideRow;
+use crate::analysis::monopod::monopod_run::StrideRow;
 use crate::controllers::{Controller, SetPoint, StanceRecord};
 use crate::hybrid::driver::Limits;
 use crate::hybrid::{

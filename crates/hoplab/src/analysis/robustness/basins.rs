@@ -12,8 +12,8 @@
 //! tolerance, where a strictly stable gait's linearisation keeps it), or at stride N.
 
 use super::return_maps::normalised_height;
-use crate::analysis::apex_map::{stride_warm, Apex};
-use crate::analysis::fixed_point::Target;
+use crate::analysis::gaits::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::fixed_point::Target;
 use crate::ground::Flat;
 use crate::hybrid::Settings;
 use crate::models::{Control, Model, WarmStart};
@@ -30,7 +30,7 @@ pub struct BasinRule {
 
 impl Default for BasinRule {
     fn default() -> Self {
-        Self { strides: 100, tolerance: crate::analysis::rough_terrain::RETURN_TOLERANCE }
+        Self { strides: 100, tolerance: crate::analysis::terrain::rough_terrain::RETURN_TOLERANCE }
     }
 }
 
@@ -233,7 +233,7 @@ pub fn spearman(x: &[f64], y: &[f64]) -> RankCorrelation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::fixed_point::{fixed_points, Options, Unknowns};
+    use crate::analysis::gaits::fixed_point::{fixed_points, Options, Unknowns};
     use crate::models::ModelKind;
 
     #[test]

@@ -22,9 +22,9 @@
 //!   studied: sending it to the end node instead would make a reflecting wall that a policy can
 //!   exploit), and that mass is reported.
 
-use crate::analysis::apex_map::{stride, Apex};
-use crate::analysis::deadbeat::Deadbeat;
-use crate::analysis::fixed_point::Target;
+use crate::analysis::gaits::apex_map::{stride, Apex};
+use crate::analysis::gaits::fixed_point::Target;
+use crate::analysis::terrain::deadbeat::Deadbeat;
 use crate::ground::Flat;
 use crate::hybrid::Settings;
 use crate::models::{Control, Model};

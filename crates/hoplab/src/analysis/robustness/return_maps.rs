@@ -11,7 +11,7 @@
 //! forward (ydot <= 0: vibly's direction reversal).
 
 use super::viability::ReturnMap;
-use crate::analysis::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::apex_map::{stride_warm, Apex};
 use crate::ground::Flat;
 use crate::hybrid::Settings;
 use crate::models::{Control, Model, ModelKind, WarmStart};

@@ -15,10 +15,10 @@
 //! predictor: the previous solution moved by the state Jacobian d r / d w times the apex change.
 
 use super::Failure;
-use crate::analysis::apex_map::{stride_warm, Apex};
-use crate::analysis::fixed_point::{Options, Target};
-use crate::analysis::rough_terrain::{gait_for, Cell};
-use crate::analysis::sensitivity::{control_jacobian, exact_apex_jacobian};
+use crate::analysis::gaits::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::fixed_point::{Options, Target};
+use crate::analysis::gaits::sensitivity::{control_jacobian, exact_apex_jacobian};
+use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
 use crate::models::{Control, FallCode, Model, ModelKind, WarmStart};
@@ -606,8 +606,8 @@ pub fn deadbeat_cell<T: Terrain>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::fixed_point::Options;
-    use crate::analysis::rough_terrain::gait_for;
+    use crate::analysis::gaits::fixed_point::Options;
+    use crate::analysis::terrain::rough_terrain::gait_for;
     use crate::ground::Profile;
     use crate::models::ModelKind;
 

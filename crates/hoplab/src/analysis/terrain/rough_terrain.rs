@@ -5,9 +5,9 @@
 //! ||w_i - w_f|| < 1e-4).
 
 use super::Failure;
-use crate::analysis::apex_map::{stride_warm, Apex};
-use crate::analysis::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
-use crate::analysis::stability_map::Grid;
+use crate::analysis::gaits::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
+use crate::analysis::gaits::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::Settings;
 use crate::models::{Control, FallCode, Model, ModelKind, WarmStart};
