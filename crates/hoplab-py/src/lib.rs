@@ -8,13 +8,13 @@
 // Element loops index several input columns at once.
 #![allow(clippy::needless_range_loop)]
 
+use hoplab::analysis::gaits::apex_map::Apex;
 use hoplab::analysis::gaits::apex_map::{run_strides, LegEvent, Stride};
 use hoplab::analysis::gaits::fixed_point::{
     fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Target, Unknowns,
 };
 use hoplab::analysis::gaits::stability_map::{stability_map as map_cells, Grid};
 use hoplab::analysis::gaits::trajectory::{simulate, PhaseName};
-use hoplab::analysis::gaits::apex_map::Apex;
 use hoplab::experiment;
 use hoplab::ground::{Profile, Terrain};
 use hoplab::hybrid::Settings;

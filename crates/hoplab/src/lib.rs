@@ -26,6 +26,7 @@ pub mod experiment;
 pub mod ground;
 pub mod hybrid;
 pub mod models;
+pub mod numerics;
 pub mod params;
 pub mod random;
 pub mod real;

@@ -92,7 +92,7 @@ pub fn run_config(config: &RoughSweepConfig, run: &crate::sweep_store::Run, json
         return Ok(());
     };
     if json {
-        outln!("{}", f.report.summary_json());
+        outln!("{}", serde_json::to_string_pretty(&f.report.json())?);
     } else {
         let r = &f.report;
         outln!("{}", hoplab::study::rough_sweep::tables_markdown(&r.models(), &r.setup.terrains, &r.summary));

@@ -1,12 +1,28 @@
-//! Hopping controllers for the Detailed Model (paper 1): each a policy that acts at the stride
+//! Hopping controllers. Paper 1's, for the Detailed Model: each a policy that acts at the stride
 //! events (liftoff, apex) and sets the flight servo's touchdown angle and the stance torque.
 //! They see only what the paper's sensors give (ground forces, leg angle and length, body
-//! state), never the ground parameters.
+//! state), never the ground parameters. Paper 2's, for the SLIP family: an [`ApexController`]
+//! picks each stride's control at its apex (`deadbeat`, the inverse of the apex map).
 
+pub mod deadbeat;
 pub mod mp_simple;
 pub mod noisy;
 pub mod raibert;
 pub mod xmp2;
+
+/// A SLIP-family controller that acts once per stride, at the apex: the next stride's control
+/// from the apex state and the previous stride's control (paper 2, Sect. 5.2).
+pub trait ApexController {
+    fn control(
+        &mut self,
+        apex: crate::analysis::gaits::apex_map::Apex,
+        previous: &crate::models::Control,
+    ) -> crate::models::Control;
+    /// Evaluations of the apex map so far (its cost).
+    fn evaluations(&self) -> usize {
+        0
+    }
+}
 
 /// What the controller learns from one stance (the paper's sensors: ground forces, leg angle and
 /// length, body state; never the ground parameters).

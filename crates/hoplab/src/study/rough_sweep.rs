@@ -255,6 +255,11 @@ impl RoughSweepReport {
         .unwrap_or_default()
     }
 
+    /// The summary as a JSON value (every object's keys in text order): what `--json` prints.
+    pub fn json(&self) -> serde_json::Value {
+        self.ensemble.clone().unwrap_or_else(|| serde_json::to_value(&self.summary).unwrap_or_default())
+    }
+
     /// `tables.md`: the heading, Tables 4-6 and the ensemble table.
     pub fn markdown(&self) -> String {
         let g = &self.setup.grid;
