@@ -31,7 +31,7 @@ pub(crate) fn emit(line: &str) {
     }
 }
 
-mod animate;
+
 mod args;
 mod commands;
 mod output;
@@ -130,7 +130,7 @@ fn main() -> ExitCode {
         Cmd::Mfpt(a) => commands::mfpt::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
         Cmd::Run(a) => commands::run::run(a),
-        Cmd::Animate(a) => animate::rebuild(&a.dir).map(|p| outln!("  {}", p.display())),
+        Cmd::Animate(a) => hoplab::report::animation::rebuild(&a.dir).map(|p| outln!("  {}", p.display())).map_err(Into::into),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

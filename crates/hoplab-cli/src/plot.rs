@@ -17,51 +17,14 @@ fn register_font() {
     });
 }
 
-/// How a series is drawn.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Style {
-    Line,
-    Dashed,
-    Points,
-}
+pub use hoplab::report::figure::{
+    viridis, ColorBar, Heatmap, Panel, Rgb, Series, Style, BLACK_RGB, BLUE, GRAY, GREEN, ORANGE, RED,
+};
 
-#[derive(Debug, Clone)]
-pub struct Series {
-    pub label: Option<String>,
-    pub points: Vec<(f64, f64)>,
-    pub color: RGBColor,
-    pub style: Style,
-    pub width: u32,
+/// A figure colour for plotters.
+fn rgb(c: Rgb) -> RGBColor {
+    RGBColor(c.0, c.1, c.2)
 }
-
-impl Series {
-    pub fn line(label: &str, color: RGBColor, points: Vec<(f64, f64)>) -> Self {
-        Self { label: Some(label.to_string()), points, color, style: Style::Line, width: 2 }
-    }
-    pub fn unlabelled(color: RGBColor, style: Style, points: Vec<(f64, f64)>) -> Self {
-        Self { label: None, points, color, style, width: 1 }
-    }
-}
-
-/// One panel: axes with labels (units in brackets) and series.
-#[derive(Debug, Clone, Default)]
-pub struct Panel {
-    pub title: String,
-    pub x_label: String,
-    pub y_label: String,
-    pub series: Vec<Series>,
-    /// Equal scale on both axes (body paths).
-    pub equal_aspect: bool,
-}
-
-// Colour-blind-safe palette (Okabe & Ito), shared by every plot and the animation pages.
-pub const BLUE: RGBColor = RGBColor(0, 114, 178);
-pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
-pub const GREEN: RGBColor = RGBColor(0, 158, 115);
-/// Vermillion: Okabe-Ito's red.
-pub const RED: RGBColor = RGBColor(213, 94, 0);
-pub const GRAY: RGBColor = RGBColor(110, 110, 110);
-pub const BLACK_RGB: RGBColor = RGBColor(0, 0, 0);
 
 fn bounds(p: &Panel) -> (f64, f64, f64, f64) {
     let mut b = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
@@ -110,7 +73,7 @@ where
     DB::ErrorType: 'static,
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("plot legend: {e}");
-    let st = s.color.stroke_width(s.width.max(2));
+    let st = rgb(s.color).stroke_width(s.width.max(2));
     match s.style {
         Style::Line => area.draw(&PathElement::new(vec![(x, y), (x + 26, y)], st)).map_err(err),
         Style::Dashed => {
@@ -119,7 +82,7 @@ where
             }
             Ok(())
         }
-        Style::Points => area.draw(&Circle::new((x + 13, y), 3, s.color.filled())).map_err(err),
+        Style::Points => area.draw(&Circle::new((x + 13, y), 3, rgb(s.color).filled())).map_err(err),
     }
 }
 
@@ -179,7 +142,7 @@ where
         .draw()
         .map_err(|e| anyhow::anyhow!("plot mesh: {e}"))?;
     for s in &p.series {
-        let style = ShapeStyle { color: s.color.to_rgba(), filled: true, stroke_width: s.width };
+        let style = ShapeStyle { color: rgb(s.color).to_rgba(), filled: true, stroke_width: s.width };
         let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
         match s.style {
             Style::Line => chart.draw_series(LineSeries::new(pts, style)),
@@ -226,42 +189,6 @@ pub fn save(dir: &Path, stem: &str, panels: &[Panel], cols: usize, size: (u32, u
     Ok(vec![png, svg])
 }
 
-/// A colour scale for a colour bar: value range, label, and the map from [0, 1] to colour.
-#[derive(Debug, Clone)]
-pub struct ColorBar {
-    pub min: f64,
-    pub max: f64,
-    pub label: String,
-}
-
-/// Viridis-like colour map on [0, 1] (piecewise linear between its anchor colours).
-pub fn viridis(t: f64) -> RGBColor {
-    const ANCHORS: [(f64, f64, f64); 5] =
-        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
-    let x = t * (ANCHORS.len() - 1) as f64;
-    let i = (x.floor() as usize).min(ANCHORS.len() - 2);
-    let f = x - i as f64;
-    let (a, b) = (ANCHORS[i], ANCHORS[i + 1]);
-    let mix = |p: f64, q: f64| (p + (q - p) * f).round() as u8;
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
-
-/// A map over a rectangular grid: one coloured rectangle per cell, with a categorical legend
-/// and/or a colour bar beside it.
-#[derive(Debug, Clone, Default)]
-pub struct Heatmap {
-    pub title: String,
-    pub x_label: String,
-    pub y_label: String,
-    pub x_range: (f64, f64),
-    pub y_range: (f64, f64),
-    /// (x0, x1, y0, y1, colour)
-    pub cells: Vec<(f64, f64, f64, f64, RGBColor)>,
-    pub legend: Vec<(String, RGBColor)>,
-    pub colorbar: Option<ColorBar>,
-}
-
 fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -290,12 +217,12 @@ where
         .draw()
         .map_err(err)?;
     chart
-        .draw_series(h.cells.iter().map(|&(x0, x1, y0, y1, c)| Rectangle::new([(x0, y0), (x1, y1)], c.filled())))
+        .draw_series(h.cells.iter().map(|&(x0, x1, y0, y1, c)| Rectangle::new([(x0, y0), (x1, y1)], rgb(c).filled())))
         .map_err(err)?;
     let font = ("sans-serif", 14).into_font();
     let mut y = 60;
     for (label, c) in &h.legend {
-        side.draw(&Rectangle::new([(10, y), (28, y + 18)], c.filled())).map_err(err)?;
+        side.draw(&Rectangle::new([(10, y), (28, y + 18)], rgb(*c).filled())).map_err(err)?;
         side.draw(&Rectangle::new([(10, y), (28, y + 18)], BLACK.stroke_width(1))).map_err(err)?;
         side.draw(&Text::new(label.clone(), (36, y + 2), font.clone())).map_err(err)?;
         y += 28;
@@ -305,7 +232,7 @@ where
         side.draw(&Text::new(cb.label.clone(), (10, y + 6), font.clone())).map_err(err)?;
         for k in top..bottom {
             let t = 1.0 - (k - top) as f64 / (bottom - top) as f64;
-            side.draw(&Rectangle::new([(10, k), (34, k + 1)], viridis(t).filled())).map_err(err)?;
+            side.draw(&Rectangle::new([(10, k), (34, k + 1)], rgb(viridis(t)).filled())).map_err(err)?;
         }
         // A count (whole-number ends, at most 10 apart) gets a tick per whole number; a
         // continuous scale five ticks, without trailing zeros.

@@ -30,6 +30,7 @@ pub mod numerics;
 pub mod params;
 pub mod random;
 pub mod real;
+pub mod report;
 pub mod scenario;
 pub mod study;
 pub mod units;

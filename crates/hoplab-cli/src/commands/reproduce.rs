@@ -257,10 +257,10 @@ fn run_model(kind: ModelKind, c: f64, z: f64, vy: f64, control: Control, strides
 }
 
 /// Writes an entry's animation page into DIR/animations/ID/ and returns the report line linking it.
-fn animation(ctx: &Ctx, id: &str, page: &crate::animate::Page) -> Result<String> {
+fn animation(ctx: &Ctx, id: &str, page: &hoplab::report::animation::Page) -> Result<String> {
     let dir = ctx.dir.join("animations").join(id);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    crate::animate::write(&dir, page)?;
+    hoplab::report::animation::write(&dir, page)?;
     Ok(format!(
         "\nAnimation: [animations/{id}/animation.html](animations/{id}/animation.html) (one self-contained page; open it in a browser, offline).\n"
     ))
@@ -306,7 +306,7 @@ fn fig2(ctx: &Ctx) -> Result<Outcome> {
     )?;
     // The periodic gait over six strides, to watch.
     let six = run_model(ModelKind::Slip, 0.0, 1.02, 2.3, Control::slip(th), 6)?;
-    let page = crate::animate::slip_page("SLIP periodic gait, k = 36, c = 0", &six, 36.0, 0.0, th, &Flat);
+    let page = hoplab::report::animation::slip_page("SLIP periodic gait, k = 36, c = 0", &six, 36.0, 0.0, th, &Flat);
     body += &animation(ctx, "paper2-fig2", &page)?;
     let dz = (next.z - s.start.z).abs().max((next.vy - s.start.vy).abs());
     Ok(Outcome {

@@ -11,7 +11,7 @@ use hoplab::analysis::gaits::stability_map::Grid;
 use hoplab::analysis::terrain::rough_terrain::RoughRow;
 use hoplab::models::ModelKind;
 use hoplab::study::rough_sweep::{RoughSweepConfig, RoughSweepReport};
-use plotters::style::RGBColor;
+use crate::plot::Rgb;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -122,7 +122,7 @@ fn failure_map(kind: ModelKind, grid: &Grid, terrains: &[usize], rows: &[RoughRo
         for ivy in 0..grid.nvy {
             let (z, v) = (grid.z(iz), grid.vy(ivy));
             let (gait, failed) = per_cell[iz * grid.nvy + ivy];
-            let colour = if gait { plot::viridis(1.0 - failed as f64 / n) } else { RGBColor(200, 200, 200) };
+            let colour = if gait { plot::viridis(1.0 - failed as f64 / n) } else { Rgb(200, 200, 200) };
             cells.push((v - dv / 2.0, v + dv / 2.0, z - dz / 2.0, z + dz / 2.0, colour));
         }
     }
@@ -133,7 +133,7 @@ fn failure_map(kind: ModelKind, grid: &Grid, terrains: &[usize], rows: &[RoughRo
         x_range: (grid.vy_min - dv / 2.0, grid.vy_max + dv / 2.0),
         y_range: (grid.z_min - dz / 2.0, grid.z_max + dz / 2.0),
         cells,
-        legend: vec![("no flat-ground gait".into(), RGBColor(200, 200, 200))],
+        legend: vec![("no flat-ground gait".into(), Rgb(200, 200, 200))],
         colorbar: Some(ColorBar { min: 0.0, max: n, label: "terrains finished".into() }),
     }
 }

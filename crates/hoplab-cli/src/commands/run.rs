@@ -152,7 +152,7 @@ fn slug(i: usize, label: &str) -> String {
     format!("{i}-{}", &s[..s.len().min(40)])
 }
 
-const COLOURS: [plotters::style::RGBColor; 5] = [plot::BLUE, plot::ORANGE, plot::GREEN, plot::RED, plot::GRAY];
+const COLOURS: [crate::plot::Rgb; 5] = [plot::BLUE, plot::ORANGE, plot::GREEN, plot::RED, plot::GRAY];
 
 /// Force against depth for every drop (Figs. 4, 6).
 pub fn force_depth(title: &str, rows: &[DropRow]) -> Panel {
@@ -275,7 +275,7 @@ fn print_drops(rows: &[DropRow]) {
 }
 
 /// Runs each hopper: its summary row, contact samples and animation view.
-pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>, crate::animate::RunView)>> {
+pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>, hoplab::report::animation::RunView)>> {
     let settings = s.solver.settings();
     let mut rows = Vec::new();
     for (i, spec) in s.hopper.iter().enumerate() {
@@ -283,7 +283,7 @@ pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>, 
         let mut o = h
             .run(&settings, s.solver.impact_sample_dt())
             .map_err(|e| anyhow::anyhow!("hopper[{i}] ({}): {e}", spec.label))?;
-        let view = crate::animate::hopper_view(&spec.label, &h, &o);
+        let view = hoplab::report::animation::hopper_view(&spec.label, &h, &o);
         o.motion = Vec::new();
         let samples = std::mem::take(&mut o.samples);
         rows.push((HopperRow { label: spec.label.clone(), outcome: o, duration: h.duration }, samples, view));
@@ -354,7 +354,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Scenario::Drops(s) => {
             let (rows, memory) = drops(s)?;
             let files = write_drops(s, &rows, memory.as_ref(), &args.out)?;
-            crate::animate::write(&args.out, &drops_page(s, &rows))?;
+            hoplab::report::animation::write(&args.out, &drops_page(s, &rows))?;
             if !args.json {
                 outln!("{}", s.title);
                 print_drops(&rows);
@@ -378,7 +378,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 .run_sampled(s.duration, &s.solver.settings(), s.solver.sample_dt.unwrap_or(1e-3))
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
             write_csv(&args.out.join("motion.csv"), &samples)?;
-            let page = crate::animate::Page {
+            let page = hoplab::report::animation::Page {
                 title: s.title.clone(),
                 meta: format!(
                     "Paper 1, eq. 23: static-plus-Coulomb friction, mu_s = {}, mu_c = {}; SI units (m, s, N), x along the plane (incline {} rad)",
@@ -386,9 +386,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 ),
                 length_unit: "m".into(),
                 time_unit: "s".into(),
-                runs: vec![crate::animate::slide_view(&s.title, &samples)],
+                runs: vec![hoplab::report::animation::slide_view(&s.title, &samples)],
             };
-            crate::animate::write(&args.out, &page)?;
+            hoplab::report::animation::write(&args.out, &page)?;
             let rows: Vec<SwitchRow> = switches
                 .iter()
                 .map(|w| SwitchRow {
@@ -484,14 +484,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 }
                 rows.push(row);
             }
-            let page = crate::animate::Page {
+            let page = hoplab::report::animation::Page {
                 title: s.title.clone(),
                 meta: "Vertical hopper on one spot of viscoplastic ground (paper 1, Sects. 3-4: the Fig. 6 two-body system with a leg thrust); SI units (m, s, N). Choose the hopper above.".into(),
                 length_unit: "m".into(),
                 time_unit: "s".into(),
                 runs: views,
             };
-            crate::animate::write(&args.out, &page)?;
+            hoplab::report::animation::write(&args.out, &page)?;
             serde_json::to_string_pretty(&Summary {
                 title: &s.title,
                 kind: "hopper",
@@ -864,9 +864,9 @@ pub fn map_figures(
     let (hx, hy) = (m.x.half_step(), m.y.half_step());
     let (miss_c, ok_c) = (plot::ORANGE, plot::GREEN);
     // On a course of several regions, where it fell (Okabe-Ito vermillion, reddish purple, grey).
-    let fell_c = [plot::RED, plotters::style::RGBColor(204, 121, 167), plot::GRAY];
+    let fell_c = [plot::RED, crate::plot::Rgb(204, 121, 167), plot::GRAY];
     let course = m.grounds.is_empty() && s.region.len() > 1;
-    let fell_legend: Vec<(String, plotters::style::RGBColor)> = if course {
+    let fell_legend: Vec<(String, crate::plot::Rgb)> = if course {
         s.region
             .iter()
             .enumerate()
@@ -917,9 +917,9 @@ pub fn map_figures(
 }
 
 /// The animation view of one controller's run, the scenario's ground regions marked.
-pub fn monopod_view(s: &MonopodScenario, c: ControllerName, run: &MonopodRun) -> crate::animate::RunView {
+pub fn monopod_view(s: &MonopodScenario, c: ControllerName, run: &MonopodRun) -> hoplab::report::animation::RunView {
     let r = &s.robot;
-    let mut view = crate::animate::monopod_view(c.as_str(), run, r.length, r.body_mass, r.gravity, s.footprint);
+    let mut view = hoplab::report::animation::monopod_view(c.as_str(), run, r.length, r.body_mass, r.gravity, s.footprint);
     view.regions = s
         .region
         .iter()
@@ -932,8 +932,8 @@ pub fn monopod_view(s: &MonopodScenario, c: ControllerName, run: &MonopodRun) ->
 }
 
 /// The animation page of a monopod scenario: one view per controller.
-pub fn monopod_page(s: &MonopodScenario, views: Vec<crate::animate::RunView>) -> crate::animate::Page {
-    crate::animate::Page {
+pub fn monopod_page(s: &MonopodScenario, views: Vec<hoplab::report::animation::RunView>) -> hoplab::report::animation::Page {
+    hoplab::report::animation::Page {
         title: s.title.clone(),
         meta: "Detailed Model (paper 1, Sect. 4); SI units: metres, seconds, newtons. Choose the controller above."
             .into(),
@@ -944,13 +944,13 @@ pub fn monopod_page(s: &MonopodScenario, views: Vec<crate::animate::RunView>) ->
 }
 
 /// The animation page of a drops scenario: one view per drop.
-pub fn drops_page(s: &DropsScenario, rows: &[DropRow]) -> crate::animate::Page {
+pub fn drops_page(s: &DropsScenario, rows: &[DropRow]) -> hoplab::report::animation::Page {
     let runs = rows
         .iter()
         .filter(|r| !r.samples.is_empty())
-        .map(|r| crate::animate::drop_view(&r.label, &r.samples, &r.rebound_intervals))
+        .map(|r| hoplab::report::animation::drop_view(&r.label, &r.samples, &r.rebound_intervals))
         .collect();
-    crate::animate::Page {
+    hoplab::report::animation::Page {
         title: s.title.clone(),
         meta: "Paper 1, Sect. 3: the impact, from first contact; depth in mm (positive into the ground), time in s, played slowed down. Choose the drop above.".into(),
         length_unit: "mm".into(),
@@ -982,7 +982,7 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
         runs.push((c.as_str(), run.strides));
     }
     if !animations.is_empty() {
-        crate::animate::write(dir, &monopod_page(s, animations))?;
+        hoplab::report::animation::write(dir, &monopod_page(s, animations))?;
     }
     let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
     apex_plot(dir, "apex", &s.title, &views)?;

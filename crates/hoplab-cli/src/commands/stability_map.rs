@@ -10,7 +10,7 @@ use hoplab::analysis::gaits::fixed_point::{Options, Unknowns};
 use hoplab::analysis::gaits::stability_map::{stability_map, stable_share, Cell, Grid};
 use hoplab::models::{Model, ModelKind};
 use hoplab::study::gaits::StabilityMapConfig;
-use plotters::style::RGBColor;
+use crate::plot::Rgb;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -111,11 +111,11 @@ pub fn table(m: &ModelMap) -> Table {
 }
 
 // The shared colour-blind-safe palette (plot.rs): bluish green, vermillion, blue, black.
-pub const STABLE: RGBColor = plot::GREEN;
-pub const UNSTABLE: RGBColor = plot::RED;
-pub const ONLY_FIRST: RGBColor = plot::BLUE;
-pub const ONLY_SECOND: RGBColor = RGBColor(30, 30, 30);
-pub const NO_GAIT: RGBColor = RGBColor(215, 215, 215);
+pub const STABLE: Rgb = plot::GREEN;
+pub const UNSTABLE: Rgb = plot::RED;
+pub const ONLY_FIRST: Rgb = plot::BLUE;
+pub const ONLY_SECOND: Rgb = Rgb(30, 30, 30);
+pub const NO_GAIT: Rgb = Rgb(215, 215, 215);
 
 fn spacing(grid: &Grid) -> (f64, f64) {
     let dz = if grid.nz > 1 { (grid.z_max - grid.z_min) / (grid.nz - 1) as f64 } else { 1.0 };
@@ -124,7 +124,7 @@ fn spacing(grid: &Grid) -> (f64, f64) {
 }
 
 /// One rectangle per grid cell (row-major in z, as the maps' cells), coloured by cell index.
-pub fn grid_rects(grid: &Grid, colour: impl Fn(usize) -> RGBColor) -> Vec<(f64, f64, f64, f64, RGBColor)> {
+pub fn grid_rects(grid: &Grid, colour: impl Fn(usize) -> Rgb) -> Vec<(f64, f64, f64, f64, Rgb)> {
     let (dz, dv) = spacing(grid);
     (0..grid.cells())
         .map(|k| {

@@ -27,7 +27,7 @@ pub struct TrajectoryArgs {
 }
 
 /// The body path panel: path, ground, legs at touchdown (solid) and liftoff (dashed), apexes.
-pub fn path_panel(title: &str, traj: &Trajectory, color: plotters::style::RGBColor, ground: &dyn Terrain) -> Panel {
+pub fn path_panel(title: &str, traj: &Trajectory, color: crate::plot::Rgb, ground: &dyn Terrain) -> Panel {
     let mut series = Vec::new();
     let path: Vec<(f64, f64)> = traj.samples.iter().map(|s| (s.y, s.z)).collect();
     let (y_min, y_max) = path.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.0), a.1.max(p.0)));
@@ -91,7 +91,7 @@ pub fn animation_for(config: &hoplab::study::gaits::ApexConfig, out: &Path) -> R
     let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, config.strides.clamp(1, 50), 0.005, &s.settings);
     let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
     std::fs::create_dir_all(out)?;
-    crate::animate::write(out, &crate::animate::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain))
+    Ok(hoplab::report::animation::write(out, &hoplab::report::animation::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain))?)
 }
 
 pub fn run(args: &TrajectoryArgs) -> Result<()> {
@@ -106,8 +106,8 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
     write_trajectory(&args.out, &traj.samples, &traj.strides)?;
     let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
     let mut files = write_plot(&args.out, "trajectory", &title, &traj, &s.terrain)?;
-    let page = crate::animate::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain);
-    files.push(crate::animate::write(&args.out, &page)?);
+    let page = hoplab::report::animation::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain);
+    files.push(hoplab::report::animation::write(&args.out, &page)?);
     let done = traj.strides.iter().filter(|x| x.next.is_ok()).count();
     outln!("{done} of {} strides completed; wrote {} samples", args.strides, traj.samples.len());
     if let Some(Err(f)) = traj.strides.last().map(|x| &x.next) {

@@ -4,17 +4,17 @@
 //! and time plots linked to a cursor; it plays on load. `animation.json` beside it holds the same
 //! data, so `hoplab animate DIR` rebuilds the page.
 
-use anyhow::{Context, Result};
-use hoplab::analysis::contact::drop::ImpactSample;
-use hoplab::analysis::contact::sliding_block::SlideSample;
-use hoplab::analysis::contact::vertical_hopper::{HopperOutcome, VerticalHopper};
-use hoplab::analysis::gaits::trajectory::{PhaseName, Trajectory};
-use hoplab::analysis::monopod::monopod_run::{MonopodRun, Sample};
-use hoplab::ground::Terrain;
+use crate::study::executor::{write_atomic, StudyError};
+use crate::analysis::contact::drop::ImpactSample;
+use crate::analysis::contact::sliding_block::SlideSample;
+use crate::analysis::contact::vertical_hopper::{HopperOutcome, VerticalHopper};
+use crate::analysis::gaits::trajectory::{PhaseName, Trajectory};
+use crate::analysis::monopod::monopod_run::{MonopodRun, Sample};
+use crate::ground::Terrain;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-static TEMPLATE: &str = include_str!("../assets/animation.html");
+static TEMPLATE: &str = include_str!("../../assets/animation.html");
 const PLACEHOLDER: &str = "/*HOPLAB_DATA*/";
 
 /// Frames kept per run: about one per pixel column of the time plots, so a page stays small
@@ -511,33 +511,37 @@ pub fn hopper_view(name: &str, hopper: &VerticalHopper, out: &HopperOutcome) -> 
 }
 
 /// Writes `dir/animation.html` (and `animation.json`, its data).
-pub fn write(dir: &Path, page: &Page) -> Result<PathBuf> {
-    let json = serde_json::to_string(page)?;
-    crate::sweep_store::write_atomic(&dir.join("animation.json"), json.as_bytes())?;
+pub fn write(dir: &Path, page: &Page) -> Result<PathBuf, StudyError> {
+    let json = serde_json::to_string(page).map_err(|e| StudyError::Store(e.to_string()))?;
+    write_atomic(&dir.join("animation.json"), json.as_bytes())?;
     render(dir, &json)
 }
 
-fn render(dir: &Path, json: &str) -> Result<PathBuf> {
+/// The page's HTML: the template with the data inlined.
+pub fn html(json: &str) -> String {
     // Inside <script> a "</" could end the element: JSON allows the escape "<\/".
-    let html = TEMPLATE.replacen(PLACEHOLDER, &json.replace("</", "<\\/"), 1);
+    TEMPLATE.replacen(PLACEHOLDER, &json.replace("</", "<\\/"), 1)
+}
+
+fn render(dir: &Path, json: &str) -> Result<PathBuf, StudyError> {
     let path = dir.join("animation.html");
-    crate::sweep_store::write_atomic(&path, html.as_bytes())?;
+    write_atomic(&path, html(json).as_bytes())?;
     Ok(path)
 }
 
 /// `hoplab animate DIR`: rebuilds DIR/animation.html from DIR/animation.json.
-pub fn rebuild(dir: &Path) -> Result<PathBuf> {
+pub fn rebuild(dir: &Path) -> Result<PathBuf, StudyError> {
     let path = dir.join("animation.json");
-    let json = std::fs::read_to_string(&path).with_context(|| {
-        format!(
-            "reading {}: animate needs the folder of a `hoplab trajectory` or `hoplab run` (it has animation.json)",
+    let json = std::fs::read_to_string(&path).map_err(|e| {
+        StudyError::Store(format!(
+            "reading {}: animate needs the folder of a `hoplab trajectory` or `hoplab run` (it has animation.json): {e}",
             path.display()
-        )
+        ))
     })?;
-    let page: Page =
-        serde_json::from_str(&json).with_context(|| format!("{} is not an animation's data", path.display()))?;
+    let page: Page = serde_json::from_str(&json)
+        .map_err(|e| StudyError::Store(format!("{} is not an animation's data: {e}", path.display())))?;
     if page.runs.is_empty() || page.runs.iter().any(|r| r.t.is_empty()) {
-        anyhow::bail!("{}: a run without samples has nothing to animate", path.display());
+        return Err(StudyError::Store(format!("{}: a run without samples has nothing to animate", path.display())));
     }
     render(dir, &json)
 }
@@ -567,7 +571,7 @@ mod tests {
     #[test]
     fn hopper_view_is_bounded_and_ends_at_the_crater_depth() {
         let h = VerticalHopper::benchmark(2.9);
-        let out = h.run(&hoplab::hybrid::Settings::with_tolerance(1e-10, 1e-12), 1e-4).unwrap();
+        let out = h.run(&crate::hybrid::Settings::with_tolerance(1e-10, 1e-12), 1e-4).unwrap();
         assert!(out.motion.len() > 10 * MAX_FRAMES);
         let v = hopper_view("h", &h, &out);
         assert!(v.t.len() <= MAX_FRAMES + 4 * out.contacts as usize + 2, "{} frames", v.t.len());
