@@ -31,7 +31,6 @@ pub(crate) fn emit(line: &str) {
     }
 }
 
-
 mod args;
 mod commands;
 mod output;
@@ -130,7 +129,9 @@ fn main() -> ExitCode {
         Cmd::Mfpt(a) => commands::mfpt::run(a),
         Cmd::Bench(a) => commands::bench::run(a),
         Cmd::Run(a) => commands::run::run(a),
-        Cmd::Animate(a) => hoplab::report::animation::rebuild(&a.dir).map(|p| outln!("  {}", p.display())).map_err(Into::into),
+        Cmd::Animate(a) => {
+            hoplab::report::animation::rebuild(&a.dir).map(|p| outln!("  {}", p.display())).map_err(Into::into)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -17,9 +17,7 @@ fn register_font() {
     });
 }
 
-pub use hoplab::report::figure::{
-    viridis, ColorBar, Heatmap, Panel, Rgb, Series, Style, BLACK_RGB, BLUE, GRAY, GREEN, ORANGE, RED,
-};
+pub use hoplab::report::figure::{viridis, Heatmap, Panel, Rgb, Series, Style, BLUE, GRAY, ORANGE, RED};
 
 /// A figure colour for plotters.
 fn rgb(c: Rgb) -> RGBColor {

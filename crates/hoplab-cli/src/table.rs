@@ -63,3 +63,38 @@ impl TableFiles for Table {
         rename(&tmp, path)
     }
 }
+
+/// The CLI's writer of the library's figures and tables: plotters for PNG and SVG, CSV and
+/// Parquet for tables.
+pub struct Files;
+
+impl hoplab::report::output::Output for Files {
+    fn figure(
+        &self,
+        dir: &Path,
+        stem: &str,
+        panels: &[crate::plot::Panel],
+        columns: usize,
+        size: (u32, u32),
+    ) -> Result<Vec<std::path::PathBuf>> {
+        crate::plot::save(dir, stem, panels, columns, size)
+    }
+    fn heatmap(
+        &self,
+        dir: &Path,
+        stem: &str,
+        h: &crate::plot::Heatmap,
+        size: (u32, u32),
+    ) -> Result<Vec<std::path::PathBuf>> {
+        crate::plot::save_heatmap(dir, stem, h, size)
+    }
+    fn parquet(&self, path: &Path, t: &Table) -> Result<()> {
+        t.write_parquet(path)
+    }
+    fn table(&self, stem: &Path, t: &Table) -> Result<Vec<std::path::PathBuf>> {
+        let (csv, parquet) = (stem.with_extension("csv"), stem.with_extension("parquet"));
+        t.write_csv(&csv)?;
+        t.write_parquet(&parquet)?;
+        Ok(vec![csv, parquet])
+    }
+}

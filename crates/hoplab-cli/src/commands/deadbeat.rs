@@ -4,7 +4,6 @@
 //! adds the Parquet table.
 
 use crate::args::{flag_error, SweepArgs};
-use crate::table::TableFiles;
 use anyhow::Result;
 use clap::Args;
 use hoplab::study::deadbeat::{DeadbeatConfig, DeadbeatReport, Desired};
@@ -84,9 +83,6 @@ pub fn execute(config: &DeadbeatConfig, run: &crate::sweep_store::Run) -> Result
     let Some(report) = run.study(units, config.chunk, |exec, store| config.run(exec, store))? else {
         return Ok(None);
     };
-    let mut files = report.write(run.out)?;
-    let parquet = run.out.join("deadbeat.parquet");
-    report.table().write_parquet(&parquet)?;
-    files.insert(1, parquet);
+    let files = hoplab::report::sweeps::write_deadbeat(&crate::table::Files, &report, run.out)?;
     Ok(Some(Finished { report, files }))
 }

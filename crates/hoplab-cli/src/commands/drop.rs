@@ -3,13 +3,13 @@
 //! lambda_r = L fixed (Fig. 4). `--upper M --lower m --k K --length L --height H --kg K --a A
 //! --beta B [--leg-damping B]`: the falling two-body system of Figs. 5-6.
 
-use super::run::{force_depth, DropRow};
 use crate::plot;
 use anyhow::{bail, Result};
 use clap::Args;
 use hoplab::analysis::contact::drop::BallDrop;
 use hoplab::ground::contact::Viscoplastic;
 use hoplab::hybrid::Settings;
+use hoplab::report::paper1::{force_depth, DropRow};
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]

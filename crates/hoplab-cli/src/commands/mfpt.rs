@@ -3,11 +3,11 @@
 //! apex height (Byl & Tedrake 2009), lambda_2, the quasi-stationary distribution, the
 //! MFPT-optimal touchdown-angle policy, and the Monte Carlo of the same runs beside it.
 
-use crate::plot::{self, Panel, Series};
-use crate::table::{Column, Table, TableFiles};
+use crate::table::Files;
 use anyhow::{anyhow, Result};
 use clap::Args;
-use hoplab::study::robustness::{MfptConfig, MfptReport, PolicyKind};
+use hoplab::report::robustness::*;
+use hoplab::study::robustness::{MfptConfig, PolicyKind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -132,7 +132,7 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
     bar.finish_and_clear();
     let report = report.map_err(|e| anyhow!("{e}"))?;
     let seconds = started.elapsed().as_secs_f64();
-    let files = write(&report, out)?;
+    let files = write_mfpt(&Files, &report, out)?;
     let summary = serde_json::json!({
         "energy": report.energy, "theta_fixed": report.theta_fixed, "mesh": report.mesh,
         "rows": report.rows, "seconds": seconds, "config": config, "files": files,
@@ -173,97 +173,4 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
         outln!("  {}", f.display());
     }
     Ok(())
-}
-
-pub(crate) fn write(r: &MfptReport, out: &Path) -> Result<Vec<PathBuf>> {
-    let mut files = Vec::new();
-    let mut t = Table::default();
-    let rows = &r.rows;
-    let f = |g: fn(&hoplab::study::robustness::MfptRow) -> f64| Column::F64(rows.iter().map(g).collect());
-    t.push("sigma", f(|x| x.sigma));
-    t.push("policy", Column::Str(rows.iter().map(|x| Some(x.policy.name().to_string())).collect()));
-    t.push("mfpt", f(|x| x.mfpt));
-    t.push("lambda2", f(|x| x.lambda2));
-    t.push("mfpt_from_lambda2", f(|x| x.mfpt_from_lambda2));
-    t.push("mfpt_fine", f(|x| x.mfpt_fine.unwrap_or(f64::NAN)));
-    t.push("log10_change", f(|x| x.log10_change.unwrap_or(f64::NAN)));
-    t.push("mc_mean", f(|x| x.monte_carlo.map_or(f64::NAN, |m| m.mean)));
-    t.push("mc_low", f(|x| x.monte_carlo.map_or(f64::NAN, |m| m.low)));
-    t.push("mc_high", f(|x| x.monte_carlo.map_or(f64::NAN, |m| m.high)));
-    t.push("mc_censored", Column::U64(rows.iter().map(|x| x.monte_carlo.map_or(0, |m| m.censored as u64)).collect()));
-    t.push("qsd_mean_z", f(|x| x.qsd_mean_z));
-    t.push("theta_at_start", f(|x| x.theta_at_start));
-    let p = out.join("mfpt.csv");
-    t.write_csv(&p)?;
-    files.push(p);
-    let mut c = Table::default();
-    let n: usize = r.curves.iter().map(|c| c.z.len()).sum();
-    let mut cols: [Vec<f64>; 5] = Default::default();
-    let mut pol = Vec::with_capacity(n);
-    for cv in &r.curves {
-        for i in 0..cv.z.len() {
-            for (k, v) in [cv.sigma, cv.z[i], cv.mfpt[i], cv.qsd[i], cv.theta[i]].into_iter().enumerate() {
-                cols[k].push(v);
-            }
-            pol.push(Some(cv.policy.name().to_string()));
-        }
-    }
-    let [sigma, z, m, q, th] = cols;
-    c.push("sigma", Column::F64(sigma));
-    c.push("policy", Column::Str(pol));
-    c.push("z", Column::F64(z));
-    c.push("mfpt", Column::F64(m));
-    c.push("qsd", Column::F64(q));
-    c.push("theta", Column::F64(th));
-    let p = out.join("curves.csv");
-    c.write_csv(&p)?;
-    files.push(p);
-    let colors = [plot::BLUE, plot::ORANGE, plot::GREEN, plot::RED, plot::GRAY];
-    let mut sigmas: Vec<f64> = r.curves.iter().map(|c| c.sigma).collect();
-    sigmas.dedup();
-    let series = |value: fn(&hoplab::study::robustness::MfptCurve, usize) -> f64| -> Vec<Series> {
-        r.curves
-            .iter()
-            .map(|cv| {
-                // One colour per sigma, one line style per policy.
-                let k = sigmas.iter().position(|&s| s == cv.sigma).unwrap_or(0);
-                let mut s = Series::line(
-                    &format!("sigma {} {}", cv.sigma, cv.policy.name()),
-                    colors[k % colors.len()],
-                    (0..cv.z.len()).map(|i| (cv.z[i], value(cv, i))).collect(),
-                );
-                s.style = match cv.policy {
-                    PolicyKind::Fixed => plot::Style::Line,
-                    PolicyKind::Deadbeat => plot::Style::Dashed,
-                    PolicyKind::Optimal => plot::Style::Points,
-                };
-                s
-            })
-            .collect()
-    };
-    let panels = [
-        Panel {
-            title: format!("MFPT to a fall from every apex height (E = {:.3})", r.energy),
-            x_label: "apex height z_a [r0]".into(),
-            y_label: "log10 MFPT [strides]".into(),
-            series: series(|c, i| c.mfpt[i].max(1.0).log10()),
-            equal_aspect: false,
-        },
-        Panel {
-            title: "quasi-stationary distribution".into(),
-            x_label: "apex height z_a [r0]".into(),
-            y_label: "probability per node".into(),
-            series: series(|c, i| c.qsd[i]),
-            equal_aspect: false,
-        },
-        Panel {
-            title: "touchdown angle of the policy".into(),
-            x_label: "apex height z_a [r0]".into(),
-            y_label: "theta [rad]".into(),
-            series: series(|c, i| c.theta[i]),
-            equal_aspect: false,
-        },
-    ];
-    files.extend(plot::save(out, "mfpt", &panels, 1, (1000, 1200))?);
-    Ok(files)
 }

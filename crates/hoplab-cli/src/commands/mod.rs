@@ -8,7 +8,6 @@ pub mod fixed_point;
 pub mod mfpt;
 pub mod optimize_gait;
 pub mod reproduce;
-pub mod reproduce_robustness;
 pub mod rough_sweep;
 pub mod run;
 pub mod stability_map;

@@ -3,16 +3,10 @@
 //! it; this file writes the Parquet table and the failure maps beside the library's files.
 
 use crate::args::{flag_error, SweepArgs};
-use crate::plot::{self, ColorBar, Heatmap};
-use crate::table::TableFiles;
 use anyhow::Result;
 use clap::Args;
-use hoplab::analysis::gaits::stability_map::Grid;
-use hoplab::analysis::terrain::rough_terrain::RoughRow;
-use hoplab::models::ModelKind;
 use hoplab::study::rough_sweep::{RoughSweepConfig, RoughSweepReport};
-use crate::plot::Rgb;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Debug, Args)]
 pub struct RoughSweepArgs {
@@ -74,7 +68,7 @@ pub fn execute(config: &RoughSweepConfig, run: &crate::sweep_store::Run) -> Resu
     let Some(report) = run.study(units, config.chunk, |exec, store| config.run(exec, store))? else {
         return Ok(None);
     };
-    let files = write_outputs(run.out, &report)?;
+    let files = hoplab::report::sweeps::write_rough_sweep(&crate::table::Files, &report, run.out)?;
     Ok(Some(Finished { report, files }))
 }
 
@@ -101,52 +95,4 @@ pub fn run_config(config: &RoughSweepConfig, run: &crate::sweep_store::Run, json
         crate::sweep_store::print_files(&f.files);
     }
     Ok(())
-}
-
-/// Colour of a cell in the failure maps: terrains failed out of those run.
-fn failure_map(kind: ModelKind, grid: &Grid, terrains: &[usize], rows: &[RoughRow]) -> Heatmap {
-    let (dz, dv) = (
-        (grid.z_max - grid.z_min) / (grid.nz.max(2) - 1) as f64,
-        (grid.vy_max - grid.vy_min) / (grid.nvy.max(2) - 1) as f64,
-    );
-    let n = terrains.len() as f64;
-    // (gait, terrains failed) per cell of this model.
-    let mut per_cell = vec![(true, 0usize); grid.cells()];
-    for r in rows.iter().filter(|r| r.model == kind) {
-        let c = &mut per_cell[r.iz * grid.nvy + r.ivy];
-        c.0 &= r.gait;
-        c.1 += usize::from(r.failed_rough());
-    }
-    let mut cells = Vec::new();
-    for iz in 0..grid.nz {
-        for ivy in 0..grid.nvy {
-            let (z, v) = (grid.z(iz), grid.vy(ivy));
-            let (gait, failed) = per_cell[iz * grid.nvy + ivy];
-            let colour = if gait { plot::viridis(1.0 - failed as f64 / n) } else { Rgb(200, 200, 200) };
-            cells.push((v - dv / 2.0, v + dv / 2.0, z - dz / 2.0, z + dz / 2.0, colour));
-        }
-    }
-    Heatmap {
-        title: format!("{kind}: terrains survived (of {})", terrains.len()),
-        x_label: "apex speed ydot_a [sqrt(g r0)]".into(),
-        y_label: "apex height z_a [r0]".into(),
-        x_range: (grid.vy_min - dv / 2.0, grid.vy_max + dv / 2.0),
-        y_range: (grid.z_min - dz / 2.0, grid.z_max + dz / 2.0),
-        cells,
-        legend: vec![("no flat-ground gait".into(), Rgb(200, 200, 200))],
-        colorbar: Some(ColorBar { min: 0.0, max: n, label: "terrains finished".into() }),
-    }
-}
-
-fn write_outputs(dir: &Path, r: &RoughSweepReport) -> Result<Vec<PathBuf>> {
-    let mut files = r.write(dir)?;
-    let parquet = dir.join("rough-sweep.parquet");
-    r.table().write_parquet(&parquet)?;
-    files.insert(1, parquet);
-    let grid = &r.setup.grid;
-    for kind in r.models() {
-        let stem = format!("failure-map-{kind}");
-        files.extend(plot::save_heatmap(dir, &stem, &failure_map(kind, grid, &r.setup.terrains, &r.rows), (900, 650))?);
-    }
-    Ok(files)
 }

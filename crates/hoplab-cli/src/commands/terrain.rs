@@ -8,6 +8,7 @@ use clap::Args;
 use hoplab::ground::profiles::{Profile, PAPER_PERIOD, TABLE_3};
 use hoplab::ground::spectrum::terrain_psd;
 use hoplab::ground::Terrain;
+use hoplab::report::slip_figures::psd_points;
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -21,16 +22,6 @@ pub struct TerrainArgs {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
-}
-
-/// The PSD as plotted in Fig. 12: log10 density against frequency, up to 2.5 cycles per leg length.
-pub fn psd_points(psd: &hoplab::ground::spectrum::Psd) -> Vec<(f64, f64)> {
-    psd.frequency
-        .iter()
-        .zip(&psd.density)
-        .filter(|(f, d)| **f > 0.0 && **f <= 2.5 && **d > 0.0)
-        .map(|(f, d)| (*f, d.log10()))
-        .collect()
 }
 
 pub fn run(args: &TerrainArgs) -> Result<()> {

@@ -3,12 +3,13 @@
 
 use crate::args::ModelArgs;
 use crate::output::write_trajectory;
-use crate::plot::{self, Panel, Series, Style};
+use crate::plot::{self};
 use anyhow::Result;
 use clap::Args;
-use hoplab::analysis::gaits::trajectory::{simulate, PhaseName, Trajectory};
+use hoplab::analysis::gaits::trajectory::{simulate, Trajectory};
 use hoplab::experiment;
 use hoplab::ground::Terrain;
+use hoplab::report::slip_figures::path_panel;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -24,54 +25,6 @@ pub struct TrajectoryArgs {
     /// Output folder for trajectory.csv, strides.csv, trajectory.png and trajectory.svg.
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// The body path panel: path, ground, legs at touchdown (solid) and liftoff (dashed), apexes.
-pub fn path_panel(title: &str, traj: &Trajectory, color: crate::plot::Rgb, ground: &dyn Terrain) -> Panel {
-    let mut series = Vec::new();
-    let path: Vec<(f64, f64)> = traj.samples.iter().map(|s| (s.y, s.z)).collect();
-    let (y_min, y_max) = path.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.0), a.1.max(p.0)));
-    series.push(Series::line("body path", color, path));
-    // One polyline per stance (never bridging a flight phase), labelled once.
-    let mut stances: Vec<Vec<(f64, f64)>> = Vec::new();
-    let mut previous = None;
-    for s in &traj.samples {
-        if s.phase == PhaseName::Stance {
-            if previous != Some((s.stride, PhaseName::Stance)) {
-                stances.push(Vec::new());
-            }
-            if let Some(seg) = stances.last_mut() {
-                seg.push((s.y, s.z));
-            }
-        }
-        previous = Some((s.stride, s.phase));
-    }
-    for (k, points) in stances.into_iter().enumerate() {
-        let label = (k == 0).then(|| "stance".to_string());
-        series.push(Series { label, points, color: plot::RED, style: Style::Line, width: 3 });
-    }
-    let (g0, g1) = (y_min - 0.3, y_max + 0.3);
-    let ground_line = (0..=800).map(|k| g0 + (g1 - g0) * k as f64 / 800.0).map(|y| (y, ground.height(y))).collect();
-    series.push(Series::unlabelled(plot::GRAY, Style::Line, ground_line));
-    for s in &traj.strides {
-        if let (Some(td), Some(toe)) = (s.touchdown, s.toe) {
-            series.push(Series { width: 2, ..Series::unlabelled(plot::GRAY, Style::Line, vec![toe, (td.y, td.z)]) });
-            if let Some(lo) = s.liftoff {
-                series.push(Series {
-                    width: 2,
-                    ..Series::unlabelled(plot::GRAY, Style::Dashed, vec![toe, (lo.y, lo.z)])
-                });
-            }
-        }
-        series.push(Series::unlabelled(plot::BLACK_RGB, Style::Points, vec![(s.start.y, s.start.z)]));
-    }
-    Panel {
-        title: title.to_string(),
-        x_label: "y (horizontal) [r0]".into(),
-        y_label: "z (height) [r0]".into(),
-        series,
-        equal_aspect: true,
-    }
 }
 
 pub fn write_plot(
@@ -91,7 +44,10 @@ pub fn animation_for(config: &hoplab::study::gaits::ApexConfig, out: &Path) -> R
     let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, config.strides.clamp(1, 50), 0.005, &s.settings);
     let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
     std::fs::create_dir_all(out)?;
-    Ok(hoplab::report::animation::write(out, &hoplab::report::animation::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain))?)
+    Ok(hoplab::report::animation::write(
+        out,
+        &hoplab::report::animation::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain),
+    )?)
 }
 
 pub fn run(args: &TrajectoryArgs) -> Result<()> {

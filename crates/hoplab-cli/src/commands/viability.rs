@@ -2,12 +2,12 @@
 //! SLIP-family return map over a state x action grid (vibly's definitions; docs/robustness.md).
 //! Chunked over states like the sweeps: resumable and shardable.
 
-use crate::plot::{self, ColorBar, Heatmap, Panel, Series};
-use crate::table::{Column, Table, TableFiles};
+use crate::table::Files;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hoplab::models::ModelKind;
-use hoplab::study::robustness::{AxisSpec, ViabilityConfig, ViabilityReport};
+use hoplab::report::robustness::*;
+use hoplab::study::robustness::{AxisSpec, ViabilityConfig};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -178,7 +178,7 @@ pub fn run_config(
     }
     let report = study.finish_bins(config.model, bins);
     let seconds = started.elapsed().as_secs_f64();
-    let files = write(&report, out)?;
+    let files = write_viability(&Files, &report, out)?;
     let summary =
         serde_json::json!({ "summary": report.summary, "seconds": seconds, "config": config, "files": files });
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)?)?;
@@ -201,139 +201,4 @@ pub fn run_config(
         }
     }
     Ok(())
-}
-
-/// Per-state and per-pair tables, and the pictures: Q over state x action (failed / not viable /
-/// viable) with S_M beside it for one state axis; S_M over (z, ydot) for two.
-pub(crate) fn write(r: &ViabilityReport, out: &Path) -> Result<Vec<PathBuf>> {
-    let g = &r.grids;
-    let (ns, na, ds, da) = (g.n_states(), g.n_actions(), g.states.len(), g.actions.len());
-    let mut files = Vec::new();
-    let mut states = Table::default();
-    let mut x = [0.0; 2];
-    let coords: Vec<[f64; 2]> = (0..ns)
-        .map(|s| {
-            g.state(s, &mut x[..ds]);
-            x
-        })
-        .collect();
-    states.push("state", Column::U64((0..ns as u64).collect()));
-    for d in 0..ds {
-        states.push(g.states[d].name, Column::F64(coords.iter().map(|c| c[d]).collect()));
-    }
-    states.push("s_viable", Column::Bool(r.viability.s_viable.clone()));
-    states.push("s_measure", Column::F64(r.viability.s_measure.clone()));
-    for (ext, w) in [("csv", Table::write_csv as fn(&Table, &Path) -> Result<()>), ("parquet", Table::write_parquet)] {
-        let p = out.join(format!("states.{ext}"));
-        w(&states, &p)?;
-        files.push(p);
-    }
-    let mut pairs = Table::default();
-    let np = g.n_pairs();
-    pairs.push("state", Column::U64((0..np as u64).map(|q| q / na as u64).collect()));
-    pairs.push("action", Column::U64((0..np as u64).map(|q| q % na as u64).collect()));
-    let mut u = [0.0; 3];
-    let actions: Vec<[f64; 3]> = (0..na)
-        .map(|a| {
-            g.action(a, &mut u[..da]);
-            u
-        })
-        .collect();
-    for (d, axis) in g.actions.iter().enumerate() {
-        pairs.push(axis.name, Column::F64((0..np).map(|q| actions[q % na][d]).collect()));
-    }
-    pairs.push("failed", Column::Bool(r.map.fail.clone()));
-    pairs.push("next_bin", Column::U64(r.map.next_bin.iter().map(|&b| b as u64).collect()));
-    pairs.push("viable", Column::Bool(r.viability.q_viable.clone()));
-    pairs.push("q_measure", Column::F64(r.viability.q_measure.clone()));
-    let p = out.join("pairs.parquet");
-    pairs.write_parquet(&p)?;
-    files.push(p);
-    if np <= 500_000 {
-        let p = out.join("pairs.csv");
-        pairs.write_csv(&p)?;
-        files.push(p);
-    }
-    let model = r.summary.model.name();
-    if ds == 1 && da == 1 {
-        // Q over (action, state), vibly's picture, and S_M beside it.
-        let (sv, av) = (&g.states[0].values, &g.actions[0].values);
-        let half = |v: &[f64], i: usize| {
-            let lo = if i == 0 { v[0] - 0.5 * (v[1.min(v.len() - 1)] - v[0]) } else { 0.5 * (v[i - 1] + v[i]) };
-            let hi =
-                if i + 1 == v.len() { v[i] + 0.5 * (v[i] - v[i.saturating_sub(1)]) } else { 0.5 * (v[i] + v[i + 1]) };
-            (lo, hi)
-        };
-        let mut cells = Vec::with_capacity(np);
-        for q in 0..np {
-            let (s, a) = (q / na, q % na);
-            let (x0, x1) = half(av, a);
-            let (y0, y1) = half(sv, s);
-            let c = if r.map.fail[q] {
-                plot::GRAY
-            } else if r.viability.q_viable[q] {
-                plot::BLUE
-            } else {
-                plot::ORANGE
-            };
-            cells.push((x0, x1, y0, y1, c));
-        }
-        let h = Heatmap {
-            title: format!(
-                "{model}: viable set Q_V over state x action ({:.1} % of the pairs, kernel {:.1} % of the states)",
-                100.0 * r.summary.viable_share,
-                100.0 * r.summary.kernel_share
-            ),
-            x_label: format!("{} [rad]", g.actions[0].name),
-            y_label: g.states[0].name.to_string(),
-            x_range: (half(av, 0).0, half(av, av.len() - 1).1),
-            y_range: (half(sv, 0).0, half(sv, sv.len() - 1).1),
-            cells,
-            legend: vec![
-                ("failed (Q_F)".into(), plot::GRAY),
-                ("not viable".into(), plot::ORANGE),
-                ("viable (Q_V)".into(), plot::BLUE),
-            ],
-            colorbar: None,
-        };
-        files.extend(plot::save_heatmap(out, "viability", &h, (1000, 700))?);
-        let panel = Panel {
-            title: format!("{model}: viability measure S_M (share of viable actions per state)"),
-            x_label: g.states[0].name.to_string(),
-            y_label: "S_M".into(),
-            series: vec![Series::line(
-                "S_M",
-                plot::BLUE,
-                sv.iter().zip(&r.viability.s_measure).map(|(s, m)| (*s, *m)).collect(),
-            )],
-            equal_aspect: false,
-        };
-        files.extend(plot::save(out, "measure", &[panel], 1, (900, 500))?);
-    } else if ds == 2 {
-        let (zv, vv) = (&g.states[0].values, &g.states[1].values);
-        let step = |v: &[f64]| if v.len() > 1 { (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64 } else { 1.0 };
-        let (dz, dv) = (step(zv), step(vv));
-        let cells = (0..ns)
-            .map(|s| {
-                let (i, j) = (s / vv.len(), s % vv.len());
-                let c = if r.viability.s_viable[s] { plot::viridis(r.viability.s_measure[s]) } else { plot::GRAY };
-                (vv[j] - dv / 2.0, vv[j] + dv / 2.0, zv[i] - dz / 2.0, zv[i] + dz / 2.0, c)
-            })
-            .collect();
-        let h = Heatmap {
-            title: format!(
-                "{model}: viability measure S_M over apex states (kernel {:.1} % of the states)",
-                100.0 * r.summary.kernel_share
-            ),
-            x_label: "apex speed ydot_a [sqrt(g r0)]".into(),
-            y_label: "apex height z_a [r0]".into(),
-            x_range: (vv[0] - dv / 2.0, vv[vv.len() - 1] + dv / 2.0),
-            y_range: (zv[0] - dz / 2.0, zv[zv.len() - 1] + dz / 2.0),
-            cells,
-            legend: vec![("outside S_V".into(), plot::GRAY)],
-            colorbar: Some(ColorBar { min: 0.0, max: 1.0, label: "S_M".into() }),
-        };
-        files.extend(plot::save_heatmap(out, "measure", &h, (1000, 700))?);
-    }
-    Ok(files)
 }

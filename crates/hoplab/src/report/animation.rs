@@ -4,13 +4,13 @@
 //! and time plots linked to a cursor; it plays on load. `animation.json` beside it holds the same
 //! data, so `hoplab animate DIR` rebuilds the page.
 
-use crate::study::executor::{write_atomic, StudyError};
 use crate::analysis::contact::drop::ImpactSample;
 use crate::analysis::contact::sliding_block::SlideSample;
 use crate::analysis::contact::vertical_hopper::{HopperOutcome, VerticalHopper};
 use crate::analysis::gaits::trajectory::{PhaseName, Trajectory};
 use crate::analysis::monopod::monopod_run::{MonopodRun, Sample};
 use crate::ground::Terrain;
+use crate::study::executor::{write_atomic, StudyError};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -3,3 +3,12 @@
 
 pub mod animation;
 pub mod figure;
+pub mod gait_figures;
+pub mod maps;
+pub mod output;
+pub mod paper1;
+pub mod reproduce;
+pub mod reproduce_robustness;
+pub mod robustness;
+pub mod slip_figures;
+pub mod sweeps;

@@ -3,8 +3,8 @@
 //! `--full` the studies' defaults.
 
 use super::reproduce::{check, Ctx, Outcome};
+use crate::study::robustness::{BasinsConfig, MfptConfig, PolicyKind, ViabilityConfig};
 use anyhow::Result;
-use hoplab::study::robustness::{BasinsConfig, MfptConfig, PolicyKind, ViabilityConfig};
 use std::path::PathBuf;
 
 fn rel(ctx: &Ctx, files: &[PathBuf]) -> Vec<String> {
@@ -26,7 +26,7 @@ pub fn viability(ctx: &Ctx) -> Result<Outcome> {
     let r = study.run(config.model, &|| {});
     let seconds = started.elapsed().as_secs_f64();
     let out = sub(ctx, "robustness-viability")?;
-    let files = crate::commands::viability::write(&r, &out)?;
+    let files = super::robustness::write_viability(ctx.out, &r, &out)?;
     let count = |v: &[bool]| v.iter().filter(|&&b| b).count();
     let (failed, viable, kernel) = (count(&r.map.fail), count(&r.viability.q_viable), count(&r.viability.s_viable));
     let body = format!(
@@ -50,12 +50,12 @@ pub fn viability(ctx: &Ctx) -> Result<Outcome> {
 /// A stable TD-SLIP gait's basin over the paper's apex domain.
 pub fn basins(ctx: &Ctx) -> Result<Outcome> {
     let n = if ctx.full { 40 } else { 20 };
-    use hoplab::analysis::robustness::basins::BasinRule;
-    use hoplab::study::robustness::AxisSpec;
+    use crate::analysis::robustness::basins::BasinRule;
+    use crate::study::robustness::AxisSpec;
     let config = BasinsConfig {
         kind: None,
         title: None,
-        model: hoplab::models::ModelKind::TdSlip,
+        model: crate::models::ModelKind::TdSlip,
         k: 36.0,
         c: None,
         rtol: 1e-10,
@@ -71,18 +71,18 @@ pub fn basins(ctx: &Ctx) -> Result<Outcome> {
     let (row, basin) = study.basin_of(0, None);
     let basin = basin.ok_or_else(|| anyhow::anyhow!("no TD-SLIP gait at (1.8, 1.0)"))?;
     let out = sub(ctx, "robustness-basins")?;
-    let files = crate::commands::basins::write_single(&study, &basin, &out)?;
+    let files = super::robustness::write_single(ctx.out, &study, &basin, &out)?;
     // The gait's own apex is in the grid's neighbourhood: the nearest state must converge.
     let nearest = (0..study.states.len())
         .min_by(|&a, &b| {
             let d = |i: usize| {
-                let (z, vy) = study.states.apex(i, hoplab::analysis::gaits::fixed_point::Target { z: 1.8, vy: 1.0 });
+                let (z, vy) = study.states.apex(i, crate::analysis::gaits::fixed_point::Target { z: 1.8, vy: 1.0 });
                 (z - 1.8).hypot(vy - 1.0)
             };
             d(a).total_cmp(&d(b))
         })
         .unwrap_or(0);
-    let near_ok = basin.arrivals[nearest] == hoplab::analysis::robustness::basins::Arrival::Converged;
+    let near_ok = basin.arrivals[nearest] == crate::analysis::robustness::basins::Arrival::Converged;
     let body = format!(
         "TD-SLIP (k = 36, c = 0.96), the flat-ground gait through (z, ydot) = (1.8, 1.0): theta = {:.6}, alpha = {:.6}, max |lambda| = {:.4}. Of {} initial apex states over [1.01, 2] x [0.032, 3.2], {:.1} % converge to the gait within 200 strides (to 1e-4) and {:.1} % fall.\n",
         row.control.map_or(f64::NAN, |u| u.theta_td),
@@ -113,7 +113,7 @@ pub fn mfpt(ctx: &Ctx) -> Result<Outcome> {
     config.refine = true;
     let report = config.run(&|_| {}).map_err(|e| anyhow::anyhow!("{e}"))?;
     let out = sub(ctx, "robustness-mfpt")?;
-    let files = crate::commands::mfpt::write(&report, &out)?;
+    let files = super::robustness::write_mfpt(ctx.out, &report, &out)?;
     let mut body = format!(
         "Conservative SLIP (k = 36) at E = {:.4} from the apex (1.02, 2.3); ground height per stride from N(0, sigma^2); mesh {} nodes x {} ground cells.\n\n| sigma | policy | MFPT (chain) | 1/(1 - lambda_2) | Monte Carlo mean [95 %] | log10 change, 2x mesh |\n|---|---|---|---|---|---|\n",
         report.energy, report.mesh.nodes, report.mesh.cells
