@@ -11,6 +11,7 @@ pub mod angular_law;
 pub mod detailed_monopod;
 pub mod flight;
 pub mod md_slip;
+pub mod monopod_phases;
 pub mod simple_monopod;
 pub mod slip;
 pub mod td_slip;

@@ -6,6 +6,7 @@
 //! Stance state [x, y, xdot, ydot] of the body with the foot at (x_f, 0); gamma from the
 //! vertical, positive when the foot is ahead of the body: x = x_f - l sin gamma, y = l cos gamma.
 
+use crate::hybrid::{Direction, GuardSpec, Phase};
 use crate::params::{non_negative, positive, ParamError};
 
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -67,5 +68,41 @@ impl SimpleMonopod {
         0.5 * self.body_mass * (s[2] * s[2] + s[3] * s[3])
             + self.body_mass * self.gravity * s[1]
             + 0.5 * self.k * (self.length - l).powi(2)
+    }
+}
+
+/// Stance about the foot at x_f: state [x, y, xdot, ydot, W_d, W_a] (damper and actuator work).
+pub struct Stance<'a> {
+    pub robot: &'a SimpleMonopod,
+    pub x_f: f64,
+    pub tau: f64,
+}
+
+/// The stance's guards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StanceGuard {
+    /// The leg force falls through 0.
+    Liftoff,
+    /// The body reaches the ground.
+    Fall,
+}
+
+impl Phase<6, 2> for Stance<'_> {
+    type Guard = StanceGuard;
+    const GUARDS: [StanceGuard; 2] = [StanceGuard::Liftoff, StanceGuard::Fall];
+    fn derivative(&self, _t: f64, x: &[f64; 6]) -> [f64; 6] {
+        let s = [x[0], x[1], x[2], x[3]];
+        let d = self.robot.stance(self.x_f, &s, self.tau);
+        let (l, ld, sg, cg) = self.robot.leg(self.x_f, &s);
+        // Hip power: tau gammadot, gammadot = -(xdot cos g + ydot sin g) / l.
+        let gd = -(x[2] * cg + x[3] * sg) / l;
+        [d[0], d[1], d[2], d[3], self.robot.damping * ld * ld, self.tau * gd]
+    }
+    /// [liftoff: the leg force falls through 0, fall: the body reaches the ground].
+    fn guards(&self, _t: f64, x: &[f64; 6]) -> [f64; 2] {
+        [self.robot.leg_force(self.x_f, &[x[0], x[1], x[2], x[3]]), x[1]]
+    }
+    fn guard_specs(&self) -> [GuardSpec; 2] {
+        [GuardSpec::terminal(Direction::Falling), GuardSpec::terminal(Direction::Falling)]
     }
 }

@@ -11,17 +11,17 @@
 
 use crate::controllers::{Controller, ControllerRecord, SetPoint, StanceRecord};
 use crate::ground::compliant::GroundType;
-use crate::ground::contact::{ContactGuard, GroundMemory, Instance, Spot, Switch, Viscoplastic};
+use crate::ground::contact::{GroundMemory, Instance, Spot, Switch, Viscoplastic};
 use crate::ground::friction::{Friction, Tangential};
 use crate::hybrid::driver::Limits;
 use crate::hybrid::{
-    simulate, Dense, Direction, EngineError, Event, EventLog, Flow, GuardSpec, Hybrid, Jump, Observer, Phase, PhaseEnd,
-    Return, SampleEvery, Settings,
+    simulate, Dense, EngineError, Event, EventLog, Flow, Hybrid, Jump, Observer, PhaseEnd, Return, SampleEvery,
+    Settings,
 };
-use crate::models::detailed_monopod::{DetailedMonopod, DmState};
+use crate::models::detailed_monopod::DetailedMonopod;
 use crate::params::ParamError;
 
-pub type RunState = [f64; 12];
+pub use crate::models::monopod_phases::{dm_of, Flight, FlightGuard, RunState, Stance, StanceGuard};
 
 /// A stretch of ground along x: [x_start, x_end) with its type.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -98,10 +98,7 @@ pub struct Monopod<'a> {
     pub sample_dt: f64,
 }
 
-#[inline]
-fn sat(tau: f64, max: f64) -> f64 {
-    tau.clamp(-max, max)
-}
+use crate::models::monopod_phases::sat;
 
 impl Monopod<'_> {
     pub fn segment_at(&self, x: f64) -> usize {
@@ -527,7 +524,8 @@ impl Hybrid<12> for Hopping<'_, '_> {
         match *mode {
             MonopodMode::Flight { gamma_td } => {
                 let memory = &self.memory;
-                let flight = Flight { m, gamma_td, crater: |xf: f64| memory.spot_at(xf).y_e };
+                let flight =
+                    Flight { robot: r, kp: m.kp, kd: m.kd, gamma_td, crater: |xf: f64| memory.spot_at(xf).y_e };
                 let samples = &mut self.samples;
                 let sampler = SampleEvery::new(0.0, dt, next, |t, x: &RunState| {
                     samples.push(sample(r, t, x, (flight.tau(x), 0.0, 0.0), false))
@@ -553,7 +551,7 @@ impl Hybrid<12> for Hopping<'_, '_> {
                 }
                 let tau = ctx.torque(compensating);
                 let t_switch = if compensating { ctx.t_comp_end } else { f64::INFINITY };
-                let phase = Stance { m, law: &ctx.law, friction: ctx.friction, inst, tang, tau, t_switch };
+                let phase = Stance { robot: r, law: &ctx.law, friction: ctx.friction, inst, tang, tau, t_switch };
                 let samples = &mut self.samples;
                 let sampler = SampleEvery::new(0.0, dt, next, |t, x: &RunState| {
                     let (_, f_t, f_g) = phase.dynamics(x);
@@ -627,7 +625,7 @@ impl Hybrid<12> for Hopping<'_, '_> {
                     },
                     StanceGuard::Friction => {
                         let phase = Stance {
-                            m: self.m,
+                            robot: &self.m.robot,
                             law: &ctx.law,
                             friction: ctx.friction,
                             inst,
@@ -699,165 +697,6 @@ fn sample(
 }
 
 const T_END: f64 = 1e3;
-
-fn dm_of(x: &RunState) -> DmState {
-    let mut d = [0.0; 8];
-    d.copy_from_slice(&x[..8]);
-    d
-}
-
-/// Derivative of the run state from the DM accelerations and the forces.
-#[inline]
-fn run_derivative(r: &DetailedMonopod, x: &RunState, qdd: [f64; 4], tau: f64, f_t: f64, f_g: f64) -> RunState {
-    let (ld, gd) = (x[4], x[5]);
-    [
-        x[4],
-        x[5],
-        x[6],
-        x[7],
-        qdd[0],
-        qdd[1],
-        qdd[2],
-        qdd[3],
-        -f_g * x[7],
-        -f_t * x[6],
-        r.leg_damping * ld * ld + r.hip_damping * gd * gd,
-        tau * gd,
-    ]
-}
-
-/// Flight; `crater(x_ft)` is the permanent depth of the struck spot under the foot (0 on fresh
-/// ground), so that touchdown is on the crater's free level.
-struct Flight<'a, 'b, C> {
-    m: &'a Monopod<'b>,
-    gamma_td: f64,
-    crater: C,
-}
-
-impl<C> Flight<'_, '_, C> {
-    #[inline]
-    fn tau(&self, x: &RunState) -> f64 {
-        sat(self.m.kp * (self.gamma_td - x[1]) - self.m.kd * x[5], self.m.robot.tau_max)
-    }
-}
-
-/// The flight's guards.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum FlightGuard {
-    /// The foot reaches the ground (its crater's free level).
-    Touchdown,
-    /// The body's vertical velocity falls through 0 (observed).
-    Apex,
-    /// The body reaches the ground.
-    Fall,
-}
-
-impl<C: Fn(f64) -> f64> Phase<12, 3> for Flight<'_, '_, C> {
-    type Guard = FlightGuard;
-    const GUARDS: [FlightGuard; 3] = [FlightGuard::Touchdown, FlightGuard::Apex, FlightGuard::Fall];
-    fn derivative(&self, _t: f64, x: &RunState) -> RunState {
-        let r = &self.m.robot;
-        let tau = self.tau(x);
-        let qdd = r.accel_free(&dm_of(x), tau, 0.0, 0.0);
-        run_derivative(r, x, qdd, tau, 0.0, 0.0)
-    }
-    /// [touchdown: the foot reaches the ground (its crater's free level), apex: body ydot falls
-    /// through 0, fall: the body reaches the ground].
-    fn guards(&self, _t: f64, x: &RunState) -> [f64; 3] {
-        let b = self.m.robot.body(&dm_of(x));
-        [x[3] + (self.crater)(x[2]), b[3], b[1]]
-    }
-    fn guard_specs(&self) -> [GuardSpec; 3] {
-        [
-            GuardSpec::terminal(Direction::Falling),
-            GuardSpec::observe(Direction::Falling),
-            GuardSpec::terminal(Direction::Falling),
-        ]
-    }
-}
-
-struct Stance<'a, 'b> {
-    m: &'a Monopod<'b>,
-    law: &'a Viscoplastic,
-    friction: Friction,
-    inst: Instance,
-    tang: Tangential,
-    tau: f64,
-    /// End of the slip compensation (infinite when none).
-    t_switch: f64,
-}
-
-impl Stance<'_, '_> {
-    /// The tangential force the ground must supply to hold the foot still here.
-    fn stick_force(&self, x: &RunState) -> f64 {
-        let f_g = self.inst.force(self.law, -x[3], -x[7]);
-        self.m.robot.accel_stick(&dm_of(x), self.tau, f_g).1
-    }
-    /// Accelerations and the tangential force.
-    fn dynamics(&self, x: &RunState) -> ([f64; 4], f64, f64) {
-        let r = &self.m.robot;
-        let f_g = self.inst.force(self.law, -x[3], -x[7]);
-        match self.tang {
-            Tangential::Stick => {
-                let (a, f_t) = r.accel_stick(&dm_of(x), self.tau, f_g);
-                ([a[0], a[1], 0.0, a[2]], f_t, f_g)
-            }
-            Tangential::Slip(d) => {
-                let f_t = self.friction.slip_force(d, f_g);
-                (r.accel_free(&dm_of(x), self.tau, f_t, f_g), f_t, f_g)
-            }
-        }
-    }
-}
-
-/// The stance's guards.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum StanceGuard {
-    Contact(ContactGuard),
-    /// Stick <-> slip (eq. 23).
-    Friction,
-    /// The body reaches the ground.
-    Fall,
-    /// The slip compensation's torque ends.
-    CompensationEnd,
-}
-
-impl Phase<12, 7> for Stance<'_, '_> {
-    type Guard = StanceGuard;
-    const GUARDS: [StanceGuard; 7] = [
-        StanceGuard::Contact(ContactGuard::Turn),
-        StanceGuard::Contact(ContactGuard::FreeLevel),
-        StanceGuard::Contact(ContactGuard::RateZero),
-        StanceGuard::Contact(ContactGuard::ForcePeak),
-        StanceGuard::Friction,
-        StanceGuard::Fall,
-        StanceGuard::CompensationEnd,
-    ];
-    fn derivative(&self, _t: f64, x: &RunState) -> RunState {
-        let (qdd, f_t, f_g) = self.dynamics(x);
-        run_derivative(&self.m.robot, x, qdd, self.tau, f_t, f_g)
-    }
-    /// [the instance's four guards (penetration p = -y_ft), the friction guard, fall, end of
-    /// the slip compensation].
-    fn guards(&self, t: f64, x: &RunState) -> [f64; 7] {
-        let (qdd, f_t, f_g) = self.dynamics(x);
-        let [a, b, c, d] = self.inst.guards(self.law, -x[3], -x[7], -qdd[3]);
-        let fr = self.friction.guard(self.tang, x[6], f_g, -f_t);
-        [a, b, c, d, fr, self.m.robot.body(&dm_of(x))[1], t - self.t_switch]
-    }
-    fn guard_specs(&self) -> [GuardSpec; 7] {
-        let [a, b, c, d] = self.inst.guard_specs();
-        [
-            a,
-            b,
-            c,
-            d,
-            Friction::guard_spec(self.tang),
-            GuardSpec::terminal(Direction::Falling),
-            GuardSpec::terminal(Direction::Rising),
-        ]
-    }
-}
 
 /// One time-series sample of a run.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

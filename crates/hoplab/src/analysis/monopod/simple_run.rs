@@ -6,11 +6,8 @@
 use crate::analysis::monopod::monopod_run::StrideRow;
 use crate::controllers::{Controller, SetPoint, StanceRecord};
 use crate::hybrid::driver::Limits;
-use crate::hybrid::{
-    simulate, Direction, EngineError, Event, Flow, GuardSpec, Hybrid, Jump, NoObserver, Phase, PhaseEnd, Return,
-    Settings,
-};
-use crate::models::simple_monopod::SimpleMonopod;
+use crate::hybrid::{simulate, EngineError, Event, Flow, Hybrid, Jump, NoObserver, PhaseEnd, Return, Settings};
+use crate::models::simple_monopod::{SimpleMonopod, Stance, StanceGuard};
 use crate::params::ParamError;
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -42,42 +39,6 @@ pub enum SimpleRunError {
     Param(#[from] ParamError),
     #[error("numerical failure: {0}")]
     Numerical(#[from] EngineError),
-}
-
-/// Stance about the foot at x_f: state [x, y, xdot, ydot, W_d, W_a] (damper and actuator work).
-struct Stance<'a> {
-    robot: &'a SimpleMonopod,
-    x_f: f64,
-    tau: f64,
-}
-
-/// The stance's guards.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum StanceGuard {
-    /// The leg force falls through 0.
-    Liftoff,
-    /// The body reaches the ground.
-    Fall,
-}
-
-impl Phase<6, 2> for Stance<'_> {
-    type Guard = StanceGuard;
-    const GUARDS: [StanceGuard; 2] = [StanceGuard::Liftoff, StanceGuard::Fall];
-    fn derivative(&self, _t: f64, x: &[f64; 6]) -> [f64; 6] {
-        let s = [x[0], x[1], x[2], x[3]];
-        let d = self.robot.stance(self.x_f, &s, self.tau);
-        let (l, ld, sg, cg) = self.robot.leg(self.x_f, &s);
-        // Hip power: tau gammadot, gammadot = -(xdot cos g + ydot sin g) / l.
-        let gd = -(x[2] * cg + x[3] * sg) / l;
-        [d[0], d[1], d[2], d[3], self.robot.damping * ld * ld, self.tau * gd]
-    }
-    /// [liftoff: the leg force falls through 0, fall: the body reaches the ground].
-    fn guards(&self, _t: f64, x: &[f64; 6]) -> [f64; 2] {
-        [self.robot.leg_force(self.x_f, &[x[0], x[1], x[2], x[3]]), x[1]]
-    }
-    fn guard_specs(&self) -> [GuardSpec; 2] {
-        [GuardSpec::terminal(Direction::Falling), GuardSpec::terminal(Direction::Falling)]
-    }
 }
 
 /// Runs `strides` strides from the apex (height h0, speed xdot0) at the set point `set`.
