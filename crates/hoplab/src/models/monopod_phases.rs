@@ -160,7 +160,7 @@ impl Phase<12, 7> for Stance<'_> {
     ];
     fn derivative(&self, _t: f64, x: &RunState) -> RunState {
         let (qdd, f_t, f_g) = self.dynamics(x);
-        run_derivative(&self.robot, x, qdd, self.tau, f_t, f_g)
+        run_derivative(self.robot, x, qdd, self.tau, f_t, f_g)
     }
     /// [the instance's four guards (penetration p = -y_ft), the friction guard, fall, end of
     /// the slip compensation].
