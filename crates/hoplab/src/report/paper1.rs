@@ -18,27 +18,23 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// One drop's outcome, for the summary and the report.
+/// One drop of a scenario: its label, the body (`ball` or `two-body`), the outcome (a ball drop
+/// as the one-body case of the two-body outcome: no rebounds, no leg damper), the paper's numbers.
 #[derive(Debug, Clone, Serialize)]
 pub struct DropRow {
     pub label: String,
     pub body: &'static str,
-    pub recompressions: u32,
-    pub rebounds: u32,
-    /// [start, end] of each rebound of the lower body [s from release].
-    pub rebound_intervals: Vec<[f64; 2]>,
-    pub residual_depth: f64,
-    pub max_depth: f64,
-    pub max_force: f64,
-    pub energy_lost: f64,
-    pub damper_loss: f64,
-    pub energy_balance_error: f64,
-    pub impact_duration: f64,
-    /// Impact instances the spot has had after this drop.
-    pub impacts: u32,
+    #[serde(flatten)]
+    pub outcome: TwoBodyOutcome,
     /// The paper's numbers, by field.
     pub paper: BTreeMap<String, f64>,
-    #[serde(skip)]
-    pub samples: Vec<ImpactSample>,
+}
+
+impl std::ops::Deref for DropRow {
+    type Target = TwoBodyOutcome;
+    fn deref(&self) -> &TwoBodyOutcome {
+        &self.outcome
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -51,42 +47,10 @@ pub struct HopperRow {
 
 impl DropRow {
     pub fn ball(label: &str, o: DropOutcome, paper: BTreeMap<String, f64>) -> Self {
-        Self {
-            label: label.into(),
-            body: "ball",
-            recompressions: o.recompressions,
-            rebounds: 0,
-            rebound_intervals: Vec::new(),
-            residual_depth: o.residual_depth,
-            max_depth: o.max_depth,
-            max_force: o.max_force,
-            energy_lost: o.energy_lost,
-            damper_loss: 0.0,
-            energy_balance_error: o.energy_balance_error,
-            impact_duration: o.impact_duration,
-            impacts: o.spot.impacts,
-            paper,
-            samples: o.samples,
-        }
+        Self { label: label.into(), body: "ball", outcome: o.into(), paper }
     }
-    pub fn two_body(label: &str, o: TwoBodyOutcome, paper: BTreeMap<String, f64>) -> Self {
-        Self {
-            label: label.into(),
-            body: "two-body",
-            recompressions: o.recompressions,
-            rebounds: o.rebounds,
-            rebound_intervals: o.rebound_intervals,
-            residual_depth: o.residual_depth,
-            max_depth: o.max_depth,
-            max_force: o.max_force,
-            energy_lost: o.energy_lost,
-            damper_loss: o.damper_loss,
-            energy_balance_error: o.energy_balance_error,
-            impact_duration: o.impact_duration,
-            impacts: o.spot.impacts,
-            paper,
-            samples: o.samples,
-        }
+    pub fn two_body(label: &str, outcome: TwoBodyOutcome, paper: BTreeMap<String, f64>) -> Self {
+        Self { label: label.into(), body: "two-body", outcome, paper }
     }
 }
 
@@ -106,7 +70,7 @@ pub fn drops(s: &DropsScenario) -> Result<(Vec<DropRow>, Option<GroundMemory>)> 
             Drop::TwoBody(d) => DropRow::two_body(&spec.label, d.run_on(spot, &settings, dt).map_err(fail)?, paper),
         };
         if let Some(m) = memory.as_mut() {
-            m.record(spec.x, Spot { y_e: row.residual_depth, impacts: row.impacts });
+            m.record(spec.x, Spot { y_e: row.residual_depth, impacts: row.spot.impacts });
         }
         rows.push(row);
     }

@@ -51,9 +51,37 @@ pub struct TwoBodyOutcome {
     pub energy_balance_error: f64,
     /// From the first contact to the end of the stance [s].
     pub impact_duration: f64,
+    /// The struck spot's memory after the drop (written as its impact instances, `impacts`;
+    /// its permanent depth is `residual_depth`).
+    #[serde(rename = "impacts", serialize_with = "impacts")]
     pub spot: Spot,
     #[serde(skip)]
     pub samples: Vec<ImpactSample>,
+}
+
+fn impacts<S: serde::Serializer>(spot: &Spot, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_u32(spot.impacts)
+}
+
+/// A single body's drop as the one-body case of the two-body outcome: no rebounds of a lower
+/// body, no leg damper.
+impl From<crate::analysis::contact::drop::DropOutcome> for TwoBodyOutcome {
+    fn from(o: crate::analysis::contact::drop::DropOutcome) -> Self {
+        TwoBodyOutcome {
+            recompressions: o.recompressions,
+            rebounds: 0,
+            rebound_intervals: Vec::new(),
+            residual_depth: o.residual_depth,
+            max_depth: o.max_depth,
+            max_force: o.max_force,
+            energy_lost: o.energy_lost,
+            damper_loss: 0.0,
+            energy_balance_error: o.energy_balance_error,
+            impact_duration: o.impact_duration,
+            spot: o.spot,
+            samples: o.samples,
+        }
+    }
 }
 
 const MAX_TIME: f64 = 10.0;
