@@ -27,6 +27,9 @@ struct Finished {
     table: Table,
     summary: String,
     files: Vec<PathBuf>,
+    /// Seconds spent running or merging the chunks (and summarising), and writing the files.
+    run_seconds: f64,
+    write_seconds: f64,
 }
 
 fn study_error(e: StudyError) -> PyErr {
@@ -87,21 +90,23 @@ impl Study {
         store: &dyn ChunkStore,
         out: Option<&PathBuf>,
     ) -> Result<Option<Finished>, StudyError> {
-        let done = |table: Table, summary: String, files: Vec<PathBuf>| Some(Finished { table, summary, files });
-        Ok(match self {
+        let t0 = std::time::Instant::now();
+        let finish = |table: Table, summary: String, write: &dyn Fn(&PathBuf) -> Result<Vec<PathBuf>, StudyError>| {
+            let run_seconds = t0.elapsed().as_secs_f64();
+            let files = out.map(write).transpose()?.unwrap_or_default();
+            let write_seconds = t0.elapsed().as_secs_f64() - run_seconds;
+            Ok::<_, StudyError>(Some(Finished { table, summary, files, run_seconds, write_seconds }))
+        };
+        match self {
             Study::Rough(c) => match c.run(exec, store)? {
-                Outcome::Complete(r) => {
-                    done(r.table(), r.summary_json(), out.map(|d| r.write(d)).transpose()?.unwrap_or_default())
-                }
-                Outcome::Partial { .. } => None,
+                Outcome::Complete(r) => finish(r.table(), r.summary_json(), &|d| r.write(d)),
+                Outcome::Partial { .. } => Ok(None),
             },
             Study::Deadbeat(c) => match c.run(exec, store)? {
-                Outcome::Complete(r) => {
-                    done(r.table(), r.summary_json(), out.map(|d| r.write(d)).transpose()?.unwrap_or_default())
-                }
-                Outcome::Partial { .. } => None,
+                Outcome::Complete(r) => finish(r.table(), r.summary_json(), &|d| r.write(d)),
+                Outcome::Partial { .. } => Ok(None),
             },
-        })
+        }
     }
 }
 
@@ -281,7 +286,13 @@ pub fn study_run<'py>(
     .map_err(study_error)?;
     let Some(f) = finished else { return Ok(None) };
     let d = PyDict::new(py);
+    let t0 = std::time::Instant::now();
     d.set_item("columns", columns(py, f.table)?)?;
+    let seconds = PyDict::new(py);
+    seconds.set_item("run", f.run_seconds)?;
+    seconds.set_item("write", f.write_seconds)?;
+    seconds.set_item("columns", t0.elapsed().as_secs_f64())?;
+    d.set_item("seconds", seconds)?;
     d.set_item("summary", f.summary)?;
     d.set_item("files", f.files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>())?;
     Ok(Some(d))

@@ -6,9 +6,9 @@
 use super::{Controller, ControllerRecord, SetPoint, StanceRecord};
 use crate::random::SplitMix64;
 
-/// Standard deviations of the sensed quantities.
+/// Standard deviations of the sensed quantities (a Monte Carlo level's fields; the level refuses
+/// unknown ones).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
 pub struct SensorNoise {
     /// Leg length, lowest body height and foot height [m].
     #[serde(default)]

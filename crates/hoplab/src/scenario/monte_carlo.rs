@@ -18,25 +18,24 @@ use crate::ground::contact::Lambda;
 use crate::random::SplitMix64;
 use rayon::prelude::*;
 
-/// One noise level.
-#[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
+/// One noise level: the sensor noise (its fields `length_sd`, `angle_sd`, `speed_sd` written in
+/// the level's table) and the spread of the ground and the body mass.
+#[derive(Debug, Clone, PartialEq, Default, serde::Deserialize, serde::Serialize)]
 pub struct NoiseLevel {
     #[serde(default)]
     pub name: String,
-    /// Sensor noise: leg length, body and foot heights [m]; leg angles [rad]; velocities [m/s]
-    /// (controllers::noisy::SensorNoise).
-    #[serde(default)]
-    pub length_sd: f64,
-    #[serde(default)]
-    pub angle_sd: f64,
-    #[serde(default)]
-    pub speed_sd: f64,
+    /// Leg length, body and foot heights [m]; leg angles [rad]; velocities [m/s].
+    #[serde(flatten)]
+    pub sensor: SensorNoise,
     /// Relative spread of the ground's k_g and lambda, and of the body mass (log-normal).
     #[serde(default)]
     pub ground_sd: f64,
     #[serde(default)]
     pub mass_sd: f64,
+    /// Fields the level does not have (refused by validation, naming them): `flatten` cannot
+    /// combine with serde's own `deny_unknown_fields`.
+    #[serde(flatten, skip_serializing)]
+    pub unknown: std::collections::BTreeMap<String, toml::Value>,
 }
 
 /// The `[monte_carlo]` table.
@@ -50,13 +49,6 @@ pub struct MonteCarlo {
     #[serde(default = "both_variants")]
     pub variants: Vec<XMpIiVariant>,
     pub level: Vec<NoiseLevel>,
-}
-
-impl NoiseLevel {
-    /// The level's sensor noise.
-    pub fn sensor(&self) -> SensorNoise {
-        SensorNoise { length_sd: self.length_sd, angle_sd: self.angle_sd, speed_sd: self.speed_sd }
-    }
 }
 
 fn both_variants() -> Vec<XMpIiVariant> {
@@ -139,10 +131,18 @@ impl MonopodScenario {
         }
         for (i, l) in mc.level.iter().enumerate() {
             let p = format!("monte_carlo.level[{i}]");
+            if let Some(k) = l.unknown.keys().next() {
+                return Err(ScenarioError::Structure {
+                    at: p,
+                    why: format!(
+                        "unknown field `{k}`: a level has name, length_sd, angle_sd, speed_sd, ground_sd, mass_sd"
+                    ),
+                });
+            }
             for (name, v) in [
-                ("length_sd", l.length_sd),
-                ("angle_sd", l.angle_sd),
-                ("speed_sd", l.speed_sd),
+                ("length_sd", l.sensor.length_sd),
+                ("angle_sd", l.sensor.angle_sd),
+                ("speed_sd", l.sensor.speed_sd),
                 ("ground_sd", l.ground_sd),
                 ("mass_sd", l.mass_sd),
             ] {
@@ -213,7 +213,7 @@ impl MonopodScenario {
                 let mut s = self.drawn(level, &mut draw);
                 let (name, variant) = controllers[c];
                 s.x_mp_ii.variant = variant;
-                let run = s.run_sensing(name, &self.robot, Some((level.sensor(), draw)))?;
+                let run = s.run_sensing(name, &self.robot, Some((level.sensor, draw)))?;
                 let (h, v) = steady_errors(&run);
                 tick();
                 Ok((run.controller, run.fell.is_some(), h, v))
@@ -281,19 +281,24 @@ mod tests {
     /// energies with its own model (the runner's are restated), and stays within 1 % / 2 % in
     /// every run, its speed spread below 1 % (with the simulated robot's energies handed over
     /// unrestated it was 12.7 %).
+    /// A level's fields are SensorNoise's and its own; any other is refused, naming it.
+    #[test]
+    fn a_level_refuses_fields_it_does_not_have() {
+        let text = include_str!("../../../../scenarios/paper1-noise.toml");
+        let bad = text.replacen("length_sd =", "lenght_sd =", 1);
+        let err = crate::scenario::Scenario::parse(&bad).unwrap_err().to_string();
+        assert!(err.contains("lenght_sd") && err.contains("monte_carlo.level"), "{err}");
+        let s = noise("runs = 2");
+        let l = &s.monte_carlo.as_ref().unwrap().level[1];
+        assert!(l.sensor.length_sd > 0.0 && l.unknown.is_empty(), "{l:?}");
+    }
+
     #[test]
     fn a_mass_error_alone_keeps_x_mp_ii_on_target() {
         let mut s = noise("runs = 6");
         let mc = s.monte_carlo.as_mut().unwrap();
         mc.variants = vec![super::XMpIiVariant::EnergyBalanced];
-        mc.level = vec![super::NoiseLevel {
-            name: "mass".into(),
-            length_sd: 0.0,
-            angle_sd: 0.0,
-            speed_sd: 0.0,
-            ground_sd: 0.0,
-            mass_sd: 0.02,
-        }];
+        mc.level = vec![super::NoiseLevel { name: "mass".into(), mass_sd: 0.02, ..Default::default() }];
         let out = s.run_monte_carlo(&|| {}).unwrap();
         assert_eq!(out[0].on_target_pct, 100.0, "{:?}", out[0]);
         assert!(out[0].xdot_err_pct.std > 0.0 && out[0].xdot_err_pct.std < 1.0, "{:?}", out[0]);
