@@ -1478,7 +1478,7 @@ fn table7(ctx: &Ctx) -> Result<Outcome> {
     let best = terrains.iter().all(|&t| pa(md, t) < pa(slip, t).min(pa(td, t)));
     let worst = terrains.iter().map(|&t| pa(md, t)).fold(0.0, f64::max);
     Ok(Outcome {
-        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`analysis::terrain::deadbeat`), rtol 1e-10", grid, steps),
+        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`controllers::deadbeat`), rtol 1e-10", grid, steps),
         body: report.markdown().lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n"),
         figures: vec![],
         checks: {
