@@ -731,6 +731,9 @@ pub enum ScenarioError {
     /// its table is not in the file).
     #[error("{}: {source}", line.map(|l| format!("line {l}")).unwrap_or_else(|| "not in the file".into()))]
     At { line: Option<usize>, source: Box<ScenarioError> },
+    /// The executor could not run the batch (its thread pool).
+    #[error(transparent)]
+    Study(#[from] crate::study::StudyError),
 }
 
 impl ScenarioError {
@@ -739,7 +742,7 @@ impl ScenarioError {
         match self {
             ScenarioError::Invalid { at, .. } | ScenarioError::Structure { at, .. } => Some(at),
             ScenarioError::Run { at, .. } | ScenarioError::SimpleRun { at, .. } => Some(at),
-            ScenarioError::Toml(_) | ScenarioError::At { .. } => None,
+            ScenarioError::Toml(_) | ScenarioError::At { .. } | ScenarioError::Study(_) => None,
         }
     }
 

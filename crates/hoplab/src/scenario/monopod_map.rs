@@ -8,7 +8,6 @@
 use super::{at, GroundSpec, MonopodScenario, RegionSpec, ScenarioError};
 use crate::analysis::monopod::monopod_run::MonopodFall;
 use crate::params::ParamError;
-use rayon::prelude::*;
 
 /// What an axis varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -229,35 +228,36 @@ impl MonopodScenario {
                 }
             }
         }
-        jobs.into_par_iter()
-            .map(|(c, g, label, x, y)| {
-                let s = self.cell_scenario(g, x, y);
-                let run = s.run(c)?;
-                let fell_region = run.fell_segment();
-                let (h_err, v_err) = steady_errors(&run);
-                let stances = run.strides.iter().filter(|r| r.stance.t_liftoff > r.stance.t_touchdown).count();
-                let cell = MapCell {
-                    controller: c.as_str(),
-                    ground: label,
-                    x,
-                    y,
-                    h_des: s.region.last().map_or(f64::NAN, |r| r.h_des),
-                    xdot_des: s.region.last().map_or(f64::NAN, |r| r.xdot_des),
-                    k_x: s.raibert.k_x,
-                    stance_torque: s.raibert.stance_torque,
-                    fell: run.fell.is_some(),
-                    fell_region,
-                    fall: run.fell,
-                    strides: run.strides.len(),
-                    h_err_pct: h_err,
-                    xdot_err_pct: v_err,
-                    max_torque: run.max_torque,
-                    slip_time: run.strides.iter().map(|r| r.stance.slip_time).sum::<f64>() / stances.max(1) as f64,
-                };
-                tick();
-                Ok(cell)
-            })
-            .collect()
+        let exec = crate::study::Executor { progress: Some(&|_| tick()), ..Default::default() };
+        let cells = exec.map(jobs.len(), |k| {
+            let (c, g, ref label, x, y) = jobs[k];
+            let label = label.clone();
+            let s = self.cell_scenario(g, x, y);
+            let run = s.run(c)?;
+            let fell_region = run.fell_segment();
+            let (h_err, v_err) = steady_errors(&run);
+            let stances = run.strides.iter().filter(|r| r.stance.t_liftoff > r.stance.t_touchdown).count();
+            let cell = MapCell {
+                controller: c.as_str(),
+                ground: label,
+                x,
+                y,
+                h_des: s.region.last().map_or(f64::NAN, |r| r.h_des),
+                xdot_des: s.region.last().map_or(f64::NAN, |r| r.xdot_des),
+                k_x: s.raibert.k_x,
+                stance_torque: s.raibert.stance_torque,
+                fell: run.fell.is_some(),
+                fell_region,
+                fall: run.fell,
+                strides: run.strides.len(),
+                h_err_pct: h_err,
+                xdot_err_pct: v_err,
+                max_torque: run.max_torque,
+                slip_time: run.strides.iter().map(|r| r.stance.slip_time).sum::<f64>() / stances.max(1) as f64,
+            };
+            Ok::<_, ScenarioError>(cell)
+        })?;
+        Ok(cells.unwrap_or_default())
     }
 }
 

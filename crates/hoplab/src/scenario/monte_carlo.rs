@@ -16,7 +16,6 @@ use crate::controllers::noisy::SensorNoise;
 use crate::ground::compliant::NormalContact;
 use crate::ground::contact::Lambda;
 use crate::random::SplitMix64;
-use rayon::prelude::*;
 
 /// One noise level: the sensor noise (its fields `length_sd`, `angle_sd`, `speed_sd` written in
 /// the level's table) and the spread of the ground and the body mass.
@@ -205,9 +204,10 @@ impl MonopodScenario {
             .flat_map(|l| (0..controllers.len()).flat_map(move |c| (0..mc.runs).map(move |k| (l, c, k))))
             .collect();
         // (controller name, fell, steady errors) per job, in job order.
-        let results: Vec<(&'static str, bool, f64, f64)> = jobs
-            .par_iter()
-            .map(|&(l, c, k)| {
+        let exec = crate::study::Executor { progress: Some(&|_| tick()), ..Default::default() };
+        let results: Vec<(&'static str, bool, f64, f64)> = exec
+            .map(jobs.len(), |j| {
+                let (l, c, k) = jobs[j];
                 let level = &mc.level[l];
                 let mut draw = SplitMix64::stream(mc.seed, ((l as u64) << 32) + k as u64);
                 let mut s = self.drawn(level, &mut draw);
@@ -215,10 +215,9 @@ impl MonopodScenario {
                 s.x_mp_ii.variant = variant;
                 let run = s.run_sensing(name, &self.robot, Some((level.sensor, draw)))?;
                 let (h, v) = steady_errors(&run);
-                tick();
-                Ok((run.controller, run.fell.is_some(), h, v))
-            })
-            .collect::<Result<_, ScenarioError>>()?;
+                Ok::<_, ScenarioError>((run.controller, run.fell.is_some(), h, v))
+            })?
+            .unwrap_or_default();
         // Jobs run level by level, controller by controller, `runs` at a time.
         let out = results
             .chunks(mc.runs)

@@ -280,6 +280,38 @@ impl<'a> Executor<'a> {
         }
     }
 
+    /// A batch kept in memory (no store, no shards): `compute(unit)` for every unit in parallel,
+    /// `progress(1)` after each, the results in unit order whatever the thread count; the first
+    /// error (in unit order) wins. A cancelled batch stops starting units and is `Ok(None)`.
+    pub fn map<R, E, F>(&self, units: usize, compute: F) -> Result<Option<Vec<R>>, E>
+    where
+        R: Send,
+        E: Send + From<StudyError>,
+        F: Fn(usize) -> Result<R, E> + Sync + Send,
+    {
+        use rayon::prelude::*;
+        let cancelled = || self.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        let out: Vec<Option<Result<R, E>>> = self.install(|| {
+            (0..units)
+                .into_par_iter()
+                .map(|u| {
+                    if cancelled() {
+                        return None;
+                    }
+                    let r = compute(u);
+                    if let Some(p) = self.progress {
+                        p(1);
+                    }
+                    Some(r)
+                })
+                .collect()
+        })?;
+        if out.iter().any(Option::is_none) {
+            return Ok(None);
+        }
+        out.into_iter().flatten().collect::<Result<Vec<R>, E>>().map(Some)
+    }
+
     /// Computes the missing chunks of a batch of `units` (of this shard), `compute(unit)` giving
     /// each unit's rows, puts them into `store`, and merges all chunks once every one is present.
     pub fn run<R, F>(
@@ -373,6 +405,22 @@ mod tests {
             Outcome::Complete(r) => r,
             Outcome::Partial { present, total } => panic!("partial: {present} of {total}"),
         }
+    }
+
+    /// The in-memory batch: unit order for any thread count, the first error in unit order,
+    /// cancellation.
+    #[test]
+    fn in_memory_batches_keep_unit_order_and_the_first_error() {
+        let square = |u: usize| -> Result<usize, StudyError> { Ok(u * u) };
+        let want: Vec<usize> = (0..100).map(|u| u * u).collect();
+        for threads in [Some(1), Some(2), None] {
+            let e = Executor { threads, ..Default::default() };
+            assert_eq!(e.map(100, square).unwrap(), Some(want.clone()));
+        }
+        let failing = |u: usize| if u % 7 == 3 { Err(StudyError::Store(format!("unit {u}"))) } else { Ok(u) };
+        assert_eq!(Executor::default().map(50, failing).unwrap_err().to_string(), "unit 3");
+        let flag = AtomicBool::new(true);
+        assert_eq!(Executor { cancel: Some(&flag), ..Default::default() }.map(10, square).unwrap(), None);
     }
 
     #[test]
