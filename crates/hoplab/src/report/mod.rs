@@ -8,7 +8,6 @@ pub mod maps;
 pub mod output;
 pub mod paper1;
 pub mod reproduce;
-pub mod reproduce_robustness;
 pub mod robustness;
 pub mod slip_figures;
 pub mod sweeps;

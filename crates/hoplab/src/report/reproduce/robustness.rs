@@ -2,7 +2,7 @@
 //! TD-SLIP gait's basin, and the MFPT chain against its Monte Carlo. Quick mode runs small sizes;
 //! `--full` the studies' defaults.
 
-use super::reproduce::{check, Ctx, Outcome};
+use super::{check, Ctx, Outcome};
 use crate::study::robustness::{BasinsConfig, MfptConfig, PolicyKind, ViabilityConfig};
 use anyhow::Result;
 use std::path::PathBuf;
@@ -26,7 +26,7 @@ pub fn viability(ctx: &Ctx) -> Result<Outcome> {
     let r = study.run(config.model, &|| {});
     let seconds = started.elapsed().as_secs_f64();
     let out = sub(ctx, "robustness-viability")?;
-    let files = super::robustness::write_viability(ctx.out, &r, &out)?;
+    let files = crate::report::robustness::write_viability(ctx.out, &r, &out)?;
     let count = |v: &[bool]| v.iter().filter(|&&b| b).count();
     let (failed, viable, kernel) = (count(&r.map.fail), count(&r.viability.q_viable), count(&r.viability.s_viable));
     let body = format!(
@@ -71,7 +71,7 @@ pub fn basins(ctx: &Ctx) -> Result<Outcome> {
     let (row, basin) = study.basin_of(0, None);
     let basin = basin.ok_or_else(|| anyhow::anyhow!("no TD-SLIP gait at (1.8, 1.0)"))?;
     let out = sub(ctx, "robustness-basins")?;
-    let files = super::robustness::write_single(ctx.out, &study, &basin, &out)?;
+    let files = crate::report::robustness::write_single(ctx.out, &study, &basin, &out)?;
     // The gait's own apex is in the grid's neighbourhood: the nearest state must converge.
     let nearest = (0..study.states.len())
         .min_by(|&a, &b| {
@@ -113,7 +113,7 @@ pub fn mfpt(ctx: &Ctx) -> Result<Outcome> {
     config.refine = true;
     let report = config.run(&|_| {}).map_err(|e| anyhow::anyhow!("{e}"))?;
     let out = sub(ctx, "robustness-mfpt")?;
-    let files = super::robustness::write_mfpt(ctx.out, &report, &out)?;
+    let files = crate::report::robustness::write_mfpt(ctx.out, &report, &out)?;
     let mut body = format!(
         "Conservative SLIP (k = 36) at E = {:.4} from the apex (1.02, 2.3); ground height per stride from N(0, sigma^2); mesh {} nodes x {} ground cells.\n\n| sigma | policy | MFPT (chain) | 1/(1 - lambda_2) | Monte Carlo mean [95 %] | log10 change, 2x mesh |\n|---|---|---|---|---|---|\n",
         report.energy, report.mesh.nodes, report.mesh.cells
