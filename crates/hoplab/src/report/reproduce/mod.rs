@@ -333,3 +333,56 @@ pub fn run_entries(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::figure::{Heatmap, Panel};
+    use crate::study::columns::Table;
+    use std::path::{Path, PathBuf};
+    use std::sync::Mutex;
+
+    /// A front end that draws nothing: it records what it was asked to write.
+    struct Recorder(Mutex<Vec<String>>);
+
+    impl Output for Recorder {
+        fn figure(&self, dir: &Path, stem: &str, _: &[Panel], _: usize, _: (u32, u32)) -> Result<Vec<PathBuf>> {
+            self.0.lock().unwrap().push(format!("figure {stem}"));
+            Ok(vec![dir.join(format!("{stem}.png")), dir.join(format!("{stem}.svg"))])
+        }
+        fn heatmap(&self, dir: &Path, stem: &str, _: &Heatmap, _: (u32, u32)) -> Result<Vec<PathBuf>> {
+            self.0.lock().unwrap().push(format!("heatmap {stem}"));
+            Ok(vec![dir.join(format!("{stem}.png"))])
+        }
+        fn table(&self, stem: &Path, _: &Table) -> Result<Vec<PathBuf>> {
+            self.0.lock().unwrap().push(format!("table {}", stem.display()));
+            Ok(vec![stem.with_extension("csv")])
+        }
+        fn parquet(&self, _: &Path, _: &Table) -> Result<()> {
+            Ok(())
+        }
+    }
+
+    /// The report layer runs without the CLI: entries hand their figures to the front end's
+    /// `Output`, pass their checks, and the report links the figures they named.
+    #[test]
+    fn entries_run_on_any_front_end_and_the_report_links_their_figures() {
+        let dir = std::env::temp_dir().join(format!("hoplab-report-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let rec = Recorder(Mutex::new(Vec::new()));
+        let ctx = Ctx { dir: dir.clone(), full: false, out: &rec, stop_after_chunks: None };
+        let entries: Vec<Entry> =
+            registry().into_iter().filter(|e| ["paper2-fig3", "paper1-fig4"].contains(&e.id)).collect();
+        assert_eq!(entries.len(), 2);
+        let done = run_entries(&ctx, entries, &|_, _, _| {});
+        for (e, r, _) in &done {
+            let o = r.as_ref().unwrap_or_else(|err| panic!("{}: {err:#}", e.id));
+            assert!(!o.checks.is_empty() && o.checks.iter().all(|c| c.pass), "{}", e.id);
+        }
+        assert!(rec.0.lock().unwrap().contains(&"figure paper2-fig3".to_string()), "{:?}", rec.0.lock().unwrap());
+        let md = report_markdown(false, &done).unwrap();
+        assert!(md.contains("![paper2-fig3](paper2-fig3.png)"), "the report links the figure");
+        assert!(md.contains("## paper1-fig4") && md.contains("checks pass; 0 FAIL"), "{md}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
