@@ -86,7 +86,9 @@ def chrome(binary, url, budget_ms, extra):
     """One headless Chromium call on a profile of its own: a browser left over from the call
     before holds the default profile's lock, and a second one would hand its work to it and
     print nothing (seen on CI as a page that 'did not draw')."""
-    with tempfile.TemporaryDirectory(prefix="hoplab-chromium-") as profile:
+    # A Chromium child can still be writing into the profile as the call returns: cleaning it
+    # up is best effort.
+    with tempfile.TemporaryDirectory(prefix="hoplab-chromium-", ignore_cleanup_errors=True) as profile:
         cmd = [binary, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
                "--no-first-run", "--no-default-browser-check", f"--user-data-dir={profile}",
                "--window-size=1000,700", f"--virtual-time-budget={budget_ms}",
