@@ -21,20 +21,7 @@ pub fn progress_bar(len: u64, msg: impl Into<std::borrow::Cow<'static, str>>, un
     bar
 }
 
-/// Writes rows as CSV with a header, to a temporary name first and then renamed, so that a
-/// partial file is never mistaken for a finished one.
-pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    let tmp = path.with_extension("csv.part");
-    {
-        let mut w = csv::Writer::from_path(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        for r in rows {
-            w.serialize(r)?;
-        }
-        w.flush()?;
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
-    Ok(())
-}
+pub use hoplab::report::output::rows_csv as write_csv;
 
 /// One row per stride.
 #[derive(Debug, Serialize)]
