@@ -91,6 +91,23 @@ impl Run<'_> {
         }
         self.study(units, chunk, |exec, store| exec.run(store, manifest, units, compute))
     }
+    /// As [`Run::units`], one `compute` call per chunk of units (a lane batch over them).
+    pub fn blocks<R, F>(
+        &self,
+        manifest: &serde_json::Value,
+        units: usize,
+        chunk: usize,
+        compute: F,
+    ) -> Result<Option<Vec<R>>>
+    where
+        R: Serialize + DeserializeOwned + Send,
+        F: Fn(std::ops::Range<usize>, &dyn Fn(usize)) -> Vec<R> + Sync + Send,
+    {
+        if chunk == 0 {
+            anyhow::bail!("--chunk 0: give at least one unit per chunk");
+        }
+        self.study(units, chunk, |exec, store| exec.run_blocks(store, manifest, units, compute))
+    }
 }
 
 /// With `--json`, an unfinished sweep (a shard done, others missing) prints this object.
@@ -98,6 +115,17 @@ pub fn partial_json(out: &Path) -> Result<()> {
     let note = "some chunks are missing: when all shards have finished, run the same command with --resume";
     outln!("{}", serde_json::to_string_pretty(&serde_json::json!({ "complete": false, "out": out, "note": note }))?);
     Ok(())
+}
+
+/// The lanes this process integrated its stances in, and their utilisation (docs/lanes.md).
+pub fn lane_report() -> String {
+    let mode = hoplab::hybrid::lanes::LaneMode::current();
+    let (useful, offered) = hoplab::hybrid::lanes::process_lane_steps();
+    match mode {
+        hoplab::hybrid::lanes::LaneMode::Scalar => "stances one at a time (HOPLAB_LANES=scalar)".into(),
+        _ if offered == 0 => format!("lanes: {}", mode.name()),
+        _ => format!("lanes: {}, {:.1} % of lane-steps useful", mode.name(), 100.0 * useful as f64 / offered as f64),
+    }
 }
 
 /// The files a study wrote, printed one per line.

@@ -348,3 +348,81 @@ fn bad_sweep_flags_are_named_errors() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+fn run_with_lanes(args: &[String], lanes: &str, threads: &str) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hoplab"))
+        .args(args)
+        .env("HOPLAB_LANES", lanes)
+        .env("RAYON_NUM_THREADS", threads)
+        .output()
+        .expect("run hoplab");
+    assert!(out.status.success(), "{args:?} with HOPLAB_LANES={lanes}: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// The lane-batched engine (docs/lanes.md) and the forced scalar path write the same bytes, on
+/// one thread and on two: rough-sweep's CSV and Parquet (every run's fate, strides and final
+/// apex), its summary's numbers, and the deadbeat's rows (the controller's inverse-map strides
+/// run in lanes too).
+#[test]
+fn lane_and_scalar_sweeps_write_the_same_bytes() {
+    let no_seconds = |p: &Path| -> String {
+        String::from_utf8_lossy(&read(p)).lines().filter(|l| !l.contains("seconds")).collect::<Vec<_>>().join("\n")
+    };
+    let mut outs = Vec::new();
+    for (lanes, threads) in [("scalar", "1"), ("baseline", "2"), ("auto", "1"), ("auto", "2")] {
+        let d = tmp(&format!("lanes-{lanes}-{threads}"));
+        run_with_lanes(&small(&d.join("rough"), &["--perturb-on", "all"]), lanes, threads);
+        let deadbeat: Vec<String> =
+            ["deadbeat", "--grid", "4x4", "--steps", "40", "--terrains", "2,3", "--chunk", "3", "--out"]
+                .iter()
+                .map(|s| s.to_string())
+                .chain([d.join("deadbeat").display().to_string()])
+                .collect();
+        run_with_lanes(&deadbeat, lanes, threads);
+        outs.push((
+            read(&d.join("rough/rough-sweep.csv")),
+            read(&d.join("rough/rough-sweep.parquet")),
+            no_seconds(&d.join("rough/summary.json")),
+            read(&d.join("deadbeat/deadbeat.csv")),
+        ));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+    for (i, o) in outs.iter().enumerate().skip(1) {
+        assert!(o.0 == outs[0].0, "rough-sweep.csv differs in run {i}");
+        assert!(o.1 == outs[0].1, "rough-sweep.parquet differs in run {i}");
+        assert!(o.2 == outs[0].2, "summary.json differs in run {i}");
+        assert!(o.3 == outs[0].3, "deadbeat.csv differs in run {i}");
+    }
+}
+
+/// The robust verdict's perturbed runs run on flat ground only by default (`--perturb-on flat`):
+/// the rows of the rough terrains then carry no perturbed counts, those of terrain 1 do, and the
+/// plain runs are the same as with `--perturb-on all`.
+#[test]
+fn perturbed_runs_run_on_flat_ground_unless_asked_for_everywhere() {
+    let (a, b) = (tmp("perturb-flat"), tmp("perturb-all"));
+    run_ok(&small(&a, &[]));
+    run_ok(&small(&b, &["--perturb-on", "all"]));
+    let rows = |d: &Path| -> Vec<csv::StringRecord> {
+        csv::Reader::from_path(d.join("rough-sweep.csv")).expect("csv").records().map(|r| r.expect("row")).collect()
+    };
+    let header = csv::Reader::from_path(a.join("rough-sweep.csv")).expect("csv").headers().expect("header").clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let (terrain, falls, steps) = (col("terrain"), col("perturbed_falls"), col("steps_rough"));
+    let (fa, fb) = (rows(&a), rows(&b));
+    assert_eq!(fa.len(), fb.len());
+    let mut perturbed_rough = 0;
+    for (x, y) in fa.iter().zip(&fb) {
+        assert_eq!(x[steps], y[steps], "plain runs agree");
+        if &x[terrain] == "1" {
+            assert_eq!(x[falls], y[falls], "terrain 1 runs its perturbed runs in both readings");
+        } else {
+            assert_eq!(&x[falls], "", "no perturbed runs on rough ground by default");
+            perturbed_rough += usize::from(!y[falls].is_empty());
+        }
+    }
+    assert!(perturbed_rough > 0, "--perturb-on all runs them on rough ground");
+    let manifest = String::from_utf8_lossy(&read(&a.join("sweep.json"))).to_string();
+    assert!(manifest.contains("\"perturb_on\": \"flat\""), "{manifest}");
+    let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
+}

@@ -9,7 +9,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use hoplab::analysis::gaits::apex_map::Apex;
-use hoplab::analysis::gaits::apex_map::{run_strides, LegEvent, Stride};
+use hoplab::analysis::gaits::apex_map::{run_strides, run_strides_batch, LegEvent, Stride};
+use hoplab::hybrid::lanes::LaneMode;
 use hoplab::analysis::gaits::fixed_point::{
     fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Target, Unknowns,
 };
@@ -136,8 +137,9 @@ fn apex_map<'py>(
         let apex = Apex::new(cols[0][i], cols[1][i]).map_err(|e| at(e.field, i, n, e))?;
         inputs.push((apex, control));
     }
+    // Lane-batched (hybrid::lanes): the same bits as one run at a time, in input order.
     let out: Vec<Element> = py.detach(|| {
-        inputs.par_iter().map(|(a, u)| element(&run_strides(&m, &ground, *a, u, strides, &settings))).collect()
+        run_strides_batch(&m, &ground, &inputs, strides, &settings, LaneMode::current()).iter().map(|r| element(r)).collect()
     });
     let d = PyDict::new(py);
     d.set_item("z", out.iter().map(|e| e.z).collect::<Vec<_>>().into_pyarray(py))?;

@@ -26,6 +26,23 @@ pub trait Real:
     }
 }
 
+/// What an error norm needs beyond [`Real`]: |x| and max (plain numbers and lanes).
+pub trait Norm: Real {
+    fn abs(self) -> Self;
+    fn max(self, o: Self) -> Self;
+}
+
+impl Norm for f64 {
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        f64::max(self, o)
+    }
+}
+
 impl Real for f64 {
     fn constant(v: f64) -> Self {
         v

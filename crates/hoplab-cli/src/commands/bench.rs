@@ -32,6 +32,10 @@ pub struct BenchArgs {
     /// run, against SciPy Radau and LSODA).
     #[arg(long)]
     pub contact: bool,
+    /// The apex map over this many different initial conditions instead, one at a time and
+    /// lane-batched, on one thread and on two (e.g. `--batch 1000000`).
+    #[arg(long, value_name = "N")]
+    pub batch: Option<usize>,
     /// Write the results as JSON to this file as well.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -47,9 +51,9 @@ struct Case {
 /// The benchmark stride: apex z = 1.02, ydot = 2.3, k = 36 (a stable SLIP gait of paper 2's range).
 const Z: f64 = 1.02;
 const VY: f64 = 2.3;
-const K: f64 = 36.0;
-const THETA_SLIP: f64 = 0.4349372362269446;
-const THETA_MD: f64 = 0.49531462848264696;
+pub(crate) const K: f64 = 36.0;
+pub(crate) const THETA_SLIP: f64 = 0.4349372362269446;
+pub(crate) const THETA_MD: f64 = 0.49531462848264696;
 
 fn cases() -> Vec<Case> {
     let th = Control::slip(THETA_SLIP);
@@ -216,7 +220,8 @@ pub(crate) fn run_peer(args: &BenchArgs, script: &std::path::Path, flags: &[&str
     Ok(out.stdout)
 }
 
-fn machine() -> String {
+/// The CPU and core count.
+pub(crate) fn machine_name() -> String {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|s| {
@@ -226,13 +231,14 @@ fn machine() -> String {
         })
         .unwrap_or_else(|| "unknown CPU".into());
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    format!("{cpu}, {cores} cores visible")
+}
+
+fn machine() -> String {
     format!(
-        "{cpu}, {cores} cores visible, single-threaded, best of ~10 ms batches (hoplab) and ~0.1 s chunks (SciPy), {} build",
-        if cfg!(debug_assertions) {
-            "DEBUG"
-        } else {
-            "release"
-        }
+        "{}, single-threaded, best of ~10 ms batches (hoplab) and ~0.1 s chunks (SciPy), {} build",
+        machine_name(),
+        if cfg!(debug_assertions) { "DEBUG" } else { "release" }
     )
 }
 
@@ -246,6 +252,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if args.contact {
         outln!("machine: {}", machine());
         return super::bench_contact::run(args);
+    }
+    if let Some(n) = args.batch {
+        return super::bench_batch::run(args, n);
     }
     let settings = Settings::with_tolerance(args.rtol, args.rtol);
     let tight = Settings::with_tolerance(1e-13, 1e-14);

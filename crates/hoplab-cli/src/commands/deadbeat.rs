@@ -72,6 +72,7 @@ pub fn run_config(config: &DeadbeatConfig, run: &crate::sweep_store::Run, json: 
         outln!("{}", f.report.summary_json());
     } else {
         outln!("{}", f.report.markdown());
+        outln!("{}; files:", crate::sweep_store::lane_report());
         crate::sweep_store::print_files(&f.files);
     }
     Ok(())

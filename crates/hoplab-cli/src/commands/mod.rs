@@ -1,6 +1,7 @@
 pub mod apex;
 pub mod basins;
 pub mod bench;
+pub mod bench_batch;
 pub mod bench_contact;
 pub mod deadbeat;
 pub mod drop;

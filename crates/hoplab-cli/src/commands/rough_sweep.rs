@@ -20,6 +20,11 @@ pub struct RoughSweepArgs {
     /// 0 runs none (the robust columns then read the plain run and the rest-length rule only).
     #[arg(long, default_value_t = 1e-6)]
     pub perturb: f64,
+    /// Where the perturbed runs run: `flat` (terrain 1 only, where the plain run starts on a
+    /// fixed point of its own map; on rough ground the terrain perturbs every run at its first
+    /// touchdown) or `all` (every terrain: the reading before, about 4x the work).
+    #[arg(long, default_value = "flat", value_name = "flat|all")]
+    pub perturb_on: hoplab::analysis::terrain::rough_terrain::PerturbOn,
     /// Also run the sweep on N terrains drawn per paper terrain (Table 3's mean, variance and
     /// power, the 2x relation of 3, 5, 7, random phases of the same spectrum), and report each
     /// percentage's `ensemble: {mean, std, min, max}` and whether the paper's value is inside.
@@ -43,6 +48,7 @@ impl RoughSweepArgs {
             rtol: a.rtol,
             flat_steps: self.flat_steps,
             perturb: self.perturb,
+            perturb_on: self.perturb_on,
             ensemble: self.ensemble,
             seed: self.seed,
             chunk: a.chunk,
@@ -91,7 +97,7 @@ pub fn run_config(config: &RoughSweepConfig, run: &crate::sweep_store::Run, json
         let r = &f.report;
         outln!("{}", hoplab::study::rough_sweep::tables_markdown(&r.models(), &r.setup.terrains, &r.summary));
         outln!("{}", r.ensemble_markdown);
-        outln!("{} strides in {:.1} s (this run); files:", r.strides, r.seconds);
+        outln!("{} strides in {:.1} s (this run); {}; files:", r.strides, r.seconds, crate::sweep_store::lane_report());
         crate::sweep_store::print_files(&f.files);
     }
     Ok(())

@@ -145,15 +145,22 @@ pub fn run_config(
         threads,
     };
     let manifest = serde_json::json!({ "command": "viability", "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk });
-    let outcome = run.units(&manifest, study.grids.n_states(), chunk, |s| {
-        let bins: Vec<String> = study
-            .state_row(s)
+    let outcome = run.blocks(&manifest, study.grids.n_states(), chunk, |states, progress| {
+        let dims = study.grids.states.len();
+        let rows: Vec<StateRow> = study
+            .state_rows(states.clone())
             .into_iter()
-            .map(|t| {
-                t.next.map_or_else(|| "f".to_string(), |x| study.grids.bin(&x[..study.grids.states.len()]).to_string())
+            .zip(states)
+            .map(|(row, s)| {
+                let bins: Vec<String> = row
+                    .into_iter()
+                    .map(|t| t.next.map_or_else(|| "f".to_string(), |x| study.grids.bin(&x[..dims]).to_string()))
+                    .collect();
+                StateRow { state: s, bins: bins.join(" ") }
             })
             .collect();
-        vec![StateRow { state: s, bins: bins.join(" ") }]
+        progress(rows.len());
+        rows
     })?;
     let Some(rows) = outcome else {
         return if json { crate::sweep_store::partial_json(out) } else { Ok(()) };

@@ -446,6 +446,7 @@ def rough_sweep(
     c: float = 0.96,
     rtol: float = 1e-10,
     perturb: float = 1e-6,
+    perturb_on: str = "flat",
     ensemble: int = 0,
     seed: int = 1,
     chunk: int = 50,
@@ -462,7 +463,8 @@ def rough_sweep(
     initial apex of the grid (z_a in [1.01, 2], ydot_a in [0.032, 3.2]) runs ``steps`` strides
     on each terrain with its flat-ground gait's control held fixed, then ``flat_steps`` (default
     ``steps``) on flat ground; ``perturb`` is the +-eps of the robust verdict's four extra runs
-    (0: none); ``ensemble`` terrains per paper terrain are drawn with ``seed``. The conservative
+    (0: none), run on flat ground only (``perturb_on="flat"``, where the plain run starts on a
+    fixed point of its own map) or on every terrain (``"all"``); ``ensemble`` terrains per paper terrain are drawn with ``seed``. The conservative
     SLIP runs with c = 0, the others with ``c``.
 
     Running it: ``out=DIR`` writes rough-sweep.csv, tables.md and summary.json there (the CLI's
@@ -491,6 +493,7 @@ def rough_sweep(
         c=float(c),
         rtol=float(rtol),
         perturb=float(perturb),
+        perturb_on=str(perturb_on),
         ensemble=_int("ensemble", ensemble, 0),
         seed=_int("seed", seed, 0),
         chunk=_int("chunk", chunk, 1),

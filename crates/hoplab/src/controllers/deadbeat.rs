@@ -16,11 +16,13 @@
 //! predictor: the previous solution moved by the state Jacobian d r / d w times the apex change.
 
 use super::ApexController;
-use crate::analysis::gaits::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::analysis::gaits::fixed_point::Target;
 use crate::analysis::gaits::sensitivity::{control_jacobian, exact_apex_jacobian};
 use crate::ground::Flat;
+use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
+use crate::models::StanceEngine;
 use crate::models::{Control, Model, WarmStart};
 
 /// Largest number of inputs (MD-SLIP).
@@ -107,22 +109,29 @@ impl<'a> Deadbeat<'a> {
     }
 
     /// The relative residual of one flat-ground stride from `apex` with inputs `u`.
-    fn residual(&mut self, apex: Apex, base: &Control, u: &[f64; M]) -> Option<[f64; 2]> {
+    async fn residual(&mut self, e: StanceEngine<'_>, apex: Apex, base: &Control, u: &[f64; M]) -> Option<[f64; 2]> {
         self.evaluations += 1;
         let c = self.control_of(base, u);
         if c.validate().is_err() {
             return None;
         }
-        let a = stride_warm(self.model, &Flat, apex, &c, &self.settings, &mut self.warm).next.ok()?;
+        let a = stride_on(e, self.model, &Flat, apex, &c, &self.settings, &mut self.warm).await.next.ok()?;
         Some([(a.z - self.desired.z) / self.desired.z, (a.vy - self.desired.vy) / self.desired.vy])
     }
 
-    fn fd_jacobian(&mut self, apex: Apex, base: &Control, u: &[f64; M], r: [f64; 2]) -> Option<[[f64; M]; 2]> {
+    async fn fd_jacobian(
+        &mut self,
+        e: StanceEngine<'_>,
+        apex: Apex,
+        base: &Control,
+        u: &[f64; M],
+        r: [f64; 2],
+    ) -> Option<[[f64; M]; 2]> {
         let mut j = [[0.0; M]; 2];
         for k in 0..self.m {
             let mut up = *u;
             up[k] += FD_STEP;
-            let rp = self.residual(apex, base, &up)?;
+            let rp = self.residual(e, apex, base, &up).await?;
             j[0][k] = (rp[0] - r[0]) / FD_STEP;
             j[1][k] = (rp[1] - r[1]) / FD_STEP;
         }
@@ -158,6 +167,11 @@ impl<'a> Deadbeat<'a> {
     /// The control that takes `apex` to the desired apex on flat ground, starting from `prev`.
     /// Never fails: when the inverse map has no solution it returns the best control it found.
     pub fn control(&mut self, apex: Apex, prev: &Control) -> Control {
+        block_on(self.control_on(Engine::Scalar, apex, prev))
+    }
+
+    /// [`Deadbeat::control`] with the inverse map's strides on engine `e` (in a lane).
+    pub async fn control_on(&mut self, e: StanceEngine<'_>, apex: Apex, prev: &Control) -> Control {
         let norm = |r: [f64; 2]| r[0].abs().max(r[1].abs());
         // Predictor: the residual at the new apex with the previous inputs, from the state
         // Jacobian, and a Newton step on it; one map evaluation then checks it.
@@ -171,11 +185,11 @@ impl<'a> Deadbeat<'a> {
                 }
             }
         }
-        let mut r = match self.residual(apex, prev, &u) {
+        let mut r = match self.residual(e, apex, prev, &u).await {
             Some(r) => r,
             None => {
                 u = self.inputs_of(prev);
-                match self.residual(apex, prev, &u) {
+                match self.residual(e, apex, prev, &u).await {
                     Some(r) => r,
                     None => return *prev,
                 }
@@ -183,7 +197,10 @@ impl<'a> Deadbeat<'a> {
         };
         if self.state_jacobian.is_none() {
             let exact = self.exact_state_jacobian(apex, &self.control_of(prev, &u));
-            self.state_jacobian = exact.or_else(|| self.fd_state_jacobian(apex, prev, &u, r));
+            self.state_jacobian = match exact {
+                Some(j) => Some(j),
+                None => self.fd_state_jacobian(e, apex, prev, &u, r).await,
+            };
         }
         let mut refreshed = false;
         for _ in 0..MAX_ITERATIONS {
@@ -209,7 +226,11 @@ impl<'a> Deadbeat<'a> {
                 None => {
                     // A refresh: exact where the model has it, else forward differences.
                     let exact = self.exact_control_jacobian(apex, &self.control_of(prev, &u));
-                    match exact.or_else(|| self.fd_jacobian(apex, prev, &u, r)) {
+                    let j = match exact {
+                        Some(j) => Some(j),
+                        None => self.fd_jacobian(e, apex, prev, &u, r).await,
+                    };
+                    match j {
                         Some(j) => {
                             refreshed = true;
                             j
@@ -236,7 +257,7 @@ impl<'a> Deadbeat<'a> {
                 for k in 0..self.m {
                     un[k] += lambda * du[k];
                 }
-                if let Some(rn) = self.residual(apex, prev, &un) {
+                if let Some(rn) = self.residual(e, apex, prev, &un).await {
                     if norm(rn) < norm(r) {
                         // Broyden's update of J with the step taken.
                         let s: Vec<f64> = (0..self.m).map(|k| un[k] - u[k]).collect();
@@ -294,7 +315,14 @@ impl<'a> Deadbeat<'a> {
     }
 
     /// d r / d (z_a, ydot_a) by forward differences.
-    fn fd_state_jacobian(&mut self, apex: Apex, base: &Control, u: &[f64; M], r: [f64; 2]) -> Option<[[f64; 2]; 2]> {
+    async fn fd_state_jacobian(
+        &mut self,
+        e: StanceEngine<'_>,
+        apex: Apex,
+        base: &Control,
+        u: &[f64; M],
+        r: [f64; 2],
+    ) -> Option<[[f64; 2]; 2]> {
         let mut j = [[0.0; 2]; 2];
         for k in 0..2 {
             let mut a = apex;
@@ -303,7 +331,7 @@ impl<'a> Deadbeat<'a> {
             } else {
                 a.vy += FD_STEP;
             }
-            let rp = self.residual(a, base, u)?;
+            let rp = self.residual(e, a, base, u).await?;
             j[0][k] = (rp[0] - r[0]) / FD_STEP;
             j[1][k] = (rp[1] - r[1]) / FD_STEP;
         }
@@ -314,6 +342,9 @@ impl<'a> Deadbeat<'a> {
 impl ApexController for Deadbeat<'_> {
     fn control(&mut self, apex: Apex, previous: &Control) -> Control {
         Deadbeat::control(self, apex, previous)
+    }
+    async fn control_on(&mut self, engine: StanceEngine<'_>, apex: Apex, previous: &Control) -> Control {
+        Deadbeat::control_on(self, engine, apex, previous).await
     }
     fn evaluations(&self) -> usize {
         self.evaluations
@@ -363,10 +394,10 @@ mod tests {
             let mut db = Deadbeat::new(&model, desired, tight).unwrap();
             let apex = Apex::new(1.38, 2.03).unwrap();
             let u = db.inputs_of(&gait.control);
-            let r = db.residual(apex, &gait.control, &u).unwrap();
+            let r = block_on(db.residual(Engine::Scalar, apex, &gait.control, &u)).unwrap();
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-5 * (1.0 + b.abs());
             let exact = db.exact_state_jacobian(apex, &gait.control).unwrap();
-            let fd = db.fd_state_jacobian(apex, &gait.control, &u, r).unwrap();
+            let fd = block_on(db.fd_state_jacobian(Engine::Scalar, apex, &gait.control, &u, r)).unwrap();
             for i in 0..2 {
                 for k in 0..2 {
                     assert!(close(exact[i][k], fd[i][k]), "{kind:?} state J[{i}][{k}]: {exact:?} vs {fd:?}");
@@ -374,7 +405,7 @@ mod tests {
             }
             match db.exact_control_jacobian(apex, &gait.control) {
                 Some(exact) => {
-                    let fd = db.fd_jacobian(apex, &gait.control, &u, r).unwrap();
+                    let fd = block_on(db.fd_jacobian(Engine::Scalar, apex, &gait.control, &u, r)).unwrap();
                     for i in 0..2 {
                         for k in 0..M {
                             assert!(close(exact[i][k], fd[i][k]), "{kind:?} control J[{i}][{k}]: {exact:?} vs {fd:?}");

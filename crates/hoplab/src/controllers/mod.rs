@@ -12,12 +12,23 @@ pub mod xmp2;
 
 /// A SLIP-family controller that acts once per stride, at the apex: the next stride's control
 /// from the apex state and the previous stride's control (paper 2, Sect. 5.2).
+#[allow(async_fn_in_trait)]
 pub trait ApexController {
     fn control(
         &mut self,
         apex: crate::analysis::gaits::apex_map::Apex,
         previous: &crate::models::Control,
     ) -> crate::models::Control;
+    /// [`ApexController::control`] with the strides it evaluates on `engine` (in a lane of a
+    /// batch); controllers that evaluate none decide at once.
+    async fn control_on(
+        &mut self,
+        _engine: crate::models::StanceEngine<'_>,
+        apex: crate::analysis::gaits::apex_map::Apex,
+        previous: &crate::models::Control,
+    ) -> crate::models::Control {
+        self.control(apex, previous)
+    }
     /// Evaluations of the apex map so far (its cost).
     fn evaluations(&self) -> usize {
         0

@@ -6,6 +6,7 @@
 //! quarter of the steps of Dopri5 (docs/integrator.md).
 
 use super::{Dense, Method, Phase, RkStages, Trial};
+use crate::real::{Norm, Real};
 
 /// Nodes c_i of the 16 stages (12 for the step, FSAL stage 12 at c = 1, 3 for dense output).
 const C: [f64; 16] = [
@@ -244,40 +245,142 @@ impl<const N: usize> Dense<N> for Dop853Dense<N> {
 
 /// x + h sum_j a_j k_j. Alternate terms go into two partial sums held in registers (named
 /// locals, no dynamic indexing), which halves the dependency chain at no extra instructions.
+/// Generic over the scalar: lanes ([`super::lanes::Lanes`]) run the same arithmetic.
 #[inline(always)]
-fn combine<const N: usize, const M: usize>(
-    x: &[f64; N],
-    h: f64,
-    k: &[[f64; N]; 16],
+fn combine<R: Real, const N: usize, const M: usize>(
+    x: &[R; N],
+    h: R,
+    k: &[[R; N]; 16],
     a: &[(usize, f64); M],
-) -> [f64; N] {
-    let mut even = [0.0; N];
-    let mut odd = [0.0; N];
+) -> [R; N] {
+    let mut even = [R::constant(0.0); N];
+    let mut odd = [R::constant(0.0); N];
     let mut n = 0;
     while n + 1 < M {
         let ((j0, c0), (j1, c1)) = (a[n], a[n + 1]);
         for i in 0..N {
-            even[i] += c0 * k[j0][i];
-            odd[i] += c1 * k[j1][i];
+            even[i] = even[i] + R::constant(c0) * k[j0][i];
+            odd[i] = odd[i] + R::constant(c1) * k[j1][i];
         }
         n += 2;
     }
     if n < M {
         let (j, c) = a[n];
         for i in 0..N {
-            even[i] += c * k[j][i];
+            even[i] = even[i] + R::constant(c) * k[j][i];
         }
     }
     let mut y = *x;
     for i in 0..N {
-        y[i] += h * (even[i] + odd[i]);
+        y[i] = y[i] + h * (even[i] + odd[i]);
     }
     y
 }
 
 #[inline(always)]
-fn weighted<const N: usize, const M: usize>(k: &[[f64; N]; 16], a: &[(usize, f64); M]) -> [f64; N] {
-    combine(&[0.0; N], 1.0, k, a)
+fn weighted<R: Real, const N: usize, const M: usize>(k: &[[R; N]; 16], a: &[(usize, f64); M]) -> [R; N] {
+    combine(&[R::constant(0.0); N], R::constant(1.0), k, a)
+}
+
+/// A vector field evaluated inside the stages (always inlined: in a lane step, compiled for its
+/// vector instructions).
+pub(crate) trait Field<R, const N: usize> {
+    fn f(&self, t: R, x: &[R; N]) -> [R; N];
+}
+
+/// A phase's vector field, for the scalar step.
+struct PhaseField<'a, P, const G: usize>(&'a P);
+
+impl<P: Phase<N, G>, const N: usize, const G: usize> Field<f64, N> for PhaseField<'_, P, G> {
+    #[inline(always)]
+    fn f(&self, t: f64, x: &[f64; N]) -> [f64; N] {
+        self.0.derivative(t, x)
+    }
+}
+
+/// Stages 1-12 of a step from (t, x) with step h, k[0] = f(t, x) given: returns the 8th-order
+/// solution x_new, with k[12] = f(t + h, x_new) (first same as last).
+#[inline(always)]
+pub(crate) fn stages<R: Real, const N: usize>(
+    f: &impl Field<R, N>,
+    t: R,
+    x: &[R; N],
+    h: R,
+    k: &mut [[R; N]; 16],
+) -> [R; N] {
+    macro_rules! stage {
+        ($i:expr, $a:expr) => {
+            k[$i] = f.f(t + R::constant(C[$i]) * h, &combine(x, h, k, &$a));
+        };
+    }
+    stage!(1, A1);
+    stage!(2, A2);
+    stage!(3, A3);
+    stage!(4, A4);
+    stage!(5, A5);
+    stage!(6, A6);
+    stage!(7, A7);
+    stage!(8, A8);
+    stage!(9, A9);
+    stage!(10, A10);
+    stage!(11, A11);
+    let x_new = combine(x, h, k, &A12);
+    k[12] = f.f(t + h, &x_new);
+    x_new
+}
+
+/// The sums of squares of the scaled 3rd- and 5th-order error estimates (Hairer's n3, n5).
+#[inline(always)]
+pub(crate) fn error_sums<R: Norm, const N: usize>(
+    k: &[[R; N]; 16],
+    x: &[R; N],
+    x_new: &[R; N],
+    rtol: R,
+    atol: R,
+) -> (R, R) {
+    let (e3, e5) = (weighted(k, &E3), weighted(k, &E5));
+    let (mut n3, mut n5) = (R::constant(0.0), R::constant(0.0));
+    for i in 0..N {
+        let sc = atol + rtol * x[i].abs().max(x_new[i].abs());
+        let (a, b) = (e3[i] / sc, e5[i] / sc);
+        n3 = n3 + a * a;
+        n5 = n5 + b * b;
+    }
+    (n3, n5)
+}
+
+/// Hairer's combined estimate |h| n5 / sqrt(N (n5 + 0.01 n3)), before the checks of
+/// [`checked_error`] (generic: lanes compute it as vectors).
+#[inline(always)]
+pub(crate) fn raw_error<R: Norm>(n3: R, n5: R, h: R, n: usize) -> (R, R) {
+    let den = n5 + R::constant(0.01) * n3;
+    (h.abs() * n5 / (R::constant(n as f64) * den).sqrt(), den)
+}
+
+/// The estimate of [`raw_error`]: 0 without an error term; infinite when the step produced
+/// non-finite values.
+#[inline(always)]
+pub(crate) fn checked_error(raw: f64, den: f64, finite: bool) -> f64 {
+    let err = if den > 0.0 { raw } else { 0.0 };
+    if err.is_finite() && finite {
+        err
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// err^(-1/8) as three square roots (generic: lanes take it as vectors).
+#[inline(always)]
+pub(crate) fn eighth_root_inverse<R: Real>(err: R) -> R {
+    R::constant(1.0) / err.sqrt().sqrt().sqrt()
+}
+
+impl<const N: usize> Dop853<N> {
+    /// The method holding a finished trial from (t, x) with step h (stages 0-12): a lane's step,
+    /// for its dense output.
+    pub(crate) fn from_trial(t: f64, h: f64, x: [f64; N], x_new: [f64; N], k: [[f64; N]; 16]) -> Self {
+        Self { s: RkStages { t, h, x, x_new, k, fsal: true } }
+    }
 }
 
 impl<const N: usize> Method<N> for Dop853<N> {
@@ -287,7 +390,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
     /// err^(-1/8) as three square roots: cheaper than `powf` in the stepping loop.
     #[inline]
     fn err_power(err: f64) -> f64 {
-        1.0 / err.sqrt().sqrt().sqrt()
+        eighth_root_inverse(err)
     }
 
     fn reset(&mut self) {
@@ -304,39 +407,13 @@ impl<const N: usize> Method<N> for Dop853<N> {
         atol: f64,
     ) -> Trial<N> {
         self.s.begin(phase, t, x, h, 12);
-        macro_rules! stage {
-            ($i:expr, $a:expr) => {
-                self.s.k[$i] = phase.derivative(t + C[$i] * h, &combine(x, h, &self.s.k, &$a));
-            };
-        }
-        stage!(1, A1);
-        stage!(2, A2);
-        stage!(3, A3);
-        stage!(4, A4);
-        stage!(5, A5);
-        stage!(6, A6);
-        stage!(7, A7);
-        stage!(8, A8);
-        stage!(9, A9);
-        stage!(10, A10);
-        stage!(11, A11);
-        let x_new = combine(x, h, &self.s.k, &A12);
-        self.s.k[12] = phase.derivative(t + h, &x_new);
+        let x_new = stages(&PhaseField::<P, G>(phase), t, x, h, &mut self.s.k);
         self.s.x_new = x_new;
         self.s.fsal = true;
-        let (e3, e5) = (weighted(&self.s.k, &E3), weighted(&self.s.k, &E5));
-        let (mut n3, mut n5) = (0.0, 0.0);
-        let mut finite = true;
-        for i in 0..N {
-            let sc = atol + rtol * x[i].abs().max(x_new[i].abs());
-            n3 += (e3[i] / sc).powi(2);
-            n5 += (e5[i] / sc).powi(2);
-            finite &= x_new[i].is_finite() && self.s.k[12][i].is_finite();
-        }
-        // Hairer's combined estimate: |h| n5 / sqrt(N (n5 + 0.01 n3)).
-        let den = n5 + 0.01 * n3;
-        let err = if den > 0.0 { h.abs() * n5 / (N as f64 * den).sqrt() } else { 0.0 };
-        Trial { x_new, err: if err.is_finite() && finite { err } else { f64::INFINITY } }
+        let (n3, n5) = error_sums(&self.s.k, x, &x_new, rtol, atol);
+        let finite = (0..N).all(|i| x_new[i].is_finite() && self.s.k[12][i].is_finite());
+        let (raw, den) = raw_error(n3, n5, h, N);
+        Trial { x_new, err: checked_error(raw, den, finite) }
     }
 
     fn end_slopes(&self) -> (&[f64; N], &[f64; N]) {

@@ -12,6 +12,7 @@ pub mod dop853;
 pub mod dopri5;
 pub mod driver;
 mod error;
+pub mod lanes;
 pub mod observe;
 pub mod root;
 
@@ -151,16 +152,21 @@ impl<const N: usize, const S: usize> RkStages<N, S> {
 
 pub use observe::{EventLog, NoObserver, Observer, OnStep, SampleEvery};
 
-/// Cubic Hermite interpolation between (x0, f0) and (x1, f1) over a step h, at fraction s.
-#[inline]
-fn hermite<const N: usize>(x0: &[f64; N], f0: &[f64; N], x1: &[f64; N], f1: &[f64; N], h: f64, s: f64) -> [f64; N] {
+/// Cubic Hermite interpolation between (x0, f0) and (x1, f1) over a step h, at fraction s;
+/// generic over the scalar so that lanes ([`lanes::Lanes`]) interpolate with the same arithmetic.
+#[inline(always)]
+pub(crate) fn hermite<R: crate::real::Real, const N: usize>(
+    x0: &[R; N],
+    f0: &[R; N],
+    x1: &[R; N],
+    f1: &[R; N],
+    h: R,
+    s: f64,
+) -> [R; N] {
     let (s2, s3) = (s * s, s * s * s);
     let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
-    let mut y = [0.0; N];
-    for i in 0..N {
-        y[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
-    }
-    y
+    let c = R::constant;
+    std::array::from_fn(|i| c(h00) * x0[i] + c(h10) * h * f0[i] + c(h01) * x1[i] + c(h11) * h * f1[i])
 }
 
 /// The integration method of every integrated phase (chosen per run, never per step).
@@ -311,7 +317,8 @@ impl ChatterMonitor {
 /// Guards are checked at the end of every accepted step and at `guard_samples - 1` interior
 /// points of a cubic Hermite interpolant; where a guard crosses in its direction, the step's
 /// dense output is built and the crossing located on it with Brent's method to `event_tol`.
-/// Guards that are exactly zero at `t0` do not fire there.
+/// Guards that are exactly zero at `t0` do not fire there. The step logic is [`Stepper`]'s, which
+/// the lane-batched integrator ([`lanes`]) shares: both take bit-identical steps.
 pub fn integrate<M, P, O, const N: usize, const G: usize>(
     phase: &P,
     t0: f64,
@@ -325,118 +332,261 @@ where
     P: Phase<N, G>,
     O: Observer<N, M::Dense, P::Guard>,
 {
-    let specs = phase.guard_specs();
     let mut method = M::default();
-    let mut chatter = ChatterMonitor::new(settings.chatter_events, settings.chatter_window);
-    let mut t = t0;
-    let mut x = x0;
-    check_finite(t, &x)?;
-    let mut g = phase.guards(t, &x);
-    let mut h = match settings.h_initial {
-        Some(h) => h,
-        None => initial_step(phase, t, &x, settings, M::ORDER),
-    }
-    .min(settings.h_max);
-    let n_sub = settings.guard_samples.max(1);
-    let mut steps = 0usize;
-    while t < t_end {
-        steps += 1;
-        if steps > settings.max_steps {
-            return Err(EngineError::TooManySteps { t, max_steps: settings.max_steps });
-        }
-        let h_min = settings.h_min_rel * t.abs().max(1.0);
-        let last = t + h >= t_end;
-        let h_try = if last { t_end - t } else { h };
-        let trial = method.try_step(phase, t, &x, h_try, settings.rtol, settings.atol);
+    let mut st = Stepper::start(phase, t0, x0, t_end, settings, M::ORDER)?;
+    while let Some(h_try) = st.propose(settings)? {
+        let trial = method.try_step(phase, st.t, &st.x, h_try, settings.rtol, settings.atol);
+        let power = M::err_power(trial.err);
         if trial.err > 1.0 {
-            let fac = if trial.err.is_finite() { (0.9 * M::err_power(trial.err)).clamp(0.1, 0.9) } else { 0.1 };
-            h = h_try * fac;
-            if h < h_min {
-                if trial.err.is_finite() {
-                    return Err(EngineError::StepSizeCollapse { t, h, h_min });
-                }
-                return Err(EngineError::NonFinite { t });
-            }
+            st.reject(trial.err, power, settings)?;
             continue;
         }
-        let t_new = if last { t_end } else { t + h_try };
+        let t_new = st.t_new();
         let g_new = phase.guards(t_new, &trial.x_new);
-        // Cheap scan: exact end point, Hermite interior points.
-        let mut crossed = (0..G).any(|i| specs[i].crosses(g[i], g_new[i]));
-        if !crossed && G > 0 && n_sub > 1 {
-            let (f0, f1) = method.end_slopes();
-            let mut ga = g;
-            for j in 1..n_sub {
-                let s = j as f64 / n_sub as f64;
-                let xs = hermite(&x, f0, &trial.x_new, f1, t_new - t, s);
-                let gb = phase.guards(t + s * (t_new - t), &xs);
-                if (0..G).any(|i| specs[i].crosses(ga[i], gb[i])) {
-                    crossed = true;
-                    break;
-                }
-                ga = gb;
-            }
+        let (f0, f1) = method.end_slopes();
+        let crossed = st.crosses(&g_new) || st.crosses_inside(phase, &trial.x_new, f0, f1, settings.guard_samples);
+        let dense = || method.dense(phase);
+        if let Some(end) = st.accept::<M, P, O>(phase, trial, power, g_new, crossed, dense, settings, observer)? {
+            return Ok(end);
         }
-        let dense = if crossed || O::WANTS_DENSE { Some(method.dense(phase)) } else { None };
+    }
+    Ok(st.time_limit())
+}
+
+/// The step-size control and event logic of [`integrate`] for one trajectory: the state, the
+/// guards at it, the next step and the chatter monitor. The scalar integrator and every lane of
+/// the lane-batched one ([`lanes::LaneIntegrator`]) drive the same `Stepper`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Stepper<const N: usize, const G: usize> {
+    pub t: f64,
+    pub x: [f64; N],
+    pub g: [f64; G],
+    specs: [GuardSpec; G],
+    h: f64,
+    h_try: f64,
+    last: bool,
+    steps: usize,
+    t_end: f64,
+    chatter: ChatterMonitor,
+}
+
+impl<const N: usize, const G: usize> Stepper<N, G> {
+    pub fn start<P: Phase<N, G>>(
+        phase: &P,
+        t0: f64,
+        x0: [f64; N],
+        t_end: f64,
+        settings: &Settings,
+        order: f64,
+    ) -> Result<Self, EngineError> {
+        check_finite(t0, &x0)?;
+        let h = match settings.h_initial {
+            Some(h) => h,
+            None => initial_step(phase, t0, &x0, settings, order),
+        }
+        .min(settings.h_max);
+        Ok(Self {
+            t: t0,
+            x: x0,
+            g: phase.guards(t0, &x0),
+            specs: phase.guard_specs(),
+            h,
+            h_try: h,
+            last: false,
+            steps: 0,
+            t_end,
+            chatter: ChatterMonitor::new(settings.chatter_events, settings.chatter_window),
+        })
+    }
+
+    /// The next trial step from (t, x), `None` once t_end is reached.
+    #[inline]
+    pub fn propose(&mut self, settings: &Settings) -> Result<Option<f64>, EngineError> {
+        if self.t >= self.t_end {
+            return Ok(None);
+        }
+        self.steps += 1;
+        if self.steps > settings.max_steps {
+            return Err(EngineError::TooManySteps { t: self.t, max_steps: settings.max_steps });
+        }
+        self.last = self.t + self.h >= self.t_end;
+        self.h_try = if self.last { self.t_end - self.t } else { self.h };
+        Ok(Some(self.h_try))
+    }
+
+    /// The trial failed its error test (err > 1): a smaller step, or a collapse. `power` is the
+    /// method's `err_power(err)`.
+    #[inline]
+    pub fn reject(&mut self, err: f64, power: f64, settings: &Settings) -> Result<(), EngineError> {
+        let h_min = settings.h_min_rel * self.t.abs().max(1.0);
+        let fac = if err.is_finite() { (0.9 * power).clamp(0.1, 0.9) } else { 0.1 };
+        self.h = self.h_try * fac;
+        if self.h < h_min {
+            if err.is_finite() {
+                return Err(EngineError::StepSizeCollapse { t: self.t, h: self.h, h_min });
+            }
+            return Err(EngineError::NonFinite { t: self.t });
+        }
+        Ok(())
+    }
+
+    /// The end of the trial step.
+    #[inline]
+    pub fn t_new(&self) -> f64 {
+        if self.last {
+            self.t_end
+        } else {
+            self.t + self.h_try
+        }
+    }
+
+    /// Does a guard cross in its direction between the step's start and `g_new`?
+    #[inline]
+    pub fn crosses(&self, g_new: &[f64; G]) -> bool {
+        crosses_any(&self.specs, &self.g, g_new)
+    }
+
+    /// Does a guard cross in its direction between the values `a` and `b`?
+    #[inline]
+    pub fn crosses_between(&self, a: &[f64; G], b: &[f64; G]) -> bool {
+        crosses_any(&self.specs, a, b)
+    }
+
+    /// The cheap scan inside the step: guards at `n_sub - 1` interior points of the cubic Hermite
+    /// interpolant between (x, f0) and (x_new, f1).
+    pub fn crosses_inside<P: Phase<N, G>>(
+        &self,
+        phase: &P,
+        x_new: &[f64; N],
+        f0: &[f64; N],
+        f1: &[f64; N],
+        n_sub: usize,
+    ) -> bool {
+        if G == 0 || n_sub <= 1 {
+            return false;
+        }
+        let (t, h) = (self.t, self.t_new() - self.t);
+        let mut ga = self.g;
+        for j in 1..n_sub {
+            let s = j as f64 / n_sub as f64;
+            let xs = hermite(&self.x, f0, x_new, f1, h, s);
+            let gb = phase.guards(t + s * h, &xs);
+            if crosses_any(&self.specs, &ga, &gb) {
+                return true;
+            }
+            ga = gb;
+        }
+        false
+    }
+
+    /// Takes an accepted trial: locates the crossings on the dense output when `crossed` (the
+    /// first terminal one ends the phase), reports the step to the observer, and moves on.
+    #[allow(clippy::too_many_arguments)]
+    pub fn accept<M, P, O>(
+        &mut self,
+        phase: &P,
+        trial: Trial<N>,
+        power: f64,
+        g_new: [f64; G],
+        crossed: bool,
+        dense: impl FnOnce() -> M::Dense,
+        settings: &Settings,
+        observer: &mut O,
+    ) -> Result<Option<PhaseEnd<N, P::Guard>>, EngineError>
+    where
+        M: Method<N>,
+        P: Phase<N, G>,
+        O: Observer<N, M::Dense, P::Guard>,
+    {
+        let (t, t_new) = (self.t, self.t_new());
+        let dense = if crossed || O::WANTS_DENSE { Some(dense()) } else { None };
         if let (true, Some(dense)) = (crossed, &dense) {
-            // Locate every crossing on the dense output, sub-interval by sub-interval.
-            let mut ta = t;
-            let mut ga = g;
-            for j in 1..=n_sub {
-                let (tb, xb, gb) = if j == n_sub {
-                    (t_new, trial.x_new, g_new)
-                } else {
-                    let tb = t + (t_new - t) * (j as f64) / (n_sub as f64);
-                    let xb = dense.eval(tb);
-                    (tb, xb, phase.guards(tb, &xb))
-                };
-                let mut crossings: [(f64, usize); G] = [(f64::INFINITY, usize::MAX); G];
-                let mut n_cross = 0;
-                for i in 0..G {
-                    if specs[i].crosses(ga[i], gb[i]) {
-                        let tc = root::brent(
-                            |s| phase.guards(s, &dense.eval(s))[i],
-                            ta,
-                            tb,
-                            ga[i],
-                            gb[i],
-                            settings.event_tol,
-                        )
-                        .ok_or(EngineError::EventLocation {
-                            t: ta,
-                            why: "guard has no sign change on the dense output",
-                        })?;
-                        crossings[n_cross] = (tc, i);
-                        n_cross += 1;
-                    }
-                }
-                let cr = &mut crossings[..n_cross];
-                cr.sort_by(|a, b| a.0.total_cmp(&b.0));
-                for &(tc, i) in cr.iter() {
-                    let xc = if tc == tb { xb } else { dense.eval(tc) };
-                    let ev = Event { guard: P::GUARDS[i], t: tc, x: xc };
-                    chatter.record(tc)?;
-                    if specs[i].terminal {
-                        observer.step(dense, t, tc);
-                        return Ok(PhaseEnd::Event(ev));
-                    }
-                    observer.event(&ev);
-                }
-                ta = tb;
-                ga = gb;
+            if let Some(end) = self.locate::<M, P, O>(phase, &trial, &g_new, dense, settings, observer)? {
+                return Ok(Some(end));
             }
         }
         if let Some(dense) = &dense {
             observer.step(dense, t, t_new);
         }
-        t = t_new;
-        x = trial.x_new;
-        check_finite(t, &x)?;
-        g = g_new;
-        let fac = if trial.err > 0.0 { (0.9 * M::err_power(trial.err)).clamp(0.2, 5.0) } else { 5.0 };
-        h = (h_try * fac).min(settings.h_max);
+        self.t = t_new;
+        self.x = trial.x_new;
+        check_finite(self.t, &self.x)?;
+        self.g = g_new;
+        let fac = if trial.err > 0.0 { (0.9 * power).clamp(0.2, 5.0) } else { 5.0 };
+        self.h = (self.h_try * fac).min(settings.h_max);
+        Ok(None)
     }
-    Ok(PhaseEnd::TimeLimit { t, x })
+
+    /// Locates the crossings of an accepted step on its dense output, sub-interval by
+    /// sub-interval; the first terminal one ends the phase (out of line: once per phase).
+    #[inline(never)]
+    fn locate<M, P, O>(
+        &mut self,
+        phase: &P,
+        trial: &Trial<N>,
+        g_new: &[f64; G],
+        dense: &M::Dense,
+        settings: &Settings,
+        observer: &mut O,
+    ) -> Result<Option<PhaseEnd<N, P::Guard>>, EngineError>
+    where
+        M: Method<N>,
+        P: Phase<N, G>,
+        O: Observer<N, M::Dense, P::Guard>,
+    {
+        let (t, t_new) = (self.t, self.t_new());
+        let n_sub = settings.guard_samples.max(1);
+        // Locate every crossing on the dense output, sub-interval by sub-interval.
+        let mut ta = t;
+        let mut ga = self.g;
+        for j in 1..=n_sub {
+            let (tb, xb, gb) = if j == n_sub {
+                (t_new, trial.x_new, *g_new)
+            } else {
+                let tb = t + (t_new - t) * (j as f64) / (n_sub as f64);
+                let xb = dense.eval(tb);
+                (tb, xb, phase.guards(tb, &xb))
+            };
+            let mut crossings: [(f64, usize); G] = [(f64::INFINITY, usize::MAX); G];
+            let mut n_cross = 0;
+            for i in 0..G {
+                if self.specs[i].crosses(ga[i], gb[i]) {
+                    let tc =
+                        root::brent(|s| phase.guards(s, &dense.eval(s))[i], ta, tb, ga[i], gb[i], settings.event_tol)
+                            .ok_or(EngineError::EventLocation {
+                            t: ta,
+                            why: "guard has no sign change on the dense output",
+                        })?;
+                    crossings[n_cross] = (tc, i);
+                    n_cross += 1;
+                }
+            }
+            let cr = &mut crossings[..n_cross];
+            cr.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for &(tc, i) in cr.iter() {
+                let xc = if tc == tb { xb } else { dense.eval(tc) };
+                let ev = Event { guard: P::GUARDS[i], t: tc, x: xc };
+                self.chatter.record(tc)?;
+                if self.specs[i].terminal {
+                    observer.step(dense, t, tc);
+                    return Ok(Some(PhaseEnd::Event(ev)));
+                }
+                observer.event(&ev);
+            }
+            ta = tb;
+            ga = gb;
+        }
+        Ok(None)
+    }
+
+    pub fn time_limit<K>(&self) -> PhaseEnd<N, K> {
+        PhaseEnd::TimeLimit { t: self.t, x: self.x }
+    }
+}
+
+#[inline]
+fn crosses_any<const G: usize>(specs: &[GuardSpec; G], a: &[f64; G], b: &[f64; G]) -> bool {
+    (0..G).any(|i| specs[i].crosses(a[i], b[i]))
 }
 
 fn check_finite<const N: usize>(t: f64, x: &[f64; N]) -> Result<(), EngineError> {

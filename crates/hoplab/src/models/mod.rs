@@ -271,7 +271,12 @@ impl WarmStart {
     }
 }
 
+/// The engine a stance integrates on: at once, or in a lane of a batch of SLIP-type stances
+/// (`hybrid::lanes`).
+pub type StanceEngine<'s> = crate::hybrid::lanes::Engine<'s, slip::SlipFamily, 4, 2>;
+
 /// A stance model: from the touchdown state (r = 1) to liftoff, or a fall.
+#[allow(async_fn_in_trait)]
 pub trait Stance {
     fn leg(&self) -> Leg;
     fn stance(
@@ -290,6 +295,18 @@ pub trait Stance {
         _warm: &mut WarmStart,
     ) -> Result<Liftoff, Fall> {
         self.stance(x_td, control, settings, None)
+    }
+    /// [`Stance::stance_warm`] on a batch engine: the integrated stances in lanes; closed forms
+    /// (which integrate nothing) at once.
+    async fn stance_on(
+        &self,
+        _engine: StanceEngine<'_>,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        warm: &mut WarmStart,
+    ) -> Result<Liftoff, Fall> {
+        self.stance_warm(x_td, control, settings, warm)
     }
 }
 
@@ -411,6 +428,20 @@ impl Stance for Model {
         match self {
             Model::TdSlip(m) => m.stance_warm(x_td, control, settings, warm),
             _ => self.stance(x_td, control, settings, None),
+        }
+    }
+    async fn stance_on(
+        &self,
+        engine: StanceEngine<'_>,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        warm: &mut WarmStart,
+    ) -> Result<Liftoff, Fall> {
+        match self {
+            Model::Slip(m) => m.stance_on(engine, x_td, control, settings, warm).await,
+            Model::TdSlip(m) => m.stance_on(engine, x_td, control, settings, warm).await,
+            _ => self.stance_warm(x_td, control, settings, warm),
         }
     }
 }

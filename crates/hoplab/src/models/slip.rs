@@ -13,7 +13,10 @@
 //! through zero (for c = 0: r = 1 with rdot > 0); a fall when the body reaches the toe's height.
 
 use super::flight::{to_cartesian, to_polar, Cartesian};
-use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSample, StanceSamples, T_STANCE_MAX};
+use super::{
+    Control, Fall, Leg, Liftoff, Polar, Stance, StanceEngine, StanceSample, StanceSamples, WarmStart, T_STANCE_MAX,
+};
+use crate::hybrid::lanes::{LaneFamily, Lanes};
 use crate::hybrid::{solve, Direction, GuardSpec, NoObserver, Phase, PhaseEnd, SampleEvery, Settings};
 use crate::real::{Dual, Real};
 
@@ -24,15 +27,96 @@ pub struct Slip {
 
 /// The stance phase of a SLIP leg with an optional hip torque tau(t), in Cartesian coordinates
 /// relative to the toe: state [p_y, p_z, pdot_y, pdot_z].
-pub(crate) struct SlipStance<F: Fn(f64) -> f64> {
+pub struct SlipStance<T: TorqueLaw> {
     pub k: f64,
     pub c: f64,
-    pub torque: F,
+    pub torque: T,
+}
+
+/// A hip torque tau(t) over the stance.
+pub trait TorqueLaw {
+    fn at(&self, t: f64) -> f64;
+}
+
+impl<F: Fn(f64) -> f64> TorqueLaw for F {
+    fn at(&self, t: f64) -> f64 {
+        self(t)
+    }
+}
+
+/// The hip torques of the integrated stances: none (SLIP, dissipative SLIP) or TD-SLIP's
+/// tau0 (1 - t/t_f), applied beyond t_f too (td_slip.rs says why).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum StanceTorque {
+    #[default]
+    None,
+    Linear {
+        tau0: f64,
+        t_f: f64,
+    },
+}
+
+impl TorqueLaw for StanceTorque {
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        match *self {
+            StanceTorque::None => 0.0,
+            StanceTorque::Linear { tau0, t_f } => tau0 * (1.0 - t / t_f),
+        }
+    }
+}
+
+/// The SLIP-type stances of one leg (k, c) as a lane family: lanes differ in their torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlipFamily {
+    pub k: f64,
+    pub c: f64,
+}
+
+impl SlipFamily {
+    pub fn of(leg: Leg) -> Self {
+        Self { k: leg.k, c: leg.c }
+    }
+    /// The torque of every lane at its time t, as [`StanceTorque::at`] computes it.
+    #[inline(always)]
+    fn torques<const W: usize>(p: &[StanceTorque; W], t: Lanes<W>) -> Lanes<W> {
+        let (mut tau0, mut t_f, mut on) = ([0.0; W], [1.0; W], [false; W]);
+        for l in 0..W {
+            if let StanceTorque::Linear { tau0: a, t_f: b } = p[l] {
+                (tau0[l], t_f[l], on[l]) = (a, b, true);
+            }
+        }
+        if !on.iter().any(|&o| o) {
+            return Lanes::splat(0.0); // no torque in any lane: skip the division
+        }
+        let linear = Lanes(tau0) * (Lanes::splat(1.0) - t / Lanes(t_f));
+        let mut tau = [0.0; W];
+        for l in 0..W {
+            tau[l] = if on[l] { linear.0[l] } else { 0.0 };
+        }
+        Lanes(tau)
+    }
+}
+
+impl LaneFamily<4, 2> for SlipFamily {
+    type Params = StanceTorque;
+    type Phase = SlipStance<StanceTorque>;
+    fn phase(&self, p: &StanceTorque) -> Self::Phase {
+        SlipStance { k: self.k, c: self.c, torque: *p }
+    }
+    #[inline(always)]
+    fn derivative<const W: usize>(&self, p: &[StanceTorque; W], t: Lanes<W>, x: &[Lanes<W>; 4]) -> [Lanes<W>; 4] {
+        slip_rhs(self.k, self.c, Self::torques(p, t), x)
+    }
+    #[inline(always)]
+    fn guards<const W: usize>(&self, _p: &[StanceTorque; W], _t: Lanes<W>, x: &[Lanes<W>; 4]) -> [Lanes<W>; 2] {
+        [leg_force(self.k, self.c, x).0, x[1]]
+    }
 }
 
 /// The stance's guards.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum SlipGuard {
+pub enum SlipGuard {
     /// The leg force falls through zero.
     Liftoff,
     /// The body reaches the toe's height.
@@ -58,12 +142,12 @@ fn slip_rhs<R: Real>(k: f64, c: f64, tau: R, x: &[R; 4]) -> [R; 4] {
     [x[2], x[3], radial * x[0] - tangential * x[1], radial * x[1] + tangential * x[0] - R::constant(1.0)]
 }
 
-impl<F: Fn(f64) -> f64> Phase<4, 2> for SlipStance<F> {
+impl<T: TorqueLaw> Phase<4, 2> for SlipStance<T> {
     type Guard = SlipGuard;
     const GUARDS: [SlipGuard; 2] = [SlipGuard::Liftoff, SlipGuard::Fall];
     #[inline]
     fn derivative(&self, t: f64, x: &[f64; 4]) -> [f64; 4] {
-        slip_rhs(self.k, self.c, (self.torque)(t), x)
+        slip_rhs(self.k, self.c, self.torque.at(t), x)
     }
     #[inline]
     fn guards(&self, _t: f64, x: &[f64; 4]) -> [f64; 2] {
@@ -83,9 +167,9 @@ fn polar(x: &[f64; 4]) -> Polar {
     to_polar(&Cartesian { y: x[0], z: x[1], ydot: x[2], zdot: x[3] }, 0.0, 0.0)
 }
 
-/// Integrates a SLIP-type stance from touchdown to liftoff.
-pub(crate) fn integrate_stance<F: Fn(f64) -> f64>(
-    phase: &SlipStance<F>,
+/// Integrates a SLIP-type stance from touchdown to liftoff, sampled if asked.
+pub(crate) fn integrate_stance<T: TorqueLaw>(
+    phase: &SlipStance<T>,
     x_td: Polar,
     settings: &Settings,
     samples: Option<&mut StanceSamples>,
@@ -96,15 +180,30 @@ pub(crate) fn integrate_stance<F: Fn(f64) -> f64>(
         Some(out) => {
             let (dt, list) = (out.dt, &mut out.samples);
             let mut sampler = SampleEvery::new(0.0, dt, 0, |t, x: &[f64; 4]| {
-                list.push(StanceSample { t, x: polar(x), torque: (phase.torque)(t), dr_act: 0.0 })
+                list.push(StanceSample { t, x: polar(x), torque: phase.torque.at(t), dr_act: 0.0 })
             });
             let end = solve(phase, 0.0, x0, T_STANCE_MAX, settings, &mut sampler)?;
             if let PhaseEnd::Event(e) = &end {
-                out.samples.push(StanceSample { t: e.t, x: polar(&e.x), torque: (phase.torque)(e.t), dr_act: 0.0 });
+                out.samples.push(StanceSample { t: e.t, x: polar(&e.x), torque: phase.torque.at(e.t), dr_act: 0.0 });
             }
             end
         }
     };
+    liftoff_of(end)
+}
+
+/// The same stance (unsampled) on a batch engine: in a lane, or at once.
+pub(crate) async fn integrate_stance_on(
+    engine: StanceEngine<'_>,
+    leg: Leg,
+    torque: StanceTorque,
+    x_td: Polar,
+    settings: &Settings,
+) -> Result<Liftoff, Fall> {
+    liftoff_of(engine.integrate(SlipFamily::of(leg), torque, 0.0, cartesian(&x_td), T_STANCE_MAX, settings).await?)
+}
+
+fn liftoff_of(end: PhaseEnd<4, SlipGuard>) -> Result<Liftoff, Fall> {
     match end {
         PhaseEnd::Event(e) => match e.guard {
             SlipGuard::Liftoff => Ok(Liftoff { t: e.t, x: polar(&e.x) }),
@@ -125,8 +224,18 @@ impl Stance for Slip {
         settings: &Settings,
         samples: Option<&mut StanceSamples>,
     ) -> Result<Liftoff, Fall> {
-        let phase = SlipStance { k: self.leg.k, c: self.leg.c, torque: |_| 0.0 };
+        let phase = SlipStance { k: self.leg.k, c: self.leg.c, torque: StanceTorque::None };
         integrate_stance(&phase, x_td, settings, samples)
+    }
+    async fn stance_on(
+        &self,
+        engine: StanceEngine<'_>,
+        x_td: Polar,
+        _control: &Control,
+        settings: &Settings,
+        _warm: &mut WarmStart,
+    ) -> Result<Liftoff, Fall> {
+        integrate_stance_on(engine, self.leg, StanceTorque::None, x_td, settings).await
     }
 }
 

@@ -6,8 +6,9 @@
 //! solution the stance never reaches t_f's far side, and without the kink of eq. 10 each
 //! integration is 2.4x cheaper (docs/performance.md); a test checks the liftoff against eq. 10.
 
-use super::slip::{integrate_stance, SlipStance};
-use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceSamples, WarmStart};
+use super::slip::{integrate_stance, integrate_stance_on, SlipStance, StanceTorque};
+use super::{Control, Fall, Leg, Liftoff, Polar, Stance, StanceEngine, StanceSamples, WarmStart};
+use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,6 +87,12 @@ fn learned(warm: &WarmStart, x: [f64; 4], t0: f64, t_f: f64, slope: Option<f64>)
 }
 
 impl TdSlip {
+    /// Eq. 10 is zero after t_f; at the solution t_f = T_lo that part is never reached, so the
+    /// iterations use the linear law throughout: the same root, without a kink to step over.
+    fn torque(tau0: f64, t_f: f64) -> StanceTorque {
+        StanceTorque::Linear { tau0, t_f }
+    }
+
     fn liftoff_with(
         &self,
         x_td: Polar,
@@ -94,14 +101,19 @@ impl TdSlip {
         settings: &Settings,
         samples: Option<&mut StanceSamples>,
     ) -> Result<Liftoff, Fall> {
-        let phase = SlipStance {
-            k: self.leg.k,
-            c: self.leg.c,
-            // Eq. 10 is zero after t_f; at the solution t_f = T_lo that part is never reached, so the
-            // iterations use the linear law throughout: the same root, without a kink to step over.
-            torque: move |t: f64| tau0 * (1.0 - t / t_f),
-        };
+        let phase = SlipStance { k: self.leg.k, c: self.leg.c, torque: Self::torque(tau0, t_f) };
         integrate_stance(&phase, x_td, settings, samples)
+    }
+
+    async fn liftoff_on(
+        &self,
+        engine: StanceEngine<'_>,
+        x_td: Polar,
+        tau0: f64,
+        t_f: f64,
+        settings: &Settings,
+    ) -> Result<Liftoff, Fall> {
+        integrate_stance_on(engine, self.leg, Self::torque(tau0, t_f), x_td, settings).await
     }
 
     /// Solves t_f = T_lo(t_f) by secant iteration on h(t_f) = T_lo(t_f) - t_f, starting from
@@ -115,13 +127,25 @@ impl TdSlip {
         settings: &Settings,
         warm: WarmStart,
     ) -> Result<(f64, WarmStart, Liftoff), Fall> {
+        block_on(self.consistent_tf_on(Engine::Scalar, x_td, tau0, settings, warm))
+    }
+
+    /// [`TdSlip::consistent_tf`] with its stances on `engine`.
+    pub async fn consistent_tf_on(
+        &self,
+        engine: StanceEngine<'_>,
+        x_td: Polar,
+        tau0: f64,
+        settings: &Settings,
+        warm: WarmStart,
+    ) -> Result<(f64, WarmStart, Liftoff), Fall> {
         let x = predictor_inputs(&x_td, tau0);
         let t0 = match warm.t_f.filter(|g| g.is_finite() && *g > 0.0) {
             Some(g) => predicted_tf(&warm, g, &x),
-            None => self.liftoff_with(x_td, 0.0, 1.0, settings, None)?.t,
+            None => self.liftoff_on(engine, x_td, 0.0, 1.0, settings).await?.t,
         };
-        let eval = |tf: f64| -> Result<(f64, Liftoff), Fall> {
-            let lo = self.liftoff_with(x_td, tau0, tf, settings, None)?;
+        let eval = async |tf: f64| -> Result<(f64, Liftoff), Fall> {
+            let lo = self.liftoff_on(engine, x_td, tau0, tf, settings).await?;
             Ok((lo.t - tf, lo))
         };
         let tol = tf_tol(settings);
@@ -144,14 +168,16 @@ impl TdSlip {
         let scout_settings = Settings { rtol: settings.rtol * SCOUT, atol: settings.atol * SCOUT, ..*settings };
         let moved = warm.inputs.is_none_or(|p| (0..4).any(|i| (x[i] - p[i]).abs() > SCOUT_MIN_MOVE));
         let far = moved && warm.miss.is_none_or(|m| m > SCOUT_MIN_MISS * tol);
-        let scout = (far && settings.rtol * SCOUT <= SCOUT_MAX_RTOL)
-            .then(|| self.liftoff_with(x_td, tau0, t0, &scout_settings, None).ok())
-            .flatten()
-            .filter(|lo| (lo.t - t0).abs() > SCOUT * tol);
+        let scout = if far && settings.rtol * SCOUT <= SCOUT_MAX_RTOL {
+            self.liftoff_on(engine, x_td, tau0, t0, &scout_settings).await.ok()
+        } else {
+            None
+        }
+        .filter(|lo| (lo.t - t0).abs() > SCOUT * tol);
         let (mut a, mut ha, mut lo_a, mut a_exact) = match scout {
             Some(lo) => (t0, lo.t - t0, lo, false),
             None => {
-                let (h, lo) = eval(t0)?;
+                let (h, lo) = eval(t0).await?;
                 if h.abs() <= tol {
                     return Ok((t0, done(t0, warm.slope), lo));
                 }
@@ -159,7 +185,7 @@ impl TdSlip {
             }
         };
         let mut b = first(a, ha);
-        let (mut hb, mut lo) = eval(b)?;
+        let (mut hb, mut lo) = eval(b).await?;
         let mut slope = warm.slope;
         for _ in 0..30 {
             if hb.abs() <= tol {
@@ -183,7 +209,7 @@ impl TdSlip {
             b = next;
             lo_a = lo;
             a_exact = true;
-            (hb, lo) = eval(b)?;
+            (hb, lo) = eval(b).await?;
         }
         Err(Fall::SingularControl { why: "TD-SLIP: t_f = liftoff time did not converge" })
     }
@@ -192,8 +218,9 @@ impl TdSlip {
 impl TdSlip {
     /// tau0, the consistent t_f, the liftoff of a stance and the next warm start (no torque:
     /// tau0 = 0, t_f = 1, no warm start).
-    fn solve(
+    async fn solve(
         &self,
+        engine: StanceEngine<'_>,
         x_td: Polar,
         control: &Control,
         settings: &Settings,
@@ -205,9 +232,9 @@ impl TdSlip {
         }
         let tau0 = control.alpha / thd_td;
         if tau0 == 0.0 {
-            return Ok((0.0, 1.0, self.liftoff_with(x_td, 0.0, 1.0, settings, None)?, None));
+            return Ok((0.0, 1.0, self.liftoff_on(engine, x_td, 0.0, 1.0, settings).await?, None));
         }
-        let (t_f, next, lo) = self.consistent_tf(x_td, tau0, settings, warm)?;
+        let (t_f, next, lo) = self.consistent_tf_on(engine, x_td, tau0, settings, warm).await?;
         Ok((tau0, t_f, lo, Some(next)))
     }
 }
@@ -223,7 +250,7 @@ impl Stance for TdSlip {
         settings: &Settings,
         samples: Option<&mut StanceSamples>,
     ) -> Result<Liftoff, Fall> {
-        let (tau0, t_f, lo, _) = self.solve(x_td, control, settings, WarmStart::default())?;
+        let (tau0, t_f, lo, _) = block_on(self.solve(Engine::Scalar, x_td, control, settings, WarmStart::default()))?;
         match samples {
             None => Ok(lo),
             Some(out) => self.liftoff_with(x_td, tau0, t_f, settings, Some(out)),
@@ -236,7 +263,17 @@ impl Stance for TdSlip {
         settings: &Settings,
         warm: &mut WarmStart,
     ) -> Result<Liftoff, Fall> {
-        let (_, _, lo, next) = self.solve(x_td, control, settings, *warm)?;
+        block_on(self.stance_on(Engine::Scalar, x_td, control, settings, warm))
+    }
+    async fn stance_on(
+        &self,
+        engine: StanceEngine<'_>,
+        x_td: Polar,
+        control: &Control,
+        settings: &Settings,
+        warm: &mut WarmStart,
+    ) -> Result<Liftoff, Fall> {
+        let (_, _, lo, next) = self.solve(engine, x_td, control, settings, *warm).await?;
         if let Some(next) = next {
             *warm = next;
         }

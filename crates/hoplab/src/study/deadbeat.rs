@@ -7,10 +7,12 @@ use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
 use crate::analysis::gaits::fixed_point::{Options, Target};
 use crate::analysis::terrain::deadbeat::{
-    deadbeat_cell, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
+    deadbeat_cell_on, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
 };
 use crate::ground::Profile;
-use crate::models::ModelKind;
+use crate::hybrid::lanes::Batch;
+use crate::models::slip::SlipFamily;
+use crate::models::{ModelKind, Stance};
 use crate::params::ParamError;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -186,15 +188,28 @@ impl DeadbeatConfig {
         let terrains = setup.profiles()?;
         let options = Options::with_settings(setup.settings);
         let manifest = self.manifest(&setup);
-        let compute = |profiles: &[(usize, Profile)], u: usize| {
-            let ((kind, model), cell) = setup.unit(u);
-            deadbeat_cell(*kind, model, cell, profiles, &options, self.steps, self.desired.fixed())
+        let (steps, fixed) = (self.steps, self.desired.fixed());
+        // A chunk's cells of one model run as one lane batch (as the rough sweep's).
+        let compute = |profiles: &[(usize, Profile)], range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
+            let mut rows = Vec::new();
+            for (units, model) in setup.model_runs(range) {
+                let batch = Batch::new(SlipFamily::of(model.leg()));
+                let (out, _) = batch.run(units.len(), |i, engine| {
+                    let ((kind, model), cell) = setup.unit(units.start + i);
+                    let options = &options;
+                    async move { deadbeat_cell_on(engine, *kind, model, cell, profiles, options, steps, fixed).await }
+                });
+                rows.extend(out.into_iter().flatten());
+                progress(units.len());
+            }
+            rows
         };
         let t0 = std::time::Instant::now();
-        let rows: Vec<DeadbeatRow> = match exec.run(store, &manifest, setup.units(), |u| compute(&terrains, u))? {
-            Outcome::Complete(rows) => rows,
-            Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
-        };
+        let rows: Vec<DeadbeatRow> =
+            match exec.run_blocks(store, &manifest, setup.units(), |r, p| compute(&terrains, r, p))? {
+                Outcome::Complete(rows) => rows,
+                Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+            };
         let seconds = t0.elapsed().as_secs_f64();
         let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();
         let summary = summarize(&kinds, &setup.terrains, &rows);

@@ -325,6 +325,30 @@ impl<'a> Executor<'a> {
         R: Serialize + DeserializeOwned + Send,
         F: Fn(usize) -> Vec<R> + Sync + Send,
     {
+        self.run_blocks(store, manifest, units, |range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
+            let mut rows = Vec::new();
+            for u in range {
+                rows.extend(compute(u));
+                progress(1);
+            }
+            rows
+        })
+    }
+
+    /// [`Executor::run`] with one call per chunk: `compute(units, progress)` gives the rows of a
+    /// chunk's units in unit order (a lane batch over them, `hybrid::lanes`) and reports finished
+    /// units through `progress`.
+    pub fn run_blocks<R, F>(
+        &self,
+        store: &dyn ChunkStore,
+        manifest: &serde_json::Value,
+        units: usize,
+        compute: F,
+    ) -> Result<Outcome<Vec<R>>, StudyError>
+    where
+        R: Serialize + DeserializeOwned + Send,
+        F: Fn(std::ops::Range<usize>, &dyn Fn(usize)) -> Vec<R> + Sync + Send,
+    {
         use rayon::prelude::*;
         if self.chunk == 0 {
             return Err(ParamError::new("chunk", 0.0, "give at least one unit per chunk").into());
@@ -335,6 +359,11 @@ impl<'a> Executor<'a> {
         store.open(manifest, self.resume, self.shard.is_some())?;
         let started = AtomicUsize::new(0);
         let pending = self.pending(store, units);
+        let progress = |n: usize| {
+            if let Some(p) = self.progress {
+                p(n);
+            }
+        };
         self.install(|| {
             pending.par_iter().try_for_each(|&k| -> Result<(), StudyError> {
                 if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
@@ -343,13 +372,8 @@ impl<'a> Executor<'a> {
                     return Ok(());
                 }
                 let mut w = csv::Writer::from_writer(Vec::new());
-                for u in self.units_of(k, units) {
-                    for row in compute(u) {
-                        w.serialize(row).map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
-                    }
-                    if let Some(p) = self.progress {
-                        p(1);
-                    }
+                for row in compute(self.units_of(k, units), &progress) {
+                    w.serialize(row).map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
                 }
                 let bytes = w.into_inner().map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
                 store.put(k, bytes)

@@ -10,7 +10,7 @@ use crate::analysis::robustness::metastability::{
 };
 use crate::analysis::robustness::return_maps::{ActionParam, ApexStates, SlipAtEnergy};
 use crate::analysis::robustness::viability::{
-    state_transitions, viable_sets, Axis, Grids, Transition, TransitionMap, Viability,
+    states_transitions, viable_sets, Axis, Grids, Transition, TransitionMap, Viability,
 };
 use crate::experiment;
 use crate::hybrid::Settings;
@@ -213,11 +213,12 @@ impl ViabilityConfig {
 }
 
 impl ViabilityStudy {
-    /// The transitions of every action of state `s` (the unit of a chunked run).
-    pub fn state_row(&self, s: usize) -> Vec<Transition> {
+    /// The transitions of every action of each state of `states` (a chunk of a chunked run: one
+    /// lane batch), in state order.
+    pub fn state_rows(&self, states: std::ops::Range<usize>) -> Vec<Vec<Transition>> {
         match &self.system {
-            ViabilitySystem::Energy(m) => state_transitions(m, &self.grids, s),
-            ViabilitySystem::Apex(m) => state_transitions(m, &self.grids, s),
+            ViabilitySystem::Energy(m) => states_transitions(m, &self.grids, states),
+            ViabilitySystem::Apex(m) => states_transitions(m, &self.grids, states),
         }
     }
     fn report(&self, model: ModelKind, map: TransitionMap) -> ViabilityReport {

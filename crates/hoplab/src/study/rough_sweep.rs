@@ -7,10 +7,14 @@ use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
 use crate::analysis::gaits::fixed_point::Options;
 use crate::analysis::terrain::rough_terrain::{
-    summarize, sweep_cell, OpenLoopSpec, Rates, RoughRow, Summary, PAPER_TABLE_4, PAPER_TABLE_5, PAPER_TABLE_6,
+    gait_for, summarize, terrain_row_on, OpenLoopSpec, PerturbOn, Rates, RoughRow, Summary, PAPER_TABLE_4,
+    PAPER_TABLE_5, PAPER_TABLE_6,
 };
 use crate::ground::Profile;
+use crate::hybrid::lanes::Batch;
+use crate::models::slip::SlipFamily;
 use crate::models::ModelKind;
+use crate::models::Stance;
 use crate::params::ParamError;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -57,6 +61,10 @@ pub struct RoughSweepConfig {
     /// The +-eps of the four perturbed runs of the robust verdict; 0 runs none.
     #[serde(default = "perturb6")]
     pub perturb: f64,
+    /// Where the perturbed runs run: `flat` (terrain 1, where the plain run starts on a fixed
+    /// point of its own map; the default) or `all` (every terrain, the reading before).
+    #[serde(default)]
+    pub perturb_on: PerturbOn,
     /// Terrains drawn per paper terrain (0: none), and their seed.
     #[serde(default)]
     pub ensemble: u64,
@@ -82,6 +90,7 @@ impl Default for RoughSweepConfig {
             rtol: sweep::rtol10(),
             flat_steps: None,
             perturb: perturb6(),
+            perturb_on: PerturbOn::Flat,
             ensemble: 0,
             seed: 1,
             chunk: sweep::chunk50(),
@@ -137,7 +146,11 @@ impl RoughSweepConfig {
 
     /// The parameters that define the result.
     pub fn manifest(&self, setup: &SweepSetup) -> serde_json::Value {
-        let extra = serde_json::json!({"flat_steps": self.flat_steps.unwrap_or(self.steps), "perturb": self.perturb});
+        let extra = serde_json::json!({
+            "flat_steps": self.flat_steps.unwrap_or(self.steps),
+            "perturb": self.perturb,
+            "perturb_on": self.perturb_on,
+        });
         self.fields().manifest(setup, "rough-sweep", extra)
     }
 
@@ -157,17 +170,35 @@ impl RoughSweepConfig {
             steps: self.steps,
             flat_steps: self.flat_steps.unwrap_or(self.steps),
             perturb: self.perturb,
+            perturb_on: self.perturb_on,
         };
         let manifest = self.manifest(&setup);
-        let compute = |profiles: &[(usize, Profile)], u: usize| {
-            let ((kind, model), cell) = setup.unit(u);
-            sweep_cell(*kind, model, cell, profiles, &options, &run)
+        // A chunk's cells of one model run as one lane batch: their gaits first, then every
+        // (cell, terrain) run in a lane, the next run taking the lane when one ends.
+        let compute = |profiles: &[(usize, Profile)], range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
+            let mut rows = Vec::new();
+            for (units, model) in setup.model_runs(range) {
+                let cells: Vec<_> = units.clone().map(|u| setup.unit(u)).collect();
+                let gaits: Vec<_> = cells.iter().map(|(_, cell)| gait_for(model, cell.target, &options)).collect();
+                let nt = profiles.len();
+                let batch = Batch::new(SlipFamily::of(model.leg()));
+                let (out, _) = batch.run(cells.len() * nt, |i, engine| {
+                    let (((kind, model), cell), gait) = (&cells[i / nt], &gaits[i / nt]);
+                    let (id, terrain) = &profiles[i % nt];
+                    let (options, run) = (&options, &run);
+                    async move { terrain_row_on(engine, *kind, model, *cell, gait, (*id, terrain), options, run).await }
+                });
+                rows.extend(out);
+                progress(units.len());
+            }
+            rows
         };
         let t0 = std::time::Instant::now();
-        let rows: Vec<RoughRow> = match exec.run(store, &manifest, setup.units(), |u| compute(&terrains, u))? {
-            Outcome::Complete(rows) => rows,
-            Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
-        };
+        let rows: Vec<RoughRow> =
+            match exec.run_blocks(store, &manifest, setup.units(), |r, p| compute(&terrains, r, p))? {
+                Outcome::Complete(rows) => rows,
+                Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+            };
         let seconds = t0.elapsed().as_secs_f64();
         let strides: usize = rows.iter().map(|r| r.steps_rough + r.steps_flat.unwrap_or(0)).sum();
         let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();

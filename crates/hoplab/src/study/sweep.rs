@@ -237,6 +237,19 @@ impl SweepSetup {
         let target = Target { z: self.grid.z(iz), vy: self.grid.vy(ivy) };
         (&self.models[u / cells], crate::analysis::terrain::rough_terrain::Cell { iz, ivy, target })
     }
+    /// The units of `range` split into runs of one model each (a lane batch integrates one
+    /// model's stances), in unit order.
+    pub fn model_runs(&self, range: std::ops::Range<usize>) -> Vec<(std::ops::Range<usize>, &Model)> {
+        let cells = self.grid.cells().max(1);
+        let mut out = Vec::new();
+        let mut u = range.start;
+        while u < range.end {
+            let end = ((u / cells + 1) * cells).min(range.end);
+            out.push((u..end, &self.models[u / cells].1));
+            u = end;
+        }
+        out
+    }
 }
 
 /// Runs the sweep's units on each of `n` terrain ensembles (seeded by `seed`: Table 3's mean,
@@ -251,7 +264,7 @@ pub fn ensemble_members<R: Send>(
     manifest: &Value,
     n: u64,
     seed: u64,
-    compute: impl Fn(&[(usize, Profile)], usize) -> Vec<R> + Sync + Send,
+    compute: impl Fn(&[(usize, Profile)], std::ops::Range<usize>, &dyn Fn(usize)) -> Vec<R> + Sync + Send,
     summarize: impl Fn(&[R]) -> Value,
 ) -> Result<Vec<Value>, StudyError> {
     use rayon::prelude::*;
@@ -274,14 +287,17 @@ pub fn ensemble_members<R: Send>(
             .iter()
             .map(|&t| Profile::paper_ensemble(t, seed, m).map(|p| (t, p)))
             .collect::<Result<_, _>>()?;
+        let progress = |n: usize| {
+            if let Some(p) = exec.progress {
+                p(n);
+            }
+        };
         let rows: Vec<R> = exec.install(|| {
-            (0..units)
+            (0..exec.chunks(units))
                 .into_par_iter()
-                .flat_map_iter(|u| {
-                    if let Some(p) = exec.progress {
-                        p(1);
-                    }
-                    compute(&profiles, u)
+                .flat_map_iter(|k| {
+                    let chunk = exec.chunk.max(1);
+                    compute(&profiles, k * chunk..((k + 1) * chunk).min(units), &progress)
                 })
                 .collect()
         })?;

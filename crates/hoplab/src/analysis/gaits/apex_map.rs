@@ -4,9 +4,11 @@
 //! ydot_a1 = ydot_lo.
 
 use crate::ground::Terrain;
+use crate::hybrid::lanes::{block_on, Batch, Engine, LaneMode};
 use crate::hybrid::Settings;
 use crate::models::flight::{to_cartesian, touchdown, Cartesian};
-use crate::models::{Control, Fall, Polar, Stance, StanceSamples, WarmStart};
+use crate::models::slip::SlipFamily;
+use crate::models::{Control, Fall, Polar, Stance, StanceEngine, StanceSamples, WarmStart};
 use crate::params::{finite, positive, ParamError};
 
 /// An apex: time, horizontal position, height above the datum z = 0, horizontal speed.
@@ -88,7 +90,7 @@ pub fn stride<S: Stance, T: Terrain>(
     settings: &Settings,
     samples: Option<&mut StanceSamples>,
 ) -> Stride {
-    stride_with(model, terrain, start, control, settings, StanceCall::Cold(samples))
+    block_on(stride_with(model, terrain, start, control, settings, StanceCall::Cold(samples)))
 }
 
 /// One stride of a run, its stance warm-started from the previous one's (long sweeps).
@@ -100,22 +102,36 @@ pub fn stride_warm<S: Stance, T: Terrain>(
     settings: &Settings,
     warm: &mut WarmStart,
 ) -> Stride {
-    stride_with(model, terrain, start, control, settings, StanceCall::Warm(warm))
+    block_on(stride_on(Engine::Scalar, model, terrain, start, control, settings, warm))
 }
 
-/// How a stride calls its stance: cold, optionally sampled, or warm-started (never sampled).
-enum StanceCall<'a> {
-    Cold(Option<&'a mut StanceSamples>),
-    Warm(&'a mut WarmStart),
-}
-
-fn stride_with<S: Stance, T: Terrain>(
+/// [`stride_warm`] with its stance on `engine` (in a lane of a batch, or at once).
+pub async fn stride_on<S: Stance, T: Terrain>(
+    engine: StanceEngine<'_>,
     model: &S,
     terrain: &T,
     start: Apex,
     control: &Control,
     settings: &Settings,
-    call: StanceCall<'_>,
+    warm: &mut WarmStart,
+) -> Stride {
+    stride_with(model, terrain, start, control, settings, StanceCall::Warm(engine, warm)).await
+}
+
+/// How a stride calls its stance: cold, optionally sampled, or warm-started on an engine (never
+/// sampled).
+enum StanceCall<'a, 's> {
+    Cold(Option<&'a mut StanceSamples>),
+    Warm(StanceEngine<'s>, &'a mut WarmStart),
+}
+
+async fn stride_with<S: Stance, T: Terrain>(
+    model: &S,
+    terrain: &T,
+    start: Apex,
+    control: &Control,
+    settings: &Settings,
+    call: StanceCall<'_, '_>,
 ) -> Stride {
     let mut out = Stride { start, touchdown: None, liftoff: None, toe: None, next: Err(Fall::NoTouchdown) };
     let th = control.theta_td;
@@ -148,7 +164,7 @@ fn stride_with<S: Stance, T: Terrain>(
     }
     // F_td^lo: the model's stance (eq. 29).
     let stance = match call {
-        StanceCall::Warm(w) => model.stance_warm(x_td, control, settings, w),
+        StanceCall::Warm(engine, w) => model.stance_on(engine, x_td, control, settings, w).await,
         StanceCall::Cold(samples) => model.stance(x_td, control, settings, samples),
     };
     let lo = match stance {
@@ -212,10 +228,23 @@ pub fn run_strides<S: Stance, T: Terrain>(
     n: usize,
     settings: &Settings,
 ) -> Vec<Stride> {
+    block_on(run_strides_on(Engine::Scalar, model, terrain, start, control, n, settings))
+}
+
+/// [`run_strides`] with its stances on `engine`; every stance cold-started, as [`stride`].
+pub async fn run_strides_on<S: Stance, T: Terrain>(
+    engine: StanceEngine<'_>,
+    model: &S,
+    terrain: &T,
+    start: Apex,
+    control: &Control,
+    n: usize,
+    settings: &Settings,
+) -> Vec<Stride> {
     let mut strides = Vec::with_capacity(n.min(1024));
     let mut apex = start;
     for _ in 0..n {
-        let s = stride(model, terrain, apex, control, settings, None);
+        let s = stride_on(engine, model, terrain, apex, control, settings, &mut WarmStart::default()).await;
         let next = s.next.clone();
         strides.push(s);
         match next {
@@ -224,6 +253,35 @@ pub fn run_strides<S: Stance, T: Terrain>(
         }
     }
     strides
+}
+
+/// Initial conditions per lane batch of [`run_strides_batch`] (rayon splits the inputs into
+/// blocks of this many; results do not depend on it).
+pub const BATCH_BLOCK: usize = 512;
+
+/// [`run_strides`] from every (apex, control) of `inputs`, the stances integrated in lanes of
+/// `mode` (`hybrid::lanes`), blocks of inputs in parallel on rayon's threads. The same bits as
+/// one [`run_strides`] per input, in input order, for any mode and thread count.
+pub fn run_strides_batch<S: Stance + Sync, T: Terrain + Sync>(
+    model: &S,
+    terrain: &T,
+    inputs: &[(Apex, Control)],
+    n: usize,
+    settings: &Settings,
+    mode: LaneMode,
+) -> Vec<Vec<Stride>> {
+    use rayon::prelude::*;
+    inputs
+        .par_chunks(BATCH_BLOCK)
+        .flat_map_iter(|block| {
+            let batch = Batch::with_mode(SlipFamily::of(model.leg()), mode);
+            let (out, _) = batch.run(block.len(), |i, engine| {
+                let (apex, control) = block[i];
+                async move { run_strides_on(engine, model, terrain, apex, &control, n, settings).await }
+            });
+            out
+        })
+        .collect()
 }
 
 #[cfg(test)]

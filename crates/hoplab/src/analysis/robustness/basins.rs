@@ -12,11 +12,14 @@
 //! tolerance, where a strictly stable gait's linearisation keeps it), or at stride N.
 
 use super::return_maps::normalised_height;
-use crate::analysis::gaits::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::analysis::gaits::fixed_point::Target;
 use crate::ground::Flat;
+use crate::hybrid::lanes::{block_on, Batch, Engine};
 use crate::hybrid::Settings;
+use crate::models::slip::SlipFamily;
 use crate::models::{Control, Model, WarmStart};
+use crate::models::{Stance, StanceEngine};
 use crate::params::{positive, ParamError};
 
 /// How a basin is measured.
@@ -111,6 +114,22 @@ pub fn arrival(
     rule: &BasinRule,
     settings: &Settings,
 ) -> (Arrival, usize) {
+    block_on(arrival_on(Engine::Scalar, model, gait, control, strictly_stable, z, vy, rule, settings))
+}
+
+/// [`arrival`] with its stances on `engine`.
+#[allow(clippy::too_many_arguments)]
+pub async fn arrival_on(
+    engine: StanceEngine<'_>,
+    model: &Model,
+    gait: Target,
+    control: &Control,
+    strictly_stable: bool,
+    z: f64,
+    vy: f64,
+    rule: &BasinRule,
+    settings: &Settings,
+) -> (Arrival, usize) {
     if z.is_nan() || z <= 0.0 || z < control.theta_td.cos() {
         return (Arrival::Fell, 0);
     }
@@ -122,7 +141,7 @@ pub fn arrival(
         if strictly_stable && dist(&apex) < 1e-2 * rule.tolerance {
             return (Arrival::Converged, k);
         }
-        match stride_warm(model, &Flat, apex, control, settings, &mut warm).next {
+        match stride_on(engine, model, &Flat, apex, control, settings, &mut warm).await.next {
             Ok(a) if a.vy > 0.0 => (previous, apex) = (apex, a),
             _ => return (Arrival::Fell, k),
         }
@@ -163,12 +182,13 @@ pub fn basin(
     settings: &Settings,
 ) -> Basin {
     let strictly_stable = max_eigenvalue < 1.0 - 1e-6;
-    let (arrivals, strides): (Vec<Arrival>, Vec<usize>) = (0..states.len())
-        .map(|i| {
-            let (z, vy) = states.apex(i, gait);
-            arrival(model, gait, control, strictly_stable, z, vy, rule, settings)
-        })
-        .unzip();
+    // Every state's run in a lane of one batch (`hybrid::lanes`).
+    let batch = Batch::new(SlipFamily::of(model.leg()));
+    let (runs, _) = batch.run(states.len(), |i, engine| {
+        let (z, vy) = states.apex(i, gait);
+        arrival_on(engine, model, gait, control, strictly_stable, z, vy, rule, settings)
+    });
+    let (arrivals, strides): (Vec<Arrival>, Vec<usize>) = runs.into_iter().unzip();
     let n = arrivals.len().max(1) as f64;
     let share = arrivals.iter().filter(|a| **a == Arrival::Converged).count() as f64 / n;
     let fell_share = arrivals.iter().filter(|a| **a == Arrival::Fell).count() as f64 / n;

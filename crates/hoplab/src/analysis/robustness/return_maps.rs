@@ -11,14 +11,16 @@
 //! forward (ydot <= 0: vibly's direction reversal).
 
 use super::viability::ReturnMap;
-use crate::analysis::gaits::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::ground::Flat;
 use crate::hybrid::Settings;
-use crate::models::{Control, Model, ModelKind, WarmStart};
+use crate::models::slip::SlipFamily;
+use crate::models::{Control, Model, ModelKind, Stance, StanceEngine, WarmStart};
 use crate::params::{positive, ParamError};
 
 /// The next apex of one stride on flat ground, with vibly's failure conditions.
-fn next_apex(
+async fn next_apex(
+    engine: StanceEngine<'_>,
     model: &Model,
     z: f64,
     vy: f64,
@@ -30,7 +32,7 @@ fn next_apex(
         return None;
     }
     let start = Apex { t: 0.0, y: 0.0, z, vy };
-    let next = stride_warm(model, &Flat, start, control, settings, warm).next.ok()?;
+    let next = stride_on(engine, model, &Flat, start, control, settings, warm).await.next.ok()?;
     // vibly: a next apex with its height at (or within 1e-8 of) zero, or not moving forward, fails.
     (next.z > 1e-8 && next.vy > 0.0).then_some(next)
 }
@@ -60,9 +62,19 @@ pub fn normalised_height(z: f64, vy: f64) -> f64 {
 }
 
 impl ReturnMap for SlipAtEnergy {
-    fn next(&self, s: &[f64], a: &[f64], warm: &mut WarmStart, next: &mut [f64]) -> bool {
+    fn family(&self) -> SlipFamily {
+        SlipFamily::of(self.model.leg())
+    }
+    async fn next_on(
+        &self,
+        engine: StanceEngine<'_>,
+        s: &[f64],
+        a: &[f64],
+        warm: &mut WarmStart,
+        next: &mut [f64],
+    ) -> bool {
         let (z, vy) = self.apex_of(s[0]);
-        match next_apex(&self.model, z, vy, &Control::slip(a[0]), &self.settings, warm) {
+        match next_apex(engine, &self.model, z, vy, &Control::slip(a[0]), &self.settings, warm).await {
             Some(n) => {
                 next[0] = normalised_height(n.z, n.vy);
                 true
@@ -147,12 +159,22 @@ impl ApexStates {
 }
 
 impl ReturnMap for ApexStates {
-    fn next(&self, s: &[f64], a: &[f64], warm: &mut WarmStart, next: &mut [f64]) -> bool {
+    fn family(&self) -> SlipFamily {
+        SlipFamily::of(self.model.leg())
+    }
+    async fn next_on(
+        &self,
+        engine: StanceEngine<'_>,
+        s: &[f64],
+        a: &[f64],
+        warm: &mut WarmStart,
+        next: &mut [f64],
+    ) -> bool {
         let mut control = self.base;
         for (p, &v) in self.actions.iter().zip(a) {
             p.set(&mut control, v);
         }
-        match next_apex(&self.model, s[0], s[1], &control, &self.settings, warm) {
+        match next_apex(engine, &self.model, s[0], s[1], &control, &self.settings, warm).await {
             Some(n) => {
                 next[0] = n.z;
                 next[1] = n.vy;

@@ -14,6 +14,9 @@
 //! greatest fixed point of that removal, so a worklist over reverse edges (a state that leaves S_V
 //! removes exactly the pairs that have it as a corner) gives the same sets in one pass.
 
+use crate::hybrid::lanes::{block_on, Batch, Engine};
+use crate::models::slip::SlipFamily;
+use crate::models::StanceEngine;
 use crate::params::ParamError;
 use rayon::prelude::*;
 
@@ -148,9 +151,24 @@ impl Grids {
 /// A return map on a grid's coordinates: the next state of a state-action pair, or its failure.
 /// Each state's actions are evaluated in order by one caller, so a model may carry iteration
 /// state from one action to the next in `warm` (TD-SLIP's torque duration).
+#[allow(async_fn_in_trait)]
 pub trait ReturnMap: Sync {
-    /// The next state of (`s`, `a`) into `next`, or `false` when the pair is in Q_F.
-    fn next(&self, s: &[f64], a: &[f64], warm: &mut crate::models::WarmStart, next: &mut [f64]) -> bool;
+    /// The lane family of its stances (`hybrid::lanes`).
+    fn family(&self) -> SlipFamily;
+    /// The next state of (`s`, `a`) into `next`, or `false` when the pair is in Q_F, the stances
+    /// on `engine`.
+    async fn next_on(
+        &self,
+        engine: StanceEngine<'_>,
+        s: &[f64],
+        a: &[f64],
+        warm: &mut crate::models::WarmStart,
+        next: &mut [f64],
+    ) -> bool;
+    /// [`ReturnMap::next_on`] at once.
+    fn next(&self, s: &[f64], a: &[f64], warm: &mut crate::models::WarmStart, next: &mut [f64]) -> bool {
+        block_on(self.next_on(Engine::Scalar, s, a, warm, next))
+    }
 }
 
 /// One pair's transition: its next state, or `None` when it fails.
@@ -161,18 +179,42 @@ pub struct Transition {
 
 /// The transitions of every action of state `s`, in action order.
 pub fn state_transitions<M: ReturnMap>(map: &M, grids: &Grids, s: usize) -> Vec<Transition> {
+    block_on(state_transitions_on(Engine::Scalar, map, grids, s))
+}
+
+/// [`state_transitions`] with the stances on `engine`.
+pub async fn state_transitions_on<M: ReturnMap>(
+    engine: StanceEngine<'_>,
+    map: &M,
+    grids: &Grids,
+    s: usize,
+) -> Vec<Transition> {
     let (mut x, mut a, mut next) = ([0.0; MAX_STATE_DIMS], [0.0; MAX_ACTION_DIMS], [0.0; MAX_STATE_DIMS]);
     let (ds, da) = (grids.states.len(), grids.actions.len());
     grids.state(s, &mut x[..ds]);
     let mut warm = crate::models::WarmStart::default();
-    (0..grids.n_actions())
-        .map(|ai| {
-            grids.action(ai, &mut a[..da]);
-            let ok = map.next(&x[..ds], &a[..da], &mut warm, &mut next[..ds]);
-            Transition { next: ok.then_some(next) }
-        })
-        .collect()
+    let mut out = Vec::with_capacity(grids.n_actions());
+    for ai in 0..grids.n_actions() {
+        grids.action(ai, &mut a[..da]);
+        let ok = map.next_on(engine, &x[..ds], &a[..da], &mut warm, &mut next[..ds]).await;
+        out.push(Transition { next: ok.then_some(next) });
+    }
+    out
 }
+
+/// The transitions of the states `states`, one lane batch (each state's actions in order in
+/// one lane, as [`state_transitions`]), in state order.
+pub fn states_transitions<M: ReturnMap>(
+    map: &M,
+    grids: &Grids,
+    states: std::ops::Range<usize>,
+) -> Vec<Vec<Transition>> {
+    let batch = Batch::new(map.family());
+    batch.run(states.len(), |i, engine| state_transitions_on(engine, map, grids, states.start + i)).0
+}
+
+/// States per lane batch of [`TransitionMap::compute`].
+const STATE_BLOCK: usize = 64;
 
 /// The transition map of a grid: next bins, Q_F and the next states.
 #[derive(Debug, Clone, PartialEq)]
@@ -220,12 +262,14 @@ impl TransitionMap {
     /// Computes every pair, in parallel over states (deterministic for any thread count: each
     /// state's actions run in order on one thread); `tick` is called once per state.
     pub fn compute<M: ReturnMap>(map: &M, grids: &Grids, tick: &(dyn Fn() + Sync)) -> Self {
-        let rows: Vec<Vec<Transition>> = (0..grids.n_states())
+        let n = grids.n_states();
+        let rows: Vec<Vec<Transition>> = (0..n.div_ceil(STATE_BLOCK))
             .into_par_iter()
-            .map(|s| {
-                let r = state_transitions(map, grids, s);
-                tick();
-                r
+            .flat_map_iter(|b| {
+                let states = b * STATE_BLOCK..((b + 1) * STATE_BLOCK).min(n);
+                let rows = states_transitions(map, grids, states);
+                rows.iter().for_each(|_| tick());
+                rows
             })
             .collect();
         Self::from_transitions(grids, rows.into_iter().flatten())

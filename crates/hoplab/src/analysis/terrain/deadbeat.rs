@@ -3,14 +3,15 @@
 //! and their tracking errors P_z, P_ydot, P_a (eqs. 44-46).
 
 use super::Failure;
-use crate::analysis::gaits::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::analysis::gaits::fixed_point::{Options, Target};
 use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
 pub use crate::controllers::deadbeat::{Deadbeat, DeadbeatError, SOLVE_TOLERANCE};
 use crate::controllers::ApexController;
 use crate::ground::Terrain;
+use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
-use crate::models::{Control, FallCode, Model, ModelKind, WarmStart};
+use crate::models::{Control, FallCode, Model, ModelKind, StanceEngine, WarmStart};
 
 /// A closed-loop run and its tracking errors (eqs. 44-46, in percent, over the apexes reached).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,6 +66,34 @@ pub fn closed_loop_from<T: Terrain>(
 /// (the tracking errors measured against it), starting with `start_control`.
 #[allow(clippy::too_many_arguments)]
 pub fn run_controller<T: Terrain>(
+    db: impl ApexController,
+    model: &Model,
+    terrain: &T,
+    start: Apex,
+    desired: Target,
+    start_control: &Control,
+    steps: usize,
+    settings: &Settings,
+    on_apex: impl FnMut(&Apex, &Control),
+) -> ClosedLoop {
+    block_on(run_controller_on(
+        Engine::Scalar,
+        db,
+        model,
+        terrain,
+        start,
+        desired,
+        start_control,
+        steps,
+        settings,
+        on_apex,
+    ))
+}
+
+/// [`run_controller`] with the run's and the controller's strides on `engine`.
+#[allow(clippy::too_many_arguments)]
+pub async fn run_controller_on<T: Terrain>(
+    engine: StanceEngine<'_>,
     mut db: impl ApexController,
     model: &Model,
     terrain: &T,
@@ -81,8 +110,8 @@ pub fn run_controller<T: Terrain>(
     let (mut sz, mut szg, mut sv, mut n) = (0.0, 0.0, 0.0, 0usize);
     let mut fall = None;
     for _ in 0..steps {
-        u = db.control(apex, &u);
-        match stride_warm(model, terrain, apex, &u, settings, &mut warm).next {
+        u = db.control_on(engine, apex, &u).await;
+        match stride_on(engine, model, terrain, apex, &u, settings, &mut warm).await.next {
             Ok(a) => {
                 apex = a;
                 on_apex(&apex, &u);
@@ -280,13 +309,28 @@ pub fn deadbeat_cell<T: Terrain>(
     steps: usize,
     fixed: Option<Target>,
 ) -> Vec<DeadbeatRow> {
+    block_on(deadbeat_cell_on(Engine::Scalar, kind, model, cell, terrains, options, steps, fixed))
+}
+
+/// [`deadbeat_cell`] with its strides on `engine`: the gait's search at once, the runs in lanes.
+#[allow(clippy::too_many_arguments)]
+pub async fn deadbeat_cell_on<T: Terrain>(
+    engine: StanceEngine<'_>,
+    kind: ModelKind,
+    model: &Model,
+    cell: Cell,
+    terrains: &[(usize, T)],
+    options: &Options,
+    steps: usize,
+    fixed: Option<Target>,
+) -> Vec<DeadbeatRow> {
     let Cell { iz, ivy, target: apex } = cell;
     let desired = fixed.unwrap_or(apex);
     let gait = gait_for(model, desired, options);
     let start = Apex { t: 0.0, y: 0.0, z: apex.z, vy: apex.vy };
-    terrains
-        .iter()
-        .map(|(id, terrain)| {
+    let mut rows = Vec::with_capacity(terrains.len());
+    for (id, terrain) in terrains {
+        rows.push({
             let mut row = DeadbeatRow {
                 model: kind,
                 terrain: *id,
@@ -305,8 +349,22 @@ pub fn deadbeat_cell<T: Terrain>(
                 evaluations_per_step: None,
             };
             if let Ok(g) = &gait {
-                let run =
-                    closed_loop_from(model, terrain, start, desired, &g.control, steps, &options.settings, |_, _| {});
+                let run = match Deadbeat::new(model, desired, options.settings) {
+                    Ok(db) => Ok(run_controller_on(
+                        engine,
+                        db,
+                        model,
+                        terrain,
+                        start,
+                        desired,
+                        &g.control,
+                        steps,
+                        &options.settings,
+                        |_, _| {},
+                    )
+                    .await),
+                    Err(e) => Err(e),
+                };
                 if let Ok(r) = run {
                     row.steps = r.steps;
                     row.fall = r.fall.map(Into::into);
@@ -317,8 +375,9 @@ pub fn deadbeat_cell<T: Terrain>(
                 }
             }
             row
-        })
-        .collect()
+        });
+    }
+    rows
 }
 
 #[cfg(test)]

@@ -5,12 +5,13 @@
 //! ||w_i - w_f|| < 1e-4).
 
 use super::Failure;
-use crate::analysis::gaits::apex_map::{stride_warm, Apex};
+use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
 use crate::analysis::gaits::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
+use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
-use crate::models::{Control, FallCode, Model, ModelKind, WarmStart};
+use crate::models::{Control, FallCode, Model, ModelKind, StanceEngine, WarmStart};
 
 /// Paper 2, Sect. 5.1: 100 z_a in [1.01, 2] x 100 ydot_a in [0.032, 3.2].
 pub fn paper_grid(nz: usize, nvy: usize) -> Grid {
@@ -58,10 +59,25 @@ pub fn run_fixed<T: Terrain>(
     n: usize,
     settings: &Settings,
 ) -> Run {
-    run_fixed_with(model, terrain, start, control, n, settings, terrain.bounds().max_slope == 0.0)
+    block_on(run_fixed_on(Engine::Scalar, model, terrain, start, control, n, settings))
 }
 
-fn run_fixed_with<T: Terrain>(
+/// [`run_fixed`] with its stances on `engine`.
+pub async fn run_fixed_on<T: Terrain>(
+    engine: StanceEngine<'_>,
+    model: &Model,
+    terrain: &T,
+    start: Apex,
+    control: &Control,
+    n: usize,
+    settings: &Settings,
+) -> Run {
+    run_fixed_with(engine, model, terrain, start, control, n, settings, terrain.bounds().max_slope == 0.0).await
+}
+
+#[allow(clippy::too_many_arguments)]
+async fn run_fixed_with<T: Terrain>(
+    engine: StanceEngine<'_>,
     model: &Model,
     terrain: &T,
     start: Apex,
@@ -80,7 +96,7 @@ fn run_fixed_with<T: Terrain>(
                 return Run { min_z, ..run };
             }
         }
-        match stride_warm(model, terrain, apex, control, settings, &mut warm).next {
+        match stride_on(engine, model, terrain, apex, control, settings, &mut warm).await.next {
             Ok(a) => {
                 (previous, apex) = (apex, a);
                 min_z = min_z.min(a.z);
@@ -163,12 +179,27 @@ pub fn open_loop<T: Terrain>(
     flat_steps: usize,
     settings: &Settings,
 ) -> OpenLoop {
+    block_on(open_loop_on(Engine::Scalar, model, terrain, target, control, steps, flat_steps, settings))
+}
+
+/// [`open_loop`] with its stances on `engine`.
+#[allow(clippy::too_many_arguments)]
+pub async fn open_loop_on<T: Terrain>(
+    engine: StanceEngine<'_>,
+    model: &Model,
+    terrain: &T,
+    target: Target,
+    control: &Control,
+    steps: usize,
+    flat_steps: usize,
+    settings: &Settings,
+) -> OpenLoop {
     let start = Apex { t: 0.0, y: 0.0, z: target.z, vy: target.vy };
-    let rough = run_fixed(model, terrain, start, control, steps, settings);
+    let rough = run_fixed_on(engine, model, terrain, start, control, steps, settings).await;
     if rough.fall.is_some() {
         return OpenLoop { rough, flat: None, distance: None };
     }
-    let flat = run_fixed(model, &Flat, rough.last, control, flat_steps, settings);
+    let flat = run_fixed_on(engine, model, &Flat, rough.last, control, flat_steps, settings).await;
     let distance = flat.fall.is_none().then(|| (flat.last.z - target.z).hypot(flat.last.vy - target.vy));
     OpenLoop { rough, flat: Some(flat), distance }
 }
@@ -265,12 +296,50 @@ impl RoughRow {
 }
 
 /// What each cell of a sweep runs: strides on the terrain, on flat ground after it, and the
-/// perturbation of the runs that make the robust verdict (0: none).
+/// perturbation of the runs that make the robust verdict (0: none) and where they run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OpenLoopSpec {
     pub steps: usize,
     pub flat_steps: usize,
     pub perturb: f64,
+    pub perturb_on: PerturbOn,
+}
+
+/// On which terrains the robust verdict runs its four perturbed runs (docs/paper-deviations.md,
+/// "The robust reading without waste").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PerturbOn {
+    /// Only where the plain run starts on a fixed point of the map it runs: flat ground (terrain
+    /// 1). On rough ground the first touchdown already moves the state by the terrain, so the
+    /// plain run's fate does not hang on rounding there (the default).
+    #[default]
+    Flat,
+    /// On every terrain (the reading before, four times the work for the same tables).
+    All,
+}
+
+impl PerturbOn {
+    pub fn name(self) -> &'static str {
+        match self {
+            PerturbOn::Flat => "flat",
+            PerturbOn::All => "all",
+        }
+    }
+}
+
+impl std::str::FromStr for PerturbOn {
+    type Err = crate::params::ParamError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "flat" => Ok(PerturbOn::Flat),
+            "all" => Ok(PerturbOn::All),
+            other => Err(crate::params::ParamError::choice(
+                "perturb_on",
+                format!("{other:?} is not one of flat, all (where the robust verdict runs its perturbed runs)"),
+            )),
+        }
+    }
 }
 
 /// Leg rest length (non-dimensional): an apex below it cannot swing the leg through.
@@ -294,15 +363,47 @@ pub fn sweep_cell<T: Terrain>(
     options: &Options,
     spec: &OpenLoopSpec,
 ) -> Vec<RoughRow> {
-    let OpenLoopSpec { steps, flat_steps, perturb } = *spec;
+    block_on(sweep_cell_on(Engine::Scalar, kind, model, cell, terrains, options, spec))
+}
+
+/// [`sweep_cell`] with its stances on `engine`: the gait's search at once, the runs in lanes.
+pub async fn sweep_cell_on<T: Terrain>(
+    engine: StanceEngine<'_>,
+    kind: ModelKind,
+    model: &Model,
+    cell: Cell,
+    terrains: &[(usize, T)],
+    options: &Options,
+    spec: &OpenLoopSpec,
+) -> Vec<RoughRow> {
+    let gait = gait_for(model, cell.target, options);
+    let mut rows = Vec::with_capacity(terrains.len());
+    for (id, terrain) in terrains {
+        rows.push(terrain_row_on(engine, kind, model, cell, &gait, (*id, terrain), options, spec).await);
+    }
+    rows
+}
+
+/// One row of [`sweep_cell`]: the cell's runs (plain and perturbed) on one terrain, from the
+/// cell's gait (an error: no gait, the row fails).
+#[allow(clippy::too_many_arguments)]
+pub async fn terrain_row_on<T: Terrain>(
+    engine: StanceEngine<'_>,
+    kind: ModelKind,
+    model: &Model,
+    cell: Cell,
+    gait: &Result<FixedPoint, FixedPointError>,
+    (id, terrain): (usize, &T),
+    options: &Options,
+    spec: &OpenLoopSpec,
+) -> RoughRow {
+    let OpenLoopSpec { steps, flat_steps, perturb, perturb_on } = *spec;
     let Cell { iz, ivy, target } = cell;
-    let gait = gait_for(model, target, options);
-    terrains
-        .iter()
-        .map(|(id, terrain)| {
+    {
+        {
             let mut row = RoughRow {
                 model: kind,
-                terrain: *id,
+                terrain: id,
                 iz,
                 ivy,
                 z: target.z,
@@ -335,7 +436,7 @@ pub fn sweep_cell<T: Terrain>(
                 row.stable = Some(g.stability.stable);
                 row.max_eigenvalue = Some(g.stability.max_abs);
                 (row.theta_td, row.alpha, row.c0, row.c1) = (Some(c.theta_td), Some(c.alpha), Some(c.c0), Some(c.c1));
-                let r = open_loop(model, terrain, target, &c, steps, flat_steps, &options.settings);
+                let r = open_loop_on(engine, model, terrain, target, &c, steps, flat_steps, &options.settings).await;
                 row.steps_rough = r.rough.steps;
                 row.fall_rough = r.rough.fall.map(Into::into);
                 if let Some(f) = r.flat {
@@ -349,11 +450,13 @@ pub fn sweep_cell<T: Terrain>(
                 row.distance = r.distance;
                 row.below_rest = Some(r.rough.min_z < REST_LENGTH);
                 row.below_rest_flat = r.flat.map(|f| f.min_z < REST_LENGTH);
-                if perturb > 0.0 && !r.failed_rough() {
+                let on_fixed_point = terrain.bounds().max_slope == 0.0;
+                if perturb > 0.0 && !r.failed_rough() && (on_fixed_point || perturb_on == PerturbOn::All) {
                     let (mut falls, mut low, mut low_flat, mut returned, mut periodic) = (0, 0, 0, 0, 0);
                     for (dz, dv) in [(perturb, 0.0), (-perturb, 0.0), (0.0, perturb), (0.0, -perturb)] {
                         let start = Target { z: target.z + dz, vy: target.vy + dv };
-                        let p = open_loop(model, terrain, start, &c, steps, flat_steps, &options.settings);
+                        let p =
+                            open_loop_on(engine, model, terrain, start, &c, steps, flat_steps, &options.settings).await;
                         let low_rough = p.failed_rough() || p.rough.min_z < REST_LENGTH;
                         falls += u8::from(p.failed_rough());
                         low += u8::from(low_rough);
@@ -376,8 +479,8 @@ pub fn sweep_cell<T: Terrain>(
                 }
             }
             row
-        })
-        .collect()
+        }
+    }
 }
 
 /// The percentages of Tables 4-6 for one model and terrain.
@@ -499,8 +602,10 @@ mod tests {
                     &s,
                 );
                 for n in [1, 2, 7, 50, 333, 1000] {
-                    let fast = run_fixed_with(&m, &Flat, rough.last, &gait.control, n, &s, true);
-                    let full = run_fixed_with(&m, &Flat, rough.last, &gait.control, n, &s, false);
+                    let fast =
+                        block_on(run_fixed_with(Engine::Scalar, &m, &Flat, rough.last, &gait.control, n, &s, true));
+                    let full =
+                        block_on(run_fixed_with(Engine::Scalar, &m, &Flat, rough.last, &gait.control, n, &s, false));
                     assert_eq!((fast.steps, fast.fall), (full.steps, full.fall), "{kind:?} {target:?} n = {n}");
                     assert!(full.cycle_from.is_none());
                     for (a, b) in [(fast.last, full.last), (fast.previous, full.previous)] {
@@ -531,7 +636,7 @@ mod tests {
         let grid = paper_grid(4, 4);
         let verdicts = |rtol: f64| -> Vec<(bool, Option<bool>)> {
             let o = Options::with_settings(Settings::with_tolerance(rtol, rtol));
-            let spec = OpenLoopSpec { steps: 300, flat_steps: 10, perturb: 1e-6 };
+            let spec = OpenLoopSpec { steps: 300, flat_steps: 10, perturb: 1e-6, perturb_on: PerturbOn::Flat };
             (0..16)
                 .map(|k| {
                     let target = Target { z: grid.z(k / 4), vy: grid.vy(k % 4) };
