@@ -9,8 +9,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use hoplab::analysis::gaits::apex_map::Apex;
-use hoplab::analysis::gaits::apex_map::{run_strides, run_strides_batch, LegEvent, Stride};
-use hoplab::hybrid::lanes::LaneMode;
+use hoplab::analysis::gaits::apex_map::{run_strides_batch, LegEvent, Stride};
 use hoplab::analysis::gaits::fixed_point::{
     fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Target, Unknowns,
 };
@@ -18,6 +17,7 @@ use hoplab::analysis::gaits::stability_map::{stability_map as map_cells, Grid};
 use hoplab::analysis::gaits::trajectory::{simulate, PhaseName};
 use hoplab::experiment;
 use hoplab::ground::{Profile, Terrain};
+use hoplab::hybrid::lanes::LaneMode;
 use hoplab::hybrid::Settings;
 use hoplab::models::{Control, Model, ModelKind};
 use hoplab::params::ParamError;
@@ -139,7 +139,10 @@ fn apex_map<'py>(
     }
     // Lane-batched (hybrid::lanes): the same bits as one run at a time, in input order.
     let out: Vec<Element> = py.detach(|| {
-        run_strides_batch(&m, &ground, &inputs, strides, &settings, LaneMode::current()).iter().map(|r| element(r)).collect()
+        run_strides_batch(&m, &ground, &inputs, strides, &settings, LaneMode::current())
+            .iter()
+            .map(|r| element(r))
+            .collect()
     });
     let d = PyDict::new(py);
     d.set_item("z", out.iter().map(|e| e.z).collect::<Vec<_>>().into_pyarray(py))?;

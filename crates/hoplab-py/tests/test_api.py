@@ -291,3 +291,21 @@ def test_run_scenario_reads_the_file_as_the_library_does():
         assert np.array_equal(np.asarray(out["rows"][k]), np.asarray(v), equal_nan=np.asarray(v).dtype.kind == "f"), k
     with pytest.raises(ValueError, match="terrains"):
         hoplab.run_scenario(text.replace('"3, 2"', '"0-9"'))
+
+
+def test_apex_map_on_arrays_runs_in_lanes_with_the_bits_of_one_call_per_element():
+    """hoplab.apex_map on arrays batches its stances in SIMD lanes (docs/lanes.md); each element
+    is bit for bit the map applied to it alone (a batch of one), for the numerically integrated
+    stances (SLIP, TD-SLIP) on flat and rough ground."""
+    z = np.linspace(1.0, 1.4, 37)
+    vy = np.linspace(1.6, 2.9, 37)
+    for model, alpha, terrain in [("slip", 0.0, None), ("td-slip", 0.3, None), ("td-slip", 0.3, 3)]:
+        many = hoplab.apex_map(model, z, vy, 0.43, alpha=alpha, strides=4, rtol=1e-10, terrain=terrain)
+        for i in range(len(z)):
+            one = hoplab.apex_map(model, float(z[i]), float(vy[i]), 0.43, alpha=alpha, strides=4, rtol=1e-10,
+                                  terrain=terrain)
+            assert many.strides_completed[i] == one.strides_completed
+            for key in ("z", "vy"):
+                a, b = np.float64(getattr(many, key)[i]), np.float64(getattr(one, key))
+                assert (np.isnan(a) and np.isnan(b)) or a.tobytes() == b.tobytes(), (model, i, key, a, b)
+        assert many.strides_completed.max() == 4
