@@ -296,6 +296,20 @@ pub trait Stance {
     ) -> Result<Liftoff, Fall> {
         self.stance(x_td, control, settings, None)
     }
+    /// Whether the stance is integrated numerically (and so gains from lanes); closed forms
+    /// are not.
+    fn integrated(&self) -> bool {
+        false
+    }
+    /// How a batch of this model's computations runs: in lanes when its stance is integrated,
+    /// else one at a time (a closed form awaits nothing; lanes would only add their bookkeeping).
+    fn lane_mode(&self) -> crate::hybrid::lanes::LaneMode {
+        if self.integrated() {
+            crate::hybrid::lanes::LaneMode::current()
+        } else {
+            crate::hybrid::lanes::LaneMode::Scalar
+        }
+    }
     /// [`Stance::stance_warm`] on a batch engine: the integrated stances in lanes; closed forms
     /// (which integrate nothing) at once.
     async fn stance_on(
@@ -429,6 +443,9 @@ impl Stance for Model {
             Model::TdSlip(m) => m.stance_warm(x_td, control, settings, warm),
             _ => self.stance(x_td, control, settings, None),
         }
+    }
+    fn integrated(&self) -> bool {
+        matches!(self, Model::Slip(_) | Model::TdSlip(_))
     }
     async fn stance_on(
         &self,

@@ -227,6 +227,9 @@ impl Stance for Slip {
         let phase = SlipStance { k: self.leg.k, c: self.leg.c, torque: StanceTorque::None };
         integrate_stance(&phase, x_td, settings, samples)
     }
+    fn integrated(&self) -> bool {
+        true
+    }
     async fn stance_on(
         &self,
         engine: StanceEngine<'_>,

@@ -265,6 +265,9 @@ impl Stance for TdSlip {
     ) -> Result<Liftoff, Fall> {
         block_on(self.stance_on(Engine::Scalar, x_td, control, settings, warm))
     }
+    fn integrated(&self) -> bool {
+        true
+    }
     async fn stance_on(
         &self,
         engine: StanceEngine<'_>,

@@ -193,7 +193,7 @@ impl DeadbeatConfig {
         let compute = |profiles: &[(usize, Profile)], range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
             let mut rows = Vec::new();
             for (units, model) in setup.model_runs(range) {
-                let batch = Batch::new(SlipFamily::of(model.leg()));
+                let batch = Batch::with_mode(SlipFamily::of(model.leg()), model.lane_mode());
                 let (out, _) = batch.run(units.len(), |i, engine| {
                     let ((kind, model), cell) = setup.unit(units.start + i);
                     let options = &options;

@@ -181,7 +181,7 @@ impl RoughSweepConfig {
                 let cells: Vec<_> = units.clone().map(|u| setup.unit(u)).collect();
                 let gaits: Vec<_> = cells.iter().map(|(_, cell)| gait_for(model, cell.target, &options)).collect();
                 let nt = profiles.len();
-                let batch = Batch::new(SlipFamily::of(model.leg()));
+                let batch = Batch::with_mode(SlipFamily::of(model.leg()), model.lane_mode());
                 let (out, _) = batch.run(cells.len() * nt, |i, engine| {
                     let (((kind, model), cell), gait) = (&cells[i / nt], &gaits[i / nt]);
                     let (id, terrain) = &profiles[i % nt];

@@ -274,6 +274,7 @@ pub fn run_strides_batch<S: Stance + Sync, T: Terrain + Sync>(
     inputs
         .par_chunks(BATCH_BLOCK)
         .flat_map_iter(|block| {
+            let mode = if model.integrated() { mode } else { LaneMode::Scalar };
             let batch = Batch::with_mode(SlipFamily::of(model.leg()), mode);
             let (out, _) = batch.run(block.len(), |i, engine| {
                 let (apex, control) = block[i];

@@ -183,7 +183,7 @@ pub fn basin(
 ) -> Basin {
     let strictly_stable = max_eigenvalue < 1.0 - 1e-6;
     // Every state's run in a lane of one batch (`hybrid::lanes`).
-    let batch = Batch::new(SlipFamily::of(model.leg()));
+    let batch = Batch::with_mode(SlipFamily::of(model.leg()), model.lane_mode());
     let (runs, _) = batch.run(states.len(), |i, engine| {
         let (z, vy) = states.apex(i, gait);
         arrival_on(engine, model, gait, control, strictly_stable, z, vy, rule, settings)

@@ -162,6 +162,9 @@ impl ReturnMap for ApexStates {
     fn family(&self) -> SlipFamily {
         SlipFamily::of(self.model.leg())
     }
+    fn lane_mode(&self) -> crate::hybrid::lanes::LaneMode {
+        self.model.lane_mode()
+    }
     async fn next_on(
         &self,
         engine: StanceEngine<'_>,

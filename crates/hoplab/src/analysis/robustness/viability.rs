@@ -153,8 +153,11 @@ impl Grids {
 /// state from one action to the next in `warm` (TD-SLIP's torque duration).
 #[allow(async_fn_in_trait)]
 pub trait ReturnMap: Sync {
-    /// The lane family of its stances (`hybrid::lanes`).
+    /// The lane family of its stances (`hybrid::lanes`), and how its batches run.
     fn family(&self) -> SlipFamily;
+    fn lane_mode(&self) -> crate::hybrid::lanes::LaneMode {
+        crate::hybrid::lanes::LaneMode::current()
+    }
     /// The next state of (`s`, `a`) into `next`, or `false` when the pair is in Q_F, the stances
     /// on `engine`.
     async fn next_on(
@@ -209,7 +212,7 @@ pub fn states_transitions<M: ReturnMap>(
     grids: &Grids,
     states: std::ops::Range<usize>,
 ) -> Vec<Vec<Transition>> {
-    let batch = Batch::new(map.family());
+    let batch = Batch::with_mode(map.family(), map.lane_mode());
     batch.run(states.len(), |i, engine| state_transitions_on(engine, map, grids, states.start + i)).0
 }
 
