@@ -197,10 +197,13 @@ impl DeadbeatConfig {
                 let (out, _) = batch.run(units.len(), |i, engine| {
                     let ((kind, model), cell) = setup.unit(units.start + i);
                     let options = &options;
-                    async move { deadbeat_cell_on(engine, *kind, model, cell, profiles, options, steps, fixed).await }
+                    async move {
+                        let rows = deadbeat_cell_on(engine, *kind, model, cell, profiles, options, steps, fixed).await;
+                        progress(1);
+                        rows
+                    }
                 });
                 rows.extend(out.into_iter().flatten());
-                progress(units.len());
             }
             rows
         };

@@ -186,10 +186,15 @@ impl RoughSweepConfig {
                     let (((kind, model), cell), gait) = (&cells[i / nt], &gaits[i / nt]);
                     let (id, terrain) = &profiles[i % nt];
                     let (options, run) = (&options, &run);
-                    async move { terrain_row_on(engine, *kind, model, *cell, gait, (*id, terrain), options, run).await }
+                    async move {
+                        let row = terrain_row_on(engine, *kind, model, *cell, gait, (*id, terrain), options, run).await;
+                        if i % nt == nt - 1 {
+                            progress(1); // one per cell (its last terrain's run), as runs end
+                        }
+                        row
+                    }
                 });
                 rows.extend(out);
-                progress(units.len());
             }
             rows
         };
