@@ -15,7 +15,10 @@ import pytest
 import hoplab
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
-SWEEP = dict(grid=(12, 12), steps=200)
+# perturb_on="all": the perturbed runs on terrain 3 too (main's reading before issue 24), which
+# keeps the sweep long enough (about 0.5 s) for the progress callback's interrupt, polled every
+# 0.1 s, to land part way.
+SWEEP = dict(grid=(12, 12), steps=200, perturb_on="all")
 
 
 def _cli():
@@ -62,7 +65,7 @@ def test_interrupted_call_resumes_to_the_cli_bytes(tmp_path, in_process):
     assert 2 <= len(list((d / "chunks").glob("*.csv"))) < 8
     rows, summary = hoplab.rough_sweep(["md-slip"], [3], **SWEEP, chunk=20, out=d, as_dataframe=False, progress=False)
     subprocess.run([_cli(), "rough-sweep", "--models", "md-slip", "--terrains", "3", "--grid", "12x12", "--steps", "200",
-                    "--chunk", "20", "--out", str(d2)], check=True, capture_output=True)
+                    "--perturb-on", "all", "--chunk", "20", "--out", str(d2)], check=True, capture_output=True)
     for name in ("rough-sweep.csv", "summary.json"):
         assert (d / name).read_bytes() == (d2 / name).read_bytes(), name
     assert summary == json.loads((d2 / "summary.json").read_text())
