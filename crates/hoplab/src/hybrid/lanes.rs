@@ -384,12 +384,6 @@ impl Isa {
         }
         Isa::Baseline
     }
-    pub fn width(self) -> usize {
-        match self {
-            Isa::Avx512 => 8,
-            Isa::Avx2 | Isa::Baseline => 4,
-        }
-    }
     pub fn name(self) -> &'static str {
         match self {
             Isa::Avx512 => "avx512 (8 lanes)",
