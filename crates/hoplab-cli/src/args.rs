@@ -139,6 +139,11 @@ pub struct SweepArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+    /// The MD-SLIP gait each cell holds: `symmetric` (C0 = C1 = 0) or `optimal` (eq. 43's
+    /// minimum of max |lambda|, as `hoplab optimize-gait`; the symmetric gait where no member of
+    /// the family is stable).
+    #[arg(long, default_value = "symmetric", value_name = "symmetric|optimal")]
+    pub md_gait: hoplab::analysis::gaits::fixed_point::MdGait,
 }
 
 impl SweepArgs {

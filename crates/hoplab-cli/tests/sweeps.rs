@@ -426,3 +426,38 @@ fn perturbed_runs_run_on_flat_ground_unless_asked_for_everywhere() {
     assert!(manifest.contains("\"perturb_on\": \"flat\""), "{manifest}");
     let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
 }
+
+/// `--md-gait symmetric` is today's sweep, byte for byte (and its manifest, so old stores
+/// resume); `--md-gait optimal` holds eq. 43's gaits: other controls, a manifest that says so,
+/// and more MD-SLIP runs back at their initial apex after rough ground (paper 2, Table 6).
+#[test]
+fn the_md_slip_gait_is_a_sweep_option() {
+    let (a, b, c) = (tmp("md-default"), tmp("md-symmetric"), tmp("md-optimal"));
+    let md = ["--models", "md-slip", "--json"];
+    run_ok(&small(&a, &md));
+    run_ok(&small(&b, &[&md[..], &["--md-gait", "symmetric"]].concat()));
+    let out = run_ok(&small(&c, &[&md[..], &["--md-gait", "optimal"]].concat()));
+    assert_eq!(read(&a.join("rough-sweep.csv")), read(&b.join("rough-sweep.csv")));
+    assert_eq!(read(&a.join("sweep.json")), read(&b.join("sweep.json")));
+    assert_ne!(read(&a.join("rough-sweep.csv")), read(&c.join("rough-sweep.csv")));
+    assert!(String::from_utf8_lossy(&read(&c.join("sweep.json"))).contains("\"md_gait\": \"optimal\""));
+    let summary = |d: &Path| -> serde_json::Value {
+        serde_json::from_slice(&read(&d.join("summary.json"))).expect("summary.json")
+    };
+    let printed: serde_json::Value = serde_json::from_slice(&out.stdout).expect("--json");
+    let returned = |v: &serde_json::Value, t: &str| v["md-slip"][t]["returned_pct"].as_f64().expect("returned_pct");
+    assert!(printed["md-slip"]["3"]["periodic_pct"].as_f64().is_some());
+    assert_eq!(returned(&printed, "3"), returned(&summary(&c), "3"));
+    assert!(
+        returned(&summary(&c), "3") > returned(&summary(&a), "3") + 20.0,
+        "optimal {} vs symmetric {}",
+        returned(&summary(&c), "3"),
+        returned(&summary(&a), "3")
+    );
+    let bad = hoplab(&["rough-sweep", "--md-gait", "best", "--out", "/tmp/never"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("optimal"), "{}", String::from_utf8_lossy(&bad.stderr));
+    for d in [a, b, c] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -41,6 +41,7 @@ impl DeadbeatArgs {
             ensemble: self.ensemble,
             seed: self.seed,
             chunk: a.chunk,
+            md_gait: a.md_gait,
             ..Default::default()
         };
         if let Some(t) = a.terrains()? {

@@ -52,6 +52,7 @@ impl RoughSweepArgs {
             ensemble: self.ensemble,
             seed: self.seed,
             chunk: a.chunk,
+            md_gait: a.md_gait,
             ..Default::default()
         };
         if let Some(t) = a.terrains()? {

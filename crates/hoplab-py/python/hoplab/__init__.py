@@ -447,6 +447,7 @@ def rough_sweep(
     rtol: float = 1e-10,
     perturb: float = 1e-6,
     perturb_on: str = "flat",
+    md_gait: str = "symmetric",
     ensemble: int = 0,
     seed: int = 1,
     chunk: int = 50,
@@ -464,8 +465,10 @@ def rough_sweep(
     on each terrain with its flat-ground gait's control held fixed, then ``flat_steps`` (default
     ``steps``) on flat ground; ``perturb`` is the +-eps of the robust verdict's four extra runs
     (0: none), run on flat ground only (``perturb_on="flat"``, where the plain run starts on a
-    fixed point of its own map) or on every terrain (``"all"``); ``ensemble`` terrains per paper terrain are drawn with ``seed``. The conservative
-    SLIP runs with c = 0, the others with ``c``.
+    fixed point of its own map) or on every terrain (``"all"``); ``ensemble`` terrains per paper
+    terrain are drawn with ``seed``. The conservative SLIP runs with c = 0, the others with
+    ``c``; MD-SLIP holds its symmetric gait (``md_gait="symmetric"``, C0 = C1 = 0) or eq. 43's
+    (``"optimal"``).
 
     Running it: ``out=DIR`` writes rough-sweep.csv, tables.md and summary.json there (the CLI's
     bytes) and keeps every finished chunk, so a call stopped part way (Ctrl-C) and called again
@@ -494,6 +497,7 @@ def rough_sweep(
         rtol=float(rtol),
         perturb=float(perturb),
         perturb_on=str(perturb_on),
+        md_gait=str(md_gait),
         ensemble=_int("ensemble", ensemble, 0),
         seed=_int("seed", seed, 0),
         chunk=_int("chunk", chunk, 1),
@@ -512,6 +516,7 @@ def deadbeat(
     c: float = 0.96,
     rtol: float = 1e-10,
     desired: Union[str, Sequence[float]] = "initial",
+    md_gait: str = "symmetric",
     ensemble: int = 0,
     seed: int = 1,
     chunk: int = 50,
@@ -527,7 +532,7 @@ def deadbeat(
     """Paper 2, Table 7, exactly as ``hoplab deadbeat``: every apex of the grid is the desired
     apex of a closed-loop run of ``steps`` strides on each terrain under the deadbeat controller
     (the inverse flat-ground apex map at every apex); ``desired=(z, vy)`` makes every run track
-    that one apex instead. ``out``, ``shard``, ``executor``, ``threads`` and ``progress`` as in
+    that one apex instead; ``md_gait`` as in :func:`rough_sweep`. ``out``, ``shard``, ``executor``, ``threads`` and ``progress`` as in
     :func:`rough_sweep`. Returns ``(rows, summary)``: the columns of deadbeat.csv and the
     ``--json`` summary (``p_z``, ``p_ydot``, ``p_a`` as ``{mean, std}``, ``runs``, ``falls``,
     ``no_gait`` by model and terrain); None while chunks are missing."""
@@ -543,6 +548,7 @@ def deadbeat(
         c=float(c),
         rtol=float(rtol),
         desired=desired,
+        md_gait=str(md_gait),
         ensemble=_int("ensemble", ensemble, 0),
         seed=_int("seed", seed, 0),
         chunk=_int("chunk", chunk, 1),

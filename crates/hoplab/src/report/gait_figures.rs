@@ -5,9 +5,7 @@
 use super::figure::*;
 use super::maps::{grid_frame, grid_rects, NO_GAIT};
 use crate::analysis::gaits::fixed_point::{Options, Target};
-use crate::analysis::gaits::gait_optimization::{
-    family, max_stable_theta, minimize_max_eigenvalue, symmetric_theta, FamilyGait,
-};
+use crate::analysis::gaits::gait_optimization::{family, max_stable_theta, optimal_gait, symmetric_theta, FamilyGait};
 use crate::analysis::gaits::stability_map::{grid_map, Grid};
 use crate::models::Model;
 use crate::study::columns::{Column, Table};
@@ -27,7 +25,7 @@ pub fn sweep(model: &Model, target: Target, step: f64, o: &Options) -> Result<Sw
     let thetas: Vec<f64> = (0..=160).map(|i| theta_sym - 0.1 + 0.35 * i as f64 / 160.0).collect();
     let fam = family(model, target, &thetas, o);
     let top = max_stable_theta(model, target, step, o);
-    let best = top.and_then(|t| minimize_max_eigenvalue(model, target, theta_sym, t.control.theta_td, [0.0, 0.0], o));
+    let best = optimal_gait(model, target, step, o);
     Ok(Sweep { theta_sym, gaits: thetas.into_iter().zip(fam).collect(), top, best })
 }
 

@@ -5,7 +5,7 @@
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
-use crate::analysis::gaits::fixed_point::{Options, Target};
+use crate::analysis::gaits::fixed_point::{MdGait, Target};
 use crate::analysis::terrain::deadbeat::{
     deadbeat_cell_on, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
 };
@@ -122,6 +122,10 @@ pub struct DeadbeatConfig {
     pub seed: u64,
     #[serde(default = "sweep::chunk50")]
     pub chunk: usize,
+    /// The MD-SLIP gait each cell holds: `symmetric` (C0 = C1 = 0, the default) or `optimal`
+    /// (eq. 43, as `hoplab optimize-gait`).
+    #[serde(default)]
+    pub md_gait: MdGait,
 }
 
 impl Default for DeadbeatConfig {
@@ -141,6 +145,7 @@ impl Default for DeadbeatConfig {
             ensemble: 0,
             seed: 1,
             chunk: sweep::chunk50(),
+            md_gait: MdGait::Symmetric,
         }
     }
 }
@@ -169,6 +174,7 @@ impl DeadbeatConfig {
             c: self.c,
             rtol: self.rtol,
             chunk: self.chunk,
+            md_gait: self.md_gait,
         }
     }
     pub fn validate(&self) -> Result<SweepSetup, ParamError> {
@@ -186,7 +192,7 @@ impl DeadbeatConfig {
         let setup = self.validate()?;
         let exec = Executor { chunk: self.chunk, ..*exec };
         let terrains = setup.profiles()?;
-        let options = Options::with_settings(setup.settings);
+        let options = setup.options();
         let manifest = self.manifest(&setup);
         let (steps, fixed) = (self.steps, self.desired.fixed());
         // A chunk's cells of one model run as one lane batch (as the rough sweep's).
@@ -313,10 +319,11 @@ impl DeadbeatReport {
     pub fn markdown(&self) -> String {
         let g = &self.setup.grid;
         let mut md = format!(
-            "# Deadbeat control on rough terrain (paper 2, Sect. 5.2)\n\n{} x {} cells, {} strides per run, desired apex: {}; the run that wrote this file took {:.1} s (chunks already on disk are merged, not recomputed).\n\n{}",
+            "# Deadbeat control on rough terrain (paper 2, Sect. 5.2)\n\n{} x {} cells, {} strides per run, {}, desired apex: {}; the run that wrote this file took {:.1} s (chunks already on disk are merged, not recomputed).\n\n{}",
             g.nz,
             g.nvy,
             self.steps,
+            sweep::md_gait_note(self.setup.md_gait),
             match self.desired {
                 Desired::Initial => "each cell's own (the run starts on its flat-ground gait)".to_string(),
                 Desired::Fixed(t) => format!("z_a = {}, ydot_a = {} for every cell (each run starts at its cell)", t.z, t.vy),

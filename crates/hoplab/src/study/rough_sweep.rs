@@ -5,7 +5,7 @@
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
-use crate::analysis::gaits::fixed_point::Options;
+use crate::analysis::gaits::fixed_point::MdGait;
 use crate::analysis::terrain::rough_terrain::{
     gait_for, summarize, terrain_row_on, OpenLoopSpec, PerturbOn, Rates, RoughRow, Summary, PAPER_TABLE_4,
     PAPER_TABLE_5, PAPER_TABLE_6,
@@ -73,6 +73,10 @@ pub struct RoughSweepConfig {
     /// Initial conditions per chunk.
     #[serde(default = "sweep::chunk50")]
     pub chunk: usize,
+    /// The MD-SLIP gait each cell holds: `symmetric` (C0 = C1 = 0, the default) or `optimal`
+    /// (eq. 43, as `hoplab optimize-gait`).
+    #[serde(default)]
+    pub md_gait: MdGait,
 }
 
 impl Default for RoughSweepConfig {
@@ -94,6 +98,7 @@ impl Default for RoughSweepConfig {
             ensemble: 0,
             seed: 1,
             chunk: sweep::chunk50(),
+            md_gait: MdGait::Symmetric,
         }
     }
 }
@@ -133,6 +138,7 @@ impl RoughSweepConfig {
             c: self.c,
             rtol: self.rtol,
             chunk: self.chunk,
+            md_gait: self.md_gait,
         }
     }
 
@@ -165,7 +171,7 @@ impl RoughSweepConfig {
         let setup = self.validate()?;
         let exec = Executor { chunk: self.chunk, ..*exec };
         let terrains = setup.profiles()?;
-        let options = Options::with_settings(setup.settings);
+        let options = setup.options();
         let run = OpenLoopSpec {
             steps: self.steps,
             flat_steps: self.flat_steps.unwrap_or(self.steps),
@@ -300,8 +306,8 @@ impl RoughSweepReport {
     pub fn markdown(&self) -> String {
         let g = &self.setup.grid;
         let mut md = format!(
-            "# Rough-terrain sweep (paper 2, Sect. 5.1)\n\n{} x {} initial conditions, {} strides; the run that wrote this file took {:.1} s (chunks already on disk are merged, not recomputed).\n\n",
-            g.nz, g.nvy, self.strides, self.seconds
+            "# Rough-terrain sweep (paper 2, Sect. 5.1)\n\n{} x {} initial conditions, {} strides; {}; the run that wrote this file took {:.1} s (chunks already on disk are merged, not recomputed).\n\n",
+            g.nz, g.nvy, self.strides, sweep::md_gait_note(self.setup.md_gait), self.seconds
         );
         md.push_str(&tables_markdown(&self.models(), &self.setup.terrains, &self.summary));
         md.push_str(&self.ensemble_markdown);

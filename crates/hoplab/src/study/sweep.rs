@@ -3,7 +3,7 @@
 //! outer, grid cells inner), the manifest that defines a result, and terrain ensembles.
 
 use super::executor::{Executor, StudyError};
-use crate::analysis::gaits::fixed_point::Target;
+use crate::analysis::gaits::fixed_point::{MdGait, Options, Target};
 use crate::analysis::gaits::stability_map::Grid;
 use crate::experiment;
 use crate::ground::Profile;
@@ -155,6 +155,7 @@ pub struct SweepSetup {
     pub terrains: Vec<usize>,
     pub grid: Grid,
     pub settings: crate::hybrid::Settings,
+    pub md_gait: MdGait,
 }
 
 /// The fields every sweep has, borrowed from its config.
@@ -167,6 +168,7 @@ pub struct SweepFields<'a> {
     pub c: f64,
     pub rtol: f64,
     pub chunk: usize,
+    pub md_gait: MdGait,
 }
 
 impl SweepFields<'_> {
@@ -195,7 +197,7 @@ impl SweepFields<'_> {
             return Err(ParamError::new("chunk", 0.0, "give at least one initial condition per chunk"));
         }
         let grid = crate::analysis::terrain::rough_terrain::paper_grid(self.grid.nz, self.grid.nvy);
-        Ok(SweepSetup { models, terrains: self.terrains.to_vec(), grid, settings })
+        Ok(SweepSetup { models, terrains: self.terrains.to_vec(), grid, settings, md_gait: self.md_gait })
     }
 
     /// The parameters that define a sweep's result (a resumed or merged run must match them),
@@ -213,6 +215,9 @@ impl SweepFields<'_> {
             "rtol": self.rtol,
             "chunk": self.chunk,
         });
+        if self.md_gait != MdGait::Symmetric {
+            manifest["md_gait"] = serde_json::json!(self.md_gait); // absent: today's gait, so old stores resume
+        }
         if let (Some(m), Some(e)) = (manifest.as_object_mut(), extra.as_object()) {
             m.extend(e.clone());
         }
@@ -220,7 +225,19 @@ impl SweepFields<'_> {
     }
 }
 
+/// The MD-SLIP gait of a sweep, for its report's heading.
+pub fn md_gait_note(g: MdGait) -> &'static str {
+    match g {
+        MdGait::Symmetric => "MD-SLIP on its symmetric gaits (C0 = C1 = 0)",
+        MdGait::Optimal => "MD-SLIP on eq. 43's gaits (`--md-gait optimal`)",
+    }
+}
+
 impl SweepSetup {
+    /// The gait searches of the sweep's cells: its tolerance and MD-SLIP gait.
+    pub fn options(&self) -> Options {
+        Options { md_gait: self.md_gait, ..Options::with_settings(self.settings) }
+    }
     /// The paper terrains of the sweep, by number.
     pub fn profiles(&self) -> Result<Vec<(usize, Profile)>, ParamError> {
         self.terrains.iter().map(|&i| Profile::paper(i).map(|p| (i, p))).collect()

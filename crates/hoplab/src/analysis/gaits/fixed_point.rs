@@ -129,6 +129,43 @@ pub struct Options {
     /// The Jacobian from the variational equations (exact; the default) where the model has
     /// them, else finite differences with `jacobian_step` and `scheme`.
     pub exact_jacobian: bool,
+    /// Which MD-SLIP gait a sweep cell holds (`rough_terrain::gait_for`); the searches here
+    /// ignore it.
+    pub md_gait: MdGait,
+}
+
+/// Which of a target's MD-SLIP gaits the robustness sweeps hold (paper 2, Sect. 5 does not say).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MdGait {
+    /// C0 = C1 = 0 (Sect. 4.2's symmetric gait): a member of a one-parameter family with a unit
+    /// eigenvalue.
+    #[default]
+    Symmetric,
+    /// Eq. 43: the touchdown angle (C0, C1 solved) that minimizes max |lambda| between the
+    /// symmetric gait and the largest stable one (as `hoplab optimize-gait`); the symmetric gait
+    /// where the family has no stable member.
+    Optimal,
+}
+
+impl MdGait {
+    pub fn name(self) -> &'static str {
+        match self {
+            MdGait::Symmetric => "symmetric",
+            MdGait::Optimal => "optimal",
+        }
+    }
+}
+
+impl std::str::FromStr for MdGait {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "symmetric" => Ok(MdGait::Symmetric),
+            "optimal" => Ok(MdGait::Optimal),
+            other => Err(format!("{other:?}: the MD-SLIP gait is `symmetric` (C0 = C1 = 0) or `optimal` (eq. 43)")),
+        }
+    }
 }
 
 impl Default for Options {
@@ -142,6 +179,7 @@ impl Default for Options {
             theta_samples: 96,
             accept: 1e-9,
             exact_jacobian: true,
+            md_gait: MdGait::Symmetric,
         }
     }
 }

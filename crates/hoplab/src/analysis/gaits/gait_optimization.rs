@@ -144,6 +144,15 @@ pub fn minimize_max_eigenvalue(
     solve(model, &target, theta, guess, o)
 }
 
+/// Eq. 43 at one apex: the gait that minimizes max |lambda| between the symmetric gait and the
+/// largest stable one (Fig. 9's march in steps of `step`); `None` where the family has no stable
+/// member.
+pub fn optimal_gait(model: &Model, target: Target, step: f64, o: &Options) -> Option<FamilyGait> {
+    let th_sym = symmetric_theta(model, target, o)?;
+    let top = max_stable_theta(model, target, step, o)?;
+    minimize_max_eigenvalue(model, target, th_sym, top.control.theta_td, [0.0, 0.0], o)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,7 +6,10 @@
 
 use super::Failure;
 use crate::analysis::gaits::apex_map::{stride_on, Apex};
-use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
+use crate::analysis::gaits::fixed_point::{
+    assess, preferred_gait, FixedPoint, FixedPointError, MdGait, Options, Target, Unknowns,
+};
+use crate::analysis::gaits::gait_optimization::optimal_gait;
 use crate::analysis::gaits::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::lanes::{block_on, Engine};
@@ -205,12 +208,26 @@ pub async fn open_loop_on<T: Terrain>(
 }
 
 /// The flat-ground gait whose control a sweep cell holds: the model's natural unknowns
-/// (`Unknowns::natural`), the preferred gait among several (`preferred_gait`). An error when the
-/// cell has none: the paper counts it as a failure.
+/// (`Unknowns::natural`), the preferred gait among several (`preferred_gait`); for MD-SLIP with
+/// `options.md_gait = Optimal`, eq. 43's gait (`gait_optimization::optimal_gait`, the symmetric
+/// gait where the family has no stable member). An error when the cell has none: the paper
+/// counts it as a failure.
 pub fn gait_for(model: &Model, target: Target, options: &Options) -> Result<FixedPoint, FixedPointError> {
     let unknowns = Unknowns::natural(model)?;
+    if unknowns == Unknowns::MdSymmetric && options.md_gait == MdGait::Optimal {
+        let optimum = optimal_gait(model, target, OPTIMAL_GAIT_STEP, options);
+        if let Some(fp) = optimum.and_then(|g| assess(model, &target, g.control, false, options).ok()) {
+            if fp.residual <= options.accept {
+                return Ok(fp);
+            }
+        }
+    }
     preferred_gait(model, target, unknowns, options).0
 }
+
+/// The touchdown-angle step of the march to the largest stable MD-SLIP gait behind eq. 43's
+/// optimum (`hoplab optimize-gait`'s default).
+pub const OPTIMAL_GAIT_STEP: f64 = 0.01;
 
 /// One initial condition of one model on one terrain.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -687,6 +704,31 @@ mod tests {
         let last = r.flat.unwrap().last;
         let again = run_fixed(&md(), &Flat, last, &gait.control, 1, &s).last;
         assert!((again.z - last.z).abs() < 1e-8 && (again.vy - last.vy).abs() < 1e-8, "{last:?} -> {again:?}");
+    }
+
+    /// Eq. 43's MD-SLIP gait (`md_gait = Optimal`) is an isolated, strictly stable fixed point
+    /// (C0, C1 != 0, max |lambda| < 1 and no larger than its neighbours' along the family), so
+    /// after the terrain's perturbation flat ground brings the hopper back to its initial apex,
+    /// which the symmetric gait of the same cell does not.
+    #[test]
+    fn the_optimal_md_slip_gait_is_isolated_and_brings_the_hopper_back() {
+        use crate::analysis::gaits::gait_optimization::family;
+        let s = Settings::with_tolerance(1e-10, 1e-10);
+        let target = Target { z: 1.3, vy: 1.5 };
+        let o = Options { settings: s, md_gait: MdGait::Optimal, ..Options::default() };
+        let gait = gait_for(&md(), target, &o).unwrap();
+        let symmetric = gait_for(&md(), target, &Options { md_gait: MdGait::Symmetric, ..o }).unwrap();
+        assert!(gait.residual <= o.accept && gait.stability.stable && gait.stability.max_abs < 0.999, "{gait:?}");
+        assert!(gait.control.c0 != 0.0 && gait.control.c1 != 0.0);
+        let th = gait.control.theta_td;
+        for member in family(&md(), target, &[th - 2e-3, th + 2e-3], &o).into_iter().flatten() {
+            assert!(member.stability.max_abs >= gait.stability.max_abs - 1e-9, "{member:?}");
+        }
+        let terrain = Profile::paper(3).unwrap();
+        let optimal = open_loop(&md(), &terrain, target, &gait.control, 300, 300, &s);
+        let sym = open_loop(&md(), &terrain, target, &symmetric.control, 300, 300, &s);
+        assert!(optimal.returned(), "{:?}", optimal.distance);
+        assert!(!sym.returned(), "{:?}", sym.distance);
     }
 
     #[test]
