@@ -144,6 +144,12 @@ pub struct SweepArgs {
     /// the family is stable).
     #[arg(long, default_value = "symmetric", value_name = "symmetric|optimal")]
     pub md_gait: hoplab::analysis::gaits::fixed_point::MdGait,
+    /// A terrain profile to run beside (or, without --terrains, instead of) the paper's, in the
+    /// format `hoplab apex --terrain` reads (FILE.json: harmonics, table or spline, e.g. from
+    /// `hoplab terrain spectral`; FILE.csv: y,height). Repeatable; the profiles are terrains 8,
+    /// 9, ... of the tables, and their data go into the sweep's manifest.
+    #[arg(long, value_name = "FILE")]
+    pub terrain_file: Vec<std::path::PathBuf>,
 }
 
 impl SweepArgs {
@@ -161,12 +167,26 @@ impl SweepArgs {
             })
             .collect()
     }
-    /// `--terrains`, when given.
+    /// `--terrains`, when given (none with `--terrain-file` alone: the files only).
     pub fn terrains(&self) -> Result<Option<TerrainSet>> {
+        if self.terrains.is_none() && !self.terrain_file.is_empty() {
+            return Ok(Some(TerrainSet(Vec::new())));
+        }
         self.terrains
             .as_deref()
             .map(|t| t.parse::<TerrainSet>().map_err(|e| anyhow::anyhow!("--terrains {}", e.why)))
             .transpose()
+    }
+    /// The profiles of `--terrain-file`, read and checked.
+    pub fn terrain_profiles(&self) -> Result<Vec<hoplab::ground::Profile>> {
+        self.terrain_file
+            .iter()
+            .map(|f| {
+                hoplab::study::gaits::Terrain::Name(f.display().to_string())
+                    .profile()
+                    .map_err(|e| anyhow::anyhow!("--terrain-file {}", e.why))
+            })
+            .collect()
     }
     pub fn grid(&self) -> Result<GridSize> {
         parse_grid(&self.grid)

@@ -461,3 +461,49 @@ fn the_md_slip_gait_is_a_sweep_option() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// A terrain profile given as a file runs as terrain 8 beside the paper's: paper terrain 3
+/// written out as data gives terrain 3's rows, bit for bit, in both sweeps; its data go into the
+/// manifest; a bad profile is refused with the field named.
+#[test]
+fn sweeps_run_on_terrain_profiles_given_as_files() {
+    let dir = tmp("profile-files");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("terrain-3.json");
+    let profile = hoplab::ground::Profile::paper(3).expect("terrain 3");
+    std::fs::write(&file, serde_json::to_string(&profile).expect("json")).expect("write");
+    let f = file.display().to_string();
+    for command in ["rough-sweep", "deadbeat"] {
+        let out = dir.join(command);
+        let o = out.display().to_string();
+        let args =
+            [command, "--grid", "4x4", "--steps", "40", "--terrains", "3", "--terrain-file", &f, "--out", &o, "--json"];
+        let printed = hoplab(&args);
+        assert!(printed.status.success(), "{}", String::from_utf8_lossy(&printed.stderr));
+        let name = if command == "rough-sweep" { "rough-sweep.csv" } else { "deadbeat.csv" };
+        let mut reader = csv::Reader::from_path(out.join(name)).expect("csv");
+        let header = reader.headers().expect("header").clone();
+        let t = header.iter().position(|h| h == "terrain").expect("terrain column");
+        let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("row")).collect();
+        let strip = |r: &csv::StringRecord| -> Vec<String> {
+            r.iter().enumerate().filter(|(i, _)| *i != t).map(|(_, v)| v.to_string()).collect()
+        };
+        let (three, eight): (Vec<_>, Vec<_>) = rows.iter().partition(|r| &r[t] == "3");
+        assert!(!three.is_empty() && three.len() == eight.len(), "{command}: {} vs {}", three.len(), eight.len());
+        assert!(eight.iter().all(|r| &r[t] == "8"));
+        for (a, b) in three.iter().zip(&eight) {
+            assert_eq!(strip(a), strip(b), "{command}: terrain 8 (the file) runs as terrain 3");
+        }
+        let manifest = String::from_utf8_lossy(&read(&out.join("sweep.json"))).to_string();
+        assert!(manifest.contains("terrain_profiles") && manifest.contains("harmonics"), "{manifest}");
+        let json: serde_json::Value = serde_json::from_slice(&printed.stdout).expect("--json");
+        assert!(json["slip"]["8"].is_object(), "{command}: terrain 8 in the summary");
+    }
+    std::fs::write(&file, r#"{"kind": "harmonics", "mean": 0.0, "period": -1.0, "terms": []}"#).expect("write");
+    let o = dir.join("bad").display().to_string();
+    let bad = hoplab(&["rough-sweep", "--grid", "2x2", "--terrain-file", &f, "--out", &o]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("period") && err.contains("terrain-3.json"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -42,6 +42,7 @@ impl DeadbeatArgs {
             seed: self.seed,
             chunk: a.chunk,
             md_gait: a.md_gait,
+            terrain_profiles: a.terrain_profiles()?,
             ..Default::default()
         };
         if let Some(t) = a.terrains()? {

@@ -53,6 +53,7 @@ impl RoughSweepArgs {
             seed: self.seed,
             chunk: a.chunk,
             md_gait: a.md_gait,
+            terrain_profiles: a.terrain_profiles()?,
             ..Default::default()
         };
         if let Some(t) = a.terrains()? {

@@ -126,6 +126,10 @@ pub struct DeadbeatConfig {
     /// (eq. 43, as `hoplab optimize-gait`).
     #[serde(default)]
     pub md_gait: MdGait,
+    /// Terrain profiles as data (`Profile`: harmonics, a table or a spline), run as terrains 8,
+    /// 9, ... beside `terrains` (which may then be empty).
+    #[serde(default)]
+    pub terrain_profiles: Vec<Profile>,
 }
 
 impl Default for DeadbeatConfig {
@@ -146,6 +150,7 @@ impl Default for DeadbeatConfig {
             seed: 1,
             chunk: sweep::chunk50(),
             md_gait: MdGait::Symmetric,
+            terrain_profiles: Vec::new(),
         }
     }
 }
@@ -175,6 +180,7 @@ impl DeadbeatConfig {
             rtol: self.rtol,
             chunk: self.chunk,
             md_gait: self.md_gait,
+            profiles: &self.terrain_profiles,
         }
     }
     pub fn validate(&self) -> Result<SweepSetup, ParamError> {
@@ -191,7 +197,7 @@ impl DeadbeatConfig {
     pub fn run(&self, exec: &Executor, store: &dyn ChunkStore) -> Result<Outcome<DeadbeatReport>, StudyError> {
         let setup = self.validate()?;
         let exec = Executor { chunk: self.chunk, ..*exec };
-        let terrains = setup.profiles()?;
+        let terrains = setup.terrain_profiles()?;
         let options = setup.options();
         let manifest = self.manifest(&setup);
         let (steps, fixed) = (self.steps, self.desired.fixed());
@@ -323,7 +329,7 @@ impl DeadbeatReport {
             g.nz,
             g.nvy,
             self.steps,
-            sweep::md_gait_note(self.setup.md_gait),
+            self.setup.note(),
             match self.desired {
                 Desired::Initial => "each cell's own (the run starts on its flat-ground gait)".to_string(),
                 Desired::Fixed(t) => format!("z_a = {}, ydot_a = {} for every cell (each run starts at its cell)", t.z, t.vy),

@@ -77,6 +77,10 @@ pub struct RoughSweepConfig {
     /// (eq. 43, as `hoplab optimize-gait`).
     #[serde(default)]
     pub md_gait: MdGait,
+    /// Terrain profiles as data (`Profile`: harmonics, a table or a spline), run as terrains 8,
+    /// 9, ... beside `terrains` (which may then be empty).
+    #[serde(default)]
+    pub terrain_profiles: Vec<Profile>,
 }
 
 impl Default for RoughSweepConfig {
@@ -99,6 +103,7 @@ impl Default for RoughSweepConfig {
             seed: 1,
             chunk: sweep::chunk50(),
             md_gait: MdGait::Symmetric,
+            terrain_profiles: Vec::new(),
         }
     }
 }
@@ -139,6 +144,7 @@ impl RoughSweepConfig {
             rtol: self.rtol,
             chunk: self.chunk,
             md_gait: self.md_gait,
+            profiles: &self.terrain_profiles,
         }
     }
 
@@ -170,7 +176,7 @@ impl RoughSweepConfig {
     pub fn run(&self, exec: &Executor, store: &dyn ChunkStore) -> Result<Outcome<RoughSweepReport>, StudyError> {
         let setup = self.validate()?;
         let exec = Executor { chunk: self.chunk, ..*exec };
-        let terrains = setup.profiles()?;
+        let terrains = setup.terrain_profiles()?;
         let options = setup.options();
         let run = OpenLoopSpec {
             steps: self.steps,
@@ -307,7 +313,7 @@ impl RoughSweepReport {
         let g = &self.setup.grid;
         let mut md = format!(
             "# Rough-terrain sweep (paper 2, Sect. 5.1)\n\n{} x {} initial conditions, {} strides; {}; the run that wrote this file took {:.1} s (chunks already on disk are merged, not recomputed).\n\n",
-            g.nz, g.nvy, self.strides, sweep::md_gait_note(self.setup.md_gait), self.seconds
+            g.nz, g.nvy, self.strides, self.setup.note(), self.seconds
         );
         md.push_str(&tables_markdown(&self.models(), &self.setup.terrains, &self.summary));
         md.push_str(&self.ensemble_markdown);
@@ -371,7 +377,7 @@ pub fn tables_markdown(models: &[ModelKind], terrains: &[usize], s: &Summary) ->
             let _ = write!(md, "| {t} |");
             for &k in models {
                 let (robust, plain) = get(&s[(k, t)]);
-                let theirs = paper_column(k).map(|c| paper[t - 1][c]);
+                let theirs = paper_column(k).and_then(|c| Some(paper.get(t.checked_sub(1)?)?[c]));
                 let _ = write!(
                     md,
                     " **{robust:.2}** ({plain:.2}) / {} |",

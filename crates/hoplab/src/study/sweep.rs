@@ -11,6 +11,7 @@ use crate::models::{Model, ModelKind};
 use crate::params::ParamError;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
+use std::fmt::Write as _;
 
 /// An apex grid's size, `NZxNVY` (a scenario's `grid = "100x100"`, Python's `grid=(100, 100)`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -94,6 +95,7 @@ impl TryFrom<TerrainText> for TerrainSet {
     fn try_from(t: TerrainText) -> Result<Self, ParamError> {
         match t {
             TerrainText::Text(s) => s.parse(),
+            TerrainText::List(v) if v.is_empty() => Ok(TerrainSet(v)), // profiles alone
             TerrainText::List(v) => {
                 let text = v.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",");
                 text.parse()
@@ -156,7 +158,12 @@ pub struct SweepSetup {
     pub grid: Grid,
     pub settings: crate::hybrid::Settings,
     pub md_gait: MdGait,
+    /// Terrain profiles given as data, numbered `FIRST_PROFILE_TERRAIN`, ... in `terrains`.
+    pub profiles: Vec<Profile>,
 }
+
+/// The number of the first terrain profile given as data (after paper 2's terrains 1-7).
+pub const FIRST_PROFILE_TERRAIN: usize = 8;
 
 /// The fields every sweep has, borrowed from its config.
 pub struct SweepFields<'a> {
@@ -169,6 +176,8 @@ pub struct SweepFields<'a> {
     pub rtol: f64,
     pub chunk: usize,
     pub md_gait: MdGait,
+    /// Terrain profiles as data (terrains 8, 9, ... of the sweep).
+    pub profiles: &'a [Profile],
 }
 
 impl SweepFields<'_> {
@@ -197,7 +206,20 @@ impl SweepFields<'_> {
             return Err(ParamError::new("chunk", 0.0, "give at least one initial condition per chunk"));
         }
         let grid = crate::analysis::terrain::rough_terrain::paper_grid(self.grid.nz, self.grid.nvy);
-        Ok(SweepSetup { models, terrains: self.terrains.to_vec(), grid, settings, md_gait: self.md_gait })
+        for (i, p) in self.profiles.iter().enumerate() {
+            p.validate().map_err(|e| ParamError {
+                why: format!("terrain profile {} ({}): {}", i + 1, e.field, e.why),
+                field: "terrain_profiles",
+                ..e
+            })?;
+        }
+        let mut terrains = self.terrains.to_vec();
+        terrains.extend((0..self.profiles.len()).map(|i| FIRST_PROFILE_TERRAIN + i));
+        if terrains.is_empty() {
+            return Err(ParamError::choice("terrains", "give at least one terrain (paper 2's 1-7 or a profile)"));
+        }
+        let (md_gait, profiles) = (self.md_gait, self.profiles.to_vec());
+        Ok(SweepSetup { models, terrains, grid, settings, md_gait, profiles })
     }
 
     /// The parameters that define a sweep's result (a resumed or merged run must match them),
@@ -215,6 +237,9 @@ impl SweepFields<'_> {
             "rtol": self.rtol,
             "chunk": self.chunk,
         });
+        if !self.profiles.is_empty() {
+            manifest["terrain_profiles"] = serde_json::json!(self.profiles); // the data, not a path
+        }
         if self.md_gait != MdGait::Symmetric {
             manifest["md_gait"] = serde_json::json!(self.md_gait); // absent: today's gait, so old stores resume
         }
@@ -225,22 +250,39 @@ impl SweepFields<'_> {
     }
 }
 
-/// The MD-SLIP gait of a sweep, for its report's heading.
-pub fn md_gait_note(g: MdGait) -> &'static str {
-    match g {
-        MdGait::Symmetric => "MD-SLIP on its symmetric gaits (C0 = C1 = 0)",
-        MdGait::Optimal => "MD-SLIP on eq. 43's gaits (`--md-gait optimal`)",
-    }
-}
-
 impl SweepSetup {
+    /// The readings of the sweep, for its report's heading: the MD-SLIP gait and what the
+    /// terrains given as data are.
+    pub fn note(&self) -> String {
+        let mut note = match self.md_gait {
+            MdGait::Symmetric => "MD-SLIP on its symmetric gaits (C0 = C1 = 0)",
+            MdGait::Optimal => "MD-SLIP on eq. 43's gaits (`--md-gait optimal`)",
+        }
+        .to_string();
+        for (i, p) in self.profiles.iter().enumerate() {
+            let (mean, var, power) = p.statistics(20_000);
+            let _ = write!(
+                note,
+                "; terrain {}: profile {} (mean {mean:.5}, variance {var:.5}, average power {power:.5})",
+                FIRST_PROFILE_TERRAIN + i,
+                i + 1
+            );
+        }
+        note
+    }
     /// The gait searches of the sweep's cells: its tolerance and MD-SLIP gait.
     pub fn options(&self) -> Options {
         Options { md_gait: self.md_gait, ..Options::with_settings(self.settings) }
     }
-    /// The paper terrains of the sweep, by number.
-    pub fn profiles(&self) -> Result<Vec<(usize, Profile)>, ParamError> {
-        self.terrains.iter().map(|&i| Profile::paper(i).map(|p| (i, p))).collect()
+    /// The terrains of the sweep, by number: paper 2's 1-7, then the profiles given as data.
+    pub fn terrain_profiles(&self) -> Result<Vec<(usize, Profile)>, ParamError> {
+        self.terrains
+            .iter()
+            .map(|&i| match i.checked_sub(FIRST_PROFILE_TERRAIN) {
+                Some(j) => Ok((i, self.profiles[j].clone())),
+                None => Profile::paper(i).map(|p| (i, p)),
+            })
+            .collect()
     }
     /// Units of work: every model at every grid cell.
     pub fn units(&self) -> usize {
@@ -285,6 +327,13 @@ pub fn ensemble_members<R: Send>(
     summarize: impl Fn(&[R]) -> Value,
 ) -> Result<Vec<Value>, StudyError> {
     use rayon::prelude::*;
+    if n > 0 && !setup.profiles.is_empty() {
+        return Err(ParamError::choice(
+            "ensemble",
+            "an ensemble redraws paper 2's terrains; run terrain profiles without it",
+        )
+        .into());
+    }
     let units = setup.units();
     let mut out = Vec::new();
     for m in 0..n {
