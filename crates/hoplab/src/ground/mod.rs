@@ -8,6 +8,7 @@ pub mod compliant;
 pub mod contact;
 pub mod friction;
 pub mod profiles;
+pub mod spectral;
 pub mod spectrum;
 
 use crate::hybrid::root::brent;

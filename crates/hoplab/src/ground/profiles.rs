@@ -7,6 +7,7 @@
 //! terrains 3, 5 and 7 are terrains 2, 4 and 6 scaled by two, as the table shows them to be
 //! (docs/paper-deviations.md, "Terrains").
 
+use super::spectral::Spectral;
 use super::{Bounds, Flat, Terrain};
 use crate::params::ParamError;
 use std::f64::consts::TAU;
@@ -36,6 +37,8 @@ pub enum Profile {
     Flat,
     Harmonics(Harmonics),
     Table(Table),
+    /// A random-phase profile of a Gaussian spectrum with Table 3's moments (`ground::spectral`).
+    Spectral(Spectral),
 }
 
 /// Relative amplitudes and phases of the three terrain shapes (harmonics of the period).
@@ -60,6 +63,11 @@ pub const TABLE_3: [(f64, f64, f64); 7] = [
 /// (terrains 3, 5, 7: mean x 2, variance x 4) all round to Table 3's four digits (for example
 /// 0.0055175: 0.00552 for terrain 2 and 4 x 0.0055175 = 0.02207 for terrain 3).
 const BASE_STATISTICS: [(f64, f64); 3] = [(-0.01719, 0.0055175), (0.06568, 0.002277), (-0.070994, 0.0011225)];
+
+/// Mean and variance of base terrain 2, 4 or 6 (its double is 3, 5 or 7).
+pub(crate) fn base_statistics(base: usize) -> (f64, f64) {
+    BASE_STATISTICS[(base - 2) / 2]
+}
 
 /// Period of the paper terrains, in leg rest lengths.
 pub const PAPER_PERIOD: f64 = 10.0;
@@ -145,6 +153,7 @@ impl Profile {
                 }
                 t.height.iter().try_for_each(|&h| crate::params::finite("height", h).map(|_| ()))
             }
+            Profile::Spectral(p) => p.spec.validate(),
         }
     }
 
@@ -155,6 +164,7 @@ impl Profile {
             Profile::Flat => (0.0, 1.0),
             Profile::Harmonics(h) => (0.0, h.period),
             Profile::Table(t) => (t.y[0], t.y[t.y.len() - 1]),
+            Profile::Spectral(p) => (0.0, p.period()),
         };
         let (mut s1, mut s2) = (0.0, 0.0);
         for i in 0..n {
@@ -188,7 +198,7 @@ impl Terrain for Profile {
                 let x = TAU * y / h.period;
                 h.mean + h.terms.iter().map(|&(n, a, p)| a * (n as f64 * x + p).sin()).sum::<f64>()
             }
-            Profile::Table(_) => self.height_slope(y).0,
+            Profile::Table(_) | Profile::Spectral(_) => self.height_slope(y).0,
         }
     }
     fn height_slope(&self, y: f64) -> (f64, f64) {
@@ -211,6 +221,7 @@ impl Terrain for Profile {
                 let m = (hb - ha) / (xb - xa);
                 (ha + m * (y - xa), if inside { m } else { 0.0 })
             }
+            Profile::Spectral(p) => p.height_slope(y),
         }
     }
     fn bounds(&self) -> Bounds {
@@ -232,6 +243,7 @@ impl Terrain for Profile {
                 // Piecewise linear: kinks at the rows.
                 max_curvature: f64::INFINITY,
             },
+            Profile::Spectral(p) => p.bounds(),
         }
     }
     fn first_contact(&self, y0: f64, z0: f64, vy: f64, vz: f64, t_max: f64) -> Option<f64> {
