@@ -144,6 +144,10 @@ pub struct SweepArgs {
     /// the family is stable).
     #[arg(long, default_value = "symmetric", value_name = "symmetric|optimal")]
     pub md_gait: hoplab::analysis::gaits::fixed_point::MdGait,
+    /// The control precision of the TD-SLIP gaits: each cell's (theta_td, alpha) rounded to the
+    /// nearest multiple of this [rad] (0: as solved, to ~1e-12).
+    #[arg(long, default_value_t = 0.0)]
+    pub td_precision: f64,
     /// A terrain profile to run beside (or, without --terrains, instead of) the paper's, in the
     /// format `hoplab apex --terrain` reads (FILE.json: harmonics, table or spline, e.g. from
     /// `hoplab terrain spectral`; FILE.csv: y,height). Repeatable; the profiles are terrains 8,

@@ -17,6 +17,11 @@ pub struct DeadbeatArgs {
     /// one apex, e.g. Fig. 14's `1.5,3.2`).
     #[arg(long, default_value = "initial", value_parser = |s: &str| s.parse::<Desired>().map_err(|e| e.to_string()))]
     pub desired: Desired,
+    /// Where the controller measures its state's and target's apex heights from, and Table 7's
+    /// main entries with it: `datum` (terrain-blind, the paper's controller) or `ground`
+    /// (terrain-aware: heights above the ground below the apex).
+    #[arg(long, default_value = "datum", value_name = "datum|ground")]
+    pub apex_height: hoplab::analysis::terrain::Height,
     /// Also run the sweep on N terrains drawn per paper terrain (as `rough-sweep --ensemble`) and
     /// report each mean and std of Table 7 as `ensemble: {mean, std, min, max}` over the members.
     #[arg(long, default_value_t = 0)]
@@ -38,10 +43,12 @@ impl DeadbeatArgs {
             c: a.c,
             rtol: a.rtol,
             desired: self.desired,
+            apex_height: self.apex_height,
             ensemble: self.ensemble,
             seed: self.seed,
             chunk: a.chunk,
             md_gait: a.md_gait,
+            td_precision: a.td_precision,
             terrain_profiles: a.terrain_profiles()?,
             ..Default::default()
         };

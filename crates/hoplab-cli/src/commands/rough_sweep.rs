@@ -25,6 +25,10 @@ pub struct RoughSweepArgs {
     /// touchdown) or `all` (every terrain: the reading before, about 4x the work).
     #[arg(long, default_value = "flat", value_name = "flat|all")]
     pub perturb_on: hoplab::analysis::terrain::rough_terrain::PerturbOn,
+    /// Where the robust reading's rest-length rule measures an apex from: `datum` (z_a < 1) or
+    /// `ground` (z_a - h(y_a) < 1: the height above the ground below the apex).
+    #[arg(long, default_value = "datum", value_name = "datum|ground")]
+    pub rest_from: hoplab::analysis::terrain::Height,
     /// Also run the sweep on N terrains drawn per paper terrain (Table 3's mean, variance and
     /// power, the 2x relation of 3, 5, 7, random phases of the same spectrum), and report each
     /// percentage's `ensemble: {mean, std, min, max}` and whether the paper's value is inside.
@@ -49,10 +53,12 @@ impl RoughSweepArgs {
             flat_steps: self.flat_steps,
             perturb: self.perturb,
             perturb_on: self.perturb_on,
+            rest_from: self.rest_from,
             ensemble: self.ensemble,
             seed: self.seed,
             chunk: a.chunk,
             md_gait: a.md_gait,
+            td_precision: a.td_precision,
             terrain_profiles: a.terrain_profiles()?,
             ..Default::default()
         };

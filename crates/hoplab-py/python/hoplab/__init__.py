@@ -448,6 +448,9 @@ def rough_sweep(
     perturb: float = 1e-6,
     perturb_on: str = "flat",
     md_gait: str = "symmetric",
+    td_precision: float = 0.0,
+    rest_from: str = "datum",
+    terrain_profiles: Sequence[dict] = (),
     ensemble: int = 0,
     seed: int = 1,
     chunk: int = 50,
@@ -468,7 +471,10 @@ def rough_sweep(
     fixed point of its own map) or on every terrain (``"all"``); ``ensemble`` terrains per paper
     terrain are drawn with ``seed``. The conservative SLIP runs with c = 0, the others with
     ``c``; MD-SLIP holds its symmetric gait (``md_gait="symmetric"``, C0 = C1 = 0) or eq. 43's
-    (``"optimal"``).
+    (``"optimal"``); ``td_precision`` rounds each TD-SLIP gait's (theta_td, alpha) to that
+    precision (0: as solved); ``rest_from="ground"`` measures the rest-length rule's apex height from the
+    ground below the apex instead of the datum; ``terrain_profiles`` (a list of profile dicts, as
+    ``hoplab terrain --save`` writes them) run as terrains 8, 9, ....
 
     Running it: ``out=DIR`` writes rough-sweep.csv, tables.md and summary.json there (the CLI's
     bytes) and keeps every finished chunk, so a call stopped part way (Ctrl-C) and called again
@@ -498,6 +504,9 @@ def rough_sweep(
         perturb=float(perturb),
         perturb_on=str(perturb_on),
         md_gait=str(md_gait),
+        td_precision=float(td_precision),
+        rest_from=str(rest_from),
+        terrain_profiles=[dict(p) for p in terrain_profiles],
         ensemble=_int("ensemble", ensemble, 0),
         seed=_int("seed", seed, 0),
         chunk=_int("chunk", chunk, 1),
@@ -517,6 +526,9 @@ def deadbeat(
     rtol: float = 1e-10,
     desired: Union[str, Sequence[float]] = "initial",
     md_gait: str = "symmetric",
+    td_precision: float = 0.0,
+    apex_height: str = "datum",
+    terrain_profiles: Sequence[dict] = (),
     ensemble: int = 0,
     seed: int = 1,
     chunk: int = 50,
@@ -532,7 +544,9 @@ def deadbeat(
     """Paper 2, Table 7, exactly as ``hoplab deadbeat``: every apex of the grid is the desired
     apex of a closed-loop run of ``steps`` strides on each terrain under the deadbeat controller
     (the inverse flat-ground apex map at every apex); ``desired=(z, vy)`` makes every run track
-    that one apex instead; ``md_gait`` as in :func:`rough_sweep`. ``out``, ``shard``, ``executor``, ``threads`` and ``progress`` as in
+    that one apex instead; ``md_gait`` and ``terrain_profiles`` as in :func:`rough_sweep`;
+    ``apex_height="ground"`` makes the controller terrain-aware (its state and target apex
+    heights above the ground below, and Table 7's main entries with them). ``out``, ``shard``, ``executor``, ``threads`` and ``progress`` as in
     :func:`rough_sweep`. Returns ``(rows, summary)``: the columns of deadbeat.csv and the
     ``--json`` summary (``p_z``, ``p_ydot``, ``p_a`` as ``{mean, std}``, ``runs``, ``falls``,
     ``no_gait`` by model and terrain); None while chunks are missing."""
@@ -549,6 +563,9 @@ def deadbeat(
         rtol=float(rtol),
         desired=desired,
         md_gait=str(md_gait),
+        td_precision=float(td_precision),
+        apex_height=str(apex_height),
+        terrain_profiles=[dict(p) for p in terrain_profiles],
         ensemble=_int("ensemble", ensemble, 0),
         seed=_int("seed", seed, 0),
         chunk=_int("chunk", chunk, 1),

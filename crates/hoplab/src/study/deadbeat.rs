@@ -9,6 +9,7 @@ use crate::analysis::gaits::fixed_point::{MdGait, Target};
 use crate::analysis::terrain::deadbeat::{
     deadbeat_cell_on, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
 };
+use crate::analysis::terrain::Height;
 use crate::ground::Profile;
 use crate::hybrid::lanes::Batch;
 use crate::models::slip::SlipFamily;
@@ -126,10 +127,18 @@ pub struct DeadbeatConfig {
     /// (eq. 43, as `hoplab optimize-gait`).
     #[serde(default)]
     pub md_gait: MdGait,
-    /// Terrain profiles as data (`Profile`: harmonics, a table or a spline), run as terrains 8,
+    /// TD-SLIP gaits' (theta_td, alpha) rounded to this precision (0: as solved, the default).
+    #[serde(default)]
+    pub td_precision: f64,
+    /// Terrain profiles as data (`Profile`: harmonics, a table or spectral), run as terrains 8,
     /// 9, ... beside `terrains` (which may then be empty).
     #[serde(default)]
     pub terrain_profiles: Vec<Profile>,
+    /// Where the controller measures its state's and target's apex heights from, and Table 7's
+    /// main entries with it: `datum` (terrain-blind, as the paper's controller; the default) or
+    /// `ground` (terrain-aware: the height above the ground below the apex).
+    #[serde(default)]
+    pub apex_height: Height,
 }
 
 impl Default for DeadbeatConfig {
@@ -150,7 +159,9 @@ impl Default for DeadbeatConfig {
             seed: 1,
             chunk: sweep::chunk50(),
             md_gait: MdGait::Symmetric,
+            td_precision: 0.0,
             terrain_profiles: Vec::new(),
+            apex_height: Height::Datum,
         }
     }
 }
@@ -166,6 +177,8 @@ pub struct DeadbeatReport {
     /// With an ensemble: the summary as JSON with each entry's ensemble statistics.
     pub ensemble: Option<serde_json::Value>,
     pub ensemble_markdown: String,
+    /// The readings the sweep ran under, for the report's heading.
+    pub note: String,
 }
 
 impl DeadbeatConfig {
@@ -180,6 +193,7 @@ impl DeadbeatConfig {
             rtol: self.rtol,
             chunk: self.chunk,
             md_gait: self.md_gait,
+            td_precision: self.td_precision,
             profiles: &self.terrain_profiles,
         }
     }
@@ -187,7 +201,11 @@ impl DeadbeatConfig {
         self.fields().setup()
     }
     pub fn manifest(&self, setup: &SweepSetup) -> serde_json::Value {
-        self.fields().manifest(setup, "deadbeat", serde_json::json!({ "desired": self.desired.to_string() }))
+        let mut extra = serde_json::json!({ "desired": self.desired.to_string() });
+        if self.apex_height != Height::Datum {
+            extra["apex_height"] = serde_json::json!(self.apex_height); // absent: today's controller
+        }
+        self.fields().manifest(setup, "deadbeat", extra)
     }
     pub fn units(&self) -> Result<usize, ParamError> {
         Ok(self.validate()?.units())
@@ -200,7 +218,7 @@ impl DeadbeatConfig {
         let terrains = setup.terrain_profiles()?;
         let options = setup.options();
         let manifest = self.manifest(&setup);
-        let (steps, fixed) = (self.steps, self.desired.fixed());
+        let (steps, fixed, sense) = (self.steps, self.desired.fixed(), self.apex_height);
         // A chunk's cells of one model run as one lane batch (as the rough sweep's).
         let compute = |profiles: &[(usize, Profile)], range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
             let mut rows = Vec::new();
@@ -210,7 +228,8 @@ impl DeadbeatConfig {
                     let ((kind, model), cell) = setup.unit(units.start + i);
                     let options = &options;
                     async move {
-                        let rows = deadbeat_cell_on(engine, *kind, model, cell, profiles, options, steps, fixed).await;
+                        let rows =
+                            deadbeat_cell_on(engine, *kind, model, cell, profiles, options, steps, fixed, sense).await;
                         progress(1);
                         rows
                     }
@@ -227,13 +246,13 @@ impl DeadbeatConfig {
             };
         let seconds = t0.elapsed().as_secs_f64();
         let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();
-        let summary = summarize(&kinds, &setup.terrains, &rows);
+        let summary = summarize(&kinds, &setup.terrains, &rows, sense);
         let (mut ensemble, mut ensemble_markdown) = (None, String::new());
         if self.ensemble > 0 {
             let mut json = serde_json::to_value(&summary).map_err(|e| StudyError::Store(e.to_string()))?;
             let members =
                 sweep::ensemble_members(&setup, &exec, store, &manifest, self.ensemble, self.seed, compute, |rows| {
-                    flat_table7(&summarize(&kinds, &setup.terrains, rows))
+                    flat_table7(&summarize(&kinds, &setup.terrains, rows, sense))
                 })?;
             sweep::ensemble_statistics(&setup, &members, self.seed, |k| k.starts_with("p_"), paper_value, &mut json);
             let fields = [("P_z mean", "p_z_mean"), ("P_ydot mean", "p_ydot_mean"), ("P_a mean", "p_a_mean")];
@@ -243,7 +262,12 @@ impl DeadbeatConfig {
             });
             ensemble = Some(json);
         }
+        let note = match sense {
+            Height::Datum => setup.note(),
+            Height::Ground => format!("{}; a terrain-aware controller (state, target and Table 7's entries: apex heights above the ground below)", setup.note()),
+        };
         Ok(Outcome::Complete(DeadbeatReport {
+            note,
             setup,
             desired: self.desired,
             steps: self.steps,
@@ -329,7 +353,7 @@ impl DeadbeatReport {
             g.nz,
             g.nvy,
             self.steps,
-            self.setup.note(),
+            self.note,
             match self.desired {
                 Desired::Initial => "each cell's own (the run starts on its flat-ground gait)".to_string(),
                 Desired::Fixed(t) => format!("z_a = {}, ydot_a = {} for every cell (each run starts at its cell)", t.z, t.vy),

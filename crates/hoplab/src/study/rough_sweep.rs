@@ -10,6 +10,7 @@ use crate::analysis::terrain::rough_terrain::{
     gait_for, summarize, terrain_row_on, OpenLoopSpec, PerturbOn, Rates, RoughRow, Summary, PAPER_TABLE_4,
     PAPER_TABLE_5, PAPER_TABLE_6,
 };
+use crate::analysis::terrain::Height;
 use crate::ground::Profile;
 use crate::hybrid::lanes::Batch;
 use crate::models::slip::SlipFamily;
@@ -65,6 +66,10 @@ pub struct RoughSweepConfig {
     /// point of its own map; the default) or `all` (every terrain, the reading before).
     #[serde(default)]
     pub perturb_on: PerturbOn,
+    /// Where the robust reading's rest-length rule measures an apex from: `datum` (z_a < 1, the
+    /// default) or `ground` (z_a - h(y_a) < 1, the ground below the apex).
+    #[serde(default)]
+    pub rest_from: Height,
     /// Terrains drawn per paper terrain (0: none), and their seed.
     #[serde(default)]
     pub ensemble: u64,
@@ -77,7 +82,10 @@ pub struct RoughSweepConfig {
     /// (eq. 43, as `hoplab optimize-gait`).
     #[serde(default)]
     pub md_gait: MdGait,
-    /// Terrain profiles as data (`Profile`: harmonics, a table or a spline), run as terrains 8,
+    /// TD-SLIP gaits' (theta_td, alpha) rounded to this precision (0: as solved, the default).
+    #[serde(default)]
+    pub td_precision: f64,
+    /// Terrain profiles as data (`Profile`: harmonics, a table or spectral), run as terrains 8,
     /// 9, ... beside `terrains` (which may then be empty).
     #[serde(default)]
     pub terrain_profiles: Vec<Profile>,
@@ -99,10 +107,12 @@ impl Default for RoughSweepConfig {
             flat_steps: None,
             perturb: perturb6(),
             perturb_on: PerturbOn::Flat,
+            rest_from: Height::Datum,
             ensemble: 0,
             seed: 1,
             chunk: sweep::chunk50(),
             md_gait: MdGait::Symmetric,
+            td_precision: 0.0,
             terrain_profiles: Vec::new(),
         }
     }
@@ -130,6 +140,8 @@ pub struct RoughSweepReport {
     pub ensemble: Option<serde_json::Value>,
     /// The ensemble table (empty without an ensemble).
     pub ensemble_markdown: String,
+    /// The readings the sweep ran under, for the report's heading.
+    pub note: String,
 }
 
 impl RoughSweepConfig {
@@ -144,6 +156,7 @@ impl RoughSweepConfig {
             rtol: self.rtol,
             chunk: self.chunk,
             md_gait: self.md_gait,
+            td_precision: self.td_precision,
             profiles: &self.terrain_profiles,
         }
     }
@@ -158,11 +171,14 @@ impl RoughSweepConfig {
 
     /// The parameters that define the result.
     pub fn manifest(&self, setup: &SweepSetup) -> serde_json::Value {
-        let extra = serde_json::json!({
+        let mut extra = serde_json::json!({
             "flat_steps": self.flat_steps.unwrap_or(self.steps),
             "perturb": self.perturb,
             "perturb_on": self.perturb_on,
         });
+        if self.rest_from != Height::Datum {
+            extra["rest_from"] = serde_json::json!(self.rest_from); // absent: today's rule
+        }
         self.fields().manifest(setup, "rough-sweep", extra)
     }
 
@@ -183,6 +199,7 @@ impl RoughSweepConfig {
             flat_steps: self.flat_steps.unwrap_or(self.steps),
             perturb: self.perturb,
             perturb_on: self.perturb_on,
+            rest_from: self.rest_from,
         };
         let manifest = self.manifest(&setup);
         // A chunk's cells of one model run as one lane batch: their gaits first, then every
@@ -236,7 +253,22 @@ impl RoughSweepConfig {
             ensemble_markdown = sweep::ensemble_markdown(&setup, &json, &fields, |cell, f| cell[f].as_f64());
             ensemble = Some(json);
         }
-        Ok(Outcome::Complete(RoughSweepReport { setup, rows, summary, strides, seconds, ensemble, ensemble_markdown }))
+        let note = match self.rest_from {
+            Height::Datum => setup.note(),
+            Height::Ground => {
+                format!("{}; the rest-length rule from the ground below (z_a - h(y_a) < 1)", setup.note())
+            }
+        };
+        Ok(Outcome::Complete(RoughSweepReport {
+            setup,
+            rows,
+            summary,
+            strides,
+            seconds,
+            ensemble,
+            ensemble_markdown,
+            note,
+        }))
     }
 }
 
@@ -313,7 +345,7 @@ impl RoughSweepReport {
         let g = &self.setup.grid;
         let mut md = format!(
             "# Rough-terrain sweep (paper 2, Sect. 5.1)\n\n{} x {} initial conditions, {} strides; {}; the run that wrote this file took {:.1} s (chunks already on disk are merged, not recomputed).\n\n",
-            g.nz, g.nvy, self.strides, self.setup.note(), self.seconds
+            g.nz, g.nvy, self.strides, self.note, self.seconds
         );
         md.push_str(&tables_markdown(&self.models(), &self.setup.terrains, &self.summary));
         md.push_str(&self.ensemble_markdown);

@@ -158,6 +158,8 @@ pub struct SweepSetup {
     pub grid: Grid,
     pub settings: crate::hybrid::Settings,
     pub md_gait: MdGait,
+    /// The control precision of the TD-SLIP gaits (0: as solved).
+    pub td_precision: f64,
     /// Terrain profiles given as data, numbered `FIRST_PROFILE_TERRAIN`, ... in `terrains`.
     pub profiles: Vec<Profile>,
 }
@@ -176,6 +178,7 @@ pub struct SweepFields<'a> {
     pub rtol: f64,
     pub chunk: usize,
     pub md_gait: MdGait,
+    pub td_precision: f64,
     /// Terrain profiles as data (terrains 8, 9, ... of the sweep).
     pub profiles: &'a [Profile],
 }
@@ -218,8 +221,15 @@ impl SweepFields<'_> {
         if terrains.is_empty() {
             return Err(ParamError::choice("terrains", "give at least one terrain (paper 2's 1-7 or a profile)"));
         }
-        let (md_gait, profiles) = (self.md_gait, self.profiles.to_vec());
-        Ok(SweepSetup { models, terrains, grid, settings, md_gait, profiles })
+        if !(self.td_precision.is_finite() && (0.0..=1e-2).contains(&self.td_precision)) {
+            return Err(ParamError::new(
+                "td_precision",
+                self.td_precision,
+                "give a control precision in [0, 1e-2] rad (0: as solved)",
+            ));
+        }
+        let (md_gait, td_precision, profiles) = (self.md_gait, self.td_precision, self.profiles.to_vec());
+        Ok(SweepSetup { models, terrains, grid, settings, md_gait, td_precision, profiles })
     }
 
     /// The parameters that define a sweep's result (a resumed or merged run must match them),
@@ -240,6 +250,9 @@ impl SweepFields<'_> {
         if !self.profiles.is_empty() {
             manifest["terrain_profiles"] = serde_json::json!(self.profiles); // the data, not a path
         }
+        if self.td_precision > 0.0 {
+            manifest["td_precision"] = serde_json::json!(self.td_precision);
+        }
         if self.md_gait != MdGait::Symmetric {
             manifest["md_gait"] = serde_json::json!(self.md_gait); // absent: today's gait, so old stores resume
         }
@@ -259,6 +272,9 @@ impl SweepSetup {
             MdGait::Optimal => "MD-SLIP on eq. 43's gaits (`--md-gait optimal`)",
         }
         .to_string();
+        if self.td_precision > 0.0 {
+            let _ = write!(note, "; TD-SLIP controls rounded to {:e}", self.td_precision);
+        }
         for (i, p) in self.profiles.iter().enumerate() {
             let (mean, var, power) = p.statistics(20_000);
             let _ = write!(
@@ -272,7 +288,7 @@ impl SweepSetup {
     }
     /// The gait searches of the sweep's cells: its tolerance and MD-SLIP gait.
     pub fn options(&self) -> Options {
-        Options { md_gait: self.md_gait, ..Options::with_settings(self.settings) }
+        Options { md_gait: self.md_gait, td_precision: self.td_precision, ..Options::with_settings(self.settings) }
     }
     /// The terrains of the sweep, by number: paper 2's 1-7, then the profiles given as data.
     pub fn terrain_profiles(&self) -> Result<Vec<(usize, Profile)>, ParamError> {

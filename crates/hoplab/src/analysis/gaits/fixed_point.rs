@@ -132,6 +132,9 @@ pub struct Options {
     /// Which MD-SLIP gait a sweep cell holds (`rough_terrain::gait_for`); the searches here
     /// ignore it.
     pub md_gait: MdGait,
+    /// The control precision of a sweep cell's TD-SLIP gait (`rough_terrain::gait_for`): its
+    /// (theta_td, alpha) rounded to the nearest multiple of this (0: as solved, to ~1e-12).
+    pub td_precision: f64,
 }
 
 /// Which of a target's MD-SLIP gaits the robustness sweeps hold (paper 2, Sect. 5 does not say).
@@ -180,6 +183,7 @@ impl Default for Options {
             accept: 1e-9,
             exact_jacobian: true,
             md_gait: MdGait::Symmetric,
+            td_precision: 0.0,
         }
     }
 }

@@ -3,6 +3,7 @@
 //! and their tracking errors P_z, P_ydot, P_a (eqs. 44-46).
 
 use super::Failure;
+pub use super::Height;
 use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::analysis::gaits::fixed_point::{Options, Target};
 use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
@@ -86,11 +87,14 @@ pub fn run_controller<T: Terrain>(
         start_control,
         steps,
         settings,
+        Height::Datum,
         on_apex,
     ))
 }
 
-/// [`run_controller`] with the run's and the controller's strides on `engine`.
+/// [`run_controller`] with the run's and the controller's strides on `engine`; the controller
+/// sees each apex height from `sense` (the datum: terrain-blind, as the paper's; the ground
+/// below: terrain-aware, its state and its target heights above the ground there).
 #[allow(clippy::too_many_arguments)]
 pub async fn run_controller_on<T: Terrain>(
     engine: StanceEngine<'_>,
@@ -102,6 +106,7 @@ pub async fn run_controller_on<T: Terrain>(
     start_control: &Control,
     steps: usize,
     settings: &Settings,
+    sense: Height,
     mut on_apex: impl FnMut(&Apex, &Control),
 ) -> ClosedLoop {
     let mut apex = start;
@@ -110,7 +115,8 @@ pub async fn run_controller_on<T: Terrain>(
     let (mut sz, mut szg, mut sv, mut n) = (0.0, 0.0, 0.0, 0usize);
     let mut fall = None;
     for _ in 0..steps {
-        u = db.control_on(engine, apex, &u).await;
+        let seen = Apex { z: sense.above(terrain, apex.y, apex.z), ..apex };
+        u = db.control_on(engine, seen, &u).await;
         match stride_on(engine, model, terrain, apex, &u, settings, &mut warm).await.next {
             Ok(a) => {
                 apex = a;
@@ -205,15 +211,6 @@ pub struct Stat {
     pub std: f64,
 }
 
-/// Where eq. 44 measures the apex height from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Height {
-    /// The datum z = 0 of the terrain profile (hoplab's default).
-    Datum,
-    /// The terrain directly below the apex.
-    Ground,
-}
-
 /// Tracking errors over a set of runs under one reading of Table 7.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Metrics {
@@ -267,12 +264,14 @@ pub fn metrics(rows: &[&DeadbeatRow], height: Height, with_falls: bool) -> Metri
     Metrics { p_z, p_ydot: stat(&|r| r.p_ydot), p_a, runs: sel.len() }
 }
 
-pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow]) -> Summary {
+/// Table 7 by model and terrain, its main entries with the apex height from `height` (the
+/// reference of the controller's state: the datum by default).
+pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow], height: Height) -> Summary {
     let mut out = Summary::default();
     for &kind in models {
         for &t in terrains {
             let sel: Vec<&DeadbeatRow> = rows.iter().filter(|r| r.model == kind && r.terrain == t).collect();
-            let main = metrics(&sel, Height::Datum, false);
+            let main = metrics(&sel, height, false);
             out.insert(
                 kind,
                 t,
@@ -309,7 +308,7 @@ pub fn deadbeat_cell<T: Terrain>(
     steps: usize,
     fixed: Option<Target>,
 ) -> Vec<DeadbeatRow> {
-    block_on(deadbeat_cell_on(Engine::Scalar, kind, model, cell, terrains, options, steps, fixed))
+    block_on(deadbeat_cell_on(Engine::Scalar, kind, model, cell, terrains, options, steps, fixed, Height::Datum))
 }
 
 /// [`deadbeat_cell`] with its strides on `engine`: the gait's search at once, the runs in lanes.
@@ -323,6 +322,7 @@ pub async fn deadbeat_cell_on<T: Terrain>(
     options: &Options,
     steps: usize,
     fixed: Option<Target>,
+    sense: Height,
 ) -> Vec<DeadbeatRow> {
     let Cell { iz, ivy, target: apex } = cell;
     let desired = fixed.unwrap_or(apex);
@@ -360,6 +360,7 @@ pub async fn deadbeat_cell_on<T: Terrain>(
                         &g.control,
                         steps,
                         &options.settings,
+                        sense,
                         |_, _| {},
                     )
                     .await),

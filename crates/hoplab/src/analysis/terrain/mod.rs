@@ -7,6 +7,48 @@ pub mod rough_terrain;
 use crate::models::{FallCode, ModelKind};
 use std::collections::BTreeMap;
 
+/// Where an apex height is measured from: the datum z = 0 of the terrain profile (hoplab's
+/// default reading of Sect. 5), or the terrain directly below the apex. Used by Table 7's error
+/// (eq. 44), the deadbeat controller's state and target, and the robust reading's rest-length
+/// rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Height {
+    #[default]
+    Datum,
+    Ground,
+}
+
+impl Height {
+    pub fn name(self) -> &'static str {
+        match self {
+            Height::Datum => "datum",
+            Height::Ground => "ground",
+        }
+    }
+    /// The apex height at (y, z) above this reference on `terrain`.
+    #[inline]
+    pub fn above<T: crate::ground::Terrain + ?Sized>(self, terrain: &T, y: f64, z: f64) -> f64 {
+        match self {
+            Height::Datum => z,
+            Height::Ground => z - terrain.height(y),
+        }
+    }
+}
+
+impl std::str::FromStr for Height {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "datum" => Ok(Height::Datum),
+            "ground" => Ok(Height::Ground),
+            other => {
+                Err(format!("{other:?}: apex heights are measured from the `datum` (z = 0) or the `ground` below"))
+            }
+        }
+    }
+}
+
 /// Why a sweep's run did not finish: its cell has no flat-ground gait to run from, or a stride
 /// fell. Written as `no_gait` or the fall's code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

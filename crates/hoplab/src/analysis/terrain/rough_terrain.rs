@@ -4,7 +4,7 @@
 //! ground (Table 5), and its final apex is compared with the initial one (Table 6:
 //! ||w_i - w_f|| < 1e-4).
 
-use super::Failure;
+use super::{Failure, Height};
 use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::analysis::gaits::fixed_point::{
     assess, preferred_gait, FixedPoint, FixedPointError, MdGait, Options, Target, Unknowns,
@@ -36,7 +36,8 @@ pub struct Run {
     pub previous: Apex,
     /// Strides after which the state repeated bit for bit (flat ground): the rest were not run.
     pub cycle_from: Option<usize>,
-    /// The lowest apex height reached (the start included).
+    /// The lowest apex height reached (the start included), from the datum or, under the
+    /// rest-length rule from the ground below (`Height::Ground`), above the terrain there.
     pub min_z: f64,
 }
 
@@ -75,7 +76,7 @@ pub async fn run_fixed_on<T: Terrain>(
     n: usize,
     settings: &Settings,
 ) -> Run {
-    run_fixed_with(engine, model, terrain, start, control, n, settings, terrain.bounds().max_slope == 0.0).await
+    run_fixed_with(engine, model, terrain, start, control, n, settings, Height::Datum).await
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -87,12 +88,13 @@ async fn run_fixed_with<T: Terrain>(
     control: &Control,
     n: usize,
     settings: &Settings,
-    flat: bool,
+    rest: Height,
 ) -> Run {
+    let flat = terrain.bounds().max_slope == 0.0;
     let mut warm = WarmStart::default();
     let (mut apex, mut previous) = (start, start);
     let mut seen = Cycles::default();
-    let mut min_z = start.z;
+    let mut min_z = rest.above(terrain, start.y, start.z);
     for i in 0..n {
         if flat {
             if let Some(run) = seen.record(i, apex, &warm, n) {
@@ -102,7 +104,7 @@ async fn run_fixed_with<T: Terrain>(
         match stride_on(engine, model, terrain, apex, control, settings, &mut warm).await.next {
             Ok(a) => {
                 (previous, apex) = (apex, a);
-                min_z = min_z.min(a.z);
+                min_z = min_z.min(rest.above(terrain, a.y, a.z));
             }
             Err(f) => return Run { steps: i, fall: Some(f.code()), last: apex, previous, cycle_from: None, min_z },
         }
@@ -182,10 +184,10 @@ pub fn open_loop<T: Terrain>(
     flat_steps: usize,
     settings: &Settings,
 ) -> OpenLoop {
-    block_on(open_loop_on(Engine::Scalar, model, terrain, target, control, steps, flat_steps, settings))
+    block_on(open_loop_on(Engine::Scalar, model, terrain, target, control, steps, flat_steps, settings, Height::Datum))
 }
 
-/// [`open_loop`] with its stances on `engine`.
+/// [`open_loop`] with its stances on `engine`, the rough part's lowest apex measured from `rest`.
 #[allow(clippy::too_many_arguments)]
 pub async fn open_loop_on<T: Terrain>(
     engine: StanceEngine<'_>,
@@ -196,9 +198,10 @@ pub async fn open_loop_on<T: Terrain>(
     steps: usize,
     flat_steps: usize,
     settings: &Settings,
+    rest: Height,
 ) -> OpenLoop {
     let start = Apex { t: 0.0, y: 0.0, z: target.z, vy: target.vy };
-    let rough = run_fixed_on(engine, model, terrain, start, control, steps, settings).await;
+    let rough = run_fixed_with(engine, model, terrain, start, control, steps, settings, rest).await;
     if rough.fall.is_some() {
         return OpenLoop { rough, flat: None, distance: None };
     }
@@ -210,8 +213,9 @@ pub async fn open_loop_on<T: Terrain>(
 /// The flat-ground gait whose control a sweep cell holds: the model's natural unknowns
 /// (`Unknowns::natural`), the preferred gait among several (`preferred_gait`); for MD-SLIP with
 /// `options.md_gait = Optimal`, eq. 43's gait (`gait_optimization::optimal_gait`, the symmetric
-/// gait where the family has no stable member). An error when the cell has none: the paper
-/// counts it as a failure.
+/// gait where the family has no stable member); for TD-SLIP with `options.td_precision > 0`, the
+/// gait's control rounded to that precision. An error when the cell has none: the paper counts
+/// it as a failure.
 pub fn gait_for(model: &Model, target: Target, options: &Options) -> Result<FixedPoint, FixedPointError> {
     let unknowns = Unknowns::natural(model)?;
     if unknowns == Unknowns::MdSymmetric && options.md_gait == MdGait::Optimal {
@@ -222,7 +226,16 @@ pub fn gait_for(model: &Model, target: Target, options: &Options) -> Result<Fixe
             }
         }
     }
-    preferred_gait(model, target, unknowns, options).0
+    let gait = preferred_gait(model, target, unknowns, options).0;
+    match gait {
+        Ok(mut fp) if unknowns == Unknowns::ThetaAlpha && options.td_precision > 0.0 => {
+            let p = options.td_precision;
+            fp.control.theta_td = (fp.control.theta_td / p).round() * p;
+            fp.control.alpha = (fp.control.alpha / p).round() * p;
+            Ok(fp) // the gait's stability is the solved one's; its start is now off by the rounding
+        }
+        other => other,
+    }
 }
 
 /// The touchdown-angle step of the march to the largest stable MD-SLIP gait behind eq. 43's
@@ -320,6 +333,9 @@ pub struct OpenLoopSpec {
     pub flat_steps: usize,
     pub perturb: f64,
     pub perturb_on: PerturbOn,
+    /// Where the rest-length rule measures an apex from: the datum (z_a < 1, the default) or the
+    /// ground below it (z_a - h(y_a) < 1).
+    pub rest_from: Height,
 }
 
 /// On which terrains the robust verdict runs its four perturbed runs (docs/paper-deviations.md,
@@ -414,7 +430,7 @@ pub async fn terrain_row_on<T: Terrain>(
     options: &Options,
     spec: &OpenLoopSpec,
 ) -> RoughRow {
-    let OpenLoopSpec { steps, flat_steps, perturb, perturb_on } = *spec;
+    let OpenLoopSpec { steps, flat_steps, perturb, perturb_on, rest_from } = *spec;
     let Cell { iz, ivy, target } = cell;
     {
         {
@@ -453,7 +469,8 @@ pub async fn terrain_row_on<T: Terrain>(
                 row.stable = Some(g.stability.stable);
                 row.max_eigenvalue = Some(g.stability.max_abs);
                 (row.theta_td, row.alpha, row.c0, row.c1) = (Some(c.theta_td), Some(c.alpha), Some(c.c0), Some(c.c1));
-                let r = open_loop_on(engine, model, terrain, target, &c, steps, flat_steps, &options.settings).await;
+                let s = &options.settings;
+                let r = open_loop_on(engine, model, terrain, target, &c, steps, flat_steps, s, rest_from).await;
                 row.steps_rough = r.rough.steps;
                 row.fall_rough = r.rough.fall.map(Into::into);
                 if let Some(f) = r.flat {
@@ -472,8 +489,7 @@ pub async fn terrain_row_on<T: Terrain>(
                     let (mut falls, mut low, mut low_flat, mut returned, mut periodic) = (0, 0, 0, 0, 0);
                     for (dz, dv) in [(perturb, 0.0), (-perturb, 0.0), (0.0, perturb), (0.0, -perturb)] {
                         let start = Target { z: target.z + dz, vy: target.vy + dv };
-                        let p =
-                            open_loop_on(engine, model, terrain, start, &c, steps, flat_steps, &options.settings).await;
+                        let p = open_loop_on(engine, model, terrain, start, &c, steps, flat_steps, s, rest_from).await;
                         let low_rough = p.failed_rough() || p.rough.min_z < REST_LENGTH;
                         falls += u8::from(p.failed_rough());
                         low += u8::from(low_rough);
@@ -653,7 +669,13 @@ mod tests {
         let grid = paper_grid(4, 4);
         let verdicts = |rtol: f64| -> Vec<(bool, Option<bool>)> {
             let o = Options::with_settings(Settings::with_tolerance(rtol, rtol));
-            let spec = OpenLoopSpec { steps: 300, flat_steps: 10, perturb: 1e-6, perturb_on: PerturbOn::Flat };
+            let spec = OpenLoopSpec {
+                steps: 300,
+                flat_steps: 10,
+                perturb: 1e-6,
+                perturb_on: PerturbOn::Flat,
+                rest_from: Height::Datum,
+            };
             (0..16)
                 .map(|k| {
                     let target = Target { z: grid.z(k / 4), vy: grid.vy(k % 4) };
