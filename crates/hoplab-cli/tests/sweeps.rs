@@ -507,3 +507,36 @@ fn sweeps_run_on_terrain_profiles_given_as_files() {
     assert!(err.contains("period") && err.contains("terrain-3.json"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The readings of Sect. 5 that the paper leaves open are options whose manifests say so (and
+/// whose defaults write none of them, so today's stores resume); bad values name their flag.
+#[test]
+fn sect5_readings_are_options_in_the_manifest() {
+    let dir = tmp("readings");
+    let cases: [(&str, &[&str], &str); 3] = [
+        ("rough-sweep", &["--rest-from", "ground"], "\"rest_from\": \"ground\""),
+        ("rough-sweep", &["--td-precision", "1e-6", "--models", "td-slip"], "\"td_precision\": 1e-6"),
+        ("deadbeat", &["--apex-height", "ground"], "\"apex_height\": \"ground\""),
+    ];
+    for (i, (command, extra, key)) in cases.iter().enumerate() {
+        let out = dir.join(format!("case-{i}")).display().to_string();
+        let mut args = vec![*command, "--grid", "3x3", "--steps", "20", "--terrains", "6", "--out", &out];
+        args.extend_from_slice(extra);
+        let o = hoplab(&args);
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        let manifest = String::from_utf8_lossy(&read(&Path::new(&out).join("sweep.json"))).to_string();
+        assert!(manifest.contains(key), "{key} in {manifest}");
+    }
+    let default = dir.join("default").display().to_string();
+    let o = hoplab(&["deadbeat", "--grid", "2x2", "--steps", "5", "--terrains", "6", "--out", &default]);
+    assert!(o.status.success());
+    let manifest = String::from_utf8_lossy(&read(&Path::new(&default).join("sweep.json"))).to_string();
+    for key in ["apex_height", "rest_from", "td_precision", "md_gait", "terrain_profiles"] {
+        assert!(!manifest.contains(key), "{key} in a default manifest");
+    }
+    let bad = hoplab(&["rough-sweep", "--td-precision", "0.5", "--out", &default]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("td-precision"));
+    let bad = hoplab(&["deadbeat", "--apex-height", "hip", "--out", &default]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("ground"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

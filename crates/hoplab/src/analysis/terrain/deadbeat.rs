@@ -393,6 +393,44 @@ mod tests {
         Settings::with_tolerance(1e-10, 1e-10)
     }
 
+    /// The terrain-aware controller (apex heights above the ground below) on a ground raised by
+    /// a constant: the dynamics are flat ground's shifted, so its deadbeat step lands on the
+    /// desired height above the ground (errors at the solve's tolerance), which the
+    /// terrain-blind controller, planning from the datum, cannot do; on flat ground the two are
+    /// the same run, bit for bit.
+    #[test]
+    fn the_terrain_aware_controller_tracks_heights_above_the_ground() {
+        use crate::ground::profiles::Table;
+        let model = Model::new(ModelKind::TdSlip, 36.0, 0.96).unwrap();
+        let desired = Target { z: 1.4, vy: 2.0 };
+        let gait = gait_for(&model, desired, &Options { settings: s(), ..Options::default() }).unwrap();
+        let raised = Profile::Table(Table { y: vec![0.0, 1.0], height: vec![0.05, 0.05], periodic: true });
+        let start = Apex { t: 0.0, y: 0.0, z: desired.z + 0.05, vy: desired.vy };
+        let run = |terrain: &Profile, sense: Height| {
+            let db = Deadbeat::new(&model, desired, s()).unwrap();
+            let e = Engine::Scalar;
+            block_on(run_controller_on(
+                e,
+                db,
+                &model,
+                terrain,
+                start,
+                desired,
+                &gait.control,
+                20,
+                &s(),
+                sense,
+                |_, _| {},
+            ))
+        };
+        let (aware, blind) = (run(&raised, Height::Ground), run(&raised, Height::Datum));
+        assert_eq!((aware.fall, blind.fall), (None, None));
+        assert!(aware.p_a_ground < 1e-3, "aware: {aware:?}");
+        assert!(blind.p_a_ground > 100.0 * aware.p_a_ground, "blind {blind:?} vs aware {aware:?}");
+        let flat = Profile::Flat;
+        assert_eq!(format!("{:?}", run(&flat, Height::Ground)), format!("{:?}", run(&flat, Height::Datum)));
+    }
+
     #[test]
     fn md_slip_tracks_better_than_slip_on_terrain_3() {
         let desired = Target { z: 1.5, vy: 3.2 };

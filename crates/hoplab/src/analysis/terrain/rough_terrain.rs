@@ -76,7 +76,8 @@ pub async fn run_fixed_on<T: Terrain>(
     n: usize,
     settings: &Settings,
 ) -> Run {
-    run_fixed_with(engine, model, terrain, start, control, n, settings, Height::Datum).await
+    let flat = terrain.bounds().max_slope == 0.0;
+    run_fixed_with(engine, model, terrain, start, control, n, settings, flat, Height::Datum).await
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -88,9 +89,9 @@ async fn run_fixed_with<T: Terrain>(
     control: &Control,
     n: usize,
     settings: &Settings,
+    flat: bool,
     rest: Height,
 ) -> Run {
-    let flat = terrain.bounds().max_slope == 0.0;
     let mut warm = WarmStart::default();
     let (mut apex, mut previous) = (start, start);
     let mut seen = Cycles::default();
@@ -201,7 +202,8 @@ pub async fn open_loop_on<T: Terrain>(
     rest: Height,
 ) -> OpenLoop {
     let start = Apex { t: 0.0, y: 0.0, z: target.z, vy: target.vy };
-    let rough = run_fixed_with(engine, model, terrain, start, control, steps, settings, rest).await;
+    let flat = terrain.bounds().max_slope == 0.0;
+    let rough = run_fixed_with(engine, model, terrain, start, control, steps, settings, flat, rest).await;
     if rough.fall.is_some() {
         return OpenLoop { rough, flat: None, distance: None };
     }
@@ -635,10 +637,28 @@ mod tests {
                     &s,
                 );
                 for n in [1, 2, 7, 50, 333, 1000] {
-                    let fast =
-                        block_on(run_fixed_with(Engine::Scalar, &m, &Flat, rough.last, &gait.control, n, &s, true));
-                    let full =
-                        block_on(run_fixed_with(Engine::Scalar, &m, &Flat, rough.last, &gait.control, n, &s, false));
+                    let fast = block_on(run_fixed_with(
+                        Engine::Scalar,
+                        &m,
+                        &Flat,
+                        rough.last,
+                        &gait.control,
+                        n,
+                        &s,
+                        true,
+                        Height::Datum,
+                    ));
+                    let full = block_on(run_fixed_with(
+                        Engine::Scalar,
+                        &m,
+                        &Flat,
+                        rough.last,
+                        &gait.control,
+                        n,
+                        &s,
+                        false,
+                        Height::Datum,
+                    ));
                     assert_eq!((fast.steps, fast.fall), (full.steps, full.fall), "{kind:?} {target:?} n = {n}");
                     assert!(full.cycle_from.is_none());
                     for (a, b) in [(fast.last, full.last), (fast.previous, full.previous)] {
@@ -751,6 +771,46 @@ mod tests {
         let sym = open_loop(&md(), &terrain, target, &symmetric.control, 300, 300, &s);
         assert!(optimal.returned(), "{:?}", optimal.distance);
         assert!(!sym.returned(), "{:?}", sym.distance);
+    }
+
+    /// The rest-length rule's height: from the datum, the lowest apex z_a of the rough part;
+    /// from the ground below, the lowest z_a - h(y_a) (the start included), as a stride-by-stride
+    /// run shows them.
+    #[test]
+    fn the_rest_rule_measures_the_lowest_apex_from_its_reference() {
+        use crate::analysis::gaits::apex_map::run_strides;
+        let s = Settings::with_tolerance(1e-10, 1e-10);
+        let target = Target { z: 1.3, vy: 1.5 };
+        let gait = gait_for(&md(), target, &Options { settings: s, ..Options::default() }).unwrap();
+        let terrain = Profile::paper(7).unwrap();
+        let start = Apex::new(target.z, target.vy).unwrap();
+        let strides = run_strides(&md(), &terrain, start, &gait.control, 60, &s);
+        let apexes: Vec<Apex> =
+            std::iter::once(start).chain(strides.iter().filter_map(|st| st.next.clone().ok())).collect();
+        assert!(apexes.len() > 50);
+        let low = |f: &dyn Fn(&Apex) -> f64| apexes.iter().map(f).fold(f64::INFINITY, f64::min);
+        for (rest, want) in [(Height::Datum, low(&|a| a.z)), (Height::Ground, low(&|a| a.z - terrain.height(a.y)))] {
+            let e = Engine::Scalar;
+            let r = block_on(open_loop_on(e, &md(), &terrain, target, &gait.control, 60, 5, &s, rest));
+            assert_eq!(r.rough.min_z, want, "{rest:?}");
+        }
+        assert!(low(&|a| a.z - terrain.height(a.y)) != low(&|a| a.z));
+    }
+
+    /// A stated control precision rounds the TD-SLIP gait's (theta_td, alpha) to its multiples.
+    #[test]
+    fn td_slip_controls_are_rounded_to_the_stated_precision() {
+        let td = Model::new(ModelKind::TdSlip, 36.0, 0.96).unwrap();
+        let s = Settings::with_tolerance(1e-10, 1e-10);
+        let target = Target { z: 1.3, vy: 1.5 };
+        let o = Options { settings: s, ..Options::default() };
+        let exact = gait_for(&td, target, &o).unwrap().control;
+        let p = 1e-5;
+        let rounded = gait_for(&td, target, &Options { td_precision: p, ..o }).unwrap().control;
+        for (a, b) in [(exact.theta_td, rounded.theta_td), (exact.alpha, rounded.alpha)] {
+            assert!((a - b).abs() <= 0.5 * p && a != b);
+            assert!(((b / p).round() - b / p).abs() < 1e-6);
+        }
     }
 
     #[test]
