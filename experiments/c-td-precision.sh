@@ -10,7 +10,7 @@ mkdir -p "$OUT"
 args=()
 for p in 0 1e-8 1e-7 1e-6 3e-6 1e-5 3e-5 1e-4; do
   "$HOPLAB" rough-sweep --models td-slip --grid "$GRID" --steps 1000 --td-precision $p --out "$OUT/p$p" --json > /dev/null
-  args+=("P=$p=$OUT/p$p")
+  args+=("P $p=$OUT/p$p")
 done
 for f in returned_pct_robust fail_pct_robust fail_after_flat_pct_robust returned_pct; do
   python3 "$(dirname "$0")/summarize.py" $f "${args[@]}"

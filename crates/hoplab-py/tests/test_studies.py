@@ -120,3 +120,25 @@ def test_bad_sweep_arguments_name_the_field():
         hoplab.deadbeat(["slip"], [3], grid=(2, 2), steps=5, desired="high")
     with pytest.raises(ValueError, match="shard"):
         hoplab.rough_sweep(["slip"], [1], grid=(2, 2), steps=5, shard=(3, 3))
+
+
+def test_sect5_readings_and_terrain_profiles_from_python():
+    """The Sect. 5 readings are keyword arguments; a terrain profile given as a dict (what
+    ``hoplab terrain --save`` writes) runs as terrain 8 beside the paper's, here paper terrain
+    3's own harmonics, row for row the same as terrain 3."""
+    kw = dict(grid=(4, 4), steps=60, as_dataframe=False, progress=False)
+    sym = hoplab.rough_sweep(["md-slip"], [3], **kw)[1]
+    opt = hoplab.rough_sweep(["md-slip"], [3], md_gait="optimal", **kw)[1]
+    assert opt["md-slip"]["3"]["returned_pct"] > sym["md-slip"]["3"]["returned_pct"]
+    terms = [[1, 1.0, 0.0], [3, 0.6, 1.1], [7, 0.35, 2.3], [13, 0.2, 0.4]]
+    norm = sum(a * a / 2 for _, a, _ in terms)
+    scale = 2 * (0.0055175 / norm) ** 0.5  # terrain 3: terrain 2's shape (profiles.rs) doubled
+    profile = dict(kind="harmonics", mean=2 * -0.01719, period=10.0, terms=[[n, a * scale, p] for n, a, p in terms])
+    rows, summary = hoplab.rough_sweep(["md-slip"], [3], terrain_profiles=[profile], **kw)
+    assert set(summary["md-slip"]) == {"3", "8"}
+    t = np.asarray(rows["terrain"])
+    assert np.allclose(np.asarray(rows["steps_rough"])[t == 3], np.asarray(rows["steps_rough"])[t == 8])
+    with pytest.raises(ValueError, match="md_gait|optimal"):
+        hoplab.rough_sweep(["md-slip"], [3], md_gait="best", **kw)
+    aware = hoplab.deadbeat(["slip"], [6], grid=(2, 2), steps=20, apex_height="ground", as_dataframe=False)[1]
+    assert aware["slip"]["6"]["runs"] >= 1
