@@ -608,7 +608,7 @@ pub fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
         &files.iter().filter(|p| p.extension().is_some_and(|e| e == "png")).cloned().collect::<Vec<_>>(),
     );
     Ok(Outcome {
-        parameters: format!("models slip (c = 0), td-slip and md-slip (k = 36, c = 0.96); grid {} of z_a in [1.01, 2] x ydot_a in [0.032, 3.2]; {} strides on each terrain, then {} on flat ground; control of each cell's flat-ground gait (`rough_terrain::gait_for`); rtol 1e-10", grid, steps, steps),
+        parameters: format!("models slip (c = 0), td-slip and md-slip (k = 36, c = 0.96); grid {} of z_a in [1.01, 2] x ydot_a in [0.032, 3.2]; {} strides on each terrain, then {} on flat ground; control of each cell's flat-ground gait (`rough_terrain::gait_for`); rtol 1e-10; readings: MD-SLIP's symmetric gaits, TD-SLIP's controls as solved, the rest-length rule from the datum (the defaults: the Sect. 5 hypotheses that would change them were tested and not confirmed, docs/paper-deviations.md, \"Sect. 5 hypotheses\")", grid, steps, steps),
         body,
         figures,
         checks,
@@ -628,7 +628,7 @@ pub fn table7(ctx: &Ctx) -> Result<Outcome> {
     let best = terrains.iter().all(|&t| pa(md, t) < pa(slip, t).min(pa(td, t)));
     let worst = terrains.iter().map(|&t| pa(md, t)).fold(0.0, f64::max);
     Ok(Outcome {
-        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`controllers::deadbeat`), rtol 1e-10", grid, steps),
+        parameters: format!("desired apex = initial apex of each cell, apex height from the datum, falls excluded (hoplab's reading; the others are in the readings table), grid {}, {} strides per run on terrains 2-7; controller: inverse flat-ground apex map (`controllers::deadbeat`), terrain-blind (`--apex-height datum`: the terrain-aware reading was tested and not confirmed, docs/paper-deviations.md, \"Sect. 5 hypotheses\"), rtol 1e-10", grid, steps),
         body: report.markdown().lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n"),
         figures: vec![],
         checks: {
