@@ -149,9 +149,10 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 0.0)]
     pub td_precision: f64,
     /// A terrain profile to run beside (or, without --terrains, instead of) the paper's, in the
-    /// format `hoplab apex --terrain` reads (FILE.json: harmonics, table or spline, e.g. from
-    /// `hoplab terrain spectral`; FILE.csv: y,height). Repeatable; the profiles are terrains 8,
-    /// 9, ... of the tables, and their data go into the sweep's manifest.
+    /// format `hoplab apex --terrain` reads (FILE.json: harmonics, table or spectral, e.g. from
+    /// `hoplab terrain --id 2 --wavelength 2 --save FILE.json`; FILE.csv: y,height). Repeatable;
+    /// the profiles are terrains 8, 9, ... of the tables, and their data go into the sweep's
+    /// manifest.
     #[arg(long, value_name = "FILE")]
     pub terrain_file: Vec<std::path::PathBuf>,
 }

@@ -498,6 +498,12 @@ fn sweeps_run_on_terrain_profiles_given_as_files() {
         assert!(manifest.contains("terrain_profiles") && manifest.contains("harmonics"), "{manifest}");
         let json: serde_json::Value = serde_json::from_slice(&printed.stdout).expect("--json");
         assert!(json["slip"]["8"].is_object(), "{command}: terrain 8 in the summary");
+        // An ensemble redraws the paper's terrains, not files: refused before any work.
+        let o = dir.join(format!("{command}-ensemble")).display().to_string();
+        let both = hoplab(&[command, "--grid", "2x2", "--ensemble", "2", "--terrain-file", &f, "--out", &o]);
+        let err = String::from_utf8_lossy(&both.stderr);
+        assert!(!both.status.success() && err.contains("ensemble"), "{command}: {err}");
+        assert!(!dir.join(format!("{command}-ensemble")).join("chunks").exists(), "{command}: no chunk written");
     }
     std::fs::write(&file, r#"{"kind": "harmonics", "mean": 0.0, "period": -1.0, "terms": []}"#).expect("write");
     let o = dir.join("bad").display().to_string();

@@ -58,11 +58,21 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
             seed: args.seed,
             member: args.member,
         };
-        let s = Spectral::new(spec).map_err(|e| anyhow::anyhow!("--{e}"))?;
+        // The spec's fields are the flags, but for its terrain (--id).
+        let s = Spectral::new(spec).map_err(|e| match e.field {
+            "terrain" => anyhow::anyhow!("--id = {}: {}", args.id, e.why),
+            _ => anyhow::anyhow!("--{e}"),
+        })?;
         period = s.period();
         p = Profile::Spectral(s);
     }
-    let (mean, variance, power) = p.statistics(200_000.max((period * 200.0) as usize));
+    // Paper terrains: 2,000 samples per period (exact to ~1e-6, the summary's bytes since 0.1);
+    // spectral ones: at least 200 per r0 over the record.
+    let samples = match args.wavelength {
+        None => 20_000,
+        Some(_) => 200_000.max((period * 200.0) as usize),
+    };
+    let (mean, variance, power) = p.statistics(samples);
     let (pm, pv, pp) = TABLE_3[args.id - 1];
     let b = p.bounds();
     let summary = serde_json::json!({

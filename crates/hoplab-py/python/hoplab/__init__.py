@@ -544,10 +544,12 @@ def deadbeat(
     """Paper 2, Table 7, exactly as ``hoplab deadbeat``: every apex of the grid is the desired
     apex of a closed-loop run of ``steps`` strides on each terrain under the deadbeat controller
     (the inverse flat-ground apex map at every apex); ``desired=(z, vy)`` makes every run track
-    that one apex instead; ``md_gait`` and ``terrain_profiles`` as in :func:`rough_sweep`;
+    that one apex instead; ``md_gait``, ``td_precision`` (here it rounds the first stride's
+    control only: the controller solves the later ones) and ``terrain_profiles`` as in
+    :func:`rough_sweep`;
     ``apex_height="ground"`` makes the controller terrain-aware (its state and target apex
-    heights above the ground below, and Table 7's main entries with them). ``out``, ``shard``, ``executor``, ``threads`` and ``progress`` as in
-    :func:`rough_sweep`. Returns ``(rows, summary)``: the columns of deadbeat.csv and the
+    heights above the ground below, and Table 7's main entries with them). ``out``, ``shard``,
+    ``executor``, ``threads`` and ``progress`` as in :func:`rough_sweep`. Returns ``(rows, summary)``: the columns of deadbeat.csv and the
     ``--json`` summary (``p_z``, ``p_ydot``, ``p_a`` as ``{mean, std}``, ``runs``, ``falls``,
     ``no_gait`` by model and terrain); None while chunks are missing."""
     if not isinstance(desired, str):

@@ -1,4 +1,4 @@
-//! Spectral families of rough terrains with Table 3's moments held exactly (paper 2, Sect. 5.1;
+//! Spectral families of rough terrains with Table 3's moments (paper 2, Sect. 5.1;
 //! issue 25's terrain hypothesis). Table 3 fixes each terrain's mean, variance and power; Fig. 12
 //! shows its spectrum only as a picture. A `Spectral` profile is a random-phase sum of the
 //! harmonics of its record length L (its period) with amplitudes from a Gaussian spectrum in
@@ -6,8 +6,9 @@
 //!
 //! h(y) = mean + sum_n A_n sin(2 pi n y / L + phi_n),  A_n ~ exp(-(k_n - k_c)^2 / (4 sigma^2)),
 //!
-//! scaled so that sum A_n^2 / 2 is Table 3's variance exactly (distinct harmonics over a period:
-//! the variance does not depend on the phases). Terrains 3, 5 and 7 are 2, 4 and 6 of the same
+//! scaled so that sum A_n^2 / 2 is Table 3's variance (distinct harmonics over a period: the
+//! variance does not depend on the phases). The sum's mean, variance and power are Table 3's to
+//! rounding; the interpolated profile's, to ~1e-5 of them (the table below). Terrains 3, 5 and 7 are 2, 4 and 6 of the same
 //! draw doubled, as Table 3 shows them to be. The record runs from one stride's length to
 //! aperiodic over a whole run (L of thousands of leg lengths, thousands of harmonics), so the
 //! profile is evaluated from a table: heights and slopes of the sum at M nodes per period,
@@ -41,12 +42,13 @@ pub struct SpectralSpec {
 /// Table nodes per shortest wavelength of the spectrum (interpolation error ~ (pi/16)^4 / 384
 /// of the amplitude, below 1e-5 of it).
 const NODES_PER_WAVELENGTH: f64 = 32.0;
-/// Harmonics whose amplitude is below this share of the largest are left out.
-const AMPLITUDE_CUTOFF: f64 = 1e-4;
-/// Spectral standard deviations kept on each side of the centre.
+/// Spectral standard deviations kept on each side of the centre (the edge harmonics' amplitude
+/// is e^-4 of the centre's, their power e^-8).
 const BAND_SIGMAS: f64 = 4.0;
 /// Most table nodes (memory: 16 bytes each).
 const MAX_NODES: usize = 1 << 22;
+/// Most harmonic x node products in building the table (a few seconds).
+const MAX_WORK: f64 = 4e9;
 
 impl SpectralSpec {
     pub fn validate(&self) -> Result<(), ParamError> {
@@ -72,15 +74,29 @@ impl SpectralSpec {
                 format!("the table would need {nodes:.0} nodes; give a shorter record or a longer wavelength"),
             ));
         }
+        let (_, _, lo, hi) = self.band();
+        let work = nodes * (hi - lo + 1) as f64;
+        if work > MAX_WORK {
+            return Err(ParamError::new(
+                "record",
+                self.record,
+                format!(
+                    "{} harmonics over {nodes:.0} nodes would take minutes to tabulate; give a shorter record or a narrower bandwidth",
+                    hi - lo + 1
+                ),
+            ));
+        }
         Ok(())
     }
 
-    /// The highest harmonic of the band, and the table's node count.
+    /// The spectrum's centre and standard deviation in wavenumber [1/r0] and its band's lowest
+    /// and highest harmonics of the record.
     fn band(&self) -> (f64, f64, u64, u64) {
         let (kc, sigma) = (1.0 / self.wavelength, self.bandwidth / self.wavelength);
         let n_of = |k: f64| (k * self.record).round().max(1.0) as u64;
         (kc, sigma, n_of((kc - BAND_SIGMAS * sigma).max(0.0)), n_of(kc + BAND_SIGMAS * sigma))
     }
+    /// The table's node count.
     fn nodes(&self) -> f64 {
         (NODES_PER_WAVELENGTH * self.band().3 as f64).ceil().max(64.0)
     }
@@ -99,8 +115,6 @@ impl SpectralSpec {
                 (n, a, TAU * draw.unit()) // a phase per harmonic, drawn in order: reproducible
             })
             .collect();
-        let top = terms.iter().map(|t| t.1).fold(0.0, f64::max);
-        terms.retain(|t| t.1 >= AMPLITUDE_CUTOFF * top);
         let norm: f64 = terms.iter().map(|t| t.1 * t.1 / 2.0).sum();
         let scale = (variance / norm).sqrt();
         for t in &mut terms {
@@ -312,5 +326,9 @@ mod tests {
         assert_eq!(bad(SpectralSpec { bandwidth: f64::NAN, ..spec(2, 10.0) }), "bandwidth");
         assert_eq!(bad(SpectralSpec { record: 1.0, ..spec(2, 10.0) }), "record");
         assert_eq!(bad(SpectralSpec { wavelength: 1e-3, record: 1e6, ..spec(2, 10.0) }), "record");
+        // Few enough nodes, but 126,000 harmonics over them: the build cost is refused.
+        let wide = SpectralSpec { wavelength: 1.0, bandwidth: 2.0, record: 14_000.0, ..spec(2, 10.0) };
+        let e = Spectral::new(wide).unwrap_err();
+        assert!(e.field == "record" && e.why.contains("harmonics"), "{e}");
     }
 }

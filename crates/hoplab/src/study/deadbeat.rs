@@ -195,6 +195,7 @@ impl DeadbeatConfig {
             md_gait: self.md_gait,
             td_precision: self.td_precision,
             profiles: &self.terrain_profiles,
+            ensemble: self.ensemble,
         }
     }
     pub fn validate(&self) -> Result<SweepSetup, ParamError> {
@@ -262,10 +263,12 @@ impl DeadbeatConfig {
             });
             ensemble = Some(json);
         }
-        let note = match sense {
-            Height::Datum => setup.note(),
-            Height::Ground => format!("{}; a terrain-aware controller (state, target and Table 7's entries: apex heights above the ground below)", setup.note()),
-        };
+        let note = setup.note(match sense {
+            Height::Datum => None,
+            Height::Ground => Some(
+                "a terrain-aware controller (state, target and Table 7's entries: apex heights above the ground below)",
+            ),
+        });
         Ok(Outcome::Complete(DeadbeatReport {
             note,
             setup,
@@ -442,7 +445,9 @@ pub fn readings_markdown(models: &[ModelKind], terrains: &[usize], s: &Summary) 
     md.push_str(&terrain_head(&["model", "reading"], terrains, &["lowest P_a"]));
     type Pick = fn(&Tracking) -> Metrics;
     let readings: [(&str, Pick); 4] = [
-        ("datum, falls excluded (default)", |t| Metrics { p_z: t.p_z, p_ydot: t.p_ydot, p_a: t.p_a, runs: t.runs }),
+        ("datum, falls excluded", |t| {
+            t.readings.datum.unwrap_or(Metrics { p_z: t.p_z, p_ydot: t.p_ydot, p_a: t.p_a, runs: t.runs })
+        }),
         ("ground below, falls excluded", |t| t.readings.ground),
         ("datum, falls included", |t| t.readings.datum_with_falls),
         ("ground below, falls included", |t| t.readings.ground_with_falls),

@@ -158,6 +158,7 @@ impl RoughSweepConfig {
             md_gait: self.md_gait,
             td_precision: self.td_precision,
             profiles: &self.terrain_profiles,
+            ensemble: self.ensemble,
         }
     }
 
@@ -253,12 +254,10 @@ impl RoughSweepConfig {
             ensemble_markdown = sweep::ensemble_markdown(&setup, &json, &fields, |cell, f| cell[f].as_f64());
             ensemble = Some(json);
         }
-        let note = match self.rest_from {
-            Height::Datum => setup.note(),
-            Height::Ground => {
-                format!("{}; the rest-length rule from the ground below (z_a - h(y_a) < 1)", setup.note())
-            }
-        };
+        let note = setup.note(match self.rest_from {
+            Height::Datum => None,
+            Height::Ground => Some("the rest-length rule from the ground below (z_a - h(y_a) < 1)"),
+        });
         Ok(Outcome::Complete(RoughSweepReport {
             setup,
             rows,

@@ -181,6 +181,8 @@ pub struct SweepFields<'a> {
     pub td_precision: f64,
     /// Terrain profiles as data (terrains 8, 9, ... of the sweep).
     pub profiles: &'a [Profile],
+    /// Terrain ensemble members per paper terrain (0: none).
+    pub ensemble: u64,
 }
 
 impl SweepFields<'_> {
@@ -215,6 +217,12 @@ impl SweepFields<'_> {
                 field: "terrain_profiles",
                 ..e
             })?;
+        }
+        if self.ensemble > 0 && !self.profiles.is_empty() {
+            return Err(ParamError::choice(
+                "ensemble",
+                "an ensemble redraws paper 2's terrains; run terrain profiles without it",
+            ));
         }
         let mut terrains = self.terrains.to_vec();
         terrains.extend((0..self.profiles.len()).map(|i| FIRST_PROFILE_TERRAIN + i));
@@ -264,25 +272,34 @@ impl SweepFields<'_> {
 }
 
 impl SweepSetup {
-    /// The readings of the sweep, for its report's heading: the MD-SLIP gait and what the
-    /// terrains given as data are.
-    pub fn note(&self) -> String {
-        let mut note = match self.md_gait {
-            MdGait::Symmetric => "MD-SLIP on its symmetric gaits (C0 = C1 = 0)",
-            MdGait::Optimal => "MD-SLIP on eq. 43's gaits (`--md-gait optimal`)",
+    /// The readings of the sweep, for its report's heading: the MD-SLIP gait, TD-SLIP's control
+    /// precision, the study's own `reading` and what the terrains given as data are.
+    pub fn note(&self, reading: Option<&str>) -> String {
+        let has = |kind: ModelKind| self.models.iter().any(|m| m.0 == kind);
+        let mut parts: Vec<String> = Vec::new();
+        if has(ModelKind::MdSlip) {
+            parts.push(match self.md_gait {
+                MdGait::Symmetric => "MD-SLIP on its symmetric gaits (C0 = C1 = 0)".into(),
+                MdGait::Optimal => "MD-SLIP on eq. 43's gaits (`--md-gait optimal`)".into(),
+            });
         }
-        .to_string();
-        if self.td_precision > 0.0 {
-            let _ = write!(note, "; TD-SLIP controls rounded to {:e}", self.td_precision);
+        if self.td_precision > 0.0 && has(ModelKind::TdSlip) {
+            parts.push(format!("TD-SLIP controls rounded to {:e}", self.td_precision));
         }
+        parts.extend(reading.map(str::to_string));
+        let mut note = parts.join("; ");
         for (i, p) in self.profiles.iter().enumerate() {
             let (mean, var, power) = p.statistics(20_000);
             let _ = write!(
                 note,
-                "; terrain {}: profile {} (mean {mean:.5}, variance {var:.5}, average power {power:.5})",
+                "{}terrain {}: profile {} (mean {mean:.5}, variance {var:.5}, average power {power:.5})",
+                if note.is_empty() { "" } else { "; " },
                 FIRST_PROFILE_TERRAIN + i,
                 i + 1
             );
+        }
+        if note.is_empty() {
+            note.push_str("default readings");
         }
         note
     }
@@ -295,7 +312,12 @@ impl SweepSetup {
         self.terrains
             .iter()
             .map(|&i| match i.checked_sub(FIRST_PROFILE_TERRAIN) {
-                Some(j) => Ok((i, self.profiles[j].clone())),
+                Some(j) => self.profiles.get(j).map(|p| (i, p.clone())).ok_or_else(|| {
+                    ParamError::choice(
+                        "terrains",
+                        format!("terrain {i} is a profile given as data; give {} profile(s)", j + 1),
+                    )
+                }),
                 None => Profile::paper(i).map(|p| (i, p)),
             })
             .collect()
@@ -343,13 +365,6 @@ pub fn ensemble_members<R: Send>(
     summarize: impl Fn(&[R]) -> Value,
 ) -> Result<Vec<Value>, StudyError> {
     use rayon::prelude::*;
-    if n > 0 && !setup.profiles.is_empty() {
-        return Err(ParamError::choice(
-            "ensemble",
-            "an ensemble redraws paper 2's terrains; run terrain profiles without it",
-        )
-        .into());
-    }
     let units = setup.units();
     let mut out = Vec::new();
     for m in 0..n {

@@ -133,7 +133,10 @@ pub struct Options {
     /// ignore it.
     pub md_gait: MdGait,
     /// The control precision of a sweep cell's TD-SLIP gait (`rough_terrain::gait_for`): its
-    /// (theta_td, alpha) rounded to the nearest multiple of this (0: as solved, to ~1e-12).
+    /// (theta_td, alpha) rounded to the nearest multiple of this (0: as solved, to ~1e-12). The
+    /// gait's `stable` and `max_eigenvalue` stay the solved gait's. The open-loop sweep holds the
+    /// rounded control every stride; the deadbeat sweep uses it for the first stride only (its
+    /// controller solves each later stride's control).
     pub td_precision: f64,
 }
 

@@ -224,6 +224,10 @@ pub struct Metrics {
 /// The other readings of Table 7, measured on the same runs.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Readings {
+    /// Height from the datum, falls excluded: only when the main entries are not (a
+    /// terrain-aware controller's sweep, `Height::Ground`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub datum: Option<Metrics>,
     /// Height from the ground below the apex, falls excluded.
     pub ground: Metrics,
     /// Height from the datum, fallen runs included over the apexes they reached.
@@ -232,8 +236,9 @@ pub struct Readings {
     pub ground_with_falls: Metrics,
 }
 
-/// Table 7 for one model and terrain: hoplab's reading (height from the datum, over the runs
-/// that finished all strides), the counts, and the other readings.
+/// Table 7 for one model and terrain: hoplab's reading (height from the datum, or from the
+/// ground below under a terrain-aware controller; over the runs that finished all strides), the
+/// counts, and the other readings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Tracking {
     pub p_z: Stat,
@@ -283,6 +288,7 @@ pub fn summarize(models: &[ModelKind], terrains: &[usize], rows: &[DeadbeatRow],
                     falls: sel.iter().filter(|r| r.gait && r.fall.is_some()).count(),
                     no_gait: sel.iter().filter(|r| !r.gait).count(),
                     readings: Readings {
+                        datum: (height != Height::Datum).then(|| metrics(&sel, Height::Datum, false)),
                         ground: metrics(&sel, Height::Ground, false),
                         datum_with_falls: metrics(&sel, Height::Datum, true),
                         ground_with_falls: metrics(&sel, Height::Ground, true),

@@ -637,28 +637,20 @@ mod tests {
                     &s,
                 );
                 for n in [1, 2, 7, 50, 333, 1000] {
-                    let fast = block_on(run_fixed_with(
-                        Engine::Scalar,
-                        &m,
-                        &Flat,
-                        rough.last,
-                        &gait.control,
-                        n,
-                        &s,
-                        true,
-                        Height::Datum,
-                    ));
-                    let full = block_on(run_fixed_with(
-                        Engine::Scalar,
-                        &m,
-                        &Flat,
-                        rough.last,
-                        &gait.control,
-                        n,
-                        &s,
-                        false,
-                        Height::Datum,
-                    ));
+                    let run = |flat: bool| {
+                        block_on(run_fixed_with(
+                            Engine::Scalar,
+                            &m,
+                            &Flat,
+                            rough.last,
+                            &gait.control,
+                            n,
+                            &s,
+                            flat,
+                            Height::Datum,
+                        ))
+                    };
+                    let (fast, full) = (run(true), run(false));
                     assert_eq!((fast.steps, fast.fall), (full.steps, full.fall), "{kind:?} {target:?} n = {n}");
                     assert!(full.cycle_from.is_none());
                     for (a, b) in [(fast.last, full.last), (fast.previous, full.previous)] {
