@@ -11,7 +11,8 @@ the L with the smallest largest miss over all six entries is frozen. The hypothe
 if no setting fits both members of a pair within 3 points, or if the frozen choice's predictions
 miss Tables 4-5 by more than 3 (SLIP) / 6 (TD-SLIP) points.
 
-Predictions (the frozen choice, DRAWS draws, PREDICT_GRID): SLIP and TD-SLIP Tables 4-5
+Predictions (the frozen choice, DRAWS draws, PREDICT_GRID; only when every pair fits, unless
+PREDICT_ANYWAY=1): SLIP and TD-SLIP Tables 4-5
 (rough-sweep) and Table 7 (deadbeat, P_a).
 """
 import itertools
@@ -54,7 +55,7 @@ def profiles(setting, draw, pair_settings=None):
 
 def sweep(command, models, files, grid, out):
     if not os.path.exists(f"{out}/summary.json"):
-        args = [command, "--models", models, "--grid", grid, "--steps", "1000", "--out", out, "--json"]
+        args = [command, "--models", models, "--grid", grid, "--steps", "1000", "--out", out, "--json", "--resume"]
         for f in files:
             args += ["--terrain-file", f]
         run(args)
@@ -100,6 +101,10 @@ def main():
                                                  f"(largest miss {pair_fits[p]:.2f})" for p in PAIRS))
     fits = all(v <= 3.0 for v in pair_fits.values())
     print(f"every pair fitted within 3 points: {fits}\n")
+    if not fits and os.environ.get("PREDICT_ANYWAY") != "1":
+        print("predictions not run (PREDICT_ANYWAY=1 runs them): the fit alone rejects the hypothesis")
+        print("verdict: rejected")
+        return
     # Predictions with the frozen choice.
     rough, dead = [], []
     for d in range(DRAWS):
