@@ -66,13 +66,7 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
         period = s.period();
         p = Profile::Spectral(s);
     }
-    // Paper terrains: 2,000 samples per period (exact to ~1e-6, the summary's bytes since 0.1);
-    // spectral ones: at least 200 per r0 over the record.
-    let samples = match args.wavelength {
-        None => 20_000,
-        Some(_) => 200_000.max((period * 200.0) as usize),
-    };
-    let (mean, variance, power) = p.statistics(samples);
+    let (mean, variance, power) = p.moments();
     let (pm, pv, pp) = TABLE_3[args.id - 1];
     let b = p.bounds();
     let summary = serde_json::json!({

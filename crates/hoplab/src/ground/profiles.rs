@@ -177,6 +177,18 @@ impl Profile {
         let power = s2 / n as f64;
         (mean, power - mean * mean, power)
     }
+
+    /// [`Profile::statistics`] on the sample count every report uses: 20,000 points, or 200
+    /// per r0 over longer records (a spectral terrain's thousands of harmonics).
+    pub fn moments(&self) -> (f64, f64, f64) {
+        let span = match self {
+            Profile::Harmonics(h) => h.period,
+            Profile::Table(t) => t.y[t.y.len() - 1] - t.y[0],
+            Profile::Spectral(p) => p.period(),
+            Profile::Flat => 1.0,
+        };
+        self.statistics(20_000.max((200.0 * span) as usize))
+    }
 }
 
 impl Harmonics {

@@ -289,7 +289,7 @@ impl SweepSetup {
         parts.extend(reading.map(str::to_string));
         let mut note = parts.join("; ");
         for (i, p) in self.profiles.iter().enumerate() {
-            let (mean, var, power) = p.statistics(20_000);
+            let (mean, var, power) = p.moments();
             let _ = write!(
                 note,
                 "{}terrain {}: profile {} (mean {mean:.5}, variance {var:.5}, average power {power:.5})",

@@ -154,15 +154,6 @@ pub enum MdGait {
     Optimal,
 }
 
-impl MdGait {
-    pub fn name(self) -> &'static str {
-        match self {
-            MdGait::Symmetric => "symmetric",
-            MdGait::Optimal => "optimal",
-        }
-    }
-}
-
 impl std::str::FromStr for MdGait {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {

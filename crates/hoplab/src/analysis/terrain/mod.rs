@@ -20,12 +20,6 @@ pub enum Height {
 }
 
 impl Height {
-    pub fn name(self) -> &'static str {
-        match self {
-            Height::Datum => "datum",
-            Height::Ground => "ground",
-        }
-    }
     /// The apex height at (y, z) above this reference on `terrain`.
     #[inline]
     pub fn above<T: crate::ground::Terrain + ?Sized>(self, terrain: &T, y: f64, z: f64) -> f64 {

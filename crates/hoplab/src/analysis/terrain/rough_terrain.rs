@@ -76,8 +76,12 @@ pub async fn run_fixed_on<T: Terrain>(
     n: usize,
     settings: &Settings,
 ) -> Run {
-    let flat = terrain.bounds().max_slope == 0.0;
-    run_fixed_with(engine, model, terrain, start, control, n, settings, flat, Height::Datum).await
+    run_fixed_with(engine, model, terrain, start, control, n, settings, repeats(terrain), Height::Datum).await
+}
+
+/// Flat ground: a state that repeats bit for bit repeats forever, so a run may stop at its cycle.
+fn repeats<T: Terrain>(terrain: &T) -> bool {
+    terrain.bounds().max_slope == 0.0
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -202,8 +206,7 @@ pub async fn open_loop_on<T: Terrain>(
     rest: Height,
 ) -> OpenLoop {
     let start = Apex { t: 0.0, y: 0.0, z: target.z, vy: target.vy };
-    let flat = terrain.bounds().max_slope == 0.0;
-    let rough = run_fixed_with(engine, model, terrain, start, control, steps, settings, flat, rest).await;
+    let rough = run_fixed_with(engine, model, terrain, start, control, steps, settings, repeats(terrain), rest).await;
     if rough.fall.is_some() {
         return OpenLoop { rough, flat: None, distance: None };
     }
