@@ -44,36 +44,47 @@ impl Norm for f64 {
 }
 
 impl Real for f64 {
+    #[inline(always)]
     fn constant(v: f64) -> Self {
         v
     }
+    #[inline(always)]
     fn value(self) -> f64 {
         self
     }
+    #[inline(always)]
     fn sin(self) -> Self {
         f64::sin(self)
     }
+    #[inline(always)]
     fn cos(self) -> Self {
         f64::cos(self)
     }
+    #[inline(always)]
     fn tan(self) -> Self {
         f64::tan(self)
     }
+    #[inline(always)]
     fn exp(self) -> Self {
         f64::exp(self)
     }
+    #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
+    #[inline(always)]
     fn acos(self) -> Self {
         f64::acos(self)
     }
+    #[inline(always)]
     fn atan2(self, x: Self) -> Self {
         f64::atan2(self, x)
     }
+    #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         f64::sin_cos(self)
     }
+    #[inline(always)]
     fn scale(self, c: f64) -> Self {
         self * c
     }
