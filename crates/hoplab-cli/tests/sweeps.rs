@@ -397,34 +397,49 @@ fn lane_and_scalar_sweeps_write_the_same_bytes() {
 
 /// The robust verdict's perturbed runs run on flat ground only by default (`--perturb-on flat`):
 /// the rows of the rough terrains then carry no perturbed counts, those of terrain 1 do, and the
-/// plain runs are the same as with `--perturb-on all`.
+/// plain runs are the same as with `--perturb-on all`. `--perturb-on family` adds them on rough
+/// ground for the gaits of a neutral family (SLIP, symmetric MD-SLIP), there the same as `all`'s,
+/// and never for TD-SLIP, whose gaits are isolated.
 #[test]
 fn perturbed_runs_run_on_flat_ground_unless_asked_for_everywhere() {
-    let (a, b) = (tmp("perturb-flat"), tmp("perturb-all"));
+    let (a, b, c) = (tmp("perturb-flat"), tmp("perturb-all"), tmp("perturb-family"));
     run_ok(&small(&a, &[]));
     run_ok(&small(&b, &["--perturb-on", "all"]));
+    run_ok(&small(&c, &["--perturb-on", "family"]));
     let rows = |d: &Path| -> Vec<csv::StringRecord> {
         csv::Reader::from_path(d.join("rough-sweep.csv")).expect("csv").records().map(|r| r.expect("row")).collect()
     };
     let header = csv::Reader::from_path(a.join("rough-sweep.csv")).expect("csv").headers().expect("header").clone();
     let col = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
-    let (terrain, falls, steps) = (col("terrain"), col("perturbed_falls"), col("steps_rough"));
-    let (fa, fb) = (rows(&a), rows(&b));
+    let (model, terrain, falls, steps) = (col("model"), col("terrain"), col("perturbed_falls"), col("steps_rough"));
+    let (fa, fb, fc) = (rows(&a), rows(&b), rows(&c));
     assert_eq!(fa.len(), fb.len());
-    let mut perturbed_rough = 0;
-    for (x, y) in fa.iter().zip(&fb) {
+    assert_eq!(fa.len(), fc.len());
+    let (mut perturbed_rough, mut family_rough) = (0, 0);
+    for ((x, y), z) in fa.iter().zip(&fb).zip(&fc) {
         assert_eq!(x[steps], y[steps], "plain runs agree");
+        assert_eq!(x[steps], z[steps], "plain runs agree");
         if &x[terrain] == "1" {
             assert_eq!(x[falls], y[falls], "terrain 1 runs its perturbed runs in both readings");
+            assert_eq!(x[falls], z[falls], "terrain 1 runs its perturbed runs under family too");
         } else {
             assert_eq!(&x[falls], "", "no perturbed runs on rough ground by default");
             perturbed_rough += usize::from(!y[falls].is_empty());
+            if &z[model] == "td-slip" {
+                assert_eq!(&z[falls], "", "TD-SLIP's gaits are no family");
+            } else {
+                assert_eq!(z, y, "a family's rows under family are all's");
+                family_rough += usize::from(!z[falls].is_empty());
+            }
         }
     }
     assert!(perturbed_rough > 0, "--perturb-on all runs them on rough ground");
+    assert!(family_rough > 0, "--perturb-on family runs them on rough ground for SLIP and MD-SLIP");
     let manifest = String::from_utf8_lossy(&read(&a.join("sweep.json"))).to_string();
     assert!(manifest.contains("\"perturb_on\": \"flat\""), "{manifest}");
-    let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b));
+    let manifest = String::from_utf8_lossy(&read(&c.join("sweep.json"))).to_string();
+    assert!(manifest.contains("\"perturb_on\": \"family\""), "{manifest}");
+    let _ = (std::fs::remove_dir_all(&a), std::fs::remove_dir_all(&b), std::fs::remove_dir_all(&c));
 }
 
 /// `--md-gait symmetric` is today's sweep, byte for byte (and its manifest, so old stores

@@ -22,8 +22,10 @@ pub struct RoughSweepArgs {
     pub perturb: f64,
     /// Where the perturbed runs run: `flat` (terrain 1 only, where the plain run starts on a
     /// fixed point of its own map; on rough ground the terrain perturbs every run at its first
-    /// touchdown) or `all` (every terrain: the reading before, about 4x the work).
-    #[arg(long, default_value = "flat", value_name = "flat|all")]
+    /// touchdown; the default), `family` (flat ground, and every terrain for gaits of a neutral family: the
+    /// conservative SLIP and the symmetric MD-SLIP, which drift along their family on the flat
+    /// continuation) or `all` (every terrain: the reading before, about 4x the work).
+    #[arg(long, default_value = "flat", value_name = "flat|family|all")]
     pub perturb_on: hoplab::analysis::terrain::rough_terrain::PerturbOn,
     /// Where the robust reading's rest-length rule measures an apex from: `datum` (z_a < 1) or
     /// `ground` (z_a - h(y_a) < 1: the height above the ground below the apex).

@@ -260,8 +260,8 @@ impl<'a> Deadbeat<'a> {
                 if let Some(rn) = self.residual(e, apex, prev, &un).await {
                     if norm(rn) < norm(r) {
                         // Broyden's update of J with the step taken.
-                        let s: Vec<f64> = (0..self.m).map(|k| un[k] - u[k]).collect();
-                        let ss: f64 = s.iter().map(|v| v * v).sum();
+                        let s: [f64; M] = std::array::from_fn(|k| un[k] - u[k]);
+                        let ss: f64 = s[..self.m].iter().map(|v| v * v).sum();
                         let mut jn = j;
                         for i in 0..2 {
                             let js: f64 = (0..self.m).map(|k| j[i][k] * s[k]).sum();

@@ -106,7 +106,7 @@ impl Default for RoughSweepConfig {
             rtol: sweep::rtol10(),
             flat_steps: None,
             perturb: perturb6(),
-            perturb_on: PerturbOn::Flat,
+            perturb_on: PerturbOn::default(),
             rest_from: Height::Datum,
             ensemble: 0,
             seed: 1,

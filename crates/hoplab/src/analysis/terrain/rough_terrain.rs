@@ -350,17 +350,33 @@ pub struct OpenLoopSpec {
 pub enum PerturbOn {
     /// Only where the plain run starts on a fixed point of the map it runs: flat ground (terrain
     /// 1). On rough ground the first touchdown already moves the state by the terrain, so the
-    /// plain run's fate does not hang on rounding there (the default).
+    /// plain run's fate on the terrain does not hang on rounding there (the default).
     #[default]
     Flat,
-    /// On every terrain (the reading before, four times the work for the same tables).
+    /// Flat ground, and every terrain for a gait of a neutral family (an eigenvalue 1: the
+    /// conservative SLIP, the symmetric MD-SLIP): on the flat continuation after the terrain
+    /// such a run drifts along the family by whatever perturbs it, so Tables 5-6 hang on the
+    /// perturbation there: those models' robust Tables 5-6 as with `All`, at less than half
+    /// its work (docs/paper-deviations.md).
+    Family,
+    /// On every terrain (the reading before issue 24, four times the work).
     All,
 }
 
 impl PerturbOn {
+    /// Whether the perturbed runs run for gait `g` on `terrain`.
+    fn runs<T: Terrain>(self, terrain: &T, g: &FixedPoint) -> bool {
+        let on_fixed_point = repeats(terrain);
+        match self {
+            PerturbOn::Flat => on_fixed_point,
+            PerturbOn::Family => on_fixed_point || g.stability.trivial.is_some(),
+            PerturbOn::All => true,
+        }
+    }
     pub fn name(self) -> &'static str {
         match self {
             PerturbOn::Flat => "flat",
+            PerturbOn::Family => "family",
             PerturbOn::All => "all",
         }
     }
@@ -371,10 +387,11 @@ impl std::str::FromStr for PerturbOn {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.trim() {
             "flat" => Ok(PerturbOn::Flat),
+            "family" => Ok(PerturbOn::Family),
             "all" => Ok(PerturbOn::All),
             other => Err(crate::params::ParamError::choice(
                 "perturb_on",
-                format!("{other:?} is not one of flat, all (where the robust verdict runs its perturbed runs)"),
+                format!("{other:?} is not one of flat, family, all (where the robust verdict runs its perturbed runs)"),
             )),
         }
     }
@@ -489,8 +506,7 @@ pub async fn terrain_row_on<T: Terrain>(
                 row.distance = r.distance;
                 row.below_rest = Some(r.rough.min_z < REST_LENGTH);
                 row.below_rest_flat = r.flat.map(|f| f.min_z < REST_LENGTH);
-                let on_fixed_point = terrain.bounds().max_slope == 0.0;
-                if perturb > 0.0 && !r.failed_rough() && (on_fixed_point || perturb_on == PerturbOn::All) {
+                if perturb > 0.0 && !r.failed_rough() && perturb_on.runs(terrain, g) {
                     let (mut falls, mut low, mut low_flat, mut returned, mut periodic) = (0, 0, 0, 0, 0);
                     for (dz, dv) in [(perturb, 0.0), (-perturb, 0.0), (0.0, perturb), (0.0, -perturb)] {
                         let start = Target { z: target.z + dz, vy: target.vy + dv };
