@@ -7,8 +7,9 @@ use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
 use crate::analysis::gaits::fixed_point::{MdGait, Target};
 use crate::analysis::terrain::deadbeat::{
-    deadbeat_cell_on, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
+    deadbeat_row_on, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
 };
+use crate::analysis::terrain::rough_terrain::gait_for;
 use crate::analysis::terrain::Height;
 use crate::ground::Profile;
 use crate::hybrid::lanes::Batch;
@@ -220,22 +221,32 @@ impl DeadbeatConfig {
         let options = setup.options();
         let manifest = self.manifest(&setup);
         let (steps, fixed, sense) = (self.steps, self.desired.fixed(), self.apex_height);
-        // A chunk's cells of one model run as one lane batch (as the rough sweep's).
+        // A chunk's (cell, terrain) runs of one model run as one lane batch, each cell's gait
+        // searched once (as the rough sweep's): runs, not cells, refill the lanes.
         let compute = |profiles: &[(usize, Profile)], range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
             let mut rows = Vec::new();
             for (units, model) in setup.model_runs(range) {
+                let cells: Vec<_> = units.map(|u| setup.unit(u)).collect();
+                let gaits: Vec<_> =
+                    cells.iter().map(|(_, cell)| gait_for(model, fixed.unwrap_or(cell.target), &options)).collect();
+                let nt = profiles.len();
                 let batch = Batch::with_mode(SlipFamily::of(model.leg()), model.lane_mode());
-                let (out, _) = batch.run(units.len(), |i, engine| {
-                    let ((kind, model), cell) = setup.unit(units.start + i);
+                let (out, _) = batch.run(cells.len() * nt, |i, engine| {
+                    let (((kind, model), cell), gait) = (&cells[i / nt], &gaits[i / nt]);
+                    let (id, terrain) = &profiles[i % nt];
                     let options = &options;
                     async move {
-                        let rows =
-                            deadbeat_cell_on(engine, *kind, model, cell, profiles, options, steps, fixed, sense).await;
-                        progress(1);
-                        rows
+                        let terrain = (*id, terrain);
+                        let row =
+                            deadbeat_row_on(engine, *kind, model, *cell, gait, terrain, options, steps, fixed, sense)
+                                .await;
+                        if i % nt == nt - 1 {
+                            progress(1); // one per cell (its last terrain's run), as runs end
+                        }
+                        row
                     }
                 });
-                rows.extend(out.into_iter().flatten());
+                rows.extend(out);
             }
             rows
         };

@@ -5,7 +5,7 @@
 use super::Failure;
 pub use super::Height;
 use crate::analysis::gaits::apex_map::{stride_on, Apex};
-use crate::analysis::gaits::fixed_point::{Options, Target};
+use crate::analysis::gaits::fixed_point::{FixedPoint, FixedPointError, Options, Target};
 use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
 pub use crate::controllers::deadbeat::{Deadbeat, DeadbeatError, SOLVE_TOLERANCE};
 use crate::controllers::ApexController;
@@ -330,61 +330,79 @@ pub async fn deadbeat_cell_on<T: Terrain>(
     fixed: Option<Target>,
     sense: Height,
 ) -> Vec<DeadbeatRow> {
-    let Cell { iz, ivy, target: apex } = cell;
-    let desired = fixed.unwrap_or(apex);
-    let gait = gait_for(model, desired, options);
-    let start = Apex { t: 0.0, y: 0.0, z: apex.z, vy: apex.vy };
+    let gait = gait_for(model, fixed.unwrap_or(cell.target), options);
     let mut rows = Vec::with_capacity(terrains.len());
     for (id, terrain) in terrains {
-        rows.push({
-            let mut row = DeadbeatRow {
-                model: kind,
-                terrain: *id,
-                iz,
-                ivy,
-                z: apex.z,
-                vy: apex.vy,
-                gait: gait.is_ok(),
-                steps: 0,
-                fall: Some(Failure::NoGait),
-                p_z: None,
-                p_ydot: None,
-                p_a: None,
-                p_z_ground: None,
-                p_a_ground: None,
-                evaluations_per_step: None,
-            };
-            if let Ok(g) = &gait {
-                let run = match Deadbeat::new(model, desired, options.settings) {
-                    Ok(db) => Ok(run_controller_on(
-                        engine,
-                        db,
-                        model,
-                        terrain,
-                        start,
-                        desired,
-                        &g.control,
-                        steps,
-                        &options.settings,
-                        sense,
-                        |_, _| {},
-                    )
-                    .await),
-                    Err(e) => Err(e),
-                };
-                if let Ok(r) = run {
-                    row.steps = r.steps;
-                    row.fall = r.fall.map(Into::into);
-                    let some = |v: f64| v.is_finite().then_some(v);
-                    (row.p_z, row.p_ydot, row.p_a) = (some(r.p_z), some(r.p_vy), some(r.p_a));
-                    (row.p_z_ground, row.p_a_ground) = (some(r.p_z_ground), some(r.p_a_ground));
-                    row.evaluations_per_step = Some(r.evaluations_per_step);
-                }
-            }
-            row
-        });
+        rows.push(
+            deadbeat_row_on(engine, kind, model, cell, &gait, (*id, terrain), options, steps, fixed, sense).await,
+        );
     }
     rows
+}
+
+/// One row of [`deadbeat_cell`]: the closed loop on one terrain, from the gait of the desired
+/// apex (`gait_for(model, fixed.unwrap_or(cell.target), options)`; an error: no run).
+#[allow(clippy::too_many_arguments)]
+pub async fn deadbeat_row_on<T: Terrain>(
+    engine: StanceEngine<'_>,
+    kind: ModelKind,
+    model: &Model,
+    cell: Cell,
+    gait: &Result<FixedPoint, FixedPointError>,
+    (id, terrain): (usize, &T),
+    options: &Options,
+    steps: usize,
+    fixed: Option<Target>,
+    sense: Height,
+) -> DeadbeatRow {
+    let Cell { iz, ivy, target: apex } = cell;
+    let desired = fixed.unwrap_or(apex);
+    let start = Apex { t: 0.0, y: 0.0, z: apex.z, vy: apex.vy };
+    let mut row = DeadbeatRow {
+        model: kind,
+        terrain: id,
+        iz,
+        ivy,
+        z: apex.z,
+        vy: apex.vy,
+        gait: gait.is_ok(),
+        steps: 0,
+        fall: Some(Failure::NoGait),
+        p_z: None,
+        p_ydot: None,
+        p_a: None,
+        p_z_ground: None,
+        p_a_ground: None,
+        evaluations_per_step: None,
+    };
+    if let Ok(g) = gait {
+        let run = match Deadbeat::new(model, desired, options.settings) {
+            Ok(db) => Ok(run_controller_on(
+                engine,
+                db,
+                model,
+                terrain,
+                start,
+                desired,
+                &g.control,
+                steps,
+                &options.settings,
+                sense,
+                |_, _| {},
+            )
+            .await),
+            Err(e) => Err(e),
+        };
+        if let Ok(r) = run {
+            row.steps = r.steps;
+            row.fall = r.fall.map(Into::into);
+            let some = |v: f64| v.is_finite().then_some(v);
+            (row.p_z, row.p_ydot, row.p_a) = (some(r.p_z), some(r.p_vy), some(r.p_a));
+            (row.p_z_ground, row.p_a_ground) = (some(r.p_z_ground), some(r.p_a_ground));
+            row.evaluations_per_step = Some(r.evaluations_per_step);
+        }
+    }
+    row
 }
 
 #[cfg(test)]
