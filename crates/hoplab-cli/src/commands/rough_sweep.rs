@@ -20,11 +20,11 @@ pub struct RoughSweepArgs {
     /// 0 runs none (the robust columns then read the plain run and the rest-length rule only).
     #[arg(long, default_value_t = 1e-6)]
     pub perturb: f64,
-    /// Where the perturbed runs run: `flat` (terrain 1 only, where the plain run starts on a
-    /// fixed point of its own map; on rough ground the terrain perturbs every run at its first
-    /// touchdown; the default), `family` (flat ground, and every terrain for gaits of a neutral family: the
-    /// conservative SLIP and the symmetric MD-SLIP, which drift along their family on the flat
-    /// continuation) or `all` (every terrain: the reading before, about 4x the work).
+    /// Where the perturbed runs run: `flat` (the default: terrain 1 only, where the plain run
+    /// starts on a fixed point of its own map; on rough ground the terrain perturbs every run at
+    /// its first touchdown), `family` (flat ground, and every terrain for the gaits of a neutral
+    /// family: the conservative SLIP and the symmetric MD-SLIP, whose runs drift along their
+    /// family; about 2x the work) or `all` (every terrain: the reading before, about 3x).
     #[arg(long, default_value = "flat", value_name = "flat|family|all")]
     pub perturb_on: hoplab::analysis::terrain::rough_terrain::PerturbOn,
     /// Where the robust reading's rest-length rule measures an apex from: `datum` (z_a < 1) or

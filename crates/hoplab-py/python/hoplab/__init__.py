@@ -468,9 +468,9 @@ def rough_sweep(
     on each terrain with its flat-ground gait's control held fixed, then ``flat_steps`` (default
     ``steps``) on flat ground; ``perturb`` is the +-eps of the robust verdict's four extra runs
     (0: none), run on flat ground only (``perturb_on="flat"``, where the plain run starts on a
-    fixed point of its own map), also on rough ground for gaits of a neutral family (``"family"``:
-    the conservative SLIP and the symmetric MD-SLIP) or on every terrain (``"all"``); ``ensemble`` terrains per paper
-    terrain are drawn with ``seed``. The conservative SLIP runs with c = 0, the others with
+    fixed point of its own map), also on rough ground for gaits of a neutral family
+    (``"family"``: the conservative SLIP and the symmetric MD-SLIP) or on every terrain
+    (``"all"``); ``ensemble`` terrains per paper terrain are drawn with ``seed``. The conservative SLIP runs with c = 0, the others with
     ``c``; MD-SLIP holds its symmetric gait (``md_gait="symmetric"``, C0 = C1 = 0) or eq. 43's
     (``"optimal"``); ``td_precision`` rounds each TD-SLIP gait's (theta_td, alpha) to that
     precision (0: as solved); ``rest_from="ground"`` measures the rest-length rule's apex height from the

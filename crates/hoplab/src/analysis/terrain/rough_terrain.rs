@@ -353,11 +353,11 @@ pub enum PerturbOn {
     /// plain run's fate on the terrain does not hang on rounding there (the default).
     #[default]
     Flat,
-    /// Flat ground, and every terrain for a gait of a neutral family (an eigenvalue 1: the
-    /// conservative SLIP, the symmetric MD-SLIP): on the flat continuation after the terrain
-    /// such a run drifts along the family by whatever perturbs it, so Tables 5-6 hang on the
-    /// perturbation there: those models' robust Tables 5-6 as with `All`, at less than half
-    /// its work (docs/paper-deviations.md).
+    /// Flat ground, and every terrain for a gait of a neutral family (a trivial eigenvalue 1:
+    /// the conservative SLIP, the symmetric MD-SLIP). Such a run drifts along its family by
+    /// whatever perturbs it, so its fate on the flat continuation (Tables 5-6) hangs on the
+    /// perturbation; those models' rows are `All`'s, TD-SLIP's `Flat`'s, at about 60 % of
+    /// `All`'s work (docs/paper-deviations.md).
     Family,
     /// On every terrain (the reading before issue 24, four times the work).
     All,
