@@ -4,12 +4,11 @@
 
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
-use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
+use super::sweep::{self, paper_column, CellRuns, GridSize, SweepFields, SweepSetup, TerrainSet};
 use crate::analysis::gaits::fixed_point::{MdGait, Target};
 use crate::analysis::terrain::deadbeat::{
     deadbeat_row_on, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
 };
-use crate::analysis::terrain::rough_terrain::gait_for;
 use crate::analysis::terrain::Height;
 use crate::ground::Profile;
 use crate::hybrid::lanes::Batch;
@@ -226,22 +225,19 @@ impl DeadbeatConfig {
         let compute = |profiles: &[(usize, Profile)], range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
             let mut rows = Vec::new();
             for (units, model) in setup.model_runs(range) {
-                let cells: Vec<_> = units.map(|u| setup.unit(u)).collect();
-                let gaits: Vec<_> =
-                    cells.iter().map(|(_, cell)| gait_for(model, fixed.unwrap_or(cell.target), &options)).collect();
-                let nt = profiles.len();
+                let runs = CellRuns::new(&setup, units, profiles.len(), |cell| fixed.unwrap_or(cell.target), &options);
                 let batch = Batch::with_mode(SlipFamily::of(model.leg()), model.lane_mode());
-                let (out, _) = batch.run(cells.len() * nt, |i, engine| {
-                    let (((kind, model), cell), gait) = (&cells[i / nt], &gaits[i / nt]);
-                    let (id, terrain) = &profiles[i % nt];
+                let (out, _) = batch.run(runs.len(), |i, engine| {
+                    let ((kind, model), cell, gait, t, last) = runs.run(i);
+                    let (id, terrain) = &profiles[t];
                     let options = &options;
                     async move {
                         let terrain = (*id, terrain);
                         let row =
-                            deadbeat_row_on(engine, *kind, model, *cell, gait, terrain, options, steps, fixed, sense)
+                            deadbeat_row_on(engine, *kind, model, cell, gait, terrain, options, steps, fixed, sense)
                                 .await;
-                        if i % nt == nt - 1 {
-                            progress(1); // one per cell (its last terrain's run), as runs end
+                        if last {
+                            progress(1); // one per cell, as its runs end
                         }
                         row
                     }

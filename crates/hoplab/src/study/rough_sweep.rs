@@ -4,11 +4,11 @@
 
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
-use super::sweep::{self, paper_column, GridSize, SweepFields, SweepSetup, TerrainSet};
+use super::sweep::{self, paper_column, CellRuns, GridSize, SweepFields, SweepSetup, TerrainSet};
 use crate::analysis::gaits::fixed_point::MdGait;
 use crate::analysis::terrain::rough_terrain::{
-    gait_for, summarize, terrain_row_on, OpenLoopSpec, PerturbOn, Rates, RoughRow, Summary, PAPER_TABLE_4,
-    PAPER_TABLE_5, PAPER_TABLE_6,
+    summarize, terrain_row_on, OpenLoopSpec, PerturbOn, Rates, RoughRow, Summary, PAPER_TABLE_4, PAPER_TABLE_5,
+    PAPER_TABLE_6,
 };
 use crate::analysis::terrain::Height;
 use crate::ground::Profile;
@@ -208,18 +208,16 @@ impl RoughSweepConfig {
         let compute = |profiles: &[(usize, Profile)], range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
             let mut rows = Vec::new();
             for (units, model) in setup.model_runs(range) {
-                let cells: Vec<_> = units.clone().map(|u| setup.unit(u)).collect();
-                let gaits: Vec<_> = cells.iter().map(|(_, cell)| gait_for(model, cell.target, &options)).collect();
-                let nt = profiles.len();
+                let runs = CellRuns::new(&setup, units, profiles.len(), |cell| cell.target, &options);
                 let batch = Batch::with_mode(SlipFamily::of(model.leg()), model.lane_mode());
-                let (out, _) = batch.run(cells.len() * nt, |i, engine| {
-                    let (((kind, model), cell), gait) = (&cells[i / nt], &gaits[i / nt]);
-                    let (id, terrain) = &profiles[i % nt];
+                let (out, _) = batch.run(runs.len(), |i, engine| {
+                    let ((kind, model), cell, gait, t, last) = runs.run(i);
+                    let (id, terrain) = &profiles[t];
                     let (options, run) = (&options, &run);
                     async move {
-                        let row = terrain_row_on(engine, *kind, model, *cell, gait, (*id, terrain), options, run).await;
-                        if i % nt == nt - 1 {
-                            progress(1); // one per cell (its last terrain's run), as runs end
+                        let row = terrain_row_on(engine, *kind, model, cell, gait, (*id, terrain), options, run).await;
+                        if last {
+                            progress(1); // one per cell, as its runs end
                         }
                         row
                     }

@@ -3,8 +3,9 @@
 //! outer, grid cells inner), the manifest that defines a result, and terrain ensembles.
 
 use super::executor::{Executor, StudyError};
-use crate::analysis::gaits::fixed_point::{MdGait, Options, Target};
+use crate::analysis::gaits::fixed_point::{FixedPoint, FixedPointError, MdGait, Options, Target};
 use crate::analysis::gaits::stability_map::Grid;
+use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
 use crate::experiment;
 use crate::ground::Profile;
 use crate::models::{Model, ModelKind};
@@ -327,12 +328,12 @@ impl SweepSetup {
         self.models.len() * self.grid.cells()
     }
     /// Unit `u` of the sweep (models outer, grid cells inner): the model and its cell.
-    pub fn unit(&self, u: usize) -> (&(ModelKind, Model), crate::analysis::terrain::rough_terrain::Cell) {
+    pub fn unit(&self, u: usize) -> (&(ModelKind, Model), Cell) {
         let cells = self.grid.cells();
         let cell = u % cells;
         let (iz, ivy) = (cell / self.grid.nvy, cell % self.grid.nvy);
         let target = Target { z: self.grid.z(iz), vy: self.grid.vy(ivy) };
-        (&self.models[u / cells], crate::analysis::terrain::rough_terrain::Cell { iz, ivy, target })
+        (&self.models[u / cells], Cell { iz, ivy, target })
     }
     /// The units of `range` split into runs of one model each (a lane batch integrates one
     /// model's stances), in unit order.
@@ -346,6 +347,44 @@ impl SweepSetup {
             u = end;
         }
         out
+    }
+}
+
+/// One model's cells of a chunk as the runs a lane batch takes: (cell, terrain) pairs in cell
+/// order, each cell's flat-ground gait searched once, before its runs are queued.
+pub struct CellRuns<'a> {
+    cells: Vec<(&'a (ModelKind, Model), Cell)>,
+    gaits: Vec<Result<FixedPoint, FixedPointError>>,
+    terrains: usize,
+}
+
+/// Run `i` of [`CellRuns`]: its model, cell, gait, the index of its terrain, and whether it is
+/// its cell's last run (one progress tick per cell).
+pub type CellRun<'r, 'a> = (&'a (ModelKind, Model), Cell, &'r Result<FixedPoint, FixedPointError>, usize, bool);
+
+impl<'a> CellRuns<'a> {
+    /// The cells of `units` on `terrains` terrains; `desired(cell)` is the apex whose gait the
+    /// cell's runs start from.
+    pub fn new(
+        setup: &'a SweepSetup,
+        units: std::ops::Range<usize>,
+        terrains: usize,
+        desired: impl Fn(&Cell) -> Target,
+        options: &Options,
+    ) -> Self {
+        let cells: Vec<_> = units.map(|u| setup.unit(u)).collect();
+        let gaits = cells.iter().map(|((_, model), cell)| gait_for(model, desired(cell), options)).collect();
+        Self { cells, gaits, terrains }
+    }
+    pub fn len(&self) -> usize {
+        self.cells.len() * self.terrains
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    pub fn run(&self, i: usize) -> CellRun<'_, 'a> {
+        let (c, t) = (i / self.terrains, i % self.terrains);
+        (self.cells[c].0, self.cells[c].1, &self.gaits[c], t, t + 1 == self.terrains)
     }
 }
 

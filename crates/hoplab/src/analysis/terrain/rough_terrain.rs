@@ -359,7 +359,7 @@ pub enum PerturbOn {
     /// perturbation; those models' rows are `All`'s, TD-SLIP's `Flat`'s, at about 60 % of
     /// `All`'s work (docs/paper-deviations.md).
     Family,
-    /// On every terrain (the reading before issue 24, four times the work).
+    /// On every terrain (the reading before issue 24, about 3x `Flat`'s work).
     All,
 }
 
