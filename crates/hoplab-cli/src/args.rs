@@ -4,7 +4,8 @@ use anyhow::Result;
 use clap::Args;
 use hoplab::models::{Model, ModelKind};
 use hoplab::study::gaits::ApexConfig;
-use hoplab::study::sweep::{GridSize, TerrainSet};
+use hoplab::study::grid::GridSize;
+use hoplab::study::sweep::TerrainSet;
 
 /// `--model`: a model name of paper 2 (`ModelKind`'s own spelling, listed in `--help`).
 pub fn model_parser() -> impl clap::builder::TypedValueParser<Value = ModelKind> {

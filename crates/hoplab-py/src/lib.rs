@@ -514,6 +514,13 @@ fn drop_body(
     let ground = experiment::drop_ground(ground, kg, ca, n, lambda_, a, beta, bg).map_err(value_error)?;
     let settings = experiment::drop_settings(rtol).map_err(value_error)?;
     hoplab::params::non_negative("dt", dt).map_err(value_error)?;
+    if dt > 0.0 {
+        // The series covers at most the impact (a ball) or the whole run (two bodies): 10 s.
+        let longest = hoplab::analysis::contact::drop::MAX_IMPACT_TIME.max(hoplab::analysis::contact::two_body_drop::MAX_TIME);
+        hoplab::study::plan::Plan::default()
+            .samples("dt", dt, longest, hoplab::study::plan::SAMPLE_BYTES, "the drop's series")
+            .map_err(value_error)?;
+    }
     match (ball, upper, lower) {
         (Some(mass), None, None) => {
             let d = BallDrop { mass, height, gravity, ground };
@@ -556,8 +563,8 @@ fn terrain_height<'py>(
 }
 
 /// An axis from an optional 1-D array.
-fn axis_of(a: Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Option<hoplab::study::robustness::AxisSpec>> {
-    a.map(|a| Ok(hoplab::study::robustness::AxisSpec::Values(a.as_slice()?.to_vec()))).transpose()
+fn axis_of(a: Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Option<hoplab::study::grid::AxisSpec>> {
+    a.map(|a| Ok(hoplab::study::grid::AxisSpec::Values(a.as_slice()?.to_vec()))).transpose()
 }
 
 /// Viability (see `hoplab.viability`): flat arrays over the pairs and states, the grid shapes,
@@ -580,7 +587,8 @@ fn viability<'py>(
     c0_grid: Option<PyReadonlyArray1<'py, f64>>,
     c1_grid: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use hoplab::study::robustness::{AxisSpec, ViabilityConfig};
+    use hoplab::study::grid::AxisSpec;
+    use hoplab::study::robustness::ViabilityConfig;
     let config = ViabilityConfig {
         kind: None,
         title: None,

@@ -27,6 +27,7 @@ mod locate;
 mod monopod_map;
 pub mod monte_carlo;
 pub mod paper2;
+pub mod plan;
 pub use monopod_map::{MapAxis, MapCell, MapParam, MonopodMap};
 pub use monte_carlo::{LevelOutcome, MonteCarlo, NoiseLevel, Stat};
 pub use paper2::Paper2Scenario;
@@ -491,6 +492,10 @@ pub struct SlideScenario {
 }
 
 impl SlideScenario {
+    /// The sampling interval of the written motion [s]: the file's, or 1e-3 s.
+    pub fn sample_dt(&self) -> f64 {
+        self.solver.sample_dt.unwrap_or(1e-3)
+    }
     pub fn block(&self) -> Result<SlidingBlock, ScenarioError> {
         let b = SlidingBlock {
             mass: self.mass,
@@ -880,7 +885,30 @@ impl Scenario {
             }
         };
         s.validate().map_err(|e| e.located(text))?;
+        s.plan().map_err(|e| e.located(text))?;
         Ok(s)
+    }
+
+    /// The scenario's plan (`study::Study`): its units and the bound on its work, memory and
+    /// samples; a scenario past the limits of `study::plan` is refused, naming the field.
+    pub fn plan(&self) -> Result<crate::study::plan::Plan, ScenarioError> {
+        use crate::study::Study;
+        let p2 = |e: ParamError| at("scenario", e);
+        match self {
+            Scenario::Paper2(Paper2Scenario::Apex(c)) => c.plan().map_err(p2),
+            Scenario::Paper2(Paper2Scenario::FixedPoint(c)) => c.plan().map_err(p2),
+            Scenario::Paper2(Paper2Scenario::StabilityMap(c)) => c.plan().map_err(p2),
+            Scenario::Paper2(Paper2Scenario::RoughSweep(c)) => c.plan().map_err(p2),
+            Scenario::Paper2(Paper2Scenario::Deadbeat(c)) => c.plan().map_err(p2),
+            Scenario::Robustness(RobustnessScenario::Viability(c)) => c.plan().map_err(p2),
+            Scenario::Robustness(RobustnessScenario::Basins(c)) => c.plan().map_err(p2),
+            Scenario::Robustness(RobustnessScenario::Mfpt(c)) => c.plan().map_err(p2),
+            Scenario::Drops(s) => s.plan(),
+            Scenario::Hopper(s) => s.plan(),
+            Scenario::Slide(s) => s.plan(),
+            Scenario::Monopod(s) => s.plan(),
+            Scenario::SimpleMonopod(s) => s.plan(),
+        }
     }
 
     pub fn validate(&self) -> Result<(), ScenarioError> {

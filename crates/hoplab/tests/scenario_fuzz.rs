@@ -5,6 +5,7 @@
 //! `PROPTEST_CASES=100000 cargo test --release --test scenario_fuzz -- --ignored` is the long one.
 
 use hoplab::scenario::Scenario;
+use hoplab::study::plan;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 
@@ -21,7 +22,7 @@ fn files() -> Vec<(String, String)> {
     v
 }
 
-const VALUES: [&str; 16] = [
+const VALUES: [&str; 18] = [
     "-1",
     "0",
     "-0.0",
@@ -32,6 +33,8 @@ const VALUES: [&str; 16] = [
     "-1e308",
     "5e-324",
     "1e-308",
+    "1e-300",
+    "1e300",
     "\"abc\"",
     "\"\"",
     "true",
@@ -97,15 +100,26 @@ fn mutate_bytes(text: &str, ops: &[(u8, usize, u8)]) -> String {
     String::from_utf8_lossy(&b).into_owned()
 }
 
-/// Parsing never panics; a refusal names the line it is about.
+/// Parsing (and with it the plan) never panics; a refusal names the line it is about; an
+/// accepted file's plan is within the documented limits (issue 33: every run is bounded before
+/// it starts).
 fn check(name: &str, text: &str) -> Result<(), TestCaseError> {
-    let outcome = std::panic::catch_unwind(|| Scenario::parse(text).map(|_| ()).map_err(|e| e.to_string()));
+    let outcome = std::panic::catch_unwind(|| {
+        let s = Scenario::parse(text).map_err(|e| e.to_string())?;
+        s.plan().map_err(|e| format!("line 0: parsed but its plan failed: {e}"))
+    });
     let Ok(result) = outcome else {
         return Err(TestCaseError::fail(format!("{name}: parse panicked on:\n{text}")));
     };
+    if let Ok(p) = &result {
+        prop_assert!(
+            p.work <= plan::MAX_WORK && p.memory <= plan::MAX_MEMORY && p.samples <= plan::MAX_SAMPLES,
+            "{name}: a plan past its limits: {p:?}\n---\n{text}"
+        );
+    }
     if let Err(msg) = result {
         prop_assert!(
-            msg.contains("line ") || msg.starts_with("not in the file"),
+            !msg.starts_with("line 0:") && (msg.contains("line ") || msg.starts_with("not in the file")),
             "{name}: refusal without a line: {msg}\n---\n{text}"
         );
     }

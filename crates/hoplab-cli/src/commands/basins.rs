@@ -10,7 +10,8 @@ use clap::Args;
 use hoplab::analysis::robustness::basins::BasinRule;
 use hoplab::models::ModelKind;
 use hoplab::report::robustness::*;
-use hoplab::study::robustness::{AxisSpec, BasinsConfig, BasinsStudy, GaitBasin};
+use hoplab::study::grid::AxisSpec;
+use hoplab::study::robustness::{BasinsConfig, BasinsStudy, GaitBasin};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -160,7 +160,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Scenario::Slide(s) => {
             let block = s.block()?;
             let (switches, samples) = block
-                .run_sampled(s.duration, &s.solver.settings(), s.solver.sample_dt.unwrap_or(1e-3))
+                .run_sampled(s.duration, &s.solver.settings(), s.sample_dt())
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
             write_csv(&args.out.join("motion.csv"), &samples)?;
             let page = hoplab::report::animation::Page {

@@ -85,6 +85,7 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
 
 /// The command's work for a config (flags or a scenario file).
 pub fn run_config(config: &StabilityMapConfig, out: &Path, threads: Option<usize>, json: bool) -> Result<()> {
+    config.validate().map_err(crate::args::flag_error)?;
     let grid = config.grid().map_err(crate::args::flag_error)?;
     let (model, c, settings) =
         hoplab::study::gaits::leg(config.model, config.k, config.c, config.rtol).map_err(crate::args::flag_error)?;

@@ -7,7 +7,8 @@ use anyhow::{anyhow, Result};
 use clap::Args;
 use hoplab::models::ModelKind;
 use hoplab::report::robustness::*;
-use hoplab::study::robustness::{AxisSpec, ViabilityConfig};
+use hoplab::study::grid::AxisSpec;
+use hoplab::study::robustness::ViabilityConfig;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -4,7 +4,8 @@
 
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
-use super::sweep::{self, paper_column, CellRuns, GridSize, SweepFields, SweepSetup, TerrainSet};
+use super::grid::GridSize;
+use super::sweep::{self, paper_column, CellRuns, SweepFields, SweepSetup, TerrainSet};
 use crate::analysis::gaits::fixed_point::{MdGait, Target};
 use crate::analysis::terrain::deadbeat::{
     deadbeat_row_on, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
@@ -179,6 +180,14 @@ pub struct DeadbeatReport {
     pub ensemble_markdown: String,
     /// The readings the sweep ran under, for the report's heading.
     pub note: String,
+}
+
+impl super::Study for DeadbeatConfig {
+    type Error = ParamError;
+    fn plan(&self) -> Result<super::plan::Plan, ParamError> {
+        let setup = self.validate()?;
+        self.fields().plan(setup.models.len(), setup.terrains.len())
+    }
 }
 
 impl DeadbeatConfig {

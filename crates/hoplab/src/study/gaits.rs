@@ -3,7 +3,8 @@
 //! apex, `hoplab fixed-point`) and `kind = "stability-map"` (gaits and stability over an apex
 //! grid, `hoplab stability-map`). Defaults are the commands'.
 
-use super::sweep::GridSize;
+use super::grid::GridSize;
+use super::plan::{self, Plan};
 use crate::analysis::gaits::apex_map::Apex;
 use crate::analysis::gaits::fixed_point::Target;
 use crate::analysis::gaits::stability_map::Grid;
@@ -260,6 +261,36 @@ pub struct StabilityMapConfig {
     pub vy_max: f64,
 }
 
+impl super::Study for ApexConfig {
+    type Error = ParamError;
+    fn plan(&self) -> Result<Plan, ParamError> {
+        self.validate()?;
+        Plan::units(1).work("strides", self.strides as f64, self.strides as f64, "the strides")
+    }
+}
+
+impl super::Study for FixedPointConfig {
+    type Error = ParamError;
+    fn plan(&self) -> Result<Plan, ParamError> {
+        self.validate()?;
+        Ok(Plan { units: 1, work: plan::GAIT_SEARCH, ..Plan::default() })
+    }
+}
+
+impl super::Study for StabilityMapConfig {
+    type Error = ParamError;
+    /// A gait search per cell and model.
+    fn plan(&self) -> Result<Plan, ParamError> {
+        leg(self.model, self.k, self.c, self.rtol)?;
+        self.grid()?;
+        let cells = self.grid.cells() as f64;
+        let models = 1.0 + self.versus.is_some() as u8 as f64;
+        Plan::units(self.grid.cells())
+            .work("grid", cells, models * cells * plan::GAIT_SEARCH, "the gait searches")?
+            .memory("grid", cells, models * cells * plan::ROW_BYTES, "the map's cells")
+    }
+}
+
 impl StabilityMapConfig {
     pub fn grid(&self) -> Result<Grid, ParamError> {
         let g = Grid {
@@ -274,7 +305,6 @@ impl StabilityMapConfig {
         Ok(g)
     }
     pub fn validate(&self) -> Result<(), ParamError> {
-        leg(self.model, self.k, self.c, self.rtol)?;
-        self.grid().map(|_| ())
+        super::Study::plan(self).map(|_| ())
     }
 }

@@ -3,6 +3,8 @@
 //! mean first-passage time (`hoplab mfpt`, `hoplab.mfpt`, `kind = "mfpt"`). Each front end fills
 //! the same struct, `validate()` names the field at fault, and `build()`/`run()` compute.
 
+use super::grid::AxisSpec;
+use super::plan::{self, Plan};
 use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, Options, Target, Unknowns};
 use crate::analysis::robustness::basins::{basin, linspace, Basin, BasinRule, BasinStates};
 use crate::analysis::robustness::metastability::{
@@ -10,7 +12,7 @@ use crate::analysis::robustness::metastability::{
 };
 use crate::analysis::robustness::return_maps::{ActionParam, ApexStates, SlipAtEnergy};
 use crate::analysis::robustness::viability::{
-    states_transitions, viable_sets, Axis, Grids, Transition, TransitionMap, Viability,
+    states_transitions, viable_sets, Grids, Transition, TransitionMap, Viability,
 };
 use crate::experiment;
 use crate::hybrid::Settings;
@@ -23,48 +25,6 @@ fn k36() -> f64 {
 }
 fn rtol12() -> f64 {
     experiment::DEFAULT_RTOL
-}
-
-/// A grid axis as data: `{ from, to, n }` (evenly spaced, both ends included) or a list.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum AxisSpec {
-    Range { from: f64, to: f64, n: usize },
-    Values(Vec<f64>),
-}
-
-impl AxisSpec {
-    pub fn values(&self, name: &'static str) -> Result<Vec<f64>, ParamError> {
-        match self {
-            AxisSpec::Range { from, to, n } => {
-                if *n == 0 || *n > 100_000 {
-                    return Err(ParamError::new(name, *n as f64, "an axis needs 1 to 100000 points"));
-                }
-                Ok(linspace(*from, *to, *n))
-            }
-            AxisSpec::Values(v) => Ok(v.clone()),
-        }
-    }
-    pub fn axis(&self, name: &'static str) -> Result<Axis, ParamError> {
-        Axis::new(name, self.values(name)?)
-    }
-    /// "FROM:TO:N" or "V1,V2,...", as the CLI writes an axis.
-    pub fn parse(name: &'static str, text: &str) -> Result<Self, ParamError> {
-        let num = |t: &str| {
-            t.trim().parse::<f64>().map_err(|_| {
-                ParamError::choice(name, format!("{t:?} is not a number (write FROM:TO:N or a list V1,V2,...)"))
-            })
-        };
-        let parts: Vec<&str> = text.split(':').collect();
-        if parts.len() == 3 {
-            let n = parts[2]
-                .trim()
-                .parse::<usize>()
-                .map_err(|_| ParamError::choice(name, format!("{:?} is not a point count", parts[2])))?;
-            return Ok(AxisSpec::Range { from: num(parts[0])?, to: num(parts[1])?, n });
-        }
-        Ok(AxisSpec::Values(text.split(',').map(num).collect::<Result<_, _>>()?))
-    }
 }
 
 /// `kind = "viability"`: vibly's viability over a state x action grid.
@@ -193,12 +153,15 @@ impl ViabilityConfig {
                     return Err(ParamError::new("s", *v, "normalised heights s = z / E lie in (0, 1]"));
                 }
                 let system = SlipAtEnergy::new(self.k, e, settings)?;
-                Ok(ViabilityStudy { grids: Grids::new(vec![axis], actions)?, system: ViabilitySystem::Energy(system) })
+                let grids = Grids::new(vec![axis], actions)?;
+                pairs_plan(&grids)?;
+                Ok(ViabilityStudy { grids, system: ViabilitySystem::Energy(system) })
             }
             (None, None, Some(z), Some(vy)) => {
                 let (model, _) = experiment::model(self.model, self.k, self.c)?;
                 let system = ApexStates::new(model, self.model, params, Control::default(), settings)?;
                 let grids = Grids::new(vec![z.axis("z")?, vy.axis("vy")?], actions)?;
+                pairs_plan(&grids)?;
                 Ok(ViabilityStudy { grids, system: ViabilitySystem::Apex(system) })
             }
             _ => Err(ParamError::choice(
@@ -209,6 +172,43 @@ impl ViabilityConfig {
     }
     pub fn validate(&self) -> Result<(), ParamError> {
         self.build().map(|_| ())
+    }
+}
+
+/// Bytes held per state-action pair: its next bin, its flags in Q_F and Q_V, its chunk row.
+const PAIR_BYTES: f64 = 24.0;
+
+/// A viability grid's bound: one stride per state-action pair, the transition map in memory,
+/// and flat bin indices that fit in 32 bits. The field named is the longest axis.
+fn pairs_plan(grids: &Grids) -> Result<Plan, ParamError> {
+    let axes = grids.states.iter().chain(&grids.actions);
+    let longest = axes.clone().max_by_key(|a| a.len()).expect("a grid has axes");
+    let (field, n) = (longest.name, longest.len() as f64);
+    let states: f64 = grids.states.iter().map(|a| a.len() as f64).product();
+    let pairs = states * grids.actions.iter().map(|a| a.len() as f64).product::<f64>();
+    let bins: f64 = grids.states.iter().map(|a| a.len() as f64 + 1.0).product();
+    if bins > u32::MAX as f64 {
+        return Err(ParamError::new(
+            field,
+            n,
+            format!(
+                "the state grid has {} bins, more than a 32-bit index holds; give fewer states",
+                plan::approx(bins)
+            ),
+        ));
+    }
+    Plan::units(states as usize).work(field, n, pairs, "the state-action pairs (one stride each)")?.memory(
+        field,
+        n,
+        pairs * PAIR_BYTES,
+        "the transition map",
+    )
+}
+
+impl super::Study for ViabilityConfig {
+    type Error = ParamError;
+    fn plan(&self) -> Result<Plan, ParamError> {
+        pairs_plan(&self.build()?.grids)
     }
 }
 
@@ -351,7 +351,7 @@ impl BasinsConfig {
                 vec![(0, 0, Target { z: positive("z", z)?, vy: crate::params::finite("vy", vy)? })]
             }
             (None, None, Some((nz, nvy))) => {
-                if nz == 0 || nvy == 0 || nz * nvy > 1_000_000 {
+                if nz == 0 || nvy == 0 || nz.saturating_mul(nvy) > 1_000_000 {
                     return Err(ParamError::choice("cells", "give 1 to 1e6 cells, e.g. 100 x 100"));
                 }
                 let g = crate::analysis::terrain::rough_terrain::paper_grid(nz, nvy);
@@ -364,21 +364,40 @@ impl BasinsConfig {
                 ))
             }
         };
-        Ok(BasinsStudy {
+        let study = BasinsStudy {
             kind: self.model,
             model,
             options: Options::with_settings(settings),
             states,
             rule: self.rule,
             gaits,
-        })
+        };
+        study.bound()?;
+        Ok(study)
     }
     pub fn validate(&self) -> Result<(), ParamError> {
         self.build().map(|_| ())
     }
 }
 
+impl super::Study for BasinsConfig {
+    type Error = ParamError;
+    fn plan(&self) -> Result<Plan, ParamError> {
+        self.build()?.bound()
+    }
+}
+
 impl BasinsStudy {
+    /// Every gait's search, then every initial state run for the rule's strides; each gait's
+    /// basin (a row per state) in memory. The field named is the larger grid's.
+    pub fn bound(&self) -> Result<Plan, ParamError> {
+        let (gaits, states) = (self.gaits.len() as f64, self.states.len() as f64);
+        let (field, value) = if gaits > states { ("cells", gaits) } else { ("states", states) };
+        Plan::units(self.gaits.len())
+            .work(field, value, gaits * plan::GAIT_SEARCH, "the gait searches")?
+            .work(field, value, gaits * states * self.rule.strides as f64, "the basins' runs")?
+            .memory(field, value, (gaits + states) * plan::ROW_BYTES, "the basins' rows")
+    }
     /// The flat-ground gait of a cell, as the rough sweep holds it (`rough_terrain::gait_for`).
     pub fn gait(&self, target: Target) -> Option<FixedPoint> {
         let unknowns = Unknowns::natural(&self.model).ok()?;
@@ -651,9 +670,56 @@ impl MfptConfig {
                 "the optimal policy needs 2 to 1000 touchdown angles",
             ));
         }
-        Ok(())
+        self.bound().map(|_| ())
     }
 
+    /// The chain's bound: per sigma and policy, a stride per (node, ground cell) (per action for
+    /// the optimal policy), on the mesh and on the refined one; the dense LU of the larger mesh
+    /// (nodes^2 numbers, `Chain::mfpt`); the Monte Carlo's episodes of at most `max_strides`.
+    fn bound(&self) -> Result<Plan, ParamError> {
+        let mesh = self.mesh();
+        let meshes: &[Mesh] = if self.refine { &[mesh, mesh.refined()] } else { &[mesh] };
+        let runs = (self.sigmas.len() * self.policies.len()) as f64;
+        let actions = if self.policies.contains(&PolicyKind::Optimal) { self.actions as f64 } else { 1.0 };
+        let nodes = self.nodes as f64;
+        let mut p = Plan::units(self.sigmas.len() * self.policies.len());
+        for m in meshes {
+            let (n, cells) = (m.nodes as f64, m.cells as f64);
+            p = p.work("nodes", nodes, runs * actions * n * cells, "the transition tables")?;
+            // The dense LU holds one nodes x nodes matrix at a time.
+            let dense = n * n * 8.0;
+            if !(dense <= plan::MAX_MEMORY) {
+                let most = (plan::MAX_MEMORY / 8.0).sqrt();
+                let (most, how) =
+                    if self.refine { ((most + 1.0) / 2.0, "with refine") } else { (most, "without refine") };
+                return Err(ParamError::new(
+                    "nodes",
+                    nodes,
+                    format!(
+                        "the dense MFPT solve on {} nodes would hold about {} bytes, over the limit of {}; give at most {} nodes {how}",
+                        m.nodes,
+                        plan::approx(dense),
+                        plan::approx(plan::MAX_MEMORY),
+                        most.floor()
+                    ),
+                ));
+            }
+            p.memory = p.memory.max(dense);
+        }
+        let episodes = self.episodes as f64;
+        p.work("episodes", episodes, runs * episodes * self.max_strides as f64, "the Monte Carlo")
+    }
+}
+
+impl super::Study for MfptConfig {
+    type Error = ParamError;
+    fn plan(&self) -> Result<Plan, ParamError> {
+        self.validate()?;
+        self.bound()
+    }
+}
+
+impl MfptConfig {
     /// The fixed touchdown angle: `theta`, or the stable flat-ground gait's through (z, vy).
     pub fn fixed_theta(&self, model: &Model, settings: Settings) -> Result<f64, ParamError> {
         if let Some(t) = self.theta {

@@ -4,7 +4,8 @@
 
 use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
-use super::sweep::{self, paper_column, CellRuns, GridSize, SweepFields, SweepSetup, TerrainSet};
+use super::grid::GridSize;
+use super::sweep::{self, paper_column, CellRuns, SweepFields, SweepSetup, TerrainSet};
 use crate::analysis::gaits::fixed_point::MdGait;
 use crate::analysis::terrain::rough_terrain::{
     summarize, terrain_row_on, OpenLoopSpec, PerturbOn, Rates, RoughRow, Summary, PAPER_TABLE_4, PAPER_TABLE_5,
@@ -142,6 +143,14 @@ pub struct RoughSweepReport {
     pub ensemble_markdown: String,
     /// The readings the sweep ran under, for the report's heading.
     pub note: String,
+}
+
+impl super::Study for RoughSweepConfig {
+    type Error = ParamError;
+    fn plan(&self) -> Result<super::plan::Plan, ParamError> {
+        let setup = self.validate()?;
+        self.fields().plan(setup.models.len(), setup.terrains.len())
+    }
 }
 
 impl RoughSweepConfig {

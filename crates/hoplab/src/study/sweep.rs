@@ -3,6 +3,8 @@
 //! outer, grid cells inner), the manifest that defines a result, and terrain ensembles.
 
 use super::executor::{Executor, StudyError};
+use super::grid::GridSize;
+use super::plan::{self, Plan};
 use crate::analysis::gaits::fixed_point::{FixedPoint, FixedPointError, MdGait, Options, Target};
 use crate::analysis::gaits::stability_map::Grid;
 use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
@@ -13,71 +15,6 @@ use crate::params::ParamError;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use std::fmt::Write as _;
-
-/// An apex grid's size, `NZxNVY` (a scenario's `grid = "100x100"`, Python's `grid=(100, 100)`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(try_from = "GridText", into = "String")]
-pub struct GridSize {
-    pub nz: usize,
-    pub nvy: usize,
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum GridText {
-    Text(String),
-    Pair([usize; 2]),
-}
-
-impl TryFrom<GridText> for GridSize {
-    type Error = ParamError;
-    fn try_from(g: GridText) -> Result<Self, ParamError> {
-        match g {
-            GridText::Text(t) => t.parse(),
-            GridText::Pair([nz, nvy]) => GridSize::new(nz, nvy),
-        }
-    }
-}
-
-impl GridSize {
-    pub fn new(nz: usize, nvy: usize) -> Result<Self, ParamError> {
-        if nz == 0 || nvy == 0 {
-            return Err(ParamError::choice(
-                "grid",
-                format!("{nz}x{nvy}: the grid has no cells; give at least 1x1 (for example 100x100)"),
-            ));
-        }
-        Ok(Self { nz, nvy })
-    }
-}
-
-impl std::str::FromStr for GridSize {
-    type Err = ParamError;
-    /// "NZxNVY" with whole numbers >= 1.
-    fn from_str(text: &str) -> Result<Self, ParamError> {
-        let bad = || {
-            ParamError::choice(
-                "grid",
-                format!("{text:?}: write it as NZxNVY with whole numbers >= 1, for example 100x100"),
-            )
-        };
-        let (a, b) = text.split_once(['x', 'X']).ok_or_else(bad)?;
-        let (nz, nvy) = (a.trim().parse::<usize>().map_err(|_| bad())?, b.trim().parse::<usize>().map_err(|_| bad())?);
-        GridSize::new(nz, nvy)
-    }
-}
-
-impl std::fmt::Display for GridSize {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}x{}", self.nz, self.nvy)
-    }
-}
-
-impl From<GridSize> for String {
-    fn from(g: GridSize) -> String {
-        g.to_string()
-    }
-}
 
 /// Terrains of paper 2 (Fig. 11, Table 3) by number: "1-7", "2,3,5" or "4" (or a list).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -237,8 +174,28 @@ impl SweepFields<'_> {
                 "give a control precision in [0, 1e-2] rad (0: as solved)",
             ));
         }
+        self.plan(models.len(), terrains.len())?;
         let (md_gait, td_precision, profiles) = (self.md_gait, self.td_precision, self.profiles.to_vec());
         Ok(SweepSetup { models, terrains, grid, settings, md_gait, td_precision, profiles })
+    }
+
+    /// The sweep's bound: every (model, cell) a gait search, then on each terrain (and each
+    /// ensemble member) at most `RUNS_PER_TERRAIN` runs of `steps` strides (the plain run, its
+    /// flat-ground continuation and the robust reading's perturbed runs). The field named is
+    /// the one furthest past the paper's (grid 100x100, 1000 strides).
+    pub(crate) fn plan(&self, models: usize, terrains: usize) -> Result<Plan, ParamError> {
+        /// Runs of `steps` strides per (cell, terrain), at most: plain, flat, four perturbed.
+        const RUNS_PER_TERRAIN: f64 = 6.0;
+        let cells = self.grid.cells() as f64;
+        let units = models * self.grid.cells();
+        let runs = terrains as f64 * (1.0 + self.ensemble as f64);
+        let (field, value) =
+            if self.steps as f64 / 1000.0 >= cells / 1e4 { ("steps", self.steps as f64) } else { ("grid", cells) };
+        let field = if self.ensemble > 10 && self.ensemble as f64 / 10.0 > value / 1e4 { "ensemble" } else { field };
+        Plan::units(units)
+            .work(field, value, units as f64 * plan::GAIT_SEARCH, "the gait searches")?
+            .work(field, value, units as f64 * runs * RUNS_PER_TERRAIN * self.steps as f64, "the sweep")?
+            .memory(field, value, units as f64 * runs * plan::ROW_BYTES, "the sweep's rows")
     }
 
     /// The parameters that define a sweep's result (a resumed or merged run must match them),

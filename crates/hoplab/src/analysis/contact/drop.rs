@@ -78,7 +78,8 @@ pub enum DropError {
 }
 
 const MAX_INSTANCES: u32 = 10_000;
-const MAX_IMPACT_TIME: f64 = 10.0;
+/// The longest an impact may last [s] (then `DropError::NoSeparation`).
+pub const MAX_IMPACT_TIME: f64 = 10.0;
 
 /// The contact phase of one instance: state [p, pdot, W].
 struct Contact<'a> {

@@ -84,7 +84,8 @@ impl From<crate::analysis::contact::drop::DropOutcome> for TwoBodyOutcome {
     }
 }
 
-const MAX_TIME: f64 = 10.0;
+/// The longest a two-body drop may run from its release [s].
+pub const MAX_TIME: f64 = 10.0;
 const MAX_INSTANCES: u32 = 10_000;
 
 impl TwoBodyDrop {

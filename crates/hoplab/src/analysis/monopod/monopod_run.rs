@@ -696,7 +696,8 @@ fn sample(
     }
 }
 
-const T_END: f64 = 1e3;
+/// The longest simulated time of one monopod run [s].
+pub const T_END: f64 = 1e3;
 
 /// One time-series sample of a run.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

@@ -14,7 +14,7 @@ use crate::report::figure::{self as plot, Panel, Series, Style};
 use crate::report::gait_figures as og;
 use crate::report::maps::{self as sm, ModelMap};
 use crate::report::slip_figures::path_panel;
-use crate::study::sweep::GridSize;
+use crate::study::grid::GridSize;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 

@@ -51,7 +51,7 @@ pub fn viability(ctx: &Ctx) -> Result<Outcome> {
 pub fn basins(ctx: &Ctx) -> Result<Outcome> {
     let n = if ctx.full { 40 } else { 20 };
     use crate::analysis::robustness::basins::BasinRule;
-    use crate::study::robustness::AxisSpec;
+    use crate::study::grid::AxisSpec;
     let config = BasinsConfig {
         kind: None,
         title: None,

@@ -1,0 +1,131 @@
+//! The plans of paper 1's scenario kinds (`study::Study`): each run's time series is bounded by
+//! the longest simulated time the run can take (an impact, a two-body drop, a monopod run, a
+//! hopper's or a slide's duration) over the sampling interval, and each run's work by its
+//! stride count. A file past the limits of `study::plan` is refused at parse time, naming the
+//! field and its line.
+
+use super::{at, DropsScenario, HopperScenario, MonopodScenario, ScenarioError, SimpleScenario, SlideScenario};
+use crate::analysis::contact::drop::MAX_IMPACT_TIME;
+use crate::analysis::contact::two_body_drop::MAX_TIME;
+use crate::analysis::monopod::monopod_run::T_END;
+use crate::params::ParamError;
+use crate::study::plan::{Plan, ROW_BYTES, SAMPLE_BYTES};
+use crate::study::Study;
+
+/// The longest simulated time a hopper or a slide may ask for [s] (paper 1's runs take 10 s).
+pub const MAX_DURATION: f64 = 1e4;
+
+/// Refuses a `duration` past [`MAX_DURATION`], naming `prefix.duration`.
+fn duration(prefix: &str, d: f64) -> Result<f64, ScenarioError> {
+    if !(d <= MAX_DURATION) {
+        let why = format!("simulate at most {MAX_DURATION:e} s in one run");
+        return Err(at(prefix, ParamError::new("duration", d, why)));
+    }
+    Ok(d)
+}
+
+impl Study for DropsScenario {
+    type Error = ScenarioError;
+    /// A ball's series covers its impact (at most `MAX_IMPACT_TIME`), a two-body drop's its
+    /// whole run (at most `MAX_TIME`).
+    fn plan(&self) -> Result<Plan, ScenarioError> {
+        let dt = self.solver.impact_sample_dt();
+        let mut p = Plan::units(self.drop.len());
+        for d in &self.drop {
+            let t = if d.ball.is_some() { MAX_IMPACT_TIME } else { MAX_TIME };
+            p = p.samples("sample_dt", dt, t, SAMPLE_BYTES, "the drops' series").map_err(|e| at("solver", e))?;
+        }
+        Ok(p)
+    }
+}
+
+impl Study for HopperScenario {
+    type Error = ScenarioError;
+    fn plan(&self) -> Result<Plan, ScenarioError> {
+        let dt = self.solver.impact_sample_dt();
+        let mut p = Plan::units(self.hopper.len());
+        for (i, h) in self.hopper.iter().enumerate() {
+            let t = duration(&format!("hopper[{i}]"), h.duration)?;
+            p = p.samples("sample_dt", dt, t, SAMPLE_BYTES, "the hoppers' series").map_err(|e| at("solver", e))?;
+        }
+        Ok(p)
+    }
+}
+
+impl Study for SlideScenario {
+    type Error = ScenarioError;
+    fn plan(&self) -> Result<Plan, ScenarioError> {
+        let t = duration("slide", self.duration)?;
+        Plan::units(1)
+            .samples("sample_dt", self.sample_dt(), t, SAMPLE_BYTES, "the slide's series")
+            .map_err(|e| at("solver", e))
+    }
+}
+
+impl Study for MonopodScenario {
+    type Error = ScenarioError;
+    /// Every controller over the course (a set-point map: at every cell of every ground; a
+    /// Monte Carlo: every run of every level and x-MP-II variant), each run at most `strides`
+    /// strides and `T_END` seconds, its series (if asked) sampled every `sample_dt`.
+    fn plan(&self) -> Result<Plan, ScenarioError> {
+        let controllers = self.controllers.len();
+        let runs = match (&self.map, &self.monte_carlo) {
+            (Some(m), _) => controllers * m.x.n.max(1) * m.y.n.max(1) * m.grounds.len().max(1),
+            (None, Some(mc)) => controllers * mc.runs * mc.level.len() * mc.variants.len().max(1),
+            (None, None) => controllers,
+        };
+        let strides = self.strides as f64;
+        let mut p = Plan::units(runs)
+            .work("strides", strides, runs as f64 * strides, "the monopod runs")
+            .and_then(|p| p.memory("strides", strides, runs as f64 * strides * ROW_BYTES, "the stride rows"))
+            .map_err(|e| at("scenario", e))?;
+        // Maps and Monte Carlo runs write no series (their runs clear `sample_dt`).
+        if let (Some(dt), None, None) = (self.solver.sample_dt, &self.map, &self.monte_carlo) {
+            for _ in 0..controllers {
+                p = p.samples("sample_dt", dt, T_END, SAMPLE_BYTES, "the runs' series").map_err(|e| at("solver", e))?;
+            }
+        }
+        Ok(p)
+    }
+}
+
+impl Study for SimpleScenario {
+    type Error = ScenarioError;
+    fn plan(&self) -> Result<Plan, ScenarioError> {
+        let (runs, strides) = (self.controllers.len() as f64, self.strides as f64);
+        Plan::units(self.controllers.len())
+            .work("strides", strides, runs * strides, "the Simple Model's runs")
+            .map_err(|e| at("scenario", e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Scenario;
+
+    fn refusal(path: &str, from: &str, to: &str) -> String {
+        let text = std::fs::read_to_string(format!("{}/../../scenarios/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        assert!(text.contains(from), "{path} has no {from:?}");
+        Scenario::parse(&text.replacen(from, to, 1)).unwrap_err().to_string()
+    }
+
+    /// Issue 33: a sampling interval of 1e-300 s ran without end; it is refused at parse time
+    /// with the field and its line.
+    #[test]
+    fn a_vanishing_sampling_interval_is_refused_at_plan_time_with_its_line() {
+        let e = refusal("paper1-fig12.toml", "sample_dt = 1e-3", "sample_dt = 1e-300");
+        assert!(e.starts_with("line 19: solver.sample_dt = 1e-300: the runs' series would take about"), "{e}");
+        assert!(e.contains("samples, over the limit of 1e7"), "{e}");
+        for (file, from) in [
+            ("paper1-fig4.toml", "sample_dt = 1e-5"),
+            ("hopper-10s.toml", "sample_dt = 1e-4"),
+            ("friction-block.toml", "sample_dt = 1e-3"),
+            ("paper1-fig10.toml", "sample_dt = 1e-3"),
+        ] {
+            let e = refusal(file, from, "sample_dt = 1e-300");
+            assert!(e.contains("solver.sample_dt = 1e-300") && e.starts_with("line "), "{file}: {e}");
+        }
+        let e = refusal("hopper-10s.toml", "duration = 10.0", "duration = 1e300");
+        assert!(e.contains("hopper[0].duration = 1e300: simulate at most 1e4 s"), "{e}");
+    }
+}
