@@ -22,6 +22,7 @@ use crate::hybrid::{root::brent, Settings};
 use crate::models::md_slip::symmetric_times;
 use crate::models::{Control, Fall, Model, Polar, Stance};
 pub use crate::numerics::{newton2, newton2_with};
+use crate::params::ParamError;
 
 /// The apex state a periodic gait returns to.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -155,12 +156,15 @@ pub enum MdGait {
 }
 
 impl std::str::FromStr for MdGait {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ParamError;
+    fn from_str(s: &str) -> Result<Self, ParamError> {
         match s.trim() {
             "symmetric" => Ok(MdGait::Symmetric),
             "optimal" => Ok(MdGait::Optimal),
-            other => Err(format!("{other:?}: the MD-SLIP gait is `symmetric` (C0 = C1 = 0) or `optimal` (eq. 43)")),
+            other => Err(ParamError::choice(
+                "md_gait",
+                format!("{other:?}: the MD-SLIP gait is `symmetric` (C0 = C1 = 0) or `optimal` (eq. 43)"),
+            )),
         }
     }
 }

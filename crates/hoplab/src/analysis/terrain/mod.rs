@@ -5,6 +5,7 @@ pub mod deadbeat;
 pub mod rough_terrain;
 
 use crate::models::{FallCode, ModelKind};
+use crate::params::ParamError;
 use std::collections::BTreeMap;
 
 /// Where an apex height is measured from: the datum z = 0 of the terrain profile (hoplab's
@@ -31,14 +32,15 @@ impl Height {
 }
 
 impl std::str::FromStr for Height {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ParamError;
+    fn from_str(s: &str) -> Result<Self, ParamError> {
         match s.trim() {
             "datum" => Ok(Height::Datum),
             "ground" => Ok(Height::Ground),
-            other => {
-                Err(format!("{other:?}: apex heights are measured from the `datum` (z = 0) or the `ground` below"))
-            }
+            other => Err(ParamError::choice(
+                "height",
+                format!("{other:?}: apex heights are measured from the `datum` (z = 0) or the `ground` below"),
+            )),
         }
     }
 }
@@ -74,8 +76,8 @@ impl From<FallCode> for Failure {
 }
 
 impl TryFrom<String> for Failure {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
+    type Error = ParamError;
+    fn try_from(s: String) -> Result<Self, ParamError> {
         if s == "no_gait" {
             return Ok(Failure::NoGait);
         }
@@ -83,7 +85,7 @@ impl TryFrom<String> for Failure {
             .into_iter()
             .find(|c| c.as_str() == s)
             .map(Failure::Fall)
-            .ok_or_else(|| format!("{s:?} is not a fall code"))
+            .ok_or_else(|| ParamError::choice("failure", format!("{s:?} is not a fall code (nor no_gait)")))
     }
 }
 
