@@ -1,8 +1,8 @@
 //! Files: CSV tables of trajectories and strides.
 
 use anyhow::{Context, Result};
-use hoplab::analysis::gaits::apex_map::Stride;
 use hoplab::analysis::gaits::trajectory::PathSample;
+use hoplab::models::apex_map::Stride;
 use serde::Serialize;
 use std::path::Path;
 

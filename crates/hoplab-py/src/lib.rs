@@ -8,8 +8,8 @@
 // Element loops index several input columns at once.
 #![allow(clippy::needless_range_loop)]
 
-use hoplab::analysis::gaits::apex_map::Apex;
-use hoplab::analysis::gaits::apex_map::{run_strides_batch, LegEvent, Stride};
+use hoplab::models::apex_map::Apex;
+use hoplab::models::apex_map::{run_strides_batch, LegEvent, Stride};
 use hoplab::analysis::gaits::fixed_point::{
     fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Target, Unknowns,
 };
@@ -181,7 +181,7 @@ fn stride<'py>(
     let mut apex = Apex::new(z, vy).map_err(value_error)?;
     (apex.t, apex.y) =
         (hoplab::params::finite("t", t).map_err(value_error)?, hoplab::params::finite("y", y).map_err(value_error)?);
-    let s = py.detach(|| hoplab::analysis::gaits::apex_map::stride(&m, &ground, apex, &control, &settings, None));
+    let s = py.detach(|| hoplab::models::apex_map::stride(&m, &ground, apex, &control, &settings, None));
     let d = PyDict::new(py);
     match &s.next {
         Ok(a) => {

@@ -1,7 +1,7 @@
 //! Profiling aid: one SLIP stride in a loop (`perf record` target).
-use hoplab::analysis::gaits::apex_map::{stride, Apex};
 use hoplab::ground::Flat;
 use hoplab::hybrid::Settings;
+use hoplab::models::apex_map::{stride, Apex};
 use hoplab::models::{Control, Model, ModelKind};
 fn main() {
     let kind = match std::env::args().nth(1).as_deref() {

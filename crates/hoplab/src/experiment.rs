@@ -177,12 +177,12 @@ pub fn sample_dt(dt: f64, duration: f64, strides: usize) -> Result<f64, ParamErr
 pub fn strides_duration<T: crate::ground::Terrain>(
     model: &Model,
     terrain: &T,
-    start: crate::analysis::gaits::apex_map::Apex,
+    start: crate::models::apex_map::Apex,
     control: &Control,
     n: usize,
     settings: &Settings,
 ) -> f64 {
-    let plain = crate::analysis::gaits::apex_map::run_strides(model, terrain, start, control, n, settings);
+    let plain = crate::models::apex_map::run_strides(model, terrain, start, control, n, settings);
     let end = plain.last().map(|l| l.next.as_ref().map(|a| a.t).unwrap_or(l.start.t + 10.0)).unwrap_or(start.t);
     end - start.t
 }

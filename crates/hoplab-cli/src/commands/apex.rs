@@ -3,7 +3,7 @@
 use crate::args::{flag_error, ModelArgs};
 use anyhow::Result;
 use clap::Args;
-use hoplab::analysis::gaits::apex_map::{stride, LegEvent};
+use hoplab::models::apex_map::{stride, LegEvent};
 use hoplab::study::gaits::ApexConfig;
 use serde::Serialize;
 

@@ -5,9 +5,9 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use hoplab::analysis::gaits::apex_map::{stride, Apex};
 use hoplab::ground::Flat;
 use hoplab::hybrid::Settings;
+use hoplab::models::apex_map::{stride, Apex};
 use hoplab::models::{Control, Model, ModelKind};
 use serde::Serialize;
 use std::path::PathBuf;

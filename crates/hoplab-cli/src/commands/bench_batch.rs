@@ -4,10 +4,10 @@
 //! in the same run. Both paths give the same bits (checked here on every input).
 
 use anyhow::{Context, Result};
-use hoplab::analysis::gaits::apex_map::{run_strides_batch, Apex, Stride};
 use hoplab::ground::Flat;
 use hoplab::hybrid::lanes::{process_lane_steps, LaneMode};
 use hoplab::hybrid::Settings;
+use hoplab::models::apex_map::{run_strides_batch, Apex, Stride};
 use hoplab::models::{Control, Model, ModelKind};
 use serde::Serialize;
 use std::time::Instant;

@@ -16,12 +16,11 @@
 //! predictor: the previous solution moved by the state Jacobian d r / d w times the apex change.
 
 use super::ApexController;
-use crate::analysis::gaits::apex_map::{stride_on, Apex};
-use crate::analysis::gaits::fixed_point::Target;
-use crate::analysis::gaits::sensitivity::{control_jacobian, exact_apex_jacobian};
 use crate::ground::Flat;
 use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
+use crate::models::apex_map::{stride_on, Apex, Target};
+use crate::models::sensitivity::{control_jacobian, exact_apex_jacobian};
 use crate::models::StanceEngine;
 use crate::models::{Control, Model, WarmStart};
 
@@ -354,9 +353,9 @@ impl ApexController for Deadbeat<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::gaits::apex_map::stride_warm;
     use crate::analysis::gaits::fixed_point::Options;
     use crate::analysis::terrain::rough_terrain::gait_for;
+    use crate::models::apex_map::stride_warm;
     use crate::models::ModelKind;
 
     fn s() -> Settings {

@@ -16,7 +16,7 @@ pub mod xmp2;
 pub trait ApexController {
     fn control(
         &mut self,
-        apex: crate::analysis::gaits::apex_map::Apex,
+        apex: crate::models::apex_map::Apex,
         previous: &crate::models::Control,
     ) -> crate::models::Control;
     /// [`ApexController::control`] with the strides it evaluates on `engine` (in a lane of a
@@ -24,7 +24,7 @@ pub trait ApexController {
     async fn control_on(
         &mut self,
         _engine: crate::models::StanceEngine<'_>,
-        apex: crate::analysis::gaits::apex_map::Apex,
+        apex: crate::models::apex_map::Apex,
         previous: &crate::models::Control,
     ) -> crate::models::Control {
         self.control(apex, previous)

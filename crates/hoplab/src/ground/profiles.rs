@@ -340,8 +340,8 @@ mod tests {
 #[cfg(test)]
 mod stride_tests {
     use super::*;
-    use crate::analysis::gaits::apex_map::{run_strides, stride, Apex};
     use crate::hybrid::Settings;
+    use crate::models::apex_map::{run_strides, stride, Apex};
     use crate::models::{Control, Model, ModelKind};
 
     #[test]

@@ -1,6 +1,6 @@
 //! The spring-mass templates of paper 2: point mass, massless leg of rest length 1, stance about
 //! the foot, ballistic flight. Each file holds one stance model; the apex map
-//! (`analysis::gaits::apex_map`) composes flight, resets and stance for all of them.
+//! (`models::apex_map`) composes flight, resets and stance for all of them.
 //!
 //! Polar stance state `x = [r, theta, rdot, thetadot]`, time from touchdown. `theta` is measured
 //! from the vertical, positive when the toe is ahead of the hip: body at
@@ -8,10 +8,12 @@
 
 pub mod active_slip;
 pub mod angular_law;
+pub mod apex_map;
 pub mod detailed_monopod;
 pub mod flight;
 pub mod md_slip;
 pub mod monopod_phases;
+pub mod sensitivity;
 pub mod simple_monopod;
 pub mod slip;
 pub mod td_slip;

@@ -287,8 +287,8 @@ impl Stance for TdSlip {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::gaits::apex_map::{run_strides, stride_warm, Apex};
     use crate::ground::Profile;
+    use crate::models::apex_map::{run_strides, stride_warm, Apex};
     use crate::models::{Model, ModelKind};
 
     fn tight() -> Settings {

@@ -637,7 +637,7 @@ impl MfptConfig {
         }
     }
     pub fn validate(&self) -> Result<(), ParamError> {
-        crate::analysis::gaits::apex_map::Apex::new(self.z, self.vy)?;
+        crate::models::apex_map::Apex::new(self.z, self.vy)?;
         if self.vy <= 0.0 {
             return Err(ParamError::new("vy", self.vy, "the start apex must move forward"));
         }
@@ -775,11 +775,8 @@ impl MfptConfig {
                     Policy::Deadbeat { desired } => {
                         let mut db = crate::analysis::terrain::deadbeat::Deadbeat::new(&model, *desired, settings)
                             .map_err(|e| ParamError::choice("z", e.to_string()))?;
-                        db.control(
-                            crate::analysis::gaits::apex_map::Apex { t: 0.0, y: 0.0, z: self.z, vy: self.vy },
-                            &base,
-                        )
-                        .theta_td
+                        db.control(crate::models::apex_map::Apex { t: 0.0, y: 0.0, z: self.z, vy: self.vy }, &base)
+                            .theta_td
                     }
                 };
                 let mfpt = chain.mfpt_from(&sys, &m, self.z, self.vy, theta_start);

@@ -14,22 +14,18 @@
 //! One-dimensional unknowns are bracketed on a grid and refined with Brent's method, so that every
 //! fixed point in the searched range is reported; none found is a typed outcome.
 
-use crate::analysis::gaits::apex_map::{stride, Apex, Stride};
-use crate::analysis::gaits::sensitivity::{exact_apex_jacobian, Jacobian, JacobianMethod};
 use crate::analysis::gaits::stability::{apex_jacobian, classify, eigenvalues, Difference, Stability};
 use crate::ground::Flat;
 use crate::hybrid::{root::brent, Settings};
+use crate::models::apex_map::{stride, Apex, Stride};
 use crate::models::md_slip::symmetric_times;
+use crate::models::sensitivity::{exact_apex_jacobian, Jacobian, JacobianMethod};
 use crate::models::{Control, Fall, Model, Polar, Stance};
 pub use crate::numerics::{newton2, newton2_with};
 use crate::params::ParamError;
 
-/// The apex state a periodic gait returns to.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Target {
-    pub z: f64,
-    pub vy: f64,
-}
+/// The apex state a periodic gait returns to (defined with the map it is a state of).
+pub use crate::models::apex_map::Target;
 
 /// Which control parameters are solved for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -464,7 +460,7 @@ pub fn td_box_gaits(model: &Model, target: &Target, o: &Options) -> BoxSearch {
     let f = |x: [f64; 2]| td_residual(model, target, x, s);
     let jac = |x: [f64; 2], _: [f64; 2]| {
         let c = Control { theta_td: x[0], alpha: x[1], ..Control::default() };
-        crate::analysis::gaits::sensitivity::td_control_jacobian(model, target.z, target.vy, &c, s).ok()
+        crate::models::sensitivity::td_control_jacobian(model, target.z, target.vy, &c, s).ok()
     };
     let mut out: Vec<[f64; 2]> = Vec::new();
     for (_, x0) in seeds.into_iter().take(12) {

@@ -1,9 +1,9 @@
 //! Linear stability of periodic gaits (paper 2, eqs. 38-42): the Jacobian of the apex map by
 //! finite differences, its eigenvalues, and the verdict.
 
-use crate::analysis::gaits::apex_map::{stride, Apex};
 use crate::ground::Flat;
 use crate::hybrid::Settings;
+use crate::models::apex_map::{stride, Apex};
 use crate::models::{Control, Fall, Stance};
 
 /// A complex eigenvalue.

@@ -1,9 +1,9 @@
 //! Sampled trajectories over several strides: flight in closed form, stance from the model's
 //! dense output or closed form. For plots and CSV output; the apex map itself samples nothing.
 
-use crate::analysis::gaits::apex_map::{stride, Apex, Stride};
 use crate::ground::Terrain;
 use crate::hybrid::Settings;
+use crate::models::apex_map::{stride, Apex, Stride};
 use crate::models::flight::{to_cartesian, Cartesian};
 use crate::models::{Control, Stance, StanceSamples};
 

@@ -11,9 +11,9 @@
 //! forward (ydot <= 0: vibly's direction reversal).
 
 use super::viability::ReturnMap;
-use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::ground::Flat;
 use crate::hybrid::Settings;
+use crate::models::apex_map::{stride_on, Apex};
 use crate::models::slip::SlipFamily;
 use crate::models::{Control, Model, ModelKind, Stance, StanceEngine, WarmStart};
 use crate::params::{positive, ParamError};

@@ -4,7 +4,6 @@
 
 use super::Failure;
 pub use super::Height;
-use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::analysis::gaits::fixed_point::{FixedPoint, FixedPointError, Options, Target};
 use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
 pub use crate::controllers::deadbeat::{Deadbeat, DeadbeatError, SOLVE_TOLERANCE};
@@ -12,6 +11,7 @@ use crate::controllers::ApexController;
 use crate::ground::Terrain;
 use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
+use crate::models::apex_map::{stride_on, Apex};
 use crate::models::{Control, FallCode, Model, ModelKind, StanceEngine, WarmStart};
 
 /// A closed-loop run and its tracking errors (eqs. 44-46, in percent, over the apexes reached).

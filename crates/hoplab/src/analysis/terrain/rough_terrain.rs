@@ -5,7 +5,6 @@
 //! ||w_i - w_f|| < 1e-4).
 
 use super::{Failure, Height};
-use crate::analysis::gaits::apex_map::{stride_on, Apex};
 use crate::analysis::gaits::fixed_point::{
     assess, preferred_gait, FixedPoint, FixedPointError, MdGait, Options, Target, Unknowns,
 };
@@ -14,6 +13,7 @@ use crate::analysis::gaits::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
+use crate::models::apex_map::{stride_on, Apex};
 use crate::models::{Control, FallCode, Model, ModelKind, StanceEngine, WarmStart};
 
 /// Paper 2, Sect. 5.1: 100 z_a in [1.01, 2] x 100 ydot_a in [0.032, 3.2].
@@ -789,7 +789,7 @@ mod tests {
     /// run shows them.
     #[test]
     fn the_rest_rule_measures_the_lowest_apex_from_its_reference() {
-        use crate::analysis::gaits::apex_map::run_strides;
+        use crate::models::apex_map::run_strides;
         let s = Settings::with_tolerance(1e-10, 1e-10);
         let target = Target { z: 1.3, vy: 1.5 };
         let gait = gait_for(&md(), target, &Options { settings: s, ..Options::default() }).unwrap();

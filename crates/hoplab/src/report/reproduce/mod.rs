@@ -2,10 +2,10 @@
 //! DIR/report.md with the figures beside it. Each entry states the paper's item, the parameters,
 //! our numbers, and the paper's numbers or claims where it states them.
 
-use crate::analysis::gaits::apex_map::Apex;
 use crate::analysis::gaits::trajectory::{simulate, Trajectory};
 use crate::ground::Flat;
 use crate::hybrid::Settings;
+use crate::models::apex_map::Apex;
 use crate::models::{Control, Model, ModelKind};
 use crate::report::output::Output;
 use anyhow::{Context, Result};

@@ -41,6 +41,14 @@ impl Apex {
     }
 }
 
+/// The apex state a periodic gait returns to, or a controller is asked to reach (height
+/// above the datum, forward speed).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Target {
+    pub z: f64,
+    pub vy: f64,
+}
+
 /// The body and leg at touchdown or liftoff, in both coordinate sets.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct LegEvent {

@@ -231,10 +231,10 @@ mod tests {
         let m = Model::new(crate::models::ModelKind::TdSlip, 36.0, 0.96).unwrap();
         let map = |th: f64, al: f64| {
             let c = Control { theta_td: th, alpha: al, ..Control::default() };
-            let a = crate::analysis::gaits::apex_map::stride(
+            let a = crate::models::apex_map::stride(
                 &m,
                 &crate::ground::Flat,
-                crate::analysis::gaits::apex_map::Apex::new(1.4, 1.3).unwrap(),
+                crate::models::apex_map::Apex::new(1.4, 1.3).unwrap(),
                 &c,
                 &s,
                 None,
