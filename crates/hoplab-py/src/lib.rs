@@ -10,9 +10,8 @@
 
 use hoplab::models::apex_map::Apex;
 use hoplab::models::apex_map::{run_strides_batch, LegEvent, Stride};
-use hoplab::analysis::gaits::fixed_point::{
-    fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Target, Unknowns,
-};
+use hoplab::analysis::gaits::fixed_point::{fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Unknowns};
+use hoplab::models::apex_map::Target;
 use hoplab::analysis::gaits::stability_map::{stability_map as map_cells, Grid};
 use hoplab::analysis::gaits::trajectory::{simulate, PhaseName};
 use hoplab::experiment;

@@ -1,8 +1,9 @@
 //! Timing aid: mean stride time of each model at one fixed point, flat and terrain 3
 //! (`cargo run --release --example stride_timing`; RTOL=1e-10 to change the tolerance).
-use hoplab::analysis::gaits::fixed_point::{fixed_points, Options, Target, Unknowns};
+use hoplab::analysis::gaits::fixed_point::{fixed_points, Options, Unknowns};
 use hoplab::ground::{Flat, Profile};
 use hoplab::hybrid::Settings;
+use hoplab::models::apex_map::Target;
 use hoplab::models::apex_map::{run_strides, Apex};
 use hoplab::models::{Model, ModelKind};
 fn main() {

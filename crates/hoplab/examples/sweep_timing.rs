@@ -1,10 +1,11 @@
 //! Timing aid: open-loop and deadbeat runs on an n x n paper grid, terrain 3
 //! (`cargo run --release --example sweep_timing -- 6 1000`).
-use hoplab::analysis::gaits::fixed_point::{Options, Target};
+use hoplab::analysis::gaits::fixed_point::Options;
 use hoplab::analysis::terrain::deadbeat::closed_loop;
 use hoplab::analysis::terrain::rough_terrain::{gait_for, open_loop, paper_grid};
 use hoplab::ground::Profile;
 use hoplab::hybrid::Settings;
+use hoplab::models::apex_map::Target;
 use hoplab::models::{Model, ModelKind};
 fn main() {
     let a: Vec<usize> = std::env::args().skip(1).filter_map(|s| s.parse().ok()).collect();

@@ -6,7 +6,7 @@
 //! -- --ignored` is the long one.
 
 use hoplab::analysis::contact::drop::BallDrop;
-use hoplab::analysis::gaits::fixed_point::{fixed_points, Options, Target, Unknowns};
+use hoplab::analysis::gaits::fixed_point::{fixed_points, Options, Unknowns};
 use hoplab::analysis::monopod::monopod_run::{GroundSegment, Monopod};
 use hoplab::controllers::raibert::{Raibert, RaibertGains};
 use hoplab::controllers::SetPoint;
@@ -14,6 +14,7 @@ use hoplab::ground::compliant::GroundType;
 use hoplab::ground::contact::{Lambda, Viscoplastic};
 use hoplab::ground::Flat;
 use hoplab::hybrid::Settings;
+use hoplab::models::apex_map::Target;
 use hoplab::models::apex_map::{stride, Apex};
 use hoplab::models::detailed_monopod::DetailedMonopod;
 use hoplab::models::{Control, Model, ModelKind};

@@ -178,8 +178,9 @@ fn slip_family_jacobian(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::gaits::fixed_point::{fixed_points, Options, Target, Unknowns};
+    use crate::analysis::gaits::fixed_point::{fixed_points, Options, Unknowns};
     use crate::analysis::gaits::stability::{apex_jacobian, Difference};
+    use crate::models::apex_map::Target;
 
     /// Central differences of the map at steps h and h/2, Richardson-extrapolated (error O(h^4)).
     fn richardson(model: &Model, z: f64, vy: f64, control: &Control, s: &Settings) -> [[f64; 2]; 2] {

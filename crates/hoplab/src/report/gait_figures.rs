@@ -4,9 +4,10 @@
 
 use super::figure::*;
 use super::maps::{grid_frame, grid_rects, NO_GAIT};
-use crate::analysis::gaits::fixed_point::{Options, Target};
+use crate::analysis::gaits::fixed_point::Options;
 use crate::analysis::gaits::gait_optimization::{family, max_stable_theta, optimal_gait, symmetric_theta, FamilyGait};
 use crate::analysis::gaits::stability_map::{grid_map, Grid};
+use crate::models::apex_map::Target;
 use crate::models::Model;
 use crate::study::columns::{Column, Table};
 use anyhow::{Context, Result};

@@ -6,13 +6,14 @@ use super::columns::{Columns, Table};
 use super::executor::{write_atomic, ChunkStore, Executor, Outcome, StudyError};
 use super::grid::GridSize;
 use super::sweep::{self, paper_column, CellRuns, SweepFields, SweepSetup, TerrainSet};
-use crate::analysis::gaits::fixed_point::{MdGait, Target};
+use crate::analysis::gaits::fixed_point::MdGait;
 use crate::analysis::terrain::deadbeat::{
     deadbeat_row_on, summarize, DeadbeatRow, Metrics, Stat, Summary, Tracking, PAPER_TABLE_7,
 };
 use crate::analysis::terrain::Height;
 use crate::ground::Profile;
 use crate::hybrid::lanes::Batch;
+use crate::models::apex_map::Target;
 use crate::models::slip::SlipFamily;
 use crate::models::{ModelKind, Stance};
 use crate::params::ParamError;

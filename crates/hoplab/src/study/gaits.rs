@@ -5,12 +5,12 @@
 
 use super::grid::GridSize;
 use super::plan::{self, Plan};
-use crate::analysis::gaits::fixed_point::Target;
 use crate::analysis::gaits::stability_map::Grid;
 use crate::experiment;
 use crate::ground::profiles::{Profile, Table};
 use crate::hybrid::Settings;
 use crate::models::apex_map::Apex;
+use crate::models::apex_map::Target;
 use crate::models::{Control, Model, ModelKind};
 use crate::params::{finite, ParamError};
 use serde::{Deserialize, Serialize};

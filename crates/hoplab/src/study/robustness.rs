@@ -5,7 +5,7 @@
 
 use super::grid::AxisSpec;
 use super::plan::{self, Plan};
-use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, Options, Target, Unknowns};
+use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, Options, Unknowns};
 use crate::analysis::robustness::basins::{basin, linspace, Basin, BasinRule, BasinStates};
 use crate::analysis::robustness::metastability::{
     monte_carlo, optimal_policy, Chain, Mesh, MfptError, MonteCarlo, Policy, StochasticSlip,
@@ -16,6 +16,7 @@ use crate::analysis::robustness::viability::{
 };
 use crate::experiment;
 use crate::hybrid::Settings;
+use crate::models::apex_map::Target;
 use crate::models::{Control, Model, ModelKind};
 use crate::params::{positive, ParamError};
 use serde::{Deserialize, Serialize};

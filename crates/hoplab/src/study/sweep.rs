@@ -5,11 +5,12 @@
 use super::executor::{Executor, StudyError};
 use super::grid::GridSize;
 use super::plan::{self, Plan};
-use crate::analysis::gaits::fixed_point::{FixedPoint, FixedPointError, MdGait, Options, Target};
+use crate::analysis::gaits::fixed_point::{FixedPoint, FixedPointError, MdGait, Options};
 use crate::analysis::gaits::stability_map::Grid;
 use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
 use crate::experiment;
 use crate::ground::Profile;
+use crate::models::apex_map::Target;
 use crate::models::{Model, ModelKind};
 use crate::params::ParamError;
 use serde::{Deserialize, Serialize};

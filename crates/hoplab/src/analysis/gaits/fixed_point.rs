@@ -17,15 +17,12 @@
 use crate::analysis::gaits::stability::{apex_jacobian, classify, eigenvalues, Difference, Stability};
 use crate::ground::Flat;
 use crate::hybrid::{root::brent, Settings};
-use crate::models::apex_map::{stride, Apex, Stride};
+use crate::models::apex_map::{stride, Apex, Stride, Target};
 use crate::models::md_slip::symmetric_times;
 use crate::models::sensitivity::{exact_apex_jacobian, Jacobian, JacobianMethod};
 use crate::models::{Control, Fall, Model, Polar, Stance};
 pub use crate::numerics::{newton2, newton2_with};
 use crate::params::ParamError;
-
-/// The apex state a periodic gait returns to (defined with the map it is a state of).
-pub use crate::models::apex_map::Target;
 
 /// Which control parameters are solved for.
 #[derive(Debug, Clone, Copy, PartialEq)]

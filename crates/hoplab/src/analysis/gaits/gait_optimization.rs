@@ -7,8 +7,10 @@
 //! - Fig. 10: the angle bisector (theta_td + theta_lo)/2 of that gait;
 //! - eq. 43: min over theta_td (C0, C1 solved) of max |lambda|, by Brent's method from `argmin`.
 
-use crate::analysis::gaits::fixed_point::{assess, fixed_points, md_c0_c1, Options, Target, Unknowns};
+use crate::analysis::gaits::fixed_point::{assess, fixed_points, md_c0_c1, Options, Unknowns};
+
 use crate::analysis::gaits::stability::Stability;
+use crate::models::apex_map::Target;
 use crate::models::{Control, Model};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::brent::BrentOpt;

@@ -3,7 +3,9 @@
 //! with rayon; results are collected in cell order, so the map is bit-identical for any number of
 //! threads.
 
-use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Target, Unknowns};
+use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Unknowns};
+
+use crate::models::apex_map::Target;
 use crate::models::Model;
 use crate::params::{finite, ParamError};
 use rayon::prelude::*;

@@ -12,10 +12,10 @@
 //! tolerance, where a strictly stable gait's linearisation keeps it), or at stride N.
 
 use super::return_maps::normalised_height;
-use crate::analysis::gaits::fixed_point::Target;
 use crate::ground::Flat;
 use crate::hybrid::lanes::{block_on, Batch, Engine};
 use crate::hybrid::Settings;
+use crate::models::apex_map::Target;
 use crate::models::apex_map::{stride_on, Apex};
 use crate::models::slip::SlipFamily;
 use crate::models::{Control, Model, WarmStart};

@@ -22,10 +22,10 @@
 //!   studied: sending it to the end node instead would make a reflecting wall that a policy can
 //!   exploit), and that mass is reported.
 
-use crate::analysis::gaits::fixed_point::Target;
 use crate::analysis::terrain::deadbeat::Deadbeat;
 use crate::ground::Flat;
 use crate::hybrid::Settings;
+use crate::models::apex_map::Target;
 use crate::models::apex_map::{stride, Apex};
 use crate::models::{Control, Model};
 use crate::params::{positive, ParamError};

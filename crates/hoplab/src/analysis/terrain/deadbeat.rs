@@ -4,13 +4,14 @@
 
 use super::Failure;
 pub use super::Height;
-use crate::analysis::gaits::fixed_point::{FixedPoint, FixedPointError, Options, Target};
+use crate::analysis::gaits::fixed_point::{FixedPoint, FixedPointError, Options};
 use crate::analysis::terrain::rough_terrain::{gait_for, Cell};
 pub use crate::controllers::deadbeat::{Deadbeat, DeadbeatError, SOLVE_TOLERANCE};
 use crate::controllers::ApexController;
 use crate::ground::Terrain;
 use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
+use crate::models::apex_map::Target;
 use crate::models::apex_map::{stride_on, Apex};
 use crate::models::{Control, FallCode, Model, ModelKind, StanceEngine, WarmStart};
 

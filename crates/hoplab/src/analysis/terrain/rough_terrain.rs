@@ -6,13 +6,14 @@
 
 use super::{Failure, Height};
 use crate::analysis::gaits::fixed_point::{
-    assess, preferred_gait, FixedPoint, FixedPointError, MdGait, Options, Target, Unknowns,
+    assess, preferred_gait, FixedPoint, FixedPointError, MdGait, Options, Unknowns,
 };
 use crate::analysis::gaits::gait_optimization::optimal_gait;
 use crate::analysis::gaits::stability_map::Grid;
 use crate::ground::{Flat, Terrain};
 use crate::hybrid::lanes::{block_on, Engine};
 use crate::hybrid::Settings;
+use crate::models::apex_map::Target;
 use crate::models::apex_map::{stride_on, Apex};
 use crate::models::{Control, FallCode, Model, ModelKind, StanceEngine, WarmStart};
 

@@ -2,12 +2,13 @@
 //! strides, gaits, stability maps, gait optimisation, terrains, Tables 4-7 and Fig. 14.
 
 use super::*;
-use crate::analysis::gaits::fixed_point::{Options as FpOptions, Target};
+use crate::analysis::gaits::fixed_point::Options as FpOptions;
 use crate::analysis::gaits::stability_map::{stable_share, Grid};
 use crate::analysis::gaits::trajectory::{simulate, PhaseName, Trajectory};
 use crate::ground::Flat;
 use crate::hybrid::Settings;
 use crate::models::apex_map::Apex;
+use crate::models::apex_map::Target;
 use crate::models::md_slip::symmetric_times;
 use crate::models::{Control, Leg, Model, ModelKind};
 use crate::report::figure::{self as plot, Panel, Series, Style};

@@ -76,7 +76,7 @@ pub fn basins(ctx: &Ctx) -> Result<Outcome> {
     let nearest = (0..study.states.len())
         .min_by(|&a, &b| {
             let d = |i: usize| {
-                let (z, vy) = study.states.apex(i, crate::analysis::gaits::fixed_point::Target { z: 1.8, vy: 1.0 });
+                let (z, vy) = study.states.apex(i, crate::models::apex_map::Target { z: 1.8, vy: 1.0 });
                 (z - 1.8).hypot(vy - 1.0)
             };
             d(a).total_cmp(&d(b))
