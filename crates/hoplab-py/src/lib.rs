@@ -390,7 +390,7 @@ fn stability_map<'py>(
 /// Parses and validates a scenario (TOML text); returns its kind. Errors name the field.
 #[pyfunction]
 fn scenario_kind(text: &str) -> PyResult<&'static str> {
-    Ok(hoplab::scenario::Scenario::parse(text).map_err(value_error)?.kind())
+    Ok(hoplab::scenario::Scenario::parse(text).map_err(value_error)?.kind().name())
 }
 
 /// A paper-2 scenario's config with every default applied (what its command runs), its title,

@@ -4,6 +4,7 @@
 //! bytes), in memory, or as shards whose chunks come back as bytes from other processes or
 //! machines (`executor=`) and merge bit-identically. Rows cross as NumPy columns.
 
+use hoplab::study::kinds::Kind;
 use hoplab::study::columns::{Column, Table};
 use hoplab::study::deadbeat::DeadbeatConfig;
 use hoplab::study::rough_sweep::RoughSweepConfig;
@@ -42,10 +43,13 @@ fn study_error(e: StudyError) -> PyErr {
 impl Study {
     fn parse(kind: &str, config: &str) -> PyResult<Self> {
         let bad = |e: serde_json::Error| PyValueError::new_err(e.to_string());
-        let s = match kind {
-            "rough-sweep" => Study::Rough(serde_json::from_str(config).map_err(bad)?),
-            "deadbeat" => Study::Deadbeat(serde_json::from_str(config).map_err(bad)?),
-            _ => return Err(PyValueError::new_err(format!("kind = {kind:?}: give rough-sweep or deadbeat"))),
+        let s = match kind.parse::<Kind>().map_err(|e| PyValueError::new_err(e.to_string()))? {
+            Kind::RoughSweep => Study::Rough(serde_json::from_str(config).map_err(bad)?),
+            Kind::Deadbeat => Study::Deadbeat(serde_json::from_str(config).map_err(bad)?),
+            other => {
+                let why = format!("kind = {other}: give {} or {}", Kind::RoughSweep, Kind::Deadbeat);
+                return Err(PyValueError::new_err(why));
+            }
         };
         s.validate()?;
         Ok(s)
@@ -59,8 +63,8 @@ impl Study {
     }
     fn name(&self) -> &'static str {
         match self {
-            Study::Rough(_) => "rough-sweep",
-            Study::Deadbeat(_) => "deadbeat",
+            Study::Rough(_) => Kind::RoughSweep.name(),
+            Study::Deadbeat(_) => Kind::Deadbeat.name(),
         }
     }
     fn chunk(&self) -> usize {

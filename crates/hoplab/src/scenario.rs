@@ -21,6 +21,7 @@ use crate::models::detailed_monopod::DetailedMonopod;
 use crate::models::simple_monopod::SimpleMonopod;
 use crate::params::{positive, ParamError};
 use crate::random::SplitMix64;
+use crate::study::kinds::Kind;
 use std::collections::BTreeMap;
 
 mod locate;
@@ -556,10 +557,10 @@ pub enum RobustnessScenario {
 impl RobustnessScenario {
     /// The study's config straight from the file (its `kind` and `title` are fields of the
     /// config that the study ignores; unknown fields are refused, with their line).
-    fn parse(kind: &str, text: &str) -> Result<Self, ScenarioError> {
+    fn parse(kind: Kind, text: &str) -> Result<Self, ScenarioError> {
         Ok(match kind {
-            "viability" => RobustnessScenario::Viability(toml::from_str(text)?),
-            "basins" => RobustnessScenario::Basins(toml::from_str(text)?),
+            Kind::Viability => RobustnessScenario::Viability(toml::from_str(text)?),
+            Kind::Basins => RobustnessScenario::Basins(toml::from_str(text)?),
             _ => RobustnessScenario::Mfpt(toml::from_str(text)?),
         })
     }
@@ -571,25 +572,6 @@ impl RobustnessScenario {
         }
     }
 }
-
-/// The scenario kinds.
-pub const KINDS: [&str; 15] = [
-    "drops",
-    "hopper",
-    "slide",
-    "monopod",
-    "setpoint-map",
-    "monte-carlo",
-    "simple-monopod",
-    "apex",
-    "fixed-point",
-    "stability-map",
-    "rough-sweep",
-    "deadbeat",
-    "viability",
-    "basins",
-    "mfpt",
-];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -826,63 +808,59 @@ impl HopperSpec {
 }
 
 impl Scenario {
-    /// The scenario's kind, as its file spells it (one of [`KINDS`]).
-    pub fn kind(&self) -> &'static str {
+    /// The scenario's kind (`study::kinds`).
+    pub fn kind(&self) -> Kind {
         match self {
-            Scenario::Paper2(Paper2Scenario::Apex(_)) => "apex",
-            Scenario::Paper2(Paper2Scenario::FixedPoint(_)) => "fixed-point",
-            Scenario::Paper2(Paper2Scenario::StabilityMap(_)) => "stability-map",
-            Scenario::Paper2(Paper2Scenario::RoughSweep(_)) => "rough-sweep",
-            Scenario::Paper2(Paper2Scenario::Deadbeat(_)) => "deadbeat",
-            Scenario::SimpleMonopod(_) => "simple-monopod",
-            Scenario::Monopod(s) if s.map.is_some() => "setpoint-map",
-            Scenario::Monopod(s) if s.monte_carlo.is_some() => "monte-carlo",
-            Scenario::Monopod(_) => "monopod",
-            Scenario::Drops(_) => "drops",
-            Scenario::Hopper(_) => "hopper",
-            Scenario::Slide(_) => "slide",
-            Scenario::Robustness(RobustnessScenario::Viability(_)) => "viability",
-            Scenario::Robustness(RobustnessScenario::Basins(_)) => "basins",
-            Scenario::Robustness(RobustnessScenario::Mfpt(_)) => "mfpt",
+            Scenario::Paper2(Paper2Scenario::Apex(_)) => Kind::Apex,
+            Scenario::Paper2(Paper2Scenario::FixedPoint(_)) => Kind::FixedPoint,
+            Scenario::Paper2(Paper2Scenario::StabilityMap(_)) => Kind::StabilityMap,
+            Scenario::Paper2(Paper2Scenario::RoughSweep(_)) => Kind::RoughSweep,
+            Scenario::Paper2(Paper2Scenario::Deadbeat(_)) => Kind::Deadbeat,
+            Scenario::SimpleMonopod(_) => Kind::SimpleMonopod,
+            Scenario::Monopod(s) if s.map.is_some() => Kind::SetpointMap,
+            Scenario::Monopod(s) if s.monte_carlo.is_some() => Kind::MonteCarlo,
+            Scenario::Monopod(_) => Kind::Monopod,
+            Scenario::Drops(_) => Kind::Drops,
+            Scenario::Hopper(_) => Kind::Hopper,
+            Scenario::Slide(_) => Kind::Slide,
+            Scenario::Robustness(RobustnessScenario::Viability(_)) => Kind::Viability,
+            Scenario::Robustness(RobustnessScenario::Basins(_)) => Kind::Basins,
+            Scenario::Robustness(RobustnessScenario::Mfpt(_)) => Kind::Mfpt,
         }
     }
 
     /// Parses and validates a scenario (TOML errors carry their line and column).
     pub fn parse(text: &str) -> Result<Self, ScenarioError> {
         #[derive(serde::Deserialize)]
-        struct Kind {
+        struct Header {
             kind: Option<String>,
         }
-        let kind: Kind = toml::from_str(text).or_else(|e| {
+        let header: Header = toml::from_str(text).or_else(|e| {
             // A file that fails before its kind is known still reports the TOML error.
             let table: Result<toml::Table, _> = toml::from_str(text);
-            table.map(|t| Kind { kind: t.get("kind").and_then(|k| k.as_str()).map(String::from) }).map_err(|_| e)
+            table.map(|t| Header { kind: t.get("kind").and_then(|k| k.as_str()).map(String::from) }).map_err(|_| e)
         })?;
-        let s = match kind.kind.as_deref() {
-            Some("drops") => Scenario::Drops(toml::from_str(text)?),
-            Some("hopper") => Scenario::Hopper(toml::from_str(text)?),
-            Some("slide") => Scenario::Slide(toml::from_str(text)?),
-            Some("monopod") | Some("setpoint-map") | Some("monte-carlo") => Scenario::Monopod(toml::from_str(text)?),
-            Some("simple-monopod") => Scenario::SimpleMonopod(toml::from_str(text)?),
-            Some("apex") => Scenario::Paper2(Paper2Scenario::Apex(toml::from_str(text)?)),
-            Some("fixed-point") => Scenario::Paper2(Paper2Scenario::FixedPoint(toml::from_str(text)?)),
-            Some("stability-map") => Scenario::Paper2(Paper2Scenario::StabilityMap(toml::from_str(text)?)),
-            Some("rough-sweep") => Scenario::Paper2(Paper2Scenario::RoughSweep(toml::from_str(text)?)),
-            Some("deadbeat") => Scenario::Paper2(Paper2Scenario::Deadbeat(toml::from_str(text)?)),
-            Some(k @ ("viability" | "basins" | "mfpt")) => Scenario::Robustness(RobustnessScenario::parse(k, text)?),
-            other => {
-                let e = match other {
-                    Some(k) => ScenarioError::Structure {
-                        at: "kind".into(),
-                        why: format!("{k:?} is not a kind: give kind = one of {}", KINDS.join(", ")),
-                    },
-                    None => ScenarioError::Structure {
-                        at: "kind".into(),
-                        why: format!("missing: give kind = one of {} at the top of the file", KINDS.join(", ")),
-                    },
-                };
-                return Err(e.located(text));
+        let kind: Kind = match header.kind.as_deref() {
+            Some(k) => k
+                .parse()
+                .map_err(|e: ParamError| ScenarioError::Structure { at: "kind".into(), why: e.why }.located(text))?,
+            None => {
+                let why = format!("missing: give kind = one of {} at the top of the file", Kind::names());
+                return Err(ScenarioError::Structure { at: "kind".into(), why }.located(text));
             }
+        };
+        let s = match kind {
+            Kind::Drops => Scenario::Drops(toml::from_str(text)?),
+            Kind::Hopper => Scenario::Hopper(toml::from_str(text)?),
+            Kind::Slide => Scenario::Slide(toml::from_str(text)?),
+            Kind::Monopod | Kind::SetpointMap | Kind::MonteCarlo => Scenario::Monopod(toml::from_str(text)?),
+            Kind::SimpleMonopod => Scenario::SimpleMonopod(toml::from_str(text)?),
+            Kind::Apex => Scenario::Paper2(Paper2Scenario::Apex(toml::from_str(text)?)),
+            Kind::FixedPoint => Scenario::Paper2(Paper2Scenario::FixedPoint(toml::from_str(text)?)),
+            Kind::StabilityMap => Scenario::Paper2(Paper2Scenario::StabilityMap(toml::from_str(text)?)),
+            Kind::RoughSweep => Scenario::Paper2(Paper2Scenario::RoughSweep(toml::from_str(text)?)),
+            Kind::Deadbeat => Scenario::Paper2(Paper2Scenario::Deadbeat(toml::from_str(text)?)),
+            Kind::Viability | Kind::Basins | Kind::Mfpt => Scenario::Robustness(RobustnessScenario::parse(kind, text)?),
         };
         s.validate().map_err(|e| e.located(text))?;
         s.plan().map_err(|e| e.located(text))?;
@@ -949,9 +927,9 @@ impl Scenario {
                 }
                 Scenario::Monopod(m) => {
                     m.validate()?;
-                    match (m.kind.as_str(), &m.map, &m.monte_carlo) {
-                        ("setpoint-map", _, None) => m.validate_map()?,
-                        ("monte-carlo", None, _) => m.validate_monte_carlo()?,
+                    match (m.kind.parse::<Kind>().ok(), &m.map, &m.monte_carlo) {
+                        (Some(Kind::SetpointMap), _, None) => m.validate_map()?,
+                        (Some(Kind::MonteCarlo), None, _) => m.validate_monte_carlo()?,
                         (_, Some(_), _) => return Err(ScenarioError::Structure {
                             at: "map".into(),
                             why:
@@ -979,9 +957,7 @@ impl Scenario {
     pub fn title(&self) -> &str {
         match self {
             Scenario::Paper2(p) => p.title(),
-            Scenario::Robustness(RobustnessScenario::Viability(_)) => "viability",
-            Scenario::Robustness(RobustnessScenario::Basins(_)) => "basins",
-            Scenario::Robustness(RobustnessScenario::Mfpt(_)) => "mfpt",
+            Scenario::Robustness(_) => self.kind().name(),
             Scenario::Drops(d) => &d.title,
             Scenario::Hopper(h) => &h.title,
             Scenario::Slide(b) => &b.title,

@@ -11,6 +11,7 @@ use hoplab::analysis::robustness::basins::BasinRule;
 use hoplab::models::ModelKind;
 use hoplab::report::robustness::*;
 use hoplab::study::grid::AxisSpec;
+use hoplab::study::kinds::Kind;
 use hoplab::study::robustness::{BasinsConfig, BasinsStudy, GaitBasin};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -133,13 +134,13 @@ pub fn run_config(
         }
     }
     let run = crate::sweep_store::Run {
-        name: "basins",
+        name: Kind::Basins.name(),
         out,
         resume,
         shard: shard.map(crate::sweep_store::parse_shard).transpose()?,
         threads,
     };
-    let manifest = serde_json::json!({ "command": "basins", "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "gaits_from": rough.map(|p| p.display().to_string()), "chunk": chunk });
+    let manifest = serde_json::json!({ "command": Kind::Basins.name(), "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "gaits_from": rough.map(|p| p.display().to_string()), "chunk": chunk });
     let outcome = run.units(&manifest, study.gaits.len(), chunk, |i| {
         let (iz, ivy, _) = study.gaits[i];
         let row = match gaits.as_ref().map(|g| g[&(iz, ivy)]) {

@@ -7,6 +7,7 @@ use crate::args::{flag_error, SweepArgs};
 use anyhow::Result;
 use clap::Args;
 use hoplab::study::deadbeat::{DeadbeatConfig, DeadbeatReport, Desired};
+use hoplab::study::kinds::Kind;
 
 #[derive(Debug, Args)]
 pub struct DeadbeatArgs {
@@ -66,7 +67,7 @@ pub struct Finished {
 }
 
 pub fn run(args: &DeadbeatArgs) -> Result<()> {
-    run_config(&args.config()?, &args.sweep.run("deadbeat")?, args.sweep.json)
+    run_config(&args.config()?, &args.sweep.run(Kind::Deadbeat.name())?, args.sweep.json)
 }
 
 /// The command's work for a config (flags or a scenario file).

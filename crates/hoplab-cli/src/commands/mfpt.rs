@@ -7,6 +7,7 @@ use crate::table::Files;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hoplab::report::robustness::*;
+use hoplab::study::kinds::Kind;
 use hoplab::study::robustness::{MfptConfig, PolicyKind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -122,7 +123,7 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
     let started = Instant::now();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
     let stages = (config.sigmas.len() * config.policies.len() * (2 + config.refine as usize)) as u64;
-    let bar = crate::output::progress_bar(stages, "mfpt", "stages");
+    let bar = crate::output::progress_bar(stages, Kind::Mfpt.name(), "stages");
     let report = pool.install(|| {
         config.run(&|stage| {
             bar.set_message(stage.to_string());

@@ -5,6 +5,7 @@
 use crate::args::{flag_error, SweepArgs};
 use anyhow::Result;
 use clap::Args;
+use hoplab::study::kinds::Kind;
 use hoplab::study::rough_sweep::{RoughSweepConfig, RoughSweepReport};
 use std::path::PathBuf;
 
@@ -90,7 +91,7 @@ pub fn execute(config: &RoughSweepConfig, run: &crate::sweep_store::Run) -> Resu
 
 pub fn run(args: &RoughSweepArgs) -> Result<()> {
     let config = args.config()?;
-    run_config(&config, &args.sweep.run("rough-sweep")?, args.sweep.json)
+    run_config(&config, &args.sweep.run(Kind::RoughSweep.name())?, args.sweep.json)
 }
 
 /// The command's work for a config (flags or a scenario file).

@@ -11,6 +11,7 @@ use hoplab::ground::contact::GroundMemory;
 use hoplab::ground::friction::Tangential;
 use hoplab::report::paper1::*;
 use hoplab::scenario::{ControllerName, MonopodScenario, Paper2Scenario, RegionSummary, Scenario};
+use hoplab::study::kinds::Kind;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -104,11 +105,11 @@ fn paper2(s: &Paper2Scenario, out: &Path, json: bool) -> Result<Option<String>> 
             None
         }
         Paper2Scenario::RoughSweep(c) => {
-            rough_sweep::run_config(c, &sweep("rough-sweep"), json)?;
+            rough_sweep::run_config(c, &sweep(Kind::RoughSweep.name()), json)?;
             None
         }
         Paper2Scenario::Deadbeat(c) => {
-            deadbeat::run_config(c, &sweep("deadbeat"), json)?;
+            deadbeat::run_config(c, &sweep(Kind::Deadbeat.name()), json)?;
             None
         }
     })
@@ -147,7 +148,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             }
             serde_json::to_string_pretty(&Summary {
                 title: &s.title,
-                kind: "drops",
+                kind: Kind::Drops.name(),
                 scenario: name,
                 runs: &rows,
                 ground_memory: memory.as_ref(),
@@ -223,7 +224,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             }
             serde_json::to_string_pretty(&Summary {
                 title: &s.title,
-                kind: "slide",
+                kind: Kind::Slide.name(),
                 scenario: name,
                 runs: &rows,
                 ground_memory: None,
@@ -279,7 +280,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             hoplab::report::animation::write(&args.out, &page)?;
             serde_json::to_string_pretty(&Summary {
                 title: &s.title,
-                kind: "hopper",
+                kind: Kind::Hopper.name(),
                 scenario: name,
                 runs: &rows,
                 ground_memory: None,
@@ -317,7 +318,7 @@ struct MonopodSummary<'a> {
 fn setpoint_map(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<String> {
     use hoplab::scenario::MapCell;
     let m = s.map.as_ref().context("a [map] table")?;
-    let bar = crate::output::progress_bar(map_size(s)? as u64, "setpoint-map", "cells");
+    let bar = crate::output::progress_bar(map_size(s)? as u64, Kind::SetpointMap.name(), "cells");
     let (cells, seconds) = run_map(s, &|| bar.inc(1))?;
     bar.finish_and_clear();
     write_csv(&dir.join("cells.csv"), &cells)?;
@@ -351,7 +352,7 @@ fn setpoint_map(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Re
     }
     Ok(serde_json::to_string_pretty(&MapSummary {
         title: &s.title,
-        kind: "setpoint-map",
+        kind: Kind::SetpointMap.name(),
         scenario: name,
         x: &m.x,
         y: &m.y,
@@ -368,7 +369,8 @@ fn monte_carlo(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Res
     let mc = s.monte_carlo.as_ref().context("a [monte_carlo] table")?;
     let per_level =
         s.controllers.iter().map(|c| if *c == ControllerName::XMpIi { mc.variants.len() } else { 1 }).sum::<usize>();
-    let bar = crate::output::progress_bar((mc.level.len() * per_level * mc.runs) as u64, "monte-carlo", "runs");
+    let bar =
+        crate::output::progress_bar((mc.level.len() * per_level * mc.runs) as u64, Kind::MonteCarlo.name(), "runs");
     let t0 = std::time::Instant::now();
     let levels = s.run_monte_carlo(&|| bar.inc(1)).map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();
@@ -425,7 +427,7 @@ fn monte_carlo(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Res
     }
     Ok(serde_json::to_string_pretty(&McSummary {
         title: &s.title,
-        kind: "monte-carlo",
+        kind: Kind::MonteCarlo.name(),
         scenario: name,
         runs: mc.runs,
         seed: mc.seed,
@@ -514,7 +516,7 @@ fn monopod(s: &MonopodScenario, dir: &Path, json: bool, name: String) -> Result<
     }
     Ok(serde_json::to_string_pretty(&MonopodSummary {
         title: &s.title,
-        kind: "monopod",
+        kind: Kind::Monopod.name(),
         scenario: name,
         regions,
         controllers,
@@ -560,7 +562,7 @@ fn simple_monopod(s: &hoplab::scenario::SimpleScenario, dir: &Path, json: bool, 
         }
     }
     Ok(serde_json::to_string_pretty(
-        &serde_json::json!({ "title": s.title, "kind": "simple-monopod", "scenario": name, "regions": rows }),
+        &serde_json::json!({ "title": s.title, "kind": Kind::SimpleMonopod.name(), "scenario": name, "regions": rows }),
     )?)
 }
 

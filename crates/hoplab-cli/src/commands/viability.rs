@@ -8,6 +8,7 @@ use clap::Args;
 use hoplab::models::ModelKind;
 use hoplab::report::robustness::*;
 use hoplab::study::grid::AxisSpec;
+use hoplab::study::kinds::Kind;
 use hoplab::study::robustness::ViabilityConfig;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -139,13 +140,13 @@ pub fn run_config(
     }
     let started = Instant::now();
     let run = crate::sweep_store::Run {
-        name: "viability",
+        name: Kind::Viability.name(),
         out,
         resume,
         shard: shard.map(crate::sweep_store::parse_shard).transpose()?,
         threads,
     };
-    let manifest = serde_json::json!({ "command": "viability", "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk });
+    let manifest = serde_json::json!({ "command": Kind::Viability.name(), "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk });
     let outcome = run.blocks(&manifest, study.grids.n_states(), chunk, |states, progress| {
         let dims = study.grids.states.len();
         let rows: Vec<StateRow> = study

@@ -7,6 +7,7 @@ use crate::analysis::robustness::basins::{spearman, Arrival, BasinStates, RankCo
 use crate::analysis::terrain::rough_terrain::RoughRow;
 use crate::models::{Control, ModelKind};
 use crate::study::columns::{Column, Table};
+use crate::study::kinds::Kind;
 use crate::study::robustness::{BasinsStudy, GaitBasin, MfptReport, PolicyKind, ViabilityReport};
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
@@ -98,7 +99,7 @@ pub fn write_viability(w: &dyn Output, r: &ViabilityReport, out: &Path) -> Resul
             legend: vec![("failed (Q_F)".into(), GRAY), ("not viable".into(), ORANGE), ("viable (Q_V)".into(), BLUE)],
             colorbar: None,
         };
-        files.extend(w.heatmap(out, "viability", &h, (1000, 700))?);
+        files.extend(w.heatmap(out, Kind::Viability.name(), &h, (1000, 700))?);
         let panel = Panel {
             title: format!("{model}: viability measure S_M (share of viable actions per state)"),
             x_label: g.states[0].name.to_string(),
@@ -230,7 +231,7 @@ pub fn write_mfpt(w: &dyn Output, r: &MfptReport, out: &Path) -> Result<Vec<Path
             equal_aspect: false,
         },
     ];
-    files.extend(w.figure(out, "mfpt", &panels, 1, (1000, 1200))?);
+    files.extend(w.figure(out, Kind::Mfpt.name(), &panels, 1, (1000, 1200))?);
     Ok(files)
 }
 
@@ -417,7 +418,7 @@ pub fn write_map(w: &dyn Output, study: &BasinsStudy, cells: &[GaitBasin], out: 
     t.push("fell_share", f(|c| c.fell_share));
     t.push("settled_share", f(|c| c.settled_share));
     let mut files = Vec::new();
-    files.extend(w.table(&out.join("basins"), &t)?);
+    files.extend(w.table(&out.join(Kind::Basins.name()), &t)?);
     let nvy = cells.iter().map(|c| c.ivy).max().unwrap_or(0) + 1;
     let nz = cells.iter().map(|c| c.iz).max().unwrap_or(0) + 1;
     let g = crate::analysis::terrain::rough_terrain::paper_grid(nz, nvy);

@@ -7,6 +7,7 @@ use crate::analysis::gaits::stability_map::Grid;
 use crate::analysis::terrain::rough_terrain::RoughRow;
 use crate::models::ModelKind;
 use crate::study::deadbeat::{DeadbeatConfig, DeadbeatReport};
+use crate::study::kinds::Kind;
 use crate::study::rough_sweep::{RoughSweepConfig, RoughSweepReport};
 use crate::study::{DirStore, Executor, Outcome};
 use anyhow::Result;
@@ -50,7 +51,7 @@ pub fn failure_map(kind: ModelKind, grid: &Grid, terrains: &[usize], rows: &[Rou
 /// Writes a finished rough sweep into `dir`: rough-sweep.csv and .parquet, tables.md,
 /// summary.json, one failure map per model; returns the files.
 pub fn write_rough_sweep(out: &dyn Output, r: &RoughSweepReport, dir: &Path) -> Result<Vec<PathBuf>> {
-    let mut files = out.table(&dir.join("rough-sweep"), &r.table())?;
+    let mut files = out.table(&dir.join(Kind::RoughSweep.name()), &r.table())?;
     files.push(text(&dir.join("tables.md"), &r.markdown())?);
     files.push(text(&dir.join("summary.json"), &r.summary_json())?);
     let grid = &r.setup.grid;
@@ -64,7 +65,7 @@ pub fn write_rough_sweep(out: &dyn Output, r: &RoughSweepReport, dir: &Path) -> 
 /// Writes a finished deadbeat sweep into `dir`: deadbeat.csv and .parquet, table7.md,
 /// summary.json; returns the files.
 pub fn write_deadbeat(out: &dyn Output, r: &DeadbeatReport, dir: &Path) -> Result<Vec<PathBuf>> {
-    let mut files = out.table(&dir.join("deadbeat"), &r.table())?;
+    let mut files = out.table(&dir.join(Kind::Deadbeat.name()), &r.table())?;
     files.push(text(&dir.join("table7.md"), &r.markdown())?);
     files.push(text(&dir.join("summary.json"), &r.summary_json())?);
     Ok(files)
@@ -79,7 +80,9 @@ pub fn rough_sweep(
     stop_after_chunks: Option<usize>,
 ) -> Result<Option<(RoughSweepReport, Vec<PathBuf>)>> {
     let exec = Executor { resume: true, stop_after_chunks, ..Default::default() };
-    let Outcome::Complete(r) = config.run(&exec, &DirStore::new(dir, "rough-sweep"))? else { return Ok(None) };
+    let Outcome::Complete(r) = config.run(&exec, &DirStore::new(dir, Kind::RoughSweep.name()))? else {
+        return Ok(None);
+    };
     let files = write_rough_sweep(out, &r, dir)?;
     Ok(Some((r, files)))
 }
@@ -92,7 +95,7 @@ pub fn deadbeat(
     stop_after_chunks: Option<usize>,
 ) -> Result<Option<(DeadbeatReport, Vec<PathBuf>)>> {
     let exec = Executor { resume: true, stop_after_chunks, ..Default::default() };
-    let Outcome::Complete(r) = config.run(&exec, &DirStore::new(dir, "deadbeat"))? else { return Ok(None) };
+    let Outcome::Complete(r) = config.run(&exec, &DirStore::new(dir, Kind::Deadbeat.name()))? else { return Ok(None) };
     let files = write_deadbeat(out, &r, dir)?;
     Ok(Some((r, files)))
 }

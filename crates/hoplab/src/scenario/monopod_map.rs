@@ -8,6 +8,7 @@
 use super::{at, GroundSpec, MonopodScenario, RegionSpec, ScenarioError};
 use crate::analysis::monopod::monopod_run::MonopodFall;
 use crate::params::ParamError;
+use crate::study::kinds::Kind;
 
 /// What an axis varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -185,7 +186,7 @@ impl MonopodScenario {
     /// The monopod scenario of one cell: the ground (or course) and the axes' values applied.
     fn cell_scenario(&self, ground: Option<usize>, x: f64, y: f64) -> MonopodScenario {
         let mut s = self.clone();
-        (s.map, s.monte_carlo, s.kind) = (None, None, "monopod".into());
+        (s.map, s.monte_carlo, s.kind) = (None, None, Kind::Monopod.name().into());
         if let (Some(i), Some(m)) = (ground, &self.map) {
             let first = &self.region[0];
             s.region = vec![RegionSpec {

@@ -16,6 +16,7 @@ use crate::controllers::noisy::SensorNoise;
 use crate::ground::compliant::NormalContact;
 use crate::ground::contact::Lambda;
 use crate::random::SplitMix64;
+use crate::study::kinds::Kind;
 
 /// One noise level: the sensor noise (its fields `length_sd`, `angle_sd`, `speed_sd` written in
 /// the level's table) and the spread of the ground and the body mass.
@@ -166,7 +167,7 @@ impl MonopodScenario {
     /// The scenario of run `k` of a level: the ground and robot drawn, the sensor stream after.
     fn drawn(&self, level: &NoiseLevel, draw: &mut SplitMix64) -> MonopodScenario {
         let mut s = self.clone();
-        (s.monte_carlo, s.kind) = (None, "monopod".into());
+        (s.monte_carlo, s.kind) = (None, Kind::Monopod.name().into());
         s.solver.sample_dt = None;
         let factor = |sd: f64, d: &mut SplitMix64| if sd > 0.0 { (sd * d.gaussian()).exp() } else { 1.0 };
         for r in &mut s.region {

@@ -17,6 +17,7 @@ use crate::models::apex_map::Target;
 use crate::models::slip::SlipFamily;
 use crate::models::{ModelKind, Stance};
 use crate::params::ParamError;
+use crate::study::kinds::Kind;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -216,7 +217,7 @@ impl DeadbeatConfig {
         if self.apex_height != Height::Datum {
             extra["apex_height"] = serde_json::json!(self.apex_height); // absent: today's controller
         }
-        self.fields().manifest(setup, "deadbeat", extra)
+        self.fields().manifest(setup, Kind::Deadbeat.name(), extra)
     }
     pub fn units(&self) -> Result<usize, ParamError> {
         Ok(self.validate()?.units())

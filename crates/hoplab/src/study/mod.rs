@@ -4,6 +4,7 @@
 //!
 //! - [`executor`]: the one runner of batches of independent units (chunks, stores, shards,
 //!   resume, threads, progress, cancellation);
+//! - [`kinds`]: the kind table, the one place each experiment's name is spelled;
 //! - [`plan`]: a study's bound on its work and memory, checked before it runs;
 //! - [`grid`]: grids and ranges (`GridSize`, `AxisSpec`), validated once for every study;
 //! - [`columns`]: rows as typed columns (CSV, Parquet, NumPy);
@@ -16,6 +17,7 @@ pub mod deadbeat;
 pub mod executor;
 pub mod gaits;
 pub mod grid;
+pub mod kinds;
 pub mod plan;
 pub mod robustness;
 pub mod rough_sweep;

@@ -18,6 +18,7 @@ use crate::models::slip::SlipFamily;
 use crate::models::ModelKind;
 use crate::models::Stance;
 use crate::params::ParamError;
+use crate::study::kinds::Kind;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -189,7 +190,7 @@ impl RoughSweepConfig {
         if self.rest_from != Height::Datum {
             extra["rest_from"] = serde_json::json!(self.rest_from); // absent: today's rule
         }
-        self.fields().manifest(setup, "rough-sweep", extra)
+        self.fields().manifest(setup, Kind::RoughSweep.name(), extra)
     }
 
     /// Units of work (model x cell): for a progress bar.

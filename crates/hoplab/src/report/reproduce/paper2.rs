@@ -16,6 +16,7 @@ use crate::report::gait_figures as og;
 use crate::report::maps::{self as sm, ModelMap};
 use crate::report::slip_figures::path_panel;
 use crate::study::grid::GridSize;
+use crate::study::kinds::Kind;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -558,7 +559,7 @@ pub fn tables4_6(ctx: &Ctx) -> Result<Outcome> {
     use crate::study::sweep::paper_column;
     let (grid, steps) = sweep_size(ctx);
     let config = RoughSweepConfig { grid, steps, ..Default::default() };
-    let out = sweep_dir(ctx, "rough-sweep");
+    let out = sweep_dir(ctx, Kind::RoughSweep.name());
     let (report, files) = crate::report::sweeps::rough_sweep(ctx.out, &config, &out, ctx.stop_after_chunks)?
         .context("the sweep did not complete")?;
     let (r, s) = (&report, &report.summary);
@@ -620,7 +621,7 @@ pub fn table7(ctx: &Ctx) -> Result<Outcome> {
     use crate::study::deadbeat::DeadbeatConfig;
     let (grid, steps) = sweep_size(ctx);
     let config = DeadbeatConfig { grid, steps, ..Default::default() };
-    let out = sweep_dir(ctx, "deadbeat");
+    let out = sweep_dir(ctx, Kind::Deadbeat.name());
     let (report, _) = crate::report::sweeps::deadbeat(ctx.out, &config, &out, ctx.stop_after_chunks)?
         .context("the sweep did not complete")?;
     let (s, terrains) = (&report.summary, &report.setup.terrains);
@@ -663,11 +664,11 @@ pub fn ensemble(ctx: &Ctx) -> Result<Outcome> {
         if ctx.full { (4, GridSize { nz: 20, nvy: 20 }, 1000) } else { (2, GridSize { nz: 5, nvy: 5 }, 100) };
     let out = |sub: &str| ctx.dir.join(format!("{sub}-ensemble-{}", if ctx.full { "full" } else { "quick" }));
     let rough = RoughSweepConfig { grid, steps, ensemble: members, ..Default::default() };
-    let dir = out("rough-sweep");
+    let dir = out(Kind::RoughSweep.name());
     let (r, _) = crate::report::sweeps::rough_sweep(ctx.out, &rough, &dir, ctx.stop_after_chunks)?
         .context("the sweep did not complete")?;
     let db = DeadbeatConfig { grid, steps, ensemble: members, ..Default::default() };
-    let dir = out("deadbeat");
+    let dir = out(Kind::Deadbeat.name());
     let (d, _) = crate::report::sweeps::deadbeat(ctx.out, &db, &dir, ctx.stop_after_chunks)?
         .context("the sweep did not complete")?;
     let d_markdown = d.markdown();
