@@ -674,3 +674,79 @@ fn monopod_scenario_json_has_the_region_summary_and_bad_files_are_refused() {
         assert!(err.contains(expect), "expected {expect:?} in: {err}");
     }
 }
+
+/// Issue 33: inputs that ran without end, panicked in a plot or planned gigabytes are refused
+/// at plan time, exit 2, naming the field (and, from a file, its line), before any work.
+#[test]
+fn unbounded_and_non_finite_requests_are_refused_at_plan_time() {
+    let dir = tmp("plan-refusals");
+    std::fs::create_dir_all(&dir).unwrap();
+    let edit = |file: &str, from: &str, to: &str| {
+        let text = std::fs::read_to_string(scenario(file)).unwrap();
+        assert!(text.contains(from), "{file}: {from}");
+        let f = dir.join(format!("{}-{}.toml", file.trim_end_matches(".toml"), to.len()));
+        std::fs::write(&f, text.replacen(from, to, 1)).unwrap();
+        f.to_str().unwrap().to_string()
+    };
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    for (file, expect) in [
+        (edit("paper1-fig12.toml", "sample_dt = 1e-3", "sample_dt = 1e-300"), "line 19: solver.sample_dt = 1e-300"),
+        (edit("robustness-basins.toml", "from = 1.01", "from = nan"), "line 8: scenario.states_z = NaN"),
+        (edit("robustness-basins.toml", "from = 0.032", "from = -inf"), "scenario.states_vy = -inf"),
+        (edit("robustness-mfpt.toml", "nodes = 1000", "nodes = 20000"), "scenario.nodes = 20000: the dense MFPT solve"),
+        (
+            edit("robustness-viability-td-slip.toml", "n = 60 }", "n = 100000 }"),
+            "scenario.z = 100000: the transition map",
+        ),
+    ] {
+        let started = std::time::Instant::now();
+        let r = hoplab(&["run", &file, "--out", out]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{file}: {err}");
+        assert!(err.contains(expect), "{file}: expected {expect:?} in: {err}");
+        assert!(started.elapsed().as_secs_f64() < 30.0, "{file}: refused only after {:?}", started.elapsed());
+    }
+    for (args, expect) in [
+        (vec!["mfpt", "--nodes", "20000", "--refine"], "--nodes = 20000"),
+        (
+            vec![
+                "viability",
+                "--model",
+                "td-slip",
+                "--z",
+                "0.5:2.5:20000",
+                "--vy",
+                "0.05:4:20000",
+                "--theta",
+                "0.1:1:30",
+            ],
+            "bytes, over the limit",
+        ),
+        (
+            vec![
+                "basins",
+                "--model",
+                "td-slip",
+                "--z",
+                "1.8",
+                "--vy",
+                "1.0",
+                "--states-z",
+                "nan:2:40",
+                "--states-vy",
+                "0:3:40",
+            ],
+            "finite",
+        ),
+        (vec!["stability-map", "--model", "slip", "--grid", "100000x100000"], "over the limit"),
+    ] {
+        let mut a = args.clone();
+        a.extend(["--out", out]);
+        let r = hoplab(&a);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: expected {expect:?} in: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}

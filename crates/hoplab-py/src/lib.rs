@@ -1,7 +1,7 @@
 //! `hoplab._hoplab`: the extension module behind the Python package. Thin: every default and
 //! check comes from `hoplab::experiment` (as for the CLI), every number from the library. Arrays
 //! arrive already broadcast (by the Python layer) as 1-D float64; element-wise work runs on
-//! rayon's pool with the GIL released, in element order, so results are the CLI's to the bit and
+//! the library's executor (rayon) with the GIL released, in element order, so results are the CLI's to the bit and
 //! do not depend on the number of threads. Invalid arguments raise `ValueError` naming the
 //! parameter; a fall is a result (a code), never an exception.
 
@@ -24,7 +24,8 @@ use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
+use hoplab::parallel::Parallel;
+use hoplab::study::Executor;
 
 mod study;
 
@@ -138,7 +139,7 @@ fn apex_map<'py>(
     }
     // Lane-batched (hybrid::lanes): the same bits as one run at a time, in input order.
     let out: Vec<Element> = py.detach(|| {
-        run_strides_batch(&m, &ground, &inputs, strides, &settings, LaneMode::current())
+        run_strides_batch(&m, &ground, &inputs, strides, &settings, LaneMode::current(), &Executor::default())
             .iter()
             .map(|r| element(r))
             .collect()
@@ -361,7 +362,7 @@ fn stability_map<'py>(
     grid.validate().map_err(value_error)?;
     let unknowns = Unknowns::natural(&m).map_err(|e| value_error(format!("model {model}: {e}")))?;
     let options = Options::with_settings(settings);
-    let cells = py.detach(|| map_cells(&m, unknowns, &grid, &options, &|| {})).map_err(value_error)?;
+    let cells = py.detach(|| map_cells(&m, unknowns, &grid, &options, &|| {}, &Executor::default())).map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("iz", cells.iter().map(|c| c.iz as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("ivy", cells.iter().map(|c| c.ivy as u64).collect::<Vec<_>>().into_pyarray(py))?;
@@ -691,7 +692,7 @@ fn basins<'py>(
         return Ok(d);
     }
     let rows: Vec<_> =
-        py.detach(|| (0..study.gaits.len()).into_par_iter().map(|i| study.basin_of(i, None).0).collect());
+        py.detach(|| Executor::default().map_units(study.gaits.len(), |i| study.basin_of(i, None).0));
     d.set_item("iz", rows.iter().map(|r| r.iz as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("ivy", rows.iter().map(|r| r.ivy as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("z", rows.iter().map(|r| r.z).collect::<Vec<_>>().into_pyarray(py))?;

@@ -10,7 +10,7 @@ fn main() {
         let t0 = std::time::Instant::now();
         let rtol: f64 = std::env::var("RTOL").ok().and_then(|s| s.parse().ok()).unwrap_or(1e-12);
         let o = Options { settings: hoplab::hybrid::Settings::with_tolerance(rtol, rtol), ..Options::default() };
-        let cells = stability_map(&m, u, &Grid::paper(n, n), &o, &|| {}).unwrap();
+        let cells = stability_map(&m, u, &Grid::paper(n, n), &o, &|| {}, &hoplab::study::Executor::default()).unwrap();
         let secs = t0.elapsed().as_secs_f64();
         let gaits = cells.iter().filter(|c| c.gait.is_ok()).count();
         let th_max = cells.iter().filter_map(|c| c.gait.as_ref().ok()).map(|g| g.control.theta_td).fold(0.0, f64::max);

@@ -27,6 +27,7 @@ pub mod ground;
 pub mod hybrid;
 pub mod models;
 pub mod numerics;
+pub mod parallel;
 pub mod params;
 pub mod random;
 pub mod real;

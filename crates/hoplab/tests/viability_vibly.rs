@@ -35,7 +35,7 @@ fn slip_viability_equals_vibly_fixture_cell_for_cell() {
     let k = 8200.0 / (80.0 * 9.81);
     let energy = 0.85 + 5.5 * 5.5 / (2.0 * 9.81);
     let sys = SlipAtEnergy::new(k, energy, settings(DEFAULT_RTOL).unwrap()).unwrap();
-    let map = TransitionMap::compute(&sys, &grids, &|| {});
+    let map = TransitionMap::compute(&sys, &grids, &|| {}, &hoplab::study::Executor::default());
     let v = viable_sets(&grids, &map);
 
     let q_map: Vec<u32> = f["Q_map"]

@@ -213,8 +213,8 @@ pub fn run_config(
 
 /// One gait's basin: per initial state, where it went; a picture of the basin.
 fn single(study: &BasinsStudy, out: &Path, threads: Option<usize>, json: bool, started: Instant) -> Result<()> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
-    let (row, basin) = pool.install(|| study.basin_of(0, None));
+    let exec = hoplab::study::Executor { threads, ..Default::default() };
+    let (row, basin) = exec.install(|| study.basin_of(0, None))?;
     let (_, _, target) = study.gaits[0];
     let Some(basin) = basin else {
         bail!("no flat-ground gait of {} through (z = {}, vy = {}): choose another apex (hoplab fixed-point lists the gaits)", study.kind.name(), target.z, target.vy);

@@ -89,10 +89,10 @@ pub fn run(args: &BenchArgs, n: usize) -> Result<()> {
         let model = Model::new(kind, super::bench::K, c)?;
         let inputs = inputs(n, control)?;
         for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+            let exec = hoplab::study::Executor { threads: Some(threads), ..Default::default() };
             let timed = |mode: LaneMode| {
                 let t0 = Instant::now();
-                let out = pool.install(|| run_strides_batch(&model, &Flat, &inputs, 1, &settings, mode));
+                let out = run_strides_batch(&model, &Flat, &inputs, 1, &settings, mode, &exec);
                 (t0.elapsed().as_secs_f64(), out)
             };
             // Alternating, best of ROUNDS each: the first pass also pays for the first touch of

@@ -121,15 +121,15 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
     config.validate().map_err(|e| anyhow!("--{e}"))?;
     std::fs::create_dir_all(out)?;
     let started = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let exec = hoplab::study::Executor { threads, ..Default::default() };
     let stages = (config.sigmas.len() * config.policies.len() * (2 + config.refine as usize)) as u64;
     let bar = crate::output::progress_bar(stages, Kind::Mfpt.name(), "stages");
-    let report = pool.install(|| {
+    let report = exec.install(|| {
         config.run(&|stage| {
             bar.set_message(stage.to_string());
             bar.inc(1);
         })
-    });
+    })?;
     bar.finish_and_clear();
     let report = report.map_err(|e| anyhow!("{e}"))?;
     let seconds = started.elapsed().as_secs_f64();

@@ -96,7 +96,7 @@ pub fn run_config(config: &StabilityMapConfig, out: &Path, threads: Option<usize
     std::fs::write(&probe, b"").with_context(|| format!("--out {}: the folder is not writable", out.display()))?;
     let _ = std::fs::remove_file(&probe);
     let options = Options::with_settings(settings);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let exec = hoplab::study::Executor { threads, ..Default::default() };
     let versus = match config.versus {
         Some(vk) => {
             let vc = hoplab::experiment::versus_c(vk, config.c);
@@ -109,7 +109,7 @@ pub fn run_config(config: &StabilityMapConfig, out: &Path, threads: Option<usize
     // Compute, write and report one model's map.
     let mut map_of = |kind: ModelKind, model: &Model, c: f64| -> Result<ModelMap> {
         let bar = crate::output::progress_bar(grid.cells() as u64, kind.name(), "cells");
-        let m = pool.install(|| compute(kind, model, c, &grid, &options, &|| bar.inc(1)))?;
+        let m = exec.install(|| compute(kind, model, c, &grid, &options, &|| bar.inc(1)))??;
         bar.finish_and_clear();
         errln!(
             "{}: {} cells in {:.2} s ({:.3} ms per cell)",

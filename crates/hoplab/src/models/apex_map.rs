@@ -268,8 +268,8 @@ pub async fn run_strides_on<S: Stance, T: Terrain>(
 pub const BATCH_BLOCK: usize = 512;
 
 /// [`run_strides`] from every (apex, control) of `inputs`, the stances integrated in lanes of
-/// `mode` (`hybrid::lanes`), blocks of inputs in parallel on rayon's threads. The same bits as
-/// one [`run_strides`] per input, in input order, for any mode and thread count.
+/// `mode` (`hybrid::lanes`), blocks of inputs side by side on `runner` (`crate::parallel`). The
+/// same bits as one [`run_strides`] per input, in input order, for any mode and thread count.
 pub fn run_strides_batch<S: Stance + Sync, T: Terrain + Sync>(
     model: &S,
     terrain: &T,
@@ -277,20 +277,18 @@ pub fn run_strides_batch<S: Stance + Sync, T: Terrain + Sync>(
     n: usize,
     settings: &Settings,
     mode: LaneMode,
+    runner: &impl crate::parallel::Parallel,
 ) -> Vec<Vec<Stride>> {
-    use rayon::prelude::*;
-    inputs
-        .par_chunks(BATCH_BLOCK)
-        .flat_map_iter(|block| {
-            let mode = if model.integrated() { mode } else { LaneMode::Scalar };
-            let batch = Batch::with_mode(SlipFamily::of(model.leg()), mode);
-            let (out, _) = batch.run(block.len(), |i, engine| {
-                let (apex, control) = block[i];
-                async move { run_strides_on(engine, model, terrain, apex, &control, n, settings).await }
-            });
-            out
-        })
-        .collect()
+    runner.map_blocks(inputs.len(), BATCH_BLOCK, |range| {
+        let block = &inputs[range];
+        let mode = if model.integrated() { mode } else { LaneMode::Scalar };
+        let batch = Batch::with_mode(SlipFamily::of(model.leg()), mode);
+        let (out, _) = batch.run(block.len(), |i, engine| {
+            let (apex, control) = block[i];
+            async move { run_strides_on(engine, model, terrain, apex, &control, n, settings).await }
+        });
+        out
+    })
 }
 
 #[cfg(test)]

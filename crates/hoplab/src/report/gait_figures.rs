@@ -102,6 +102,7 @@ pub fn optimize_grid(model: &Model, grid: Grid, step: f64, o: &Options, tick: &(
             (z, vy, symmetric_theta(model, t, o), max_stable_theta(model, t, step, o))
         },
         tick,
+        &crate::study::Executor::default(),
     )
     .map_err(|e| anyhow::anyhow!("{e}"))?;
     Ok(Optimized { grid, cells, seconds: t0.elapsed().as_secs_f64() })

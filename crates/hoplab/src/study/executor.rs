@@ -397,6 +397,25 @@ impl<'a> Executor<'a> {
     }
 }
 
+/// The executor runs the library's parallel loops (`crate::parallel`): on its thread count (a
+/// pool of its own when `threads` is set, else the current rayon pool), the results in unit
+/// order. Progress and cancellation stay with the batch that called the loop.
+impl crate::parallel::Parallel for Executor<'_> {
+    fn map_units<R: Send, F: Fn(usize) -> R + Sync + Send>(&self, n: usize, f: F) -> Vec<R> {
+        use rayon::prelude::*;
+        let run = || (0..n).into_par_iter().map(&f).collect::<Vec<R>>();
+        match self.threads {
+            None => run(),
+            Some(k) => match rayon::ThreadPoolBuilder::new().num_threads(k).build() {
+                Ok(pool) => pool.install(run),
+                // A pool that cannot start (no threads to be had): the same results on the
+                // current pool.
+                Err(_) => run(),
+            },
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

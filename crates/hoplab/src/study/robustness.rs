@@ -3,6 +3,7 @@
 //! mean first-passage time (`hoplab mfpt`, `hoplab.mfpt`, `kind = "mfpt"`). Each front end fills
 //! the same struct, `validate()` names the field at fault, and `build()`/`run()` compute.
 
+use super::executor::Executor;
 use super::grid::AxisSpec;
 use super::plan::{self, Plan};
 use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, Options, Unknowns};
@@ -248,8 +249,8 @@ impl ViabilityStudy {
     /// The whole study in memory, in parallel over states (`tick` once per state).
     pub fn run(&self, model: ModelKind, tick: &(dyn Fn() + Sync)) -> ViabilityReport {
         let map = match &self.system {
-            ViabilitySystem::Energy(m) => TransitionMap::compute(m, &self.grids, tick),
-            ViabilitySystem::Apex(m) => TransitionMap::compute(m, &self.grids, tick),
+            ViabilitySystem::Energy(m) => TransitionMap::compute(m, &self.grids, tick, &Executor::default()),
+            ViabilitySystem::Apex(m) => TransitionMap::compute(m, &self.grids, tick, &Executor::default()),
         };
         self.report(model, map)
     }
@@ -763,11 +764,12 @@ impl MfptConfig {
                     PolicyKind::Optimal => {
                         let actions = linspace(theta - 0.15, theta + 0.15, self.actions);
                         let start = vec![theta; mesh.nodes];
-                        let (table, _, _) = optimal_policy(&sys, &mesh, &actions, &start, &|| {}).map_err(err)?;
+                        let (table, _, _) =
+                            optimal_policy(&sys, &mesh, &actions, &start, &|| {}, &Executor::default()).map_err(err)?;
                         Policy::Table { theta: table }
                     }
                 };
-                let chain = Chain::build(&sys, &mesh, &policy, &base, &|| {});
+                let chain = Chain::build(&sys, &mesh, &policy, &base, &|| {}, &Executor::default());
                 let m = chain.mfpt().map_err(err)?;
                 let (lambda2, qsd, iterations) = chain.quasi_stationary();
                 let theta_start = match &policy {
@@ -791,7 +793,7 @@ impl MfptConfig {
                         },
                         p => p.clone(),
                     };
-                    let fine = Chain::build(&sys, &fine_mesh, &fine_policy, &base, &|| {});
+                    let fine = Chain::build(&sys, &fine_mesh, &fine_policy, &base, &|| {}, &Executor::default());
                     let mf = fine.mfpt().map_err(err)?;
                     let v = fine.mfpt_from(&sys, &mf, self.z, self.vy, theta_start);
                     (Some(v), Some((v.log10() - mfpt.log10()).abs()))
@@ -811,6 +813,7 @@ impl MfptConfig {
                         self.max_strides,
                         self.seed,
                         &|| {},
+                        &Executor::default(),
                     )
                 });
                 let mc_relative_error = mc.map(|mc| (mfpt - mc.mean).abs() / mc.mean);

@@ -361,7 +361,7 @@ pub fn ensemble_members<R: Send>(
     compute: impl Fn(&[(usize, Profile)], std::ops::Range<usize>, &dyn Fn(usize)) -> Vec<R> + Sync + Send,
     summarize: impl Fn(&[R]) -> Value,
 ) -> Result<Vec<Value>, StudyError> {
-    use rayon::prelude::*;
+    use crate::parallel::Parallel;
     let units = setup.units();
     let mut out = Vec::new();
     for m in 0..n {
@@ -386,15 +386,7 @@ pub fn ensemble_members<R: Send>(
                 p(n);
             }
         };
-        let rows: Vec<R> = exec.install(|| {
-            (0..exec.chunks(units))
-                .into_par_iter()
-                .flat_map_iter(|k| {
-                    let chunk = exec.chunk.max(1);
-                    compute(&profiles, k * chunk..((k + 1) * chunk).min(units), &progress)
-                })
-                .collect()
-        })?;
+        let rows: Vec<R> = exec.map_blocks(units, exec.chunk, |range| compute(&profiles, range, &progress));
         let summary = summarize(&rows);
         let kept = serde_json::json!({ "manifest": manifest, "seed": seed, "member": m, "summary": summary });
         store.put_record(&name, serde_json::to_string_pretty(&kept).unwrap_or_default().as_bytes())?;

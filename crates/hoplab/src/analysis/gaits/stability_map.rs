@@ -1,14 +1,14 @@
 //! Maps over a grid of apex states (paper 2, Figs. 5-7): for every cell (z_a, ydot_a), the
-//! periodic gait of a model and its stability. Cells are independent and computed in parallel
-//! with rayon; results are collected in cell order, so the map is bit-identical for any number of
-//! threads.
+//! periodic gait of a model and its stability. Cells are independent and computed side by side
+//! by the caller's runner (`crate::parallel`); results are in cell order, so the map is
+//! bit-identical for any number of threads.
 
 use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, FixedPointError, Options, Unknowns};
 
 use crate::models::apex_map::Target;
 use crate::models::Model;
+use crate::parallel::Parallel;
 use crate::params::{finite, ParamError};
-use rayon::prelude::*;
 
 /// A regular grid over apex height and speed (both ends included).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -97,16 +97,14 @@ pub fn grid_map<T: Send>(
     grid: &Grid,
     f: &(dyn Fn(f64, f64) -> T + Sync),
     tick: &(dyn Fn() + Sync),
+    runner: &impl Parallel,
 ) -> Result<Vec<T>, ParamError> {
     grid.validate()?;
-    Ok((0..grid.cells())
-        .into_par_iter()
-        .map(|k| {
-            let v = f(grid.z(k / grid.nvy), grid.vy(k % grid.nvy));
-            tick();
-            v
-        })
-        .collect())
+    Ok(runner.map_units(grid.cells(), |k| {
+        let v = f(grid.z(k / grid.nvy), grid.vy(k % grid.nvy));
+        tick();
+        v
+    }))
 }
 
 /// Computes the map; `tick` is called once per finished cell (for progress bars).
@@ -116,6 +114,7 @@ pub fn stability_map(
     grid: &Grid,
     options: &Options,
     tick: &(dyn Fn() + Sync),
+    runner: &impl Parallel,
 ) -> Result<Vec<Cell>, ParamError> {
     grid_map(
         grid,
@@ -124,6 +123,7 @@ pub fn stability_map(
             (z, vy, gait, n_gaits)
         },
         tick,
+        runner,
     )
     .map(|v| {
         v.into_iter()
@@ -151,8 +151,8 @@ mod tests {
         let model = Model::new(ModelKind::MdSlip, 36.0, 0.96).unwrap();
         let grid = Grid::paper(4, 5);
         let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| stability_map(&model, Unknowns::MdSymmetric, &grid, &Options::default(), &|| {}).unwrap())
+            let exec = crate::study::Executor { threads: Some(threads), ..Default::default() };
+            stability_map(&model, Unknowns::MdSymmetric, &grid, &Options::default(), &|| {}, &exec).unwrap()
         };
         let (a, b) = (run(1), run(2));
         assert_eq!(a.len(), 20);

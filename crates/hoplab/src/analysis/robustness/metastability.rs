@@ -28,9 +28,9 @@ use crate::hybrid::Settings;
 use crate::models::apex_map::Target;
 use crate::models::apex_map::{stride, Apex};
 use crate::models::{Control, Model};
+use crate::parallel::Parallel;
 use crate::params::{positive, ParamError};
 use crate::random::SplitMix64;
-use rayon::prelude::*;
 
 /// Ground heights are integrated over +-H_SPAN sigma (the mass beyond, 2e-9, joins the end cells).
 pub const H_SPAN: f64 = 6.0;
@@ -276,19 +276,23 @@ fn sparse_row(row: &[f64]) -> Vec<(usize, f64)> {
 
 impl Chain {
     /// Builds the chain of `policy` (in parallel over nodes; deterministic).
-    pub fn build(sys: &StochasticSlip, mesh: &Mesh, policy: &Policy, base: &Control, tick: &(dyn Fn() + Sync)) -> Self {
-        let rows: Vec<NodeRow> = (0..mesh.nodes)
-            .into_par_iter()
-            .map(|i| {
-                let z = mesh.z(i);
-                let theta = policy_theta(sys, policy, mesh, z, base);
-                let o = outcomes(sys, z, sys.speed(z), theta, mesh.cells);
-                let mut row = vec![0.0; mesh.nodes];
-                let outside = scatter(mesh, &o, &mut row);
-                tick();
-                (sparse_row(&row), o.fall + outside, outside, theta)
-            })
-            .collect();
+    pub fn build(
+        sys: &StochasticSlip,
+        mesh: &Mesh,
+        policy: &Policy,
+        base: &Control,
+        tick: &(dyn Fn() + Sync),
+        runner: &impl Parallel,
+    ) -> Self {
+        let rows: Vec<NodeRow> = runner.map_units(mesh.nodes, |i| {
+            let z = mesh.z(i);
+            let theta = policy_theta(sys, policy, mesh, z, base);
+            let o = outcomes(sys, z, sys.speed(z), theta, mesh.cells);
+            let mut row = vec![0.0; mesh.nodes];
+            let outside = scatter(mesh, &o, &mut row);
+            tick();
+            (sparse_row(&row), o.fall + outside, outside, theta)
+        });
         Self::from_rows(*mesh, rows)
     }
     fn from_rows(mesh: Mesh, rows: Vec<NodeRow>) -> Self {
@@ -409,40 +413,38 @@ pub fn monte_carlo(
     max_strides: usize,
     seed: u64,
     tick: &(dyn Fn() + Sync),
+    runner: &impl Parallel,
 ) -> MonteCarlo {
-    let lengths: Vec<(usize, bool)> = (0..episodes)
-        .into_par_iter()
-        .map(|e| {
-            let mut rng = SplitMix64::stream(seed, e as u64);
-            let (mut z, mut vy) = (z, vy);
-            let mut deadbeat = match policy {
-                Policy::Deadbeat { desired } => Deadbeat::new(&sys.model, *desired, sys.settings).ok(),
-                _ => None,
+    let lengths: Vec<(usize, bool)> = runner.map_units(episodes, |e| {
+        let mut rng = SplitMix64::stream(seed, e as u64);
+        let (mut z, mut vy) = (z, vy);
+        let mut deadbeat = match policy {
+            Policy::Deadbeat { desired } => Deadbeat::new(&sys.model, *desired, sys.settings).ok(),
+            _ => None,
+        };
+        let mut prev = *base;
+        let mut out = (max_strides, true);
+        for k in 1..=max_strides {
+            let theta = match (policy, deadbeat.as_mut()) {
+                (Policy::Fixed { theta }, _) => *theta,
+                (Policy::Table { theta }, _) => theta[mesh.nearest(z)],
+                (Policy::Deadbeat { .. }, Some(db)) => db.control(Apex { t: 0.0, y: 0.0, z, vy }, &prev).theta_td,
+                (Policy::Deadbeat { .. }, None) => base.theta_td,
             };
-            let mut prev = *base;
-            let mut out = (max_strides, true);
-            for k in 1..=max_strides {
-                let theta = match (policy, deadbeat.as_mut()) {
-                    (Policy::Fixed { theta }, _) => *theta,
-                    (Policy::Table { theta }, _) => theta[mesh.nearest(z)],
-                    (Policy::Deadbeat { .. }, Some(db)) => db.control(Apex { t: 0.0, y: 0.0, z, vy }, &prev).theta_td,
-                    (Policy::Deadbeat { .. }, None) => base.theta_td,
-                };
-                prev = Control::slip(theta);
-                let h = sys.sigma * rng.gaussian();
-                // A next state beyond the mesh counts as a fall, as in the chain.
-                match sys.step(z, vy, theta, h).filter(|n| !mesh.locate(n.0).2) {
-                    Some(n) => (z, vy) = n,
-                    None => {
-                        out = (k, false);
-                        break;
-                    }
+            prev = Control::slip(theta);
+            let h = sys.sigma * rng.gaussian();
+            // A next state beyond the mesh counts as a fall, as in the chain.
+            match sys.step(z, vy, theta, h).filter(|n| !mesh.locate(n.0).2) {
+                Some(n) => (z, vy) = n,
+                None => {
+                    out = (k, false);
+                    break;
                 }
             }
-            tick();
-            out
-        })
-        .collect();
+        }
+        tick();
+        out
+    });
     let n = lengths.len().max(1) as f64;
     let mean = lengths.iter().map(|l| l.0 as f64).sum::<f64>() / n;
     let var = lengths.iter().map(|l| (l.0 as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
@@ -468,26 +470,24 @@ pub fn optimal_policy(
     actions: &[f64],
     start: &[f64],
     tick: &(dyn Fn() + Sync),
+    runner: &impl Parallel,
 ) -> Result<(Vec<f64>, Vec<f64>, usize), MfptError> {
     let n = mesh.nodes;
     // Every node's row under every action, once.
-    let rows: Vec<Vec<ActionRow>> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let z = mesh.z(i);
-            let r = actions
-                .iter()
-                .map(|&th| {
-                    let o = outcomes(sys, z, sys.speed(z), th, mesh.cells);
-                    let mut row = vec![0.0; n];
-                    let outside = scatter(mesh, &o, &mut row);
-                    (sparse_row(&row), o.fall + outside, outside)
-                })
-                .collect();
-            tick();
-            r
-        })
-        .collect();
+    let rows: Vec<Vec<ActionRow>> = runner.map_units(n, |i| {
+        let z = mesh.z(i);
+        let r = actions
+            .iter()
+            .map(|&th| {
+                let o = outcomes(sys, z, sys.speed(z), th, mesh.cells);
+                let mut row = vec![0.0; n];
+                let outside = scatter(mesh, &o, &mut row);
+                (sparse_row(&row), o.fall + outside, outside)
+            })
+            .collect();
+        tick();
+        r
+    });
     let chain_of = |choice: &[usize]| {
         let rows: Vec<_> = (0..n)
             .map(|i| {
@@ -584,10 +584,11 @@ mod tests {
         let policy = Policy::Fixed { theta };
         let base = Control::slip(theta);
         let m = mesh(&sys, 400, 100);
-        let chain = Chain::build(&sys, &m, &policy, &base, &|| {});
+        let chain = Chain::build(&sys, &m, &policy, &base, &|| {}, &crate::study::Executor::default());
         let v = chain.mfpt().unwrap();
         let mfpt = chain.mfpt_from(&sys, &v, z, vy, theta);
-        let mc = monte_carlo(&sys, &policy, &m, &base, z, vy, 4000, 100_000, 3, &|| {});
+        let mc =
+            monte_carlo(&sys, &policy, &m, &base, z, vy, 4000, 100_000, 3, &|| {}, &crate::study::Executor::default());
         assert_eq!(mc.censored, 0);
         let tol = (0.05 * mc.mean).max(mc.high - mc.mean);
         assert!((mfpt - mc.mean).abs() <= tol, "chain {mfpt}, Monte Carlo {} [{}, {}]", mc.mean, mc.low, mc.high);
@@ -599,7 +600,7 @@ mod tests {
         assert!((from_qsd * (1.0 - lambda2) - 1.0).abs() < 1e-6, "{from_qsd} vs {}", 1.0 / (1.0 - lambda2));
         assert!((mfpt * (1.0 - lambda2) - 1.0).abs() < 0.1);
         let fine_mesh = m.refined();
-        let fine = Chain::build(&sys, &fine_mesh, &policy, &base, &|| {});
+        let fine = Chain::build(&sys, &fine_mesh, &policy, &base, &|| {}, &crate::study::Executor::default());
         let fv = fine.mfpt().unwrap();
         let fine_mfpt = fine.mfpt_from(&sys, &fv, z, vy, theta);
         assert!((fine_mfpt.log10() - mfpt.log10()).abs() < 0.1, "{mfpt} vs {fine_mfpt}");
@@ -612,15 +613,33 @@ mod tests {
         let (sys, theta) = slip(0.08);
         let m = mesh(&sys, 120, 60);
         let actions = crate::analysis::robustness::basins::linspace(theta - 0.1, theta + 0.1, 9);
-        let fixed =
-            Chain::build(&sys, &m, &Policy::Fixed { theta: actions[4] }, &Control::slip(theta), &|| {}).mfpt().unwrap();
-        let (table, best, sweeps) = optimal_policy(&sys, &m, &actions, &vec![actions[4]; m.nodes], &|| {}).unwrap();
+        let fixed = Chain::build(
+            &sys,
+            &m,
+            &Policy::Fixed { theta: actions[4] },
+            &Control::slip(theta),
+            &|| {},
+            &crate::study::Executor::default(),
+        )
+        .mfpt()
+        .unwrap();
+        let (table, best, sweeps) =
+            optimal_policy(&sys, &m, &actions, &vec![actions[4]; m.nodes], &|| {}, &crate::study::Executor::default())
+                .unwrap();
         assert!(sweeps < 100);
         for i in 0..m.nodes {
             assert!(best[i] >= fixed[i] * (1.0 - 1e-9), "node {i}: {} < {}", best[i], fixed[i]);
         }
-        let again =
-            Chain::build(&sys, &m, &Policy::Table { theta: table }, &Control::slip(theta), &|| {}).mfpt().unwrap();
+        let again = Chain::build(
+            &sys,
+            &m,
+            &Policy::Table { theta: table },
+            &Control::slip(theta),
+            &|| {},
+            &crate::study::Executor::default(),
+        )
+        .mfpt()
+        .unwrap();
         for i in 0..m.nodes {
             assert!((again[i] - best[i]).abs() <= 1e-9 * best[i], "node {i}");
         }

@@ -17,8 +17,8 @@
 use crate::hybrid::lanes::{block_on, Batch, Engine};
 use crate::models::slip::SlipFamily;
 use crate::models::StanceEngine;
+use crate::parallel::Parallel;
 use crate::params::ParamError;
-use rayon::prelude::*;
 
 /// State dimensions a grid may have (an apex height, or an apex height and speed).
 pub const MAX_STATE_DIMS: usize = 2;
@@ -264,17 +264,13 @@ impl TransitionMap {
     }
     /// Computes every pair, in parallel over states (deterministic for any thread count: each
     /// state's actions run in order on one thread); `tick` is called once per state.
-    pub fn compute<M: ReturnMap>(map: &M, grids: &Grids, tick: &(dyn Fn() + Sync)) -> Self {
+    pub fn compute<M: ReturnMap>(map: &M, grids: &Grids, tick: &(dyn Fn() + Sync), runner: &impl Parallel) -> Self {
         let n = grids.n_states();
-        let rows: Vec<Vec<Transition>> = (0..n.div_ceil(STATE_BLOCK))
-            .into_par_iter()
-            .flat_map_iter(|b| {
-                let states = b * STATE_BLOCK..((b + 1) * STATE_BLOCK).min(n);
-                let rows = states_transitions(map, grids, states);
-                rows.iter().for_each(|_| tick());
-                rows
-            })
-            .collect();
+        let rows: Vec<Vec<Transition>> = runner.map_blocks(n, STATE_BLOCK, |states| {
+            let rows = states_transitions(map, grids, states);
+            rows.iter().for_each(|_| tick());
+            rows
+        });
         Self::from_transitions(grids, rows.into_iter().flatten())
     }
     pub fn next_state_of(&self, q: usize) -> &[f64] {

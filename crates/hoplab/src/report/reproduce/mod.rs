@@ -321,17 +321,16 @@ pub fn run_entries(
     entries: Vec<Entry>,
     done: &(dyn Fn(&Entry, &Result<Outcome>, f64) + Sync),
 ) -> Vec<(Entry, Result<Outcome>, f64)> {
-    use rayon::prelude::*;
-    entries
-        .into_par_iter()
-        .map(|e| {
-            let t0 = Instant::now();
-            let r = (e.run)(ctx);
-            let secs = t0.elapsed().as_secs_f64();
-            done(&e, &r, secs);
-            (e, r, secs)
-        })
-        .collect()
+    use crate::parallel::Parallel;
+    let results = crate::study::Executor::default().map_units(entries.len(), |i| {
+        let e = &entries[i];
+        let t0 = Instant::now();
+        let r = (e.run)(ctx);
+        let secs = t0.elapsed().as_secs_f64();
+        done(e, &r, secs);
+        (r, secs)
+    });
+    entries.into_iter().zip(results).map(|(e, (r, secs))| (e, r, secs)).collect()
 }
 
 #[cfg(test)]
