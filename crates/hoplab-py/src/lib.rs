@@ -8,24 +8,26 @@
 // Element loops index several input columns at once.
 #![allow(clippy::needless_range_loop)]
 
-use hoplab::models::apex_map::Apex;
-use hoplab::models::apex_map::{run_strides_batch, LegEvent, Stride};
-use hoplab::analysis::gaits::fixed_point::{fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Unknowns};
-use hoplab::models::apex_map::Target;
+use hoplab::analysis::gaits::fixed_point::{
+    fixed_points as find_gaits, FixedPoint, FixedPointError, Options, Unknowns,
+};
 use hoplab::analysis::gaits::stability_map::{stability_map as map_cells, Grid};
 use hoplab::analysis::gaits::trajectory::{simulate, PhaseName};
 use hoplab::experiment;
 use hoplab::ground::{Profile, Terrain};
 use hoplab::hybrid::lanes::LaneMode;
 use hoplab::hybrid::Settings;
+use hoplab::models::apex_map::Apex;
+use hoplab::models::apex_map::Target;
+use hoplab::models::apex_map::{run_strides_batch, LegEvent, Stride};
 use hoplab::models::{Control, Model, ModelKind};
+use hoplab::parallel::Parallel;
 use hoplab::params::ParamError;
+use hoplab::study::Executor;
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use hoplab::parallel::Parallel;
-use hoplab::study::Executor;
 
 mod study;
 
@@ -362,7 +364,8 @@ fn stability_map<'py>(
     grid.validate().map_err(value_error)?;
     let unknowns = Unknowns::natural(&m).map_err(|e| value_error(format!("model {model}: {e}")))?;
     let options = Options::with_settings(settings);
-    let cells = py.detach(|| map_cells(&m, unknowns, &grid, &options, &|| {}, &Executor::default())).map_err(value_error)?;
+    let cells =
+        py.detach(|| map_cells(&m, unknowns, &grid, &options, &|| {}, &Executor::default())).map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("iz", cells.iter().map(|c| c.iz as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("ivy", cells.iter().map(|c| c.ivy as u64).collect::<Vec<_>>().into_pyarray(py))?;
@@ -395,55 +398,90 @@ fn scenario_kind(text: &str) -> PyResult<&'static str> {
 }
 
 /// A paper-2 scenario's config with every default applied (what its command runs), its title,
-/// and what the command derives from it (the versus model's damping), as JSON text: the Python
+/// and what the command derives from it (the versus model's damping), as a dict: the Python
 /// layer runs the scenario from these, with no defaults of its own.
 #[pyfunction]
-fn paper2_fields(text: &str) -> PyResult<String> {
+fn paper2_fields<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     use hoplab::scenario::{Paper2Scenario, Scenario};
     let Scenario::Paper2(p) = Scenario::parse(text).map_err(value_error)? else {
         return Err(value_error("kind: not a paper-2 scenario"));
     };
-    let (fields, extra) = match &p {
-        Paper2Scenario::Apex(a) => (json(a)?, String::new()),
-        Paper2Scenario::FixedPoint(a) => (json(a)?, String::new()),
+    fn to<T: serde::Serialize>(v: &T) -> PyResult<serde_json::Value> {
+        serde_json::to_value(v).map_err(value_error)
+    }
+    let mut v = serde_json::json!({ "title": p.title() });
+    v["fields"] = match &p {
+        Paper2Scenario::Apex(a) => to(a)?,
+        Paper2Scenario::FixedPoint(a) => to(a)?,
         Paper2Scenario::StabilityMap(a) => {
-            let vc = a.versus.map(|v| experiment::versus_c(v, a.c));
-            (json(a)?, format!(",\"grid_n\":[{},{}],\"versus_c\":{}", a.grid.nz, a.grid.nvy, json(&vc)?))
+            v["grid_n"] = serde_json::json!([a.grid.nz, a.grid.nvy]);
+            v["versus_c"] = serde_json::json!(a.versus.map(|m| experiment::versus_c(m, a.c)));
+            to(a)?
         }
-        Paper2Scenario::RoughSweep(a) => (json(a)?, String::new()),
-        Paper2Scenario::Deadbeat(a) => (json(a)?, String::new()),
+        Paper2Scenario::RoughSweep(a) => to(a)?,
+        Paper2Scenario::Deadbeat(a) => to(a)?,
     };
-    Ok(format!("{{\"title\":{},\"fields\":{fields}{extra}}}", json(&p.title())?))
+    value(py, &v)
 }
 
-fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
-    serde_json::to_string(v).map_err(value_error)
+/// A serialisable value as the Python object its JSON reads as (dict, list, float, int, str,
+/// bool, None): records cross the boundary as objects, never as JSON text.
+fn object<'py, T: serde::Serialize + ?Sized>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
+    value(py, &serde_json::to_value(v).map_err(value_error)?)
+}
+
+pub(crate) fn value<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value as V;
+    Ok(match v {
+        V::Null => py.None().into_bound(py),
+        V::Bool(b) => pyo3::types::PyBool::new(py, *b).to_owned().into_any(),
+        V::Number(n) => match (n.as_i64(), n.as_u64()) {
+            (Some(i), _) => i.into_pyobject(py)?.into_any(),
+            (None, Some(u)) => u.into_pyobject(py)?.into_any(),
+            _ => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        V::String(s) => s.into_pyobject(py)?.into_any(),
+        V::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(value(py, x)?)?;
+            }
+            l.into_any()
+        }
+        V::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, value(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
 }
 
 /// Runs a setpoint-map (its `cells`) or monte-carlo scenario (its `levels`), the same records
-/// as `hoplab run --json`, as JSON text; in parallel, the GIL released.
+/// as `hoplab run --json`, as a dict; in parallel, the GIL released.
 #[pyfunction]
-fn run_monopod_study(py: Python<'_>, text: &str) -> PyResult<String> {
+fn run_monopod_study<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     use hoplab::scenario::Scenario;
     let Scenario::Monopod(s) = Scenario::parse(text).map_err(value_error)? else {
         return Err(value_error("kind: not a setpoint-map or monte-carlo scenario"));
     };
     if s.map.is_some() {
         let cells = py.detach(|| s.run_map(&|| {})).map_err(value_error)?;
-        Ok(format!("{{\"title\":{},\"cells\":{}}}", json(&s.title)?, json(&cells)?))
+        object(py, &serde_json::json!({ "title": s.title, "cells": cells }))
     } else if s.monte_carlo.is_some() {
         let levels = py.detach(|| s.run_monte_carlo(&|| {})).map_err(value_error)?;
-        Ok(format!("{{\"title\":{},\"levels\":{}}}", json(&s.title)?, json(&levels)?))
+        object(py, &serde_json::json!({ "title": s.title, "levels": levels }))
     } else {
         Err(value_error("kind: not a setpoint-map or monte-carlo scenario"))
     }
 }
 
 /// Runs a monopod or simple-monopod scenario (paper 1): per controller, its per-stride records,
-/// region summary (monopod), time series (monopod, with `sample_dt`) and outcome, as JSON text
-/// (the Python layer turns it into dicts and DataFrames).
+/// region summary (monopod), time series (monopod, with `sample_dt`) and outcome, as a dict
+/// (the Python layer turns the records into DataFrames).
 #[pyfunction]
-fn run_monopod(py: Python<'_>, text: &str) -> PyResult<String> {
+fn run_monopod<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     use hoplab::scenario::Scenario;
     let scenario = Scenario::parse(text).map_err(value_error)?;
     let mut runs = Vec::new();
@@ -454,42 +492,40 @@ fn run_monopod(py: Python<'_>, text: &str) -> PyResult<String> {
         Scenario::Monopod(s) => {
             for &c in &s.controllers {
                 let run = py.detach(|| s.run(c)).map_err(value_error)?;
-                runs.push(format!(
-                    "{{\"controller\":{},\"fell\":{},\"energy_balance_error\":{},\"max_torque\":{},\"regions\":{},\"strides\":{},\"series\":{}}}",
-                    json(&run.controller)?,
-                    json(&run.fell.map(|f| f.to_string()))?,
-                    json(&run.energy_balance_error)?,
-                    json(&run.max_torque)?,
-                    json(&s.regions(&run))?,
-                    json(&run.strides)?,
-                    json(&run.samples)?,
-                ));
+                runs.push(serde_json::json!({
+                    "controller": run.controller,
+                    "fell": run.fell.map(|f| f.to_string()),
+                    "energy_balance_error": run.energy_balance_error,
+                    "max_torque": run.max_torque,
+                    "regions": s.regions(&run),
+                    "strides": run.strides,
+                    "series": run.samples,
+                }));
             }
         }
         Scenario::SimpleMonopod(s) => {
             for &c in &s.controllers {
                 let run = py.detach(|| s.run(c)).map_err(value_error)?;
-                runs.push(format!(
-                    "{{\"controller\":{},\"fell\":{},\"max_torque\":{},\"strides\":{}}}",
-                    json(&run.controller)?,
-                    json(&run.fell.map(|f| f.to_string()))?,
-                    json(&run.max_torque)?,
-                    json(&run.strides)?,
-                ));
+                runs.push(serde_json::json!({
+                    "controller": run.controller,
+                    "fell": run.fell.map(|f| f.to_string()),
+                    "max_torque": run.max_torque,
+                    "strides": run.strides,
+                }));
             }
         }
         _ => return Err(value_error("run_monopod takes a monopod or simple-monopod scenario")),
     }
-    Ok(format!("{{\"title\":{},\"runs\":[{}]}}", json(&scenario.title())?, runs.join(",")))
+    object(py, &serde_json::json!({ "title": scenario.title(), "runs": runs }))
 }
 
 /// Paper 1, Sect. 3 (see `hoplab.drop`): a ball (`ball` = mass) or the two-body system (`upper`,
-/// `lower`) dropped onto compliant ground; the outcome and its samples as JSON text.
+/// `lower`) dropped onto compliant ground; the outcome (a dict) and its samples (a list of dicts).
 #[pyfunction(name = "drop")]
 #[pyo3(signature = (*, ball, upper, lower, height, ground, kg, ca, n, lambda_, a, beta, bg, k, length, leg_damping, gravity, rtol, dt))]
 #[allow(clippy::too_many_arguments)]
-fn drop_body(
-    py: Python<'_>,
+fn drop_body<'py>(
+    py: Python<'py>,
     ball: Option<f64>,
     upper: Option<f64>,
     lower: Option<f64>,
@@ -508,7 +544,7 @@ fn drop_body(
     gravity: f64,
     rtol: f64,
     dt: f64,
-) -> PyResult<(String, String)> {
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     use hoplab::analysis::contact::drop::BallDrop;
     use hoplab::analysis::contact::two_body_drop::TwoBodyDrop;
     let ground = experiment::drop_ground(ground, kg, ca, n, lambda_, a, beta, bg).map_err(value_error)?;
@@ -516,7 +552,8 @@ fn drop_body(
     hoplab::params::non_negative("dt", dt).map_err(value_error)?;
     if dt > 0.0 {
         // The series covers at most the impact (a ball) or the whole run (two bodies): 10 s.
-        let longest = hoplab::analysis::contact::drop::MAX_IMPACT_TIME.max(hoplab::analysis::contact::two_body_drop::MAX_TIME);
+        let longest =
+            hoplab::analysis::contact::drop::MAX_IMPACT_TIME.max(hoplab::analysis::contact::two_body_drop::MAX_TIME);
         hoplab::study::plan::Plan::default()
             .samples("dt", dt, longest, hoplab::study::plan::SAMPLE_BYTES, "the drop's series")
             .map_err(value_error)?;
@@ -526,13 +563,13 @@ fn drop_body(
             let d = BallDrop { mass, height, gravity, ground };
             d.validate().map_err(value_error)?;
             let out = py.detach(|| d.run(&settings, dt)).map_err(value_error)?;
-            Ok((json(&out)?, json(&out.samples)?))
+            Ok((object(py, &out)?, object(py, &out.samples)?))
         }
         (None, Some(upper), Some(lower)) => {
             let d = TwoBodyDrop { upper, lower, k, length, damping: leg_damping, height, gravity, ground };
             d.validate().map_err(value_error)?;
             let out = py.detach(|| d.run(&settings, dt)).map_err(value_error)?;
-            Ok((json(&out)?, json(&out.samples)?))
+            Ok((object(py, &out)?, object(py, &out.samples)?))
         }
         _ => Err(value_error(
             "ball: give ball (the dropped mass, kg) for a single body, or upper and lower (kg) for the two-body system",
@@ -619,7 +656,7 @@ fn viability<'py>(
     d.set_item("action_shape", r.grids.actions.iter().map(|a| a.len()).collect::<Vec<_>>())?;
     d.set_item("state_names", r.grids.states.iter().map(|a| a.name).collect::<Vec<_>>())?;
     d.set_item("action_names", r.grids.actions.iter().map(|a| a.name).collect::<Vec<_>>())?;
-    d.set_item("summary", json(&r.summary)?)?;
+    d.set_item("summary", object(py, &r.summary)?)?;
     Ok(d)
 }
 
@@ -688,11 +725,10 @@ fn basins<'py>(
         d.set_item("share", b.share)?;
         d.set_item("fell_share", b.fell_share)?;
         d.set_item("settled_share", b.settled_share)?;
-        d.set_item("gait", json(&row)?)?;
+        d.set_item("gait", object(py, &row)?)?;
         return Ok(d);
     }
-    let rows: Vec<_> =
-        py.detach(|| Executor::default().map_units(study.gaits.len(), |i| study.basin_of(i, None).0));
+    let rows: Vec<_> = py.detach(|| Executor::default().map_units(study.gaits.len(), |i| study.basin_of(i, None).0));
     d.set_item("iz", rows.iter().map(|r| r.iz as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("ivy", rows.iter().map(|r| r.ivy as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("z", rows.iter().map(|r| r.z).collect::<Vec<_>>().into_pyarray(py))?;
@@ -762,7 +798,7 @@ fn mfpt<'py>(
     config.validate().map_err(value_error)?;
     let report = py.detach(|| config.run(&|_| {})).map_err(value_error)?;
     let d = PyDict::new(py);
-    d.set_item("rows", json(&report.rows)?)?;
+    d.set_item("rows", object(py, &report.rows)?)?;
     d.set_item("energy", report.energy)?;
     d.set_item("theta_fixed", report.theta_fixed)?;
     let curves = PyList::empty(py);

@@ -4,9 +4,9 @@
 //! bytes), in memory, or as shards whose chunks come back as bytes from other processes or
 //! machines (`executor=`) and merge bit-identically. Rows cross as NumPy columns.
 
-use hoplab::study::kinds::Kind;
 use hoplab::study::columns::{Column, Table};
 use hoplab::study::deadbeat::DeadbeatConfig;
+use hoplab::study::kinds::Kind;
 use hoplab::study::rough_sweep::RoughSweepConfig;
 use hoplab::study::{ChunkStore, DirStore, Executor, MemoryStore, Outcome, Shard, StudyError};
 use numpy::IntoPyArray;
@@ -234,7 +234,7 @@ pub fn study_shard<'py>(
 
 /// Runs a study (see `hoplab.rough_sweep`): in `out` (resumable, the CLI's files) or in memory,
 /// with `chunks` computed elsewhere put into the store first. Returns None when chunks are still
-/// missing (a shard's part done, or stopped), else `{"columns", "summary" (JSON text), "files"}`.
+/// missing (a shard's part done, or stopped), else `{"columns", "summary" (as objects), "files"}`.
 #[pyfunction]
 #[pyo3(signature = (kind, config, *, out=None, chunks=None, shard=None, threads=None, progress=None, stop_after_chunks=None))]
 #[allow(clippy::too_many_arguments)]
@@ -297,7 +297,10 @@ pub fn study_run<'py>(
     seconds.set_item("write", f.write_seconds)?;
     seconds.set_item("columns", t0.elapsed().as_secs_f64())?;
     d.set_item("seconds", seconds)?;
-    d.set_item("summary", f.summary)?;
+    // The summary as objects, read from the very text summary.json holds.
+    let summary: serde_json::Value =
+        serde_json::from_str(&f.summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    d.set_item("summary", crate::value(py, &summary)?)?;
     d.set_item("files", f.files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>())?;
     Ok(Some(d))
 }

@@ -432,7 +432,7 @@ def _study(kind: str, config: dict, *, out, shard, threads, executor, shards, pr
             bar.close()
     if r is None:
         return None
-    return _frame(r["columns"], as_dataframe), json.loads(r["summary"])
+    return _frame(r["columns"], as_dataframe), r["summary"]
 
 
 def rough_sweep(
@@ -650,8 +650,6 @@ def viability(
         c0_grid=_grid("c0_grid", c0_grid),
         c1_grid=_grid("c1_grid", c1_grid),
     )
-    import json
-
     shape = tuple(d["state_shape"]) + tuple(d["action_shape"])
     return Viability(
         q_fail=d["q_fail"].reshape(shape),
@@ -663,7 +661,7 @@ def viability(
         s_measure=d["s_measure"].reshape(tuple(d["state_shape"])),
         state_names=list(d["state_names"]),
         action_names=list(d["action_names"]),
-        summary=json.loads(d["summary"]),
+        summary=d["summary"],
     )
 
 
@@ -705,9 +703,6 @@ def basins(
         tolerance=float(tolerance),
     )
     if cells is None:
-        import json
-
-        d["gait"] = json.loads(d["gait"])
         d["arrival"] = np.asarray(d["arrival"], dtype=object)
         return d
     return _frame(d, as_dataframe)
@@ -740,8 +735,6 @@ def mfpt(
     start apex (``mfpt``), ``lambda2`` and the quasi-stationary distribution; a seeded Monte Carlo
     of ``episodes`` runs is beside it. Returns ``(rows, curves)``: a list of dicts (one per sigma
     and policy) and per row the node arrays ``z``, ``mfpt``, ``qsd``, ``theta``."""
-    import json
-
     d = _hoplab.mfpt(
         k=float(k),
         rtol=float(rtol),
@@ -761,7 +754,7 @@ def mfpt(
         mc_max_mfpt=float(mc_max_mfpt),
         actions=_int("actions", actions, 2),
     )
-    return json.loads(d["rows"]), d["curves"]
+    return d["rows"], d["curves"]
 
 
 def drop(
@@ -797,8 +790,6 @@ def drop(
     energy absorbed [J], rebound speed [m/s], recompressions, rebounds, energy balance error, ...)
     and, with ``dt`` > 0 [s], the impact sampled every ``dt`` (t, depth, velocity, force) as a
     DataFrame (or dict of lists)."""
-    import json
-
     outcome, samples = _hoplab.drop(
         ball=None if ball is None else float(ball),
         upper=None if upper is None else float(upper),
@@ -819,9 +810,9 @@ def drop(
         rtol=float(rtol),
         dt=float(dt),
     )
-    out = json.loads(outcome)
+    out = dict(outcome)
     out.pop("samples", None)
-    return out, _rows_frame(json.loads(samples), as_dataframe)
+    return out, _rows_frame(samples, as_dataframe)
 
 
 def terrain_height(terrain: int, y: ArrayLike) -> np.ndarray:
@@ -962,9 +953,7 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
             text = f.read()
     kind = _hoplab.scenario_kind(text)
     if kind in ("monopod", "simple-monopod"):
-        import json
-
-        out = json.loads(_hoplab.run_monopod(text))
+        out = _hoplab.run_monopod(text)
         for run in out["runs"]:
             for key in ("strides", "series"):
                 if key in run:
@@ -972,9 +961,7 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
                     run[key] = _frame({k: [r[k] for r in rows] for k in (rows[0] if rows else {})}, as_dataframe)
         return {"kind": kind, **out}
     if kind in ("setpoint-map", "monte-carlo"):
-        import json
-
-        out = json.loads(_hoplab.run_monopod_study(text))
+        out = _hoplab.run_monopod_study(text)
         if kind == "setpoint-map":
             rows = out["cells"]
             out["cells"] = _frame({k: [r[k] for r in rows] for k in (rows[0] if rows else {})}, as_dataframe)
@@ -983,10 +970,8 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
         raise NotImplementedError(
             f"kind = {kind!r} runs with the CLI: hoplab run FILE --out DIR (tables in DIR, docs/data.md)"
         )
-    import json
-
     # The library's reading of the file: every default applied, nothing decided here.
-    resolved = json.loads(_hoplab.paper2_fields(text))
+    resolved = _hoplab.paper2_fields(text)
     f = resolved["fields"]
     title = resolved["title"]
     if kind == "apex":

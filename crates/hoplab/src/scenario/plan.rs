@@ -17,7 +17,7 @@ pub const MAX_DURATION: f64 = 1e4;
 
 /// Refuses a `duration` past [`MAX_DURATION`], naming `prefix.duration`.
 fn duration(prefix: &str, d: f64) -> Result<f64, ScenarioError> {
-    if !(d <= MAX_DURATION) {
+    if !crate::study::plan::within(d, MAX_DURATION) {
         let why = format!("simulate at most {MAX_DURATION:e} s in one run");
         return Err(at(prefix, ParamError::new("duration", d, why)));
     }

@@ -466,6 +466,20 @@ mod tests {
         assert_eq!(Executor { cancel: Some(&flag), ..Default::default() }.map(10, square).unwrap(), None);
     }
 
+    /// The library's parallel loops (`crate::parallel`) give the serial results in unit order
+    /// on any thread count, by units and by blocks.
+    #[test]
+    fn parallel_loops_give_the_serial_results_on_any_thread_count() {
+        use crate::parallel::{Parallel, Serial};
+        let f = |u: usize| ((u as f64).sqrt().sin(), u);
+        let want = Serial.map_units(1001, f);
+        for threads in [Some(1), Some(2), Some(3), None] {
+            let e = Executor { threads, ..Default::default() };
+            assert_eq!(e.map_units(1001, f), want);
+            assert_eq!(e.map_blocks(1001, 7, |r| r.map(f).collect()), want);
+        }
+    }
+
     #[test]
     fn shards_resume_cancel_and_stores_merge_to_the_same_rows() {
         let m = serde_json::json!({"n": 23});

@@ -39,6 +39,11 @@ pub struct Plan {
     pub samples: f64,
 }
 
+/// Whether `value` is a number at most `limit` (NaN never is).
+pub fn within(value: f64, limit: f64) -> bool {
+    value <= limit
+}
+
 /// A large count as a message shows it: three significant digits (1.28e10, 1e303).
 pub fn approx(v: f64) -> String {
     format!("{v:.2e}").replace(".00e", "e")
@@ -66,7 +71,7 @@ impl Plan {
     /// plan's total passes [`MAX_WORK`] (or is not a number).
     pub fn work(mut self, field: &'static str, value: f64, steps: f64, what: &str) -> Result<Self, ParamError> {
         self.work += steps;
-        if !(self.work <= MAX_WORK) {
+        if !within(self.work, MAX_WORK) {
             return Err(over(field, value, what, self.work, "steps", MAX_WORK));
         }
         Ok(self)
@@ -75,7 +80,7 @@ impl Plan {
     /// Adds `bytes` held at once by `what`; refuses past [`MAX_MEMORY`].
     pub fn memory(mut self, field: &'static str, value: f64, bytes: f64, what: &str) -> Result<Self, ParamError> {
         self.memory += bytes;
-        if !(self.memory <= MAX_MEMORY) {
+        if !within(self.memory, MAX_MEMORY) {
             return Err(over(field, value, what, self.memory, "bytes", MAX_MEMORY));
         }
         Ok(self)
@@ -94,7 +99,7 @@ impl Plan {
     ) -> Result<Self, ParamError> {
         let n = (duration / dt).floor() + 1.0;
         self.samples += n;
-        if !(self.samples <= MAX_SAMPLES) {
+        if !within(self.samples, MAX_SAMPLES) {
             return Err(over(field, dt, what, self.samples, "samples", MAX_SAMPLES));
         }
         self.work(field, dt, n, what)?.memory(field, dt, n * bytes, what)
@@ -114,13 +119,13 @@ impl Plan {
     /// Whether every number is within its limit (a plan built through the checked methods
     /// always is; [`Plan::then`] can pass them).
     pub fn check(&self, field: &'static str) -> Result<Self, ParamError> {
-        if !(self.work <= MAX_WORK) {
+        if !within(self.work, MAX_WORK) {
             return Err(over(field, self.work, "the study", self.work, "steps", MAX_WORK));
         }
-        if !(self.memory <= MAX_MEMORY) {
+        if !within(self.memory, MAX_MEMORY) {
             return Err(over(field, self.memory, "the study", self.memory, "bytes", MAX_MEMORY));
         }
-        if !(self.samples <= MAX_SAMPLES) {
+        if !within(self.samples, MAX_SAMPLES) {
             return Err(over(field, self.samples, "the study", self.samples, "samples", MAX_SAMPLES));
         }
         Ok(*self)

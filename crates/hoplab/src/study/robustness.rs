@@ -690,7 +690,7 @@ impl MfptConfig {
             p = p.work("nodes", nodes, runs * actions * n * cells, "the transition tables")?;
             // The dense LU holds one nodes x nodes matrix at a time.
             let dense = n * n * 8.0;
-            if !(dense <= plan::MAX_MEMORY) {
+            if !plan::within(dense, plan::MAX_MEMORY) {
                 let most = (plan::MAX_MEMORY / 8.0).sqrt();
                 let (most, how) =
                     if self.refine { ((most + 1.0) / 2.0, "with refine") } else { (most, "without refine") };
