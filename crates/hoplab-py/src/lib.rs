@@ -425,11 +425,36 @@ fn paper2_fields<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>
 }
 
 /// A serialisable value as the Python object its JSON reads as (dict, list, float, int, str,
-/// bool, None): records cross the boundary as objects, never as JSON text.
+/// bool, None; struct fields in their order): records cross the boundary as objects, never as
+/// JSON text. Non-finite numbers become None, as in the JSON files the CLI writes.
 fn object<'py, T: serde::Serialize + ?Sized>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
-    value(py, &serde_json::to_value(v).map_err(value_error)?)
+    let o = pythonize::pythonize(py, v).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    finite_or_none(py, o)
 }
 
+fn finite_or_none<'py>(py: Python<'py>, o: Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    if let Ok(f) = o.cast::<pyo3::types::PyFloat>() {
+        return Ok(if f.value().is_finite() { o } else { py.None().into_bound(py) });
+    }
+    if let Ok(tuple) = o.cast::<pyo3::types::PyTuple>() {
+        // JSON has no tuples: a pair reads back as a list.
+        let l = PyList::new(py, tuple.iter())?;
+        return finite_or_none(py, l.into_any());
+    }
+    if let Ok(l) = o.cast::<PyList>() {
+        for i in 0..l.len() {
+            l.set_item(i, finite_or_none(py, l.get_item(i)?)?)?;
+        }
+    } else if let Ok(d) = o.cast::<PyDict>() {
+        let items: Vec<_> = d.iter().collect();
+        for (k, v) in items {
+            d.set_item(k, finite_or_none(py, v)?)?;
+        }
+    }
+    Ok(o)
+}
+
+/// A JSON value (a summary read back from the text its file holds) as Python objects.
 pub(crate) fn value<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
     use serde_json::Value as V;
     Ok(match v {
