@@ -46,7 +46,10 @@ impl Study for HopperScenario {
         let mut p = Plan::units(self.hopper.len());
         for (i, h) in self.hopper.iter().enumerate() {
             let t = duration(&format!("hopper[{i}]"), h.duration)?;
-            p = p.samples("sample_dt", dt, t, SAMPLE_BYTES, "the hoppers' series").map_err(|e| at("solver", e))?;
+            // Two series a hopper: its motion over the whole run, its ground force in contact.
+            for _ in 0..2 {
+                p = p.samples("sample_dt", dt, t, SAMPLE_BYTES, "the hoppers' series").map_err(|e| at("solver", e))?;
+            }
         }
         Ok(p)
     }
