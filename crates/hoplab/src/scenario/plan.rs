@@ -131,4 +131,20 @@ mod tests {
         let e = refusal("hopper-10s.toml", "duration = 10.0", "duration = 1e300");
         assert!(e.contains("hopper[0].duration = 1e300: simulate at most 1e4 s"), "{e}");
     }
+
+    /// The papers' full resolutions plan well inside the limits; a thousand times the strides
+    /// (or an ensemble of 1e6 terrains) does not, and the field named is the one to change.
+    #[test]
+    fn the_full_sweeps_plan_inside_the_limits_and_their_multiples_do_not() {
+        let dir = format!("{}/../../scenarios", env!("CARGO_MANIFEST_DIR"));
+        for file in ["paper2-tables4-6.toml", "paper2-table7.toml", "robustness-viability-td-slip.toml"] {
+            let p = Scenario::parse(&std::fs::read_to_string(format!("{dir}/{file}")).unwrap()).unwrap().plan().unwrap();
+            assert!(p.work > 1e6 && p.work * 10.0 < crate::study::plan::MAX_WORK, "{file}: {p:?}");
+            assert!(p.memory * 4.0 < crate::study::plan::MAX_MEMORY, "{file}: {p:?}");
+        }
+        let e = refusal("paper2-tables4-6.toml", "steps = 1000", "steps = 1000000");
+        assert!(e.starts_with("line 11: scenario.steps = 1e6: the sweep would take about 1.26e12 steps"), "{e}");
+        let e = refusal("paper2-tables4-6.toml", "steps = 1000", "steps = 1000\nensemble = 1000000");
+        assert!(e.contains("scenario.ensemble = "), "{e}");
+    }
 }

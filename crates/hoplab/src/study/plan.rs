@@ -54,7 +54,7 @@ fn over(field: &'static str, value: f64, what: &str, amount: f64, unit: &str, li
         field,
         value,
         format!(
-            "{what} would take about {} {unit}, over the limit of {} (docs/scenarios.md, \"Limits\"); give a smaller {field}",
+            "{what} would take about {} {unit}, over the limit of {} (docs/scenarios.md, \"Limits\"); give a smaller `{field}`",
             approx(amount),
             approx(limit)
         ),

@@ -196,7 +196,8 @@ impl SweepFields<'_> {
         Plan::units(units)
             .work(field, value, units as f64 * plan::GAIT_SEARCH, "the gait searches")?
             .work(field, value, units as f64 * runs * RUNS_PER_TERRAIN * self.steps as f64, "the sweep")?
-            .memory(field, value, units as f64 * runs * plan::ROW_BYTES, "the sweep's rows")
+            // An ensemble member's rows are summarised and dropped before the next member runs.
+            .memory(field, value, units as f64 * terrains as f64 * plan::ROW_BYTES, "the sweep's rows")
     }
 
     /// The parameters that define a sweep's result (a resumed or merged run must match them),
