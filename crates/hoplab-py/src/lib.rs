@@ -360,6 +360,12 @@ fn stability_map<'py>(
     rtol: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (_, m, _, settings) = setup(model, k, c, rtol)?;
+    // The plan of `hoplab stability-map` (study::gaits): a bounded grid, a gait search per cell.
+    let size = hoplab::study::grid::GridSize::new(nz, nvy).map_err(value_error)?;
+    let cells = size.cells() as f64;
+    hoplab::study::plan::Plan::units(size.cells())
+        .work("grid", cells, cells * hoplab::study::plan::GAIT_SEARCH, "the gait searches")
+        .map_err(value_error)?;
     let grid = Grid { z_min, z_max, nz, vy_min, vy_max, nvy };
     grid.validate().map_err(value_error)?;
     let unknowns = Unknowns::natural(&m).map_err(|e| value_error(format!("model {model}: {e}")))?;
@@ -406,22 +412,21 @@ fn paper2_fields<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>
     let Scenario::Paper2(p) = Scenario::parse(text).map_err(value_error)? else {
         return Err(value_error("kind: not a paper-2 scenario"));
     };
-    fn to<T: serde::Serialize>(v: &T) -> PyResult<serde_json::Value> {
-        serde_json::to_value(v).map_err(value_error)
-    }
-    let mut v = serde_json::json!({ "title": p.title() });
-    v["fields"] = match &p {
-        Paper2Scenario::Apex(a) => to(a)?,
-        Paper2Scenario::FixedPoint(a) => to(a)?,
+    let d = PyDict::new(py);
+    d.set_item("title", p.title())?;
+    let fields = match &p {
+        Paper2Scenario::Apex(a) => object(py, a)?,
+        Paper2Scenario::FixedPoint(a) => object(py, a)?,
         Paper2Scenario::StabilityMap(a) => {
-            v["grid_n"] = serde_json::json!([a.grid.nz, a.grid.nvy]);
-            v["versus_c"] = serde_json::json!(a.versus.map(|m| experiment::versus_c(m, a.c)));
-            to(a)?
+            d.set_item("grid_n", (a.grid.nz, a.grid.nvy))?;
+            d.set_item("versus_c", a.versus.map(|m| experiment::versus_c(m, a.c)))?;
+            object(py, a)?
         }
-        Paper2Scenario::RoughSweep(a) => to(a)?,
-        Paper2Scenario::Deadbeat(a) => to(a)?,
+        Paper2Scenario::RoughSweep(a) => object(py, a)?,
+        Paper2Scenario::Deadbeat(a) => object(py, a)?,
     };
-    value(py, &v)
+    d.set_item("fields", fields)?;
+    Ok(d.into_any())
 }
 
 /// A serialisable value as the Python object its JSON reads as (dict, list, float, int, str,
@@ -491,12 +496,16 @@ fn run_monopod_study<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, Py
     let Scenario::Monopod(s) = Scenario::parse(text).map_err(value_error)? else {
         return Err(value_error("kind: not a setpoint-map or monte-carlo scenario"));
     };
+    let d = PyDict::new(py);
+    d.set_item("title", &s.title)?;
     if s.map.is_some() {
         let cells = py.detach(|| s.run_map(&|| {})).map_err(value_error)?;
-        object(py, &serde_json::json!({ "title": s.title, "cells": cells }))
+        d.set_item("cells", object(py, &cells)?)?;
+        Ok(d.into_any())
     } else if s.monte_carlo.is_some() {
         let levels = py.detach(|| s.run_monte_carlo(&|| {})).map_err(value_error)?;
-        object(py, &serde_json::json!({ "title": s.title, "levels": levels }))
+        d.set_item("levels", object(py, &levels)?)?;
+        Ok(d.into_any())
     } else {
         Err(value_error("kind: not a setpoint-map or monte-carlo scenario"))
     }
@@ -517,31 +526,34 @@ fn run_monopod<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> 
         Scenario::Monopod(s) => {
             for &c in &s.controllers {
                 let run = py.detach(|| s.run(c)).map_err(value_error)?;
-                runs.push(serde_json::json!({
-                    "controller": run.controller,
-                    "fell": run.fell.map(|f| f.to_string()),
-                    "energy_balance_error": run.energy_balance_error,
-                    "max_torque": run.max_torque,
-                    "regions": s.regions(&run),
-                    "strides": run.strides,
-                    "series": run.samples,
-                }));
+                let r = PyDict::new(py);
+                r.set_item("controller", run.controller)?;
+                r.set_item("fell", run.fell.map(|f| f.to_string()))?;
+                r.set_item("energy_balance_error", object(py, &run.energy_balance_error)?)?;
+                r.set_item("max_torque", object(py, &run.max_torque)?)?;
+                r.set_item("regions", object(py, &s.regions(&run))?)?;
+                r.set_item("strides", object(py, &run.strides)?)?;
+                r.set_item("series", object(py, &run.samples)?)?;
+                runs.push(r);
             }
         }
         Scenario::SimpleMonopod(s) => {
             for &c in &s.controllers {
                 let run = py.detach(|| s.run(c)).map_err(value_error)?;
-                runs.push(serde_json::json!({
-                    "controller": run.controller,
-                    "fell": run.fell.map(|f| f.to_string()),
-                    "max_torque": run.max_torque,
-                    "strides": run.strides,
-                }));
+                let r = PyDict::new(py);
+                r.set_item("controller", run.controller)?;
+                r.set_item("fell", run.fell.map(|f| f.to_string()))?;
+                r.set_item("max_torque", object(py, &run.max_torque)?)?;
+                r.set_item("strides", object(py, &run.strides)?)?;
+                runs.push(r);
             }
         }
         _ => return Err(value_error("run_monopod takes a monopod or simple-monopod scenario")),
     }
-    object(py, &serde_json::json!({ "title": scenario.title(), "runs": runs }))
+    let d = PyDict::new(py);
+    d.set_item("title", scenario.title())?;
+    d.set_item("runs", PyList::new(py, runs)?)?;
+    Ok(d.into_any())
 }
 
 /// Paper 1, Sect. 3 (see `hoplab.drop`): a ball (`ball` = mass) or the two-body system (`upper`,

@@ -72,15 +72,17 @@ impl Study for MonopodScenario {
     /// strides and `T_END` seconds, its series (if asked) sampled every `sample_dt`.
     fn plan(&self) -> Result<Plan, ScenarioError> {
         let controllers = self.controllers.len();
-        let runs = match (&self.map, &self.monte_carlo) {
-            (Some(m), _) => controllers * m.x.n.max(1) * m.y.n.max(1) * m.grounds.len().max(1),
-            (None, Some(mc)) => controllers * mc.runs * mc.level.len() * mc.variants.len().max(1),
-            (None, None) => controllers,
-        };
+        let n = |k: usize| k.max(1) as f64; // counts as numbers: no product can wrap
+        let runs = n(controllers)
+            * match (&self.map, &self.monte_carlo) {
+                (Some(m), _) => n(m.x.n) * n(m.y.n) * n(m.grounds.len()),
+                (None, Some(mc)) => n(mc.runs) * n(mc.level.len()) * n(mc.variants.len()),
+                (None, None) => 1.0,
+            };
         let strides = self.strides as f64;
-        let mut p = Plan::units(runs)
-            .work("strides", strides, runs as f64 * strides, "the monopod runs")
-            .and_then(|p| p.memory("strides", strides, runs as f64 * strides * ROW_BYTES, "the stride rows"))
+        let mut p = Plan::units(runs.min(usize::MAX as f64) as usize)
+            .work("strides", strides, runs * strides, "the monopod runs")
+            .and_then(|p| p.memory("strides", strides, runs * strides * ROW_BYTES, "the stride rows"))
             .map_err(|e| at("scenario", e))?;
         // Maps and Monte Carlo runs write no series (their runs clear `sample_dt`).
         if let (Some(dt), None, None) = (self.solver.sample_dt, &self.map, &self.monte_carlo) {
@@ -118,7 +120,7 @@ mod tests {
     fn a_vanishing_sampling_interval_is_refused_at_plan_time_with_its_line() {
         let e = refusal("paper1-fig12.toml", "sample_dt = 1e-3", "sample_dt = 1e-300");
         assert!(e.starts_with("line 19: solver.sample_dt = 1e-300: the runs' series would take about"), "{e}");
-        assert!(e.contains("samples, over the limit of 1e7"), "{e}");
+        assert!(e.contains("samples, over the limit of 2e7"), "{e}");
         for (file, from) in [
             ("paper1-fig4.toml", "sample_dt = 1e-5"),
             ("hopper-10s.toml", "sample_dt = 1e-4"),
@@ -138,7 +140,8 @@ mod tests {
     fn the_full_sweeps_plan_inside_the_limits_and_their_multiples_do_not() {
         let dir = format!("{}/../../scenarios", env!("CARGO_MANIFEST_DIR"));
         for file in ["paper2-tables4-6.toml", "paper2-table7.toml", "robustness-viability-td-slip.toml"] {
-            let p = Scenario::parse(&std::fs::read_to_string(format!("{dir}/{file}")).unwrap()).unwrap().plan().unwrap();
+            let p =
+                Scenario::parse(&std::fs::read_to_string(format!("{dir}/{file}")).unwrap()).unwrap().plan().unwrap();
             assert!(p.work > 1e6 && p.work * 10.0 < crate::study::plan::MAX_WORK, "{file}: {p:?}");
             assert!(p.memory * 4.0 < crate::study::plan::MAX_MEMORY, "{file}: {p:?}");
         }

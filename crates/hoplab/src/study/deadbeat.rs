@@ -207,6 +207,9 @@ impl DeadbeatConfig {
             td_precision: self.td_precision,
             profiles: &self.terrain_profiles,
             ensemble: self.ensemble,
+            // Each step's control solve evaluates up to about 100 strides (Newton with line
+            // search and Jacobians: controllers::deadbeat).
+            run_strides: 100.0 * self.steps as f64,
         }
     }
     pub fn validate(&self) -> Result<SweepSetup, ParamError> {

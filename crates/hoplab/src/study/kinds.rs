@@ -57,7 +57,7 @@ impl Kind {
 impl std::str::FromStr for Kind {
     type Err = ParamError;
     fn from_str(s: &str) -> Result<Self, ParamError> {
-        KINDS.iter().find(|k| k.1 == s.trim()).map(|k| k.0).ok_or_else(|| {
+        KINDS.iter().find(|k| k.1 == s).map(|k| k.0).ok_or_else(|| {
             ParamError::choice("kind", format!("{s:?} is not a kind: give kind = one of {}", Kind::names()))
         })
     }

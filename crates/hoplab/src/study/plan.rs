@@ -8,7 +8,7 @@
 //! 5.8e6 pairs), so they refuse only what could not finish on a workstation:
 //! - [`MAX_WORK`]: 1e11 elementary steps (a stride is 3-10 microseconds here: days of 2 cores);
 //! - [`MAX_MEMORY`]: 4 GiB held at once (a sixth of this project's 24 GiB machines);
-//! - [`MAX_SAMPLES`]: 1e7 time-series samples written by one scenario (about 1.5 GB of CSV).
+//! - [`MAX_SAMPLES`]: 2e7 time-series samples written by one scenario (about 3 GB of CSV).
 
 use crate::params::ParamError;
 use serde::Serialize;
@@ -18,15 +18,16 @@ pub const MAX_WORK: f64 = 1e11;
 /// The most bytes one study may hold at once.
 pub const MAX_MEMORY: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
 /// The most time-series samples one scenario may write.
-pub const MAX_SAMPLES: f64 = 1e7;
+pub const MAX_SAMPLES: f64 = 2e7;
 
-/// Strides of one periodic-gait search (Newton iterations, each a stride and its Jacobian):
-/// an upper estimate, for the plans of the studies that search gaits.
-pub const GAIT_SEARCH: f64 = 500.0;
+/// Strides of one periodic-gait search: an upper estimate (a theta scan, Newton iterations
+/// with their Jacobians, TD-SLIP's box search, eq. 43's Brent search over C0/C1 solves), for the
+/// plans of the studies that search gaits.
+pub const GAIT_SEARCH: f64 = 5000.0;
 /// Bytes of one result row held in memory (a sweep's run, a grid cell): an upper estimate.
 pub const ROW_BYTES: f64 = 512.0;
 /// Bytes of one time-series sample held in memory before it is written: an upper estimate.
-pub const SAMPLE_BYTES: f64 = 256.0;
+pub const SAMPLE_BYTES: f64 = 128.0;
 
 /// A study's bound, before it runs: units of work (what the executor chunks), elementary
 /// steps, bytes held at once, and time-series samples written. Every number is an upper bound

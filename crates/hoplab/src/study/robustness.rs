@@ -190,6 +190,8 @@ fn pairs_plan(grids: &Grids) -> Result<Plan, ParamError> {
     let pairs = states * grids.actions.iter().map(|a| a.len() as f64).product::<f64>();
     let bins: f64 = grids.states.iter().map(|a| a.len() as f64 + 1.0).product();
     if bins > u32::MAX as f64 {
+        let state = grids.states.iter().max_by_key(|a| a.len()).expect("a grid has state axes");
+        let (field, n) = (state.name, state.len() as f64);
         return Err(ParamError::new(
             field,
             n,
@@ -682,12 +684,21 @@ impl MfptConfig {
         let mesh = self.mesh();
         let meshes: &[Mesh] = if self.refine { &[mesh, mesh.refined()] } else { &[mesh] };
         let runs = (self.sigmas.len() * self.policies.len()) as f64;
-        let actions = if self.policies.contains(&PolicyKind::Optimal) { self.actions as f64 } else { 1.0 };
+        // Strides per (node, ground cell): one per touchdown angle of the optimal policy, up to
+        // about 100 for the deadbeat controller's solve.
+        let optimal = if self.policies.contains(&PolicyKind::Optimal) { self.actions as f64 } else { 1.0 };
+        let deadbeat = if self.policies.contains(&PolicyKind::Deadbeat) { 100.0 } else { 1.0 };
+        let actions = optimal.max(deadbeat);
         let nodes = self.nodes as f64;
         let mut p = Plan::units(self.sigmas.len() * self.policies.len());
+        // Dense solves per sigma and policy: one for a fixed policy, up to 101 for the optimal
+        // one (policy iteration); each an LU of n^3 / 3 multiply-adds, counted as a stride per
+        // thousand.
+        let solves = if self.policies.contains(&PolicyKind::Optimal) { 101.0 } else { 1.0 };
         for m in meshes {
             let (n, cells) = (m.nodes as f64, m.cells as f64);
             p = p.work("nodes", nodes, runs * actions * n * cells, "the transition tables")?;
+            p = p.work("nodes", nodes, runs * solves * n * n * n / 3e3, "the dense solves")?;
             // The dense LU holds one nodes x nodes matrix at a time.
             let dense = n * n * 8.0;
             if !plan::within(dense, plan::MAX_MEMORY) {

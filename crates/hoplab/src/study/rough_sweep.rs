@@ -169,6 +169,9 @@ impl RoughSweepConfig {
             td_precision: self.td_precision,
             profiles: &self.terrain_profiles,
             ensemble: self.ensemble,
+            // The plain run and four perturbed ones, each `steps` on its terrain then
+            // `flat_steps` on flat ground (rough_terrain::run_open_loop).
+            run_strides: 5.0 * (self.steps as f64 + self.flat_steps.unwrap_or(self.steps) as f64),
         }
     }
 

@@ -122,6 +122,8 @@ pub struct SweepFields<'a> {
     pub profiles: &'a [Profile],
     /// Terrain ensemble members per paper terrain (0: none).
     pub ensemble: u64,
+    /// The most strides one (cell, terrain) run evaluates, for the plan.
+    pub run_strides: f64,
 }
 
 impl SweepFields<'_> {
@@ -181,21 +183,21 @@ impl SweepFields<'_> {
     }
 
     /// The sweep's bound: every (model, cell) a gait search, then on each terrain (and each
-    /// ensemble member) at most `RUNS_PER_TERRAIN` runs of `steps` strides (the plain run, its
-    /// flat-ground continuation and the robust reading's perturbed runs). The field named is
-    /// the one furthest past the paper's (grid 100x100, 1000 strides).
+    /// ensemble member) a run of at most `run_strides` strides. The field named is the one
+    /// furthest past the paper's (grid 100x100, 1000 strides, no ensemble).
     pub(crate) fn plan(&self, models: usize, terrains: usize) -> Result<Plan, ParamError> {
-        /// Runs of `steps` strides per (cell, terrain), at most: plain, flat, four perturbed.
-        const RUNS_PER_TERRAIN: f64 = 6.0;
         let cells = self.grid.cells() as f64;
         let units = models * self.grid.cells();
         let runs = terrains as f64 * (1.0 + self.ensemble as f64);
-        let (field, value) =
-            if self.steps as f64 / 1000.0 >= cells / 1e4 { ("steps", self.steps as f64) } else { ("grid", cells) };
-        let field = if self.ensemble > 10 && self.ensemble as f64 / 10.0 > value / 1e4 { "ensemble" } else { field };
+        let factors = [
+            ("steps", self.steps as f64, self.steps as f64 / 1000.0),
+            ("grid", cells, cells / 1e4),
+            ("ensemble", self.ensemble as f64, 1.0 + self.ensemble as f64),
+        ];
+        let (field, value, _) = factors.into_iter().fold(factors[0], |a, b| if b.2 > a.2 { b } else { a });
         Plan::units(units)
             .work(field, value, units as f64 * plan::GAIT_SEARCH, "the gait searches")?
-            .work(field, value, units as f64 * runs * RUNS_PER_TERRAIN * self.steps as f64, "the sweep")?
+            .work(field, value, units as f64 * runs * self.run_strides, "the sweep")?
             // An ensemble member's rows are summarised and dropped before the next member runs.
             .memory(field, value, units as f64 * terrains as f64 * plan::ROW_BYTES, "the sweep's rows")
     }
