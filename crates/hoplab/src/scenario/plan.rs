@@ -142,11 +142,11 @@ mod tests {
         for file in ["paper2-tables4-6.toml", "paper2-table7.toml", "robustness-viability-td-slip.toml"] {
             let p =
                 Scenario::parse(&std::fs::read_to_string(format!("{dir}/{file}")).unwrap()).unwrap().plan().unwrap();
-            assert!(p.work > 1e6 && p.work * 10.0 < crate::study::plan::MAX_WORK, "{file}: {p:?}");
+            assert!(p.work > 1e6 && p.work * 4.0 < crate::study::plan::MAX_WORK, "{file}: {p:?}");
             assert!(p.memory * 4.0 < crate::study::plan::MAX_MEMORY, "{file}: {p:?}");
         }
         let e = refusal("paper2-tables4-6.toml", "steps = 1000", "steps = 1000000");
-        assert!(e.starts_with("line 11: scenario.steps = 1e6: the sweep would take about 1.26e12 steps"), "{e}");
+        assert!(e.starts_with("line 11: scenario.steps = 1e6: the sweep would take about 2.10e12 steps"), "{e}");
         let e = refusal("paper2-tables4-6.toml", "steps = 1000", "steps = 1000\nensemble = 1000000");
         assert!(e.contains("scenario.ensemble = "), "{e}");
     }

@@ -697,8 +697,6 @@ impl MfptConfig {
         let solves = if self.policies.contains(&PolicyKind::Optimal) { 101.0 } else { 1.0 };
         for m in meshes {
             let (n, cells) = (m.nodes as f64, m.cells as f64);
-            p = p.work("nodes", nodes, runs * actions * n * cells, "the transition tables")?;
-            p = p.work("nodes", nodes, runs * solves * n * n * n / 3e3, "the dense solves")?;
             // The dense LU holds one nodes x nodes matrix at a time.
             let dense = n * n * 8.0;
             if !plan::within(dense, plan::MAX_MEMORY) {
@@ -718,6 +716,8 @@ impl MfptConfig {
                 ));
             }
             p.memory = p.memory.max(dense);
+            p = p.work("nodes", nodes, runs * actions * n * cells, "the transition tables")?;
+            p = p.work("nodes", nodes, runs * solves * n * n * n / 3e3, "the dense solves")?;
         }
         let episodes = self.episodes as f64;
         p.work("episodes", episodes, runs * episodes * self.max_strides as f64, "the Monte Carlo")
