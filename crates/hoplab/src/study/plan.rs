@@ -105,32 +105,6 @@ impl Plan {
         }
         self.work(field, dt, n, what)?.memory(field, dt, n * bytes, what)
     }
-
-    /// Two plans run one after the other: their units, work and samples add; memory is the
-    /// larger (the first is released before the second runs).
-    pub fn then(self, next: Plan) -> Plan {
-        Plan {
-            units: self.units + next.units,
-            work: self.work + next.work,
-            memory: self.memory.max(next.memory),
-            samples: self.samples + next.samples,
-        }
-    }
-
-    /// Whether every number is within its limit (a plan built through the checked methods
-    /// always is; [`Plan::then`] can pass them).
-    pub fn check(&self, field: &'static str) -> Result<Self, ParamError> {
-        if !within(self.work, MAX_WORK) {
-            return Err(over(field, self.work, "the study", self.work, "steps", MAX_WORK));
-        }
-        if !within(self.memory, MAX_MEMORY) {
-            return Err(over(field, self.memory, "the study", self.memory, "bytes", MAX_MEMORY));
-        }
-        if !within(self.samples, MAX_SAMPLES) {
-            return Err(over(field, self.samples, "the study", self.samples, "samples", MAX_SAMPLES));
-        }
-        Ok(*self)
-    }
 }
 
 #[cfg(test)]
@@ -154,10 +128,5 @@ mod tests {
         assert!(Plan::default().samples("sample_dt", 0.0, 1.0, 100.0, "x").is_err());
         let e = Plan::default().memory("nodes", 2e4, 3.2e9 * 4.0, "the dense solve").unwrap_err();
         assert!(e.to_string().starts_with("nodes = 20000: the dense solve would take about 1.28e10 bytes"), "{e}");
-        // Sequential plans: memory is the larger one's.
-        let a = Plan { units: 1, work: 2.0, memory: 5.0, samples: 1.0 };
-        let b = Plan { units: 2, work: 3.0, memory: 4.0, samples: 0.0 };
-        assert_eq!(a.then(b), Plan { units: 3, work: 5.0, memory: 5.0, samples: 1.0 });
-        assert!(Plan { memory: 1e300, ..a }.check("x").is_err());
     }
 }
