@@ -12,11 +12,17 @@ import argparse
 import os
 import re
 import shutil
+import signal
 import struct
 import subprocess
 import sys
 import tempfile
 import zlib
+
+# A call takes 2-3 s here; now and then a screenshot call never returns (Chromium waits for a
+# frame after the virtual-time budget runs out). Such a call is killed and tried again.
+CALL_TIMEOUT_S = 30
+SCREENSHOT_ATTEMPTS = 5
 
 PAGES = [
     ("slip trajectory", ["trajectory", "--model", "slip", "--z", "1.02", "--vy", "2.3",
@@ -93,10 +99,24 @@ def chrome(binary, url, budget_ms, extra):
                "--no-first-run", "--no-default-browser-check", f"--user-data-dir={profile}",
                "--window-size=1000,700", f"--virtual-time-budget={budget_ms}",
                "--enable-logging=stderr", "--v=0"] + extra + [url]
-        try:
-            return subprocess.run(cmd, capture_output=True, text=True, timeout=180)
-        except subprocess.TimeoutExpired as e:
-            return subprocess.CompletedProcess(cmd, -1, e.stdout or "", f"timed out after 180 s: {e.stderr or ''}")
+        # Output goes to files and the call runs in a session of its own: a hung call (see
+        # CALL_TIMEOUT_S; seen on CI as three 180 s calls and no screenshot) is killed with all
+        # its helper processes, which would otherwise hold pipes and the profile.
+        with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+            proc = subprocess.Popen(cmd, stdout=out, stderr=err, start_new_session=True)
+            try:
+                rc = proc.wait(timeout=CALL_TIMEOUT_S)
+            except subprocess.TimeoutExpired:
+                rc = -1
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            proc.wait()
+            out.seek(0)
+            err.seek(0)
+            stderr = err.read() + ("" if rc != -1 else f"\ntimed out after {CALL_TIMEOUT_S} s")
+            return subprocess.CompletedProcess(cmd, rc, out.read(), stderr)
 
 
 def frame_of(browser, url, budget_ms, attempts=3):
@@ -161,7 +181,7 @@ def main():
                 if logs:
                     problems.append(f"console at {t} ms: {logs[0][:300]}")
                 shot = os.path.join(d, f"screenshot-{t}ms.png")
-                for _ in range(3):
+                for _ in range(SCREENSHOT_ATTEMPTS):
                     chrome(browser, url, t, [f"--screenshot={shot}"])
                     if os.path.exists(shot):
                         break
