@@ -34,9 +34,9 @@ pub(crate) fn emit(line: &str) {
 mod args;
 mod commands;
 mod output;
-mod plot;
+use hoplab_files::plot;
 mod sweep_store;
-mod table;
+use hoplab_files::table;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

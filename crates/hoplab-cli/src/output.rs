@@ -21,6 +21,26 @@ pub fn progress_bar(len: u64, msg: impl Into<std::borrow::Cow<'static, str>>, un
     bar
 }
 
+/// The library's [`Progress`](hoplab::study::executor::Progress) as a bar on stderr.
+#[derive(Default)]
+pub struct Bar(std::sync::OnceLock<indicatif::ProgressBar>);
+
+impl hoplab::study::executor::Progress for Bar {
+    fn start(&self, what: &str, total: u64, unit: &str) {
+        let _ = self.0.set(progress_bar(total, what.to_string(), unit));
+    }
+    fn advance(&self, n: usize) {
+        if let Some(b) = self.0.get() {
+            b.inc(n as u64);
+        }
+    }
+    fn finish(&self) {
+        if let Some(b) = self.0.get() {
+            b.finish_and_clear();
+        }
+    }
+}
+
 pub use hoplab::report::output::rows_csv as write_csv;
 
 /// One row per stride.

@@ -511,6 +511,29 @@ fn run_monopod_study<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, Py
     }
 }
 
+/// Runs a paper-1 scenario file into the folder `out`: the library's one route of `hoplab run
+/// FILE --out DIR`, with the CLI's writer of figures and tables, so the two write the same bytes.
+/// `name` is the file's name as `summary.json` records it. Returns the summary.
+#[pyfunction]
+fn run_into<'py>(py: Python<'py>, text: &str, name: &str, out: &str) -> PyResult<Bound<'py, PyAny>> {
+    use hoplab::scenario::Scenario;
+    let scenario = Scenario::parse(text).map_err(value_error)?;
+    if matches!(scenario, Scenario::Paper2(_) | Scenario::Robustness(_)) {
+        return Err(pyo3::exceptions::PyNotImplementedError::new_err(format!(
+            "kind = {:?}: run_scenario runs it in memory, `hoplab run FILE --out DIR` into a folder",
+            scenario.kind().name()
+        )));
+    }
+    let dir = std::path::Path::new(out);
+    let ran = py
+        .detach(|| {
+            hoplab::report::run::run(&scenario, name, dir, &hoplab_files::Files, &hoplab::study::executor::Quiet)
+        })
+        .map_err(|e| value_error(format!("{e:#}")))?;
+    let summary: serde_json::Value = serde_json::from_str(&ran.summary).map_err(value_error)?;
+    object(py, &summary)
+}
+
 /// Runs a monopod or simple-monopod scenario (paper 1): per controller, its per-stride records,
 /// region summary (monopod), time series (monopod, with `sample_dt`) and outcome, as a dict
 /// (the Python layer turns the records into DataFrames).
@@ -856,6 +879,7 @@ fn mfpt<'py>(
 #[pymodule]
 fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(apex_map, m)?)?;
+    m.add_function(wrap_pyfunction!(run_into, m)?)?;
     m.add_function(wrap_pyfunction!(stride, m)?)?;
     m.add_function(wrap_pyfunction!(fixed_points, m)?)?;
     m.add_function(wrap_pyfunction!(trajectory, m)?)?;

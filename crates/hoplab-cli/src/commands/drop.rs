@@ -106,7 +106,7 @@ fn two_body(args: &DropArgs, upper: f64, lower: f64) -> Result<()> {
     };
     d.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
     let dt = if args.plot.is_some() { 1e-5 } else { 0.0 };
-    let out = d.run(&settings(args.rtol)?, dt).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let out = d.run(&settings(args.rtol)?, dt)?;
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir)?;
         let title =

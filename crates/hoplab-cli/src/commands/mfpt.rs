@@ -131,7 +131,7 @@ pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json:
         })
     })?;
     bar.finish_and_clear();
-    let report = report.map_err(|e| anyhow!("{e}"))?;
+    let report = report?;
     let seconds = started.elapsed().as_secs_f64();
     let files = write_mfpt(&Files, &report, out)?;
     let summary = serde_json::json!({

@@ -11,6 +11,8 @@ pub mod optimize_gait;
 pub mod reproduce;
 pub mod rough_sweep;
 pub mod run;
+#[cfg(test)]
+mod scenario_commands;
 pub mod stability_map;
 pub mod terrain;
 pub mod trajectory;

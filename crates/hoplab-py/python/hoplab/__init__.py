@@ -34,6 +34,7 @@ __all__ = [
     "Model",
     "Step",
     "FALL_CODES",
+    "run",
     "run_scenario",
     "rough_sweep",
     "deadbeat",
@@ -918,6 +919,23 @@ class Model:
             liftoff=r["liftoff"],
             toe=r["toe"],
         )
+
+
+def run(file: Union[str, "os.PathLike[str]"], out: Union[str, "os.PathLike[str]"]) -> dict:
+    """Runs a paper-1 scenario file into the folder ``out`` and returns its summary.
+
+    The library's one route of ``hoplab run FILE --out OUT``: the same ``summary.json``, CSV and
+    Parquet tables, PNG and SVG figures and animation page, byte for byte (the summary's
+    ``seconds`` is wall time). The summary records ``file`` as given, as the CLI does. Paper 2's
+    and the robustness kinds raise ``NotImplementedError`` (:func:`run_scenario` runs them in
+    memory); errors in the file are ``ValueError`` naming the field.
+    """
+    import os
+
+    name = os.fspath(file)
+    with open(name, encoding="utf-8") as f:
+        text = f.read()
+    return _hoplab.run_into(text, name, os.fspath(out))
 
 
 def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Optional[bool] = None) -> dict:

@@ -103,8 +103,7 @@ pub fn optimize_grid(model: &Model, grid: Grid, step: f64, o: &Options, tick: &(
         },
         tick,
         &crate::study::Executor::default(),
-    )
-    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    )?;
     Ok(Optimized { grid, cells, seconds: t0.elapsed().as_secs_f64() })
 }
 

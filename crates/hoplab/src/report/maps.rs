@@ -29,8 +29,7 @@ pub fn compute(
 ) -> Result<ModelMap> {
     let unknowns = Unknowns::natural(model).map_err(|e| anyhow::anyhow!("--model {}: {e}", kind.name()))?;
     let t0 = std::time::Instant::now();
-    let cells = stability_map(model, unknowns, grid, options, tick, &crate::study::Executor::default())
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let cells = stability_map(model, unknowns, grid, options, tick, &crate::study::Executor::default())?;
     Ok(ModelMap { kind, c, cells, seconds: t0.elapsed().as_secs_f64() })
 }
 

@@ -9,5 +9,6 @@ pub mod output;
 pub mod paper1;
 pub mod reproduce;
 pub mod robustness;
+pub mod run;
 pub mod slip_figures;
 pub mod sweeps;

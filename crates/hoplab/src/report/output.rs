@@ -48,3 +48,33 @@ pub fn rows_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> anyhow::Result<
     crate::study::executor::write_atomic(path, &bytes)?;
     Ok(())
 }
+
+#[cfg(test)]
+pub(crate) mod testing {
+    use super::Output;
+    use crate::report::figure::{Heatmap, Panel};
+    use crate::study::columns::Table;
+    use anyhow::Result;
+    use std::path::{Path, PathBuf};
+
+    /// A front end that draws nothing: it records what it was asked to write.
+    pub(crate) struct Recorder(pub std::sync::Mutex<Vec<String>>);
+
+    impl Output for Recorder {
+        fn figure(&self, dir: &Path, stem: &str, _: &[Panel], _: usize, _: (u32, u32)) -> Result<Vec<PathBuf>> {
+            self.0.lock().unwrap().push(format!("figure {stem}"));
+            Ok(vec![dir.join(format!("{stem}.png")), dir.join(format!("{stem}.svg"))])
+        }
+        fn heatmap(&self, dir: &Path, stem: &str, _: &Heatmap, _: (u32, u32)) -> Result<Vec<PathBuf>> {
+            self.0.lock().unwrap().push(format!("heatmap {stem}"));
+            Ok(vec![dir.join(format!("{stem}.png"))])
+        }
+        fn table(&self, stem: &Path, _: &Table) -> Result<Vec<PathBuf>> {
+            self.0.lock().unwrap().push(format!("table {}", stem.display()));
+            Ok(vec![stem.with_extension("csv")])
+        }
+        fn parquet(&self, _: &Path, _: &Table) -> Result<()> {
+            Ok(())
+        }
+    }
+}

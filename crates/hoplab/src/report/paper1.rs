@@ -399,7 +399,7 @@ pub fn map_size(s: &MonopodScenario) -> Result<usize> {
 /// Runs a setpoint-map's cells, `tick()` once per cell; returns them and the wall time [s].
 pub fn run_map(s: &MonopodScenario, tick: &(dyn Fn() + Sync)) -> Result<(Vec<crate::scenario::MapCell>, f64)> {
     let t0 = std::time::Instant::now();
-    let cells = s.run_map(tick).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let cells = s.run_map(tick)?;
     Ok((cells, t0.elapsed().as_secs_f64()))
 }
 

@@ -205,6 +205,22 @@ impl ChunkStore for MemoryStore {
     }
 }
 
+/// What a long run reports as it goes (the CLI draws a progress bar; Python calls back, or
+/// nothing). Called from the worker threads.
+pub trait Progress: Sync {
+    /// A run of `total` units named `what` starts.
+    fn start(&self, _what: &str, _total: u64, _unit: &str) {}
+    /// `n` more units finished.
+    fn advance(&self, _n: usize) {}
+    /// The run ended.
+    fn finish(&self) {}
+}
+
+/// No progress shown.
+pub struct Quiet;
+
+impl Progress for Quiet {}
+
 /// A run's result: complete once every chunk exists (the executor's rows in unit order, a
 /// study's report), or how many chunks are present (other shards' work is missing, or the run
 /// was cancelled).

@@ -336,31 +336,8 @@ pub fn run_entries(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::figure::{Heatmap, Panel};
-    use crate::study::columns::Table;
-    use std::path::{Path, PathBuf};
+    use crate::report::output::testing::Recorder;
     use std::sync::Mutex;
-
-    /// A front end that draws nothing: it records what it was asked to write.
-    struct Recorder(Mutex<Vec<String>>);
-
-    impl Output for Recorder {
-        fn figure(&self, dir: &Path, stem: &str, _: &[Panel], _: usize, _: (u32, u32)) -> Result<Vec<PathBuf>> {
-            self.0.lock().unwrap().push(format!("figure {stem}"));
-            Ok(vec![dir.join(format!("{stem}.png")), dir.join(format!("{stem}.svg"))])
-        }
-        fn heatmap(&self, dir: &Path, stem: &str, _: &Heatmap, _: (u32, u32)) -> Result<Vec<PathBuf>> {
-            self.0.lock().unwrap().push(format!("heatmap {stem}"));
-            Ok(vec![dir.join(format!("{stem}.png"))])
-        }
-        fn table(&self, stem: &Path, _: &Table) -> Result<Vec<PathBuf>> {
-            self.0.lock().unwrap().push(format!("table {}", stem.display()));
-            Ok(vec![stem.with_extension("csv")])
-        }
-        fn parquet(&self, _: &Path, _: &Table) -> Result<()> {
-            Ok(())
-        }
-    }
 
     /// The report layer runs without the CLI: entries hand their figures to the front end's
     /// `Output`, pass their checks, and the report links the figures they named.

@@ -95,8 +95,8 @@ pub fn paper1_fig5_6(ctx: &Ctx) -> Result<Outcome> {
     let mut stable_tol = true;
     let mut at3 = None;
     for b in [0.0, 1.0, 3.0, 6.0, 10.0] {
-        let o = drop(b).run(&loose, 1e-5).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let t = drop(b).run(&tight, 0.0).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let o = drop(b).run(&loose, 1e-5)?;
+        let t = drop(b).run(&tight, 0.0)?;
         let same = t.recompressions == o.recompressions && (t.residual_depth - o.residual_depth).abs() < 1e-9;
         stable_tol &= same;
         worst_balance = worst_balance.max(o.energy_balance_error);
@@ -409,7 +409,7 @@ pub fn paper1_noise(ctx: &Ctx) -> Result<Outcome> {
     let Scenario::Monopod(s) = Scenario::parse(include_str!("../../../../../scenarios/paper1-noise.toml"))? else {
         anyhow::bail!("paper1-noise.toml is not a monopod scenario")
     };
-    let levels = s.run_monte_carlo(&|| {}).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let levels = s.run_monte_carlo(&|| {})?;
     let mut body = crate::scenario::monte_carlo::levels_markdown(&levels);
     body += "\nLevels (standard deviations): low = 0.5 mm, 5 mrad, 0.01 m/s, ground 10 %, mass 2 %; medium = 1 mm, 10 mrad, 0.02 m/s, 25 %, 5 %; high = 2 mm, 20 mrad, 0.05 m/s, 50 %, 10 % (scenarios/paper1-noise.toml). The energy-balanced x-MP-II is the more accurate one at low noise and the more noise-sensitive in speed: its apex-to-apex balance differences sensed energies of consecutive gaits.\n";
     let files = crate::report::paper1::noise_figure(ctx.out, &s, &levels, &ctx.dir, "paper1-noise")?;

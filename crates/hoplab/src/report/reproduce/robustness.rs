@@ -111,7 +111,7 @@ pub fn mfpt(ctx: &Ctx) -> Result<Outcome> {
     }
     config.policies = vec![PolicyKind::Fixed, PolicyKind::Deadbeat];
     config.refine = true;
-    let report = config.run(&|_| {}).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let report = config.run(&|_| {})?;
     let out = sub(ctx, "robustness-mfpt")?;
     let files = crate::report::robustness::write_mfpt(ctx.out, &report, &out)?;
     let mut body = format!(

@@ -1,0 +1,547 @@
+//! A paper-1 scenario file run into a folder: `DIR/summary.json`, the CSV tables, the figures and
+//! the animation page. The one route of `hoplab run FILE --out DIR` and Python
+//! `hoplab.run(FILE, out=DIR)`: both hand in the same [`Output`], so they write the same bytes.
+
+use super::animation::{self, Page};
+use super::figure::{self, Panel, Series, Style};
+use super::output::{rows_csv as write_csv, Output};
+use super::paper1::*;
+use crate::analysis::monopod::monopod_run::StrideRow;
+use crate::ground::contact::GroundMemory;
+use crate::ground::friction::Tangential;
+use crate::scenario::monte_carlo::levels_markdown;
+use crate::scenario::{
+    ControllerName, LevelOutcome, MapAxis, MapCell, MonopodScenario, RegionSummary, Scenario, SimpleScenario,
+    SlideScenario,
+};
+use crate::study::executor::{write_atomic, Progress};
+use crate::study::kinds::Kind;
+use anyhow::{bail, Context, Result};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// What a run leaves besides its files: the summary (as written to `summary.json`) and the
+/// human-readable table the CLI prints.
+#[derive(Debug, Clone)]
+pub struct Ran {
+    pub summary: String,
+    pub text: String,
+}
+
+/// Runs a paper-1 scenario (drops, hopper, slide, monopod, simple-monopod, setpoint-map,
+/// monte-carlo) into `dir` (created); `name` is the file's name as the summary records it.
+/// Paper 2's and the robustness studies' kinds run through their studies.
+pub fn run(scenario: &Scenario, name: &str, dir: &Path, out: &dyn Output, progress: &dyn Progress) -> Result<Ran> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut text = String::new();
+    let summary = match scenario {
+        Scenario::Drops(s) => {
+            let (rows, memory) = drops(s)?;
+            let files = write_drops(out, s, &rows, memory.as_ref(), dir)?;
+            animation::write(dir, &drops_page(s, &rows))?;
+            writeln!(text, "{}", s.title)?;
+            drops_text(&mut text, &rows)?;
+            writeln!(text, "wrote {} files into {}", files.len() + 1, dir.display())?;
+            summary(&s.title, Kind::Drops, name, &rows, memory.as_ref())?
+        }
+        Scenario::Slide(s) => slide(s, name, dir, out, &mut text)?,
+        Scenario::Hopper(s) => {
+            let mut rows = Vec::new();
+            let mut views = Vec::new();
+            for (i, (row, samples, view)) in hoppers(s)?.into_iter().enumerate() {
+                views.push(view);
+                write_csv(&dir.join(format!("{}.csv", slug(i, &row.label))), &samples)?;
+                let t0 = samples.first().map(|x| x.t).unwrap_or(0.0);
+                let force = Panel {
+                    title: format!("{}: ground force", row.label),
+                    x_label: "time [s]".into(),
+                    y_label: "ground force [N]".into(),
+                    series: vec![Series::line(
+                        "ground force",
+                        figure::BLUE,
+                        samples.iter().map(|x| (x.t - t0, x.force)).collect(),
+                    )],
+                    equal_aspect: false,
+                };
+                let apex = Panel {
+                    title: format!("{}: apex heights of the upper mass", row.label),
+                    x_label: "hop".into(),
+                    y_label: "apex height [m]".into(),
+                    series: vec![Series::line(
+                        "apex",
+                        figure::ORANGE,
+                        row.outcome.apex_heights.iter().enumerate().map(|(k, a)| ((k + 1) as f64, *a)).collect(),
+                    )],
+                    equal_aspect: false,
+                };
+                out.figure(dir, &slug(i, &row.label), &[force, apex], 1, (900, 800))?;
+                let o = &row.outcome;
+                writeln!(
+                    text,
+                    "{}: {} hops, {} contacts ({} rebounds), {} recompressions, crater {:.4} mm after {} impacts, max force {:.1} N, energy balance {:.1e}",
+                    row.label, o.hops, o.contacts, o.rebounds, o.recompressions, 1e3 * o.crater_depth, o.impacts, o.max_force, o.energy_balance_error
+                )?;
+                rows.push(row);
+            }
+            let page = Page {
+                title: s.title.clone(),
+                meta: "Vertical hopper on one spot of viscoplastic ground (paper 1, Sects. 3-4: the Fig. 6 two-body system with a leg thrust); SI units (m, s, N). Choose the hopper above.".into(),
+                length_unit: "m".into(),
+                time_unit: "s".into(),
+                runs: views,
+            };
+            animation::write(dir, &page)?;
+            summary(&s.title, Kind::Hopper, name, &rows, None)?
+        }
+        Scenario::Monopod(s) if s.map.is_some() => setpoint_map(s, name, dir, out, progress, &mut text)?,
+        Scenario::Monopod(s) if s.monte_carlo.is_some() => monte_carlo(s, name, dir, out, progress, &mut text)?,
+        Scenario::Monopod(s) => monopod(s, name, dir, out, &mut text)?,
+        Scenario::SimpleMonopod(s) => simple_monopod(s, name, dir, out, &mut text)?,
+        Scenario::Paper2(_) | Scenario::Robustness(_) => {
+            bail!("kind = {:?} runs through its study, not the paper-1 route", scenario.kind().name())
+        }
+    };
+    write_atomic(&dir.join("summary.json"), summary.as_bytes())?;
+    Ok(Ran { summary, text })
+}
+
+#[derive(Debug, Serialize)]
+struct Summary<'a, T> {
+    title: &'a str,
+    kind: &'a str,
+    scenario: &'a str,
+    runs: &'a [T],
+    /// The ground memory after the run (drops with a footprint): every struck spot.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ground_memory: Option<&'a GroundMemory>,
+}
+
+fn summary<T: Serialize>(
+    title: &str,
+    kind: Kind,
+    scenario: &str,
+    runs: &[T],
+    ground_memory: Option<&GroundMemory>,
+) -> Result<String> {
+    Ok(serde_json::to_string_pretty(&Summary { title, kind: kind.name(), scenario, runs, ground_memory })?)
+}
+
+fn drops_text(text: &mut String, rows: &[DropRow]) -> std::fmt::Result {
+    writeln!(
+        text,
+        "{:<52} {:>6} {:>6} {:>10} {:>10} {:>9} {:>10} {:>9} {:>8}",
+        "drop", "recomp", "rebnd", "resid [mm]", "depth [mm]", "force [N]", "lost [mJ]", "time [ms]", "balance"
+    )?;
+    for r in rows {
+        writeln!(
+            text,
+            "{:<52} {:>6} {:>6} {:>10.4} {:>10.4} {:>9.2} {:>10.3} {:>9.3} {:>8.1e}",
+            r.label,
+            r.recompressions,
+            r.rebounds,
+            1e3 * r.residual_depth,
+            1e3 * r.max_depth,
+            r.max_force,
+            1e3 * r.energy_lost,
+            1e3 * r.impact_duration,
+            r.energy_balance_error
+        )?;
+        for (k, v) in &r.paper {
+            writeln!(text, "{:<52} paper: {k} = {v}", "")?;
+        }
+    }
+    Ok(())
+}
+
+#[derive(Debug, Serialize)]
+struct SwitchRow {
+    t: f64,
+    x: f64,
+    state: &'static str,
+}
+
+/// `kind = "slide"` (paper 1, eq. 23): motion.csv, switches.csv, the friction figure, the page.
+fn slide(s: &SlideScenario, name: &str, dir: &Path, out: &dyn Output, text: &mut String) -> Result<String> {
+    let block = s.block()?;
+    let (switches, samples) = block.run_sampled(s.duration, &s.solver.settings(), s.sample_dt())?;
+    write_csv(&dir.join("motion.csv"), &samples)?;
+    let page = Page {
+        title: s.title.clone(),
+        meta: format!(
+            "Paper 1, eq. 23: static-plus-Coulomb friction, mu_s = {}, mu_c = {}; SI units (m, s, N), x along the plane (incline {} rad)",
+            s.friction.mu_s, s.friction.mu_c, s.incline
+        ),
+        length_unit: "m".into(),
+        time_unit: "s".into(),
+        runs: vec![animation::slide_view(&s.title, &samples)],
+    };
+    animation::write(dir, &page)?;
+    let rows: Vec<SwitchRow> = switches
+        .iter()
+        .map(|w| SwitchRow {
+            t: w.t,
+            x: w.x,
+            state: match w.state {
+                Tangential::Stick => "stick",
+                Tangential::Slip(d) if d > 0 => "slip+",
+                Tangential::Slip(_) => "slip-",
+            },
+        })
+        .collect();
+    write_csv(&dir.join("switches.csv"), &rows)?;
+    let drive = |t: f64| block.drive(t);
+    let n = 600;
+    let push: Vec<(f64, f64)> = (0..=n)
+        .map(|k| {
+            let t = s.duration * k as f64 / n as f64;
+            (t, drive(t))
+        })
+        .collect();
+    let cone = s.friction.mu_s * block.normal();
+    let mut marks =
+        Series::line("switch (stick/slip)", figure::RED, rows.iter().skip(1).map(|r| (r.t, drive(r.t))).collect());
+    marks.style = Style::Points;
+    let panel = Panel {
+        title: format!("{}: driving force and the static cone", s.title),
+        x_label: "time [s]".into(),
+        y_label: "tangential force [N]".into(),
+        series: vec![
+            Series::line("push - m g sin(incline)", figure::BLUE, push),
+            Series::line("+mu_s N", figure::GRAY, vec![(0.0, cone), (s.duration, cone)]),
+            Series::line("-mu_s N", figure::GRAY, vec![(0.0, -cone), (s.duration, -cone)]),
+            marks,
+        ],
+        equal_aspect: false,
+    };
+    out.figure(dir, "friction", &[panel], 1, (900, 500))?;
+    writeln!(text, "{}", s.title)?;
+    for r in &rows {
+        writeln!(text, "t = {:>12.9} s  x = {:>10.6} m  -> {}", r.t, r.x, r.state)?;
+    }
+    summary(&s.title, Kind::Slide, name, &rows, None)
+}
+
+/// `kind = "setpoint-map"`: every cell run in parallel; cells.csv, one map per controller and
+/// ground (fell / misses / on target) and the summary with the `cells`.
+fn setpoint_map(
+    s: &MonopodScenario,
+    name: &str,
+    dir: &Path,
+    out: &dyn Output,
+    progress: &dyn Progress,
+    text: &mut String,
+) -> Result<String> {
+    let m = s.map.as_ref().context("a [map] table")?;
+    progress.start(Kind::SetpointMap.name(), map_size(s)? as u64, "cells");
+    let (cells, seconds) = run_map(s, &|| progress.advance(1))?;
+    progress.finish();
+    write_csv(&dir.join("cells.csv"), &cells)?;
+    map_figures(out, s, &cells, dir, "map")?;
+    writeln!(text, "{}", s.title)?;
+    writeln!(text, "{:<10} {:<28} {:>6} {:>10} {:>10}", "controller", "ground", "cells", "fell", "on target")?;
+    for (c, g) in map_keys(&cells) {
+        let mine: Vec<&MapCell> = cells.iter().filter(|x| x.controller == c && x.ground == g).collect();
+        let fell = mine.iter().filter(|x| x.fell).count();
+        let ok = mine.iter().filter(|x| x.on_target()).count();
+        writeln!(text, "{c:<10} {g:<28} {:>6} {fell:>10} {ok:>10}", mine.len())?;
+    }
+    writeln!(
+        text,
+        "{} cells in {seconds:.1} s; cells.csv, map-*.png/svg and summary.json in {}",
+        cells.len(),
+        dir.display()
+    )?;
+    #[derive(Serialize)]
+    struct MapSummary<'a> {
+        title: &'a str,
+        kind: &'a str,
+        scenario: &'a str,
+        x: &'a MapAxis,
+        y: &'a MapAxis,
+        strides: u32,
+        seconds: f64,
+        cells: &'a [MapCell],
+    }
+    Ok(serde_json::to_string_pretty(&MapSummary {
+        title: &s.title,
+        kind: Kind::SetpointMap.name(),
+        scenario: name,
+        x: &m.x,
+        y: &m.y,
+        strides: s.strides,
+        seconds,
+        cells: &cells,
+    })?)
+}
+
+/// `kind = "monte-carlo"`: the runs in parallel; levels.csv, success and errors against the noise
+/// level (noise.png/svg) and the summary with the `levels`.
+fn monte_carlo(
+    s: &MonopodScenario,
+    name: &str,
+    dir: &Path,
+    out: &dyn Output,
+    progress: &dyn Progress,
+    text: &mut String,
+) -> Result<String> {
+    let mc = s.monte_carlo.as_ref().context("a [monte_carlo] table")?;
+    let per_level =
+        s.controllers.iter().map(|c| if *c == ControllerName::XMpIi { mc.variants.len() } else { 1 }).sum::<usize>();
+    progress.start(Kind::MonteCarlo.name(), (mc.level.len() * per_level * mc.runs) as u64, "runs");
+    let t0 = std::time::Instant::now();
+    let levels = s.run_monte_carlo(&|| progress.advance(1))?;
+    progress.finish();
+    let seconds = t0.elapsed().as_secs_f64();
+    #[derive(Serialize)]
+    struct Row<'a> {
+        level: usize,
+        name: &'a str,
+        controller: &'a str,
+        runs: usize,
+        success_pct: f64,
+        on_target_pct: f64,
+        h_err_mean_pct: f64,
+        h_err_std_pct: f64,
+        xdot_err_mean_pct: f64,
+        xdot_err_std_pct: f64,
+    }
+    let rows: Vec<Row> = levels
+        .iter()
+        .map(|l| Row {
+            level: l.level,
+            name: &l.name,
+            controller: l.controller,
+            runs: l.runs,
+            success_pct: l.success_pct,
+            on_target_pct: l.on_target_pct,
+            h_err_mean_pct: l.h_err_pct.mean,
+            h_err_std_pct: l.h_err_pct.std,
+            xdot_err_mean_pct: l.xdot_err_pct.mean,
+            xdot_err_std_pct: l.xdot_err_pct.std,
+        })
+        .collect();
+    write_csv(&dir.join("levels.csv"), &rows)?;
+    noise_figure(out, s, &levels, dir, "noise")?;
+    writeln!(text, "{}", s.title)?;
+    writeln!(text, "{}", levels_markdown(&levels))?;
+    writeln!(
+        text,
+        "{} runs in {seconds:.1} s; levels.csv, noise.png/svg and summary.json in {}",
+        levels.iter().map(|l| l.runs).sum::<usize>(),
+        dir.display()
+    )?;
+    #[derive(Serialize)]
+    struct McSummary<'a> {
+        title: &'a str,
+        kind: &'a str,
+        scenario: &'a str,
+        runs: usize,
+        seed: u64,
+        strides: u32,
+        seconds: f64,
+        levels: &'a [LevelOutcome],
+    }
+    Ok(serde_json::to_string_pretty(&McSummary {
+        title: &s.title,
+        kind: Kind::MonteCarlo.name(),
+        scenario: name,
+        runs: mc.runs,
+        seed: mc.seed,
+        strides: s.strides,
+        seconds,
+        levels: &levels,
+    })?)
+}
+
+#[derive(Debug, Serialize)]
+struct ControllerSummary {
+    controller: &'static str,
+    strides: usize,
+    fell: Option<String>,
+    max_torque: f64,
+    energy_balance_error: f64,
+}
+
+/// `kind = "monopod"` (Figs. 9-12): per controller the stride tables, the series, the gait and
+/// Fig. 9 figures; the apex plot, the animation page and the per-region summary.
+fn monopod(s: &MonopodScenario, name: &str, dir: &Path, out: &dyn Output, text: &mut String) -> Result<String> {
+    let (mut regions, mut controllers, mut runs) = (Vec::new(), Vec::new(), Vec::new());
+    let mut animations = Vec::new();
+    for &c in &s.controllers {
+        let run = s.run(c)?;
+        write_strides(out, dir, c.as_str(), &run.strides)?;
+        if !run.samples.is_empty() {
+            write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
+            animations.push(monopod_view(s, c, &run));
+        }
+        files_gait(out, dir, c.as_str(), &run)?;
+        fig9(out, dir, &s.robot, &run)?;
+        regions.extend(s.regions(&run));
+        controllers.push(ControllerSummary {
+            controller: run.controller,
+            strides: run.strides.len(),
+            fell: run.fell.map(|f| f.to_string()),
+            max_torque: run.max_torque,
+            energy_balance_error: run.energy_balance_error,
+        });
+        runs.push((c.as_str(), run.strides));
+    }
+    if !animations.is_empty() {
+        animation::write(dir, &monopod_page(s, animations))?;
+    }
+    let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
+    apex_plot(out, dir, "apex", &s.title, &views)?;
+    writeln!(text, "{}", s.title)?;
+    writeln!(
+        text,
+        "{:<10} {:>6} {:<10} {:>7} {:>8} {:>7} {:>6} {:>9} {:>9}",
+        "controller", "region", "ground", "h_des", "xdot_des", "strides", "fell", "h_mean", "xdot_mean"
+    )?;
+    for r in &regions {
+        if !r.reached {
+            writeln!(
+                text,
+                "{:<10} {:>6} {:<10} {:>7.3} {:>8.3}   not reached (the run ended before)",
+                r.controller, r.region, r.ground, r.h_des, r.xdot_des
+            )?;
+            continue;
+        }
+        writeln!(
+            text,
+            "{:<10} {:>6} {:<10} {:>7.3} {:>8.3} {:>7} {:>6} {:>9.4} {:>9.4}",
+            r.controller, r.region, r.ground, r.h_des, r.xdot_des, r.strides, r.fell, r.h_mean, r.xdot_mean
+        )?;
+    }
+    for c in &controllers {
+        writeln!(
+            text,
+            "{}: {} strides{}, max |torque| {:.2} N m, energy balance {:.1e}",
+            c.controller,
+            c.strides,
+            c.fell.as_ref().map(|f| format!(", fell: {f}")).unwrap_or_default(),
+            c.max_torque,
+            c.energy_balance_error
+        )?;
+    }
+    #[derive(Debug, Serialize)]
+    struct MonopodSummary<'a> {
+        title: &'a str,
+        kind: &'a str,
+        scenario: &'a str,
+        /// One entry per controller and region of the course.
+        regions: Vec<RegionSummary>,
+        controllers: Vec<ControllerSummary>,
+    }
+    Ok(serde_json::to_string_pretty(&MonopodSummary {
+        title: &s.title,
+        kind: Kind::Monopod.name(),
+        scenario: name,
+        regions,
+        controllers,
+    })?)
+}
+
+/// One controller's run of the Simple Model: the last five strides' mean apex height and speed.
+/// Fields in name order: the summary's bytes as before the summary had a type.
+#[derive(Debug, Serialize)]
+struct SimpleRow {
+    controller: &'static str,
+    fell: bool,
+    ground: &'static str,
+    h_des: f64,
+    h_mean: f64,
+    strides: usize,
+    xdot_des: f64,
+    xdot_mean: f64,
+}
+
+/// `kind = "simple-monopod"`: the Simple Model on rigid ground (Fig. 2): per-stride CSV and
+/// Parquet, the apex plot and the summary.
+fn simple_monopod(s: &SimpleScenario, name: &str, dir: &Path, out: &dyn Output, text: &mut String) -> Result<String> {
+    let (mut rows, mut runs) = (Vec::new(), Vec::new());
+    for &c in &s.controllers {
+        let run = s.run(c)?;
+        write_strides(out, dir, c.as_str(), &run.strides)?;
+        let tail = &run.strides[run.strides.len().saturating_sub(5)..];
+        let n = tail.len().max(1) as f64;
+        rows.push(SimpleRow {
+            controller: run.controller,
+            fell: run.fell.is_some(),
+            ground: "rigid",
+            h_des: s.h_des,
+            h_mean: tail.iter().map(|r| r.apex_height).sum::<f64>() / n,
+            strides: run.strides.len(),
+            xdot_des: s.xdot_des,
+            xdot_mean: tail.iter().map(|r| r.forward_speed).sum::<f64>() / n,
+        });
+        runs.push((c.as_str(), run.strides));
+    }
+    let views: Vec<(&str, &[StrideRow])> = runs.iter().map(|(n, r)| (*n, r.as_slice())).collect();
+    apex_plot(out, dir, "apex", &s.title, &views)?;
+    writeln!(text, "{}", s.title)?;
+    for r in &rows {
+        writeln!(
+            text,
+            "{}: {} strides, fell {}, apex {:.4} m (h_des {}), speed {:.4} m/s (xdot_des {})",
+            r.controller, r.strides, r.fell, r.h_mean, s.h_des, r.xdot_mean, s.xdot_des
+        )?;
+    }
+    #[derive(Serialize)]
+    struct SimpleSummary<'a> {
+        kind: &'a str,
+        regions: &'a [SimpleRow],
+        scenario: &'a str,
+        title: &'a str,
+    }
+    Ok(serde_json::to_string_pretty(&SimpleSummary {
+        kind: Kind::SimpleMonopod.name(),
+        regions: &rows,
+        scenario: name,
+        title: &s.title,
+    })?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::output::testing::Recorder;
+    use crate::study::executor::Quiet;
+    use std::sync::Mutex;
+
+    fn scenario(name: &str) -> Scenario {
+        let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+        Scenario::parse(&std::fs::read_to_string(path).unwrap()).unwrap()
+    }
+
+    /// The route writes summary.json itself (what it returns, byte for byte), its tables and
+    /// page, and hands its figures to the front end; the block's first state is stick, every
+    /// later switch time is increasing and the text lists each switch.
+    #[test]
+    fn a_slide_runs_into_its_folder_through_any_front_end() {
+        let dir = std::env::temp_dir().join(format!("hoplab-run-slide-{}", std::process::id()));
+        let rec = Recorder(Mutex::new(Vec::new()));
+        let ran = run(&scenario("friction-block.toml"), "friction-block.toml", &dir, &rec, &Quiet).unwrap();
+        assert_eq!(std::fs::read_to_string(dir.join("summary.json")).unwrap(), ran.summary);
+        for f in ["motion.csv", "switches.csv", "animation.html"] {
+            assert!(dir.join(f).is_file(), "{f}");
+        }
+        assert_eq!(*rec.0.lock().unwrap(), vec!["figure friction".to_string()]);
+        let v: serde_json::Value = serde_json::from_str(&ran.summary).unwrap();
+        assert_eq!((v["kind"].as_str(), v["scenario"].as_str()), (Some("slide"), Some("friction-block.toml")));
+        let runs = v["runs"].as_array().unwrap();
+        assert!(runs.len() >= 3 && runs[0]["state"] == "stick");
+        assert!(runs.windows(2).all(|w| w[0]["t"].as_f64() < w[1]["t"].as_f64()));
+        assert_eq!(ran.text.matches(" -> ").count(), runs.len());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn paper2_kinds_are_refused_with_their_route() {
+        let dir = std::env::temp_dir().join(format!("hoplab-run-p2-{}", std::process::id()));
+        let rec = Recorder(Mutex::new(Vec::new()));
+        let e = run(&scenario("paper2-fig2.toml"), "x", &dir, &rec, &Quiet).unwrap_err();
+        assert!(e.to_string().contains("runs through its study"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
