@@ -198,9 +198,8 @@ impl SweepArgs {
         parse_grid(&self.grid)
     }
     /// Where the sweep goes and how it runs.
-    pub fn run<'a>(&'a self, name: &'a str) -> Result<crate::sweep_store::Run<'a>> {
+    pub fn run(&self) -> Result<crate::sweep_store::Run<'_>> {
         Ok(crate::sweep_store::Run {
-            name,
             out: &self.out,
             resume: self.resume,
             shard: self.shard.as_deref().map(crate::sweep_store::parse_shard).transpose()?,

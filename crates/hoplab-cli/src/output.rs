@@ -43,6 +43,16 @@ impl hoplab::study::executor::Progress for Bar {
 
 pub use hoplab::report::output::rows_csv as write_csv;
 
+/// Prints a report as one JSON object (`--json`) or as its text.
+pub fn print_report<T: Serialize>(r: &T, text: impl FnOnce(&T) -> String, json: bool) -> Result<()> {
+    if json {
+        outln!("{}", serde_json::to_string_pretty(r)?);
+    } else {
+        crate::emit(text(r).trim_end_matches('\n'));
+    }
+    Ok(())
+}
+
 /// One row per stride.
 #[derive(Debug, Serialize)]
 pub struct StrideRow {

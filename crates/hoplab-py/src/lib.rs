@@ -511,27 +511,47 @@ fn run_monopod_study<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, Py
     }
 }
 
-/// Runs a paper-1 scenario file into the folder `out`: the library's one route of `hoplab run
-/// FILE --out DIR`, with the CLI's writer of figures and tables, so the two write the same bytes.
-/// `name` is the file's name as `summary.json` records it. Returns the summary.
+/// The paper's value of a sweep summary's field (paper 2, Tables 4-6: `fail_pct`,
+/// `returned_pct_robust`, ...; Table 7: `p_z_mean`, `p_a_std`, ...) for a model on a terrain, or
+/// None where the paper has none: the one copy of the tables, in the library.
 #[pyfunction]
-fn run_into<'py>(py: Python<'py>, text: &str, name: &str, out: &str) -> PyResult<Bound<'py, PyAny>> {
+fn paper_value(model: &str, terrain: usize, field: &str) -> PyResult<Option<f64>> {
+    let kind = model.parse::<ModelKind>().map_err(value_error)?;
+    Ok(hoplab::study::rough_sweep::paper_value(kind, terrain, field)
+        .or_else(|| hoplab::study::deadbeat::paper_value(kind, terrain, field)))
+}
+
+/// Runs a scenario file into the folder `out`: the library's one route of `hoplab run FILE
+/// --out DIR`, with the CLI's writer of figures and tables, so the two write the same bytes.
+/// `name` is the file's name as paper 1's summaries record it. A chunked study resumes the
+/// finished chunks in `out`; `shard` = (i, n) computes shard i of n. Returns the summary, or
+/// None while other shards' chunks are missing.
+#[pyfunction]
+#[pyo3(signature = (text, name, out, shard=None, threads=None, stop_after_chunks=None))]
+fn run_into<'py>(
+    py: Python<'py>,
+    text: &str,
+    name: &str,
+    out: &str,
+    shard: Option<(usize, usize)>,
+    threads: Option<usize>,
+    stop_after_chunks: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use hoplab::report::run::{run, Front};
     use hoplab::scenario::Scenario;
+    use hoplab::study::{Executor, Outcome, Shard};
     let scenario = Scenario::parse(text).map_err(value_error)?;
-    if matches!(scenario, Scenario::Paper2(_) | Scenario::Robustness(_)) {
-        return Err(pyo3::exceptions::PyNotImplementedError::new_err(format!(
-            "kind = {:?}: run_scenario runs it in memory, `hoplab run FILE --out DIR` into a folder",
-            scenario.kind().name()
-        )));
-    }
+    let shard = shard.map(|(i, n)| format!("{i}/{n}").parse::<Shard>()).transpose().map_err(value_error)?;
+    let exec = Executor { shard, resume: true, threads, stop_after_chunks, ..Default::default() };
+    let front = Front { output: &hoplab_files::Files, progress: &hoplab::study::executor::Quiet, exec, chunk: None };
     let dir = std::path::Path::new(out);
-    let ran = py
-        .detach(|| {
-            hoplab::report::run::run(&scenario, name, dir, &hoplab_files::Files, &hoplab::study::executor::Quiet)
-        })
-        .map_err(|e| value_error(format!("{e:#}")))?;
-    let summary: serde_json::Value = serde_json::from_str(&ran.summary).map_err(value_error)?;
-    object(py, &summary)
+    match py.detach(|| run(&scenario, name, dir, &front)).map_err(|e| value_error(format!("{e:#}")))? {
+        Outcome::Complete(ran) => {
+            let summary: serde_json::Value = serde_json::from_str(&ran.summary).map_err(value_error)?;
+            object(py, &summary)
+        }
+        Outcome::Partial { .. } => Ok(py.None().into_bound(py)),
+    }
 }
 
 /// Runs a monopod or simple-monopod scenario (paper 1): per controller, its per-stride records,
@@ -880,6 +900,7 @@ fn mfpt<'py>(
 fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(apex_map, m)?)?;
     m.add_function(wrap_pyfunction!(run_into, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_value, m)?)?;
     m.add_function(wrap_pyfunction!(stride, m)?)?;
     m.add_function(wrap_pyfunction!(fixed_points, m)?)?;
     m.add_function(wrap_pyfunction!(trajectory, m)?)?;

@@ -4,6 +4,7 @@
 //! bytes), in memory, or as shards whose chunks come back as bytes from other processes or
 //! machines (`executor=`) and merge bit-identically. Rows cross as NumPy columns.
 
+use hoplab::report::sweeps::{write_deadbeat, write_rough_sweep};
 use hoplab::study::columns::{Column, Table};
 use hoplab::study::deadbeat::DeadbeatConfig;
 use hoplab::study::kinds::Kind;
@@ -87,7 +88,7 @@ impl Study {
         }
         .unwrap_or(0)
     }
-    /// Runs the study; with `out`, writes its files there (the CLI's CSV, markdown and JSON).
+    /// Runs the study; with `out`, writes its files there (the CLI's writer: the same files).
     fn run(
         &self,
         exec: &Executor,
@@ -103,11 +104,15 @@ impl Study {
         };
         match self {
             Study::Rough(c) => match c.run(exec, store)? {
-                Outcome::Complete(r) => finish(r.table(), r.summary_json(), &|d| r.write(d)),
+                Outcome::Complete(r) => finish(r.table(), r.summary_json(), &|d| {
+                    write_rough_sweep(&hoplab_files::Files, &r, d).map_err(|e| StudyError::Write(format!("{e:#}")))
+                }),
                 Outcome::Partial { .. } => Ok(None),
             },
             Study::Deadbeat(c) => match c.run(exec, store)? {
-                Outcome::Complete(r) => finish(r.table(), r.summary_json(), &|d| r.write(d)),
+                Outcome::Complete(r) => finish(r.table(), r.summary_json(), &|d| {
+                    write_deadbeat(&hoplab_files::Files, &r, d).map_err(|e| StudyError::Write(format!("{e:#}")))
+                }),
                 Outcome::Partial { .. } => Ok(None),
             },
         }

@@ -309,3 +309,14 @@ def test_apex_map_on_arrays_runs_in_lanes_with_the_bits_of_one_call_per_element(
                 a, b = np.float64(getattr(many, key)[i]), np.float64(getattr(one, key))
                 assert (np.isnan(a) and np.isnan(b)) or a.tobytes() == b.tobytes(), (model, i, key, a, b)
         assert many.strides_completed.max() == 4
+
+
+def test_paper_values_come_from_the_library_tables():
+    # Paper 2, Table 4 (SLIP, terrain 1), Table 6 (MD-SLIP, terrain 2), Table 7 (MD-SLIP, terrain 7).
+    assert hoplab.paper_value("slip", 1, "fail_pct") == 77.67
+    assert hoplab.paper_value("md-slip", 2, "returned_pct_robust") == 78.74
+    assert hoplab.paper_value("md-slip", 7, "p_a_mean") == 0.246
+    assert hoplab.paper_value("slip", 8, "fail_pct") is None
+    assert hoplab.paper_value("slip", 1, "cells") is None
+    with pytest.raises(ValueError):
+        hoplab.paper_value("slipp", 1, "fail_pct")

@@ -1,5 +1,6 @@
 """``hoplab.run(FILE, out=B)`` and ``hoplab run FILE --out A`` take the library's one route: every
-file they write is byte-identical, the summary's wall time (``seconds``) excepted."""
+file they write is byte-identical, timing fields excepted; a chunked study stopped part way and
+resumed, or run as shards and merged, writes the uninterrupted run's bytes."""
 
 import json
 import os
@@ -12,18 +13,24 @@ import pytest
 import hoplab
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
+SCENARIOS = ROOT / "scenarios"
 
-# Every paper-1 scenario file: each finishes in seconds (paper1-noise, the longest, in 8 s on
-# the release build).
-PAPER1 = sorted(
-    p.name
-    for p in (ROOT / "scenarios").glob("*.toml")
-    if hoplab._hoplab.scenario_kind(p.read_text(encoding="utf-8"))
-    in {"drops", "hopper", "slide", "monopod", "simple-monopod", "setpoint-map", "monte-carlo"}
-)
+# The files that take over a minute (the full grids: minutes to an hour; paper2-fig7, two
+# 100 x 100 TD-SLIP and MD-SLIP maps: about two minutes on 2 cores), run by
+# bench/compare_scenarios.py against the previous build instead.
+SLOW = {"paper2-tables4-6.toml", "paper2-table7.toml", "robustness-viability-td-slip.toml", "paper2-fig7.toml"}
 
-# The one timing field a summary holds: wall time.
-TIMING = re.compile(rb'\n  "seconds": [^\n]*\n')
+
+def _kind(path: pathlib.Path) -> str:
+    return hoplab._hoplab.scenario_kind(path.read_text(encoding="utf-8"))
+
+
+FILES = sorted(p.name for p in SCENARIOS.glob("*.toml") if p.name not in SLOW)
+# The chunked studies among them (robustness-basins is one gait: one unit).
+CHUNKED = ["paper2-tables4-6-quick.toml", "paper2-table7-quick.toml", "robustness-viability-slip.toml"]
+
+# Timing fields: wall time in the summaries ("seconds", "run_seconds", ...), "(0.3 ms per cell)".
+TIMING = re.compile(rb'"([a-z_]*seconds)": [0-9.e+-]+')
 
 
 def _cli():
@@ -37,44 +44,62 @@ def _files(d: pathlib.Path) -> dict:
     return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
 
 
-def _same_bytes(name: str, tmp_path: pathlib.Path):
-    file = str(ROOT / "scenarios" / name)
-    a, b = tmp_path / "cli", tmp_path / "py"
-    subprocess.run([_cli(), "run", file, "--out", str(a), "--json"], check=True, capture_output=True)
-    summary = hoplab.run(file, out=b)
+def _assert_same(name: str, a: pathlib.Path, b: pathlib.Path):
     fa, fb = _files(a), _files(b)
-    assert sorted(fa) == sorted(fb)
-    assert len(fa) >= 2
+    assert sorted(fa) == sorted(fb), name
+    assert "summary.json" in fa
     for k in fa:
-        x, y = fa[k], fb[k]
-        if k == "summary.json":
-            x, y = TIMING.sub(b"\n", x), TIMING.sub(b"\n", y)
+        x, y = TIMING.sub(rb'"\1": T', fa[k]), TIMING.sub(rb'"\1": T', fb[k])
         assert x == y, f"{name}: {k} differs"
-    # The summary returned is the one written (non-finite numbers as None).
-    written = json.loads(fb["summary.json"])
-    assert summary["kind"] == written["kind"] and summary["title"] == written["title"]
-    assert summary.get("scenario") == file
 
 
-def test_every_paper1_kind_has_a_file():
-    kinds = {hoplab._hoplab.scenario_kind((ROOT / "scenarios" / n).read_text(encoding="utf-8")) for n in PAPER1}
-    assert len(PAPER1) >= 13 and len(kinds) == 7
+needs_cli = pytest.mark.skipif(_cli() is None, reason="the hoplab CLI is not built")
 
 
-@pytest.mark.skipif(_cli() is None, reason="the hoplab CLI is not built")
-@pytest.mark.parametrize("name", PAPER1)
+def test_the_files_cover_every_kind():
+    kinds = {_kind(SCENARIOS / n) for n in FILES}
+    assert kinds == {"drops", "hopper", "slide", "monopod", "simple-monopod", "setpoint-map", "monte-carlo", "apex",
+                     "fixed-point", "stability-map", "rough-sweep", "deadbeat", "viability", "basins", "mfpt"}
+    assert len(FILES) >= 25
+
+
+@needs_cli
+@pytest.mark.parametrize("name", FILES)
 def test_python_run_writes_the_cli_bytes(name, tmp_path):
-    _same_bytes(name, tmp_path)
+    file = str(SCENARIOS / name)
+    a, b = tmp_path / "cli", tmp_path / "py"
+    subprocess.run([_cli(), "run", file, "--out", str(a)], check=True, capture_output=True)
+    summary = hoplab.run(file, out=b)
+    _assert_same(name, a, b)
+    # The summary returned is the one written (non-finite numbers as None).
+    written = json.loads((b / "summary.json").read_text(encoding="utf-8"))
+    assert summary.keys() == written.keys()
 
 
-def test_paper2_kinds_point_to_their_routes(tmp_path):
-    with pytest.raises(NotImplementedError, match="run_scenario"):
-        hoplab.run(ROOT / "scenarios" / "paper2-fig2.toml", out=tmp_path / "x")
+@needs_cli
+@pytest.mark.parametrize("name", CHUNKED)
+def test_an_interrupted_python_run_resumes_to_the_cli_bytes(name, tmp_path):
+    file = str(SCENARIOS / name)
+    a, b, c = tmp_path / "cli", tmp_path / "py", tmp_path / "shards"
+    # The CLI stopped after one chunk, as a kill would, then resumed.
+    env = dict(os.environ, HOPLAB_STOP_AFTER_CHUNKS="1")
+    subprocess.run([_cli(), "run", file, "--out", str(a)], check=True, capture_output=True, env=env)
+    assert not (a / "summary.json").exists() and len(list((a / "chunks").glob("*"))) == 1
+    subprocess.run([_cli(), "run", file, "--out", str(a)], check=True, capture_output=True)
+    # Python stopped after one chunk, then resumed.
+    assert hoplab.run(file, out=b, _stop_after_chunks=1) is None
+    assert hoplab.run(file, out=b) is not None
+    # Two shards, then the merge.
+    assert hoplab.run(file, out=c, shard=(0, 2)) is None
+    assert hoplab.run(file, out=c, shard=(1, 2)) is not None or hoplab.run(file, out=c) is not None
+    hoplab.run(file, out=c)
+    for d in (b, c):
+        _assert_same(name, a, d)
 
 
 def test_bad_file_is_a_value_error_naming_the_field(tmp_path):
     f = tmp_path / "bad.toml"
-    text = (ROOT / "scenarios" / "friction-block.toml").read_text(encoding="utf-8")
+    text = (SCENARIOS / "friction-block.toml").read_text(encoding="utf-8")
     f.write_text(re.sub(r"(?m)^duration = .*$", "duration = -1.0", text), encoding="utf-8")
     with pytest.raises(ValueError, match="duration"):
         hoplab.run(f, out=tmp_path / "out")

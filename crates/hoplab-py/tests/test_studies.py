@@ -66,8 +66,13 @@ def test_interrupted_call_resumes_to_the_cli_bytes(tmp_path, in_process):
     rows, summary = hoplab.rough_sweep(["md-slip"], [3], **SWEEP, chunk=20, out=d, as_dataframe=False, progress=False)
     subprocess.run([_cli(), "rough-sweep", "--models", "md-slip", "--terrains", "3", "--grid", "12x12", "--steps", "200",
                     "--perturb-on", "all", "--chunk", "20", "--out", str(d2)], check=True, capture_output=True)
-    for name in ("rough-sweep.csv", "summary.json"):
-        assert (d / name).read_bytes() == (d2 / name).read_bytes(), name
+    # Every file the CLI writes (CSV, Parquet, summary, failure maps), through the same writer;
+    # tables.md records the wall time of the run that wrote it.
+    names = sorted(p.name for p in d2.iterdir() if p.is_file())
+    assert names == sorted(p.name for p in d.iterdir() if p.is_file()) and "rough-sweep.parquet" in names
+    for name in names:
+        if name != "tables.md":
+            assert (d / name).read_bytes() == (d2 / name).read_bytes(), name
     assert summary == json.loads((d2 / "summary.json").read_text())
     _same_columns(rows, in_process[0])  # the chunk size does not change the rows
     # The folder holds this sweep: another one there is refused, naming the way out.

@@ -1,13 +1,12 @@
 //! `hoplab deadbeat`: closed-loop apex tracking on rough terrain with the deadbeat controller of
 //! paper 2, Sect. 5.2 (Fig. 13, Table 7). The flags fill
-//! `hoplab::study::deadbeat::DeadbeatConfig`; the library runs it and writes its files; this file
-//! adds the Parquet table.
+//! `hoplab::study::deadbeat::DeadbeatConfig`; the library runs it into the folder
+//! (`hoplab::report::run::deadbeat`).
 
 use crate::args::{flag_error, SweepArgs};
 use anyhow::Result;
 use clap::Args;
-use hoplab::study::deadbeat::{DeadbeatConfig, DeadbeatReport, Desired};
-use hoplab::study::kinds::Kind;
+use hoplab::study::deadbeat::{DeadbeatConfig, Desired};
 
 #[derive(Debug, Args)]
 pub struct DeadbeatArgs {
@@ -60,40 +59,9 @@ impl DeadbeatArgs {
     }
 }
 
-/// A finished deadbeat sweep and the files written.
-pub struct Finished {
-    pub report: DeadbeatReport,
-    pub files: Vec<std::path::PathBuf>,
-}
-
 pub fn run(args: &DeadbeatArgs) -> Result<()> {
-    run_config(&args.config()?, &args.sweep.run(Kind::Deadbeat.name())?, args.sweep.json)
-}
-
-/// The command's work for a config (flags or a scenario file).
-pub fn run_config(config: &DeadbeatConfig, run: &crate::sweep_store::Run, json: bool) -> Result<()> {
-    let Some(f) = execute(config, run)? else {
-        if json {
-            crate::sweep_store::partial_json(run.out)?;
-        }
-        return Ok(());
-    };
-    if json {
-        outln!("{}", f.report.summary_json());
-    } else {
-        outln!("{}", f.report.markdown());
-        outln!("{}; files:", crate::sweep_store::lane_report());
-        crate::sweep_store::print_files(&f.files);
-    }
-    Ok(())
-}
-
-/// Runs (or resumes, or merges) the sweep; `None` when this shard is done but others are missing.
-pub fn execute(config: &DeadbeatConfig, run: &crate::sweep_store::Run) -> Result<Option<Finished>> {
-    let units = config.units().map_err(flag_error)?;
-    let Some(report) = run.study(units, config.chunk, |exec, store| config.run(exec, store))? else {
-        return Ok(None);
-    };
-    let files = hoplab::report::sweeps::write_deadbeat(&crate::table::Files, &report, run.out)?;
-    Ok(Some(Finished { report, files }))
+    let config = args.config()?;
+    config.units().map_err(flag_error)?;
+    let out = &args.sweep.out;
+    args.sweep.run()?.report(None, args.sweep.json, |f| hoplab::report::run::deadbeat(&config, out, f))
 }

@@ -3,14 +3,10 @@
 //! apex height (Byl & Tedrake 2009), lambda_2, the quasi-stationary distribution, the
 //! MFPT-optimal touchdown-angle policy, and the Monte Carlo of the same runs beside it.
 
-use crate::table::Files;
 use anyhow::{anyhow, Result};
 use clap::Args;
-use hoplab::report::robustness::*;
-use hoplab::study::kinds::Kind;
 use hoplab::study::robustness::{MfptConfig, PolicyKind};
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::path::PathBuf;
 
 #[derive(Debug, Args)]
 pub struct MfptArgs {
@@ -113,65 +109,7 @@ impl MfptArgs {
 
 pub fn run(a: &MfptArgs) -> Result<()> {
     let config = a.config()?;
-    run_config(&config, &a.out, a.threads, a.json)
-}
-
-/// Runs an MFPT config into `out` (also `hoplab run` of a `kind = "mfpt"` file).
-pub fn run_config(config: &MfptConfig, out: &Path, threads: Option<usize>, json: bool) -> Result<()> {
     config.validate().map_err(|e| anyhow!("--{e}"))?;
-    std::fs::create_dir_all(out)?;
-    let started = Instant::now();
-    let exec = hoplab::study::Executor { threads, ..Default::default() };
-    let stages = (config.sigmas.len() * config.policies.len() * (2 + config.refine as usize)) as u64;
-    let bar = crate::output::progress_bar(stages, Kind::Mfpt.name(), "stages");
-    let report = exec.install(|| {
-        config.run(&|stage| {
-            bar.set_message(stage.to_string());
-            bar.inc(1);
-        })
-    })?;
-    bar.finish_and_clear();
-    let report = report?;
-    let seconds = started.elapsed().as_secs_f64();
-    let files = write_mfpt(&Files, &report, out)?;
-    let summary = serde_json::json!({
-        "energy": report.energy, "theta_fixed": report.theta_fixed, "mesh": report.mesh,
-        "rows": report.rows, "seconds": seconds, "config": config, "files": files,
-    });
-    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)?)?;
-    if json {
-        outln!("{}", serde_json::to_string_pretty(&summary)?);
-        return Ok(());
-    }
-    outln!("conservative SLIP at E = {:.4}, start apex ({}, {}), fixed theta {:.6} rad; mesh {} nodes x {} ground cells; {seconds:.1} s", report.energy, config.z, config.vy, report.theta_fixed, report.mesh.nodes, report.mesh.cells);
-    outln!("| sigma | policy | MFPT (chain) | 1/(1-lambda_2) | Monte Carlo mean [95 % interval] | agrees | log10 change (2x mesh) |");
-    outln!("|---|---|---|---|---|---|---|");
-    for r in &report.rows {
-        let mc = r.monte_carlo.map_or("-".into(), |m| {
-            format!(
-                "{:.4} [{:.4}, {:.4}]{}",
-                m.mean,
-                m.low,
-                m.high,
-                if m.censored > 0 { format!(" ({} censored)", m.censored) } else { String::new() }
-            )
-        });
-        outln!(
-            "| {} | {} | {} | {} | {mc} | {} | {} |",
-            r.sigma,
-            r.policy.name(),
-            if r.resolved {
-                format!("{:.4}", r.mfpt)
-            } else {
-                format!("> {:.0e} (no fall within +-6 sigma)", hoplab::study::robustness::MFPT_RESOLVED)
-            },
-            if r.resolved { format!("{:.4}", r.mfpt_from_lambda2) } else { "-".into() },
-            r.agrees.map_or("-".into(), |a| a.to_string()),
-            r.log10_change.map_or("-".into(), |c| format!("{c:.4}"))
-        );
-    }
-    for f in &files {
-        outln!("  {}", f.display());
-    }
-    Ok(())
+    let run = crate::sweep_store::Run { out: &a.out, resume: false, shard: None, threads: a.threads };
+    run.report(None, a.json, |f| hoplab::report::run::mfpt(&config, &a.out, f))
 }

@@ -1,13 +1,11 @@
 //! `hoplab rough-sweep`: open-loop robustness on the seven terrains (paper 2, Sect. 5.1,
 //! Tables 4-6). The flags fill `hoplab::study::rough_sweep::RoughSweepConfig`; the library runs
-//! it; this file writes the Parquet table and the failure maps beside the library's files.
+//! it into the folder (`hoplab::report::run::rough_sweep`: tables, failure maps, summary).
 
 use crate::args::{flag_error, SweepArgs};
 use anyhow::Result;
 use clap::Args;
-use hoplab::study::kinds::Kind;
-use hoplab::study::rough_sweep::{RoughSweepConfig, RoughSweepReport};
-use std::path::PathBuf;
+use hoplab::study::rough_sweep::RoughSweepConfig;
 
 #[derive(Debug, Args)]
 pub struct RoughSweepArgs {
@@ -72,44 +70,9 @@ impl RoughSweepArgs {
     }
 }
 
-/// A finished sweep and the files written.
-pub struct Finished {
-    pub report: RoughSweepReport,
-    pub files: Vec<PathBuf>,
-}
-
-/// Runs (or resumes, or merges) `config` into `run.out`; `None` when this shard is done but
-/// others are missing.
-pub fn execute(config: &RoughSweepConfig, run: &crate::sweep_store::Run) -> Result<Option<Finished>> {
-    let units = config.units().map_err(flag_error)?;
-    let Some(report) = run.study(units, config.chunk, |exec, store| config.run(exec, store))? else {
-        return Ok(None);
-    };
-    let files = hoplab::report::sweeps::write_rough_sweep(&crate::table::Files, &report, run.out)?;
-    Ok(Some(Finished { report, files }))
-}
-
 pub fn run(args: &RoughSweepArgs) -> Result<()> {
     let config = args.config()?;
-    run_config(&config, &args.sweep.run(Kind::RoughSweep.name())?, args.sweep.json)
-}
-
-/// The command's work for a config (flags or a scenario file).
-pub fn run_config(config: &RoughSweepConfig, run: &crate::sweep_store::Run, json: bool) -> Result<()> {
-    let Some(f) = execute(config, run)? else {
-        if json {
-            crate::sweep_store::partial_json(run.out)?;
-        }
-        return Ok(());
-    };
-    if json {
-        outln!("{}", serde_json::to_string_pretty(&f.report.json())?);
-    } else {
-        let r = &f.report;
-        outln!("{}", hoplab::study::rough_sweep::tables_markdown(&r.models(), &r.setup.terrains, &r.summary));
-        outln!("{}", r.ensemble_markdown);
-        outln!("{} strides in {:.1} s (this run); {}; files:", r.strides, r.seconds, crate::sweep_store::lane_report());
-        crate::sweep_store::print_files(&f.files);
-    }
-    Ok(())
+    config.units().map_err(flag_error)?;
+    let out = &args.sweep.out;
+    args.sweep.run()?.report(None, args.sweep.json, |f| hoplab::report::run::rough_sweep(&config, out, f))
 }

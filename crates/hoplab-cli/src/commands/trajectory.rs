@@ -37,19 +37,6 @@ pub fn write_plot(
     plot::save(dir, stem, &[path_panel(title, traj, plot::BLUE, ground)], 1, (1000, 500))
 }
 
-/// The animation page of up to 50 strides from the model's apex, without the CSVs and plots
-/// (`hoplab run` writes it beside an apex scenario's answer).
-pub fn animation_for(config: &hoplab::study::gaits::ApexConfig, out: &Path) -> Result<PathBuf> {
-    let s = config.setup().map_err(crate::args::flag_error)?;
-    let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, config.strides.clamp(1, 50), 0.005, &s.settings);
-    let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
-    std::fs::create_dir_all(out)?;
-    Ok(hoplab::report::animation::write(
-        out,
-        &hoplab::report::animation::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain),
-    )?)
-}
-
 pub fn run(args: &TrajectoryArgs) -> Result<()> {
     let s = args.model.config(args.strides).setup().map_err(crate::args::flag_error)?;
     if !(args.dt.is_finite() && args.dt > 0.0) {

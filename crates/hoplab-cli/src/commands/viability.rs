@@ -2,16 +2,12 @@
 //! SLIP-family return map over a state x action grid (vibly's definitions; docs/robustness.md).
 //! Chunked over states like the sweeps: resumable and shardable.
 
-use crate::table::Files;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hoplab::models::ModelKind;
-use hoplab::report::robustness::*;
 use hoplab::study::grid::AxisSpec;
-use hoplab::study::kinds::Kind;
 use hoplab::study::robustness::ViabilityConfig;
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::path::PathBuf;
 
 #[derive(Debug, Args)]
 pub struct ViabilityArgs {
@@ -112,102 +108,14 @@ impl ViabilityArgs {
     }
 }
 
-/// A chunk row: one state's next bins ("f" for a failed pair), space-separated in action order.
-#[derive(Debug, serde::Serialize, serde::Deserialize)]
-struct StateRow {
-    state: usize,
-    bins: String,
-}
-
 pub fn run(a: &ViabilityArgs) -> Result<()> {
     let config = a.config()?;
-    run_config(&config, &a.out, a.resume, a.shard.as_deref(), a.chunk, a.threads, a.json)
-}
-
-/// Runs a viability config into `out` (also `hoplab run` of a `kind = "viability"` file).
-pub fn run_config(
-    config: &ViabilityConfig,
-    out: &Path,
-    resume: bool,
-    shard: Option<&str>,
-    chunk: usize,
-    threads: Option<usize>,
-    json: bool,
-) -> Result<()> {
-    let study = config.build().map_err(|e| anyhow!("--{e}"))?;
-    if chunk == 0 {
-        anyhow::bail!("--chunk 0: give at least one state per chunk");
-    }
-    let started = Instant::now();
+    config.build().map_err(|e| anyhow!("--{e}"))?;
     let run = crate::sweep_store::Run {
-        name: Kind::Viability.name(),
-        out,
-        resume,
-        shard: shard.map(crate::sweep_store::parse_shard).transpose()?,
-        threads,
+        out: &a.out,
+        resume: a.resume,
+        shard: a.shard.as_deref().map(crate::sweep_store::parse_shard).transpose()?,
+        threads: a.threads,
     };
-    let manifest = serde_json::json!({ "command": Kind::Viability.name(), "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk });
-    let outcome = run.blocks(&manifest, study.grids.n_states(), chunk, |states, progress| {
-        let dims = study.grids.states.len();
-        let rows: Vec<StateRow> = study
-            .state_rows(states.clone())
-            .into_iter()
-            .zip(states)
-            .map(|(row, s)| {
-                let bins: Vec<String> = row
-                    .into_iter()
-                    .map(|t| t.next.map_or_else(|| "f".to_string(), |x| study.grids.bin(&x[..dims]).to_string()))
-                    .collect();
-                StateRow { state: s, bins: bins.join(" ") }
-            })
-            .collect();
-        progress(rows.len());
-        rows
-    })?;
-    let Some(rows) = outcome else {
-        return if json { crate::sweep_store::partial_json(out) } else { Ok(()) };
-    };
-    let mut bins = Vec::with_capacity(study.grids.n_pairs());
-    for r in &rows {
-        for b in r.bins.split(' ') {
-            bins.push(if b == "f" {
-                None
-            } else {
-                Some(b.parse::<u32>().map_err(|_| anyhow!("chunk row {}: {b:?} is not a bin", r.state))?)
-            });
-        }
-    }
-    if bins.len() != study.grids.n_pairs() {
-        anyhow::bail!(
-            "{}: the chunks hold {} pairs, the grid {}: remove the folder and run again",
-            out.display(),
-            bins.len(),
-            study.grids.n_pairs()
-        );
-    }
-    let report = study.finish_bins(config.model, bins);
-    let seconds = started.elapsed().as_secs_f64();
-    let files = write_viability(&Files, &report, out)?;
-    let summary =
-        serde_json::json!({ "summary": report.summary, "seconds": seconds, "config": config, "files": files });
-    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)?)?;
-    if json {
-        outln!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        let s = &report.summary;
-        outln!(
-            "{} pairs ({} states x {} actions) in {seconds:.1} s: failed {:.2} %, viable {:.2} %, kernel {:.2} % of the states (mean S_M there {:.3})",
-            s.pairs,
-            s.states,
-            s.actions,
-            100.0 * s.failed_share,
-            100.0 * s.viable_share,
-            100.0 * s.kernel_share,
-            s.kernel_mean_measure
-        );
-        for f in &files {
-            outln!("  {}", f.display());
-        }
-    }
-    Ok(())
+    run.report(Some(a.chunk), a.json, |f| hoplab::report::run::viability(&config, &a.out, f))
 }

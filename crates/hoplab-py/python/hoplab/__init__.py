@@ -34,6 +34,7 @@ __all__ = [
     "Model",
     "Step",
     "FALL_CODES",
+    "paper_value",
     "run",
     "run_scenario",
     "rough_sweep",
@@ -921,21 +922,40 @@ class Model:
         )
 
 
-def run(file: Union[str, "os.PathLike[str]"], out: Union[str, "os.PathLike[str]"]) -> dict:
-    """Runs a paper-1 scenario file into the folder ``out`` and returns its summary.
+def paper_value(model: str, terrain: int, field: str) -> Optional[float]:
+    """Paper 2's value of a sweep summary's field for a model on a terrain (Tables 4-6:
+    ``fail_pct``, ``returned_pct_robust``, ...; Table 7: ``p_z_mean``, ``p_a_std``, ...), or None
+    where the paper has none. The tables exist once, in the library."""
+    return _hoplab.paper_value(model, int(terrain), field)
+
+
+def run(
+    file: Union[str, "os.PathLike[str]"],
+    out: Union[str, "os.PathLike[str]"],
+    shard: Optional[Sequence[int]] = None,
+    threads: Optional[int] = None,
+    _stop_after_chunks: Optional[int] = None,
+) -> Optional[dict]:
+    """Runs a scenario file into the folder ``out`` and returns its summary.
 
     The library's one route of ``hoplab run FILE --out OUT``: the same ``summary.json``, CSV and
-    Parquet tables, PNG and SVG figures and animation page, byte for byte (the summary's
-    ``seconds`` is wall time). The summary records ``file`` as given, as the CLI does. Paper 2's
-    and the robustness kinds raise ``NotImplementedError`` (:func:`run_scenario` runs them in
-    memory); errors in the file are ``ValueError`` naming the field.
+    Parquet tables, PNG and SVG figures and animation pages, byte for byte (timing fields such as
+    ``seconds`` excepted). Paper 1's summaries record ``file`` as given, as the CLI does. A
+    chunked study (rough-sweep, deadbeat, viability) resumes the finished chunks in ``out``;
+    ``shard=(i, n)`` computes shard i of n and returns None while other shards' chunks are
+    missing (run again without ``shard`` to merge). ``threads``: worker threads (default: all
+    cores; the bytes do not depend on it). Paper 2's single runs (apex, fixed-point,
+    stability-map) raise ``NotImplementedError``: :func:`run_scenario` runs them in memory.
+    Errors in the file are ``ValueError`` naming the field.
     """
     import os
 
     name = os.fspath(file)
     with open(name, encoding="utf-8") as f:
         text = f.read()
-    return _hoplab.run_into(text, name, os.fspath(out))
+    pair = None if shard is None else (int(shard[0]), int(shard[1]))
+    return _hoplab.run_into(text, name, os.fspath(out), shard=pair, threads=threads,
+                            stop_after_chunks=_stop_after_chunks)
 
 
 def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Optional[bool] = None) -> dict:

@@ -617,6 +617,17 @@ impl<F: LaneFamily<N, G>, const N: usize, const G: usize> Batch<F, N, G> {
     }
 }
 
+/// The lanes this process integrated its stances in, and their utilisation (docs/lanes.md).
+pub fn lane_report() -> String {
+    let mode = LaneMode::current();
+    let (useful, offered) = process_lane_steps();
+    match mode {
+        LaneMode::Scalar => "stances one at a time (HOPLAB_LANES=scalar)".into(),
+        _ if offered == 0 => format!("lanes: {}", mode.name()),
+        _ => format!("lanes: {}, {:.1} % of lane-steps useful", mode.name(), 100.0 * useful as f64 / offered as f64),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -25,6 +25,9 @@ pub enum StudyError {
     /// The store refused the batch (another sweep in the folder, a corrupt chunk, ...).
     #[error("{0}")]
     Store(String),
+    /// A finished study's files could not be written (a figure, a table).
+    #[error("writing the files: {0}")]
+    Write(String),
 }
 
 impl StudyError {

@@ -217,6 +217,16 @@ impl FixedPointConfig {
         leg(self.model, self.k, self.c, self.rtol)?;
         finite("z", self.z)?;
         finite("vy", self.vy)?;
+        if let Some(theta) = self.theta {
+            if self.model != crate::models::ModelKind::MdSlip {
+                return Err(ParamError::new(
+                    "theta",
+                    theta,
+                    "is solved for, not given, except for md-slip (where it fixes the touchdown angle and C0, C1 are solved)",
+                ));
+            }
+            crate::models::Control::slip(theta).validate()?;
+        }
         if !(self.step.is_finite() && self.step > 0.0 && self.step < 0.1) {
             return Err(ParamError::new(
                 "step",

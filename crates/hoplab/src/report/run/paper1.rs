@@ -1,51 +1,45 @@
-//! A paper-1 scenario file run into a folder: `DIR/summary.json`, the CSV tables, the figures and
-//! the animation page. The one route of `hoplab run FILE --out DIR` and Python
-//! `hoplab.run(FILE, out=DIR)`: both hand in the same [`Output`], so they write the same bytes.
+//! Paper 1's kinds run into a folder: drops, hopper, slide, monopod, simple-monopod,
+//! setpoint-map and monte-carlo (the summary, the CSV tables, the figures and the page).
 
-use super::animation::{self, Page};
-use super::figure::{self, Panel, Series, Style};
-use super::output::{rows_csv as write_csv, Output};
-use super::paper1::*;
 use crate::analysis::monopod::monopod_run::StrideRow;
 use crate::ground::contact::GroundMemory;
 use crate::ground::friction::Tangential;
+use crate::report::animation::{self, Page};
+use crate::report::figure::{self, Panel, Series, Style};
+use crate::report::output::{rows_csv as write_csv, Output};
+use crate::report::paper1::*;
 use crate::scenario::monte_carlo::levels_markdown;
 use crate::scenario::{
     ControllerName, LevelOutcome, MapAxis, MapCell, MonopodScenario, RegionSummary, Scenario, SimpleScenario,
     SlideScenario,
 };
-use crate::study::executor::{write_atomic, Progress};
+use crate::study::executor::Progress;
 use crate::study::kinds::Kind;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// What a run leaves besides its files: the summary (as written to `summary.json`) and the
-/// human-readable table the CLI prints.
-#[derive(Debug, Clone)]
-pub struct Ran {
-    pub summary: String,
-    pub text: String,
-}
-
-/// Runs a paper-1 scenario (drops, hopper, slide, monopod, simple-monopod, setpoint-map,
-/// monte-carlo) into `dir` (created); `name` is the file's name as the summary records it.
-/// Paper 2's and the robustness studies' kinds run through their studies.
-pub fn run(scenario: &Scenario, name: &str, dir: &Path, out: &dyn Output, progress: &dyn Progress) -> Result<Ran> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let mut text = String::new();
-    let summary = match scenario {
+/// A paper-1 kind into `dir`; returns the summary (written by the caller) and adds to `text`.
+pub(super) fn run(
+    scenario: &Scenario,
+    name: &str,
+    dir: &Path,
+    out: &dyn Output,
+    progress: &dyn Progress,
+    text: &mut String,
+) -> Result<String> {
+    Ok(match scenario {
         Scenario::Drops(s) => {
             let (rows, memory) = drops(s)?;
             let files = write_drops(out, s, &rows, memory.as_ref(), dir)?;
             animation::write(dir, &drops_page(s, &rows))?;
             writeln!(text, "{}", s.title)?;
-            drops_text(&mut text, &rows)?;
+            drops_text(text, &rows)?;
             writeln!(text, "wrote {} files into {}", files.len() + 1, dir.display())?;
             summary(&s.title, Kind::Drops, name, &rows, memory.as_ref())?
         }
-        Scenario::Slide(s) => slide(s, name, dir, out, &mut text)?,
+        Scenario::Slide(s) => slide(s, name, dir, out, text)?,
         Scenario::Hopper(s) => {
             let mut rows = Vec::new();
             let mut views = Vec::new();
@@ -94,16 +88,14 @@ pub fn run(scenario: &Scenario, name: &str, dir: &Path, out: &dyn Output, progre
             animation::write(dir, &page)?;
             summary(&s.title, Kind::Hopper, name, &rows, None)?
         }
-        Scenario::Monopod(s) if s.map.is_some() => setpoint_map(s, name, dir, out, progress, &mut text)?,
-        Scenario::Monopod(s) if s.monte_carlo.is_some() => monte_carlo(s, name, dir, out, progress, &mut text)?,
-        Scenario::Monopod(s) => monopod(s, name, dir, out, &mut text)?,
-        Scenario::SimpleMonopod(s) => simple_monopod(s, name, dir, out, &mut text)?,
+        Scenario::Monopod(s) if s.map.is_some() => setpoint_map(s, name, dir, out, progress, text)?,
+        Scenario::Monopod(s) if s.monte_carlo.is_some() => monte_carlo(s, name, dir, out, progress, text)?,
+        Scenario::Monopod(s) => monopod(s, name, dir, out, text)?,
+        Scenario::SimpleMonopod(s) => simple_monopod(s, name, dir, out, text)?,
         Scenario::Paper2(_) | Scenario::Robustness(_) => {
-            bail!("kind = {:?} runs through its study, not the paper-1 route", scenario.kind().name())
+            anyhow::bail!("kind = {}: not a paper-1 kind", scenario.kind().name())
         }
-    };
-    write_atomic(&dir.join("summary.json"), summary.as_bytes())?;
-    Ok(Ran { summary, text })
+    })
 }
 
 #[derive(Debug, Serialize)]
@@ -500,48 +492,4 @@ fn simple_monopod(s: &SimpleScenario, name: &str, dir: &Path, out: &dyn Output, 
         scenario: name,
         title: &s.title,
     })?)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::report::output::testing::Recorder;
-    use crate::study::executor::Quiet;
-    use std::sync::Mutex;
-
-    fn scenario(name: &str) -> Scenario {
-        let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-        Scenario::parse(&std::fs::read_to_string(path).unwrap()).unwrap()
-    }
-
-    /// The route writes summary.json itself (what it returns, byte for byte), its tables and
-    /// page, and hands its figures to the front end; the block's first state is stick, every
-    /// later switch time is increasing and the text lists each switch.
-    #[test]
-    fn a_slide_runs_into_its_folder_through_any_front_end() {
-        let dir = std::env::temp_dir().join(format!("hoplab-run-slide-{}", std::process::id()));
-        let rec = Recorder(Mutex::new(Vec::new()));
-        let ran = run(&scenario("friction-block.toml"), "friction-block.toml", &dir, &rec, &Quiet).unwrap();
-        assert_eq!(std::fs::read_to_string(dir.join("summary.json")).unwrap(), ran.summary);
-        for f in ["motion.csv", "switches.csv", "animation.html"] {
-            assert!(dir.join(f).is_file(), "{f}");
-        }
-        assert_eq!(*rec.0.lock().unwrap(), vec!["figure friction".to_string()]);
-        let v: serde_json::Value = serde_json::from_str(&ran.summary).unwrap();
-        assert_eq!((v["kind"].as_str(), v["scenario"].as_str()), (Some("slide"), Some("friction-block.toml")));
-        let runs = v["runs"].as_array().unwrap();
-        assert!(runs.len() >= 3 && runs[0]["state"] == "stick");
-        assert!(runs.windows(2).all(|w| w[0]["t"].as_f64() < w[1]["t"].as_f64()));
-        assert_eq!(ran.text.matches(" -> ").count(), runs.len());
-        std::fs::remove_dir_all(&dir).ok();
-    }
-
-    #[test]
-    fn paper2_kinds_are_refused_with_their_route() {
-        let dir = std::env::temp_dir().join(format!("hoplab-run-p2-{}", std::process::id()));
-        let rec = Recorder(Mutex::new(Vec::new()));
-        let e = run(&scenario("paper2-fig2.toml"), "x", &dir, &rec, &Quiet).unwrap_err();
-        assert!(e.to_string().contains("runs through its study"), "{e}");
-        std::fs::remove_dir_all(&dir).ok();
-    }
 }

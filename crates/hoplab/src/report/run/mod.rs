@@ -1,0 +1,189 @@
+//! A scenario or a study run into a folder: `DIR/summary.json`, the tables, the figures and the
+//! page. The one route of `hoplab run FILE --out DIR`, of the CLI's study commands and of Python
+//! `hoplab.run(FILE, out=DIR)`: each hands in the same [`Output`], so they write the same bytes.
+//! A summary names its files inside the folder, so it reads the same wherever the folder is.
+
+/// A finished outcome's value; a partial one is handed back as it is.
+macro_rules! complete {
+    ($outcome:expr) => {
+        match $outcome {
+            Outcome::Complete(r) => r,
+            Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+        }
+    };
+}
+
+mod gaits;
+mod paper1;
+mod robustness;
+mod sweeps;
+
+pub use gaits::{
+    apex, apex_report, apex_text, fixed_point, fixed_point_report, fixed_point_text, stability_map, ApexReport,
+    FixedPointReport,
+};
+pub use robustness::{basins, mfpt, viability};
+pub use sweeps::{deadbeat, rough_sweep};
+
+use crate::report::output::Output;
+use crate::scenario::{Paper2Scenario, RobustnessScenario, Scenario};
+use crate::study::executor::{write_atomic, DirStore, Executor, Outcome, Progress, StudyError};
+use crate::study::kinds::Kind;
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+
+/// How a front end runs a study: where its figures and tables go, how progress shows, and the
+/// executor's settings (shard, resume, threads, the interruption tests' chunk stop; `progress`
+/// and `chunk` are set here per study). None of it changes the bytes.
+#[derive(Clone, Copy)]
+pub struct Front<'a> {
+    pub output: &'a dyn Output,
+    pub progress: &'a dyn Progress,
+    pub exec: Executor<'a>,
+    /// Units per chunk file; None: the study's own (a sweep's `chunk`, 20 states for viability,
+    /// 50 cells for basins).
+    pub chunk: Option<usize>,
+}
+
+/// What a run leaves besides its files: the summary (as written to `summary.json`) and the
+/// human-readable report the CLI prints.
+#[derive(Debug, Clone)]
+pub struct Ran {
+    pub summary: String,
+    pub text: String,
+}
+
+/// Runs a scenario into `dir` (created); `name` is the file's name as paper 1's summaries record
+/// it. `Partial` when the front's shard is done and other shards' chunks are missing.
+pub fn run(scenario: &Scenario, name: &str, dir: &Path, front: &Front) -> Result<Outcome<Ran>> {
+    folder(dir)?;
+    match scenario {
+        Scenario::Paper2(Paper2Scenario::RoughSweep(c)) => rough_sweep(c, dir, front),
+        Scenario::Paper2(Paper2Scenario::Deadbeat(c)) => deadbeat(c, dir, front),
+        Scenario::Paper2(Paper2Scenario::Apex(c)) => apex(c, dir),
+        Scenario::Paper2(Paper2Scenario::FixedPoint(c)) => fixed_point(c, dir),
+        Scenario::Paper2(Paper2Scenario::StabilityMap(c)) => stability_map(c, dir, front),
+        Scenario::Robustness(RobustnessScenario::Viability(c)) => viability(c, dir, front),
+        Scenario::Robustness(RobustnessScenario::Basins(c)) => basins(c, None, dir, front),
+        Scenario::Robustness(RobustnessScenario::Mfpt(c)) => mfpt(c, dir, front),
+        _ => {
+            let mut text = String::new();
+            let summary = paper1::run(scenario, name, dir, front.output, front.progress, &mut text)?;
+            finish(dir, summary, text)
+        }
+    }
+}
+
+/// Creates the output folder (every route starts here).
+fn folder(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
+}
+
+/// Writes `summary.json` and hands the run back.
+fn finish(dir: &Path, summary: String, text: String) -> Result<Outcome<Ran>> {
+    write_atomic(&dir.join("summary.json"), summary.as_bytes())?;
+    Ok(Outcome::Complete(Ran { summary, text }))
+}
+
+/// Runs a chunked study in `dir`'s folder store on the front's executor, `chunk` units per file,
+/// with progress over the units still to compute.
+fn chunked<T>(
+    front: &Front,
+    dir: &Path,
+    kind: Kind,
+    units: usize,
+    chunk: usize,
+    unit: &str,
+    study: impl FnOnce(&Executor, &DirStore) -> Result<Outcome<T>, StudyError>,
+) -> Result<Outcome<T>> {
+    if chunk == 0 {
+        bail!("chunk = 0: give at least one unit per chunk");
+    }
+    let store = DirStore::new(dir, kind.name());
+    let sized = Executor { chunk, progress: None, ..front.exec };
+    front.progress.start(kind.name(), sized.pending_units(&store, units) as u64, unit);
+    let tick = |n: usize| front.progress.advance(n);
+    let out = study(&Executor { progress: Some(&tick), ..sized }, &store);
+    front.progress.finish();
+    Ok(out?)
+}
+
+/// A summary as JSON with every object's keys in name order, nested ones too (the order
+/// `serde_json::json!` gave these summaries before they had types: the same bytes).
+fn sorted<T: serde::Serialize>(summary: &T) -> Result<String> {
+    Ok(serde_json::to_string_pretty(&serde_json::to_value(summary)?)?)
+}
+
+/// The files as names inside `dir` (a summary's `files`).
+fn names(dir: &Path, files: &[PathBuf]) -> Vec<PathBuf> {
+    files.iter().map(|f| f.strip_prefix(dir).unwrap_or(f).to_path_buf()).collect()
+}
+
+/// The files, one per line, as the report lists them.
+fn list(text: &mut String, files: &[PathBuf]) {
+    for f in files {
+        text.push_str(&format!("  {}\n", f.display()));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::output::testing::Recorder;
+    use crate::study::executor::Quiet;
+    use std::sync::Mutex;
+
+    fn run_quiet(s: &Scenario, name: &str, dir: &Path, rec: &Recorder) -> Result<Ran> {
+        let front = Front { output: rec, progress: &Quiet, exec: Executor::default(), chunk: None };
+        match run(s, name, dir, &front)? {
+            Outcome::Complete(r) => Ok(r),
+            Outcome::Partial { .. } => bail!("partial"),
+        }
+    }
+
+    fn scenario(name: &str) -> Scenario {
+        let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+        Scenario::parse(&std::fs::read_to_string(path).unwrap()).unwrap()
+    }
+
+    /// The route writes summary.json itself (what it returns, byte for byte), its tables and
+    /// page, and hands its figures to the front end; the block's first state is stick, every
+    /// later switch time is increasing and the text lists each switch.
+    #[test]
+    fn a_slide_runs_into_its_folder_through_any_front_end() {
+        let dir = std::env::temp_dir().join(format!("hoplab-run-slide-{}", std::process::id()));
+        let rec = Recorder(Mutex::new(Vec::new()));
+        let ran = run_quiet(&scenario("friction-block.toml"), "friction-block.toml", &dir, &rec).unwrap();
+        assert_eq!(std::fs::read_to_string(dir.join("summary.json")).unwrap(), ran.summary);
+        for f in ["motion.csv", "switches.csv", "animation.html"] {
+            assert!(dir.join(f).is_file(), "{f}");
+        }
+        assert_eq!(*rec.0.lock().unwrap(), vec!["figure friction".to_string()]);
+        let v: serde_json::Value = serde_json::from_str(&ran.summary).unwrap();
+        assert_eq!((v["kind"].as_str(), v["scenario"].as_str()), (Some("slide"), Some("friction-block.toml")));
+        let runs = v["runs"].as_array().unwrap();
+        assert!(runs.len() >= 3 && runs[0]["state"] == "stick");
+        assert!(runs.windows(2).all(|w| w[0]["t"].as_f64() < w[1]["t"].as_f64()));
+        assert_eq!(ran.text.matches(" -> ").count(), runs.len());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Paper 2, Fig. 2 through the route: the conservative SLIP's stride from (1.02, 2.3) at the
+    /// gait's touchdown angle returns to its apex (the fixed point) with its energy
+    /// E = z + ydot^2 / 2; summary.json is the report, the page is written beside it.
+    #[test]
+    fn an_apex_scenario_runs_its_stride_into_the_folder() {
+        let dir = std::env::temp_dir().join(format!("hoplab-run-apex-{}", std::process::id()));
+        let rec = Recorder(Mutex::new(Vec::new()));
+        let ran = run_quiet(&scenario("paper2-fig2.toml"), "x", &dir, &rec).unwrap();
+        assert_eq!(std::fs::read_to_string(dir.join("summary.json")).unwrap(), ran.summary);
+        assert!(dir.join("animation.html").is_file());
+        let v: serde_json::Value = serde_json::from_str(&ran.summary).unwrap();
+        let (z, vy) = (v["z"].as_f64().unwrap(), v["vy"].as_f64().unwrap());
+        assert_eq!((v["outcome"].as_str(), v["strides_completed"].as_u64()), (Some("apex"), Some(1)));
+        assert!(((z + vy * vy / 2.0) - (1.02 + 2.3 * 2.3 / 2.0)).abs() < 1e-9, "energy: {z} {vy}");
+        assert!((z - 1.02).abs() < 1e-6 && (vy - 2.3).abs() < 1e-6, "fixed point: {z} {vy}");
+        assert!(ran.text.contains("1 of 1 strides completed"), "{}", ran.text);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
