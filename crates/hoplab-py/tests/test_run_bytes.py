@@ -18,7 +18,9 @@ SCENARIOS = ROOT / "scenarios"
 # The files that take over a minute (the full grids: minutes to an hour; paper2-fig7, two
 # 100 x 100 TD-SLIP and MD-SLIP maps: about two minutes on 2 cores), run by
 # bench/compare_scenarios.py against the previous build instead.
-SLOW = {"paper2-tables4-6.toml", "paper2-table7.toml", "robustness-viability-td-slip.toml", "paper2-fig7.toml"}
+# robustness-mfpt (about two minutes) runs here on a smaller mesh (test_a_small_mfpt_...).
+SLOW = {"paper2-tables4-6.toml", "paper2-table7.toml", "robustness-viability-td-slip.toml", "paper2-fig7.toml",
+        "robustness-mfpt.toml"}
 
 
 def _kind(path: pathlib.Path) -> str:
@@ -29,8 +31,10 @@ FILES = sorted(p.name for p in SCENARIOS.glob("*.toml") if p.name not in SLOW)
 # The chunked studies among them (robustness-basins is one gait: one unit).
 CHUNKED = ["paper2-tables4-6-quick.toml", "paper2-table7-quick.toml", "robustness-viability-slip.toml"]
 
-# Timing fields: wall time in the summaries ("seconds", "run_seconds", ...), "(0.3 ms per cell)".
+# Timing fields: wall time in the summaries ("seconds", "run_seconds", ...) and in the markdown
+# tables' headings ("the run that wrote this file took 1.2 s").
 TIMING = re.compile(rb'"([a-z_]*seconds)": [0-9.e+-]+')
+TOOK = re.compile(rb"took [0-9.]+ s")
 
 
 def _cli():
@@ -49,7 +53,7 @@ def _assert_same(name: str, a: pathlib.Path, b: pathlib.Path):
     assert sorted(fa) == sorted(fb), name
     assert "summary.json" in fa
     for k in fa:
-        x, y = TIMING.sub(rb'"\1": T', fa[k]), TIMING.sub(rb'"\1": T', fb[k])
+        x, y = (TOOK.sub(b"took T", TIMING.sub(rb'"\1": T', f[k])) for f in (fa, fb))
         assert x == y, f"{name}: {k} differs"
 
 
@@ -57,10 +61,10 @@ needs_cli = pytest.mark.skipif(_cli() is None, reason="the hoplab CLI is not bui
 
 
 def test_the_files_cover_every_kind():
-    kinds = {_kind(SCENARIOS / n) for n in FILES}
+    kinds = {_kind(SCENARIOS / n) for n in FILES} | {"mfpt"}
     assert kinds == {"drops", "hopper", "slide", "monopod", "simple-monopod", "setpoint-map", "monte-carlo", "apex",
                      "fixed-point", "stability-map", "rough-sweep", "deadbeat", "viability", "basins", "mfpt"}
-    assert len(FILES) >= 25
+    assert len(FILES) >= 24
 
 
 @needs_cli
@@ -95,6 +99,21 @@ def test_an_interrupted_python_run_resumes_to_the_cli_bytes(name, tmp_path):
     hoplab.run(file, out=c)
     for d in (b, c):
         _assert_same(name, a, d)
+
+
+@needs_cli
+def test_a_small_mfpt_writes_the_cli_bytes(tmp_path):
+    text = (SCENARIOS / "robustness-mfpt.toml").read_text(encoding="utf-8")
+    for key, value in (("sigmas", "[0.06]"), ("nodes", "300"), ("cells", "100"), ("refine", "false"),
+                       ("episodes", "2000")):
+        text = re.sub(rf"(?m)^{key} = .*$", f"{key} = {value}", text)
+    file = tmp_path / "mfpt.toml"
+    file.write_text(text, encoding="utf-8")
+    a, b = tmp_path / "cli", tmp_path / "py"
+    subprocess.run([_cli(), "run", str(file), "--out", str(a)], check=True, capture_output=True)
+    summary = hoplab.run(file, out=b)
+    _assert_same("mfpt", a, b)
+    assert [r["sigma"] for r in summary["rows"]] == [0.06, 0.06] and summary["mesh"]["nodes"] == 300
 
 
 def test_bad_file_is_a_value_error_naming_the_field(tmp_path):
