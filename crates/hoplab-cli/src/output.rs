@@ -34,6 +34,11 @@ impl hoplab::study::executor::Progress for Bar {
             b.inc(n as u64);
         }
     }
+    fn message(&self, what: &str) {
+        if let Some(b) = self.0.get() {
+            b.set_message(what.to_string());
+        }
+    }
     fn finish(&self) {
         if let Some(b) = self.0.get() {
             b.finish_and_clear();

@@ -215,6 +215,8 @@ pub trait Progress: Sync {
     fn start(&self, _what: &str, _total: u64, _unit: &str) {}
     /// `n` more units finished.
     fn advance(&self, _n: usize) {}
+    /// What runs now (a study's stage: "sigma 0.04, deadbeat: Monte Carlo").
+    fn message(&self, _what: &str) {}
     /// The run ended.
     fn finish(&self) {}
 }

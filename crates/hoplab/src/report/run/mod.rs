@@ -186,4 +186,36 @@ mod tests {
         assert!(ran.text.contains("1 of 1 strides completed"), "{}", ran.text);
         std::fs::remove_dir_all(&dir).ok();
     }
+
+    /// A progress display that counts: what a route announces is what it then reports.
+    #[derive(Default)]
+    struct Count(std::sync::atomic::AtomicU64, std::sync::atomic::AtomicU64, std::sync::atomic::AtomicU64);
+
+    impl Progress for Count {
+        fn start(&self, _: &str, total: u64, _: &str) {
+            self.0.fetch_add(total, std::sync::atomic::Ordering::Relaxed);
+        }
+        fn advance(&self, n: usize) {
+            self.1.fetch_add(n as u64, std::sync::atomic::Ordering::Relaxed);
+        }
+        fn finish(&self) {
+            self.2.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+
+    /// A chunked study's progress ends at the total it announced (every state of the viability
+    /// grid), and its display is closed once.
+    #[test]
+    fn progress_ends_at_its_announced_total() {
+        let dir = std::env::temp_dir().join(format!("hoplab-run-progress-{}", std::process::id()));
+        let rec = Recorder(Mutex::new(Vec::new()));
+        let count = Count::default();
+        let front = Front { output: &rec, progress: &count, exec: Executor::default(), chunk: Some(7) };
+        let s = scenario("robustness-viability-slip.toml");
+        assert!(matches!(run(&s, "x", &dir, &front).unwrap(), Outcome::Complete(_)));
+        let [total, done, finished] =
+            [&count.0, &count.1, &count.2].map(|a| a.load(std::sync::atomic::Ordering::Relaxed));
+        assert!(total >= 100 && done == total && finished == 1, "{total} {done} {finished}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

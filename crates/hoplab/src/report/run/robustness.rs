@@ -258,7 +258,12 @@ pub fn mfpt(config: &MfptConfig, dir: &Path, front: &Front) -> Result<Outcome<Ra
     let started = Instant::now();
     let stages = (config.sigmas.len() * config.policies.len() * (2 + config.refine as usize)) as u64;
     front.progress.start(Kind::Mfpt.name(), stages, "stages");
-    let report = front.exec.install(|| config.run(&|_stage| front.progress.advance(1)));
+    let report = front.exec.install(|| {
+        config.run(&|stage| {
+            front.progress.message(stage);
+            front.progress.advance(1);
+        })
+    });
     front.progress.finish();
     let report = report??;
     let seconds = started.elapsed().as_secs_f64();
