@@ -5,9 +5,10 @@
 //! robot fell and the steady apex and speed errors (paper 1, Figs. 10 and 12, over a whole
 //! region of set points instead of one).
 
-use super::{at, GroundSpec, MonopodScenario, RegionSpec, ScenarioError};
+use super::{at, ControllerName, GroundSpec, MonopodScenario, RegionSpec, ScenarioError};
 use crate::analysis::monopod::monopod_run::MonopodFall;
 use crate::params::ParamError;
+use crate::study::executor::{ChunkStore, Executor, Outcome};
 use crate::study::kinds::Kind;
 
 /// What an axis varies.
@@ -213,15 +214,14 @@ impl MonopodScenario {
         s
     }
 
-    /// Runs every cell (controllers x grounds x y x x, in that order) in parallel; the result is
-    /// in that order whatever the number of threads. `tick` is called per finished cell.
-    pub fn run_map(&self, tick: &(dyn Fn() + Sync)) -> Result<Vec<MapCell>, ScenarioError> {
+    /// The map's cells as jobs: (controller, ground, its label, x, y), controllers x grounds x
+    /// y x x in that order.
+    fn map_jobs(&self) -> Result<Vec<MapJob>, ScenarioError> {
         self.validate_map()?;
         let m = self.map.as_ref().expect("validated");
-        let grounds = self.map_grounds();
         let mut jobs = Vec::new();
         for &c in &self.controllers {
-            for (g, label) in &grounds {
+            for (g, label) in &self.map_grounds() {
                 for j in 0..m.y.n {
                     for i in 0..m.x.n {
                         jobs.push((c, *g, label.clone(), m.x.value(i), m.y.value(j)));
@@ -229,36 +229,150 @@ impl MonopodScenario {
                 }
             }
         }
+        Ok(jobs)
+    }
+
+    /// One cell's run and verdict.
+    fn map_cell(&self, job: &MapJob) -> Result<MapCell, ScenarioError> {
+        let (c, g, ref label, x, y) = *job;
+        let s = self.cell_scenario(g, x, y);
+        let run = s.run(c)?;
+        let (h_err, v_err) = steady_errors(&run);
+        let stances = run.strides.iter().filter(|r| r.stance.t_liftoff > r.stance.t_touchdown).count();
+        Ok(MapCell {
+            controller: c.as_str(),
+            ground: label.clone(),
+            x,
+            y,
+            h_des: s.region.last().map_or(f64::NAN, |r| r.h_des),
+            xdot_des: s.region.last().map_or(f64::NAN, |r| r.xdot_des),
+            k_x: s.raibert.k_x,
+            stance_torque: s.raibert.stance_torque,
+            fell: run.fell.is_some(),
+            fell_region: run.fell_segment(),
+            fall: run.fell,
+            strides: run.strides.len(),
+            h_err_pct: h_err,
+            xdot_err_pct: v_err,
+            max_torque: run.max_torque,
+            slip_time: run.strides.iter().map(|r| r.stance.slip_time).sum::<f64>() / stances.max(1) as f64,
+        })
+    }
+
+    /// Runs every cell (controllers x grounds x y x x, in that order) in parallel; the result is
+    /// in that order whatever the number of threads. `tick` is called per finished cell.
+    pub fn run_map(&self, tick: &(dyn Fn() + Sync)) -> Result<Vec<MapCell>, ScenarioError> {
+        let jobs = self.map_jobs()?;
         let exec = crate::study::Executor { progress: Some(&|_| tick()), ..Default::default() };
-        let cells = exec.map(jobs.len(), |k| {
-            let (c, g, ref label, x, y) = jobs[k];
-            let label = label.clone();
-            let s = self.cell_scenario(g, x, y);
-            let run = s.run(c)?;
-            let fell_region = run.fell_segment();
-            let (h_err, v_err) = steady_errors(&run);
-            let stances = run.strides.iter().filter(|r| r.stance.t_liftoff > r.stance.t_touchdown).count();
-            let cell = MapCell {
-                controller: c.as_str(),
-                ground: label,
-                x,
-                y,
-                h_des: s.region.last().map_or(f64::NAN, |r| r.h_des),
-                xdot_des: s.region.last().map_or(f64::NAN, |r| r.xdot_des),
-                k_x: s.raibert.k_x,
-                stance_torque: s.raibert.stance_torque,
-                fell: run.fell.is_some(),
-                fell_region,
-                fall: run.fell,
-                strides: run.strides.len(),
-                h_err_pct: h_err,
-                xdot_err_pct: v_err,
-                max_torque: run.max_torque,
-                slip_time: run.strides.iter().map(|r| r.stance.slip_time).sum::<f64>() / stances.max(1) as f64,
+        Ok(exec.map(jobs.len(), |k| self.map_cell(&jobs[k]))?.unwrap_or_default())
+    }
+
+    /// The cells as a chunked batch in `store` on `exec` (resumable, shardable): the same cells
+    /// as [`MonopodScenario::run_map`]. A cell's failed run (a numerical failure) is reported
+    /// after the merge, the first in cell order.
+    pub fn run_map_in(&self, exec: &Executor, store: &dyn ChunkStore) -> Result<Outcome<Vec<MapCell>>, ScenarioError> {
+        let jobs = self.map_jobs()?;
+        // The scenario as read (every field, defaults applied) identifies the batch.
+        let manifest = serde_json::json!({ "command": Kind::SetpointMap.name(), "hoplab": env!("CARGO_PKG_VERSION"), "scenario": format!("{self:?}"), "chunk": exec.chunk });
+        let rows =
+            match exec.run(store, &manifest, jobs.len(), |k| vec![CellRow::new(jobs[k].0, self.map_cell(&jobs[k]))])? {
+                Outcome::Complete(rows) => rows,
+                Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
             };
-            Ok::<_, ScenarioError>(cell)
-        })?;
-        Ok(cells.unwrap_or_default())
+        let cells = rows.into_iter().map(CellRow::into_cell).collect::<Result<Vec<_>, _>>();
+        cells.map(Outcome::Complete).map_err(|why| ScenarioError::Structure { at: "map".into(), why })
+    }
+}
+
+type MapJob = (ControllerName, Option<usize>, String, f64, f64);
+
+/// A cell as a chunk row (CSV: flat): the fall as its code and fields, a failed run's message.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CellRow {
+    controller: ControllerName,
+    ground: String,
+    x: f64,
+    y: f64,
+    h_des: f64,
+    xdot_des: f64,
+    k_x: f64,
+    stance_torque: f64,
+    fell_region: Option<usize>,
+    fall_code: Option<String>,
+    fall_t: Option<f64>,
+    fall_switches: Option<u32>,
+    strides: usize,
+    h_err_pct: f64,
+    xdot_err_pct: f64,
+    max_torque: f64,
+    slip_time: f64,
+    error: Option<String>,
+}
+
+impl CellRow {
+    fn new(controller: ControllerName, cell: Result<MapCell, ScenarioError>) -> Self {
+        let c = cell.as_ref().ok();
+        let f = |g: fn(&MapCell) -> f64| c.map_or(f64::NAN, g);
+        let (fall_code, fall_t, fall_switches) = match c.and_then(|c| c.fall) {
+            None => (None, None, None),
+            Some(MonopodFall::GroundInFlight { t }) => (Some("ground_in_flight"), Some(t), None),
+            Some(MonopodFall::GroundInStance { t }) => (Some("ground_in_stance"), Some(t), None),
+            Some(MonopodFall::StanceChattering { t, switches }) => (Some("stance_chattering"), Some(t), Some(switches)),
+        };
+        CellRow {
+            controller,
+            ground: c.map(|c| c.ground.clone()).unwrap_or_default(),
+            x: f(|c| c.x),
+            y: f(|c| c.y),
+            h_des: f(|c| c.h_des),
+            xdot_des: f(|c| c.xdot_des),
+            k_x: f(|c| c.k_x),
+            stance_torque: f(|c| c.stance_torque),
+            fell_region: c.and_then(|c| c.fell_region),
+            fall_code: fall_code.map(String::from),
+            fall_t,
+            fall_switches,
+            strides: c.map_or(0, |c| c.strides),
+            h_err_pct: f(|c| c.h_err_pct),
+            xdot_err_pct: f(|c| c.xdot_err_pct),
+            max_torque: f(|c| c.max_torque),
+            slip_time: f(|c| c.slip_time),
+            error: cell.err().map(|e| e.to_string()),
+        }
+    }
+
+    fn into_cell(self) -> Result<MapCell, String> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        let t = self.fall_t.unwrap_or(f64::NAN);
+        let fall = match self.fall_code.as_deref() {
+            None => None,
+            Some("ground_in_flight") => Some(MonopodFall::GroundInFlight { t }),
+            Some("ground_in_stance") => Some(MonopodFall::GroundInStance { t }),
+            Some("stance_chattering") => {
+                Some(MonopodFall::StanceChattering { t, switches: self.fall_switches.unwrap_or(0) })
+            }
+            Some(other) => return Err(format!("chunk row: unknown fall {other:?}: remove the folder and run again")),
+        };
+        Ok(MapCell {
+            controller: self.controller.as_str(),
+            ground: self.ground,
+            x: self.x,
+            y: self.y,
+            h_des: self.h_des,
+            xdot_des: self.xdot_des,
+            k_x: self.k_x,
+            stance_torque: self.stance_torque,
+            fell: fall.is_some(),
+            fell_region: self.fell_region,
+            fall,
+            strides: self.strides,
+            h_err_pct: self.h_err_pct,
+            xdot_err_pct: self.xdot_err_pct,
+            max_torque: self.max_torque,
+            slip_time: self.slip_time,
+        })
     }
 }
 
@@ -317,5 +431,34 @@ mod tests {
         assert!(e.unwrap_err().to_string().contains("h_des"));
         let e = Scenario::parse(&text.replace(r#"kind = "setpoint-map""#, r#"kind = "monopod""#)).unwrap_err();
         assert!(e.to_string().contains("setpoint-map"), "{e}");
+    }
+
+    /// A map stopped after one chunk and resumed holds the cells of one uninterrupted run (as
+    /// written: a fallen cell's errors are NaN), and so do two shards merged.
+    #[test]
+    fn a_chunked_map_resumes_and_merges_to_one_run() {
+        use crate::study::{Executor, MemoryStore, Outcome, Shard};
+        let s = gain_map(
+            r#"x = { param = "k_x", from = 0.0, to = 0.25, n = 3 }"#,
+            r#"y = { param = "stance_torque", from = -3.0, to = 0.0, n = 2 }"#,
+        );
+        let json = |c: &[super::MapCell]| serde_json::to_string(c).unwrap();
+        let whole = json(&s.run_map(&|| {}).unwrap());
+        let store = MemoryStore::new();
+        let first = Executor { chunk: 2, stop_after_chunks: Some(1), ..Default::default() };
+        assert!(matches!(s.run_map_in(&first, &store).unwrap(), Outcome::Partial { present: 1, total: 3 }));
+        let rest = Executor { chunk: 2, resume: true, ..Default::default() };
+        let Outcome::Complete(cells) = s.run_map_in(&rest, &store).unwrap() else { panic!("complete") };
+        assert_eq!(json(&cells), whole);
+        // Both kinds of cell cross the chunk rows: fallen (the fall's code and time) and standing.
+        assert!(cells.iter().any(|c| c.fall.is_some()) && cells.iter().any(|c| !c.fell), "{whole}");
+        let shards = MemoryStore::new();
+        for index in 0..2 {
+            let shard = Some(Shard { index, count: 2 });
+            let _ = s.run_map_in(&Executor { chunk: 2, shard, resume: true, ..Default::default() }, &shards).unwrap();
+        }
+        let merge = Executor { chunk: 2, resume: true, ..Default::default() };
+        let Outcome::Complete(merged) = s.run_map_in(&merge, &shards).unwrap() else { panic!("merged") };
+        assert_eq!(json(&merged), whole);
     }
 }

@@ -27,7 +27,7 @@ pub use sweeps::{deadbeat, rough_sweep};
 
 use crate::report::output::Output;
 use crate::scenario::{Paper2Scenario, RobustnessScenario, Scenario};
-use crate::study::executor::{write_atomic, DirStore, Executor, Outcome, Progress, StudyError};
+use crate::study::executor::{write_atomic, DirStore, Executor, Outcome, Progress};
 use crate::study::kinds::Kind;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -66,6 +66,7 @@ pub fn run(scenario: &Scenario, name: &str, dir: &Path, front: &Front) -> Result
         Scenario::Robustness(RobustnessScenario::Viability(c)) => viability(c, dir, front),
         Scenario::Robustness(RobustnessScenario::Basins(c)) => basins(c, None, dir, front),
         Scenario::Robustness(RobustnessScenario::Mfpt(c)) => mfpt(c, dir, front),
+        Scenario::Monopod(s) if s.map.is_some() => paper1::setpoint_map(s, name, dir, front),
         _ => {
             let mut text = String::new();
             let summary = paper1::run(scenario, name, dir, front.output, front.progress, &mut text)?;
@@ -87,14 +88,14 @@ fn finish(dir: &Path, summary: String, text: String) -> Result<Outcome<Ran>> {
 
 /// Runs a chunked study in `dir`'s folder store on the front's executor, `chunk` units per file,
 /// with progress over the units still to compute.
-fn chunked<T>(
+fn chunked<T, E: std::error::Error + Send + Sync + 'static>(
     front: &Front,
     dir: &Path,
     kind: Kind,
     units: usize,
     chunk: usize,
     unit: &str,
-    study: impl FnOnce(&Executor, &DirStore) -> Result<Outcome<T>, StudyError>,
+    study: impl FnOnce(&Executor, &DirStore) -> Result<Outcome<T>, E>,
 ) -> Result<Outcome<T>> {
     if chunk == 0 {
         bail!("chunk = 0: give at least one unit per chunk");

@@ -1,6 +1,7 @@
 //! Paper 1's kinds run into a folder: drops, hopper, slide, monopod, simple-monopod,
 //! setpoint-map and monte-carlo (the summary, the CSV tables, the figures and the page).
 
+use super::{chunked, Front, Ran};
 use crate::analysis::monopod::monopod_run::StrideRow;
 use crate::ground::contact::GroundMemory;
 use crate::ground::friction::Tangential;
@@ -13,7 +14,7 @@ use crate::scenario::{
     ControllerName, LevelOutcome, MapAxis, MapCell, MonopodScenario, RegionSummary, Scenario, SimpleScenario,
     SlideScenario,
 };
-use crate::study::executor::Progress;
+use crate::study::executor::{Outcome, Progress};
 use crate::study::kinds::Kind;
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -88,7 +89,6 @@ pub(super) fn run(
             animation::write(dir, &page)?;
             summary(&s.title, Kind::Hopper, name, &rows, None)?
         }
-        Scenario::Monopod(s) if s.map.is_some() => setpoint_map(s, name, dir, out, progress, text)?,
         Scenario::Monopod(s) if s.monte_carlo.is_some() => monte_carlo(s, name, dir, out, progress, text)?,
         Scenario::Monopod(s) => monopod(s, name, dir, out, text)?,
         Scenario::SimpleMonopod(s) => simple_monopod(s, name, dir, out, text)?,
@@ -216,18 +216,15 @@ fn slide(s: &SlideScenario, name: &str, dir: &Path, out: &dyn Output, text: &mut
 
 /// `kind = "setpoint-map"`: every cell run in parallel; cells.csv, one map per controller and
 /// ground (fell / misses / on target) and the summary with the `cells`.
-fn setpoint_map(
-    s: &MonopodScenario,
-    name: &str,
-    dir: &Path,
-    out: &dyn Output,
-    progress: &dyn Progress,
-    text: &mut String,
-) -> Result<String> {
+pub(super) fn setpoint_map(s: &MonopodScenario, name: &str, dir: &Path, front: &Front) -> Result<Outcome<Ran>> {
     let m = s.map.as_ref().context("a [map] table")?;
-    progress.start(Kind::SetpointMap.name(), map_size(s)? as u64, "cells");
-    let (cells, seconds) = run_map(s, &|| progress.advance(1))?;
-    progress.finish();
+    let t0 = std::time::Instant::now();
+    let chunk = front.chunk.unwrap_or(20);
+    let units = map_size(s)?;
+    let cells = complete!(chunked(front, dir, Kind::SetpointMap, units, chunk, "cells", |e, st| s.run_map_in(e, st))?);
+    let seconds = t0.elapsed().as_secs_f64();
+    let (out, mut text) = (front.output, String::new());
+    let text = &mut text;
     write_csv(&dir.join("cells.csv"), &cells)?;
     map_figures(out, s, &cells, dir, "map")?;
     writeln!(text, "{}", s.title)?;
@@ -255,7 +252,7 @@ fn setpoint_map(
         seconds: f64,
         cells: &'a [MapCell],
     }
-    Ok(serde_json::to_string_pretty(&MapSummary {
+    let summary = serde_json::to_string_pretty(&MapSummary {
         title: &s.title,
         kind: Kind::SetpointMap.name(),
         scenario: name,
@@ -264,7 +261,8 @@ fn setpoint_map(
         strides: s.strides,
         seconds,
         cells: &cells,
-    })?)
+    })?;
+    super::finish(dir, summary, std::mem::take(text))
 }
 
 /// `kind = "monte-carlo"`: the runs in parallel; levels.csv, success and errors against the noise
