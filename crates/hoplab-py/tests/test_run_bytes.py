@@ -30,7 +30,7 @@ def _kind(path: pathlib.Path) -> str:
 FILES = sorted(p.name for p in SCENARIOS.glob("*.toml") if p.name not in SLOW)
 # The chunked studies among them (robustness-basins is one gait: one unit).
 CHUNKED = ["paper2-tables4-6-quick.toml", "paper2-table7-quick.toml", "robustness-viability-slip.toml",
-           "paper1-setpoint-map.toml"]
+           "paper1-setpoint-map.toml", "paper1-noise.toml"]
 
 # Timing fields: wall time in the summaries ("seconds", "run_seconds", ...) and in the markdown
 # tables' headings ("the run that wrote this file took 1.2 s").

@@ -304,8 +304,8 @@ pub fn noise_figure(
     let colours = [BLUE, ORANGE, GREEN, RED];
     let mut names: Vec<&str> = Vec::new();
     for l in levels {
-        if !names.contains(&l.controller) {
-            names.push(l.controller);
+        if !names.contains(&l.controller.as_str()) {
+            names.push(&l.controller);
         }
     }
     let (mut ok, mut speed, mut height) = (Vec::new(), Vec::new(), Vec::new());

@@ -16,6 +16,7 @@ use crate::controllers::noisy::SensorNoise;
 use crate::ground::compliant::NormalContact;
 use crate::ground::contact::Lambda;
 use crate::random::SplitMix64;
+use crate::study::executor::{ChunkStore, Executor, Outcome};
 use crate::study::kinds::Kind;
 
 /// One noise level: the sensor noise (its fields `length_sd`, `angle_sd`, `speed_sd` written in
@@ -76,7 +77,7 @@ impl Stat {
 pub struct LevelOutcome {
     pub level: usize,
     pub name: String,
-    pub controller: &'static str,
+    pub controller: String,
     pub noise: NoiseLevel,
     pub runs: usize,
     /// Runs that hopped all their strides [%], and of them those within 1 % / 2 % [%].
@@ -195,54 +196,110 @@ impl MonopodScenario {
         s
     }
 
+    /// The runs as jobs (level, controller, run), level by level, controller by controller.
+    fn mc_jobs(&self) -> Result<Vec<(usize, usize, usize)>, ScenarioError> {
+        self.validate_monte_carlo()?;
+        let mc = self.monte_carlo.as_ref().expect("validated");
+        let controllers = self.monte_carlo_controllers(mc).len();
+        Ok((0..mc.level.len())
+            .flat_map(|l| (0..controllers).flat_map(move |c| (0..mc.runs).map(move |k| (l, c, k))))
+            .collect())
+    }
+
+    /// One run: its controller's name, whether it fell, its steady errors [%].
+    fn mc_run(&self, (l, c, k): (usize, usize, usize)) -> Result<RunRow, ScenarioError> {
+        let mc = self.monte_carlo.as_ref().expect("validated");
+        let level = &mc.level[l];
+        let mut draw = SplitMix64::stream(mc.seed, ((l as u64) << 32) + k as u64);
+        let mut s = self.drawn(level, &mut draw);
+        let (name, variant) = self.monte_carlo_controllers(mc)[c];
+        s.x_mp_ii.variant = variant;
+        let run = s.run_sensing(name, &self.robot, Some((level.sensor, draw)))?;
+        let (h, v) = steady_errors(&run);
+        Ok(RunRow {
+            controller: run.controller.into(),
+            fell: run.fell.is_some(),
+            h_err_pct: h,
+            xdot_err_pct: v,
+            error: None,
+        })
+    }
+
     /// Runs every level, controller and run in parallel; the outcome is the same for any number
     /// of threads. `tick` is called per finished run.
     pub fn run_monte_carlo(&self, tick: &(dyn Fn() + Sync)) -> Result<Vec<LevelOutcome>, ScenarioError> {
-        self.validate_monte_carlo()?;
-        let mc = self.monte_carlo.as_ref().expect("validated");
-        let controllers = self.monte_carlo_controllers(mc);
-        let jobs: Vec<(usize, usize, usize)> = (0..mc.level.len())
-            .flat_map(|l| (0..controllers.len()).flat_map(move |c| (0..mc.runs).map(move |k| (l, c, k))))
-            .collect();
-        // (controller name, fell, steady errors) per job, in job order.
+        let jobs = self.mc_jobs()?;
         let exec = crate::study::Executor { progress: Some(&|_| tick()), ..Default::default() };
-        let results: Vec<(&'static str, bool, f64, f64)> = exec
-            .map(jobs.len(), |j| {
-                let (l, c, k) = jobs[j];
-                let level = &mc.level[l];
-                let mut draw = SplitMix64::stream(mc.seed, ((l as u64) << 32) + k as u64);
-                let mut s = self.drawn(level, &mut draw);
-                let (name, variant) = controllers[c];
-                s.x_mp_ii.variant = variant;
-                let run = s.run_sensing(name, &self.robot, Some((level.sensor, draw)))?;
-                let (h, v) = steady_errors(&run);
-                Ok::<_, ScenarioError>((run.controller, run.fell.is_some(), h, v))
-            })?
-            .unwrap_or_default();
+        let rows = exec.map(jobs.len(), |j| self.mc_run(jobs[j]))?.unwrap_or_default();
+        Ok(self.levels(&rows))
+    }
+
+    /// The runs as a chunked batch in `store` on `exec` (resumable, shardable): the same levels
+    /// as [`MonopodScenario::run_monte_carlo`]. A failed run is reported after the merge.
+    pub fn run_monte_carlo_in(
+        &self,
+        exec: &Executor,
+        store: &dyn ChunkStore,
+    ) -> Result<Outcome<Vec<LevelOutcome>>, ScenarioError> {
+        let jobs = self.mc_jobs()?;
+        // The scenario as read (every field, defaults applied) identifies the batch.
+        let manifest = serde_json::json!({ "command": Kind::MonteCarlo.name(), "hoplab": env!("CARGO_PKG_VERSION"), "scenario": format!("{self:?}"), "chunk": exec.chunk });
+        let row = |j: usize| {
+            vec![self.mc_run(jobs[j]).unwrap_or_else(|e| RunRow {
+                controller: String::new(),
+                fell: true,
+                h_err_pct: f64::NAN,
+                xdot_err_pct: f64::NAN,
+                error: Some(e.to_string()),
+            })]
+        };
+        let rows: Vec<RunRow> = match exec.run(store, &manifest, jobs.len(), row)? {
+            Outcome::Complete(rows) => rows,
+            Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+        };
+        if let Some(why) = rows.iter().find_map(|r| r.error.clone()) {
+            return Err(ScenarioError::Structure { at: "monte_carlo".into(), why });
+        }
+        Ok(Outcome::Complete(self.levels(&rows)))
+    }
+
+    /// The runs (in job order) summarised per level and controller.
+    fn levels(&self, results: &[RunRow]) -> Vec<LevelOutcome> {
+        let mc = self.monte_carlo.as_ref().expect("validated");
+        let controllers = self.monte_carlo_controllers(mc).len();
         // Jobs run level by level, controller by controller, `runs` at a time.
-        let out = results
+        results
             .chunks(mc.runs)
             .enumerate()
             .map(|(i, mine)| {
-                let l = i / controllers.len();
-                let up: Vec<_> = mine.iter().filter(|r| !r.1).collect();
-                let on = up.iter().filter(|r| on_target(r.2, r.3)).count();
+                let l = i / controllers;
+                let up: Vec<_> = mine.iter().filter(|r| !r.fell).collect();
+                let on = up.iter().filter(|r| on_target(r.h_err_pct, r.xdot_err_pct)).count();
                 let n = mine.len() as f64;
                 LevelOutcome {
                     level: l,
                     name: mc.level[l].name.clone(),
-                    controller: mine[0].0,
+                    controller: mine[0].controller.clone(),
                     noise: mc.level[l].clone(),
                     runs: mine.len(),
                     success_pct: 100.0 * up.len() as f64 / n,
                     on_target_pct: 100.0 * on as f64 / n,
-                    h_err_pct: Stat::of(&up.iter().map(|r| r.2).collect::<Vec<_>>()),
-                    xdot_err_pct: Stat::of(&up.iter().map(|r| r.3).collect::<Vec<_>>()),
+                    h_err_pct: Stat::of(&up.iter().map(|r| r.h_err_pct).collect::<Vec<_>>()),
+                    xdot_err_pct: Stat::of(&up.iter().map(|r| r.xdot_err_pct).collect::<Vec<_>>()),
                 }
             })
-            .collect();
-        Ok(out)
+            .collect()
     }
+}
+
+/// One Monte Carlo run as a chunk row (and a failed run's message).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct RunRow {
+    controller: String,
+    fell: bool,
+    h_err_pct: f64,
+    xdot_err_pct: f64,
+    error: Option<String>,
 }
 
 #[cfg(test)]
@@ -269,7 +326,7 @@ mod tests {
         (plain.monte_carlo, plain.kind) = (None, "monopod".into());
         let (h, v) = super::steady_errors(&plain.run(ControllerName::XMpIi).unwrap());
         let quiet = &one[0];
-        assert_eq!((quiet.controller, quiet.success_pct, quiet.runs), ("x-mp-ii", 100.0, 3));
+        assert_eq!((quiet.controller.as_str(), quiet.success_pct, quiet.runs), ("x-mp-ii", 100.0, 3));
         assert!((quiet.h_err_pct.mean - h).abs() < 1e-12 && (quiet.xdot_err_pct.mean - v).abs() < 1e-12);
         assert!(quiet.h_err_pct.std == 0.0 && quiet.xdot_err_pct.std == 0.0);
         assert_eq!(one[1].controller, "x-mp-ii-as-printed");
@@ -302,5 +359,29 @@ mod tests {
         let out = s.run_monte_carlo(&|| {}).unwrap();
         assert_eq!(out[0].on_target_pct, 100.0, "{:?}", out[0]);
         assert!(out[0].xdot_err_pct.std > 0.0 && out[0].xdot_err_pct.std < 1.0, "{:?}", out[0]);
+    }
+
+    /// Monte Carlo runs stopped after one chunk and resumed, or run as two shards and merged,
+    /// give the levels of one uninterrupted run.
+    #[test]
+    fn a_chunked_monte_carlo_resumes_and_merges_to_one_run() {
+        use crate::study::{Executor, MemoryStore, Outcome, Shard};
+        let s = noise("runs = 2");
+        let json = |l: &[super::LevelOutcome]| serde_json::to_string(l).unwrap();
+        let whole = json(&s.run_monte_carlo(&|| {}).unwrap());
+        let store = MemoryStore::new();
+        let first = Executor { chunk: 3, stop_after_chunks: Some(1), ..Default::default() };
+        assert!(matches!(s.run_monte_carlo_in(&first, &store).unwrap(), Outcome::Partial { present: 1, .. }));
+        let rest = Executor { chunk: 3, resume: true, ..Default::default() };
+        let Outcome::Complete(levels) = s.run_monte_carlo_in(&rest, &store).unwrap() else { panic!("complete") };
+        assert_eq!(json(&levels), whole);
+        let shards = MemoryStore::new();
+        for index in 0..2 {
+            let shard = Some(Shard { index, count: 2 });
+            let _ = s.run_monte_carlo_in(&Executor { chunk: 3, shard, resume: true, ..Default::default() }, &shards);
+        }
+        let merge = Executor { chunk: 3, resume: true, ..Default::default() };
+        let Outcome::Complete(merged) = s.run_monte_carlo_in(&merge, &shards).unwrap() else { panic!("merged") };
+        assert_eq!(json(&merged), whole);
     }
 }

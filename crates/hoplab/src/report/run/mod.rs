@@ -67,9 +67,10 @@ pub fn run(scenario: &Scenario, name: &str, dir: &Path, front: &Front) -> Result
         Scenario::Robustness(RobustnessScenario::Basins(c)) => basins(c, None, dir, front),
         Scenario::Robustness(RobustnessScenario::Mfpt(c)) => mfpt(c, dir, front),
         Scenario::Monopod(s) if s.map.is_some() => paper1::setpoint_map(s, name, dir, front),
+        Scenario::Monopod(s) if s.monte_carlo.is_some() => paper1::monte_carlo(s, name, dir, front),
         _ => {
             let mut text = String::new();
-            let summary = paper1::run(scenario, name, dir, front.output, front.progress, &mut text)?;
+            let summary = paper1::run(scenario, name, dir, front.output, &mut text)?;
             finish(dir, summary, text)
         }
     }

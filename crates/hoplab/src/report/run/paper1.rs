@@ -14,7 +14,7 @@ use crate::scenario::{
     ControllerName, LevelOutcome, MapAxis, MapCell, MonopodScenario, RegionSummary, Scenario, SimpleScenario,
     SlideScenario,
 };
-use crate::study::executor::{Outcome, Progress};
+use crate::study::executor::Outcome;
 use crate::study::kinds::Kind;
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -22,14 +22,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// A paper-1 kind into `dir`; returns the summary (written by the caller) and adds to `text`.
-pub(super) fn run(
-    scenario: &Scenario,
-    name: &str,
-    dir: &Path,
-    out: &dyn Output,
-    progress: &dyn Progress,
-    text: &mut String,
-) -> Result<String> {
+pub(super) fn run(scenario: &Scenario, name: &str, dir: &Path, out: &dyn Output, text: &mut String) -> Result<String> {
     Ok(match scenario {
         Scenario::Drops(s) => {
             let (rows, memory) = drops(s)?;
@@ -89,7 +82,6 @@ pub(super) fn run(
             animation::write(dir, &page)?;
             summary(&s.title, Kind::Hopper, name, &rows, None)?
         }
-        Scenario::Monopod(s) if s.monte_carlo.is_some() => monte_carlo(s, name, dir, out, progress, text)?,
         Scenario::Monopod(s) => monopod(s, name, dir, out, text)?,
         Scenario::SimpleMonopod(s) => simple_monopod(s, name, dir, out, text)?,
         Scenario::Paper2(_) | Scenario::Robustness(_) => {
@@ -267,21 +259,17 @@ pub(super) fn setpoint_map(s: &MonopodScenario, name: &str, dir: &Path, front: &
 
 /// `kind = "monte-carlo"`: the runs in parallel; levels.csv, success and errors against the noise
 /// level (noise.png/svg) and the summary with the `levels`.
-fn monte_carlo(
-    s: &MonopodScenario,
-    name: &str,
-    dir: &Path,
-    out: &dyn Output,
-    progress: &dyn Progress,
-    text: &mut String,
-) -> Result<String> {
+pub(super) fn monte_carlo(s: &MonopodScenario, name: &str, dir: &Path, front: &Front) -> Result<Outcome<Ran>> {
     let mc = s.monte_carlo.as_ref().context("a [monte_carlo] table")?;
     let per_level =
         s.controllers.iter().map(|c| if *c == ControllerName::XMpIi { mc.variants.len() } else { 1 }).sum::<usize>();
-    progress.start(Kind::MonteCarlo.name(), (mc.level.len() * per_level * mc.runs) as u64, "runs");
+    let units = mc.level.len() * per_level * mc.runs;
     let t0 = std::time::Instant::now();
-    let levels = s.run_monte_carlo(&|| progress.advance(1))?;
-    progress.finish();
+    let chunk = front.chunk.unwrap_or(20);
+    let levels =
+        complete!(chunked(front, dir, Kind::MonteCarlo, units, chunk, "runs", |e, st| s.run_monte_carlo_in(e, st))?);
+    let (out, mut text) = (front.output, String::new());
+    let text = &mut text;
     let seconds = t0.elapsed().as_secs_f64();
     #[derive(Serialize)]
     struct Row<'a> {
@@ -301,7 +289,7 @@ fn monte_carlo(
         .map(|l| Row {
             level: l.level,
             name: &l.name,
-            controller: l.controller,
+            controller: &l.controller,
             runs: l.runs,
             success_pct: l.success_pct,
             on_target_pct: l.on_target_pct,
@@ -332,7 +320,7 @@ fn monte_carlo(
         seconds: f64,
         levels: &'a [LevelOutcome],
     }
-    Ok(serde_json::to_string_pretty(&McSummary {
+    let summary = serde_json::to_string_pretty(&McSummary {
         title: &s.title,
         kind: Kind::MonteCarlo.name(),
         scenario: name,
@@ -341,7 +329,8 @@ fn monte_carlo(
         strides: s.strides,
         seconds,
         levels: &levels,
-    })?)
+    })?;
+    super::finish(dir, summary, std::mem::take(text))
 }
 
 #[derive(Debug, Serialize)]
