@@ -944,9 +944,9 @@ def run(
     chunked study (rough-sweep, deadbeat, viability, setpoint-map, monte-carlo) resumes the finished chunks in ``out``;
     ``shard=(i, n)`` computes shard i of n and returns None while other shards' chunks are
     missing (run again without ``shard`` to merge). ``threads``: worker threads (default: all
-    cores; the bytes do not depend on it). Paper 2's single runs (apex, fixed-point,
-    stability-map) raise ``NotImplementedError``: :func:`run_scenario` runs them in memory.
-    Errors in the file are ``ValueError`` naming the field.
+    cores; the bytes do not depend on it). Every kind runs here; :func:`run_scenario` runs some
+    of them in memory instead (DataFrames, no files). Errors in the file are ``ValueError``
+    naming the field.
     """
     import os
 
@@ -979,9 +979,10 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
     - paper 2, ``rough-sweep`` and ``deadbeat``: ``{"kind", "title", "rows": DataFrame,
       "summary": dict}`` (:func:`rough_sweep`, :func:`deadbeat`).
 
-    The drop, hopper and slide kinds run with the CLI (``hoplab run FILE --out DIR``); their
-    tables read into pandas from ``DIR`` (docs/data.md). They raise ``NotImplementedError`` here,
-    naming that command.
+    The drop, hopper, slide and robustness kinds run into a folder, with :func:`run`
+    (``hoplab.run(FILE, out=DIR)``, the bytes of ``hoplab run FILE --out DIR``); their tables read
+    into pandas from ``DIR`` (docs/data.md). They raise ``NotImplementedError`` here, naming that
+    call.
     """
     import os
 
@@ -1006,7 +1007,8 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
         return {"kind": kind, **out}
     if kind not in ("apex", "fixed-point", "stability-map", "rough-sweep", "deadbeat"):
         raise NotImplementedError(
-            f"kind = {kind!r} runs with the CLI: hoplab run FILE --out DIR (tables in DIR, docs/data.md)"
+            f"kind = {kind!r} runs into a folder: hoplab.run(FILE, out=DIR), as hoplab run FILE --out DIR "
+            "(tables in DIR, docs/data.md)"
         )
     # The library's reading of the file: every default applied, nothing decided here.
     resolved = _hoplab.paper2_fields(text)
@@ -1015,13 +1017,17 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
     if kind == "apex":
         terrain = f["terrain"]
         if isinstance(terrain, str) and terrain != "flat":
-            raise NotImplementedError(f"terrain = {terrain!r}: profile files run with `hoplab run`")
+            raise NotImplementedError(
+                f"terrain = {terrain!r}: profile files run with hoplab.run(FILE, out=DIR) or `hoplab run`"
+            )
         result = apex_map(f["model"], f["z"], f["vy"], f["theta"], k=f["k"], c=f["c"], rtol=f["rtol"],
                           alpha=f["alpha"], c0=f["c0"], c1=f["c1"], strides=f["strides"], terrain=terrain)
         return {"kind": kind, "title": title, "result": result}
     if kind == "fixed-point":
         if f["central"]:
-            raise NotImplementedError("central = true: central differences run with `hoplab run`")
+            raise NotImplementedError(
+                "central = true: central differences run with hoplab.run(FILE, out=DIR) or `hoplab run`"
+            )
         gaits = fixed_points(f["model"], f["z"], f["vy"], k=f["k"], c=f["c"], rtol=f["rtol"], theta=f["theta"],
                              step=f["step"])
         return {"kind": kind, "title": title, "gaits": gaits}
