@@ -14,6 +14,18 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 // ---- viability
+/// A viability grid axis as a figure label, with its unit (paper 2, Table 1: non-dimensional).
+fn axis_label(name: &str) -> String {
+    match name {
+        "s" => "s = z_a / E (apex height over energy)".into(),
+        "z" => "apex height z_a [r0]".into(),
+        "vy" => "apex speed ydot_a [sqrt(g r0)]".into(),
+        "theta" => "touchdown angle theta [rad]".into(),
+        "alpha" => "TD-SLIP torque parameter alpha [-]".into(),
+        other => format!("{other} [-]"),
+    }
+}
+
 /// Per-state and per-pair tables, and the pictures: Q over state x action (failed / not viable /
 /// viable) with S_M beside it for one state axis; S_M over (z, ydot) for two.
 pub fn write_viability(w: &dyn Output, r: &ViabilityReport, out: &Path) -> Result<Vec<PathBuf>> {
@@ -91,8 +103,8 @@ pub fn write_viability(w: &dyn Output, r: &ViabilityReport, out: &Path) -> Resul
                 100.0 * r.summary.viable_share,
                 100.0 * r.summary.kernel_share
             ),
-            x_label: format!("{} [rad]", g.actions[0].name),
-            y_label: g.states[0].name.to_string(),
+            x_label: axis_label(g.actions[0].name),
+            y_label: axis_label(g.states[0].name),
             x_range: (half(av, 0).0, half(av, av.len() - 1).1),
             y_range: (half(sv, 0).0, half(sv, sv.len() - 1).1),
             cells,
@@ -102,7 +114,7 @@ pub fn write_viability(w: &dyn Output, r: &ViabilityReport, out: &Path) -> Resul
         files.extend(w.heatmap(out, Kind::Viability.name(), &h, (1000, 700))?);
         let panel = Panel {
             title: format!("{model}: viability measure S_M (share of viable actions per state)"),
-            x_label: g.states[0].name.to_string(),
+            x_label: axis_label(g.states[0].name),
             y_label: "S_M".into(),
             series: vec![Series::line(
                 "S_M",
