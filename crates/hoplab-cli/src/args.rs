@@ -199,12 +199,7 @@ impl SweepArgs {
     }
     /// Where the sweep goes and how it runs.
     pub fn run(&self) -> Result<crate::sweep_store::Run<'_>> {
-        Ok(crate::sweep_store::Run {
-            out: &self.out,
-            resume: self.resume,
-            shard: self.shard.as_deref().map(crate::sweep_store::parse_shard).transpose()?,
-            threads: self.threads,
-        })
+        crate::sweep_store::Run::flags(&self.out, self.resume, self.shard.as_deref(), self.threads)
     }
 }
 

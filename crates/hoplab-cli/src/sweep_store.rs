@@ -9,11 +9,6 @@ use hoplab::report::run::{Front, Ran};
 use hoplab::study::{Executor, Outcome, Shard};
 use std::path::Path;
 
-/// `--shard i/N`.
-pub fn parse_shard(s: &str) -> Result<Shard> {
-    s.parse::<Shard>().map_err(|e| anyhow::anyhow!("--{e}"))
-}
-
 /// Writes `path` through a temporary file and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(hoplab::study::executor::write_atomic(path, bytes)?)
@@ -27,7 +22,13 @@ pub struct Run<'a> {
     pub threads: Option<usize>,
 }
 
-impl Run<'_> {
+impl<'a> Run<'a> {
+    /// The flags `--out`, `--resume`, `--shard i/N` and `--threads` of a chunked study.
+    pub fn flags(out: &'a Path, resume: bool, shard: Option<&str>, threads: Option<usize>) -> Result<Self> {
+        let shard = shard.map(|s| s.parse::<Shard>().map_err(|e| anyhow::anyhow!("--{e}"))).transpose()?;
+        Ok(Run { out, resume, shard, threads })
+    }
+
     /// Runs a library study into `out` through the one route (`hoplab::report::run`) on an
     /// executor with these flags, a progress bar and the CLI's writer, and prints its report
     /// (with `--json`, its summary); a shard whose siblings are missing notes it on stderr.

@@ -95,12 +95,7 @@ impl BasinsArgs {
 pub fn run(a: &BasinsArgs) -> Result<()> {
     let config = a.config()?;
     config.build().map_err(|e| anyhow!("--{e}"))?;
-    let run = crate::sweep_store::Run {
-        out: &a.out,
-        resume: a.resume,
-        shard: a.shard.as_deref().map(crate::sweep_store::parse_shard).transpose()?,
-        threads: a.threads,
-    };
+    let run = crate::sweep_store::Run::flags(&a.out, a.resume, a.shard.as_deref(), a.threads)?;
     let rough = a.rough_sweep.as_deref();
     run.report(Some(a.chunk), a.json, |f| hoplab::report::run::basins(&config, rough, &a.out, f))
 }

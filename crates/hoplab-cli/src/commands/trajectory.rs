@@ -47,7 +47,7 @@ pub fn run(args: &TrajectoryArgs) -> Result<()> {
     experiment::sample_dt(args.dt, duration, args.strides).map_err(|e| anyhow::anyhow!("--{e}"))?;
     let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, args.strides, args.dt, &s.settings);
     write_trajectory(&args.out, &traj.samples, &traj.strides)?;
-    let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
+    let title = s.title();
     let mut files = write_plot(&args.out, "trajectory", &title, &traj, &s.terrain)?;
     let page = hoplab::report::animation::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain);
     files.push(hoplab::report::animation::write(&args.out, &page)?);

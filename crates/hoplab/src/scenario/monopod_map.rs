@@ -219,9 +219,9 @@ impl MonopodScenario {
     fn map_jobs(&self) -> Result<Vec<MapJob>, ScenarioError> {
         self.validate_map()?;
         let m = self.map.as_ref().expect("validated");
-        let mut jobs = Vec::new();
+        let (grounds, mut jobs) = (self.map_grounds(), Vec::new());
         for &c in &self.controllers {
-            for (g, label) in &self.map_grounds() {
+            for (g, label) in &grounds {
                 for j in 0..m.y.n {
                     for i in 0..m.x.n {
                         jobs.push((c, *g, label.clone(), m.x.value(i), m.y.value(j)));

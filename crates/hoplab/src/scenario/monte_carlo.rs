@@ -197,22 +197,21 @@ impl MonopodScenario {
     }
 
     /// The runs as jobs (level, controller, run), level by level, controller by controller.
-    fn mc_jobs(&self) -> Result<Vec<(usize, usize, usize)>, ScenarioError> {
+    fn mc_jobs(&self) -> Result<Vec<McJob>, ScenarioError> {
         self.validate_monte_carlo()?;
         let mc = self.monte_carlo.as_ref().expect("validated");
-        let controllers = self.monte_carlo_controllers(mc).len();
+        let controllers = self.monte_carlo_controllers(mc);
         Ok((0..mc.level.len())
-            .flat_map(|l| (0..controllers).flat_map(move |c| (0..mc.runs).map(move |k| (l, c, k))))
+            .flat_map(|l| controllers.iter().flat_map(move |&c| (0..mc.runs).map(move |k| (l, c, k))))
             .collect())
     }
 
     /// One run: its controller's name, whether it fell, its steady errors [%].
-    fn mc_run(&self, (l, c, k): (usize, usize, usize)) -> Result<RunRow, ScenarioError> {
+    fn mc_run(&self, (l, (name, variant), k): McJob) -> Result<RunRow, ScenarioError> {
         let mc = self.monte_carlo.as_ref().expect("validated");
         let level = &mc.level[l];
         let mut draw = SplitMix64::stream(mc.seed, ((l as u64) << 32) + k as u64);
         let mut s = self.drawn(level, &mut draw);
-        let (name, variant) = self.monte_carlo_controllers(mc)[c];
         s.x_mp_ii.variant = variant;
         let run = s.run_sensing(name, &self.robot, Some((level.sensor, draw)))?;
         let (h, v) = steady_errors(&run);
@@ -291,6 +290,9 @@ impl MonopodScenario {
             .collect()
     }
 }
+
+/// A run: its level, controller (and x-MP-II variant) and index.
+type McJob = (usize, (ControllerName, XMpIiVariant), usize);
 
 /// One Monte Carlo run as a chunk row (and a failed run's message).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]

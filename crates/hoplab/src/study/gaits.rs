@@ -155,6 +155,13 @@ pub struct Setup {
     pub terrain: Profile,
 }
 
+impl Setup {
+    /// The run's title on its plot and page: model, k, c and the touchdown angle.
+    pub fn title(&self) -> String {
+        format!("{} k={} c={} theta_td={}", self.kind.name(), self.k, self.c, self.control.theta_td)
+    }
+}
+
 /// The model, its damping and the integrator settings, validated.
 pub fn leg(kind: ModelKind, k: f64, c: Option<f64>, rtol: f64) -> Result<(Model, f64, Settings), ParamError> {
     let (model, c) = experiment::model(kind, k, c)?;

@@ -12,7 +12,7 @@ use crate::models::{Model, ModelKind};
 use crate::report::animation;
 use crate::report::maps::{compute, versus_heatmap, write, ModelMap};
 use crate::study::executor::Outcome;
-use crate::study::gaits::{ApexConfig, FixedPointConfig, StabilityMapConfig};
+use crate::study::gaits::{ApexConfig, FixedPointConfig, Setup, StabilityMapConfig};
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -55,8 +55,11 @@ pub struct ApexReport {
 
 /// The report of an apex study (flags or a scenario file).
 pub fn apex_report(config: &ApexConfig) -> Result<ApexReport> {
+    apex_report_on(config, &config.setup()?)
+}
+
+fn apex_report_on(config: &ApexConfig, s: &Setup) -> Result<ApexReport> {
     crate::experiment::strides(config.strides, crate::experiment::MAX_STRIDES)?;
-    let s = config.setup()?;
     // Only the last stride is reported: keep it alone, not all of them.
     let mut last = stride(&s.model, &s.terrain, s.apex, &s.control, &s.settings, None);
     let mut completed = usize::from(last.next.is_ok());
@@ -139,12 +142,11 @@ pub fn apex_text(r: &ApexReport) -> String {
 /// `kind = "apex"`: the report as summary.json and the trajectory's animation page.
 pub fn apex(config: &ApexConfig, dir: &Path) -> Result<Outcome<Ran>> {
     super::folder(dir)?;
-    let r = apex_report(config)?;
-    // The animation page of up to 50 strides from the apex (without the CSVs and plots).
     let s = config.setup()?;
+    let r = apex_report_on(config, &s)?;
+    // The animation page of up to 50 strides from the apex (without the CSVs and plots).
     let traj = simulate(&s.model, &s.terrain, s.apex, &s.control, config.strides.clamp(1, 50), 0.005, &s.settings);
-    let title = format!("{} k={} c={} theta_td={}", s.kind.name(), s.k, s.c, s.control.theta_td);
-    animation::write(dir, &animation::slip_page(&title, &traj, s.k, s.c, s.control.theta_td, &s.terrain))?;
+    animation::write(dir, &animation::slip_page(&s.title(), &traj, s.k, s.c, s.control.theta_td, &s.terrain))?;
     finish(dir, serde_json::to_string_pretty(&r)?, apex_text(&r))
 }
 

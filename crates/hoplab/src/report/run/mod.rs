@@ -40,8 +40,9 @@ pub struct Front<'a> {
     pub output: &'a dyn Output,
     pub progress: &'a dyn Progress,
     pub exec: Executor<'a>,
-    /// Units per chunk file; None: the study's own (a sweep's `chunk`, 20 states for viability,
-    /// 50 cells for basins).
+    /// Units per chunk file of the studies whose config does not hold it; None: 20 states for
+    /// viability, 50 cells for basins, 20 cells or runs for setpoint-map and monte-carlo. A
+    /// sweep's config holds its own `chunk` (its manifest records it).
     pub chunk: Option<usize>,
 }
 
@@ -53,10 +54,9 @@ pub struct Ran {
     pub text: String,
 }
 
-/// Runs a scenario into `dir` (created); `name` is the file's name as paper 1's summaries record
+/// Runs a scenario into `dir` (each route creates it); `name` is the file's name as paper 1's summaries record
 /// it. `Partial` when the front's shard is done and other shards' chunks are missing.
 pub fn run(scenario: &Scenario, name: &str, dir: &Path, front: &Front) -> Result<Outcome<Ran>> {
-    folder(dir)?;
     match scenario {
         Scenario::Paper2(Paper2Scenario::RoughSweep(c)) => rough_sweep(c, dir, front),
         Scenario::Paper2(Paper2Scenario::Deadbeat(c)) => deadbeat(c, dir, front),
@@ -69,6 +69,7 @@ pub fn run(scenario: &Scenario, name: &str, dir: &Path, front: &Front) -> Result
         Scenario::Monopod(s) if s.map.is_some() => paper1::setpoint_map(s, name, dir, front),
         Scenario::Monopod(s) if s.monte_carlo.is_some() => paper1::monte_carlo(s, name, dir, front),
         _ => {
+            folder(dir)?;
             let mut text = String::new();
             let summary = paper1::run(scenario, name, dir, front.output, &mut text)?;
             finish(dir, summary, text)

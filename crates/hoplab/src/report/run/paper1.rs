@@ -209,6 +209,7 @@ fn slide(s: &SlideScenario, name: &str, dir: &Path, out: &dyn Output, text: &mut
 /// `kind = "setpoint-map"`: every cell run in parallel; cells.csv, one map per controller and
 /// ground (fell / misses / on target) and the summary with the `cells`.
 pub(super) fn setpoint_map(s: &MonopodScenario, name: &str, dir: &Path, front: &Front) -> Result<Outcome<Ran>> {
+    super::folder(dir)?;
     let m = s.map.as_ref().context("a [map] table")?;
     let t0 = std::time::Instant::now();
     let chunk = front.chunk.unwrap_or(20);
@@ -216,7 +217,6 @@ pub(super) fn setpoint_map(s: &MonopodScenario, name: &str, dir: &Path, front: &
     let cells = complete!(chunked(front, dir, Kind::SetpointMap, units, chunk, "cells", |e, st| s.run_map_in(e, st))?);
     let seconds = t0.elapsed().as_secs_f64();
     let (out, mut text) = (front.output, String::new());
-    let text = &mut text;
     write_csv(&dir.join("cells.csv"), &cells)?;
     map_figures(out, s, &cells, dir, "map")?;
     writeln!(text, "{}", s.title)?;
@@ -254,12 +254,13 @@ pub(super) fn setpoint_map(s: &MonopodScenario, name: &str, dir: &Path, front: &
         seconds,
         cells: &cells,
     })?;
-    super::finish(dir, summary, std::mem::take(text))
+    super::finish(dir, summary, text)
 }
 
 /// `kind = "monte-carlo"`: the runs in parallel; levels.csv, success and errors against the noise
 /// level (noise.png/svg) and the summary with the `levels`.
 pub(super) fn monte_carlo(s: &MonopodScenario, name: &str, dir: &Path, front: &Front) -> Result<Outcome<Ran>> {
+    super::folder(dir)?;
     let mc = s.monte_carlo.as_ref().context("a [monte_carlo] table")?;
     let per_level =
         s.controllers.iter().map(|c| if *c == ControllerName::XMpIi { mc.variants.len() } else { 1 }).sum::<usize>();
@@ -269,7 +270,6 @@ pub(super) fn monte_carlo(s: &MonopodScenario, name: &str, dir: &Path, front: &F
     let levels =
         complete!(chunked(front, dir, Kind::MonteCarlo, units, chunk, "runs", |e, st| s.run_monte_carlo_in(e, st))?);
     let (out, mut text) = (front.output, String::new());
-    let text = &mut text;
     let seconds = t0.elapsed().as_secs_f64();
     #[derive(Serialize)]
     struct Row<'a> {
@@ -330,7 +330,7 @@ pub(super) fn monte_carlo(s: &MonopodScenario, name: &str, dir: &Path, front: &F
         seconds,
         levels: &levels,
     })?;
-    super::finish(dir, summary, std::mem::take(text))
+    super::finish(dir, summary, text)
 }
 
 #[derive(Debug, Serialize)]
