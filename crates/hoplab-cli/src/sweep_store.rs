@@ -6,6 +6,7 @@
 
 use anyhow::Result;
 use hoplab::report::run::{Front, Ran};
+use hoplab::study::executor::Stop;
 use hoplab::study::{Executor, Outcome, Shard};
 use std::path::Path;
 
@@ -59,14 +60,18 @@ impl<'a> Run<'a> {
         match study(&front)? {
             Outcome::Complete(r) if json => outln!("{}", r.summary),
             Outcome::Complete(r) => crate::emit(r.text.trim_end_matches('\n')),
-            Outcome::Partial { present, total } => {
+            Outcome::Partial { present, total, stop } => {
+                let next = match stop {
+                    Stop::ShardDone => "when all shards have finished, run the same command with --resume and without --shard there to merge",
+                    Stop::Cancelled | Stop::StoppedAfterChunks(_) => "run the same command with --resume to continue",
+                };
                 errln!(
-                    "shard done in {:.1} s: {present} of {total} chunks present in {}; when all shards have finished, run the same command with --resume and without --shard there to merge",
+                    "{stop} in {:.1} s: {present} of {total} chunks present in {}; {next}",
                     t0.elapsed().as_secs_f64(),
                     self.out.display()
                 );
                 if json {
-                    partial_json(self.out)?;
+                    partial_json(self.out, stop)?;
                 }
             }
         }
@@ -75,8 +80,9 @@ impl<'a> Run<'a> {
 }
 
 /// With `--json`, an unfinished sweep (a shard done, others missing) prints this object.
-pub fn partial_json(out: &Path) -> Result<()> {
+pub fn partial_json(out: &Path, stop: Stop) -> Result<()> {
     let note = "some chunks are missing: when all shards have finished, run the same command with --resume";
-    outln!("{}", serde_json::to_string_pretty(&serde_json::json!({ "complete": false, "out": out, "note": note }))?);
+    let json = serde_json::json!({ "complete": false, "out": out, "note": note, "stop": stop });
+    outln!("{}", serde_json::to_string_pretty(&json)?);
     Ok(())
 }

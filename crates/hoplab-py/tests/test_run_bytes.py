@@ -28,9 +28,10 @@ def _kind(path: pathlib.Path) -> str:
 
 
 FILES = sorted(p.name for p in SCENARIOS.glob("*.toml") if p.name not in SLOW)
-# The chunked studies among them (robustness-basins is one gait: one unit).
+# The chunked studies among them (robustness-basins is one gait: one unit); the MFPT's file is
+# slow, a small copy of it is resumed below.
 CHUNKED = ["paper2-tables4-6-quick.toml", "paper2-table7-quick.toml", "robustness-viability-slip.toml",
-           "paper1-setpoint-map.toml", "paper1-noise.toml"]
+           "paper1-setpoint-map.toml", "paper1-noise.toml", "paper2-fig6.toml"]
 
 # Timing fields: wall time in the summaries ("seconds", "run_seconds", ...) and in the markdown
 # tables' headings ("the run that wrote this file took 1.2 s").
@@ -84,7 +85,10 @@ def test_python_run_writes_the_cli_bytes(name, tmp_path):
 @needs_cli
 @pytest.mark.parametrize("name", CHUNKED)
 def test_an_interrupted_python_run_resumes_to_the_cli_bytes(name, tmp_path):
-    file = str(SCENARIOS / name)
+    _resumes(name, str(SCENARIOS / name), tmp_path)
+
+
+def _resumes(name, file, tmp_path):
     a, b, c = tmp_path / "cli", tmp_path / "py", tmp_path / "shards"
     # The CLI stopped after one chunk, as a kill would, then resumed.
     env = dict(os.environ, HOPLAB_STOP_AFTER_CHUNKS="1")
@@ -102,14 +106,25 @@ def test_an_interrupted_python_run_resumes_to_the_cli_bytes(name, tmp_path):
         _assert_same(name, a, d)
 
 
-@needs_cli
-def test_a_small_mfpt_writes_the_cli_bytes(tmp_path):
+def _small_mfpt(tmp_path):
     text = (SCENARIOS / "robustness-mfpt.toml").read_text(encoding="utf-8")
     for key, value in (("sigmas", "[0.06]"), ("nodes", "300"), ("cells", "100"), ("refine", "false"),
                        ("episodes", "2000")):
         text = re.sub(rf"(?m)^{key} = .*$", f"{key} = {value}", text)
     file = tmp_path / "mfpt.toml"
     file.write_text(text, encoding="utf-8")
+    return file
+
+
+@needs_cli
+def test_an_interrupted_mfpt_resumes_to_the_cli_bytes(tmp_path):
+    # Two units (one sigma, two policies), a chunk each.
+    _resumes("mfpt", str(_small_mfpt(tmp_path)), tmp_path)
+
+
+@needs_cli
+def test_a_small_mfpt_writes_the_cli_bytes(tmp_path):
+    file = _small_mfpt(tmp_path)
     a, b = tmp_path / "cli", tmp_path / "py"
     subprocess.run([_cli(), "run", str(file), "--out", str(a)], check=True, capture_output=True)
     summary = hoplab.run(file, out=b)

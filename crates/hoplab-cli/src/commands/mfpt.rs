@@ -66,6 +66,15 @@ pub struct MfptArgs {
     /// Output folder (summary.json, mfpt.csv, curves.csv, plots).
     #[arg(long)]
     pub out: PathBuf,
+    /// Continue an interrupted study in --out (or merge the chunks of finished shards).
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only shard i of N (0 <= i < N).
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// (sigma, policy) units per chunk file.
+    #[arg(long, default_value_t = 1)]
+    pub chunk: usize,
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -110,6 +119,6 @@ impl MfptArgs {
 pub fn run(a: &MfptArgs) -> Result<()> {
     let config = a.config()?;
     config.validate().map_err(|e| anyhow!("--{e}"))?;
-    let run = crate::sweep_store::Run { out: &a.out, resume: false, shard: None, threads: a.threads };
-    run.report(None, a.json, |f| hoplab::report::run::mfpt(&config, &a.out, f))
+    let run = crate::sweep_store::Run::flags(&a.out, a.resume, a.shard.as_deref(), a.threads)?;
+    run.report(Some(a.chunk), a.json, |f| hoplab::report::run::mfpt(&config, &a.out, f))
 }

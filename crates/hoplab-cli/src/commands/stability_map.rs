@@ -1,5 +1,6 @@
 //! `hoplab stability-map`: periodic gaits and their stability over a grid of apex states
-//! (paper 2, Figs. 5-7), as CSV/Parquet tables and PNG/SVG maps.
+//! (paper 2, Figs. 5-7), as CSV/Parquet tables and PNG/SVG maps; chunked over cells, resumable
+//! and shardable.
 
 use crate::args::LegArgs;
 use anyhow::{Context, Result};
@@ -34,9 +35,18 @@ pub struct StabilityMapArgs {
     /// Worker threads (default: all cores). The result does not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Output folder.
+    /// Output folder (tables, maps, summary.json, chunks/).
     #[arg(long)]
     pub out: PathBuf,
+    /// Continue an interrupted map in --out (or merge the chunks of finished shards).
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only shard i of N (0 <= i < N).
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Cells per chunk file.
+    #[arg(long, default_value_t = 100)]
+    pub chunk: usize,
     /// Print one JSON object (each model's cells, stable share and files) instead of text; it is
     /// also written to OUT/summary.json.
     #[arg(long)]
@@ -68,8 +78,8 @@ pub fn run(args: &StabilityMapArgs) -> Result<()> {
     let config = args.config()?;
     config.validate().map_err(crate::args::flag_error)?;
     config.grid().map_err(crate::args::flag_error)?;
-    let run = crate::sweep_store::Run { out: &args.out, resume: false, shard: None, threads: args.threads };
+    let run = crate::sweep_store::Run::flags(&args.out, args.resume, args.shard.as_deref(), args.threads)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("--out {}: cannot create the folder", args.out.display()))?;
-    run.report(None, args.json, |f| hoplab::report::run::stability_map(&config, &args.out, f))
+    run.report(Some(args.chunk), args.json, |f| hoplab::report::run::stability_map(&config, &args.out, f))
 }

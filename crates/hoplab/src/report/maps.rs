@@ -3,19 +3,81 @@
 
 use super::figure::{viridis, ColorBar, Heatmap, Rgb, BLUE, GREEN, RED};
 use super::output::Output;
-use crate::analysis::gaits::fixed_point::{Options, Unknowns};
-use crate::analysis::gaits::stability_map::{stability_map, stable_share, Cell, Grid};
+use crate::analysis::gaits::fixed_point::{FixedPoint, Options, Unknowns};
+use crate::analysis::gaits::stability_map::{stability_map, Cell, Grid};
 use crate::models::{Model, ModelKind};
 use crate::study::columns::{Column, Table};
 use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// One computed map.
+/// One computed map: a row per cell, row-major in z.
 pub struct ModelMap {
     pub kind: ModelKind,
     pub c: f64,
-    pub cells: Vec<Cell>,
+    pub rows: Vec<MapRow>,
     pub seconds: f64,
+}
+
+/// A cell of a map as its table row (and its chunk row: `hoplab stability-map` resumes from
+/// these): the gait's control, stability and residual, NaN where the cell has no gait, and
+/// why it has none.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapRow {
+    pub z_a: f64,
+    pub ydot_a: f64,
+    pub theta_td: f64,
+    pub alpha: f64,
+    pub c0: f64,
+    pub c1: f64,
+    pub theta_lo: f64,
+    pub stance_time: f64,
+    pub eig1_re: f64,
+    pub eig1_im: f64,
+    pub eig2_re: f64,
+    pub eig2_im: f64,
+    pub max_abs_eigenvalue: f64,
+    pub residual: f64,
+    pub stable: bool,
+    pub n_gaits: u64,
+    /// Why the cell has no periodic gait (`FixedPointError::reason`); empty when it has one.
+    pub reason: Option<String>,
+}
+
+impl MapRow {
+    pub fn has_gait(&self) -> bool {
+        self.reason.is_none()
+    }
+}
+
+impl From<&Cell> for MapRow {
+    fn from(c: &Cell) -> Self {
+        let g = |f: &dyn Fn(&FixedPoint) -> f64| c.gait.as_ref().map(f).unwrap_or(f64::NAN);
+        MapRow {
+            z_a: c.z,
+            ydot_a: c.vy,
+            theta_td: g(&|f| f.control.theta_td),
+            alpha: g(&|f| f.control.alpha),
+            c0: g(&|f| f.control.c0),
+            c1: g(&|f| f.control.c1),
+            theta_lo: g(&|f| f.theta_lo),
+            stance_time: g(&|f| f.stance_time),
+            eig1_re: g(&|f| f.stability.eigenvalues[0].re),
+            eig1_im: g(&|f| f.stability.eigenvalues[0].im),
+            eig2_re: g(&|f| f.stability.eigenvalues[1].re),
+            eig2_im: g(&|f| f.stability.eigenvalues[1].im),
+            max_abs_eigenvalue: g(&|f| f.stability.max_abs),
+            residual: g(&|f| f.residual),
+            stable: c.stable(),
+            n_gaits: c.n_gaits as u64,
+            reason: c.gait.as_ref().err().map(|e| e.reason()),
+        }
+    }
+}
+
+/// Share of a map's cells that are stable.
+pub fn stable_share(rows: &[MapRow]) -> f64 {
+    rows.iter().filter(|r| r.stable).count() as f64 / rows.len().max(1) as f64
 }
 
 /// Computes a model's map, `tick()` once per cell.
@@ -30,32 +92,31 @@ pub fn compute(
     let unknowns = Unknowns::natural(model).map_err(|e| anyhow::anyhow!("--model {}: {e}", kind.name()))?;
     let t0 = std::time::Instant::now();
     let cells = stability_map(model, unknowns, grid, options, tick, &crate::study::Executor::default())?;
-    Ok(ModelMap { kind, c, cells, seconds: t0.elapsed().as_secs_f64() })
+    Ok(ModelMap { kind, c, rows: cells.iter().map(MapRow::from).collect(), seconds: t0.elapsed().as_secs_f64() })
 }
 
 /// The map's rows: one per cell.
 pub fn table(m: &ModelMap) -> Table {
-    let g = |f: &dyn Fn(&crate::analysis::gaits::fixed_point::FixedPoint) -> f64| -> Column {
-        Column::F64(m.cells.iter().map(|c| c.gait.as_ref().map(f).unwrap_or(f64::NAN)).collect())
-    };
+    let r = &m.rows;
+    let f = |g: fn(&MapRow) -> f64| Column::F64(r.iter().map(g).collect());
     let mut t = Table::default();
-    t.push("z_a", Column::F64(m.cells.iter().map(|c| c.z).collect()));
-    t.push("ydot_a", Column::F64(m.cells.iter().map(|c| c.vy).collect()));
-    t.push("theta_td", g(&|f| f.control.theta_td));
-    t.push("alpha", g(&|f| f.control.alpha));
-    t.push("c0", g(&|f| f.control.c0));
-    t.push("c1", g(&|f| f.control.c1));
-    t.push("theta_lo", g(&|f| f.theta_lo));
-    t.push("stance_time", g(&|f| f.stance_time));
-    t.push("eig1_re", g(&|f| f.stability.eigenvalues[0].re));
-    t.push("eig1_im", g(&|f| f.stability.eigenvalues[0].im));
-    t.push("eig2_re", g(&|f| f.stability.eigenvalues[1].re));
-    t.push("eig2_im", g(&|f| f.stability.eigenvalues[1].im));
-    t.push("max_abs_eigenvalue", g(&|f| f.stability.max_abs));
-    t.push("residual", g(&|f| f.residual));
-    t.push("stable", Column::Bool(m.cells.iter().map(|c| c.stable()).collect()));
-    t.push("n_gaits", Column::U64(m.cells.iter().map(|c| c.n_gaits as u64).collect()));
-    t.push("reason", Column::Str(m.cells.iter().map(|c| c.gait.as_ref().err().map(|e| e.reason())).collect()));
+    t.push("z_a", f(|x| x.z_a));
+    t.push("ydot_a", f(|x| x.ydot_a));
+    t.push("theta_td", f(|x| x.theta_td));
+    t.push("alpha", f(|x| x.alpha));
+    t.push("c0", f(|x| x.c0));
+    t.push("c1", f(|x| x.c1));
+    t.push("theta_lo", f(|x| x.theta_lo));
+    t.push("stance_time", f(|x| x.stance_time));
+    t.push("eig1_re", f(|x| x.eig1_re));
+    t.push("eig1_im", f(|x| x.eig1_im));
+    t.push("eig2_re", f(|x| x.eig2_re));
+    t.push("eig2_im", f(|x| x.eig2_im));
+    t.push("max_abs_eigenvalue", f(|x| x.max_abs_eigenvalue));
+    t.push("residual", f(|x| x.residual));
+    t.push("stable", Column::Bool(r.iter().map(|x| x.stable).collect()));
+    t.push("n_gaits", Column::U64(r.iter().map(|x| x.n_gaits).collect()));
+    t.push("reason", Column::Str(r.iter().map(|x| x.reason.clone()).collect()));
     t
 }
 
@@ -104,13 +165,13 @@ pub fn stability_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
             "{} (k = 36, c = {}): stability of the periodic gait, {:.1}% stable",
             m.kind.name(),
             m.c,
-            100.0 * stable_share(&m.cells)
+            100.0 * stable_share(&m.rows)
         ),
     );
-    h.cells = grid_rects(grid, |i| match &m.cells[i].gait {
-        Ok(g) if g.stability.stable => STABLE,
-        Ok(_) => UNSTABLE,
-        Err(_) => NO_GAIT,
+    h.cells = grid_rects(grid, |i| match &m.rows[i] {
+        r if r.stable => STABLE,
+        r if r.has_gait() => UNSTABLE,
+        _ => NO_GAIT,
     });
     h.legend = vec![("stable".into(), STABLE), ("unstable".into(), UNSTABLE), ("no periodic gait".into(), NO_GAIT)];
     h
@@ -118,13 +179,13 @@ pub fn stability_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
 
 /// The touchdown angle of the periodic gait (paper 2, Fig. 5 for MD-SLIP).
 pub fn theta_heatmap(grid: &Grid, m: &ModelMap) -> Heatmap {
-    let thetas: Vec<f64> = m.cells.iter().filter_map(|c| c.gait.as_ref().ok().map(|g| g.control.theta_td)).collect();
+    let thetas: Vec<f64> = m.rows.iter().filter(|r| r.has_gait()).map(|r| r.theta_td).collect();
     let (lo, hi) = thetas.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &t| (a.0.min(t), a.1.max(t)));
     let (lo, hi) = if lo.is_finite() { (lo, hi.max(lo + 1e-9)) } else { (0.0, 1.0) };
     let mut h = grid_frame(grid, format!("{}: touchdown angle of the periodic gait", m.kind.name()));
-    h.cells = grid_rects(grid, |i| match &m.cells[i].gait {
-        Ok(g) => viridis((g.control.theta_td - lo) / (hi - lo)),
-        Err(_) => NO_GAIT,
+    h.cells = grid_rects(grid, |i| match &m.rows[i] {
+        r if r.has_gait() => viridis((r.theta_td - lo) / (hi - lo)),
+        _ => NO_GAIT,
     });
     h.legend = vec![("no periodic gait".into(), NO_GAIT)];
     h.colorbar = Some(ColorBar { min: lo, max: hi, label: "theta_td [rad]".into() });
@@ -139,11 +200,11 @@ pub fn versus_heatmap(grid: &Grid, a: &ModelMap, b: &ModelMap) -> Heatmap {
             "{} vs {}: stable {:.1}% vs {:.1}%",
             a.kind.name(),
             b.kind.name(),
-            100.0 * stable_share(&a.cells),
-            100.0 * stable_share(&b.cells)
+            100.0 * stable_share(&a.rows),
+            100.0 * stable_share(&b.rows)
         ),
     );
-    h.cells = grid_rects(grid, |i| match (a.cells[i].stable(), b.cells[i].stable()) {
+    h.cells = grid_rects(grid, |i| match (a.rows[i].stable, b.rows[i].stable) {
         (true, true) => STABLE,
         (true, false) => ONLY_FIRST,
         (false, true) => ONLY_SECOND,

@@ -57,7 +57,8 @@ pub(crate) mod testing {
     use anyhow::Result;
     use std::path::{Path, PathBuf};
 
-    /// A front end that draws nothing: it records what it was asked to write.
+    /// A front end that draws nothing: it records what it was asked to write, and writes the
+    /// tables' CSV (the bytes every front end writes).
     pub(crate) struct Recorder(pub std::sync::Mutex<Vec<String>>);
 
     impl Output for Recorder {
@@ -69,8 +70,9 @@ pub(crate) mod testing {
             self.0.lock().unwrap().push(format!("heatmap {stem}"));
             Ok(vec![dir.join(format!("{stem}.png"))])
         }
-        fn table(&self, stem: &Path, _: &Table) -> Result<Vec<PathBuf>> {
+        fn table(&self, stem: &Path, t: &Table) -> Result<Vec<PathBuf>> {
             self.0.lock().unwrap().push(format!("table {}", stem.display()));
+            super::csv(&stem.with_extension("csv"), t)?;
             Ok(vec![stem.with_extension("csv")])
         }
         fn parquet(&self, _: &Path, _: &Table) -> Result<()> {

@@ -277,7 +277,7 @@ impl MonopodScenario {
         let rows =
             match exec.run(store, &manifest, jobs.len(), |k| vec![CellRow::new(jobs[k].0, self.map_cell(&jobs[k]))])? {
                 Outcome::Complete(rows) => rows,
-                Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+                Outcome::Partial { present, total, stop } => return Ok(Outcome::Partial { present, total, stop }),
             };
         let cells = rows.into_iter().map(CellRow::into_cell).collect::<Result<Vec<_>, _>>();
         cells.map(Outcome::Complete).map_err(|why| ScenarioError::Structure { at: "map".into(), why })
@@ -446,7 +446,7 @@ mod tests {
         let whole = json(&s.run_map(&|| {}).unwrap());
         let store = MemoryStore::new();
         let first = Executor { chunk: 2, stop_after_chunks: Some(1), ..Default::default() };
-        assert!(matches!(s.run_map_in(&first, &store).unwrap(), Outcome::Partial { present: 1, total: 3 }));
+        assert!(matches!(s.run_map_in(&first, &store).unwrap(), Outcome::Partial { present: 1, total: 3, .. }));
         let rest = Executor { chunk: 2, resume: true, ..Default::default() };
         let Outcome::Complete(cells) = s.run_map_in(&rest, &store).unwrap() else { panic!("complete") };
         assert_eq!(json(&cells), whole);

@@ -254,7 +254,7 @@ impl MonopodScenario {
         };
         let rows: Vec<RunRow> = match exec.run(store, &manifest, jobs.len(), row)? {
             Outcome::Complete(rows) => rows,
-            Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+            Outcome::Partial { present, total, stop } => return Ok(Outcome::Partial { present, total, stop }),
         };
         if let Some(why) = rows.iter().find_map(|r| r.error.clone()) {
             return Err(ScenarioError::Structure { at: "monte_carlo".into(), why });

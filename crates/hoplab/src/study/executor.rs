@@ -28,6 +28,9 @@ pub enum StudyError {
     /// A finished study's files could not be written (a figure, a table).
     #[error("writing the files: {0}")]
     Write(String),
+    /// A unit of work failed (the study's own error, e.g. an MFPT chain without a solution).
+    #[error(transparent)]
+    Unit(Box<dyn std::error::Error + Send + Sync>),
 }
 
 impl StudyError {
@@ -227,12 +230,34 @@ pub struct Quiet;
 impl Progress for Quiet {}
 
 /// A run's result: complete once every chunk exists (the executor's rows in unit order, a
-/// study's report), or how many chunks are present (other shards' work is missing, or the run
-/// was cancelled).
+/// study's report), or how many chunks are present and why the run stopped short.
 #[derive(Debug)]
 pub enum Outcome<T> {
     Complete(T),
-    Partial { present: usize, total: usize },
+    Partial { present: usize, total: usize, stop: Stop },
+}
+
+/// Why a run stopped before every chunk was present (its finished chunks are kept: a run
+/// with `resume` continues).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// This shard's chunks are done; other shards' are missing.
+    ShardDone,
+    /// The executor's `cancel` flag was set.
+    Cancelled,
+    /// The executor's `stop_after_chunks` was reached (as a kill after them would stop it).
+    StoppedAfterChunks(usize),
+}
+
+impl std::fmt::Display for Stop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Stop::ShardDone => f.write_str("shard done"),
+            Stop::Cancelled => f.write_str("cancelled"),
+            Stop::StoppedAfterChunks(n) => write!(f, "stopped after {n} chunks"),
+        }
+    }
 }
 
 /// How a batch runs: chunk size, shard, resume, threads, progress and cancellation. None of it
@@ -346,13 +371,30 @@ impl<'a> Executor<'a> {
         R: Serialize + DeserializeOwned + Send,
         F: Fn(usize) -> Vec<R> + Sync + Send,
     {
-        self.run_blocks(store, manifest, units, |range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
+        self.try_run(store, manifest, units, |u| Ok::<_, StudyError>(compute(u)))
+    }
+
+    /// [`Executor::run`] for units that can fail: the first error stops the batch (no new
+    /// chunk starts; finished chunks are kept) and is returned.
+    pub fn try_run<R, E, F>(
+        &self,
+        store: &dyn ChunkStore,
+        manifest: &serde_json::Value,
+        units: usize,
+        compute: F,
+    ) -> Result<Outcome<Vec<R>>, E>
+    where
+        R: Serialize + DeserializeOwned + Send,
+        E: From<StudyError> + Send,
+        F: Fn(usize) -> Result<Vec<R>, E> + Sync + Send,
+    {
+        self.batch(store, manifest, units, |range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
             let mut rows = Vec::new();
             for u in range {
-                rows.extend(compute(u));
+                rows.extend(compute(u)?);
                 progress(1);
             }
-            rows
+            Ok(rows)
         })
     }
 
@@ -370,12 +412,27 @@ impl<'a> Executor<'a> {
         R: Serialize + DeserializeOwned + Send,
         F: Fn(std::ops::Range<usize>, &dyn Fn(usize)) -> Vec<R> + Sync + Send,
     {
+        self.batch(store, manifest, units, |r: std::ops::Range<usize>, p: &dyn Fn(usize)| Ok(compute(r, p)))
+    }
+
+    fn batch<R, E, F>(
+        &self,
+        store: &dyn ChunkStore,
+        manifest: &serde_json::Value,
+        units: usize,
+        compute: F,
+    ) -> Result<Outcome<Vec<R>>, E>
+    where
+        R: Serialize + DeserializeOwned + Send,
+        E: From<StudyError> + Send,
+        F: Fn(std::ops::Range<usize>, &dyn Fn(usize)) -> Result<Vec<R>, E> + Sync + Send,
+    {
         use rayon::prelude::*;
         if self.chunk == 0 {
-            return Err(ParamError::new("chunk", 0.0, "give at least one unit per chunk").into());
+            return Err(StudyError::from(ParamError::new("chunk", 0.0, "give at least one unit per chunk")).into());
         }
         if self.threads == Some(0) {
-            return Err(ParamError::new("threads", 0.0, "give at least one thread").into());
+            return Err(StudyError::from(ParamError::new("threads", 0.0, "give at least one thread")).into());
         }
         store.open(manifest, self.resume, self.shard.is_some())?;
         let started = AtomicUsize::new(0);
@@ -386,24 +443,32 @@ impl<'a> Executor<'a> {
             }
         };
         self.install(|| {
-            pending.par_iter().try_for_each(|&k| -> Result<(), StudyError> {
+            pending.par_iter().try_for_each(|&k| -> Result<(), E> {
                 if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
                     || self.stop_after_chunks.is_some_and(|n| started.fetch_add(1, Ordering::Relaxed) >= n)
                 {
                     return Ok(());
                 }
+                let rows = compute(self.units_of(k, units), &progress)?; // try_for_each: no new chunk after an error
                 let mut w = csv::Writer::from_writer(Vec::new());
-                for row in compute(self.units_of(k, units), &progress) {
+                for row in rows {
                     w.serialize(row).map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
                 }
                 let bytes = w.into_inner().map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
-                store.put(k, bytes)
+                Ok(store.put(k, bytes)?)
             })
         })??;
         let total = self.chunks(units);
         let present = (0..total).filter(|&k| store.contains(k)).count();
         if present < total {
-            return Ok(Outcome::Partial { present, total });
+            let stop = if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                Stop::Cancelled
+            } else if let Some(n) = self.stop_after_chunks.filter(|&n| started.load(Ordering::Relaxed) > n) {
+                Stop::StoppedAfterChunks(n)
+            } else {
+                Stop::ShardDone
+            };
+            return Ok(Outcome::Partial { present, total, stop });
         }
         let mut rows = Vec::with_capacity(units);
         for k in 0..total {
@@ -467,7 +532,7 @@ mod tests {
     fn complete<R>(o: Outcome<R>) -> R {
         match o {
             Outcome::Complete(r) => r,
-            Outcome::Partial { present, total } => panic!("partial: {present} of {total}"),
+            Outcome::Partial { present, total, stop } => panic!("partial ({stop}): {present} of {total}"),
         }
     }
 
@@ -522,7 +587,7 @@ mod tests {
         for i in 0..3 {
             let s = MemoryStore::new();
             let out = ex(false, Some(Shard { index: i, count: 3 })).run(&s, &m, 23, compute).unwrap();
-            assert!(matches!(out, Outcome::Partial { .. }));
+            assert!(matches!(out, Outcome::Partial { stop: Stop::ShardDone, .. }));
             merged.extend(s.into_chunks());
         }
         let back = MemoryStore::with_chunks(merged);
@@ -532,7 +597,7 @@ mod tests {
         let stop = Executor { stop_after_chunks: Some(2), ..ex(false, None) };
         assert!(matches!(
             stop.run::<Row, _>(&dir, &m, 23, compute).unwrap(),
-            Outcome::Partial { present: 2, total: 6 }
+            Outcome::Partial { present: 2, total: 6, stop: Stop::StoppedAfterChunks(2) }
         ));
         std::fs::write(base.join("stopped/chunks/.t-00003.csv.part-1"), "garbage").unwrap();
         assert_eq!(complete(ex(true, None).run(&dir, &m, 23, compute).unwrap()), all);
@@ -540,7 +605,7 @@ mod tests {
         let cancelled = Executor { cancel: Some(&flag), ..ex(false, None) };
         assert!(matches!(
             cancelled.run::<Row, _>(&MemoryStore::new(), &m, 23, compute).unwrap(),
-            Outcome::Partial { present: 0, .. }
+            Outcome::Partial { present: 0, stop: Stop::Cancelled, .. }
         ));
         // Other parameters are refused.
         let err = ex(true, None).run::<Row, _>(&one, &serde_json::json!({"n": 24}), 23, compute).unwrap_err();

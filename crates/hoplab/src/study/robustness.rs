@@ -618,6 +618,24 @@ pub struct MfptCurve {
     pub theta: Vec<f64>,
 }
 
+/// What every unit of an MFPT study shares (`MfptConfig::setup`).
+#[derive(Debug, Clone, Copy)]
+pub struct MfptSetup {
+    pub model: Model,
+    pub settings: Settings,
+    /// The fixed touchdown angle (`MfptConfig::fixed_theta`).
+    pub theta: f64,
+    pub energy: f64,
+    pub mesh: Mesh,
+}
+
+impl MfptSetup {
+    /// The report of the units' rows and curves, in unit order.
+    pub fn report(&self, rows: Vec<MfptRow>, curves: Vec<MfptCurve>) -> MfptReport {
+        MfptReport { energy: self.energy, theta_fixed: self.theta, mesh: self.mesh, rows, curves }
+    }
+}
+
 /// Why an MFPT study could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MfptStudyError {
@@ -752,116 +770,131 @@ impl MfptConfig {
         })
     }
 
-    /// Every (sigma, policy): the chain, its MFPT, lambda_2 and QSD, the refined mesh and the
-    /// Monte Carlo. `tick(label)` reports progress by stage.
-    pub fn run(&self, tick: &(dyn Fn(&str) + Sync)) -> Result<MfptReport, MfptStudyError> {
+    /// What every unit of the study shares: the model, its settings, the fixed angle, the
+    /// energy and the mesh.
+    pub fn setup(&self) -> Result<MfptSetup, MfptStudyError> {
         self.validate()?;
         let settings = experiment::settings(self.rtol)?;
         let model = Model::new(ModelKind::Slip, self.k, 0.0)?;
         let theta = self.fixed_theta(&model, settings)?;
-        let energy = self.energy();
-        let mesh = self.mesh();
+        Ok(MfptSetup { model, settings, theta, energy: self.energy(), mesh: self.mesh() })
+    }
+
+    /// The study's units: every (sigma, policy), sigma-major.
+    pub fn units(&self) -> usize {
+        self.sigmas.len() * self.policies.len()
+    }
+
+    /// Every (sigma, policy): the chain, its MFPT, lambda_2 and QSD, the refined mesh and the
+    /// Monte Carlo. `tick(label)` reports progress by stage.
+    pub fn run(&self, tick: &(dyn Fn(&str) + Sync)) -> Result<MfptReport, MfptStudyError> {
+        let setup = self.setup()?;
+        let (rows, curves) = (0..self.units()).map(|u| self.unit(&setup, u, tick)).collect::<Result<_, _>>()?;
+        Ok(setup.report(rows, curves))
+    }
+
+    /// Unit `u` (`units`): one sigma and policy's row and curves.
+    pub fn unit(
+        &self,
+        setup: &MfptSetup,
+        u: usize,
+        tick: &(dyn Fn(&str) + Sync),
+    ) -> Result<(MfptRow, MfptCurve), MfptStudyError> {
+        let MfptSetup { model, settings, theta, energy, mesh } = *setup;
         let base = Control::slip(theta);
-        let mut rows = Vec::new();
-        let mut curves = Vec::new();
-        for &sigma in &self.sigmas {
-            let sys = StochasticSlip::new(model, energy, sigma, settings)?;
-            for &kind in &self.policies {
-                let err = |why| MfptStudyError::Chain { sigma, policy: kind.name(), why };
-                tick(&format!("sigma {sigma}, {} policy: chain", kind.name()));
-                let policy = match kind {
-                    PolicyKind::Fixed => Policy::Fixed { theta },
-                    PolicyKind::Deadbeat => Policy::Deadbeat { desired: Target { z: self.z, vy: self.vy } },
-                    PolicyKind::Optimal => {
-                        let actions = linspace(theta - 0.15, theta + 0.15, self.actions);
-                        let start = vec![theta; mesh.nodes];
-                        let (table, _, _) =
-                            optimal_policy(&sys, &mesh, &actions, &start, &|| {}, &Executor::default()).map_err(err)?;
-                        Policy::Table { theta: table }
-                    }
-                };
-                let chain = Chain::build(&sys, &mesh, &policy, &base, &|| {}, &Executor::default());
-                let m = chain.mfpt().map_err(err)?;
-                let (lambda2, qsd, iterations) = chain.quasi_stationary();
-                let theta_start = match &policy {
-                    Policy::Fixed { theta } => *theta,
-                    Policy::Table { theta } => theta[mesh.nearest(self.z)],
-                    Policy::Deadbeat { desired } => {
-                        let mut db = crate::analysis::terrain::deadbeat::Deadbeat::new(&model, *desired, settings)
-                            .map_err(|e| ParamError::choice("z", e.to_string()))?;
-                        db.control(crate::models::apex_map::Apex { t: 0.0, y: 0.0, z: self.z, vy: self.vy }, &base)
-                            .theta_td
-                    }
-                };
-                let mfpt = chain.mfpt_from(&sys, &m, self.z, self.vy, theta_start);
-                let (mfpt_fine, log10_change) = if self.refine {
-                    tick(&format!("sigma {sigma}, {} policy: refined mesh", kind.name()));
-                    let fine_mesh = mesh.refined();
-                    let fine_policy = match &policy {
-                        // The table on the fine mesh: each fine node takes its coarse node's angle.
-                        Policy::Table { theta } => Policy::Table {
-                            theta: (0..fine_mesh.nodes).map(|i| theta[mesh.nearest(fine_mesh.z(i))]).collect(),
-                        },
-                        p => p.clone(),
-                    };
-                    let fine = Chain::build(&sys, &fine_mesh, &fine_policy, &base, &|| {}, &Executor::default());
-                    let mf = fine.mfpt().map_err(err)?;
-                    let v = fine.mfpt_from(&sys, &mf, self.z, self.vy, theta_start);
-                    (Some(v), Some((v.log10() - mfpt.log10()).abs()))
-                } else {
-                    (None, None)
-                };
-                let mc = (self.episodes > 0 && mfpt <= self.mc_max_mfpt).then(|| {
-                    tick(&format!("sigma {sigma}, {} policy: Monte Carlo", kind.name()));
-                    monte_carlo(
-                        &sys,
-                        &policy,
-                        &mesh,
-                        &base,
-                        self.z,
-                        self.vy,
-                        self.episodes,
-                        self.max_strides,
-                        self.seed,
-                        &|| {},
-                        &Executor::default(),
-                    )
-                });
-                let mc_relative_error = mc.map(|mc| (mfpt - mc.mean).abs() / mc.mean);
-                let agrees = mc.map(|mc| (mfpt - mc.mean).abs() <= (0.05 * mc.mean).max(mc.high - mc.mean));
-                let total: f64 = qsd.iter().sum();
-                let qsd_mean_z =
-                    (0..mesh.nodes).map(|i| qsd[i] * mesh.z(i)).sum::<f64>() / total.max(f64::MIN_POSITIVE);
-                rows.push(MfptRow {
-                    sigma,
-                    policy: kind,
-                    mfpt,
-                    resolved: mfpt < MFPT_RESOLVED,
-                    lambda2,
-                    mfpt_from_lambda2: 1.0 / (1.0 - lambda2),
-                    power_iterations: iterations,
-                    nodes: mesh.nodes,
-                    cells: mesh.cells,
-                    outside_mesh: qsd.iter().zip(&chain.outside).map(|(p, o)| p * o).sum::<f64>()
-                        / total.max(f64::MIN_POSITIVE),
-                    mfpt_fine,
-                    log10_change,
-                    monte_carlo: mc,
-                    mc_relative_error,
-                    agrees,
-                    qsd_mean_z,
-                    theta_at_start: theta_start,
-                });
-                curves.push(MfptCurve {
-                    sigma,
-                    policy: kind,
-                    z: (0..mesh.nodes).map(|i| mesh.z(i)).collect(),
-                    mfpt: m,
-                    qsd,
-                    theta: chain.theta.clone(),
-                });
+        let (sigma, kind) = (self.sigmas[u / self.policies.len()], self.policies[u % self.policies.len()]);
+        let sys = StochasticSlip::new(model, energy, sigma, settings)?;
+        let err = |why| MfptStudyError::Chain { sigma, policy: kind.name(), why };
+        tick(&format!("sigma {sigma}, {} policy: chain", kind.name()));
+        let policy = match kind {
+            PolicyKind::Fixed => Policy::Fixed { theta },
+            PolicyKind::Deadbeat => Policy::Deadbeat { desired: Target { z: self.z, vy: self.vy } },
+            PolicyKind::Optimal => {
+                let actions = linspace(theta - 0.15, theta + 0.15, self.actions);
+                let start = vec![theta; mesh.nodes];
+                let (table, _, _) =
+                    optimal_policy(&sys, &mesh, &actions, &start, &|| {}, &Executor::default()).map_err(err)?;
+                Policy::Table { theta: table }
             }
-        }
-        Ok(MfptReport { energy, theta_fixed: theta, mesh, rows, curves })
+        };
+        let chain = Chain::build(&sys, &mesh, &policy, &base, &|| {}, &Executor::default());
+        let m = chain.mfpt().map_err(err)?;
+        let (lambda2, qsd, iterations) = chain.quasi_stationary();
+        let theta_start = match &policy {
+            Policy::Fixed { theta } => *theta,
+            Policy::Table { theta } => theta[mesh.nearest(self.z)],
+            Policy::Deadbeat { desired } => {
+                let mut db = crate::analysis::terrain::deadbeat::Deadbeat::new(&model, *desired, settings)
+                    .map_err(|e| ParamError::choice("z", e.to_string()))?;
+                db.control(crate::models::apex_map::Apex { t: 0.0, y: 0.0, z: self.z, vy: self.vy }, &base).theta_td
+            }
+        };
+        let mfpt = chain.mfpt_from(&sys, &m, self.z, self.vy, theta_start);
+        let (mfpt_fine, log10_change) = if self.refine {
+            tick(&format!("sigma {sigma}, {} policy: refined mesh", kind.name()));
+            let fine_mesh = mesh.refined();
+            let fine_policy = match &policy {
+                // The table on the fine mesh: each fine node takes its coarse node's angle.
+                Policy::Table { theta } => {
+                    Policy::Table { theta: (0..fine_mesh.nodes).map(|i| theta[mesh.nearest(fine_mesh.z(i))]).collect() }
+                }
+                p => p.clone(),
+            };
+            let fine = Chain::build(&sys, &fine_mesh, &fine_policy, &base, &|| {}, &Executor::default());
+            let mf = fine.mfpt().map_err(err)?;
+            let v = fine.mfpt_from(&sys, &mf, self.z, self.vy, theta_start);
+            (Some(v), Some((v.log10() - mfpt.log10()).abs()))
+        } else {
+            (None, None)
+        };
+        let mc = (self.episodes > 0 && mfpt <= self.mc_max_mfpt).then(|| {
+            tick(&format!("sigma {sigma}, {} policy: Monte Carlo", kind.name()));
+            monte_carlo(
+                &sys,
+                &policy,
+                &mesh,
+                &base,
+                self.z,
+                self.vy,
+                self.episodes,
+                self.max_strides,
+                self.seed,
+                &|| {},
+                &Executor::default(),
+            )
+        });
+        let mc_relative_error = mc.map(|mc| (mfpt - mc.mean).abs() / mc.mean);
+        let agrees = mc.map(|mc| (mfpt - mc.mean).abs() <= (0.05 * mc.mean).max(mc.high - mc.mean));
+        let total: f64 = qsd.iter().sum();
+        let qsd_mean_z = (0..mesh.nodes).map(|i| qsd[i] * mesh.z(i)).sum::<f64>() / total.max(f64::MIN_POSITIVE);
+        let row = MfptRow {
+            sigma,
+            policy: kind,
+            mfpt,
+            resolved: mfpt < MFPT_RESOLVED,
+            lambda2,
+            mfpt_from_lambda2: 1.0 / (1.0 - lambda2),
+            power_iterations: iterations,
+            nodes: mesh.nodes,
+            cells: mesh.cells,
+            outside_mesh: qsd.iter().zip(&chain.outside).map(|(p, o)| p * o).sum::<f64>()
+                / total.max(f64::MIN_POSITIVE),
+            mfpt_fine,
+            log10_change,
+            monte_carlo: mc,
+            mc_relative_error,
+            agrees,
+            qsd_mean_z,
+            theta_at_start: theta_start,
+        };
+        let curve = MfptCurve {
+            sigma,
+            policy: kind,
+            z: (0..mesh.nodes).map(|i| mesh.z(i)).collect(),
+            mfpt: m,
+            qsd,
+            theta: chain.theta.clone(),
+        };
+        Ok((row, curve))
     }
 }

@@ -107,6 +107,14 @@ pub fn grid_map<T: Send>(
     }))
 }
 
+/// Cell `k` of the grid (row-major in z): the preferred gait through its apex state.
+pub fn cell(model: &Model, unknowns: Unknowns, grid: &Grid, options: &Options, k: usize) -> Cell {
+    let (iz, ivy) = (k / grid.nvy, k % grid.nvy);
+    let (z, vy) = (grid.z(iz), grid.vy(ivy));
+    let (gait, n_gaits) = preferred_gait(model, Target { z, vy }, unknowns, options);
+    Cell { iz, ivy, z, vy, gait, n_gaits }
+}
+
 /// Computes the map; `tick` is called once per finished cell (for progress bars).
 pub fn stability_map(
     model: &Model,
@@ -116,21 +124,12 @@ pub fn stability_map(
     tick: &(dyn Fn() + Sync),
     runner: &impl Parallel,
 ) -> Result<Vec<Cell>, ParamError> {
-    grid_map(
-        grid,
-        &|z, vy| {
-            let (gait, n_gaits) = preferred_gait(model, Target { z, vy }, unknowns, options);
-            (z, vy, gait, n_gaits)
-        },
-        tick,
-        runner,
-    )
-    .map(|v| {
-        v.into_iter()
-            .enumerate()
-            .map(|(k, (z, vy, gait, n_gaits))| Cell { iz: k / grid.nvy, ivy: k % grid.nvy, z, vy, gait, n_gaits })
-            .collect()
-    })
+    grid.validate()?;
+    Ok(runner.map_units(grid.cells(), |k| {
+        let c = cell(model, unknowns, grid, options, k);
+        tick();
+        c
+    }))
 }
 
 /// Share of the grid's cells that are stable.

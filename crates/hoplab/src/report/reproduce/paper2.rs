@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::analysis::gaits::fixed_point::Options as FpOptions;
-use crate::analysis::gaits::stability_map::{stable_share, Grid};
+use crate::analysis::gaits::stability_map::Grid;
 use crate::analysis::gaits::trajectory::{simulate, PhaseName, Trajectory};
 use crate::ground::Flat;
 use crate::hybrid::Settings;
@@ -13,7 +13,7 @@ use crate::models::md_slip::symmetric_times;
 use crate::models::{Control, Leg, Model, ModelKind};
 use crate::report::figure::{self as plot, Panel, Series, Style};
 use crate::report::gait_figures as og;
-use crate::report::maps::{self as sm, ModelMap};
+use crate::report::maps::{self as sm, stable_share, MapRow, ModelMap};
 use crate::report::slip_figures::path_panel;
 use crate::study::grid::GridSize;
 use crate::study::kinds::Kind;
@@ -224,10 +224,9 @@ pub fn fig5(ctx: &Ctx) -> Result<Outcome> {
     let md = map_of(ModelKind::MdSlip, 0.96, &grid)?;
     let files = ctx.out.heatmap(&ctx.dir, "paper2-fig5", &sm::theta_heatmap(&grid, &md), (1000, 650))?;
     // Proportionality of theta_td to ydot_a: correlation over the cells with a gait.
-    let pts: Vec<(f64, f64)> =
-        md.cells.iter().filter_map(|c| c.gait.as_ref().ok().map(|g| (c.vy, g.control.theta_td))).collect();
+    let pts: Vec<(f64, f64)> = md.rows.iter().filter(|r| r.has_gait()).map(|r| (r.ydot_a, r.theta_td)).collect();
     let r = correlation(&pts);
-    let no_gait = md.cells.len() - pts.len();
+    let no_gait = md.rows.len() - pts.len();
     Ok(Outcome {
         parameters: format!("MD-SLIP, k = 36, c = 0.96, C0 = C1 = 0 (theta_td from t_b = t_theta0, eqs. 34-36); {}", grid_text(&grid)),
         body: format!("{} cells with a periodic gait, {no_gait} without (ydot_a = 0: hopping in place makes eq. 22 singular). Data: `md-slip` columns of the stability-map tables (`hoplab stability-map --model md-slip --grid {}x{} --out DIR`).\n", pts.len(), grid.nz, grid.nvy),
@@ -257,25 +256,25 @@ pub fn versus_entry(
             .into_iter()
             .filter(|f| f.extension().is_some_and(|e| e == "csv")),
     );
-    let share = |m: &ModelMap| 100.0 * stable_share(&m.cells);
-    let n = md.cells.len() as f64;
-    let count = |f: &dyn Fn(usize) -> bool| (0..md.cells.len()).filter(|&i| f(i)).count();
-    let both = count(&|i| md.cells[i].stable() && ot.cells[i].stable());
-    let only_md = count(&|i| md.cells[i].stable() && !ot.cells[i].stable());
-    let only_ot = count(&|i| !md.cells[i].stable() && ot.cells[i].stable());
+    let share = |m: &ModelMap| 100.0 * stable_share(&m.rows);
+    let n = md.rows.len() as f64;
+    let count = |f: &dyn Fn(usize) -> bool| (0..md.rows.len()).filter(|&i| f(i)).count();
+    let both = count(&|i| md.rows[i].stable && ot.rows[i].stable);
+    let only_md = count(&|i| md.rows[i].stable && !ot.rows[i].stable);
+    let only_ot = count(&|i| !md.rows[i].stable && ot.rows[i].stable);
     let body = format!(
         "| | cells | share |\n|---|---|---|\n| stable MD-SLIP | {} | {:.1}% |\n| stable {} | {} | {:.1}% |\n| both stable | {both} | {:.1}% |\n| only MD-SLIP | {only_md} | {:.1}% |\n| only {} | {only_ot} | {:.1}% |\n| neither | {} | {:.1}% |\n\nMap timing: MD-SLIP {:.2} s, {} {:.2} s (all cores).\n",
-        count(&|i| md.cells[i].stable()),
+        count(&|i| md.rows[i].stable),
         share(&md),
         other.name(),
-        count(&|i| ot.cells[i].stable()),
+        count(&|i| ot.rows[i].stable),
         share(&ot),
         100.0 * both as f64 / n,
         100.0 * only_md as f64 / n,
         other.name(),
         100.0 * only_ot as f64 / n,
-        md.cells.len() - both - only_md - only_ot,
-        100.0 * (md.cells.len() - both - only_md - only_ot) as f64 / n,
+        md.rows.len() - both - only_md - only_ot,
+        100.0 * (md.rows.len() - both - only_md - only_ot) as f64 / n,
         md.seconds,
         other.name(),
         ot.seconds
@@ -290,8 +289,8 @@ pub fn versus_entry(
 
 pub fn fig6(ctx: &Ctx) -> Result<Outcome> {
     versus_entry(ctx, "paper2-fig6", ModelKind::Slip, 0.0, &|md, sl, _| {
-        let (a, b) = (stable_share(&md.cells), stable_share(&sl.cells));
-        let only_slip = (0..md.cells.len()).filter(|&i| !md.cells[i].stable() && sl.cells[i].stable()).count();
+        let (a, b) = (stable_share(&md.rows), stable_share(&sl.rows));
+        let only_slip = (0..md.rows.len()).filter(|&i| !md.rows[i].stable && sl.rows[i].stable).count();
         vec![
             check(
                 "MD-SLIP enlarges the stable region",
@@ -303,7 +302,7 @@ pub fn fig6(ctx: &Ctx) -> Result<Outcome> {
                 "SLIP-only stable cells",
                 format!("{only_slip}"),
                 "none shown in Fig. 6",
-                only_slip as f64 <= 0.01 * md.cells.len() as f64,
+                only_slip as f64 <= 0.01 * md.rows.len() as f64,
             ),
         ]
     })
@@ -311,12 +310,10 @@ pub fn fig6(ctx: &Ctx) -> Result<Outcome> {
 
 pub fn fig7(ctx: &Ctx) -> Result<Outcome> {
     versus_entry(ctx, "paper2-fig7", ModelKind::TdSlip, 0.96, &|md, td, _| {
-        let (a, b) = (stable_share(&md.cells), stable_share(&td.cells));
-        let only_td: Vec<&crate::analysis::gaits::stability_map::Cell> = (0..md.cells.len())
-            .filter(|&i| !md.cells[i].stable() && td.cells[i].stable())
-            .map(|i| &td.cells[i])
-            .collect();
-        let corner = only_td.iter().all(|c| c.z < 1.25 && c.vy < 1.0);
+        let (a, b) = (stable_share(&md.rows), stable_share(&td.rows));
+        let only_td: Vec<&MapRow> =
+            (0..md.rows.len()).filter(|&i| !md.rows[i].stable && td.rows[i].stable).map(|i| &td.rows[i]).collect();
+        let corner = only_td.iter().all(|c| c.z_a < 1.25 && c.ydot_a < 1.0);
         vec![
             check(
                 "MD-SLIP enlarges the stable region",
@@ -329,11 +326,11 @@ pub fn fig7(ctx: &Ctx) -> Result<Outcome> {
                 format!(
                     "{} cells ({:.1}%), {}",
                     only_td.len(),
-                    100.0 * only_td.len() as f64 / md.cells.len() as f64,
+                    100.0 * only_td.len() as f64 / md.rows.len() as f64,
                     if corner { "all at z_a < 1.25, ydot_a < 1" } else { "some outside the corner" }
                 ),
                 "a very small portion with heights very close to the leg length and very small speeds (Sect. 4.1)",
-                corner && (only_td.len() as f64) < 0.03 * md.cells.len() as f64,
+                corner && (only_td.len() as f64) < 0.03 * md.rows.len() as f64,
             ),
         ]
     })

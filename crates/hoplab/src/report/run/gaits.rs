@@ -2,18 +2,18 @@
 //! an apex state with their stability, and the stability maps over a grid of apex states
 //! (Figs. 5-7). Each as a report (what `--json` prints), its text, and a run into a folder.
 
-use super::{finish, list, names, sorted, Front, Ran};
+use super::{chunked, finish, list, names, sorted, Front, Ran};
 use crate::analysis::gaits::fixed_point::{fixed_points, FixedPoint, FixedPointError, Options, Unknowns};
 use crate::analysis::gaits::stability::Difference;
-use crate::analysis::gaits::stability_map::stable_share;
 use crate::analysis::gaits::trajectory::simulate;
 use crate::models::apex_map::{stride, LegEvent};
 use crate::models::{Model, ModelKind};
 use crate::report::animation;
-use crate::report::maps::{compute, versus_heatmap, write, ModelMap};
+use crate::report::maps::{stable_share, versus_heatmap, write, MapRow, ModelMap};
 use crate::study::executor::Outcome;
 use crate::study::gaits::{ApexConfig, FixedPointConfig, Setup, StabilityMapConfig};
-use anyhow::{bail, Context, Result};
+use crate::study::kinds::Kind;
+use anyhow::{bail, Result};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -289,47 +289,64 @@ struct MapSummary {
     c: f64,
     cells: usize,
     stable_pct: f64,
+    /// The study's wall time (the maps of both models are one batch of cells).
     seconds: f64,
 }
 
 /// `kind = "stability-map"` (Figs. 5-7): every cell's gait and stability, per model (and the
-/// `versus` model, with the cell-by-cell comparison), as tables and maps.
+/// `versus` model, with the cell-by-cell comparison), as tables and maps. The cells of both
+/// models are one batch (the model's cells, then the versus model's), chunked: resumable and
+/// shardable.
 pub fn stability_map(config: &StabilityMapConfig, dir: &Path, front: &Front) -> Result<Outcome<Ran>> {
     super::folder(dir)?;
     config.validate()?;
     let grid = config.grid()?;
     let (model, c, settings) = crate::study::gaits::leg(config.model, config.k, config.c, config.rtol)?;
-    let kind = config.model;
-    // Fail on an unwritable folder before the long computation.
-    let probe = dir.join(".hoplab-write-test");
-    std::fs::write(&probe, b"").with_context(|| format!("out {}: the folder is not writable", dir.display()))?;
-    let _ = std::fs::remove_file(&probe);
     let options = Options::with_settings(settings);
-    let versus = match config.versus {
-        Some(vk) => {
-            let vc = crate::experiment::versus_c(vk, config.c);
-            Some((vk, Model::new(vk, config.k, vc).map_err(|e| anyhow::anyhow!("versus: {e}"))?, vc))
-        }
-        None => None,
+    let mut models = vec![(config.model, model, c)];
+    if let Some(vk) = config.versus {
+        let vc = crate::experiment::versus_c(vk, config.c);
+        models.push((vk, Model::new(vk, config.k, vc).map_err(|e| anyhow::anyhow!("versus: {e}"))?, vc));
+    }
+    let unknowns = models
+        .iter()
+        .map(|(kind, m, _)| Unknowns::natural(m).map_err(|e| anyhow::anyhow!("model {}: {e}", kind.name())))
+        .collect::<Result<Vec<_>>>()?;
+    let started = std::time::Instant::now();
+    let chunk = front.chunk.unwrap_or(100);
+    let manifest = serde_json::json!({ "command": Kind::StabilityMap.name(), "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk });
+    let cells = grid.cells();
+    let units = cells * models.len();
+    let cell = |u: usize| {
+        let i = u / cells;
+        vec![MapRow::from(&crate::analysis::gaits::stability_map::cell(
+            &models[i].1,
+            unknowns[i],
+            &grid,
+            &options,
+            u % cells,
+        ))]
     };
-    let (mut files, mut maps, mut text) = (Vec::new(), Vec::new(), String::new());
-    // Compute, write and report one model's map.
-    let mut map_of = |kind: ModelKind, model: &Model, c: f64| -> Result<ModelMap> {
-        front.progress.start(kind.name(), grid.cells() as u64, "cells");
-        let m = front.exec.install(|| compute(kind, model, c, &grid, &options, &|| front.progress.advance(1)));
-        front.progress.finish();
-        let m = m??;
-        files.extend(write(front.output, dir, &grid, &m)?);
-        let (share, n) = (100.0 * stable_share(&m.cells), m.cells.len());
-        wl!(text, "{}: {share:.1}% of {n} cells stable ({:.2} s)", kind.name(), m.seconds);
-        maps.push(MapSummary { model: kind.name(), c, cells: n, stable_pct: share, seconds: m.seconds });
-        Ok(m)
-    };
-    let first = map_of(kind, &model, c)?;
-    if let Some((vk, vm, vc)) = versus {
-        let second = map_of(vk, &vm, vc)?;
-        let stem = format!("{}-vs-{}", kind.name(), vk.name());
-        files.extend(front.output.heatmap(dir, &stem, &versus_heatmap(&grid, &first, &second), (1000, 650))?);
+    let mut rows = complete!(chunked(front, dir, Kind::StabilityMap, units, chunk, "cells", |e, s| {
+        e.run(s, &manifest, units, cell)
+    })?)
+    .into_iter();
+    let seconds = started.elapsed().as_secs_f64();
+    let maps: Vec<ModelMap> = models
+        .iter()
+        .map(|&(kind, _, c)| ModelMap { kind, c, rows: rows.by_ref().take(cells).collect(), seconds })
+        .collect();
+    let (mut files, mut lines, mut text) = (Vec::new(), Vec::new(), String::new());
+    for m in &maps {
+        files.extend(write(front.output, dir, &grid, m)?);
+        let (share, n) = (100.0 * stable_share(&m.rows), m.rows.len());
+        wl!(text, "{}: {share:.1}% of {n} cells stable", m.kind.name());
+        lines.push(MapSummary { model: m.kind.name(), c: m.c, cells: n, stable_pct: share, seconds });
+    }
+    wl!(text, "{units} cells in {seconds:.2} s");
+    if let [first, second] = &maps[..] {
+        let stem = format!("{}-vs-{}", first.kind.name(), second.kind.name());
+        files.extend(front.output.heatmap(dir, &stem, &versus_heatmap(&grid, first, second), (1000, 650))?);
     }
     #[derive(Serialize)]
     struct Summary<'a, G> {
@@ -338,6 +355,6 @@ pub fn stability_map(config: &StabilityMapConfig, dir: &Path, front: &Front) -> 
         maps: &'a [MapSummary],
     }
     list(&mut text, &files);
-    let summary = Summary { files: names(dir, &files), grid: &grid, maps: &maps };
+    let summary = Summary { files: names(dir, &files), grid: &grid, maps: &lines };
     finish(dir, sorted(&summary)?, text)
 }

@@ -8,7 +8,7 @@ macro_rules! complete {
     ($outcome:expr) => {
         match $outcome {
             Outcome::Complete(r) => r,
-            Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+            Outcome::Partial { present, total, stop } => return Ok(Outcome::Partial { present, total, stop }),
         }
     };
 }
@@ -188,6 +188,63 @@ mod tests {
         assert!((z - 1.02).abs() < 1e-6 && (vy - 2.3).abs() < 1e-6, "fixed point: {z} {vy}");
         assert!(ran.text.contains("1 of 1 strides completed"), "{}", ran.text);
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Files of a folder, `"seconds": ...` masked (the one timing field of these summaries).
+    fn masked_files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .filter(|e| e.path().is_file())
+            .map(|e| (e.file_name().to_string_lossy().into_owned(), mask_seconds(&std::fs::read(e.path()).unwrap())))
+            .collect()
+    }
+
+    fn mask_seconds(bytes: &[u8]) -> Vec<u8> {
+        let text = String::from_utf8_lossy(bytes);
+        text.lines()
+            .map(|l| if l.trim_start().starts_with("\"seconds\":") { "  \"seconds\": T," } else { l })
+            .collect::<Vec<_>>()
+            .join("\n")
+            .into_bytes()
+    }
+
+    /// A stability map (SLIP against MD-SLIP, both models' cells one batch) stopped after one
+    /// chunk says so, and resumed writes the uninterrupted run's files: the chunk rows carry
+    /// every cell (no-gait cells' NaN and reason, stable and unstable gaits) to the same bytes.
+    #[test]
+    fn a_stopped_stability_map_resumes_to_the_uninterrupted_bytes() {
+        let base = std::env::temp_dir().join(format!("hoplab-run-map-{}", std::process::id()));
+        let s = Scenario::parse("kind = \"stability-map\"\nmodel = \"slip\"\nversus = \"md-slip\"\ngrid = \"4x5\"\n")
+            .unwrap();
+        let rec = Recorder(Mutex::new(Vec::new()));
+        let front = |exec: Executor<'static>| Front { output: &rec, progress: &Quiet, exec, chunk: Some(3) };
+        let whole = base.join("whole");
+        assert!(matches!(run(&s, "x", &whole, &front(Executor::default())).unwrap(), Outcome::Complete(_)));
+        let resumed = base.join("resumed");
+        let stop = Executor { stop_after_chunks: Some(1), ..Executor::default() };
+        match run(&s, "x", &resumed, &front(stop)).unwrap() {
+            Outcome::Partial { present, total, stop } => {
+                assert_eq!((present, total, stop), (1, 14, crate::study::executor::Stop::StoppedAfterChunks(1)))
+            }
+            Outcome::Complete(_) => panic!("a stopped run completed"),
+        }
+        assert!(!resumed.join("summary.json").exists());
+        let again = Executor { resume: true, ..Executor::default() };
+        assert!(matches!(run(&s, "x", &resumed, &front(again)).unwrap(), Outcome::Complete(_)));
+        let (a, b) = (masked_files(&whole), masked_files(&resumed));
+        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+        for (k, v) in &a {
+            assert!(v == &b[k], "{k} differs");
+        }
+        let slip = std::str::from_utf8(&a["slip.csv"]).unwrap().to_string();
+        let md = std::str::from_utf8(&a["md-slip.csv"]).unwrap().to_string();
+        assert_eq!((slip.lines().count(), md.lines().count()), (21, 21));
+        // MD-SLIP's cells at ydot_a = 0 have no gait (an empty control, the reason), others a
+        // stable gait; SLIP has unstable gaits.
+        assert!(md.contains(",,,,,,,,,,,,,false,0,\"no control") && md.contains(",true,1,\n"), "{md}");
+        assert!(slip.contains(",false,1,\n"), "{slip}");
+        std::fs::remove_dir_all(&base).ok();
     }
 
     /// A progress display that counts: what a route announces is what it then reports.

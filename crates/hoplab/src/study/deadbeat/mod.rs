@@ -202,7 +202,7 @@ impl DeadbeatConfig {
         let rows: Vec<DeadbeatRow> =
             match exec.run_blocks(store, &manifest, setup.units(), |r, p| compute(&terrains, r, p))? {
                 Outcome::Complete(rows) => rows,
-                Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+                Outcome::Partial { present, total, stop } => return Ok(Outcome::Partial { present, total, stop }),
             };
         let seconds = t0.elapsed().as_secs_f64();
         let kinds: Vec<ModelKind> = setup.models.iter().map(|m| m.0).collect();

@@ -245,7 +245,7 @@ impl RoughSweepConfig {
         let rows: Vec<RoughRow> =
             match exec.run_blocks(store, &manifest, setup.units(), |r, p| compute(&terrains, r, p))? {
                 Outcome::Complete(rows) => rows,
-                Outcome::Partial { present, total } => return Ok(Outcome::Partial { present, total }),
+                Outcome::Partial { present, total, stop } => return Ok(Outcome::Partial { present, total, stop }),
             };
         let seconds = t0.elapsed().as_secs_f64();
         let strides: usize = rows.iter().map(|r| r.steps_rough + r.steps_flat.unwrap_or(0)).sum();
