@@ -397,6 +397,13 @@ fn stability_map<'py>(
     Ok(d)
 }
 
+/// The kind table (`hoplab::study::kinds::KINDS`): every kind as (its variant, its name), so that
+/// Python compares kinds by `Kind.RoughSweep`, never by spelling a name.
+#[pyfunction]
+fn kinds() -> Vec<(String, &'static str)> {
+    hoplab::study::kinds::KINDS.iter().map(|(k, name, _)| (format!("{k:?}"), *name)).collect()
+}
+
 /// Parses and validates a scenario (TOML text); returns its kind. Errors name the field.
 #[pyfunction]
 fn scenario_kind(text: &str) -> PyResult<&'static str> {
@@ -908,6 +915,7 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(terrain_height, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_kind, m)?)?;
+    m.add_function(wrap_pyfunction!(kinds, m)?)?;
     m.add_function(wrap_pyfunction!(run_monopod, m)?)?;
     m.add_function(wrap_pyfunction!(run_monopod_study, m)?)?;
     m.add_function(wrap_pyfunction!(paper2_fields, m)?)?;

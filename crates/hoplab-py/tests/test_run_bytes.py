@@ -62,6 +62,12 @@ def _assert_same(name: str, a: pathlib.Path, b: pathlib.Path):
 needs_cli = pytest.mark.skipif(_cli() is None, reason="the hoplab CLI is not built")
 
 
+def test_the_kinds_are_the_librarys_table():
+    names = vars(hoplab.Kind)
+    assert len(names) == 15 and hoplab.Kind.RoughSweep == "rough-sweep" and hoplab.Kind.Mfpt == "mfpt"
+    assert {_kind(SCENARIOS / n) for n in FILES} <= set(names.values())
+
+
 def test_the_files_cover_every_kind():
     kinds = {_kind(SCENARIOS / n) for n in FILES} | {"mfpt"}
     assert kinds == {"drops", "hopper", "slide", "monopod", "simple-monopod", "setpoint-map", "monte-carlo", "apex",

@@ -14,6 +14,7 @@ Models: "slip", "dissipative-slip", "active-slip", "td-slip", "md-slip".
 
 from __future__ import annotations
 
+import types
 from dataclasses import dataclass, field
 from typing import Any, List, Optional, Sequence, Union
 
@@ -21,9 +22,14 @@ import numpy as np
 
 from . import _hoplab
 
+# Every experiment's kind, by its variant (``Kind.RoughSweep == "rough-sweep"``): the names live in
+# the library's kind table (study/kinds.rs) alone.
+Kind = types.SimpleNamespace(**dict(_hoplab.kinds()))
+
 __version__ = _hoplab.__version__
 __all__ = [
     "apex_map",
+    "Kind",
     "ApexMap",
     "fixed_points",
     "Gait",
@@ -514,7 +520,7 @@ def rough_sweep(
         seed=_int("seed", seed, 0),
         chunk=_int("chunk", chunk, 1),
     )
-    return _study("rough-sweep", config, out=out, shard=shard, threads=threads, executor=executor, shards=shards,
+    return _study(Kind.RoughSweep, config, out=out, shard=shard, threads=threads, executor=executor, shards=shards,
                   progress=progress, as_dataframe=as_dataframe, _stop_after_chunks=_stop_after_chunks)
 
 
@@ -575,7 +581,7 @@ def deadbeat(
         seed=_int("seed", seed, 0),
         chunk=_int("chunk", chunk, 1),
     )
-    return _study("deadbeat", config, out=out, shard=shard, threads=threads, executor=executor, shards=shards,
+    return _study(Kind.Deadbeat, config, out=out, shard=shard, threads=threads, executor=executor, shards=shards,
                   progress=progress, as_dataframe=as_dataframe, _stop_after_chunks=_stop_after_chunks)
 
 
@@ -992,7 +998,7 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
         with open(text, encoding="utf-8") as f:
             text = f.read()
     kind = _hoplab.scenario_kind(text)
-    if kind in ("monopod", "simple-monopod"):
+    if kind in (Kind.Monopod, Kind.SimpleMonopod):
         out = _hoplab.run_monopod(text)
         for run in out["runs"]:
             for key in ("strides", "series"):
@@ -1000,13 +1006,13 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
                     rows = run[key]
                     run[key] = _frame({k: [r[k] for r in rows] for k in (rows[0] if rows else {})}, as_dataframe)
         return {"kind": kind, **out}
-    if kind in ("setpoint-map", "monte-carlo"):
+    if kind in (Kind.SetpointMap, Kind.MonteCarlo):
         out = _hoplab.run_monopod_study(text)
-        if kind == "setpoint-map":
+        if kind == Kind.SetpointMap:
             rows = out["cells"]
             out["cells"] = _frame({k: [r[k] for r in rows] for k in (rows[0] if rows else {})}, as_dataframe)
         return {"kind": kind, **out}
-    if kind not in ("apex", "fixed-point", "stability-map", "rough-sweep", "deadbeat"):
+    if kind not in (Kind.Apex, Kind.FixedPoint, Kind.StabilityMap, Kind.RoughSweep, Kind.Deadbeat):
         raise NotImplementedError(
             f"kind = {kind!r} runs into a folder: hoplab.run(FILE, out=DIR), as hoplab run FILE --out DIR "
             "(tables in DIR, docs/data.md)"
@@ -1015,7 +1021,7 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
     resolved = _hoplab.paper2_fields(text)
     f = resolved["fields"]
     title = resolved["title"]
-    if kind == "apex":
+    if kind == Kind.Apex:
         terrain = f["terrain"]
         if isinstance(terrain, str) and terrain != "flat":
             raise NotImplementedError(
@@ -1024,7 +1030,7 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
         result = apex_map(f["model"], f["z"], f["vy"], f["theta"], k=f["k"], c=f["c"], rtol=f["rtol"],
                           alpha=f["alpha"], c0=f["c0"], c1=f["c1"], strides=f["strides"], terrain=terrain)
         return {"kind": kind, "title": title, "result": result}
-    if kind == "fixed-point":
+    if kind == Kind.FixedPoint:
         if f["central"]:
             raise NotImplementedError(
                 "central = true: central differences run with hoplab.run(FILE, out=DIR) or `hoplab run`"
@@ -1032,7 +1038,7 @@ def run_scenario(path_or_text: Union[str, "os.PathLike[str]"], as_dataframe: Opt
         gaits = fixed_points(f["model"], f["z"], f["vy"], k=f["k"], c=f["c"], rtol=f["rtol"], theta=f["theta"],
                              step=f["step"])
         return {"kind": kind, "title": title, "gaits": gaits}
-    if kind == "stability-map":
+    if kind == Kind.StabilityMap:
         common = dict(grid=tuple(resolved["grid_n"]), z_range=(f["z_min"], f["z_max"]),
                       vy_range=(f["vy_min"], f["vy_max"]), rtol=f["rtol"], as_dataframe=as_dataframe)
         cells = {f["model"]: stability_map(f["model"], k=f["k"], c=f["c"], **common)}

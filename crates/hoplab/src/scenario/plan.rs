@@ -27,10 +27,11 @@ fn duration(prefix: &str, d: f64) -> Result<f64, ScenarioError> {
 impl Study for DropsScenario {
     type Error = ScenarioError;
     /// A ball's series covers its impact (at most `MAX_IMPACT_TIME`), a two-body drop's its
-    /// whole run (at most `MAX_TIME`).
+    /// whole run (at most `MAX_TIME`). With a `footprint` the drops are one unit: each strikes
+    /// the ground the ones before left (`report::paper1::drops`).
     fn plan(&self) -> Result<Plan, ScenarioError> {
         let dt = self.solver.impact_sample_dt();
-        let mut p = Plan::units(self.drop.len());
+        let mut p = Plan::units(if self.footprint.is_some() { 1 } else { self.drop.len() });
         for d in &self.drop {
             let t = if d.ball.is_some() { MAX_IMPACT_TIME } else { MAX_TIME };
             p = p.samples("sample_dt", dt, t, SAMPLE_BYTES, "the drops' series").map_err(|e| at("solver", e))?;
