@@ -28,10 +28,12 @@ def _kind(path: pathlib.Path) -> str:
 
 
 FILES = sorted(p.name for p in SCENARIOS.glob("*.toml") if p.name not in SLOW)
-# The chunked studies among them (robustness-basins is one gait: one unit); the MFPT's file is
-# slow, a small copy of it is resumed below.
+# The studies of more than one unit among them (robustness-basins is one gait, ground-memory's
+# drops share one crater: one unit each); the MFPT's file is slow and hopper-10s has one hopper:
+# small copies of them are resumed below.
 CHUNKED = ["paper2-tables4-6-quick.toml", "paper2-table7-quick.toml", "robustness-viability-slip.toml",
-           "paper1-setpoint-map.toml", "paper1-noise.toml", "paper2-fig6.toml"]
+           "paper1-setpoint-map.toml", "paper1-noise.toml", "paper2-fig6.toml", "paper1-fig4.toml",
+           "paper1-fig2.toml", "paper1-fig10.toml"]
 
 # Timing fields: wall time in the summaries ("seconds", "run_seconds", ...) and in the markdown
 # tables' headings ("the run that wrote this file took 1.2 s").
@@ -126,6 +128,16 @@ def _small_mfpt(tmp_path):
 def test_an_interrupted_mfpt_resumes_to_the_cli_bytes(tmp_path):
     # Two units (one sigma, two policies), a chunk each.
     _resumes("mfpt", str(_small_mfpt(tmp_path)), tmp_path)
+
+
+@needs_cli
+def test_an_interrupted_pair_of_hoppers_resumes_to_the_cli_bytes(tmp_path):
+    text = (SCENARIOS / "hopper-10s.toml").read_text(encoding="utf-8").replace("duration = 10.0", "duration = 1.0")
+    table = text[text.index("[[hopper]]"):]
+    file = tmp_path / "hoppers.toml"
+    file.write_text(text + "\n" + table.replace("thrust = 60.0", "thrust = 40.0").replace('label = "60 N', 'label = "40 N'),
+                    encoding="utf-8")
+    _resumes("hoppers", str(file), tmp_path)
 
 
 @needs_cli

@@ -947,8 +947,8 @@ def run(
     The library's one route of ``hoplab run FILE --out OUT``: the same ``summary.json``, CSV and
     Parquet tables, PNG and SVG figures and animation pages, byte for byte (timing fields such as
     ``seconds`` excepted). Paper 1's summaries record ``file`` as given, as the CLI does. A
-    chunked study (rough-sweep, deadbeat, viability, basins over cells, stability-map, mfpt,
-    setpoint-map, monte-carlo) resumes the finished chunks in ``out``;
+    study of more than one unit (every kind but apex, fixed-point, slide, one gait's basin, drops
+    sharing a crater) resumes the finished chunks in ``out``;
     ``shard=(i, n)`` computes shard i of n and returns None while other shards' chunks are
     missing (run again without ``shard`` to merge). ``threads``: worker threads (default: all
     cores; the bytes do not depend on it). Every kind runs here; :func:`run_scenario` runs some

@@ -37,7 +37,7 @@ pub trait ApexController {
 
 /// What the controller learns from one stance (the paper's sensors: ground forces, leg angle and
 /// length, body state; never the ground parameters).
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct StanceRecord {
     pub t_touchdown: f64,
     pub t_liftoff: f64,
@@ -106,7 +106,7 @@ pub trait Controller {
 
 /// A controller's own account of the stride it planned at a liftoff, one variant per controller
 /// that keeps one.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ControllerRecord {
     /// Nothing beyond the touchdown angle and the torque (Raibert's controller).

@@ -96,7 +96,7 @@ pub struct XMp2 {
 
 /// What x-MP-II (or MP) planned at a liftoff for the next stride: eq. 42's touchdown angle beside
 /// eq. 41's numerical one, and the equivalent k' [N/m], b' [N s/m] of its prediction (eqs. 27, 31).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlanRecord {
     pub gamma_eq42: f64,
     pub k_eq: f64,

@@ -136,7 +136,7 @@ impl Viscoplastic {
 }
 
 /// The memory of one struck spot: its permanent depth and how many impact instances it has had.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Spot {
     pub y_e: f64,
     pub impacts: u32,
@@ -306,7 +306,7 @@ mod tests {
 /// Ground memory along the terrain (paper 1, Sect. 3, "repetitive loading"): the struck spots,
 /// each with its permanent depth and impact count. A foot landing within `footprint` of a struck
 /// spot continues that spot's history; elsewhere it strikes fresh ground.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GroundMemory {
     /// Footprint radius [m]: landings closer than this to a spot are on that spot.
     pub footprint: f64,

@@ -13,21 +13,29 @@ use crate::ground::contact::{GroundMemory, Spot};
 use crate::scenario::{ControllerName, Drop, DropsScenario, HopperScenario, MonopodScenario, Plot};
 use crate::study::columns::Table;
 use anyhow::{Context, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// One drop's outcome, for the summary and the report.
 /// One drop of a scenario: its label, the body (`ball` or `two-body`), the outcome (a ball drop
 /// as the one-body case of the two-body outcome: no rebounds, no leg damper), the paper's numbers.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct DropRow {
     pub label: String,
-    pub body: &'static str,
+    pub body: Body,
     #[serde(flatten)]
     pub outcome: TwoBodyOutcome,
     /// The paper's numbers, by field.
     pub paper: BTreeMap<String, f64>,
+}
+
+/// What was dropped: a ball (Sect. 3's single body) or the two-body system (Fig. 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Body {
+    Ball,
+    TwoBody,
 }
 
 impl std::ops::Deref for DropRow {
@@ -37,7 +45,7 @@ impl std::ops::Deref for DropRow {
     }
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct HopperRow {
     pub label: String,
     #[serde(flatten)]
@@ -47,34 +55,39 @@ pub struct HopperRow {
 
 impl DropRow {
     pub fn ball(label: &str, o: DropOutcome, paper: BTreeMap<String, f64>) -> Self {
-        Self { label: label.into(), body: "ball", outcome: o.into(), paper }
+        Self { label: label.into(), body: Body::Ball, outcome: o.into(), paper }
     }
     pub fn two_body(label: &str, outcome: TwoBodyOutcome, paper: BTreeMap<String, f64>) -> Self {
-        Self { label: label.into(), body: "two-body", outcome, paper }
+        Self { label: label.into(), body: Body::TwoBody, outcome, paper }
     }
 }
 
 /// Runs every drop of a scenario, in order; with a footprint they share one ground memory,
 /// returned after the run.
 pub fn drops(s: &DropsScenario) -> Result<(Vec<DropRow>, Option<GroundMemory>)> {
-    let settings = s.solver.settings();
-    let dt = s.solver.impact_sample_dt();
     let mut memory = s.footprint.map(GroundMemory::new).transpose()?;
     let mut rows = Vec::new();
     for (i, spec) in s.drop.iter().enumerate() {
-        let fail = |e: DropError| anyhow::anyhow!("drop[{i}] ({}): {e}", spec.label);
-        let paper = spec.paper.clone();
         let spot = memory.as_ref().map(|m| m.spot_at(spec.x)).unwrap_or_default();
-        let row = match spec.build(i)? {
-            Drop::Ball(d) => DropRow::ball(&spec.label, d.run_on(spot, &settings, dt).map_err(fail)?, paper),
-            Drop::TwoBody(d) => DropRow::two_body(&spec.label, d.run_on(spot, &settings, dt).map_err(fail)?, paper),
-        };
+        let row = drop_on(s, i, spot)?;
         if let Some(m) = memory.as_mut() {
             m.record(spec.x, Spot { y_e: row.residual_depth, impacts: row.spot.impacts });
         }
         rows.push(row);
     }
     Ok((rows, memory))
+}
+
+/// Drop `i` of a scenario on a spot with the given memory (fresh ground: `Spot::default()`).
+pub fn drop_on(s: &DropsScenario, i: usize, spot: Spot) -> Result<DropRow> {
+    let (settings, dt) = (s.solver.settings(), s.solver.impact_sample_dt());
+    let spec = &s.drop[i];
+    let fail = |e: DropError| anyhow::anyhow!("drop[{i}] ({}): {e}", spec.label);
+    let paper = spec.paper.clone();
+    Ok(match spec.build(i)? {
+        Drop::Ball(d) => DropRow::ball(&spec.label, d.run_on(spot, &settings, dt).map_err(fail)?, paper),
+        Drop::TwoBody(d) => DropRow::two_body(&spec.label, d.run_on(spot, &settings, dt).map_err(fail)?, paper),
+    })
 }
 
 pub fn slug(i: usize, label: &str) -> String {
@@ -177,21 +190,18 @@ pub fn write_drops(
     Ok(files)
 }
 
-/// Runs each hopper: its summary row, contact samples and animation view.
-pub fn hoppers(s: &HopperScenario) -> Result<Vec<(HopperRow, Vec<ImpactSample>, animation::RunView)>> {
-    let settings = s.solver.settings();
-    let mut rows = Vec::new();
-    for (i, spec) in s.hopper.iter().enumerate() {
-        let h = spec.build(i)?;
-        let mut o = h
-            .run(&settings, s.solver.impact_sample_dt())
-            .map_err(|e| anyhow::anyhow!("hopper[{i}] ({}): {e}", spec.label))?;
-        let view = animation::hopper_view(&spec.label, &h, &o);
-        o.motion = Vec::new();
-        let samples = std::mem::take(&mut o.samples);
-        rows.push((HopperRow { label: spec.label.clone(), outcome: o, duration: h.duration }, samples, view));
-    }
-    Ok(rows)
+/// Hopper `i` of a scenario: its row (the series taken out), its ground-force series and its
+/// page's view.
+pub fn hopper(s: &HopperScenario, i: usize) -> Result<(HopperRow, Vec<ImpactSample>, animation::RunView)> {
+    let spec = &s.hopper[i];
+    let h = spec.build(i)?;
+    let mut o = h
+        .run(&s.solver.settings(), s.solver.impact_sample_dt())
+        .map_err(|e| anyhow::anyhow!("hopper[{i}] ({}): {e}", spec.label))?;
+    let view = animation::hopper_view(&spec.label, &h, &o);
+    o.motion = Vec::new();
+    let samples = std::mem::take(&mut o.samples);
+    Ok((HopperRow { label: spec.label.clone(), outcome: o, duration: h.duration }, samples, view))
 }
 
 /// Per-stride table of one controller run: CSV and Parquet.

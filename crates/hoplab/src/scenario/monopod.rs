@@ -176,7 +176,7 @@ impl Default for Servo {
 /// One region's verdict for one controller (the `--json` summary of `hoplab run`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RegionSummary {
-    pub controller: &'static str,
+    pub controller: String,
     pub region: usize,
     pub ground: String,
     pub h_des: f64,
@@ -353,7 +353,7 @@ impl MonopodScenario {
                 let n = tail.len().max(1) as f64;
                 let g = &self.region[i].ground;
                 RegionSummary {
-                    controller: run.controller,
+                    controller: run.controller.clone(),
                     region: i,
                     ground: g.label(),
                     h_des: self.region[i].h_des,

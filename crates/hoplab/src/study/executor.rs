@@ -91,22 +91,29 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
     std::fs::rename(&tmp, path).map_err(|e| StudyError::io(path, e))
 }
 
-/// Chunks as files: DIR/chunks/NAME-00000.csv, ..., and the manifest in DIR/sweep.json.
+/// Chunks as files: DIR/chunks/NAME-00000.csv (`.toml` for a batch of records), ..., and the
+/// manifest in DIR/sweep.json.
 #[derive(Debug, Clone)]
 pub struct DirStore {
     pub out: PathBuf,
     pub name: String,
+    /// The chunk files' extension: "csv" (rows), "toml" (records, `Executor::run_records`).
+    pub ext: &'static str,
 }
 
 impl DirStore {
     pub fn new(out: impl Into<PathBuf>, name: impl Into<String>) -> Self {
-        Self { out: out.into(), name: name.into() }
+        Self { out: out.into(), name: name.into(), ext: "csv" }
+    }
+    /// A store of records (`Executor::run_records`): chunk files NAME-00000.toml.
+    pub fn records(self) -> Self {
+        Self { ext: "toml", ..self }
     }
     fn chunk_dir(&self) -> PathBuf {
         self.out.join("chunks")
     }
     fn chunk_path(&self, k: usize) -> PathBuf {
-        self.chunk_dir().join(format!("{}-{k:05}.csv", self.name))
+        self.chunk_dir().join(format!("{}-{k:05}.{}", self.name, self.ext))
     }
 }
 
@@ -388,14 +395,46 @@ impl<'a> Executor<'a> {
         E: From<StudyError> + Send,
         F: Fn(usize) -> Result<Vec<R>, E> + Sync + Send,
     {
-        self.batch(store, manifest, units, |range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
+        self.batch(
+            store,
+            manifest,
+            units,
+            |range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
+                let mut rows = Vec::new();
+                for u in range {
+                    rows.extend(compute(u)?);
+                    progress(1);
+                }
+                Ok(rows)
+            },
+            Encoding::Rows,
+        )
+    }
+
+    /// [`Executor::try_run`] for units whose results are whole records (a run's series, its
+    /// stride table, its page's view): a chunk holds them as TOML (`[[records]]`), which prints
+    /// every number so that it parses back to the same bits, NaN and infinities included.
+    pub fn run_records<R, E, F>(
+        &self,
+        store: &dyn ChunkStore,
+        manifest: &serde_json::Value,
+        units: usize,
+        compute: F,
+    ) -> Result<Outcome<Vec<R>>, E>
+    where
+        R: Serialize + DeserializeOwned + Send,
+        E: From<StudyError> + Send,
+        F: Fn(usize) -> Result<Vec<R>, E> + Sync + Send,
+    {
+        let rows = |range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
             let mut rows = Vec::new();
             for u in range {
                 rows.extend(compute(u)?);
                 progress(1);
             }
             Ok(rows)
-        })
+        };
+        self.batch(store, manifest, units, rows, Encoding::Records)
     }
 
     /// [`Executor::run`] with one call per chunk: `compute(units, progress)` gives the rows of a
@@ -412,7 +451,13 @@ impl<'a> Executor<'a> {
         R: Serialize + DeserializeOwned + Send,
         F: Fn(std::ops::Range<usize>, &dyn Fn(usize)) -> Vec<R> + Sync + Send,
     {
-        self.batch(store, manifest, units, |r: std::ops::Range<usize>, p: &dyn Fn(usize)| Ok(compute(r, p)))
+        self.batch(
+            store,
+            manifest,
+            units,
+            |r: std::ops::Range<usize>, p: &dyn Fn(usize)| Ok(compute(r, p)),
+            Encoding::Rows,
+        )
     }
 
     fn batch<R, E, F>(
@@ -421,6 +466,7 @@ impl<'a> Executor<'a> {
         manifest: &serde_json::Value,
         units: usize,
         compute: F,
+        encoding: Encoding,
     ) -> Result<Outcome<Vec<R>>, E>
     where
         R: Serialize + DeserializeOwned + Send,
@@ -450,11 +496,7 @@ impl<'a> Executor<'a> {
                     return Ok(());
                 }
                 let rows = compute(self.units_of(k, units), &progress)?; // try_for_each: no new chunk after an error
-                let mut w = csv::Writer::from_writer(Vec::new());
-                for row in rows {
-                    w.serialize(row).map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
-                }
-                let bytes = w.into_inner().map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
+                let bytes = encoding.encode(rows).map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
                 Ok(store.put(k, bytes)?)
             })
         })??;
@@ -473,13 +515,54 @@ impl<'a> Executor<'a> {
         let mut rows = Vec::with_capacity(units);
         for k in 0..total {
             let bytes = store.get(k)?;
-            for row in csv::Reader::from_reader(bytes.as_slice()).deserialize() {
-                rows.push(row.map_err(|e| {
-                    StudyError::Store(format!("chunk {k} is not readable ({e}); delete it and resume"))
-                })?);
-            }
+            rows.extend(
+                encoding
+                    .decode(&bytes)
+                    .map_err(|e| StudyError::Store(format!("chunk {k} is not readable ({e}); delete it and resume")))?,
+            );
         }
         Ok(Outcome::Complete(rows))
+    }
+}
+
+/// How a chunk holds its units' results: flat rows as CSV, or whole records as TOML.
+#[derive(Debug, Clone, Copy)]
+enum Encoding {
+    Rows,
+    Records,
+}
+
+/// A chunk of records: `[[records]]` tables.
+#[derive(Serialize, serde::Deserialize)]
+struct Records<R> {
+    records: Vec<R>,
+}
+
+impl Encoding {
+    fn encode<R: Serialize>(self, rows: Vec<R>) -> Result<Vec<u8>, String> {
+        match self {
+            Encoding::Rows => {
+                let mut w = csv::Writer::from_writer(Vec::new());
+                for row in rows {
+                    w.serialize(row).map_err(|e| e.to_string())?;
+                }
+                w.into_inner().map_err(|e| e.to_string())
+            }
+            Encoding::Records => {
+                toml::to_string(&Records { records: rows }).map(String::into_bytes).map_err(|e| e.to_string())
+            }
+        }
+    }
+    fn decode<R: DeserializeOwned>(self, bytes: &[u8]) -> Result<Vec<R>, String> {
+        match self {
+            Encoding::Rows => {
+                csv::Reader::from_reader(bytes).deserialize().collect::<Result<_, _>>().map_err(|e| e.to_string())
+            }
+            Encoding::Records => {
+                let text = std::str::from_utf8(bytes).map_err(|e| e.to_string())?;
+                toml::from_str::<Records<R>>(text).map(|r| r.records).map_err(|e| e.to_string())
+            }
+        }
     }
 }
 

@@ -50,12 +50,13 @@ pub fn approx(v: f64) -> String {
     format!("{v:.2e}").replace(".00e", "e")
 }
 
-fn over(field: &'static str, value: f64, what: &str, amount: f64, unit: &str, limit: f64) -> ParamError {
+/// `fix`: which way the field goes to shrink the plan ("smaller" counts, "larger" intervals).
+fn over(field: &'static str, value: f64, what: &str, amount: f64, unit: &str, limit: f64, fix: &str) -> ParamError {
     ParamError::new(
         field,
         value,
         format!(
-            "{what} would take about {} {unit}, over the limit of {} (docs/scenarios.md, \"Limits\"); give a smaller `{field}`",
+            "{what} would take about {} {unit}, over the limit of {} (docs/scenarios.md, \"Limits\"); give a {fix} `{field}`",
             approx(amount),
             approx(limit)
         ),
@@ -70,19 +71,39 @@ impl Plan {
 
     /// Adds `steps` elementary steps of `what`; refuses, naming `field` (= `value`), when the
     /// plan's total passes [`MAX_WORK`] (or is not a number).
-    pub fn work(mut self, field: &'static str, value: f64, steps: f64, what: &str) -> Result<Self, ParamError> {
+    pub fn work(self, field: &'static str, value: f64, steps: f64, what: &str) -> Result<Self, ParamError> {
+        self.add_work(field, value, steps, what, "smaller")
+    }
+    fn add_work(
+        mut self,
+        field: &'static str,
+        value: f64,
+        steps: f64,
+        what: &str,
+        fix: &str,
+    ) -> Result<Self, ParamError> {
         self.work += steps;
         if !within(self.work, MAX_WORK) {
-            return Err(over(field, value, what, self.work, "steps", MAX_WORK));
+            return Err(over(field, value, what, self.work, "steps", MAX_WORK, fix));
         }
         Ok(self)
     }
 
     /// Adds `bytes` held at once by `what`; refuses past [`MAX_MEMORY`].
-    pub fn memory(mut self, field: &'static str, value: f64, bytes: f64, what: &str) -> Result<Self, ParamError> {
+    pub fn memory(self, field: &'static str, value: f64, bytes: f64, what: &str) -> Result<Self, ParamError> {
+        self.add_memory(field, value, bytes, what, "smaller")
+    }
+    fn add_memory(
+        mut self,
+        field: &'static str,
+        value: f64,
+        bytes: f64,
+        what: &str,
+        fix: &str,
+    ) -> Result<Self, ParamError> {
         self.memory += bytes;
         if !within(self.memory, MAX_MEMORY) {
-            return Err(over(field, value, what, self.memory, "bytes", MAX_MEMORY));
+            return Err(over(field, value, what, self.memory, "bytes", MAX_MEMORY, fix));
         }
         Ok(self)
     }
@@ -101,9 +122,10 @@ impl Plan {
         let n = (duration / dt).floor() + 1.0;
         self.samples += n;
         if !within(self.samples, MAX_SAMPLES) {
-            return Err(over(field, dt, what, self.samples, "samples", MAX_SAMPLES));
+            return Err(over(field, dt, what, self.samples, "samples", MAX_SAMPLES, "larger"));
         }
-        self.work(field, dt, n, what)?.memory(field, dt, n * bytes, what)
+        // A sampling interval's work and memory shrink as it grows.
+        self.add_work(field, dt, n, what, "larger")?.add_memory(field, dt, n * bytes, what, "larger")
     }
 }
 
@@ -125,6 +147,7 @@ mod tests {
         assert_eq!((s.samples, s.work, s.memory), (1001.0, 1001.0, 100_100.0));
         let e = Plan::default().samples("sample_dt", 1e-300, 1.0, 100.0, "the series").unwrap_err();
         assert_eq!((e.field, e.value), ("sample_dt", Some(1e-300)));
+        assert!(e.to_string().ends_with("give a larger `sample_dt`"), "{e}");
         assert!(Plan::default().samples("sample_dt", 0.0, 1.0, 100.0, "x").is_err());
         let e = Plan::default().memory("nodes", 2e4, 3.2e9 * 4.0, "the dense solve").unwrap_err();
         assert!(e.to_string().starts_with("nodes = 20000: the dense solve would take about 1.28e10 bytes"), "{e}");

@@ -31,7 +31,7 @@ pub struct BallDrop {
 }
 
 /// One sample of the impact.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImpactSample {
     pub t: f64,
     /// Penetration p [m], positive into the ground.

@@ -34,7 +34,7 @@ pub struct TwoBodyDrop {
     pub ground: Viscoplastic,
 }
 
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TwoBodyOutcome {
     pub recompressions: u32,
     /// Times the foot left the ground before the stance ended.
@@ -53,7 +53,8 @@ pub struct TwoBodyOutcome {
     pub impact_duration: f64,
     /// The struck spot's memory after the drop (written as its impact instances, `impacts`;
     /// its permanent depth is `residual_depth`).
-    #[serde(rename = "impacts", serialize_with = "impacts")]
+    /// (A record read back holds the count alone: `report::run` carries the spot beside it.)
+    #[serde(rename = "impacts", serialize_with = "impacts", deserialize_with = "spot_of_impacts")]
     pub spot: Spot,
     #[serde(skip)]
     pub samples: Vec<ImpactSample>,
@@ -61,6 +62,11 @@ pub struct TwoBodyOutcome {
 
 fn impacts<S: serde::Serializer>(spot: &Spot, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_u32(spot.impacts)
+}
+
+fn spot_of_impacts<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Spot, D::Error> {
+    let impacts = <u32 as serde::Deserialize>::deserialize(d)?;
+    Ok(Spot { impacts, ..Spot::default() })
 }
 
 /// A single body's drop as the one-body case of the two-body outcome: no rebounds of a lower

@@ -31,7 +31,7 @@ pub struct VerticalHopper {
     pub duration: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HopperOutcome {
     /// Apexes of the upper mass in flight.
     pub hops: u32,
@@ -61,7 +61,7 @@ pub struct HopperOutcome {
 }
 
 /// The hopper at one sample time: heights above the original surface [m], forces [N].
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HopperSample {
     pub t: f64,
     /// Upper mass (body).

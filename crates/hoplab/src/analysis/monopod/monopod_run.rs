@@ -31,7 +31,7 @@ pub struct GroundSegment {
 }
 
 /// One stride of the record: the apex that ends it and the stance before it.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StrideRow {
     pub stride: u32,
     pub t_apex: f64,
@@ -50,9 +50,9 @@ pub struct StrideRow {
     pub stance: StanceRecord,
 }
 
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MonopodRun {
-    pub controller: &'static str,
+    pub controller: String,
     /// |(E_end - E_0) - (W_a - W_g - W_t - W_d)| / (W_a + W_g + W_t + W_d) over the run.
     pub energy_balance_error: f64,
     pub strides: Vec<StrideRow>,
@@ -67,7 +67,7 @@ pub struct MonopodRun {
 }
 
 /// Why a monopod run ended before its strides.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, thiserror::Error)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, thiserror::Error)]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum MonopodFall {
     #[error("the body reached the ground in flight at t = {t:.3} s")]
@@ -128,7 +128,7 @@ impl Monopod<'_> {
         let e0 = r.energy(&dm);
         let set = schedule(self.segment_at(0.0), 0);
         let mut out = MonopodRun {
-            controller: controller.name(),
+            controller: controller.name().to_string(),
             energy_balance_error: 0.0,
             strides: Vec::new(),
             fell: None,
@@ -700,7 +700,7 @@ fn sample(
 pub const T_END: f64 = 1e3;
 
 /// One time-series sample of a run.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     pub t: f64,
     pub body_x: f64,

@@ -10,9 +10,9 @@ use crate::hybrid::{simulate, EngineError, Event, Flow, Hybrid, Jump, NoObserver
 use crate::models::simple_monopod::{SimpleMonopod, Stance, StanceGuard};
 use crate::params::ParamError;
 
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimpleRun {
-    pub controller: &'static str,
+    pub controller: String,
     pub strides: Vec<StrideRow>,
     pub fell: Option<SimpleFall>,
     /// Largest |stance torque| [N m].
@@ -20,7 +20,7 @@ pub struct SimpleRun {
 }
 
 /// Why a Simple Model run ended early.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, thiserror::Error)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, thiserror::Error)]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum SimpleFall {
     #[error("stride {stride}: the apex ({apex:.4} m) is below the touchdown height")]
@@ -52,7 +52,7 @@ pub fn run(
     settings: &Settings,
 ) -> Result<SimpleRun, SimpleRunError> {
     robot.validate()?;
-    let out = SimpleRun { controller: controller.name(), strides: Vec::new(), fell: None, max_torque: 0.0 };
+    let out = SimpleRun { controller: controller.name().to_string(), strides: Vec::new(), fell: None, max_torque: 0.0 };
     let mut system = Hopping { robot, controller, set, strides, out, stride: 1, t_td: 0.0, body_td: [0.0; 4] };
     // The body [x, y, xdot, ydot] at the apex, with the damper and actuator work.
     let x0 = [0.0, h0, xdot0, 0.0, 0.0, 0.0];

@@ -263,13 +263,13 @@ pub fn paper1_fig10(ctx: &Ctx) -> Result<Outcome> {
                 stiff_speed.push((c.as_str(), ev));
             }
         }
-        strides.push((c.as_str(), run.strides));
+        strides.push((c.as_str().to_string(), run.strides));
     }
     // Fig. 10's panels: (a) apex height and (b) forward speed per stride, the commanded values
     // dashed, the region boundaries (stiff / moderate / soft) dotted.
     let animations = views;
     let views: Vec<(&str, &[crate::analysis::monopod::monopod_run::StrideRow])> =
-        strides.iter().map(|(n, r)| (*n, r.as_slice())).collect();
+        strides.iter().map(|(n, r)| (n.as_str(), r.as_slice())).collect();
     let files = crate::report::paper1::apex_plot(ctx.out, &ctx.dir, "paper1-fig10", "Paper 1, Fig. 10", &views)?;
     body += &animation(ctx, "paper1-fig10", &crate::report::paper1::monopod_page(&s, animations))?;
     body += "\nMeans over the last five strides of each region. Region lengths (4 m each) and MP's reading are hoplab's choices; Raibert's gains (k_x = 0.125 s, stance torque -1 N m) come from the gain map of entry paper1-raibert-gains (docs/paper-deviations.md). x-mp-ii is hoplab's energy-balanced x-MP-II (the default); x-mp-ii-as-printed is Table 2 as printed (`[x_mp_ii] variant = \"as-printed\"`, scenarios/paper1-fig10-as-printed.toml), whose eqs. 45-46 leave out the leg's mass and eq. 47 sets an apex energy against a liftoff one.\n";

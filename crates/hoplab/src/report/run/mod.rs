@@ -27,7 +27,7 @@ pub use sweeps::{deadbeat, rough_sweep};
 
 use crate::report::output::Output;
 use crate::scenario::{Paper2Scenario, RobustnessScenario, Scenario};
-use crate::study::executor::{write_atomic, DirStore, Executor, Outcome, Progress};
+use crate::study::executor::{write_atomic, DirStore, Executor, Outcome, Progress, StudyError};
 use crate::study::kinds::Kind;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -41,8 +41,9 @@ pub struct Front<'a> {
     pub progress: &'a dyn Progress,
     pub exec: Executor<'a>,
     /// Units per chunk file of the studies whose config does not hold it; None: 20 states for
-    /// viability, 50 cells for basins, 20 cells or runs for setpoint-map and monte-carlo. A
-    /// sweep's config holds its own `chunk` (its manifest records it).
+    /// viability, 50 cells for basins, 100 cells for stability-map, 20 cells or runs for
+    /// setpoint-map and monte-carlo, one (sigma, policy) for mfpt, one run for paper 1's drops,
+    /// hoppers and monopods. A sweep's config holds its own `chunk` (its manifest records it).
     pub chunk: Option<usize>,
 }
 
@@ -68,12 +69,7 @@ pub fn run(scenario: &Scenario, name: &str, dir: &Path, front: &Front) -> Result
         Scenario::Robustness(RobustnessScenario::Mfpt(c)) => mfpt(c, dir, front),
         Scenario::Monopod(s) if s.map.is_some() => paper1::setpoint_map(s, name, dir, front),
         Scenario::Monopod(s) if s.monte_carlo.is_some() => paper1::monte_carlo(s, name, dir, front),
-        _ => {
-            folder(dir)?;
-            let mut text = String::new();
-            let summary = paper1::run(scenario, name, dir, front.output, &mut text)?;
-            finish(dir, summary, text)
-        }
+        _ => paper1::run(scenario, name, dir, front),
     }
 }
 
@@ -99,16 +95,46 @@ fn chunked<T, E: std::error::Error + Send + Sync + 'static>(
     unit: &str,
     study: impl FnOnce(&Executor, &DirStore) -> Result<Outcome<T>, E>,
 ) -> Result<Outcome<T>> {
+    chunked_in(front, DirStore::new(dir, kind.name()), units, chunk, unit, study)
+}
+
+fn chunked_in<T, E: std::error::Error + Send + Sync + 'static>(
+    front: &Front,
+    store: DirStore,
+    units: usize,
+    chunk: usize,
+    unit: &str,
+    study: impl FnOnce(&Executor, &DirStore) -> Result<Outcome<T>, E>,
+) -> Result<Outcome<T>> {
     if chunk == 0 {
         bail!("chunk = 0: give at least one unit per chunk");
     }
-    let store = DirStore::new(dir, kind.name());
     let sized = Executor { chunk, progress: None, ..front.exec };
-    front.progress.start(kind.name(), sized.pending_units(&store, units) as u64, unit);
+    front.progress.start(&store.name, sized.pending_units(&store, units) as u64, unit);
     let tick = |n: usize| front.progress.advance(n);
     let out = study(&Executor { progress: Some(&tick), ..sized }, &store);
     front.progress.finish();
     Ok(out?)
+}
+
+/// A paper-1 kind's runs as one batch of records, a unit per run (`Executor::run_records`,
+/// `front.chunk` runs a chunk, default 1): resumable and shardable as every chunked study.
+/// `scenario` identifies the batch in its manifest (the parsed scenario, printed).
+fn records<R: serde::Serialize + serde::de::DeserializeOwned + Send>(
+    front: &Front,
+    dir: &Path,
+    kind: Kind,
+    scenario: &dyn std::fmt::Debug,
+    units: usize,
+    unit: &str,
+    compute: impl Fn(usize) -> Result<Vec<R>> + Sync + Send,
+) -> Result<Outcome<Vec<R>>> {
+    let chunk = front.chunk.unwrap_or(1);
+    let manifest = serde_json::json!({ "command": kind.name(), "hoplab": env!("CARGO_PKG_VERSION"), "scenario": format!("{scenario:?}"), "chunk": chunk });
+    let compute = |u: usize| compute(u).map_err(|e| StudyError::Unit(e.into()));
+    chunked_in(front, DirStore::new(dir, kind.name()).records(), units, chunk, unit, |e, s| {
+        e.run_records(s, &manifest, units, compute)
+    })
 }
 
 /// A summary as JSON with every object's keys in name order, nested ones too (the order
@@ -244,6 +270,44 @@ mod tests {
         // stable gait; SLIP has unstable gaits.
         assert!(md.contains(",,,,,,,,,,,,,false,0,\"no control") && md.contains(",true,1,\n"), "{md}");
         assert!(slip.contains(",false,1,\n"), "{slip}");
+        std::fs::remove_dir_all(&base).ok();
+    }
+
+    /// Paper 1's runs are a batch of records (a unit per run: a controller, a drop on fresh
+    /// ground, a hopper): stopped after one, resumed, they write the uninterrupted run's files,
+    /// their series and stride tables read back from the chunks to the same bytes.
+    #[test]
+    fn stopped_paper1_runs_resume_to_the_uninterrupted_bytes() {
+        let base = std::env::temp_dir().join(format!("hoplab-run-records-{}", std::process::id()));
+        let hopper = std::fs::read_to_string(format!("{}/../../scenarios/hopper-10s.toml", env!("CARGO_MANIFEST_DIR")))
+            .unwrap()
+            .replace("duration = 10.0", "duration = 0.5");
+        let second = hopper[hopper.find("[[hopper]]").unwrap()..].replace("thrust = 60.0", "thrust = 40.0");
+        let hoppers = Scenario::parse(&format!("{hopper}\n{second}")).unwrap();
+        let rec = Recorder(Mutex::new(Vec::new()));
+        let front = |exec: Executor<'static>| Front { output: &rec, progress: &Quiet, exec, chunk: None };
+        for (name, s, units) in [
+            ("fig2", scenario("paper1-fig2.toml"), 2),
+            ("fig4", scenario("paper1-fig4.toml"), 4),
+            ("hoppers", hoppers, 2),
+        ] {
+            let whole = base.join(name).join("whole");
+            assert!(matches!(run(&s, name, &whole, &front(Executor::default())).unwrap(), Outcome::Complete(_)));
+            let resumed = base.join(name).join("resumed");
+            let stop = Executor { stop_after_chunks: Some(1), ..Executor::default() };
+            match run(&s, name, &resumed, &front(stop)).unwrap() {
+                Outcome::Partial { present, total, .. } => assert_eq!((present, total), (1, units), "{name}"),
+                Outcome::Complete(_) => panic!("{name}: a stopped run completed"),
+            }
+            let again = Executor { resume: true, ..Executor::default() };
+            assert!(matches!(run(&s, name, &resumed, &front(again)).unwrap(), Outcome::Complete(_)));
+            let (a, b) = (masked_files(&whole), masked_files(&resumed));
+            assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>(), "{name}");
+            assert!(a.len() >= 3, "{name}: {:?}", a.keys());
+            for (k, v) in &a {
+                assert!(v == &b[k], "{name}: {k} differs");
+            }
+        }
         std::fs::remove_dir_all(&base).ok();
     }
 

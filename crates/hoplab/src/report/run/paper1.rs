@@ -1,9 +1,10 @@
 //! Paper 1's kinds run into a folder: drops, hopper, slide, monopod, simple-monopod,
 //! setpoint-map and monte-carlo (the summary, the CSV tables, the figures and the page).
 
-use super::{chunked, Front, Ran};
-use crate::analysis::monopod::monopod_run::StrideRow;
-use crate::ground::contact::GroundMemory;
+use super::{chunked, records, Front, Ran};
+use crate::analysis::contact::drop::ImpactSample;
+use crate::analysis::monopod::monopod_run::{MonopodRun, Sample, StrideRow};
+use crate::ground::contact::{GroundMemory, Spot};
 use crate::ground::friction::Tangential;
 use crate::report::animation::{self, Page};
 use crate::report::figure::{self, Panel, Series, Style};
@@ -17,15 +18,79 @@ use crate::scenario::{
 use crate::study::executor::Outcome;
 use crate::study::kinds::Kind;
 use anyhow::{Context, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// A paper-1 kind into `dir`; returns the summary (written by the caller) and adds to `text`.
-pub(super) fn run(scenario: &Scenario, name: &str, dir: &Path, out: &dyn Output, text: &mut String) -> Result<String> {
-    Ok(match scenario {
+/// A drop's record as a chunk holds it: the row, its spot's whole memory and its series (the
+/// row's own serialisation, the summary's, leaves both out).
+#[derive(Debug, Serialize, Deserialize)]
+struct DropRecord {
+    row: DropRow,
+    spot: Spot,
+    samples: Vec<ImpactSample>,
+}
+
+/// A unit of a drops scenario: every drop in order with the ground memory they leave (with a
+/// footprint: one unit), or one drop on fresh ground.
+#[derive(Debug, Serialize, Deserialize)]
+struct DropsUnit {
+    drops: Vec<DropRecord>,
+    memory: Option<GroundMemory>,
+}
+
+impl DropsUnit {
+    fn new(rows: Vec<DropRow>, memory: Option<GroundMemory>) -> Self {
+        let drops = rows
+            .into_iter()
+            .map(|mut row| {
+                let samples = std::mem::take(&mut row.outcome.samples);
+                DropRecord { spot: row.outcome.spot, row, samples }
+            })
+            .collect();
+        Self { drops, memory }
+    }
+    /// The rows in drop order and the last memory.
+    fn join(units: Vec<DropsUnit>) -> (Vec<DropRow>, Option<GroundMemory>) {
+        let (mut rows, mut memory) = (Vec::new(), None);
+        for u in units {
+            rows.extend(u.drops.into_iter().map(|DropRecord { mut row, spot, samples }| {
+                (row.outcome.spot, row.outcome.samples) = (spot, samples);
+                row
+            }));
+            memory = u.memory.or(memory);
+        }
+        (rows, memory)
+    }
+}
+
+/// A hopper's record: its row, its ground-force series and its page's view.
+#[derive(Debug, Serialize, Deserialize)]
+struct HopperUnit {
+    row: HopperRow,
+    samples: Vec<ImpactSample>,
+    view: animation::RunView,
+}
+
+/// A paper-1 kind (but the set-point maps and Monte Carlo) into `dir`: its runs as one batch
+/// of records (resumable, shardable), then its files, summary and text.
+pub(super) fn run(scenario: &Scenario, name: &str, dir: &Path, front: &Front) -> Result<Outcome<Ran>> {
+    super::folder(dir)?;
+    let (out, mut text) = (front.output, String::new());
+    let text = &mut text;
+    let summary = match scenario {
         Scenario::Drops(s) => {
-            let (rows, memory) = drops(s)?;
+            let shared = s.footprint.is_some();
+            let units = if shared { 1 } else { s.drop.len() };
+            let recs = complete!(records(front, dir, Kind::Drops, s, units, "drops", |u| {
+                Ok(vec![if shared {
+                    let (rows, memory) = drops(s)?;
+                    DropsUnit::new(rows, memory)
+                } else {
+                    DropsUnit::new(vec![drop_on(s, u, Spot::default())?], None)
+                }])
+            })?);
+            let (rows, memory) = DropsUnit::join(recs);
             let files = write_drops(out, s, &rows, memory.as_ref(), dir)?;
             animation::write(dir, &drops_page(s, &rows))?;
             writeln!(text, "{}", s.title)?;
@@ -35,9 +100,13 @@ pub(super) fn run(scenario: &Scenario, name: &str, dir: &Path, out: &dyn Output,
         }
         Scenario::Slide(s) => slide(s, name, dir, out, text)?,
         Scenario::Hopper(s) => {
+            let units = complete!(records(front, dir, Kind::Hopper, s, s.hopper.len(), "hoppers", |i| {
+                let (row, samples, view) = hopper(s, i)?;
+                Ok(vec![HopperUnit { row, samples, view }])
+            })?);
             let mut rows = Vec::new();
             let mut views = Vec::new();
-            for (i, (row, samples, view)) in hoppers(s)?.into_iter().enumerate() {
+            for (i, HopperUnit { row, samples, view }) in units.into_iter().enumerate() {
                 views.push(view);
                 write_csv(&dir.join(format!("{}.csv", slug(i, &row.label))), &samples)?;
                 let t0 = samples.first().map(|x| x.t).unwrap_or(0.0);
@@ -82,12 +151,13 @@ pub(super) fn run(scenario: &Scenario, name: &str, dir: &Path, out: &dyn Output,
             animation::write(dir, &page)?;
             summary(&s.title, Kind::Hopper, name, &rows, None)?
         }
-        Scenario::Monopod(s) => monopod(s, name, dir, out, text)?,
-        Scenario::SimpleMonopod(s) => simple_monopod(s, name, dir, out, text)?,
+        Scenario::Monopod(s) => complete!(monopod(s, name, dir, front, text)?),
+        Scenario::SimpleMonopod(s) => complete!(simple_monopod(s, name, dir, front, text)?),
         Scenario::Paper2(_) | Scenario::Robustness(_) => {
             anyhow::bail!("kind = {}: not a paper-1 kind", scenario.kind().name())
         }
-    })
+    };
+    super::finish(dir, summary, std::mem::take(text))
 }
 
 #[derive(Debug, Serialize)]
@@ -335,20 +405,34 @@ pub(super) fn monte_carlo(s: &MonopodScenario, name: &str, dir: &Path, front: &F
 
 #[derive(Debug, Serialize)]
 struct ControllerSummary {
-    controller: &'static str,
+    controller: String,
     strides: usize,
     fell: Option<String>,
     max_torque: f64,
     energy_balance_error: f64,
 }
 
+/// A monopod run's record: the run and its series (the run's own serialisation, the
+/// summary's, leaves the series out).
+#[derive(Debug, Serialize, Deserialize)]
+struct MonopodUnit {
+    run: MonopodRun,
+    samples: Vec<Sample>,
+}
+
 /// `kind = "monopod"` (Figs. 9-12): per controller the stride tables, the series, the gait and
 /// Fig. 9 figures; the apex plot, the animation page and the per-region summary.
-fn monopod(s: &MonopodScenario, name: &str, dir: &Path, out: &dyn Output, text: &mut String) -> Result<String> {
+fn monopod(s: &MonopodScenario, name: &str, dir: &Path, front: &Front, text: &mut String) -> Result<Outcome<String>> {
+    let out = front.output;
+    let units = complete!(records(front, dir, Kind::Monopod, s, s.controllers.len(), "runs", |u| {
+        let mut run = s.run(s.controllers[u])?;
+        let samples = std::mem::take(&mut run.samples);
+        Ok(vec![MonopodUnit { run, samples }])
+    })?);
     let (mut regions, mut controllers, mut runs) = (Vec::new(), Vec::new(), Vec::new());
     let mut animations = Vec::new();
-    for &c in &s.controllers {
-        let run = s.run(c)?;
+    for (&c, MonopodUnit { mut run, samples }) in s.controllers.iter().zip(units) {
+        run.samples = samples;
         write_strides(out, dir, c.as_str(), &run.strides)?;
         if !run.samples.is_empty() {
             write_csv(&dir.join(format!("{}-series.csv", c.as_str())), &run.samples)?;
@@ -358,7 +442,7 @@ fn monopod(s: &MonopodScenario, name: &str, dir: &Path, out: &dyn Output, text: 
         fig9(out, dir, &s.robot, &run)?;
         regions.extend(s.regions(&run));
         controllers.push(ControllerSummary {
-            controller: run.controller,
+            controller: run.controller.clone(),
             strides: run.strides.len(),
             fell: run.fell.map(|f| f.to_string()),
             max_torque: run.max_torque,
@@ -412,20 +496,20 @@ fn monopod(s: &MonopodScenario, name: &str, dir: &Path, out: &dyn Output, text: 
         regions: Vec<RegionSummary>,
         controllers: Vec<ControllerSummary>,
     }
-    Ok(serde_json::to_string_pretty(&MonopodSummary {
+    Ok(Outcome::Complete(serde_json::to_string_pretty(&MonopodSummary {
         title: &s.title,
         kind: Kind::Monopod.name(),
         scenario: name,
         regions,
         controllers,
-    })?)
+    })?))
 }
 
 /// One controller's run of the Simple Model: the last five strides' mean apex height and speed.
 /// Fields in name order: the summary's bytes as before the summary had a type.
 #[derive(Debug, Serialize)]
 struct SimpleRow {
-    controller: &'static str,
+    controller: String,
     fell: bool,
     ground: &'static str,
     h_des: f64,
@@ -437,15 +521,24 @@ struct SimpleRow {
 
 /// `kind = "simple-monopod"`: the Simple Model on rigid ground (Fig. 2): per-stride CSV and
 /// Parquet, the apex plot and the summary.
-fn simple_monopod(s: &SimpleScenario, name: &str, dir: &Path, out: &dyn Output, text: &mut String) -> Result<String> {
+fn simple_monopod(
+    s: &SimpleScenario,
+    name: &str,
+    dir: &Path,
+    front: &Front,
+    text: &mut String,
+) -> Result<Outcome<String>> {
+    let out = front.output;
+    let units = complete!(records(front, dir, Kind::SimpleMonopod, s, s.controllers.len(), "runs", |u| {
+        Ok(vec![s.run(s.controllers[u])?])
+    })?);
     let (mut rows, mut runs) = (Vec::new(), Vec::new());
-    for &c in &s.controllers {
-        let run = s.run(c)?;
+    for (&c, run) in s.controllers.iter().zip(units) {
         write_strides(out, dir, c.as_str(), &run.strides)?;
         let tail = &run.strides[run.strides.len().saturating_sub(5)..];
         let n = tail.len().max(1) as f64;
         rows.push(SimpleRow {
-            controller: run.controller,
+            controller: run.controller.clone(),
             fell: run.fell.is_some(),
             ground: "rigid",
             h_des: s.h_des,
@@ -473,10 +566,10 @@ fn simple_monopod(s: &SimpleScenario, name: &str, dir: &Path, out: &dyn Output, 
         scenario: &'a str,
         title: &'a str,
     }
-    Ok(serde_json::to_string_pretty(&SimpleSummary {
+    Ok(Outcome::Complete(serde_json::to_string_pretty(&SimpleSummary {
         kind: Kind::SimpleMonopod.name(),
         regions: &rows,
         scenario: name,
         title: &s.title,
-    })?)
+    })?))
 }
