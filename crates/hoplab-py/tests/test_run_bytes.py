@@ -141,6 +141,16 @@ def test_an_interrupted_pair_of_hoppers_resumes_to_the_cli_bytes(tmp_path):
 
 
 @needs_cli
+def test_interrupted_basins_over_cells_resume_to_the_cli_bytes(tmp_path):
+    text = (SCENARIOS / "robustness-basins.toml").read_text(encoding="utf-8")
+    text = re.sub(r"(?m)^(z|vy) = .*$", "", text).replace("n = 40 }", "n = 8 }").replace("strides = 200", "strides = 50")
+    file = tmp_path / "basins.toml"
+    file.write_text(text.replace('model = "td-slip"', 'model = "slip"') + "\ncells = [8, 8]\n", encoding="utf-8")
+    # 64 cells: two chunks of 50.
+    _resumes("basins", str(file), tmp_path)
+
+
+@needs_cli
 def test_a_small_mfpt_writes_the_cli_bytes(tmp_path):
     file = _small_mfpt(tmp_path)
     a, b = tmp_path / "cli", tmp_path / "py"

@@ -30,7 +30,7 @@ fn every_run_writes_no_more_than_its_plan_bounds() {
                 (rows.iter().map(|r| r.samples.len()).sum::<usize>(), 0)
             }
             Scenario::Hopper(h) => {
-                let runs = hoplab::report::paper1::hoppers(h).unwrap();
+                let runs: Vec<_> = (0..h.hopper.len()).map(|i| hoplab::report::paper1::hopper(h, i).unwrap()).collect();
                 let settings = h.solver.settings();
                 let motion: usize = h
                     .hopper

@@ -279,8 +279,7 @@ impl MonopodScenario {
                 Outcome::Complete(rows) => rows,
                 Outcome::Partial { present, total, stop } => return Ok(Outcome::Partial { present, total, stop }),
             };
-        let cells = rows.into_iter().map(CellRow::into_cell).collect::<Result<Vec<_>, _>>();
-        cells.map(Outcome::Complete).map_err(|why| ScenarioError::Structure { at: "map".into(), why })
+        rows.into_iter().map(CellRow::into_cell).collect::<Result<Vec<_>, _>>().map(Outcome::Complete)
     }
 }
 
@@ -341,9 +340,11 @@ impl CellRow {
         }
     }
 
-    fn into_cell(self) -> Result<MapCell, String> {
+    /// The cell back, or the failed run's error (a scenario error at `map`).
+    fn into_cell(self) -> Result<MapCell, ScenarioError> {
+        let at = |why: String| ScenarioError::Structure { at: "map".into(), why };
         if let Some(e) = self.error {
-            return Err(e);
+            return Err(at(e));
         }
         let t = self.fall_t.unwrap_or(f64::NAN);
         let fall = match self.fall_code.as_deref() {
@@ -353,7 +354,9 @@ impl CellRow {
             Some("stance_chattering") => {
                 Some(MonopodFall::StanceChattering { t, switches: self.fall_switches.unwrap_or(0) })
             }
-            Some(other) => return Err(format!("chunk row: unknown fall {other:?}: remove the folder and run again")),
+            Some(other) => {
+                return Err(at(format!("chunk row: unknown fall {other:?}: remove the folder and run again")))
+            }
         };
         Ok(MapCell {
             controller: self.controller.as_str(),

@@ -215,13 +215,7 @@ impl MonopodScenario {
         s.x_mp_ii.variant = variant;
         let run = s.run_sensing(name, &self.robot, Some((level.sensor, draw)))?;
         let (h, v) = steady_errors(&run);
-        Ok(RunRow {
-            controller: run.controller.into(),
-            fell: run.fell.is_some(),
-            h_err_pct: h,
-            xdot_err_pct: v,
-            error: None,
-        })
+        Ok(RunRow { controller: run.controller, fell: run.fell.is_some(), h_err_pct: h, xdot_err_pct: v, error: None })
     }
 
     /// Runs every level, controller and run in parallel; the outcome is the same for any number

@@ -66,28 +66,65 @@ impl Study for SlideScenario {
     }
 }
 
+/// `kind = "setpoint-map"`'s study: the map of a monopod scenario (`MonopodScenario::map`).
+pub struct SetpointMapStudy<'a>(pub &'a MonopodScenario);
+
+/// `kind = "monte-carlo"`'s study: the noise levels of a monopod scenario
+/// (`MonopodScenario::monte_carlo`).
+pub struct MonteCarloStudy<'a>(pub &'a MonopodScenario);
+
+/// A count as a number (no product can wrap), at least 1.
+fn count(k: usize) -> f64 {
+    k.max(1) as f64
+}
+
+/// `runs` runs of at most `strides` strides each, their stride rows held.
+fn monopod_runs(s: &MonopodScenario, runs: f64) -> Result<Plan, ScenarioError> {
+    let strides = s.strides as f64;
+    Plan::units(runs.min(usize::MAX as f64) as usize)
+        .work("strides", strides, runs * strides, "the monopod runs")
+        .and_then(|p| p.memory("strides", strides, runs * strides * ROW_BYTES, "the stride rows"))
+        .map_err(|e| at("scenario", e))
+}
+
+impl Study for SetpointMapStudy<'_> {
+    type Error = ScenarioError;
+    /// Every controller at every cell of every ground (no series: map runs clear `sample_dt`).
+    fn plan(&self) -> Result<Plan, ScenarioError> {
+        let (s, m) =
+            (self.0, self.0.map.as_ref().ok_or_else(|| at("map", ParamError::choice("map", "a [map] table")))?);
+        monopod_runs(s, count(s.controllers.len()) * count(m.x.n) * count(m.y.n) * count(m.grounds.len()))
+    }
+}
+
+impl Study for MonteCarloStudy<'_> {
+    type Error = ScenarioError;
+    /// Every run of every noise level and x-MP-II variant, per controller (no series).
+    fn plan(&self) -> Result<Plan, ScenarioError> {
+        let s = self.0;
+        let mc = s
+            .monte_carlo
+            .as_ref()
+            .ok_or_else(|| at("monte_carlo", ParamError::choice("monte_carlo", "a [monte_carlo] table")))?;
+        monopod_runs(s, count(s.controllers.len()) * count(mc.runs) * count(mc.level.len()) * count(mc.variants.len()))
+    }
+}
+
 impl Study for MonopodScenario {
     type Error = ScenarioError;
-    /// Every controller over the course (a set-point map: at every cell of every ground; a
-    /// Monte Carlo: every run of every level and x-MP-II variant), each run at most `strides`
-    /// strides and `T_END` seconds, its series (if asked) sampled every `sample_dt`.
+    /// Every controller over the course, each run at most `strides` strides and `T_END`
+    /// seconds, its series (if asked) sampled every `sample_dt`; a file with a `[map]` or a
+    /// `[monte_carlo]` table is the set-point map's or the Monte Carlo's study.
     fn plan(&self) -> Result<Plan, ScenarioError> {
-        let controllers = self.controllers.len();
-        let n = |k: usize| k.max(1) as f64; // counts as numbers: no product can wrap
-        let runs = n(controllers)
-            * match (&self.map, &self.monte_carlo) {
-                (Some(m), _) => n(m.x.n) * n(m.y.n) * n(m.grounds.len()),
-                (None, Some(mc)) => n(mc.runs) * n(mc.level.len()) * n(mc.variants.len()),
-                (None, None) => 1.0,
-            };
-        let strides = self.strides as f64;
-        let mut p = Plan::units(runs.min(usize::MAX as f64) as usize)
-            .work("strides", strides, runs * strides, "the monopod runs")
-            .and_then(|p| p.memory("strides", strides, runs * strides * ROW_BYTES, "the stride rows"))
-            .map_err(|e| at("scenario", e))?;
-        // Maps and Monte Carlo runs write no series (their runs clear `sample_dt`).
-        if let (Some(dt), None, None) = (self.solver.sample_dt, &self.map, &self.monte_carlo) {
-            for _ in 0..controllers {
+        if self.map.is_some() {
+            return SetpointMapStudy(self).plan();
+        }
+        if self.monte_carlo.is_some() {
+            return MonteCarloStudy(self).plan();
+        }
+        let mut p = monopod_runs(self, count(self.controllers.len()))?;
+        if let Some(dt) = self.solver.sample_dt {
+            for _ in 0..self.controllers.len() {
                 p = p.samples("sample_dt", dt, T_END, SAMPLE_BYTES, "the runs' series").map_err(|e| at("solver", e))?;
             }
         }

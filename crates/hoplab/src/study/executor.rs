@@ -496,7 +496,7 @@ impl<'a> Executor<'a> {
                     return Ok(());
                 }
                 let rows = compute(self.units_of(k, units), &progress)?; // try_for_each: no new chunk after an error
-                let bytes = encoding.encode(rows).map_err(|e| StudyError::Store(format!("chunk {k}: {e}")))?;
+                let bytes = encoding.encode(k, rows)?;
                 Ok(store.put(k, bytes)?)
             })
         })??;
@@ -515,11 +515,7 @@ impl<'a> Executor<'a> {
         let mut rows = Vec::with_capacity(units);
         for k in 0..total {
             let bytes = store.get(k)?;
-            rows.extend(
-                encoding
-                    .decode(&bytes)
-                    .map_err(|e| StudyError::Store(format!("chunk {k} is not readable ({e}); delete it and resume")))?,
-            );
+            rows.extend(encoding.decode(k, &bytes)?);
         }
         Ok(Outcome::Complete(rows))
     }
@@ -539,28 +535,34 @@ struct Records<R> {
 }
 
 impl Encoding {
-    fn encode<R: Serialize>(self, rows: Vec<R>) -> Result<Vec<u8>, String> {
+    /// Chunk `k`'s bytes.
+    fn encode<R: Serialize>(self, k: usize, rows: Vec<R>) -> Result<Vec<u8>, StudyError> {
+        let bad = |e: &dyn std::fmt::Display| StudyError::Store(format!("chunk {k}: {e}"));
         match self {
             Encoding::Rows => {
                 let mut w = csv::Writer::from_writer(Vec::new());
                 for row in rows {
-                    w.serialize(row).map_err(|e| e.to_string())?;
+                    w.serialize(row).map_err(|e| bad(&e))?;
                 }
-                w.into_inner().map_err(|e| e.to_string())
+                w.into_inner().map_err(|e| bad(&e))
             }
             Encoding::Records => {
-                toml::to_string(&Records { records: rows }).map(String::into_bytes).map_err(|e| e.to_string())
+                toml::to_string(&Records { records: rows }).map(String::into_bytes).map_err(|e| bad(&e))
             }
         }
     }
-    fn decode<R: DeserializeOwned>(self, bytes: &[u8]) -> Result<Vec<R>, String> {
+    /// Chunk `k`'s rows back.
+    fn decode<R: DeserializeOwned>(self, k: usize, bytes: &[u8]) -> Result<Vec<R>, StudyError> {
+        let bad = |e: &dyn std::fmt::Display| {
+            StudyError::Store(format!("chunk {k} is not readable ({e}); delete it and resume"))
+        };
         match self {
             Encoding::Rows => {
-                csv::Reader::from_reader(bytes).deserialize().collect::<Result<_, _>>().map_err(|e| e.to_string())
+                csv::Reader::from_reader(bytes).deserialize().collect::<Result<_, _>>().map_err(|e| bad(&e))
             }
             Encoding::Records => {
-                let text = std::str::from_utf8(bytes).map_err(|e| e.to_string())?;
-                toml::from_str::<Records<R>>(text).map(|r| r.records).map_err(|e| e.to_string())
+                let text = std::str::from_utf8(bytes).map_err(|e| bad(&e))?;
+                toml::from_str::<Records<R>>(text).map(|r| r.records).map_err(|e| bad(&e))
             }
         }
     }
