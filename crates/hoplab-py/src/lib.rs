@@ -577,7 +577,7 @@ fn run_monopod<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> 
             for &c in &s.controllers {
                 let run = py.detach(|| s.run(c)).map_err(value_error)?;
                 let r = PyDict::new(py);
-                r.set_item("controller", run.controller)?;
+                r.set_item("controller", &run.controller)?;
                 r.set_item("fell", run.fell.map(|f| f.to_string()))?;
                 r.set_item("energy_balance_error", object(py, &run.energy_balance_error)?)?;
                 r.set_item("max_torque", object(py, &run.max_torque)?)?;
@@ -591,7 +591,7 @@ fn run_monopod<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> 
             for &c in &s.controllers {
                 let run = py.detach(|| s.run(c)).map_err(value_error)?;
                 let r = PyDict::new(py);
-                r.set_item("controller", run.controller)?;
+                r.set_item("controller", &run.controller)?;
                 r.set_item("fell", run.fell.map(|f| f.to_string()))?;
                 r.set_item("max_torque", object(py, &run.max_torque)?)?;
                 r.set_item("strides", object(py, &run.strides)?)?;

@@ -395,20 +395,7 @@ impl<'a> Executor<'a> {
         E: From<StudyError> + Send,
         F: Fn(usize) -> Result<Vec<R>, E> + Sync + Send,
     {
-        self.batch(
-            store,
-            manifest,
-            units,
-            |range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
-                let mut rows = Vec::new();
-                for u in range {
-                    rows.extend(compute(u)?);
-                    progress(1);
-                }
-                Ok(rows)
-            },
-            Encoding::Rows,
-        )
+        self.unit_by_unit(store, manifest, units, compute, Encoding::Rows)
     }
 
     /// [`Executor::try_run`] for units whose results are whole records (a run's series, its
@@ -426,6 +413,23 @@ impl<'a> Executor<'a> {
         E: From<StudyError> + Send,
         F: Fn(usize) -> Result<Vec<R>, E> + Sync + Send,
     {
+        self.unit_by_unit(store, manifest, units, compute, Encoding::Records)
+    }
+
+    /// A batch whose chunks compute their units one by one, in unit order.
+    fn unit_by_unit<R, E, F>(
+        &self,
+        store: &dyn ChunkStore,
+        manifest: &serde_json::Value,
+        units: usize,
+        compute: F,
+        encoding: Encoding,
+    ) -> Result<Outcome<Vec<R>>, E>
+    where
+        R: Serialize + DeserializeOwned + Send,
+        E: From<StudyError> + Send,
+        F: Fn(usize) -> Result<Vec<R>, E> + Sync + Send,
+    {
         let rows = |range: std::ops::Range<usize>, progress: &dyn Fn(usize)| {
             let mut rows = Vec::new();
             for u in range {
@@ -434,7 +438,7 @@ impl<'a> Executor<'a> {
             }
             Ok(rows)
         };
-        self.batch(store, manifest, units, rows, Encoding::Records)
+        self.batch(store, manifest, units, rows, encoding)
     }
 
     /// [`Executor::run`] with one call per chunk: `compute(units, progress)` gives the rows of a

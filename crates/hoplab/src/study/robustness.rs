@@ -566,7 +566,7 @@ impl Default for MfptConfig {
 pub const MFPT_RESOLVED: f64 = 0.1 / 1.973_175_290_075_402_4e-9;
 
 /// One policy at one sigma.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MfptRow {
     pub sigma: f64,
     pub policy: PolicyKind,
@@ -608,7 +608,7 @@ pub struct MfptReport {
     pub curves: Vec<MfptCurve>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MfptCurve {
     pub sigma: f64,
     pub policy: PolicyKind,

@@ -385,7 +385,7 @@ pub enum MfptError {
 }
 
 /// Direct Monte Carlo of the same stochastic runs.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MonteCarlo {
     pub episodes: usize,
     /// Mean strides to the fall (the falling stride counted, as the chain's MFPT counts it).

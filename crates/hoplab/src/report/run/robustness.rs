@@ -2,13 +2,12 @@
 //! states), basins (one gait, or every cell's gait chunked over cells, with paper 2's Remark 3)
 //! and the MFPT.
 
-use super::{chunked, finish, list, names, sorted, Front, Ran};
-use crate::analysis::robustness::metastability::MonteCarlo;
+use super::{chunked, finish, list, names, records, sorted, Front, Ran};
 use crate::report::robustness::*;
-use crate::study::executor::{Outcome, StudyError};
+use crate::study::executor::Outcome;
 use crate::study::kinds::Kind;
 use crate::study::robustness::{
-    BasinsConfig, BasinsStudy, GaitBasin, MfptConfig, MfptCurve, MfptRow, PolicyKind, ViabilityConfig, MFPT_RESOLVED,
+    BasinsConfig, BasinsStudy, GaitBasin, MfptConfig, MfptCurve, MfptRow, ViabilityConfig, MFPT_RESOLVED,
 };
 use anyhow::{anyhow, bail, Result};
 use serde::{Deserialize, Serialize};
@@ -253,115 +252,11 @@ fn single(study: &BasinsStudy, dir: &Path, front: &Front, started: Instant) -> R
     finish(dir, sorted(&summary)?, text)
 }
 
-/// An MFPT chunk row: one (sigma, policy) unit's row, its Monte Carlo (if run) and its curves
-/// over the mesh (space-separated numbers, which print and parse back to the same bits).
+/// An MFPT unit's record: its row and its curves over the mesh.
 #[derive(Debug, Serialize, Deserialize)]
-struct MfptUnitRow {
-    sigma: f64,
-    policy: PolicyKind,
-    mfpt: f64,
-    resolved: bool,
-    lambda2: f64,
-    mfpt_from_lambda2: f64,
-    power_iterations: usize,
-    nodes: usize,
-    cells: usize,
-    outside_mesh: f64,
-    mfpt_fine: Option<f64>,
-    log10_change: Option<f64>,
-    mc_episodes: Option<usize>,
-    mc_mean: Option<f64>,
-    mc_low: Option<f64>,
-    mc_high: Option<f64>,
-    mc_censored: Option<usize>,
-    mc_max_strides: Option<usize>,
-    mc_relative_error: Option<f64>,
-    agrees: Option<bool>,
-    qsd_mean_z: f64,
-    theta_at_start: f64,
-    curve_z: String,
-    curve_mfpt: String,
-    curve_qsd: String,
-    curve_theta: String,
-}
-
-fn numbers(v: &[f64]) -> String {
-    v.iter().map(f64::to_string).collect::<Vec<_>>().join(" ")
-}
-
-fn parse_numbers(s: &str) -> Result<Vec<f64>> {
-    s.split_whitespace().map(|x| x.parse::<f64>().map_err(|_| anyhow!("chunk row: {x:?} is not a number"))).collect()
-}
-
-impl MfptUnitRow {
-    fn new(r: &MfptRow, c: &MfptCurve) -> Self {
-        let mc = r.monte_carlo;
-        MfptUnitRow {
-            sigma: r.sigma,
-            policy: r.policy,
-            mfpt: r.mfpt,
-            resolved: r.resolved,
-            lambda2: r.lambda2,
-            mfpt_from_lambda2: r.mfpt_from_lambda2,
-            power_iterations: r.power_iterations,
-            nodes: r.nodes,
-            cells: r.cells,
-            outside_mesh: r.outside_mesh,
-            mfpt_fine: r.mfpt_fine,
-            log10_change: r.log10_change,
-            mc_episodes: mc.map(|m| m.episodes),
-            mc_mean: mc.map(|m| m.mean),
-            mc_low: mc.map(|m| m.low),
-            mc_high: mc.map(|m| m.high),
-            mc_censored: mc.map(|m| m.censored),
-            mc_max_strides: mc.map(|m| m.max_strides),
-            mc_relative_error: r.mc_relative_error,
-            agrees: r.agrees,
-            qsd_mean_z: r.qsd_mean_z,
-            theta_at_start: r.theta_at_start,
-            curve_z: numbers(&c.z),
-            curve_mfpt: numbers(&c.mfpt),
-            curve_qsd: numbers(&c.qsd),
-            curve_theta: numbers(&c.theta),
-        }
-    }
-    fn into_parts(self) -> Result<(MfptRow, MfptCurve)> {
-        let monte_carlo =
-            match (self.mc_episodes, self.mc_mean, self.mc_low, self.mc_high, self.mc_censored, self.mc_max_strides) {
-                (Some(episodes), Some(mean), Some(low), Some(high), Some(censored), Some(max_strides)) => {
-                    Some(MonteCarlo { episodes, mean, low, high, censored, max_strides })
-                }
-                _ => None,
-            };
-        let curve = MfptCurve {
-            sigma: self.sigma,
-            policy: self.policy,
-            z: parse_numbers(&self.curve_z)?,
-            mfpt: parse_numbers(&self.curve_mfpt)?,
-            qsd: parse_numbers(&self.curve_qsd)?,
-            theta: parse_numbers(&self.curve_theta)?,
-        };
-        let row = MfptRow {
-            sigma: self.sigma,
-            policy: self.policy,
-            mfpt: self.mfpt,
-            resolved: self.resolved,
-            lambda2: self.lambda2,
-            mfpt_from_lambda2: self.mfpt_from_lambda2,
-            power_iterations: self.power_iterations,
-            nodes: self.nodes,
-            cells: self.cells,
-            outside_mesh: self.outside_mesh,
-            mfpt_fine: self.mfpt_fine,
-            log10_change: self.log10_change,
-            monte_carlo,
-            mc_relative_error: self.mc_relative_error,
-            agrees: self.agrees,
-            qsd_mean_z: self.qsd_mean_z,
-            theta_at_start: self.theta_at_start,
-        };
-        Ok((row, curve))
-    }
+struct MfptUnit {
+    row: MfptRow,
+    curve: MfptCurve,
 }
 
 /// The mean first-passage time of the conservative SLIP under ground noise: chain, lambda_2 and
@@ -370,20 +265,11 @@ pub fn mfpt(config: &MfptConfig, dir: &Path, front: &Front) -> Result<Outcome<Ra
     super::folder(dir)?;
     let setup = config.setup()?;
     let started = Instant::now();
-    let chunk = front.chunk.unwrap_or(1);
-    let manifest = serde_json::json!({ "command": Kind::Mfpt.name(), "hoplab": env!("CARGO_PKG_VERSION"), "config": config, "chunk": chunk });
-    let units = config.units();
-    let unit = |u: usize| -> Result<Vec<MfptUnitRow>, StudyError> {
-        let (row, curve) = config
-            .unit(&setup, u, &|stage| front.progress.message(stage))
-            .map_err(|e| StudyError::Unit(Box::new(e)))?;
-        Ok(vec![MfptUnitRow::new(&row, &curve)])
-    };
-    let rows = complete!(
-        chunked(front, dir, Kind::Mfpt, units, chunk, "policies", |e, s| e.try_run(s, &manifest, units, unit))?
-    );
-    let (rows, curves): (Vec<MfptRow>, Vec<MfptCurve>) =
-        rows.into_iter().map(MfptUnitRow::into_parts).collect::<Result<Vec<_>>>()?.into_iter().unzip();
+    let units = complete!(records(front, dir, Kind::Mfpt, config, config.units(), "policies", |u| {
+        let (row, curve) = config.unit(&setup, u, &|stage| front.progress.message(stage))?;
+        Ok(vec![MfptUnit { row, curve }])
+    })?);
+    let (rows, curves): (Vec<MfptRow>, Vec<MfptCurve>) = units.into_iter().map(|u| (u.row, u.curve)).unzip();
     let report = setup.report(rows, curves);
     let seconds = started.elapsed().as_secs_f64();
     let files = write_mfpt(front.output, &report, dir)?;
