@@ -145,7 +145,7 @@ def test_interrupted_basins_over_cells_resume_to_the_cli_bytes(tmp_path):
     text = (SCENARIOS / "robustness-basins.toml").read_text(encoding="utf-8")
     text = re.sub(r"(?m)^(z|vy) = .*$", "", text).replace("n = 40 }", "n = 8 }").replace("strides = 200", "strides = 50")
     file = tmp_path / "basins.toml"
-    file.write_text(text.replace('model = "td-slip"', 'model = "slip"') + "\ncells = [8, 8]\n", encoding="utf-8")
+    file.write_text(text + "\ncells = [8, 8]\n", encoding="utf-8")
     # 64 cells: two chunks of 50.
     _resumes("basins", str(file), tmp_path)
 
