@@ -837,7 +837,7 @@ fn basins<'py>(
 
 /// MFPT (see `hoplab.mfpt`): the rows as JSON text, and per row the node arrays.
 #[pyfunction]
-#[pyo3(signature = (*, k, rtol, z, vy, theta, sigmas, policies, nodes, cells, z_min, z_max, refine, episodes, max_strides, seed, mc_max_mfpt, actions))]
+#[pyo3(signature = (*, k, rtol, z, vy, theta, sigmas, policies, nodes, cells, z_min, z_max, refine, episodes, max_strides, seed, mc_max_mfpt, actions, span=6.0))]
 #[allow(clippy::too_many_arguments)]
 fn mfpt<'py>(
     py: Python<'py>,
@@ -858,6 +858,7 @@ fn mfpt<'py>(
     seed: u64,
     mc_max_mfpt: f64,
     actions: usize,
+    span: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     use hoplab::study::robustness::{MfptConfig, PolicyKind};
     let policies = policies.iter().map(|p| PolicyKind::parse(p)).collect::<Result<Vec<_>, _>>().map_err(value_error)?;
@@ -873,6 +874,7 @@ fn mfpt<'py>(
         policies,
         nodes,
         cells,
+        span,
         z_min,
         z_max,
         refine,

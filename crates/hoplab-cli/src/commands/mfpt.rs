@@ -37,6 +37,10 @@ pub struct MfptArgs {
     /// Ground-height cells per stride.
     #[arg(long, default_value_t = 200)]
     pub cells: usize,
+    /// The ground cells cover +-SPAN sigma; each tail beyond is resolved to its first failing
+    /// height.
+    #[arg(long, default_value_t = hoplab::analysis::robustness::metastability::H_SPAN)]
+    pub span: f64,
     /// Mesh range (default: 0.05 E to 0.995 E; next states beyond it count as falls).
     #[arg(long)]
     pub z_min: Option<f64>,
@@ -104,6 +108,7 @@ impl MfptArgs {
             policies,
             nodes: self.nodes,
             cells: self.cells,
+            span: self.span,
             z_min: self.z_min,
             z_max: self.z_max,
             refine: self.refine,

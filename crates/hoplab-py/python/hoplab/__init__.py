@@ -733,6 +733,7 @@ def mfpt(
     seed: int = 1,
     mc_max_mfpt: float = 2000.0,
     actions: int = 41,
+    span: float = 6.0,
     k: float = DEFAULT_K,
     rtol: float = 1e-10,
 ):
@@ -741,8 +742,10 @@ def mfpt(
     paper 2's ``"deadbeat"`` controller, the MFPT-``"optimal"`` table by value iteration) the
     Markov chain over the apex height's mesh gives the mean first-passage time to a fall from the
     start apex (``mfpt``), ``lambda2`` and the quasi-stationary distribution; a seeded Monte Carlo
-    of ``episodes`` runs is beside it. Returns ``(rows, curves)``: a list of dicts (one per sigma
-    and policy) and per row the node arrays ``z``, ``mfpt``, ``qsd``, ``theta``."""
+    of ``episodes`` runs is beside it. ``span``: the ground cells cover +-span sigma, each tail
+    beyond resolved to its first failing height. Returns ``(rows, curves)``: a list of dicts (one
+    per sigma and policy; the optimal policy's with its ``sweeps``) and per row the node arrays
+    ``z``, ``mfpt``, ``qsd``, ``theta``."""
     d = _hoplab.mfpt(
         k=float(k),
         rtol=float(rtol),
@@ -761,6 +764,7 @@ def mfpt(
         seed=_int("seed", seed, 0),
         mc_max_mfpt=float(mc_max_mfpt),
         actions=_int("actions", actions, 2),
+        span=float(span),
     )
     return d["rows"], d["curves"]
 

@@ -485,6 +485,9 @@ fn nodes() -> usize {
 fn cells() -> usize {
     200
 }
+fn span() -> f64 {
+    crate::analysis::robustness::metastability::H_SPAN
+}
 fn episodes() -> usize {
     10_000
 }
@@ -533,6 +536,10 @@ pub struct MfptConfig {
     pub nodes: usize,
     #[serde(default = "cells")]
     pub cells: usize,
+    /// The ground cells cover +-`span` sigma; the tails beyond are resolved to their first
+    /// failing height (analysis::robustness::metastability::outcomes).
+    #[serde(default = "span")]
+    pub span: f64,
     #[serde(default)]
     pub z_min: Option<f64>,
     #[serde(default)]
@@ -572,14 +579,21 @@ pub struct MfptRow {
     pub policy: PolicyKind,
     /// The chain's MFPT from the start apex (strides, the falling one counted).
     pub mfpt: f64,
-    /// Whether the MFPT is within what the ground quadrature resolves: below a tenth of
-    /// 1 / P(|h| > H_SPAN sigma) (5e7 strides). Above it the policy does not fall for any ground
-    /// height within +-H_SPAN sigma, and the number says only that.
+    /// Whether the MFPT is below a tenth of 1 / P(|h| > H_SPAN sigma) (5e7 strides): where
+    /// its falls come from within the ground cells. Above it they come from the tails beyond the
+    /// span, resolved to their failing height (`metastability::outcomes`) and solved without a
+    /// floor, but the quasi-stationary numbers (`lambda2`, `outside_mesh`) are then at their
+    /// power iteration's 1e-13 tolerance and no Monte Carlo here checks the MFPT
+    /// (docs/robustness.md, "Registered before the run ... verdicts").
     pub resolved: bool,
     pub lambda2: f64,
     /// 1 / (1 - lambda_2).
     pub mfpt_from_lambda2: f64,
     pub power_iterations: usize,
+    /// Policy iteration's sweeps (the optimal policy): each a greedy update and an exact
+    /// evaluation; it stops when no node's action changes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweeps: Option<usize>,
     pub nodes: usize,
     pub cells: usize,
     /// Probability per stride of a next state beyond the mesh (absorbed as a fall), in the
@@ -656,6 +670,7 @@ impl MfptConfig {
             z_max: self.z_max.unwrap_or(0.995 * e),
             nodes: self.nodes,
             cells: self.cells,
+            span: self.span,
         }
     }
     pub fn validate(&self) -> Result<(), ParamError> {
@@ -806,20 +821,20 @@ impl MfptConfig {
         let sys = StochasticSlip::new(model, energy, sigma, settings)?;
         let err = |why| MfptStudyError::Chain { sigma, policy: kind.name(), why };
         tick(&format!("sigma {sigma}, {} policy: chain", kind.name()));
-        let policy = match kind {
-            PolicyKind::Fixed => Policy::Fixed { theta },
-            PolicyKind::Deadbeat => Policy::Deadbeat { desired: Target { z: self.z, vy: self.vy } },
+        let (policy, sweeps) = match kind {
+            PolicyKind::Fixed => (Policy::Fixed { theta }, None),
+            PolicyKind::Deadbeat => (Policy::Deadbeat { desired: Target { z: self.z, vy: self.vy } }, None),
             PolicyKind::Optimal => {
                 let actions = linspace(theta - 0.15, theta + 0.15, self.actions);
                 let start = vec![theta; mesh.nodes];
-                let (table, _, _) =
+                let (table, _, sweeps) =
                     optimal_policy(&sys, &mesh, &actions, &start, &|| {}, &Executor::default()).map_err(err)?;
-                Policy::Table { theta: table }
+                (Policy::Table { theta: table }, Some(sweeps))
             }
         };
         let chain = Chain::build(&sys, &mesh, &policy, &base, &|| {}, &Executor::default());
         let m = chain.mfpt().map_err(err)?;
-        let (lambda2, qsd, iterations) = chain.quasi_stationary();
+        let (gap, qsd, iterations) = chain.quasi_stationary();
         let theta_start = match &policy {
             Policy::Fixed { theta } => *theta,
             Policy::Table { theta } => theta[mesh.nearest(self.z)],
@@ -872,9 +887,10 @@ impl MfptConfig {
             policy: kind,
             mfpt,
             resolved: mfpt < MFPT_RESOLVED,
-            lambda2,
-            mfpt_from_lambda2: 1.0 / (1.0 - lambda2),
+            lambda2: 1.0 - gap,
+            mfpt_from_lambda2: 1.0 / gap,
             power_iterations: iterations,
+            sweeps,
             nodes: mesh.nodes,
             cells: mesh.cells,
             outside_mesh: qsd.iter().zip(&chain.outside).map(|(p, o)| p * o).sum::<f64>()

@@ -32,17 +32,28 @@ use crate::parallel::Parallel;
 use crate::params::{positive, ParamError};
 use crate::random::SplitMix64;
 
-/// Ground heights are integrated over +-H_SPAN sigma (the mass beyond, 2e-9, joins the end cells).
+/// The ground cells cover +-H_SPAN sigma by default; the tails beyond (2e-9 of the mass) are
+/// pieces of their own, split at their first failing height (`outcomes`).
 pub const H_SPAN: f64 = 6.0;
-/// A hazard added to every stride: MFPTs are bounded by its inverse (1e13 strides), and move by
-/// MFPT x 1e-13 relative below it (1e-10 at an MFPT of 1000).
-pub const HAZARD_FLOOR: f64 = 1e-13;
+/// The farthest ground height a tail is searched to [sigma]: the normal tail beyond it, 1e-300,
+/// is below any fall mass a double can add to a row.
+pub const TAIL_END: f64 = 37.0;
 /// Bisection steps on a fall boundary: its height to 2^-40 of a cell.
 const BISECTIONS: usize = 40;
 
 /// The normal CDF.
 pub fn normal_cdf(x: f64) -> f64 {
     0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
+}
+
+/// The normal probability of [a, b], from the side of the distribution where it is small (no
+/// 1 - Phi cancellation in the upper tail).
+pub fn normal_mass(a: f64, b: f64) -> f64 {
+    if a >= 0.0 {
+        normal_cdf(-a) - normal_cdf(-b)
+    } else {
+        normal_cdf(b) - normal_cdf(a)
+    }
 }
 
 /// A policy: the touchdown angle at an apex.
@@ -98,6 +109,13 @@ pub struct Mesh {
     pub nodes: usize,
     /// Ground-height cells per stride.
     pub cells: usize,
+    /// The cells cover +-`span` sigma; each tail beyond is a piece of its own (`outcomes`).
+    #[serde(default = "default_span")]
+    pub span: f64,
+}
+
+fn default_span() -> f64 {
+    H_SPAN
 }
 
 impl Mesh {
@@ -117,6 +135,9 @@ impl Mesh {
         }
         if !(4..=10_000).contains(&self.cells) {
             return Err(ParamError::new("cells", self.cells as f64, "the ground needs 4 to 10000 cells per stride"));
+        }
+        if !(self.span >= 1.0 && self.span <= TAIL_END / 2.0) {
+            return Err(ParamError::new("span", self.span, format!("give 1 to {} sigma", TAIL_END / 2.0)));
         }
         Ok(())
     }
@@ -155,71 +176,121 @@ impl Mesh {
     }
 }
 
-/// One stride's outcomes from a state: (probability, next apex height) pairs and the fall
-/// probability.
+/// One stride's outcomes from a state: (probability, next apex height) pairs inside the mesh,
+/// the fall probability, and the probability of a next apex beyond the mesh (absorbed as a fall:
+/// it is counted in `fall` too).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Outcomes {
     pub next: Vec<(f64, f64)>,
     pub fall: f64,
+    pub outside: f64,
+}
+
+/// Where a stride over one ground height goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Fate {
+    Next(f64),
+    Fall,
+    Outside,
+}
+
+impl Fate {
+    fn fails(self) -> bool {
+        !matches!(self, Fate::Next(_))
+    }
+}
+
+impl Outcomes {
+    fn add(&mut self, p: f64, fate: Fate) {
+        match fate {
+            Fate::Next(zn) => self.next.push((p, zn)),
+            Fate::Fall => self.fall += p,
+            Fate::Outside => {
+                self.outside += p;
+                self.fall += p;
+            }
+        }
+    }
 }
 
 /// The outcomes of one stride from apex height z with `theta`, integrated over the ground height
-/// on `cells` cells (module doc).
-pub fn outcomes(sys: &StochasticSlip, z: f64, vy: f64, theta: f64, cells: usize) -> Outcomes {
-    let s = sys.sigma;
-    let width = 2.0 * H_SPAN / cells as f64;
-    let edge = |j: usize| {
-        if j == 0 {
-            f64::NEG_INFINITY
-        } else if j == cells {
-            f64::INFINITY
-        } else {
-            -H_SPAN + width * j as f64
-        }
+/// (module doc): `mesh.cells` cells over +-`mesh.span` sigma, each at its centre; between two
+/// neighbours that differ in failing (a fall, or a next apex beyond the mesh) the boundary is
+/// bisected and the probability beyond it moved to its side; each tail beyond the span takes the
+/// end cell's outcome up to its first failing height (searched outward to `TAIL_END`, then
+/// bisected) and fails beyond it, its mass from the tail's own side (`normal_mass`).
+pub fn outcomes(sys: &StochasticSlip, z: f64, vy: f64, theta: f64, mesh: &Mesh) -> Outcomes {
+    let (s, cells, span) = (sys.sigma, mesh.cells, mesh.span);
+    let fate = |u: f64| match sys.step(z, vy, theta, s * u) {
+        None => Fate::Fall,
+        Some((zn, _)) if mesh.locate(zn).2 => Fate::Outside,
+        Some((zn, _)) => Fate::Next(zn),
     };
-    let centre = |j: usize| -H_SPAN + width * (j as f64 + 0.5);
-    let cdf = |u: f64| normal_cdf(u);
-    let result: Vec<Option<f64>> = (0..cells).map(|j| sys.step(z, vy, theta, s * centre(j)).map(|n| n.0)).collect();
-    let mut mass: Vec<f64> = (0..cells).map(|j| cdf(edge(j + 1)) - cdf(edge(j))).collect();
-    // Moved mass: (from cell, to the outcome of cell, amount).
-    let mut fall = 0.0;
-    let mut extra: Vec<(f64, f64)> = Vec::new();
-    for j in 0..cells - 1 {
-        if result[j].is_some() == result[j + 1].is_some() {
-            continue;
-        }
-        // Bisection between the two centres (in sigma units) on "does it fall?".
-        let falls_at = |u: f64| sys.step(z, vy, theta, s * u).is_none();
-        let (mut a, mut b) = (centre(j), centre(j + 1));
-        let fa = result[j].is_none();
+    let width = 2.0 * span / cells as f64;
+    let edge = |j: usize| -span + width * j as f64;
+    let centre = |j: usize| -span + width * (j as f64 + 0.5);
+    // Bisection between a height that fails as `fa` says and one that does not.
+    let boundary = |mut a: f64, mut b: f64, fa: bool| {
         for _ in 0..BISECTIONS {
             let m = 0.5 * (a + b);
-            if falls_at(m) == fa {
+            if fate(m).fails() == fa {
                 a = m;
             } else {
                 b = m;
             }
         }
-        let boundary = 0.5 * (a + b);
+        0.5 * (a + b)
+    };
+    let result: Vec<Fate> = (0..cells).map(|j| fate(centre(j))).collect();
+    let mut mass: Vec<f64> = (0..cells).map(|j| normal_mass(edge(j), edge(j + 1))).collect();
+    let mut o = Outcomes::default();
+    for j in 0..cells - 1 {
+        if result[j].fails() == result[j + 1].fails() {
+            continue;
+        }
+        let b = boundary(centre(j), centre(j + 1), result[j].fails());
         let e = edge(j + 1);
         // Probability between the cells' shared edge and the boundary: it belongs to cell j's
         // outcome when the boundary lies above the edge, to cell j + 1's otherwise.
-        let (amount, from, to) =
-            if boundary > e { (cdf(boundary) - cdf(e), j + 1, j) } else { (cdf(e) - cdf(boundary), j, j + 1) };
+        let (amount, from, to) = if b > e { (normal_mass(e, b), j + 1, j) } else { (normal_mass(b, e), j, j + 1) };
         mass[from] -= amount;
-        match result[to] {
-            Some(zn) => extra.push((amount, zn)),
-            None => fall += amount,
-        }
+        o.add(amount, result[to]);
     }
-    let mut next = extra;
     for j in 0..cells {
-        match result[j] {
-            Some(zn) => next.push((mass[j], zn)),
-            None => fall += mass[j],
+        o.add(mass[j], result[j]);
+    }
+    // The tails: direction +1 above the span, -1 below it.
+    for (dir, end) in [(1.0, cells - 1), (-1.0, 0)] {
+        let tail = |a: f64, b: f64| if dir > 0.0 { normal_mass(a, b) } else { normal_mass(-b, -a) };
+        let here = result[end];
+        if here.fails() {
+            o.add(tail(span, f64::INFINITY), here);
+            continue;
+        }
+        // Outward from the end cell's centre, doubling the step, to the first failing height.
+        let (mut inner, mut step) = (dir * centre(end), width);
+        let mut outer = None;
+        while inner < TAIL_END {
+            let u = (inner + step).min(TAIL_END);
+            let f = fate(dir * u);
+            if f.fails() {
+                outer = Some((u, f));
+                break;
+            }
+            inner = u;
+            step *= 2.0;
+        }
+        match outer {
+            None => o.add(tail(span, f64::INFINITY), here),
+            Some((u, f)) => {
+                let b = dir * boundary(dir * inner, dir * u, false);
+                let b = b.max(span);
+                o.add(tail(span, b), here);
+                o.add(tail(b, f64::INFINITY), f);
+            }
         }
     }
-    Outcomes { next, fall }
+    o
 }
 
 /// The touchdown angle a policy gives at mesh node i (apex height z).
@@ -254,20 +325,14 @@ pub struct Chain {
     pub theta: Vec<f64>,
 }
 
-/// Adds the outcomes of a stride to a dense row (interpolated onto the mesh); returns the mass
-/// beyond the mesh (absorbed: it joins the fall probability).
-fn scatter(mesh: &Mesh, o: &Outcomes, row: &mut [f64]) -> f64 {
-    let mut outside = 0.0;
+/// Adds the outcomes of a stride (next states inside the mesh) to a dense row, interpolated
+/// onto the mesh.
+fn scatter(mesh: &Mesh, o: &Outcomes, row: &mut [f64]) {
     for &(p, zn) in &o.next {
-        let (i, w, out) = mesh.locate(zn);
-        if out {
-            outside += p;
-            continue;
-        }
+        let (i, w, _) = mesh.locate(zn);
         row[i] += (1.0 - w) * p;
         row[i + 1] += w * p;
     }
-    outside
 }
 
 fn sparse_row(row: &[f64]) -> Vec<(usize, f64)> {
@@ -287,11 +352,11 @@ impl Chain {
         let rows: Vec<NodeRow> = runner.map_units(mesh.nodes, |i| {
             let z = mesh.z(i);
             let theta = policy_theta(sys, policy, mesh, z, base);
-            let o = outcomes(sys, z, sys.speed(z), theta, mesh.cells);
+            let o = outcomes(sys, z, sys.speed(z), theta, mesh);
             let mut row = vec![0.0; mesh.nodes];
-            let outside = scatter(mesh, &o, &mut row);
+            scatter(mesh, &o, &mut row);
             tick();
-            (sparse_row(&row), o.fall + outside, outside, theta)
+            (sparse_row(&row), o.fall, o.outside, theta)
         });
         Self::from_rows(*mesh, rows)
     }
@@ -320,31 +385,33 @@ impl Chain {
     fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         (self.row_start[i]..self.row_start[i + 1]).map(|e| (self.col[e], self.value[e]))
     }
-    /// The MFPT from every node: the solution of (I - (1 - HAZARD_FLOOR) Q) m = 1 (dense LU: the
-    /// mesh is one dimension, a few thousand nodes at most). The floor bounds the MFPT by
-    /// 1 / HAZARD_FLOOR where no ground height within +-H_SPAN sigma makes a policy fall.
+    /// The MFPT from every node: the solution of (I - Q) m = 1 by Grassmann-Taksar-Heyman
+    /// elimination (dense: the mesh is one dimension, a few thousand nodes at most). Every
+    /// operation adds or multiplies non-negative numbers: a row's diagonal is its exit (fall)
+    /// mass plus its remaining off-diagonal mass, never 1 - Q_ii, so the MFPT keeps its relative
+    /// accuracy however rarely the chain falls (1e20 strides and beyond); no floor is added.
     pub fn mfpt(&self) -> Result<Vec<f64>, MfptError> {
         let n = self.mesh.nodes;
-        let mut a = nalgebra::DMatrix::<f64>::identity(n, n);
+        let mut q = vec![0.0; n * n];
         for i in 0..n {
             for (k, v) in self.row(i) {
-                a[(i, k)] -= (1.0 - HAZARD_FLOOR) * v;
+                if k != i {
+                    q[i * n + k] += v;
+                }
             }
         }
-        let b = nalgebra::DVector::<f64>::from_element(n, 1.0);
-        let m = a.lu().solve(&b).ok_or(MfptError::NeverFalls)?;
-        if m.iter().any(|v| !v.is_finite() || *v < 0.0) {
-            return Err(MfptError::NeverFalls);
-        }
-        Ok(m.iter().copied().collect())
+        gth_solve(n, &mut q, self.fall.clone())
     }
-    /// lambda_2 (the spectral radius of Q) and the quasi-stationary distribution (its left
-    /// eigenvector, summing to 1), by power iteration.
+    /// The quasi-stationary distribution (the left eigenvector of Q for its spectral radius
+    /// lambda_2, summing to 1) by power iteration, and 1 - lambda_2 as its fall mass
+    /// sum_i pi_i fall_i (exact for the eigenvector, and free of the cancellation in 1 - lambda_2
+    /// when falls are rare): (1 - lambda_2, the distribution, iterations).
     pub fn quasi_stationary(&self) -> (f64, Vec<f64>, usize) {
         let n = self.mesh.nodes;
         let mut pi = vec![1.0 / n as f64; n];
         let mut lambda = 0.0;
         let mut next = vec![0.0; n];
+        let mut iterations = 200_000;
         for it in 1..=200_000 {
             next.iter_mut().for_each(|v| *v = 0.0);
             for i in 0..n {
@@ -356,7 +423,7 @@ impl Chain {
             }
             let total: f64 = next.iter().sum();
             if total <= 0.0 {
-                return (0.0, next, it);
+                return (1.0, next, it);
             }
             next.iter_mut().for_each(|v| *v /= total);
             let change: f64 = next.iter().zip(&pi).map(|(a, b)| (a - b).abs()).sum();
@@ -364,25 +431,74 @@ impl Chain {
             lambda = total;
             std::mem::swap(&mut pi, &mut next);
             if done {
-                return (lambda, pi, it);
+                iterations = it;
+                break;
             }
         }
-        (lambda, pi, 200_000)
+        let gap = pi.iter().zip(&self.fall).map(|(p, f)| p * f).sum();
+        (gap, pi, iterations)
     }
     /// The MFPT from an apex off the mesh: its first stride exactly, then the nodes' MFPT.
     pub fn mfpt_from(&self, sys: &StochasticSlip, m: &[f64], z: f64, vy: f64, theta: f64) -> f64 {
-        let o = outcomes(sys, z, vy, theta, self.mesh.cells);
+        let o = outcomes(sys, z, vy, theta, &self.mesh);
         let inside = |zn: f64| !self.mesh.locate(zn).2;
         1.0 + o.next.iter().filter(|n| inside(n.1)).map(|&(p, zn)| p * self.mesh.interpolate(m, zn)).sum::<f64>()
     }
 }
 
+/// Solves (I - Q) m = 1 for a substochastic Q given by its off-diagonal entries `q` (row-major
+/// n x n, the diagonal ignored) and every row's exit mass `exit` (1 - its row sum, known without
+/// subtraction), by Grassmann-Taksar-Heyman elimination: eliminating node p from row i adds
+/// (q_ip / d_p) times row p to it and (q_ip / d_p) exit_p to its exit, and each pivot
+/// d_p = exit_p + sum of row p's remaining off-diagonals. Subtraction-free throughout
+/// (docs/robustness.md, "Why these numerics are written here"). A pivot of 0 is a set of nodes
+/// the chain never leaves.
+pub fn gth_solve(n: usize, q: &mut [f64], mut exit: Vec<f64>) -> Result<Vec<f64>, MfptError> {
+    let mut b = vec![1.0; n];
+    let mut pivot = vec![0.0; n];
+    for p in 0..n {
+        let d = exit[p] + q[p * n + p + 1..(p + 1) * n].iter().sum::<f64>();
+        if d <= 0.0 || !d.is_finite() {
+            return Err(MfptError::NeverFalls);
+        }
+        pivot[p] = d;
+        for i in p + 1..n {
+            let c = q[i * n + p] / d;
+            if c == 0.0 {
+                continue;
+            }
+            q[i * n + p] = 0.0;
+            for k in p + 1..n {
+                if k != i {
+                    q[i * n + k] += c * q[p * n + k];
+                }
+            }
+            exit[i] += c * exit[p];
+            b[i] += c * b[p];
+        }
+    }
+    let mut m = vec![0.0; n];
+    for p in (0..n).rev() {
+        let tail: f64 = (p + 1..n).map(|k| q[p * n + k] * m[k]).sum();
+        m[p] = (b[p] + tail) / pivot[p];
+        if !m[p].is_finite() {
+            return Err(MfptError::NeverFalls);
+        }
+    }
+    Ok(m)
+}
+
 /// Why the MFPT has no finite value.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum MfptError {
-    #[error("the chain never falls from some mesh states (I - Q is singular): widen the mesh or raise sigma")]
+    #[error("the chain never falls from some mesh states, however far the ground's tails reach (I - Q is singular): widen the mesh or raise sigma")]
     NeverFalls,
+    #[error("policy iteration did not settle in {sweeps} sweeps: give fewer actions or a coarser mesh")]
+    PolicyUnsettled { sweeps: usize },
 }
+
+/// The most sweeps of policy iteration (each an exact evaluation); it settles in a few.
+pub const POLICY_SWEEPS: usize = 100;
 
 /// Direct Monte Carlo of the same stochastic runs.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -479,10 +595,10 @@ pub fn optimal_policy(
         let r = actions
             .iter()
             .map(|&th| {
-                let o = outcomes(sys, z, sys.speed(z), th, mesh.cells);
+                let o = outcomes(sys, z, sys.speed(z), th, mesh);
                 let mut row = vec![0.0; n];
-                let outside = scatter(mesh, &o, &mut row);
-                (sparse_row(&row), o.fall + outside, outside)
+                scatter(mesh, &o, &mut row);
+                (sparse_row(&row), o.fall, o.outside)
             })
             .collect();
         tick();
@@ -502,7 +618,7 @@ pub fn optimal_policy(
     };
     let mut choice: Vec<usize> = start.iter().map(|&th| nearest_action(th)).collect();
     let mut m = chain_of(&choice).mfpt()?;
-    for sweep in 1..=100 {
+    for sweep in 1..=POLICY_SWEEPS {
         let mut changed = false;
         for i in 0..n {
             let value = |a: usize| 1.0 + rows[i][a].0.iter().map(|&(k, v)| v * m[k]).sum::<f64>();
@@ -522,7 +638,7 @@ pub fn optimal_policy(
         }
         m = chain_of(&choice).mfpt()?;
     }
-    Ok((choice.iter().map(|&a| actions[a]).collect(), m, 100))
+    Err(MfptError::PolicyUnsettled { sweeps: POLICY_SWEEPS })
 }
 
 #[cfg(test)]
@@ -553,14 +669,22 @@ mod tests {
             StochasticSlip::new(model, 1.02 + 0.5 * 2.3 * 2.3, 0.05, Settings::with_tolerance(1e-10, 1e-10)).unwrap();
         let (z, th) = (1.02, 0.4349372362269446);
         for cells in [16, 64, 256] {
-            let o = outcomes(&sys, z, sys.speed(z), th, cells);
+            let o = outcomes(&sys, z, sys.speed(z), th, &mesh(&sys, 400, cells));
             let total: f64 = o.fall + o.next.iter().map(|p| p.0).sum::<f64>();
             assert!((total - 1.0).abs() < 1e-13, "{cells}: {total}");
             // Coarse and fine cells agree on the fall probability to the bisection's accuracy
             // where the falls come from one boundary.
-            let fine = outcomes(&sys, z, sys.speed(z), th, 1024);
+            let fine = outcomes(&sys, z, sys.speed(z), th, &mesh(&sys, 400, 1024));
             assert!((o.fall - fine.fall).abs() < 1e-9 + 1e-6 * fine.fall, "{cells}: {} vs {}", o.fall, fine.fall);
         }
+        // The falls are the ground rising past z - cos(theta): P = 1 - Phi(2.26205...) = 0.01184..,
+        // whether the boundary lies inside the cells (span 6) or in the tail beyond them (span 2).
+        let analytic = normal_cdf(-(z - th.cos()) / sys.sigma);
+        for span in [6.0, 2.0] {
+            let o = outcomes(&sys, z, sys.speed(z), th, &Mesh { span, ..mesh(&sys, 400, 64) });
+            assert!((o.fall - o.outside - analytic).abs() < 1e-10, "span {span}: {} vs {analytic}", o.fall - o.outside);
+        }
+        assert!((analytic - 0.0118465).abs() < 1e-7, "{analytic}");
     }
 
     fn slip(sigma: f64) -> (StochasticSlip, f64) {
@@ -571,7 +695,7 @@ mod tests {
     }
 
     fn mesh(sys: &StochasticSlip, nodes: usize, cells: usize) -> Mesh {
-        Mesh { z_min: 0.05 * sys.energy, z_max: 0.995 * sys.energy, nodes, cells }
+        Mesh { z_min: 0.05 * sys.energy, z_max: 0.995 * sys.energy, nodes, cells, span: H_SPAN }
     }
 
     /// The chain's MFPT from the gait's apex agrees with a Monte Carlo of the same runs (within
@@ -592,13 +716,13 @@ mod tests {
         assert_eq!(mc.censored, 0);
         let tol = (0.05 * mc.mean).max(mc.high - mc.mean);
         assert!((mfpt - mc.mean).abs() <= tol, "chain {mfpt}, Monte Carlo {} [{}, {}]", mc.mean, mc.low, mc.high);
-        let (lambda2, qsd, _) = chain.quasi_stationary();
+        let (gap, qsd, _) = chain.quasi_stationary();
         assert!((qsd.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         // From the quasi-stationary distribution the MFPT is exactly 1 / (1 - lambda_2); the
         // gait's apex lies inside it, so the two agree closely.
         let from_qsd: f64 = qsd.iter().zip(&v).map(|(p, m)| p * m).sum();
-        assert!((from_qsd * (1.0 - lambda2) - 1.0).abs() < 1e-6, "{from_qsd} vs {}", 1.0 / (1.0 - lambda2));
-        assert!((mfpt * (1.0 - lambda2) - 1.0).abs() < 0.1);
+        assert!((from_qsd * gap - 1.0).abs() < 1e-6, "{from_qsd} vs {}", 1.0 / gap);
+        assert!((mfpt * gap - 1.0).abs() < 0.1);
         let fine_mesh = m.refined();
         let fine = Chain::build(&sys, &fine_mesh, &policy, &base, &|| {}, &crate::study::Executor::default());
         let fv = fine.mfpt().unwrap();
@@ -643,5 +767,23 @@ mod tests {
         for i in 0..m.nodes {
             assert!((again[i] - best[i]).abs() <= 1e-9 * best[i], "node {i}");
         }
+    }
+
+    /// C1 (docs/robustness.md): a two-node chain that falls with 1e-25 per stride from node 1
+    /// and 1e-20 from node 2, moving 1 -> 2 with 1e-3 and 2 -> 1 with 0.5 (the rest stays put):
+    /// the elimination gives the closed form to 1e-12 relative, an MFPT near 5e22 (an LU of
+    /// I - Q cannot: its diagonal 1 - Q_ii is 1e-3 + 1e-25 and 0.5 + 1e-20 in rounding).
+    #[test]
+    fn the_subtraction_free_solve_keeps_rare_falls() {
+        let (e1, p12, e2, p21) = (1e-25, 1e-3, 1e-20, 0.5);
+        // m1 (e1 + p12) = 1 + p12 m2 and m2 (e2 + p21) = 1 + p21 m1, solved without subtraction.
+        let m1 = (1.0 + p12 / (e2 + p21)) / (e1 + p12 * e2 / (e2 + p21));
+        let m2 = (1.0 + p21 * m1) / (e2 + p21);
+        let mut q = vec![0.0, p12, p21, 0.0];
+        let m = gth_solve(2, &mut q, vec![e1, e2]).unwrap();
+        assert!((m[0] / m1 - 1.0).abs() < 1e-12 && (m[1] / m2 - 1.0).abs() < 1e-12, "{m:?} vs {m1} {m2}");
+        assert!(m1 > 4e22 && m1 < 6e22, "{m1}");
+        // A node that never leaves: no finite MFPT.
+        assert_eq!(gth_solve(1, &mut [0.0], vec![0.0]), Err(MfptError::NeverFalls));
     }
 }

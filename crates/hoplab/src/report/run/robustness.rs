@@ -317,7 +317,7 @@ pub fn mfpt(config: &MfptConfig, dir: &Path, front: &Front) -> Result<Outcome<Ra
             if r.resolved {
                 format!("{:.4}", r.mfpt)
             } else {
-                format!("> {MFPT_RESOLVED:.0e} (no fall within +-6 sigma)")
+                format!("{:.4e} (above {MFPT_RESOLVED:.0e}: its falls come from the tails beyond the span; not checked by a Monte Carlo)", r.mfpt)
             },
             if r.resolved { format!("{:.4}", r.mfpt_from_lambda2) } else { "-".into() },
             r.agrees.map_or("-".into(), |a| a.to_string()),
