@@ -834,7 +834,7 @@ impl MfptConfig {
         };
         let chain = Chain::build(&sys, &mesh, &policy, &base, &|| {}, &Executor::default());
         let m = chain.mfpt().map_err(err)?;
-        let (gap, qsd, iterations) = chain.quasi_stationary();
+        let (gap, qsd, iterations) = chain.quasi_stationary().map_err(err)?;
         let theta_start = match &policy {
             Policy::Fixed { theta } => *theta,
             Policy::Table { theta } => theta[mesh.nearest(self.z)],

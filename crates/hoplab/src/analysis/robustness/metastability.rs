@@ -385,12 +385,8 @@ impl Chain {
     fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         (self.row_start[i]..self.row_start[i + 1]).map(|e| (self.col[e], self.value[e]))
     }
-    /// The MFPT from every node: the solution of (I - Q) m = 1 by Grassmann-Taksar-Heyman
-    /// elimination (dense: the mesh is one dimension, a few thousand nodes at most). Every
-    /// operation adds or multiplies non-negative numbers: a row's diagonal is its exit (fall)
-    /// mass plus its remaining off-diagonal mass, never 1 - Q_ii, so the MFPT keeps its relative
-    /// accuracy however rarely the chain falls (1e20 strides and beyond); no floor is added.
-    pub fn mfpt(&self) -> Result<Vec<f64>, MfptError> {
+    /// The GTH factors of I - Q (dense: the mesh is one dimension, a few thousand nodes at most).
+    pub fn factors(&self) -> Result<Gth, MfptError> {
         let n = self.mesh.nodes;
         let mut q = vec![0.0; n * n];
         for i in 0..n {
@@ -400,43 +396,44 @@ impl Chain {
                 }
             }
         }
-        gth_solve(n, &mut q, self.fall.clone())
+        Gth::factor(n, q, self.fall.clone())
     }
-    /// The quasi-stationary distribution (the left eigenvector of Q for its spectral radius
-    /// lambda_2, summing to 1) by power iteration, and 1 - lambda_2 as its fall mass
-    /// sum_i pi_i fall_i (exact for the eigenvector, and free of the cancellation in 1 - lambda_2
-    /// when falls are rare): (1 - lambda_2, the distribution, iterations).
-    pub fn quasi_stationary(&self) -> (f64, Vec<f64>, usize) {
+    /// The MFPT from every node: the solution of (I - Q) m = 1 on the GTH factors, subtraction-free:
+    /// its relative accuracy holds however rarely the chain falls (1e20 strides and beyond); no
+    /// floor is added.
+    pub fn mfpt(&self) -> Result<Vec<f64>, MfptError> {
+        let m = self.factors()?.solve(&vec![1.0; self.mesh.nodes]);
+        if m.iter().any(|v| !v.is_finite()) {
+            return Err(MfptError::NeverFalls);
+        }
+        Ok(m)
+    }
+    /// The quasi-stationary distribution (Q's left eigenvector for its spectral radius lambda_2,
+    /// summing to 1) by inverse iteration on the GTH factors, pi <- pi (I - Q)^-1 normalised:
+    /// each step multiplies the other eigen-directions by (1 - lambda_2) / (1 - lambda_k), and its
+    /// solves are subtraction-free, so the distribution's small entries keep their relative
+    /// accuracy. Returns (1 - lambda_2 as the distribution's fall mass sum_i pi_i fall_i, the
+    /// distribution, the iterations).
+    pub fn quasi_stationary(&self) -> Result<(f64, Vec<f64>, usize), MfptError> {
         let n = self.mesh.nodes;
+        let f = self.factors()?;
         let mut pi = vec![1.0 / n as f64; n];
-        let mut lambda = 0.0;
-        let mut next = vec![0.0; n];
-        let mut iterations = 200_000;
-        for it in 1..=200_000 {
-            next.iter_mut().for_each(|v| *v = 0.0);
-            for i in 0..n {
-                if pi[i] != 0.0 {
-                    for (k, v) in self.row(i) {
-                        next[k] += pi[i] * v;
-                    }
-                }
+        for it in 1..=QSD_ITERATIONS {
+            let x = f.solve_left(&pi);
+            let total: f64 = x.iter().sum();
+            if !total.is_finite() || total <= 0.0 {
+                return Err(MfptError::NeverFalls);
             }
-            let total: f64 = next.iter().sum();
-            if total <= 0.0 {
-                return (1.0, next, it);
-            }
-            next.iter_mut().for_each(|v| *v /= total);
+            let next: Vec<f64> = x.iter().map(|v| v / total).collect();
             let change: f64 = next.iter().zip(&pi).map(|(a, b)| (a - b).abs()).sum();
-            let done = (total - lambda).abs() < 1e-15 && change < 1e-13;
-            lambda = total;
-            std::mem::swap(&mut pi, &mut next);
-            if done {
-                iterations = it;
-                break;
+            pi = next;
+            if change < 1e-15 {
+                let gap = pi.iter().zip(&self.fall).map(|(p, e)| p * e).sum();
+                return Ok((gap, pi, it));
             }
         }
-        let gap = pi.iter().zip(&self.fall).map(|(p, f)| p * f).sum();
-        (gap, pi, iterations)
+        let gap = pi.iter().zip(&self.fall).map(|(p, e)| p * e).sum();
+        Ok((gap, pi, QSD_ITERATIONS))
     }
     /// The MFPT from an apex off the mesh: its first stride exactly, then the nodes' MFPT.
     pub fn mfpt_from(&self, sys: &StochasticSlip, m: &[f64], z: f64, vy: f64, theta: f64) -> f64 {
@@ -446,44 +443,79 @@ impl Chain {
     }
 }
 
-/// Solves (I - Q) m = 1 for a substochastic Q given by its off-diagonal entries `q` (row-major
-/// n x n, the diagonal ignored) and every row's exit mass `exit` (1 - its row sum, known without
-/// subtraction), by Grassmann-Taksar-Heyman elimination: eliminating node p from row i adds
-/// (q_ip / d_p) times row p to it and (q_ip / d_p) exit_p to its exit, and each pivot
-/// d_p = exit_p + sum of row p's remaining off-diagonals. Subtraction-free throughout
-/// (docs/robustness.md, "Why these numerics are written here"). A pivot of 0 is a set of nodes
-/// the chain never leaves.
-pub fn gth_solve(n: usize, q: &mut [f64], mut exit: Vec<f64>) -> Result<Vec<f64>, MfptError> {
-    let mut b = vec![1.0; n];
-    let mut pivot = vec![0.0; n];
-    for p in 0..n {
-        let d = exit[p] + q[p * n + p + 1..(p + 1) * n].iter().sum::<f64>();
-        if d <= 0.0 || !d.is_finite() {
-            return Err(MfptError::NeverFalls);
-        }
-        pivot[p] = d;
-        for i in p + 1..n {
-            let c = q[i * n + p] / d;
-            if c == 0.0 {
-                continue;
+/// Grassmann-Taksar-Heyman factors of I - Q = L U for a substochastic Q: eliminating node p
+/// from row i adds c_ip = q_ip / d_p times row p to it and c_ip exit_p to its exit, and each pivot
+/// d_p = exit_p + the sum of row p's remaining off-diagonals (never 1 - Q_ii). Every solve with the
+/// factors adds and multiplies non-negative numbers only, so results keep their relative accuracy
+/// however rarely the chain falls (docs/robustness.md, "Why these numerics are written here").
+#[derive(Debug, Clone)]
+pub struct Gth {
+    n: usize,
+    /// Row-major: above the diagonal U's off-diagonal magnitudes q_pk, below it the multipliers c_ip.
+    a: Vec<f64>,
+    pivot: Vec<f64>,
+}
+
+impl Gth {
+    /// Factors I - Q from Q's off-diagonal entries `q` (row-major n x n, the diagonal ignored)
+    /// and every row's exit mass `exit` (1 - its row sum, known without subtraction). A pivot of
+    /// 0 is a set of nodes the chain never leaves.
+    pub fn factor(n: usize, mut q: Vec<f64>, mut exit: Vec<f64>) -> Result<Self, MfptError> {
+        let mut pivot = vec![0.0; n];
+        for p in 0..n {
+            let d = exit[p] + q[p * n + p + 1..(p + 1) * n].iter().sum::<f64>();
+            if d <= 0.0 || !d.is_finite() {
+                return Err(MfptError::NeverFalls);
             }
-            q[i * n + p] = 0.0;
-            for k in p + 1..n {
-                if k != i {
-                    q[i * n + k] += c * q[p * n + k];
+            pivot[p] = d;
+            for i in p + 1..n {
+                let c = q[i * n + p] / d;
+                q[i * n + p] = c;
+                if c == 0.0 {
+                    continue;
                 }
+                for k in p + 1..n {
+                    if k != i {
+                        q[i * n + k] += c * q[p * n + k];
+                    }
+                }
+                exit[i] += c * exit[p];
             }
-            exit[i] += c * exit[p];
-            b[i] += c * b[p];
         }
+        Ok(Self { n, a: q, pivot })
     }
-    let mut m = vec![0.0; n];
-    for p in (0..n).rev() {
-        let tail: f64 = (p + 1..n).map(|k| q[p * n + k] * m[k]).sum();
-        m[p] = (b[p] + tail) / pivot[p];
-        if !m[p].is_finite() {
-            return Err(MfptError::NeverFalls);
+    /// x with (I - Q) x = b (b >= 0): L y = b, then U x = y.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let (n, a) = (self.n, &self.a);
+        let mut y = b.to_vec();
+        for i in 0..n {
+            y[i] += (0..i).map(|p| a[i * n + p] * y[p]).sum::<f64>();
         }
+        for p in (0..n).rev() {
+            let tail: f64 = (p + 1..n).map(|k| a[p * n + k] * y[k]).sum();
+            y[p] = (y[p] + tail) / self.pivot[p];
+        }
+        y
+    }
+    /// x with x^T (I - Q) = w^T (w >= 0): U^T z = w, then L^T x = z.
+    pub fn solve_left(&self, w: &[f64]) -> Vec<f64> {
+        let (n, a) = (self.n, &self.a);
+        let mut z = vec![0.0; n];
+        for p in 0..n {
+            z[p] = (w[p] + (0..p).map(|k| a[k * n + p] * z[k]).sum::<f64>()) / self.pivot[p];
+        }
+        for p in (0..n).rev() {
+            z[p] += (p + 1..n).map(|i| a[i * n + p] * z[i]).sum::<f64>();
+        }
+        z
+    }
+}
+
+/// Solves (I - Q) m = 1 (`Gth`); an infinite entry is a chain that never falls.
+pub fn gth_solve(n: usize, q: &mut [f64], exit: Vec<f64>) -> Result<Vec<f64>, MfptError> {
+    let m = Gth::factor(n, q.to_vec(), exit)?.solve(&vec![1.0; n]);
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(MfptError::NeverFalls);
     }
     Ok(m)
 }
@@ -499,6 +531,9 @@ pub enum MfptError {
 
 /// The most sweeps of policy iteration (each an exact evaluation); it settles in a few.
 pub const POLICY_SWEEPS: usize = 100;
+/// The most steps of the quasi-stationary distribution's inverse iteration (it converges in a
+/// few when falls are rare).
+pub const QSD_ITERATIONS: usize = 1000;
 
 /// Direct Monte Carlo of the same stochastic runs.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -716,7 +751,7 @@ mod tests {
         assert_eq!(mc.censored, 0);
         let tol = (0.05 * mc.mean).max(mc.high - mc.mean);
         assert!((mfpt - mc.mean).abs() <= tol, "chain {mfpt}, Monte Carlo {} [{}, {}]", mc.mean, mc.low, mc.high);
-        let (gap, qsd, _) = chain.quasi_stationary();
+        let (gap, qsd, _) = chain.quasi_stationary().unwrap();
         assert!((qsd.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         // From the quasi-stationary distribution the MFPT is exactly 1 / (1 - lambda_2); the
         // gait's apex lies inside it, so the two agree closely.
