@@ -603,7 +603,7 @@ pub struct MfptRow {
     pub mfpt_fine: Option<f64>,
     pub log10_change: Option<f64>,
     pub monte_carlo: Option<MonteCarlo>,
-    /// |chain - MC| / MC, and whether it is within 5 % or the MC's 95 % interval.
+    /// |chain - MC| / MC, and whether the two agree (`mc_agrees`).
     pub mc_relative_error: Option<f64>,
     pub agrees: Option<bool>,
     /// The quasi-stationary distribution's mean apex height and the policy's angle at the start.
@@ -630,6 +630,20 @@ pub struct MfptCurve {
     pub mfpt: Vec<f64>,
     pub qsd: Vec<f64>,
     pub theta: Vec<f64>,
+}
+
+/// Whether a Monte Carlo agrees with the chain's MFPT: without censoring, the mean within 5 %
+/// or the 95 % interval; with episodes still standing at `max_strides` (the mean is then only a
+/// lower bound), the count of falls within 1.96 sqrt(expected) + 0.5 of the chain's expected
+/// count episodes (1 - exp(-max_strides / MFPT)) (a fall time near-exponential, as it is once the
+/// MFPT is many strides; where the MFPT is far beyond the episodes' strides that is 0 falls).
+pub fn mc_agrees(mfpt: f64, mc: &crate::analysis::robustness::metastability::MonteCarlo) -> bool {
+    if mc.censored == 0 {
+        return (mfpt - mc.mean).abs() <= (0.05 * mc.mean).max(mc.high - mc.mean);
+    }
+    let expected = mc.episodes as f64 * -(-(mc.max_strides as f64) / mfpt).exp_m1();
+    let falls = (mc.episodes - mc.censored) as f64;
+    (falls - expected).abs() <= 1.96 * expected.sqrt() + 0.5
 }
 
 /// What every unit of an MFPT study shares (`MfptConfig::setup`).
@@ -879,7 +893,7 @@ impl MfptConfig {
             )
         });
         let mc_relative_error = mc.map(|mc| (mfpt - mc.mean).abs() / mc.mean);
-        let agrees = mc.map(|mc| (mfpt - mc.mean).abs() <= (0.05 * mc.mean).max(mc.high - mc.mean));
+        let agrees = mc.map(|mc| mc_agrees(mfpt, &mc));
         let total: f64 = qsd.iter().sum();
         let qsd_mean_z = (0..mesh.nodes).map(|i| qsd[i] * mesh.z(i)).sum::<f64>() / total.max(f64::MIN_POSITIVE);
         let row = MfptRow {
@@ -912,5 +926,24 @@ impl MfptConfig {
             theta: chain.theta.clone(),
         };
         Ok((row, curve))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::robustness::metastability::MonteCarlo;
+
+    /// A censored Monte Carlo agrees by its count of falls: 40 episodes of 1e5 strides with no
+    /// fall agree with an MFPT of 3e39 (expected 1e-33 falls) and not with one of 1e5 (expected
+    /// 25); an uncensored one by its mean.
+    #[test]
+    fn censored_monte_carlo_agrees_by_its_falls() {
+        let standing = MonteCarlo { episodes: 40, mean: 1e5, low: 1e5, high: 1e5, censored: 40, max_strides: 100_000 };
+        assert!(mc_agrees(3.1e39, &standing));
+        assert!(mc_agrees(1e9, &standing));
+        assert!(!mc_agrees(1e5, &standing));
+        let fell = MonteCarlo { episodes: 1000, mean: 16.2, low: 15.5, high: 16.8, censored: 0, max_strides: 100_000 };
+        assert!(mc_agrees(16.0, &fell) && !mc_agrees(20.0, &fell));
     }
 }
