@@ -220,11 +220,17 @@ impl Outcomes {
 /// end cell's outcome up to its first failing height (searched outward to `TAIL_END`, then
 /// bisected) and fails beyond it, its mass from the tail's own side (`normal_mass`).
 pub fn outcomes(sys: &StochasticSlip, z: f64, vy: f64, theta: f64, mesh: &Mesh) -> Outcomes {
-    let (s, cells, span) = (sys.sigma, mesh.cells, mesh.span);
-    let fate = |u: f64| match sys.step(z, vy, theta, s * u) {
+    outcomes_of(&|h| sys.step(z, vy, theta, h).map(|n| n.0), sys.sigma, mesh)
+}
+
+/// [`outcomes`] of any one-dimensional map disturbed by a normal ground height: `step(h)` is the
+/// next state after a stride over height h (None: a fall), `sigma` the height's spread.
+pub fn outcomes_of(step: &dyn Fn(f64) -> Option<f64>, sigma: f64, mesh: &Mesh) -> Outcomes {
+    let (s, cells, span) = (sigma, mesh.cells, mesh.span);
+    let fate = |u: f64| match step(s * u) {
         None => Fate::Fall,
-        Some((zn, _)) if mesh.locate(zn).2 => Fate::Outside,
-        Some((zn, _)) => Fate::Next(zn),
+        Some(zn) if mesh.locate(zn).2 => Fate::Outside,
+        Some(zn) => Fate::Next(zn),
     };
     let width = 2.0 * span / cells as f64;
     let edge = |j: usize| -span + width * j as f64;
@@ -357,6 +363,24 @@ impl Chain {
             scatter(mesh, &o, &mut row);
             tick();
             (sparse_row(&row), o.fall, o.outside, theta)
+        });
+        Self::from_rows(*mesh, rows)
+    }
+    /// The chain of any one-dimensional map on `mesh`: `step(x, h)` is the next state from node
+    /// state x over ground height h ~ N(0, sigma^2) (None: a fall; a next state beyond the mesh
+    /// is absorbed as one). The outside oracles' door (an AR(1) map against a Nystrom solve).
+    pub fn of_map(
+        mesh: &Mesh,
+        sigma: f64,
+        step: &(dyn Fn(f64, f64) -> Option<f64> + Sync),
+        runner: &impl Parallel,
+    ) -> Self {
+        let rows: Vec<NodeRow> = runner.map_units(mesh.nodes, |i| {
+            let x = mesh.z(i);
+            let o = outcomes_of(&|h| step(x, h), sigma, mesh);
+            let mut row = vec![0.0; mesh.nodes];
+            scatter(mesh, &o, &mut row);
+            (sparse_row(&row), o.fall, o.outside, f64::NAN)
         });
         Self::from_rows(*mesh, rows)
     }
@@ -820,5 +844,25 @@ mod tests {
         assert!(m1 > 4e22 && m1 < 6e22, "{m1}");
         // A node that never leaves: no finite MFPT.
         assert_eq!(gth_solve(1, &mut [0.0], vec![0.0]), Err(MfptError::NeverFalls));
+    }
+
+    /// The chain against an outside oracle without SLIP: the AR(1) map x' = 0.5 x + sigma e,
+    /// failing at |x'| > 1, whose MFPT from x = 0 bench/ar1_mfpt_nystrom.py solves by Nystrom's
+    /// method on Gauss-Legendre nodes (SciPy; converged to 3e-6 between 200 and 400 nodes). The
+    /// chain (801 nodes over [-1, 1], 800 cells over +-6 sigma, the tails beyond resolved) is
+    /// within 1e-3 relative from an MFPT of 15 to 1.3e8; at sigma 0.15, where the failing heights
+    /// from x = 0 lie in the tail beyond the span, the cells' midpoint rule decides the error
+    /// (200 cells: 1.2e-3; 1601 nodes change it by 2e-4). Beyond 1e9 the Nystrom solve itself (a
+    /// dense LU) wanders by 1e-3 between 400 and 1200 nodes: no oracle there yet.
+    #[test]
+    fn the_chain_matches_an_ar1_nystrom_oracle() {
+        let mesh = Mesh { z_min: -1.0, z_max: 1.0, nodes: 801, cells: 800, span: H_SPAN };
+        for (sigma, oracle) in
+            [(0.5, 14.810895721127928), (0.3, 278.6171806091935), (0.2, 67754.23489536355), (0.15, 128881996.68126479)]
+        {
+            let chain = Chain::of_map(&mesh, sigma, &|x, h| Some(0.5 * x + h), &crate::study::Executor::default());
+            let m = chain.mfpt().unwrap()[400];
+            assert!((m / oracle - 1.0).abs() < 1e-3, "sigma {sigma}: chain {m}, Nystrom {oracle}");
+        }
     }
 }
