@@ -436,6 +436,19 @@ mod tests {
             let (qv, sv) = sweeps(&grids, &map);
             assert_eq!(v.q_viable, qv, "trial {trial}");
             assert_eq!(v.s_viable, sv, "trial {trial}");
+            // Closure and maximality, from the definition alone: a pair is viable exactly when it
+            // does not fail and every corner of its next bin (there is one at least) is a state
+            // with a viable action; S_V is the states with one.
+            let na = grids.n_actions();
+            for q in 0..n {
+                let mut corners = Vec::new();
+                grids.corners(map.next_bin[q], |c| corners.push(c));
+                let closed = !map.fail[q] && !corners.is_empty() && corners.iter().all(|&c| v.s_viable[c]);
+                assert_eq!(v.q_viable[q], closed, "trial {trial}, pair {q}");
+            }
+            for st in 0..grids.n_states() {
+                assert_eq!(v.s_viable[st], (0..na).any(|a| v.q_viable[st * na + a]), "trial {trial}, state {st}");
+            }
         }
     }
 
