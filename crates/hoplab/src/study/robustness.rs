@@ -569,7 +569,7 @@ impl Default for MfptConfig {
     }
 }
 
-/// MFPTs the ground quadrature resolves: a tenth of 1 / P(|h| > H_SPAN sigma).
+/// MFPTs the ground cells resolve: a tenth of 1 / P(|h| > H_SPAN sigma).
 pub const MFPT_RESOLVED: f64 = 0.1 / 1.973_175_290_075_402_4e-9;
 
 /// One policy at one sigma.
@@ -582,10 +582,15 @@ pub struct MfptRow {
     /// Whether the MFPT is below a tenth of 1 / P(|h| > H_SPAN sigma) (5e7 strides): where
     /// its falls come from within the ground cells. Above it they come from the tails beyond the
     /// span, resolved to their failing height (`metastability::outcomes`) and solved without a
-    /// floor, but the quasi-stationary numbers (`lambda2`, `outside_mesh`) are then at their
-    /// power iteration's 1e-13 tolerance and no Monte Carlo here checks the MFPT
-    /// (docs/robustness.md, "Registered before the run ... verdicts").
+    /// floor, with no Monte Carlo here to check them (docs/robustness.md, C2 and C5: a better
+    /// definition is still to be registered).
     pub resolved: bool,
+    /// The mesh nodes with a tail beyond the span that never fails out to 37 sigma (its fall
+    /// mass is below 1e-300: typically the lower tail, where the ground drops away): how many,
+    /// and the lowest and highest of their apex heights.
+    pub open_tail_nodes: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub open_tail_z: Option<(f64, f64)>,
     pub lambda2: f64,
     /// 1 / (1 - lambda_2).
     pub mfpt_from_lambda2: f64,
@@ -894,6 +899,7 @@ impl MfptConfig {
         });
         let mc_relative_error = mc.map(|mc| (mfpt - mc.mean).abs() / mc.mean);
         let agrees = mc.map(|mc| mc_agrees(mfpt, &mc));
+        let open: Vec<f64> = (0..mesh.nodes).filter(|&i| chain.open_tail[i]).map(|i| mesh.z(i)).collect();
         let total: f64 = qsd.iter().sum();
         let qsd_mean_z = (0..mesh.nodes).map(|i| qsd[i] * mesh.z(i)).sum::<f64>() / total.max(f64::MIN_POSITIVE);
         let row = MfptRow {
@@ -901,6 +907,8 @@ impl MfptConfig {
             policy: kind,
             mfpt,
             resolved: mfpt < MFPT_RESOLVED,
+            open_tail_nodes: open.len(),
+            open_tail_z: open.first().zip(open.last()).map(|(a, b)| (*a, *b)),
             lambda2: 1.0 - gap,
             mfpt_from_lambda2: 1.0 / gap,
             power_iterations: iterations,

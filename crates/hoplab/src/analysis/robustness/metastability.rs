@@ -184,6 +184,9 @@ pub struct Outcomes {
     pub next: Vec<(f64, f64)>,
     pub fall: f64,
     pub outside: f64,
+    /// A tail beyond the span that does not fail out to `TAIL_END` (its fall mass, if any, is
+    /// below 1e-300: a tail where the ground drops away, typically).
+    pub open_tail: bool,
 }
 
 /// Where a stride over one ground height goes.
@@ -287,7 +290,10 @@ pub fn outcomes_of(step: &dyn Fn(f64) -> Option<f64>, sigma: f64, mesh: &Mesh) -
             step *= 2.0;
         }
         match outer {
-            None => o.add(tail(span, f64::INFINITY), here),
+            None => {
+                o.add(tail(span, f64::INFINITY), here);
+                o.open_tail = true;
+            }
             Some((u, f)) => {
                 let b = dir * boundary(dir * inner, dir * u, false);
                 let b = b.max(span);
@@ -313,9 +319,9 @@ fn policy_theta(sys: &StochasticSlip, policy: &Policy, mesh: &Mesh, z: f64, base
 
 /// One node's row of the chain: its sparse transitions, fall probability, probability of leaving
 /// the mesh, and the touchdown angle used.
-type NodeRow = (Vec<(usize, f64)>, f64, f64, f64);
+type NodeRow = (Vec<(usize, f64)>, f64, f64, f64, bool);
 /// One node's row under one action (the angle is the action's).
-type ActionRow = (Vec<(usize, f64)>, f64, f64);
+type ActionRow = (Vec<(usize, f64)>, f64, f64, bool);
 
 /// The transient part Q of the chain in compressed rows, and every node's fall probability.
 #[derive(Debug, Clone, PartialEq)]
@@ -327,6 +333,8 @@ pub struct Chain {
     pub fall: Vec<f64>,
     /// Every node's probability of a next state beyond the mesh (absorbed).
     pub outside: Vec<f64>,
+    /// Every node's `Outcomes::open_tail`.
+    pub open_tail: Vec<bool>,
     /// The touchdown angle used at every node.
     pub theta: Vec<f64>,
 }
@@ -362,7 +370,7 @@ impl Chain {
             let mut row = vec![0.0; mesh.nodes];
             scatter(mesh, &o, &mut row);
             tick();
-            (sparse_row(&row), o.fall, o.outside, theta)
+            (sparse_row(&row), o.fall, o.outside, theta, o.open_tail)
         });
         Self::from_rows(*mesh, rows)
     }
@@ -380,7 +388,7 @@ impl Chain {
             let o = outcomes_of(&|h| step(x, h), sigma, mesh);
             let mut row = vec![0.0; mesh.nodes];
             scatter(mesh, &o, &mut row);
-            (sparse_row(&row), o.fall, o.outside, f64::NAN)
+            (sparse_row(&row), o.fall, o.outside, f64::NAN, o.open_tail)
         });
         Self::from_rows(*mesh, rows)
     }
@@ -392,9 +400,10 @@ impl Chain {
             value: Vec::new(),
             fall: Vec::new(),
             outside: Vec::new(),
+            open_tail: Vec::new(),
             theta: Vec::new(),
         };
-        for (row, fall, outside, theta) in rows {
+        for (row, fall, outside, theta, open) in rows {
             for (k, v) in row {
                 c.col.push(k);
                 c.value.push(v);
@@ -403,6 +412,7 @@ impl Chain {
             c.fall.push(fall.clamp(0.0, 1.0));
             c.outside.push(outside);
             c.theta.push(theta);
+            c.open_tail.push(open);
         }
         c
     }
@@ -657,7 +667,7 @@ pub fn optimal_policy(
                 let o = outcomes(sys, z, sys.speed(z), th, mesh);
                 let mut row = vec![0.0; n];
                 scatter(mesh, &o, &mut row);
-                (sparse_row(&row), o.fall, o.outside)
+                (sparse_row(&row), o.fall, o.outside, o.open_tail)
             })
             .collect();
         tick();
@@ -666,8 +676,8 @@ pub fn optimal_policy(
     let chain_of = |choice: &[usize]| {
         let rows: Vec<_> = (0..n)
             .map(|i| {
-                let (r, f, o) = rows[i][choice[i]].clone();
-                (r, f, o, actions[choice[i]])
+                let (r, f, o, open) = rows[i][choice[i]].clone();
+                (r, f, o, actions[choice[i]], open)
             })
             .collect();
         Chain::from_rows(*mesh, rows)
@@ -864,5 +874,19 @@ mod tests {
             let m = chain.mfpt().unwrap()[400];
             assert!((m / oracle - 1.0).abs() < 1e-3, "sigma {sigma}: chain {m}, Nystrom {oracle}");
         }
+    }
+
+    /// The open-tail flag: a map that fails when the ground rises past 0.5 but never when it
+    /// falls has an open lower tail at every node (its MFPT is finite, from the upper tail), one
+    /// that fails on both sides none.
+    #[test]
+    fn open_tails_are_flagged() {
+        let mesh = Mesh { z_min: -1.0, z_max: 1.0, nodes: 41, cells: 40, span: H_SPAN };
+        let exec = crate::study::Executor::default();
+        let one_sided = Chain::of_map(&mesh, 0.05, &|x, h| (h < 0.5).then(|| 0.5 * x + 0.1 * h.tanh()), &exec);
+        assert!(one_sided.open_tail.iter().all(|&o| o));
+        assert!(one_sided.mfpt().unwrap().iter().all(|m| m.is_finite() && *m > 1e10));
+        let both = Chain::of_map(&mesh, 0.05, &|x, h| (h.abs() < 0.5).then(|| 0.5 * x + 0.1 * h.tanh()), &exec);
+        assert!(both.open_tail.iter().all(|&o| !o));
     }
 }
