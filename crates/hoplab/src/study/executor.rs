@@ -378,28 +378,12 @@ impl<'a> Executor<'a> {
         R: Serialize + DeserializeOwned + Send,
         F: Fn(usize) -> Vec<R> + Sync + Send,
     {
-        self.try_run(store, manifest, units, |u| Ok::<_, StudyError>(compute(u)))
+        self.unit_by_unit(store, manifest, units, |u| Ok::<_, StudyError>(compute(u)), Encoding::Rows)
     }
 
-    /// [`Executor::run`] for units that can fail: the first error stops the batch (no new
-    /// chunk starts; finished chunks are kept) and is returned.
-    pub fn try_run<R, E, F>(
-        &self,
-        store: &dyn ChunkStore,
-        manifest: &serde_json::Value,
-        units: usize,
-        compute: F,
-    ) -> Result<Outcome<Vec<R>>, E>
-    where
-        R: Serialize + DeserializeOwned + Send,
-        E: From<StudyError> + Send,
-        F: Fn(usize) -> Result<Vec<R>, E> + Sync + Send,
-    {
-        self.unit_by_unit(store, manifest, units, compute, Encoding::Rows)
-    }
-
-    /// [`Executor::try_run`] for units whose results are whole records (a run's series, its
-    /// stride table, its page's view): a chunk holds them as TOML (`[[records]]`), which prints
+    /// [`Executor::run`] for units whose results are whole records (a run's series, its stride
+    /// table, its page's view) and that can fail (the first error stops new chunks; finished ones
+    /// stay): a chunk holds them as TOML (`[[records]]`), which prints
     /// every number so that it parses back to the same bits, NaN and infinities included.
     pub fn run_records<R, E, F>(
         &self,
