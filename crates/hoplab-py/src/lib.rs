@@ -905,6 +905,98 @@ fn mfpt<'py>(
     Ok(d)
 }
 
+/// Next indices from Python (int64, flat): a negative one is an error naming its pair.
+fn indices(q_map: &[i64]) -> PyResult<Vec<u64>> {
+    q_map
+        .iter()
+        .enumerate()
+        .map(|(q, &b)| u64::try_from(b).map_err(|_| value_error(format!("q_map: pair {q} has index {b}, below 0"))))
+        .collect()
+}
+
+fn reading(on_grid: bool) -> hoplab::analysis::robustness::kernel::NextIndex {
+    use hoplab::analysis::robustness::kernel::NextIndex;
+    if on_grid {
+        NextIndex::Node
+    } else {
+        NextIndex::Bin
+    }
+}
+
+/// The kernel of a user's map (see `hoplab.kernel`): flat arrays over pairs and states.
+#[pyfunction]
+#[pyo3(signature = (q_map, q_fail, s_sizes, q_on_grid, q_m_on_grid))]
+fn kernel<'py>(
+    py: Python<'py>,
+    q_map: PyReadonlyArray1<'py, i64>,
+    q_fail: PyReadonlyArray1<'py, bool>,
+    s_sizes: Vec<usize>,
+    q_on_grid: PyReadonlyArray1<'py, bool>,
+    q_m_on_grid: PyReadonlyArray1<'py, bool>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hoplab::analysis::robustness::kernel::{kernel, q_measure, StateShape, Successors};
+    let shape = StateShape::new(s_sizes).map_err(value_error)?;
+    let next = indices(q_map.as_slice()?)?;
+    let (fail, on, on_m) = (q_fail.as_slice()?, q_on_grid.as_slice()?, q_m_on_grid.as_slice()?);
+    if fail.len() != next.len() || on.len() != next.len() || on_m.len() != next.len() {
+        return Err(value_error("q_fail, q_on_grid and q_m_on_grid must have q_map's shape"));
+    }
+    if next.is_empty() || !next.len().is_multiple_of(shape.n_states()) {
+        return Err(value_error(format!(
+            "q_map: {} pairs are not a whole number of actions for each of the {} states of s_grid",
+            next.len(),
+            shape.n_states()
+        )));
+    }
+    let n_actions = next.len() / shape.n_states();
+    let (k, q_m) = py
+        .detach(|| -> Result<_, ParamError> {
+            let succ = Successors::new(&shape, next.iter().copied(), fail, |q| reading(on[q]))?;
+            let k = kernel(&succ, n_actions);
+            let succ_m = Successors::new(&shape, next.iter().copied(), fail, |q| reading(on_m[q]))?;
+            let q_m = q_measure(&succ_m, &k.q_viable, &k.s_measure);
+            Ok((k, q_m))
+        })
+        .map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("q_viable", k.q_viable.into_pyarray(py))?;
+    d.set_item("s_viable", k.s_viable.into_pyarray(py))?;
+    d.set_item("s_m", k.s_measure.into_pyarray(py))?;
+    d.set_item("q_m", q_m.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// vibly's value iteration (see `hoplab.q_value_iteration`).
+#[pyfunction]
+#[pyo3(signature = (q_map, s_sizes, rewards, gamma, q_on_grid, q_values, stopping_threshold, max_iter))]
+#[allow(clippy::too_many_arguments)]
+fn q_value_iteration<'py>(
+    py: Python<'py>,
+    q_map: PyReadonlyArray1<'py, i64>,
+    s_sizes: Vec<usize>,
+    rewards: PyReadonlyArray1<'py, f64>,
+    gamma: f64,
+    q_on_grid: bool,
+    q_values: Option<PyReadonlyArray1<'py, f64>>,
+    stopping_threshold: f64,
+    max_iter: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hoplab::analysis::robustness::kernel::{q_value_iteration as iterate, StateShape};
+    let shape = StateShape::new(s_sizes).map_err(value_error)?;
+    let next = indices(q_map.as_slice()?)?;
+    let rewards = rewards.as_slice()?;
+    let start = q_values.map(|v| v.as_slice().map(|s| s.to_vec())).transpose()?;
+    let r = py
+        .detach(|| iterate(&shape, &next, reading(q_on_grid), rewards, gamma, start, stopping_threshold, max_iter))
+        .map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("q_value", r.q_value.into_pyarray(py))?;
+    d.set_item("sweeps", r.sweeps)?;
+    d.set_item("max_change", r.max_change)?;
+    d.set_item("converged", r.converged)?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(apex_map, m)?)?;
@@ -929,6 +1021,8 @@ fn _hoplab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(viability, m)?)?;
     m.add_function(wrap_pyfunction!(basins, m)?)?;
     m.add_function(wrap_pyfunction!(mfpt, m)?)?;
+    m.add_function(wrap_pyfunction!(kernel, m)?)?;
+    m.add_function(wrap_pyfunction!(q_value_iteration, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -48,6 +48,10 @@ __all__ = [
     "drop",
     "viability",
     "Viability",
+    "kernel",
+    "Kernel",
+    "q_value_iteration",
+    "ValueIteration",
     "basins",
     "mfpt",
 ]
@@ -670,6 +674,148 @@ def viability(
         state_names=list(d["state_names"]),
         action_names=list(d["action_names"]),
         summary=d["summary"],
+    )
+
+
+@dataclass
+class Kernel:
+    """The viability kernel of a user's transition map (``hoplab.kernel``), shaped as vibly's:
+    ``q_viable`` (Q_V) and ``q_m`` (Q_M) as ``q_map``; ``s_viable`` (S_V) and ``s_m`` (S_M) as the
+    state grid."""
+
+    q_viable: np.ndarray
+    s_viable: np.ndarray
+    s_m: np.ndarray
+    q_m: np.ndarray
+
+
+def _state_sizes(s_grid) -> tuple:
+    """The state grid's shape from vibly's ``grids["states"]`` (a tuple of 1-D grids) or one
+    1-D grid."""
+    if isinstance(s_grid, np.ndarray) and s_grid.ndim == 1:
+        s_grid = (s_grid,)
+    sizes = tuple(int(np.size(g)) for g in s_grid)
+    if not sizes:
+        raise ValueError("s_grid: give the state grids, e.g. (s_grid_0, s_grid_1)")
+    return sizes
+
+
+def _index_map(q_map, sizes) -> np.ndarray:
+    q = np.asarray(q_map)
+    if not np.issubdtype(q.dtype, np.integer):
+        raise ValueError(f"q_map: give integer next-state indices (vibly's Q_map), got dtype {q.dtype}")
+    if q.shape[: len(sizes)] != sizes or q.ndim == len(sizes):
+        raise ValueError(f"q_map: shape {q.shape} must be the state grid's {sizes} followed by the action axes")
+    return q
+
+
+def _on_grid(name: str, v, shape) -> np.ndarray:
+    """None or True: every next index is a grid node; False: every one a bin; or one bool per pair."""
+    if v is None or v is True:
+        return np.ones(int(np.prod(shape)), dtype=bool)
+    if v is False:
+        return np.zeros(int(np.prod(shape)), dtype=bool)
+    a = np.asarray(v, dtype=bool)
+    if a.shape != tuple(shape):
+        raise ValueError(f"{name}: shape {a.shape} must be q_map's {tuple(shape)}")
+    return np.ascontiguousarray(a.ravel())
+
+
+def kernel(q_map, q_fail, s_grid, q_on_grid=None, q_m_on_grid=False) -> Kernel:
+    """The viability kernel of any transition map in vibly's form (Heim & Sproewitz 2019), by a
+    worklist that reaches the fixed point of vibly's ``compute_QV`` sweeps in one pass.
+
+    ``q_map``: vibly's ``Q_map``, integer next-state indices shaped states + actions; ``q_fail``:
+    ``Q_F``; ``s_grid``: ``grids["states"]`` (only the sizes are used). How an index reads is
+    ``q_on_grid``: None or True (the default) a flat grid node, as vibly's ``bin_mode="nearest"``
+    stores it (``compute_QV`` with ``Q_on_grid`` all true); False an ``np.digitize`` bin over
+    n + 1 per axis whose grid corners must all be viable (vibly's default ``bin_mode="bin"``); or
+    one bool per pair (vibly's ``check_grid`` output). ``q_m_on_grid`` reads the indices the same
+    way for Q_M only; its default False is vibly's ``map_S2Q`` as its scripts call it (no
+    ``Q_on_grid``): S_M averaged over the corners of the index read as a bin, which for a
+    nearest-binned map is the bin whose upper corner is the next node.
+
+    Returns ``Kernel(q_viable, s_viable, s_m, q_m)``: S_V is the states with a viable action, S_M
+    their share of viable actions (``project_Q2S(Q_V, np.mean)``)."""
+    sizes = _state_sizes(s_grid)
+    q = _index_map(q_map, sizes)
+    f = np.asarray(q_fail, dtype=bool)
+    if f.shape != q.shape:
+        raise ValueError(f"q_fail: shape {f.shape} must be q_map's {q.shape}")
+    d = _hoplab.kernel(
+        np.ascontiguousarray(q.ravel(), dtype=np.int64),
+        np.ascontiguousarray(f.ravel()),
+        list(sizes),
+        _on_grid("q_on_grid", q_on_grid, q.shape),
+        _on_grid("q_m_on_grid", q_m_on_grid, q.shape),
+    )
+    return Kernel(
+        q_viable=d["q_viable"].reshape(q.shape),
+        s_viable=d["s_viable"].reshape(sizes),
+        s_m=d["s_m"].reshape(sizes),
+        q_m=d["q_m"].reshape(q.shape),
+    )
+
+
+@dataclass
+class ValueIteration:
+    """``hoplab.q_value_iteration``'s answer: ``q_value`` shaped as ``q_map``, the ``sweeps`` made,
+    the last sweep's ``max_change`` and whether it fell below the threshold (``converged``)."""
+
+    q_value: np.ndarray
+    sweeps: int
+    max_change: float
+    converged: bool
+
+
+def q_value_iteration(
+    q_map,
+    s_grid,
+    rewards,
+    gamma: float,
+    q_on_grid: bool = True,
+    q_values=None,
+    stopping_threshold: float = 1e-5,
+    max_iter: int = 1000,
+) -> ValueIteration:
+    """Discounted value iteration over a transition map as vibly's ``control.Q_value_iteration``
+    computes it: Q(s, a) = R(s, a) + gamma V(next), V(s) = max_a Q(s, a), sweeping until the
+    largest change of a sweep is below ``stopping_threshold`` (at most ``max_iter`` sweeps). Every
+    pair is iterated, failed ones at their stored index, as vibly does.
+
+    ``rewards``: R, shaped as ``q_map`` (vibly sums its reward functions over each pair's grid
+    state and action; evaluate them into this array). ``q_on_grid`` True (vibly's ``Q_on_grid``
+    given): indices are grid nodes, V taken at the sweep's start; False (vibly's None): indices
+    are bins, V the mean over the bin's corners, read as the sweep updates them. ``q_values``:
+    a start (vibly's warm start)."""
+    sizes = _state_sizes(s_grid)
+    q = _index_map(q_map, sizes)
+    r = np.asarray(rewards, dtype=np.float64)
+    if r.shape != q.shape:
+        raise ValueError(f"rewards: shape {r.shape} must be q_map's {q.shape}")
+    start = None
+    if q_values is not None:
+        start = np.asarray(q_values, dtype=np.float64)
+        if start.shape != q.shape:
+            raise ValueError(f"q_values: shape {start.shape} must be q_map's {q.shape}")
+        start = np.ascontiguousarray(start.ravel())
+    if not isinstance(q_on_grid, (bool, np.bool_)):
+        raise ValueError("q_on_grid: give True (next indices are grid nodes) or False (bins)")
+    d = _hoplab.q_value_iteration(
+        np.ascontiguousarray(q.ravel(), dtype=np.int64),
+        list(sizes),
+        np.ascontiguousarray(r.ravel()),
+        float(gamma),
+        bool(q_on_grid),
+        start,
+        float(stopping_threshold),
+        _int("max_iter", max_iter, 1),
+    )
+    return ValueIteration(
+        q_value=d["q_value"].reshape(q.shape),
+        sweeps=int(d["sweeps"]),
+        max_change=float(d["max_change"]),
+        converged=bool(d["converged"]),
     )
 
 

@@ -130,3 +130,20 @@ def drop(
     dt: float,
 ) -> tuple[str, str]: ...
 def paper2_fields(text: str) -> dict: ...
+def kernel(
+    q_map: np.ndarray,
+    q_fail: np.ndarray,
+    s_sizes: list[int],
+    q_on_grid: np.ndarray,
+    q_m_on_grid: np.ndarray,
+) -> dict: ...
+def q_value_iteration(
+    q_map: np.ndarray,
+    s_sizes: list[int],
+    rewards: np.ndarray,
+    gamma: float,
+    q_on_grid: bool,
+    q_values: Optional[np.ndarray],
+    stopping_threshold: float,
+    max_iter: int,
+) -> dict: ...

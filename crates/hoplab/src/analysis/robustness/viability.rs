@@ -14,6 +14,7 @@
 //! greatest fixed point of that removal, so a worklist over reverse edges (a state that leaves S_V
 //! removes exactly the pairs that have it as a corner) gives the same sets in one pass.
 
+use super::kernel::{bin_corners, kernel, q_measure, NextIndex, StateShape, Successors};
 use crate::hybrid::lanes::{block_on, Batch, Engine};
 use crate::models::slip::SlipFamily;
 use crate::models::StanceEngine;
@@ -110,32 +111,12 @@ impl Grids {
     }
     /// Calls `f` with the flat state index of every grid corner of bin `bin` (vibly's
     /// `get_grid_indices`): per axis the points b - 1 and b that exist.
-    pub fn corners(&self, bin: u32, mut f: impl FnMut(usize)) {
-        let dims = self.states.len();
-        let mut idx = [0usize; MAX_STATE_DIMS];
-        let mut rest = bin as usize;
-        for d in (0..dims).rev() {
-            let n = self.states[d].len() + 1;
-            idx[d] = rest % n;
-            rest /= n;
+    pub fn corners(&self, bin: u32, f: impl FnMut(usize)) {
+        let mut sizes = [0usize; MAX_STATE_DIMS];
+        for (n, axis) in sizes.iter_mut().zip(&self.states) {
+            *n = axis.len();
         }
-        for corner in 0..(1usize << dims) {
-            let mut flat = 0usize;
-            let mut inside = true;
-            for d in 0..dims {
-                let n = self.states[d].len();
-                // Bit d picks b - 1 (0) or b (1).
-                let take = idx[d] + ((corner >> (dims - 1 - d)) & 1);
-                if take == 0 || take > n {
-                    inside = false;
-                    break;
-                }
-                flat = flat * n + (take - 1);
-            }
-            if inside {
-                f(flat);
-            }
-        }
+        bin_corners(&sizes[..self.states.len()], bin as usize, f)
     }
     /// The distance of `x` from the nearest bin edge (grid value) over its axes: how far a next
     /// state is from changing bins.
@@ -301,76 +282,15 @@ impl Viability {
 }
 
 /// Q_V and S_V by a worklist over reverse edges (each pair is removed at most once), then S_M and
-/// Q_M. Equal to vibly's `compute_QV`, `project_Q2S(np.mean)` and `map_S2Q`.
+/// Q_M, the successors of a pair its next bin's corners. Equal to vibly's `compute_QV`,
+/// `project_Q2S(np.mean)` and `map_S2Q`.
 pub fn viable_sets(grids: &Grids, map: &TransitionMap) -> Viability {
-    let (ns, na) = (grids.n_states(), grids.n_actions());
-    let np = ns * na;
-    // Reverse edges in compressed rows: for each state, the viable-so-far pairs with it as a
-    // corner of their next bin.
-    let mut viable: Vec<bool> = (0..np).map(|q| !map.fail[q]).collect();
-    let mut count_corners = vec![0u32; ns + 1];
-    for q in 0..np {
-        if viable[q] {
-            let mut any = false;
-            grids.corners(map.next_bin[q], |c| {
-                count_corners[c + 1] += 1;
-                any = true;
-            });
-            // No corner at all: vibly's `is_outside` answers "outside".
-            viable[q] = any;
-        }
-    }
-    for s in 0..ns {
-        count_corners[s + 1] += count_corners[s];
-    }
-    let start = count_corners;
-    let mut fill = start.clone();
-    let mut edges = vec![0u32; start[ns] as usize];
-    for q in 0..np {
-        if !map.fail[q] {
-            grids.corners(map.next_bin[q], |c| {
-                edges[fill[c] as usize] = q as u32;
-                fill[c] += 1;
-            });
-        }
-    }
-    let mut actions_left: Vec<u32> =
-        (0..ns).map(|s| viable[s * na..(s + 1) * na].iter().filter(|&&v| v).count() as u32).collect();
-    let mut in_kernel: Vec<bool> = actions_left.iter().map(|&n| n > 0).collect();
-    let mut work: Vec<usize> = (0..ns).filter(|&s| !in_kernel[s]).collect();
-    while let Some(s) = work.pop() {
-        for &q in &edges[start[s] as usize..start[s + 1] as usize] {
-            let q = q as usize;
-            if viable[q] {
-                viable[q] = false;
-                let owner = q / na;
-                actions_left[owner] -= 1;
-                if actions_left[owner] == 0 {
-                    in_kernel[owner] = false;
-                    work.push(owner);
-                }
-            }
-        }
-    }
-    let s_measure: Vec<f64> = actions_left.iter().map(|&n| n as f64 / na as f64).collect();
-    let q_measure = (0..np)
-        .map(|q| {
-            if !viable[q] {
-                return 0.0;
-            }
-            let (mut sum, mut n) = (0.0, 0usize);
-            grids.corners(map.next_bin[q], |c| {
-                sum += s_measure[c];
-                n += 1;
-            });
-            if n > 0 {
-                sum / n as f64
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    Viability { q_viable: viable, s_viable: in_kernel, s_measure, q_measure }
+    let shape = StateShape::new(grids.states.iter().map(Axis::len).collect()).expect("grids have 1 or 2 state axes");
+    let succ = Successors::new(&shape, map.next_bin.iter().map(|&b| b as u64), &map.fail, |_| NextIndex::Bin)
+        .expect("next bins lie on the grid's bins");
+    let k = kernel(&succ, grids.n_actions());
+    let q_measure = q_measure(&succ, &k.q_viable, &k.s_measure);
+    Viability { q_viable: k.q_viable, s_viable: k.s_viable, s_measure: k.s_measure, q_measure }
 }
 
 #[cfg(test)]
