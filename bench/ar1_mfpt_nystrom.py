@@ -4,35 +4,67 @@ e ~ N(0, 1), failing when |x'| > 1. Its mean first-passage time m(x) solves the 
 
     m(x) = 1 + int_{-1}^{1} p(x' | x) m(x') dx',   p(x' | x) = phi((x' - a x) / sigma) / sigma,
 
-solved here by Nystrom's method on Gauss-Legendre nodes (SciPy), independently of hoplab (no
-mesh, no interpolation, no ground cells). Prints m(0) per sigma at n and 2n nodes: the numbers the
-Rust test `the_chain_matches_an_ar1_nystrom_oracle` holds.
+discretised here by Nystrom's method on Gauss-Legendre nodes (SciPy), independently of hoplab (no
+mesh, no interpolation, no ground cells), and solved two ways:
+
+- `lu`: the dense solve (I - K) m = 1. Exact up to rounding, but the rows of K sum to 1 - f only up
+  to rounding (~1e-16), which is the whole fall rate once it is below ~1e-13: beyond an MFPT of
+  ~1e9 the solve loses its digits (1e-3 at 3.7e10, 5 % at 1.9e12).
+- `spectral`: the dominant eigenpair of K (left pi, right psi) and the fall rate
+  1 - lambda = sum(pi f) / sum(pi), with each node's fall mass f = Phi((-1 - a x) / sigma) +
+  1 - Phi((1 - a x) / sigma) from the normal tails (no subtraction); m(0) = (k_0 . psi)(pi . 1) /
+  ((pi . psi)(1 - lambda)). It drops the other eigenvalues' terms, O(1 / m) relative: for
+  m >= 1e8 it is the oracle (200 -> 800 nodes: changes below 1e-11, up to an MFPT of 4e26).
+
+Prints m(0) per sigma: the numbers the Rust test `the_chain_matches_an_ar1_nystrom_oracle` holds.
 
     python3 bench/ar1_mfpt_nystrom.py
 """
 import json
 
 import numpy as np
+import scipy.linalg as sl
 from scipy.stats import norm
 
 A = 0.5
-SIGMAS = [0.5, 0.3, 0.2, 0.15, 0.13]
+LU_SIGMAS = [0.5, 0.3, 0.2, 0.15]
+SPECTRAL_SIGMAS = [0.15, 0.14, 0.13, 0.09]
 
 
-def mfpt_at_zero(sigma: float, n: int) -> float:
+def kernel(sigma: float, n: int):
     x, w = np.polynomial.legendre.leggauss(n)
     k = w[None, :] * norm.pdf((x[None, :] - A * x[:, None]) / sigma) / sigma
+    k0 = w * norm.pdf(x / sigma) / sigma
+    return x, k, k0
+
+
+def lu(sigma: float, n: int) -> float:
+    x, k, k0 = kernel(sigma, n)
     m = np.linalg.solve(np.eye(n) - k, np.ones(n))
     # Nystrom's interpolation at x = 0.
-    return float(1.0 + np.sum(w * norm.pdf(x / sigma) / sigma * m))
+    return float(1.0 + k0 @ m)
+
+
+def spectral(sigma: float, n: int) -> float:
+    x, k, k0 = kernel(sigma, n)
+    fall = norm.sf((1 - A * x) / sigma) + norm.cdf((-1 - A * x) / sigma)
+    lam, left, right = sl.eig(k, left=True, right=True)
+    i = int(np.argmax(lam.real))
+    pi, psi = np.abs(left[:, i].real), np.abs(right[:, i].real)
+    rate = (pi @ fall) / pi.sum()
+    return float((k0 @ psi) * pi.sum() / (pi @ psi) / rate)
 
 
 def main():
-    out = []
-    for s in SIGMAS:
-        a, b = mfpt_at_zero(s, 200), mfpt_at_zero(s, 400)
-        out.append({"sigma": s, "mfpt_at_0": b, "rel_change_200_to_400": abs(a / b - 1)})
-    print(json.dumps({"a": A, "rows": out}, indent=1))
+    rows = []
+    for s in LU_SIGMAS:
+        a, b = lu(s, 200), lu(s, 400)
+        rows.append({"sigma": s, "method": "lu", "mfpt_at_0": b, "rel_change_200_to_400": abs(a / b - 1)})
+    for s in SPECTRAL_SIGMAS:
+        a, b = spectral(s, 200), spectral(s, 800)
+        rows.append({"sigma": s, "method": "spectral", "mfpt_at_0": b, "rel_change_200_to_800": abs(a / b - 1),
+                     "lu_400_rel_error": lu(s, 400) / b - 1})
+    print(json.dumps({"a": A, "rows": rows}, indent=1))
 
 
 if __name__ == "__main__":

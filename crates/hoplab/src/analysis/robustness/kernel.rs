@@ -153,22 +153,7 @@ pub fn kernel(succ: &Successors, n_actions: usize) -> Kernel {
     let (np, ns, na) = (succ.n_pairs(), succ.n_states, n_actions);
     // A failed pair has no successor (every bin has a corner: below the grid, node 0).
     let mut viable: Vec<bool> = (0..np).map(|q| !succ.of(q).is_empty()).collect();
-    // Reverse edges: for each state, the pairs that have it as a successor.
-    let mut start = vec![0u32; ns + 1];
-    for &s in &succ.states {
-        start[s as usize + 1] += 1;
-    }
-    for s in 0..ns {
-        start[s + 1] += start[s];
-    }
-    let mut fill = start.clone();
-    let mut edges = vec![0u32; succ.states.len()];
-    for q in 0..np {
-        for &s in succ.of(q) {
-            edges[fill[s as usize] as usize] = q as u32;
-            fill[s as usize] += 1;
-        }
-    }
+    let (start, edges) = reverse_edges(succ);
     let mut actions_left: Vec<u32> =
         (0..ns).map(|s| viable[s * na..(s + 1) * na].iter().filter(|&&v| v).count() as u32).collect();
     let mut s_viable: Vec<bool> = actions_left.iter().map(|&n| n > 0).collect();
@@ -208,6 +193,65 @@ pub fn q_measure(succ: &Successors, q_viable: &[bool], s_measure: &[f64]) -> Vec
             sum / of.len() as f64
         })
         .collect()
+}
+
+/// A state that is never captured (see [`capture_levels`]).
+pub const NEVER: u32 = u32::MAX;
+
+/// N-step capture basins (Koolen et al., IJRR 31(10), 2012, Part 1, Sect. 3): each state's
+/// level, the least N for which it is N-step capturable. Level 0 is `target`; a state has level
+/// n when one of its actions does not fail and has every successor at a level below n (so bins
+/// are conservative, as the kernel's are); [`NEVER`] for states outside every basin (the
+/// infinity-step basin is the states below [`NEVER`]). Breadth first over reverse edges: each
+/// pair is settled once, when its last successor gets a level.
+pub fn capture_levels(succ: &Successors, n_actions: usize, target: &[bool]) -> Vec<u32> {
+    let (np, ns, na) = (succ.n_pairs(), succ.n_states, n_actions);
+    let (start, edges) = reverse_edges(succ);
+    let mut waiting: Vec<u32> = (0..np).map(|q| succ.of(q).len() as u32).collect();
+    let mut level = vec![NEVER; ns];
+    let mut frontier: Vec<usize> = (0..ns).filter(|&s| target[s]).collect();
+    for &s in &frontier {
+        level[s] = 0;
+    }
+    let mut n = 0;
+    while !frontier.is_empty() {
+        n += 1;
+        let mut next = Vec::new();
+        for &s in &frontier {
+            for &q in &edges[start[s] as usize..start[s + 1] as usize] {
+                let q = q as usize;
+                waiting[q] -= 1;
+                let owner = q / na;
+                if waiting[q] == 0 && level[owner] == NEVER {
+                    level[owner] = n;
+                    next.push(owner);
+                }
+            }
+        }
+        frontier = next;
+    }
+    level
+}
+
+/// For each state, the pairs that have it as a successor, in compressed rows.
+fn reverse_edges(succ: &Successors) -> (Vec<u32>, Vec<u32>) {
+    let ns = succ.n_states;
+    let mut start = vec![0u32; ns + 1];
+    for &s in &succ.states {
+        start[s as usize + 1] += 1;
+    }
+    for s in 0..ns {
+        start[s + 1] += start[s];
+    }
+    let mut fill = start.clone();
+    let mut edges = vec![0u32; succ.states.len()];
+    for q in 0..succ.n_pairs() {
+        for &s in succ.of(q) {
+            edges[fill[s as usize] as usize] = q as u32;
+            fill[s as usize] += 1;
+        }
+    }
+    (start, edges)
 }
 
 /// Where a value iteration stopped.

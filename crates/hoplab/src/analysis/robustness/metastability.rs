@@ -56,6 +56,18 @@ pub fn normal_mass(a: f64, b: f64) -> f64 {
     }
 }
 
+/// The mean of a standard normal variable given a <= u < b (0 <= a < b): (phi(a) - phi(b)) /
+/// P(a <= u < b); the midpoint where the mass underflows.
+fn conditional_mean(a: f64, b: f64) -> f64 {
+    let pdf = |u: f64| (-0.5 * u * u).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    let m = (pdf(a) - pdf(b)) / normal_mass(a, b);
+    if m.is_finite() && m >= a && m <= b {
+        m
+    } else {
+        0.5 * (a + b)
+    }
+}
+
 /// A policy: the touchdown angle at an apex.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -219,9 +231,10 @@ impl Outcomes {
 /// The outcomes of one stride from apex height z with `theta`, integrated over the ground height
 /// (module doc): `mesh.cells` cells over +-`mesh.span` sigma, each at its centre; between two
 /// neighbours that differ in failing (a fall, or a next apex beyond the mesh) the boundary is
-/// bisected and the probability beyond it moved to its side; each tail beyond the span takes the
-/// end cell's outcome up to its first failing height (searched outward to `TAIL_END`, then
-/// bisected) and fails beyond it, its mass from the tail's own side (`normal_mass`).
+/// bisected and the probability beyond it moved to its side; each tail beyond the span, up to its
+/// first failing height (searched outward to `TAIL_END`, then bisected), in pieces doubling from
+/// the cell width, each at its conditional mean height, and fails beyond it, its mass from the
+/// tail's own side (`normal_mass`).
 pub fn outcomes(sys: &StochasticSlip, z: f64, vy: f64, theta: f64, mesh: &Mesh) -> Outcomes {
     outcomes_of(&|h| sys.step(z, vy, theta, h).map(|n| n.0), sys.sigma, mesh)
 }
@@ -289,15 +302,29 @@ pub fn outcomes_of(step: &dyn Fn(f64) -> Option<f64>, sigma: f64, mesh: &Mesh) -
             inner = u;
             step *= 2.0;
         }
+        // The tail's non-failing part, from the span to its first failing height, in pieces
+        // doubling from the cell width, each taking the outcome at its conditional mean height.
+        let mut pieces = |end: f64| {
+            let (mut lo, mut w) = (span, width);
+            while lo < end {
+                let hi = (lo + w).min(end);
+                let m = tail(lo, hi);
+                if m > 0.0 {
+                    o.add(m, fate(dir * conditional_mean(lo, hi)));
+                }
+                lo = hi;
+                w *= 2.0;
+            }
+        };
         match outer {
             None => {
-                o.add(tail(span, f64::INFINITY), here);
+                pieces(TAIL_END);
                 o.open_tail = true;
             }
             Some((u, f)) => {
                 let b = dir * boundary(dir * inner, dir * u, false);
                 let b = b.max(span);
-                o.add(tail(span, b), here);
+                pieces(b);
                 o.add(tail(b, f64::INFINITY), f);
             }
         }
@@ -857,19 +884,24 @@ mod tests {
     }
 
     /// The chain against an outside oracle without SLIP: the AR(1) map x' = 0.5 x + sigma e,
-    /// failing at |x'| > 1, whose MFPT from x = 0 bench/ar1_mfpt_nystrom.py solves by Nystrom's
-    /// method on Gauss-Legendre nodes (SciPy; converged to 3e-6 between 200 and 400 nodes). The
-    /// chain (801 nodes over [-1, 1], 800 cells over +-6 sigma, the tails beyond resolved) is
-    /// within 1e-3 relative from an MFPT of 15 to 1.3e8; at sigma 0.15, where the failing heights
-    /// from x = 0 lie in the tail beyond the span, the cells' midpoint rule decides the error
-    /// (200 cells: 1.2e-3; 1601 nodes change it by 2e-4). Beyond 1e9 the Nystrom solve itself (a
-    /// dense LU) wanders by 1e-3 between 400 and 1200 nodes: no oracle there yet.
+    /// failing at |x'| > 1, whose MFPT from x = 0 bench/ar1_mfpt_nystrom.py computes by Nystrom's
+    /// method on Gauss-Legendre nodes (SciPy): a dense solve up to 1.3e8 (converged to 3e-6
+    /// between 200 and 400 nodes), and from 1.3e8 the dominant eigenpair with the fall rate from
+    /// the normal tails (converged to 5e-12 between 200 and 800 nodes; the dense solve has lost
+    /// 1e-3 by 3.7e10). The chain (801 nodes over [-1, 1], 800 cells over +-6 sigma, the tails
+    /// beyond resolved) is within 1e-3 relative from an MFPT of 15 to 1.6e21: no floor.
     #[test]
     fn the_chain_matches_an_ar1_nystrom_oracle() {
         let mesh = Mesh { z_min: -1.0, z_max: 1.0, nodes: 801, cells: 800, span: H_SPAN };
-        for (sigma, oracle) in
-            [(0.5, 14.810895721127928), (0.3, 278.6171806091935), (0.2, 67754.23489536355), (0.15, 128881996.68126479)]
-        {
+        for (sigma, oracle) in [
+            (0.5, 14.810895721127928),
+            (0.3, 278.6171806091935),
+            (0.2, 67754.23489536355),
+            (0.15, 128881996.68126479),
+            (0.14, 1619840338.272585),
+            (0.13, 36956067919.85947),
+            (0.09, 1.5564819776903127e21),
+        ] {
             let chain = Chain::of_map(&mesh, sigma, &|x, h| Some(0.5 * x + h), &crate::study::Executor::default());
             let m = chain.mfpt().unwrap()[400];
             assert!((m / oracle - 1.0).abs() < 1e-3, "sigma {sigma}: chain {m}, Nystrom {oracle}");

@@ -52,6 +52,22 @@ impl Axis {
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()
     }
+    /// The nearest grid node, the first of two at equal distance (vibly's nearest binning,
+    /// `np.argmin(np.abs(grid - x))`); NaN gives the first node as `argmin` does.
+    pub fn nearest(&self, x: f64) -> usize {
+        let i = self.values.partition_point(|&g| g < x);
+        if i == 0 || x.is_nan() {
+            return 0;
+        }
+        if i == self.values.len() {
+            return i - 1;
+        }
+        if x - self.values[i - 1] <= self.values[i] - x {
+            i - 1
+        } else {
+            i
+        }
+    }
     /// `np.digitize(x, values)`: the number of grid values <= x (0 ..= n). NaN bins past the end.
     pub fn bin(&self, x: f64) -> usize {
         if x.is_nan() {
@@ -386,5 +402,9 @@ mod tests {
         g.corners(g.bin(&[9.0, 9.0]), |i| c.push(i));
         assert_eq!(c, vec![5]);
         assert!(Axis::new("theta", vec![0.0, 0.0]).unwrap_err().to_string().contains("theta"));
+        // Nearest node as np.argmin(np.abs(grid - x)): ties to the first.
+        let n = Axis::new("s", vec![0.0, 1.0, 3.0]).unwrap();
+        let near: Vec<usize> = [-1.0, 0.5, 0.6, 2.0, 2.1, 9.0].iter().map(|&x| n.nearest(x)).collect();
+        assert_eq!(near, vec![0, 0, 1, 1, 2, 2]);
     }
 }
