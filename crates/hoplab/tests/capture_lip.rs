@@ -59,25 +59,25 @@ fn lip_capture_basins_match_koolens_closed_form() {
     let d_inf = L_MAX * b / (1.0 - b);
     let mut checked = 0;
     for (n, &dn) in d.iter().enumerate() {
-        for s in 0..nx * nv {
+        for (s, &l) in level.iter().enumerate() {
             let r = xi(s).abs();
             if r <= dn - cell {
-                assert!(level[s] <= n as u32, "N = {n}: xi {r:.4} inside d_N {dn:.4} has level {}", level[s]);
+                assert!(l <= n as u32, "N = {n}: xi {r:.4} inside d_N {dn:.4} has level {l}");
                 checked += 1;
             }
             if r >= dn + cell {
-                assert!(level[s] > n as u32, "N = {n}: xi {r:.4} outside d_N {dn:.4} has level {}", level[s]);
+                assert!(l > n as u32, "N = {n}: xi {r:.4} outside d_N {dn:.4} has level {l}");
                 checked += 1;
             }
         }
     }
-    for s in 0..nx * nv {
+    for (s, &l) in level.iter().enumerate() {
         let r = xi(s).abs();
         if r <= d_inf - cell {
-            assert!(level[s] != NEVER, "xi {r:.4} inside d_inf {d_inf:.4} is never captured");
+            assert!(l != NEVER, "xi {r:.4} inside d_inf {d_inf:.4} is never captured");
         }
         if r >= d_inf + cell {
-            assert_eq!(level[s], NEVER, "xi {r:.4} outside d_inf {d_inf:.4} is captured at level {}", level[s]);
+            assert_eq!(l, NEVER, "xi {r:.4} outside d_inf {d_inf:.4} is captured at level {l}");
         }
     }
     // Every level is reached, and the deepest finite level is bounded (the basins nest to d_inf).

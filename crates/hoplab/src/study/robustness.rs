@@ -9,7 +9,7 @@ use super::plan::{self, Plan};
 use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, Options, Unknowns};
 use crate::analysis::robustness::basins::{basin, linspace, Basin, BasinRule, BasinStates};
 use crate::analysis::robustness::metastability::{
-    monte_carlo, optimal_policy, Chain, Mesh, MfptError, MonteCarlo, Policy, StochasticSlip,
+    monte_carlo, optimal_policy, Chain, Mesh, MfptError, MonteCarlo, Policy, StochasticSlip, TAIL_END,
 };
 use crate::analysis::robustness::return_maps::{ActionParam, ApexStates, SlipAtEnergy};
 use crate::analysis::robustness::viability::{
@@ -569,8 +569,50 @@ impl Default for MfptConfig {
     }
 }
 
-/// MFPTs the ground cells resolve: a tenth of 1 / P(|h| > H_SPAN sigma).
-pub const MFPT_RESOLVED: f64 = 0.1 / 1.973_175_290_075_402_4e-9;
+/// A resolved row's largest |log10 MFPT| change when the span doubles (docs/robustness.md, C7).
+pub const SPAN_LOG10_TOLERANCE: f64 = 0.01;
+/// A resolved row's largest relative difference of 1 / (1 - lambda_2) from the MFPT, where the
+/// start apex's node carries at least `QSD_SUPPORT` of the distribution's largest mass.
+pub const LAMBDA2_TOLERANCE: f64 = 0.05;
+pub const QSD_SUPPORT: f64 = 1e-3;
+
+/// Why a row is not resolved (C7): the first clause it fails.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Unresolved {
+    /// The MFPT is not a finite number.
+    NotFinite,
+    /// Its log10 moves by more than `SPAN_LOG10_TOLERANCE` when the span doubles.
+    SpanSensitive,
+    /// 1 / (1 - lambda_2) differs by more than `LAMBDA2_TOLERANCE` from the MFPT, the start apex
+    /// on the quasi-stationary distribution's support.
+    Lambda2Disagrees,
+}
+
+impl Unresolved {
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::NotFinite => "the MFPT is not finite",
+            Self::SpanSensitive => "its log10 moves by more than 0.01 when the span doubles",
+            Self::Lambda2Disagrees => "1 / (1 - lambda_2) differs from it by more than 5 %",
+        }
+    }
+}
+
+/// C7's verdict on a row: `None` when resolved.
+pub fn unresolved(mfpt: f64, mfpt_span2: f64, mfpt_from_lambda2: f64, start_on_qsd: bool) -> Option<Unresolved> {
+    if !mfpt.is_finite() || mfpt <= 0.0 {
+        return Some(Unresolved::NotFinite);
+    }
+    let within = |x: f64, tol: f64| x.abs() <= tol; // false for NaN
+    if !within(mfpt_span2.log10() - mfpt.log10(), SPAN_LOG10_TOLERANCE) {
+        return Some(Unresolved::SpanSensitive);
+    }
+    if start_on_qsd && !within(mfpt_from_lambda2 / mfpt - 1.0, LAMBDA2_TOLERANCE) {
+        return Some(Unresolved::Lambda2Disagrees);
+    }
+    None
+}
 
 /// One policy at one sigma.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -579,12 +621,14 @@ pub struct MfptRow {
     pub policy: PolicyKind,
     /// The chain's MFPT from the start apex (strides, the falling one counted).
     pub mfpt: f64,
-    /// Whether the MFPT is below a tenth of 1 / P(|h| > H_SPAN sigma) (5e7 strides): where
-    /// its falls come from within the ground cells. Above it they come from the tails beyond the
-    /// span, resolved to their failing height (`metastability::outcomes`) and solved without a
-    /// floor, with no Monte Carlo here to check them (docs/robustness.md, C2 and C5: a better
-    /// definition is still to be registered).
+    /// Whether the MFPT is resolved (docs/robustness.md, C7): finite, its log10 stable to 0.01
+    /// when the span doubles, and 1 / (1 - lambda_2) within 5 % of it where the start apex lies
+    /// on the quasi-stationary distribution's support; else `unresolved` says which failed.
     pub resolved: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unresolved: Option<Unresolved>,
+    /// The MFPT from the start apex on a chain with the span doubled (the same cells and policy).
+    pub mfpt_span2: f64,
     /// The mesh nodes with a tail beyond the span that never fails out to 37 sigma (its fall
     /// mass is below 1e-300: typically the lower tail, where the ground drops away): how many,
     /// and the lowest and highest of their apex heights.
@@ -864,6 +908,13 @@ impl MfptConfig {
             }
         };
         let mfpt = chain.mfpt_from(&sys, &m, self.z, self.vy, theta_start);
+        tick(&format!("sigma {sigma}, {} policy: span doubled", kind.name()));
+        let wide_mesh = Mesh { span: (2.0 * mesh.span).min(TAIL_END / 2.0), ..mesh };
+        let wide = Chain::build(&sys, &wide_mesh, &policy, &base, &|| {}, &Executor::default());
+        let mfpt_span2 = wide.mfpt_from(&sys, &wide.mfpt().map_err(err)?, self.z, self.vy, theta_start);
+        let qsd_max = qsd.iter().copied().fold(0.0, f64::max);
+        let start_on_qsd = qsd[mesh.nearest(self.z)] >= QSD_SUPPORT * qsd_max;
+        let why = unresolved(mfpt, mfpt_span2, 1.0 / gap, start_on_qsd);
         let (mfpt_fine, log10_change) = if self.refine {
             tick(&format!("sigma {sigma}, {} policy: refined mesh", kind.name()));
             let fine_mesh = mesh.refined();
@@ -906,7 +957,9 @@ impl MfptConfig {
             sigma,
             policy: kind,
             mfpt,
-            resolved: mfpt < MFPT_RESOLVED,
+            resolved: why.is_none(),
+            unresolved: why,
+            mfpt_span2,
             open_tail_nodes: open.len(),
             open_tail_z: open.first().zip(open.last()).map(|(a, b)| (*a, *b)),
             lambda2: 1.0 - gap,
@@ -941,6 +994,18 @@ impl MfptConfig {
 mod tests {
     use super::*;
     use crate::analysis::robustness::metastability::MonteCarlo;
+
+    /// C7's clauses, each failing alone (NaN never passes).
+    #[test]
+    fn unresolved_names_the_first_failing_clause() {
+        assert_eq!(unresolved(3.1239e39, 3.1194e39, 3.1269e39, true), None);
+        assert_eq!(unresolved(f64::INFINITY, 1.0, 1.0, true), Some(Unresolved::NotFinite));
+        assert_eq!(unresolved(100.0, 103.0, 100.0, true), Some(Unresolved::SpanSensitive));
+        assert_eq!(unresolved(100.0, f64::NAN, 100.0, true), Some(Unresolved::SpanSensitive));
+        assert_eq!(unresolved(100.0, 101.0, 94.0, true), Some(Unresolved::Lambda2Disagrees));
+        // Off the distribution's support, lambda_2 says nothing about the start.
+        assert_eq!(unresolved(100.0, 101.0, 9.0, false), None);
+    }
 
     /// A censored Monte Carlo agrees by its count of falls: 40 episodes of 1e5 strides with no
     /// fall agree with an MFPT of 3e39 (expected 1e-33 falls) and not with one of 1e5 (expected

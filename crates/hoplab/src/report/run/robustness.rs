@@ -6,9 +6,7 @@ use super::{chunked, finish, list, names, records, sorted, Front, Ran};
 use crate::report::robustness::*;
 use crate::study::executor::Outcome;
 use crate::study::kinds::Kind;
-use crate::study::robustness::{
-    BasinsConfig, BasinsStudy, GaitBasin, MfptConfig, MfptCurve, MfptRow, ViabilityConfig, MFPT_RESOLVED,
-};
+use crate::study::robustness::{BasinsConfig, BasinsStudy, GaitBasin, MfptConfig, MfptCurve, MfptRow, ViabilityConfig};
 use anyhow::{anyhow, bail, Result};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -296,9 +294,10 @@ pub fn mfpt(config: &MfptConfig, dir: &Path, front: &Front) -> Result<Outcome<Ra
     writeln!(text, "conservative SLIP at E = {:.4}, start apex ({}, {}), fixed theta {:.6} rad; mesh {} nodes x {} ground cells; {seconds:.1} s", report.energy, config.z, config.vy, report.theta_fixed, report.mesh.nodes, report.mesh.cells)?;
     writeln!(
         text,
-        "| sigma | policy | MFPT (chain) | 1/(1-lambda_2) | Monte Carlo mean [95 % interval] | agrees | log10 change (2x mesh) |"
+        "| sigma | policy | MFPT (chain) | 1/(1-lambda_2) | MFPT (2x span) | Monte Carlo mean [95 % interval] | agrees | log10 change (2x mesh) |"
     )?;
-    writeln!(text, "|---|---|---|---|---|---|---|")?;
+    writeln!(text, "|---|---|---|---|---|---|---|---|")?;
+    let short = |v: f64| if v < 1e6 { format!("{v:.4}") } else { format!("{v:.4e}") };
     for r in &report.rows {
         let mc = r.monte_carlo.map_or("-".into(), |m| {
             format!(
@@ -311,15 +310,15 @@ pub fn mfpt(config: &MfptConfig, dir: &Path, front: &Front) -> Result<Outcome<Ra
         });
         writeln!(
             text,
-            "| {} | {} | {} | {} | {mc} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {mc} | {} | {} |",
             r.sigma,
             r.policy.name(),
-            if r.resolved {
-                format!("{:.4}", r.mfpt)
-            } else {
-                format!("{:.4e} (above {MFPT_RESOLVED:.0e}: its falls come from the tails beyond the span; not checked by a Monte Carlo)", r.mfpt)
+            match r.unresolved {
+                None => short(r.mfpt),
+                Some(why) => format!("{:.4e} (unresolved: {})", r.mfpt, why.describe()),
             },
-            if r.resolved { format!("{:.4}", r.mfpt_from_lambda2) } else { "-".into() },
+            short(r.mfpt_from_lambda2),
+            short(r.mfpt_span2),
             r.agrees.map_or("-".into(), |a| a.to_string()),
             r.log10_change.map_or("-".into(), |c| format!("{c:.4}"))
         )?;
