@@ -128,6 +128,26 @@ impl Successors {
         }
         Ok(Self { start, states, n_states: n_states as usize })
     }
+    /// From each pair's successor states directly (a failed pair's are skipped), over
+    /// `n_states` states.
+    pub fn from_lists<L: IntoIterator<Item = usize>>(
+        n_states: usize,
+        lists: impl IntoIterator<Item = L>,
+        fail: &[bool],
+    ) -> Self {
+        let mut start = vec![0u32];
+        let mut states = Vec::new();
+        for (q, list) in lists.into_iter().enumerate() {
+            if !fail[q] {
+                states.extend(list.into_iter().map(|s| {
+                    assert!(s < n_states, "successor {s} of pair {q} beyond {n_states} states");
+                    s as u32
+                }));
+            }
+            start.push(states.len() as u32);
+        }
+        Self { start, states, n_states }
+    }
     pub fn n_pairs(&self) -> usize {
         self.start.len() - 1
     }

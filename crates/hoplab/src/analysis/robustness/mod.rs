@@ -5,6 +5,7 @@
 //! state (Byl & Tedrake 2009).
 
 pub mod basins;
+pub mod bounded;
 pub mod kernel;
 pub mod metastability;
 pub mod return_maps;
