@@ -4,8 +4,8 @@
 //! terrain's 1000-stride run. The kernel knows only the touchdown height's bounds; the sweep
 //! runs the terrain's profile.
 //!
-//! `cargo test --release -p hoplab --test bounded_ground -- --ignored --nocapture` (about five
-//! minutes on 2 cores: 30 x 30 cells, terrains 2-7).
+//! `cargo test --release -p hoplab --test bounded_ground -- --ignored --nocapture` (about a
+//! minute on 2 cores: 30 x 30 cells, terrains 2-7).
 
 use hoplab::analysis::robustness::bounded::{robust_kernel, RobustMesh};
 use hoplab::analysis::robustness::metastability::StochasticSlip;
@@ -28,7 +28,7 @@ fn bounds(profile: &Profile) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "about five minutes: run with --ignored (docs/robustness.md, C9)"]
+#[ignore = "about a minute: run with --ignored (docs/robustness.md, C9)"]
 fn a_start_in_the_robust_kernel_never_falls_on_its_terrain() {
     let config = RoughSweepConfig {
         models: vec![ModelKind::Slip],
@@ -46,6 +46,8 @@ fn a_start_in_the_robust_kernel_never_falls_on_its_terrain() {
     let model = Model::new(ModelKind::Slip, config.k, 0.0).unwrap();
     let s = settings(config.rtol).unwrap();
     let mut broken = Vec::new();
+    // The control: the kernel of the mean height alone (no bound) holds cells that fall.
+    let mut unbounded_fell = 0;
     for terrain in 2..=7 {
         let profile = Profile::paper(terrain).unwrap();
         let (mean, h) = bounds(&profile);
@@ -58,10 +60,13 @@ fn a_start_in_the_robust_kernel_never_falls_on_its_terrain() {
             let sys = StochasticSlip::new(model, energy, 1.0, s).unwrap();
             let mesh = RobustMesh::on_energy(energy, 200, 33);
             let k = robust_kernel(&sys, theta, mean - h, mean + h, &mesh, &exec).unwrap();
+            let flat = robust_kernel(&sys, theta, mean, mean, &RobustMesh { samples: 2, ..mesh }, &exec).unwrap();
+            unbounded_fell += (flat.contains(row.z) && row.failed_rough()) as usize;
             if k.contains(row.z) {
                 inside += 1;
                 if row.failed_rough() {
-                    broken.push(format!("terrain {terrain}, cell ({}, {}): z {} vy {}", row.iz, row.ivy, row.z, row.vy));
+                    broken
+                        .push(format!("terrain {terrain}, cell ({}, {}): z {} vy {}", row.iz, row.ivy, row.z, row.vy));
                 }
             }
         }
@@ -70,4 +75,6 @@ fn a_start_in_the_robust_kernel_never_falls_on_its_terrain() {
         );
     }
     assert!(broken.is_empty(), "cells inside the robust kernel that fell:\n{}", broken.join("\n"));
+    println!("the mean height's kernel (no bound) holds {unbounded_fell} cells that fell");
+    assert!(unbounded_fell > 0, "without the bound no start inside falls: the test would not see a wrong bound");
 }

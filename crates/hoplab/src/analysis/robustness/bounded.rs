@@ -13,8 +13,8 @@
 
 use super::kernel::{kernel, Successors};
 use super::metastability::StochasticSlip;
-use crate::params::ParamError;
 use crate::parallel::Parallel;
+use crate::params::ParamError;
 
 /// The apex-height mesh and the ground samples of a robust kernel.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -129,8 +129,13 @@ mod tests {
     use crate::models::{Model, ModelKind};
 
     fn slip() -> StochasticSlip {
-        StochasticSlip::new(Model::new(ModelKind::Slip, 36.0, 0.0).unwrap(), 3.665, 0.01, settings(DEFAULT_RTOL).unwrap())
-            .unwrap()
+        StochasticSlip::new(
+            Model::new(ModelKind::Slip, 36.0, 0.0).unwrap(),
+            3.665,
+            0.01,
+            settings(DEFAULT_RTOL).unwrap(),
+        )
+        .unwrap()
     }
 
     /// The kernel shrinks as the interval widens (nested), holds its own closure, and at zero
