@@ -4,6 +4,7 @@
 use super::figure::*;
 use super::output::{csv, Output};
 use crate::analysis::robustness::basins::{spearman, Arrival, BasinStates, RankCorrelation};
+use crate::analysis::robustness::census::{auc, partial_spearman, BlockBootstrap, Estimate};
 use crate::analysis::terrain::rough_terrain::RoughRow;
 use crate::models::{Control, ModelKind};
 use crate::study::columns::{Column, Table};
@@ -283,8 +284,11 @@ pub fn read_rough(path: &Path, kind: ModelKind) -> Result<(SweepGaits, Vec<Rough
     Ok((gaits, rows))
 }
 
-/// One Remark 3 line: the correlation of basin share with survival on one terrain (or with the
-/// number of rough terrains survived, `terrain` = None), over the cells with a gait.
+/// One Remark 3 line: how basin share goes with survival on one terrain (or with the number of
+/// rough terrains survived, `terrain` = None), over the cells with a gait. Intervals by a
+/// spatial block bootstrap (`census::BlockBootstrap::for_grid`): the cells are a smooth census,
+/// not independent samples, so Fisher's z interval (`correlation`, kept for comparison) is far
+/// too narrow.
 #[derive(Debug, serde::Serialize)]
 pub struct Remark3 {
     pub model: &'static str,
@@ -293,6 +297,17 @@ pub struct Remark3 {
     pub terrain: Option<usize>,
     #[serde(flatten)]
     pub correlation: RankCorrelation,
+    /// Spearman's rho with its block-bootstrap interval.
+    pub rho: Estimate,
+    /// AUC of basin share for survival (one terrain's lines).
+    pub auc: Option<Estimate>,
+    /// The same within the strictly stable gaits (max |lambda| < 1 - 1e-6): stable against
+    /// unstable is not what it re-measures there.
+    pub n_stable: usize,
+    pub auc_stable: Option<Estimate>,
+    pub rho_stable: Estimate,
+    /// Spearman's partial rho of basin share and survival given max |lambda|.
+    pub partial_rho: Estimate,
     pub survived_pct: f64,
     pub mean_share_survivors: f64,
     pub mean_share_fallen: f64,
@@ -306,6 +321,17 @@ pub fn remark3(kind: ModelKind, basins: &[GaitBasin], rows: &[RoughRow]) -> Vec<
     out
 }
 
+/// One sample of a Remark 3 line: a cell with a gait.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample {
+    pub cell: (usize, usize),
+    pub share: f64,
+    /// 1 survived (0/1 on one terrain; the count of terrains on the count line).
+    pub survived: f64,
+    pub max_eigenvalue: f64,
+    pub stable: bool,
+}
+
 pub fn remark3_of(
     kind: ModelKind,
     basins: &[GaitBasin],
@@ -313,42 +339,105 @@ pub fn remark3_of(
     measure: &'static str,
     of: fn(&GaitBasin) -> f64,
 ) -> Vec<Remark3> {
-    let share: BTreeMap<(usize, usize), f64> =
-        basins.iter().filter(|b| b.control.is_some()).map(|b| ((b.iz, b.ivy), of(b))).collect();
+    let gait: BTreeMap<(usize, usize), &GaitBasin> =
+        basins.iter().filter(|b| b.control.is_some()).map(|b| ((b.iz, b.ivy), b)).collect();
+    let grid = basins.iter().map(|b| b.iz.max(b.ivy) + 1).max().unwrap_or(1);
+    let boot = BlockBootstrap::for_grid(grid);
     let mut terrains: Vec<usize> = rows.iter().map(|r| r.terrain).filter(|&t| t >= 2).collect();
     terrains.sort_unstable();
     terrains.dedup();
     let mut out = Vec::new();
     let mut survived_count: BTreeMap<(usize, usize), f64> = BTreeMap::new();
+    let sample = |b: &GaitBasin, survived: f64| Sample {
+        cell: (b.iz, b.ivy),
+        share: of(b),
+        survived,
+        max_eigenvalue: b.max_eigenvalue.unwrap_or(f64::NAN),
+        stable: b.max_eigenvalue.is_some_and(|m| m < 1.0 - 1e-6),
+    };
     for &t in &terrains {
-        let (mut x, mut y) = (Vec::new(), Vec::new());
+        let mut samples = Vec::new();
         for r in rows.iter().filter(|r| r.terrain == t) {
-            if let Some(&s) = share.get(&(r.iz, r.ivy)) {
+            if let Some(b) = gait.get(&(r.iz, r.ivy)) {
                 let ok = if r.failed_robust() { 0.0 } else { 1.0 };
-                x.push(s);
-                y.push(ok);
+                samples.push(sample(b, ok));
                 *survived_count.entry((r.iz, r.ivy)).or_default() += ok;
             }
         }
-        out.push(line(kind, measure, Some(t), &x, &y));
+        out.push(line(kind, measure, Some(t), &samples, &boot));
     }
-    let (x, y): (Vec<f64>, Vec<f64>) = survived_count.iter().map(|(c, n)| (share[c], *n)).unzip();
-    out.push(line(kind, measure, None, &x, &y));
+    let samples: Vec<Sample> = survived_count.iter().map(|(c, n)| sample(gait[c], *n)).collect();
+    out.push(line(kind, measure, None, &samples, &boot));
     out
 }
 
-pub fn line(kind: ModelKind, measure: &'static str, terrain: Option<usize>, x: &[f64], y: &[f64]) -> Remark3 {
+/// One line's statistics over its samples.
+pub fn line(kind: ModelKind, measure: &'static str, terrain: Option<usize>, samples: &[Sample], boot: &BlockBootstrap) -> Remark3 {
     let mean = |v: Vec<f64>| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
     let survivor = |yi: f64| if terrain.is_some() { yi > 0.5 } else { yi > 0.0 };
+    let cells: Vec<(usize, usize)> = samples.iter().map(|s| s.cell).collect();
+    let pick = |idx: &[usize], f: fn(&Sample) -> f64| idx.iter().map(|&i| f(&samples[i])).collect::<Vec<f64>>();
+    let rho = |idx: &[usize]| spearman(&pick(idx, |s| s.share), &pick(idx, |s| s.survived)).rho;
+    let area = |idx: &[usize]| {
+        let won: Vec<bool> = idx.iter().map(|&i| survivor(samples[i].survived)).collect();
+        auc(&pick(idx, |s| s.share), &won)
+    };
+    let partial = |idx: &[usize]| {
+        partial_spearman(&pick(idx, |s| s.share), &pick(idx, |s| s.survived), &pick(idx, |s| s.max_eigenvalue))
+    };
+    let stable: Vec<usize> = (0..samples.len()).filter(|&i| samples[i].stable).collect();
+    let stable_cells: Vec<(usize, usize)> = stable.iter().map(|&i| cells[i]).collect();
+    // A resample of the stable cells, as indices into all samples.
+    let of_stable = |idx: &[usize]| idx.iter().map(|&j| stable[j]).collect::<Vec<usize>>();
+    let x = pick(&(0..samples.len()).collect::<Vec<_>>(), |s| s.share);
+    let y = pick(&(0..samples.len()).collect::<Vec<_>>(), |s| s.survived);
     Remark3 {
         model: kind.name(),
         basin: measure,
         terrain,
-        correlation: spearman(x, y),
+        correlation: spearman(&x, &y),
+        rho: boot.estimate(&cells, rho),
+        auc: terrain.map(|_| boot.estimate(&cells, area)),
+        n_stable: stable.len(),
+        auc_stable: terrain.map(|_| boot.estimate(&stable_cells, |idx| area(&of_stable(idx)))),
+        rho_stable: boot.estimate(&stable_cells, |idx| rho(&of_stable(idx))),
+        partial_rho: boot.estimate(&cells, partial),
         survived_pct: 100.0 * y.iter().filter(|&&v| survivor(v)).count() as f64 / y.len().max(1) as f64,
-        mean_share_survivors: mean(x.iter().zip(y).filter(|(_, &v)| survivor(v)).map(|(s, _)| *s).collect()),
-        mean_share_fallen: mean(x.iter().zip(y).filter(|(_, &v)| !survivor(v)).map(|(s, _)| *s).collect()),
+        mean_share_survivors: mean(x.iter().zip(&y).filter(|(_, &v)| survivor(v)).map(|(s, _)| *s).collect()),
+        mean_share_fallen: mean(x.iter().zip(&y).filter(|(_, &v)| !survivor(v)).map(|(s, _)| *s).collect()),
     }
+}
+
+/// Remark 3's lines as a markdown table.
+pub fn remark3_markdown(kind: ModelKind, lines: &[Remark3]) -> String {
+    use std::fmt::Write as _;
+    let mut md = format!(
+        "**Paper 2, Remark 3, on its own data: basin share of each cell's gait against surviving Table 4's rough terrains (robust reading), {}**\n\n\
+         Over the cells with a gait: Spearman's rho, the AUC of basin share for survival (the chance that a surviving cell's basin is larger than a fallen one's), both again within the strictly stable gaits, and the partial rho given max |lambda|; 95 % intervals by a spatial block bootstrap (blocks of a tenth of the grid's side, 1000 resamples, seed 1: the cells are a smooth census, not independent samples). Fisher's z interval of rho, which treats them as independent, is in remark3.json (`low`, `high`).\n\n\
+         Basin of the gait: initial states that come to the gait's apex (to the tolerance); of any periodic gait: those that end on one (the gait's family, for MD-SLIP's symmetric gaits).\n\n\
+         | basin | terrain | n | rho [95 %] | AUC [95 %] | stable n | AUC, stable gaits [95 %] | rho, stable gaits [95 %] | partial rho given max abs lambda [95 %] | survived [%] | mean share, survivors | mean share, fallen |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        kind.name()
+    );
+    let e = |x: &Estimate| format!("{:.3} [{:.3}, {:.3}]", x.value, x.low, x.high);
+    for l in lines {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.3} |",
+            l.basin,
+            l.terrain.map_or("terrains survived (0-6)".into(), |t| t.to_string()),
+            l.correlation.n,
+            e(&l.rho),
+            l.auc.as_ref().map_or("-".into(), e),
+            l.n_stable,
+            l.auc_stable.as_ref().map_or("-".into(), e),
+            e(&l.rho_stable),
+            e(&l.partial_rho),
+            l.survived_pct,
+            l.mean_share_survivors,
+            l.mean_share_fallen
+        );
+    }
+    md
 }
 
 /// A map cell as a chunk row.

@@ -202,7 +202,7 @@ pub fn gait_s(gait: Target) -> f64 {
 }
 
 /// Ranks with ties given their mean rank (1-based).
-fn midranks(x: &[f64]) -> Vec<f64> {
+pub fn midranks(x: &[f64]) -> Vec<f64> {
     let mut idx: Vec<usize> = (0..x.len()).collect();
     idx.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
     let mut r = vec![0.0; x.len()];

@@ -6,6 +6,7 @@
 
 pub mod basins;
 pub mod bounded;
+pub mod census;
 pub mod kernel;
 pub mod metastability;
 pub mod return_maps;

@@ -186,22 +186,7 @@ pub fn basins(config: &BasinsConfig, rough: Option<&Path>, dir: &Path, front: &F
 fn write_remark3(kind: crate::models::ModelKind, c: &[Remark3], dir: &Path) -> Result<Vec<PathBuf>> {
     let json = dir.join("remark3.json");
     crate::report::output::text(&json, &serde_json::to_string_pretty(c)?)?;
-    let mut md = format!("**Paper 2, Remark 3, on its own data: basin share of each cell's gait against surviving Table 4's rough terrains (robust reading), {}**\n\nSpearman's rho over the cells with a gait, 95 % interval (Fisher's z, variance 1.06 / (n - 3)).\n\nBasin of the gait: initial states that come to the gait's apex (to the tolerance); of any periodic gait: those that end on one (the gait's family, for MD-SLIP's symmetric gaits).\n\n| basin | terrain | n | rho | 95 % interval | survived [%] | mean share, survivors | mean share, fallen |\n|---|---|---|---|---|---|---|---|\n", kind.name());
-    for l in c {
-        writeln!(
-            md,
-            "| {} | {} | {} | {:.3} | [{:.3}, {:.3}] | {:.2} | {:.3} | {:.3} |",
-            l.basin,
-            l.terrain.map_or("terrains survived (0-6)".into(), |t| t.to_string()),
-            l.correlation.n,
-            l.correlation.rho,
-            l.correlation.low,
-            l.correlation.high,
-            l.survived_pct,
-            l.mean_share_survivors,
-            l.mean_share_fallen
-        )?;
-    }
+    let md = crate::report::robustness::remark3_markdown(kind, c);
     let md_path = dir.join("remark3.md");
     crate::report::output::text(&md_path, &md)?;
     Ok(vec![json, md_path])
