@@ -372,7 +372,13 @@ pub fn remark3_of(
 }
 
 /// One line's statistics over its samples.
-pub fn line(kind: ModelKind, measure: &'static str, terrain: Option<usize>, samples: &[Sample], boot: &BlockBootstrap) -> Remark3 {
+pub fn line(
+    kind: ModelKind,
+    measure: &'static str,
+    terrain: Option<usize>,
+    samples: &[Sample],
+    boot: &BlockBootstrap,
+) -> Remark3 {
     let mean = |v: Vec<f64>| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
     let survivor = |yi: f64| if terrain.is_some() { yi > 0.5 } else { yi > 0.0 };
     let cells: Vec<(usize, usize)> = samples.iter().map(|s| s.cell).collect();
@@ -654,4 +660,92 @@ pub fn write_single(
     };
     files.extend(w.heatmap(out, "basin", &h, (1000, 600))?);
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::terrain::Failure;
+    use crate::models::FallCode;
+
+    fn row(terrain: usize, iz: usize, ivy: usize, survived: bool) -> RoughRow {
+        RoughRow {
+            model: ModelKind::Slip,
+            terrain,
+            iz,
+            ivy,
+            z: 1.0,
+            vy: 1.0,
+            gait: true,
+            stable: None,
+            max_eigenvalue: None,
+            theta_td: Some(0.4),
+            alpha: None,
+            c0: None,
+            c1: None,
+            steps_rough: 1000,
+            fall_rough: (!survived).then_some(Failure::Fall(FallCode::NoTouchdown)),
+            steps_flat: None,
+            fall_flat: None,
+            z_final: None,
+            vy_final: None,
+            distance: None,
+            last_step: None,
+            below_rest: Some(false),
+            below_rest_flat: None,
+            perturbed_falls: None,
+            perturbed_low: None,
+            perturbed_low_after_flat: None,
+            perturbed_returned: None,
+            perturbed_periodic: None,
+        }
+    }
+
+    /// The table's code on a census whose answers are known: on 20 x 20 cells, share = iz / 20,
+    /// stable where ivy < 10 (max |lambda| rising with ivy, independent of share). Terrain 2:
+    /// survival is share > 0.5, so the AUC is 1 overall and within the stable gaits, and the
+    /// partial rho stays high. Terrain 3: survival is stability itself, share independent of it,
+    /// so the AUC is 0.5, and within the stable gaits (all surviving) it is undefined.
+    #[test]
+    fn remark3_lines_on_a_known_census() {
+        let n = 20;
+        let cells: Vec<(usize, usize)> = (0..n * n).map(|i| (i / n, i % n)).collect();
+        let basins: Vec<GaitBasin> = cells
+            .iter()
+            .map(|&(iz, ivy)| GaitBasin {
+                iz,
+                ivy,
+                z: 1.0,
+                vy: 1.0,
+                control: Some(Control::slip(0.4)),
+                max_eigenvalue: Some(0.5 + ivy as f64 / 20.0 + 1e-4 * iz as f64),
+                stable: Some(ivy < 10),
+                share: iz as f64 / n as f64,
+                fell_share: 0.0,
+                settled_share: iz as f64 / n as f64,
+            })
+            .collect();
+        let rows: Vec<RoughRow> = cells
+            .iter()
+            .flat_map(|&(iz, ivy)| [row(2, iz, ivy, iz as f64 / n as f64 > 0.5), row(3, iz, ivy, ivy < 10)])
+            .collect();
+        let lines = remark3_of(ModelKind::Slip, &basins, &rows, "gait", |b| b.share);
+        assert_eq!(lines.len(), 3);
+        let (t2, t3, count) = (&lines[0], &lines[1], &lines[2]);
+        assert_eq!((t2.terrain, t3.terrain, count.terrain), (Some(2), Some(3), None));
+        assert_eq!(t2.n_stable, 200);
+        assert_eq!(t2.auc.unwrap().value, 1.0);
+        assert_eq!(t2.auc_stable.unwrap().value, 1.0);
+        assert!(t2.rho.value > 0.8 && t2.partial_rho.value > 0.8, "{t2:?}");
+        assert!((t3.auc.unwrap().value - 0.5).abs() < 1e-12, "{t3:?}");
+        assert!(t3.auc_stable.unwrap().value.is_nan());
+        assert!(t3.rho.value.abs() < 1e-12);
+        assert!((t2.survived_pct - 45.0).abs() < 1e-12 && (t3.survived_pct - 50.0).abs() < 1e-12);
+        // The intervals hold their values, and the count line has no AUC.
+        assert!(t2.rho.low <= t2.rho.value && t2.rho.value <= t2.rho.high);
+        assert!(count.auc.is_none() && count.auc_stable.is_none());
+        let md = remark3_markdown(ModelKind::Slip, &lines);
+        assert_eq!(md.matches("\n| gait |").count(), 3, "{md}");
+        assert!(md.contains("| gait | 2 | 400 |"), "{md}");
+    }
 }
