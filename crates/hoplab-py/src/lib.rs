@@ -837,7 +837,7 @@ fn basins<'py>(
 
 /// MFPT (see `hoplab.mfpt`): the rows as JSON text, and per row the node arrays.
 #[pyfunction]
-#[pyo3(signature = (*, k, rtol, z, vy, theta, sigmas, policies, nodes, cells, z_min, z_max, refine, episodes, max_strides, seed, mc_max_mfpt, actions, span=6.0))]
+#[pyo3(signature = (*, k, rtol, z, vy, theta, sigmas, policies, nodes, cells, z_min, z_max, refine, episodes, max_strides, seed, mc_max_mfpt, actions, span=6.0, ground_means=Vec::new(), terrains=Vec::new()))]
 #[allow(clippy::too_many_arguments)]
 fn mfpt<'py>(
     py: Python<'py>,
@@ -859,6 +859,8 @@ fn mfpt<'py>(
     mc_max_mfpt: f64,
     actions: usize,
     span: f64,
+    ground_means: Vec<f64>,
+    terrains: Vec<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use hoplab::study::robustness::{MfptConfig, PolicyKind};
     let policies = policies.iter().map(|p| PolicyKind::parse(p)).collect::<Result<Vec<_>, _>>().map_err(value_error)?;
@@ -871,6 +873,8 @@ fn mfpt<'py>(
         vy,
         theta,
         sigmas,
+        ground_means,
+        terrains,
         policies,
         nodes,
         cells,

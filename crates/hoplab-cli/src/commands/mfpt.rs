@@ -28,6 +28,13 @@ pub struct MfptArgs {
     /// Ground-height standard deviations, comma-separated [r0].
     #[arg(long, default_value = "0.035,0.04,0.06", allow_hyphen_values = true)]
     pub sigmas: String,
+    /// The ground's mean height per sigma, comma-separated [r0] (default: 0 for every sigma).
+    #[arg(long, allow_hyphen_values = true)]
+    pub ground_means: Option<String>,
+    /// Paper 2's terrains (Table 3): "2-7", "2,4,6" or one number; each gives the ground's mean
+    /// and standard deviation, replacing --sigmas.
+    #[arg(long)]
+    pub terrains: Option<String>,
     /// Policies, comma-separated: fixed, deadbeat, optimal.
     #[arg(long, default_value = "fixed,deadbeat")]
     pub policies: String,
@@ -91,6 +98,21 @@ impl MfptArgs {
             .split(',')
             .map(|s| s.trim().parse::<f64>().map_err(|_| anyhow!("--sigmas: {s:?} is not a number (write 0.02,0.03)")))
             .collect::<Result<Vec<_>>>()?;
+        let ground_means = match &self.ground_means {
+            None => Vec::new(),
+            Some(text) => text
+                .split(',')
+                .map(|s| {
+                    s.trim()
+                        .parse::<f64>()
+                        .map_err(|_| anyhow!("--ground-means: {s:?} is not a number (write 0,-0.02)"))
+                })
+                .collect::<Result<Vec<_>>>()?,
+        };
+        let terrains = match &self.terrains {
+            None => Vec::new(),
+            Some(t) => t.parse::<hoplab::study::sweep::TerrainSet>().map_err(|e| anyhow!("--terrains: {e}"))?.0,
+        };
         let policies = self
             .policies
             .split(',')
@@ -105,6 +127,8 @@ impl MfptArgs {
             vy: self.vy,
             theta: self.theta,
             sigmas,
+            ground_means,
+            terrains,
             policies,
             nodes: self.nodes,
             cells: self.cells,

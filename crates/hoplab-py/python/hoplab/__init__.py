@@ -880,11 +880,14 @@ def mfpt(
     mc_max_mfpt: float = 2000.0,
     actions: int = 41,
     span: float = 6.0,
+    ground_means: Optional[Sequence[float]] = None,
+    terrains: Optional[Sequence[int]] = None,
     k: float = DEFAULT_K,
     rtol: float = 1e-10,
 ):
     """Metastability of the conservative SLIP on ground whose height is drawn per stride from
-    N(0, sigma^2), as ``hoplab mfpt``: for every sigma and policy (``"fixed"`` touchdown angle,
+    N(mean, sigma^2) (``ground_means``, one per sigma, default 0; or ``terrains``, paper 2's 2-7,
+    each Table 3's mean and standard deviation, replacing ``sigmas``), as ``hoplab mfpt``: for every sigma and policy (``"fixed"`` touchdown angle,
     paper 2's ``"deadbeat"`` controller, the MFPT-``"optimal"`` table by value iteration) the
     Markov chain over the apex height's mesh gives the mean first-passage time to a fall from the
     start apex (``mfpt``), ``lambda2`` and the quasi-stationary distribution; a seeded Monte Carlo
@@ -911,6 +914,8 @@ def mfpt(
         mc_max_mfpt=float(mc_max_mfpt),
         actions=_int("actions", actions, 2),
         span=float(span),
+        ground_means=[] if ground_means is None else [float(m) for m in ground_means],
+        terrains=[] if terrains is None else [_int("terrains", t, 2) for t in terrains],
     )
     return d["rows"], d["curves"]
 

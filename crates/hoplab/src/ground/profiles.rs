@@ -69,6 +69,16 @@ pub(crate) fn base_statistics(base: usize) -> (f64, f64) {
     BASE_STATISTICS[(base - 2) / 2]
 }
 
+/// Paper 2, Table 3: terrain i's (mean, variance) of height, i in 2..=7 (3, 5, 7: twice 2, 4, 6,
+/// so mean x 2 and variance x 4).
+pub fn paper_statistics(i: usize) -> Result<(f64, f64), ParamError> {
+    if !(2..=7).contains(&i) {
+        return Err(ParamError::new("terrains", i as f64, "paper 2's rough terrains are 2 to 7"));
+    }
+    let (mean, var) = base_statistics(2 * ((i - 2) / 2) + 2);
+    Ok(if i % 2 == 1 { (2.0 * mean, 4.0 * var) } else { (mean, var) })
+}
+
 /// Period of the paper terrains, in leg rest lengths.
 pub const PAPER_PERIOD: f64 = 10.0;
 
@@ -269,6 +279,17 @@ impl Terrain for Profile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The ground law of the MFPT chain on paper terrains is the profile's own mean and variance.
+    #[test]
+    fn paper_statistics_are_the_profiles_moments() {
+        for i in 2..=7 {
+            let (mean, var) = paper_statistics(i).unwrap();
+            let (m, v, _) = Profile::paper(i).unwrap().statistics(20_000);
+            assert!((mean - m).abs() < 1e-12 && (var - v).abs() < 1e-9, "terrain {i}: {mean} {var} vs {m} {v}");
+        }
+        assert!(paper_statistics(1).is_err() && paper_statistics(8).is_err());
+    }
 
     /// Table 3 to its five printed decimals, and terrains 3, 5, 7 = 2 x terrains 2, 4, 6.
     /// Ensemble members keep Table 3's statistics and the 2x relation, differ in shape, and are

@@ -528,6 +528,13 @@ pub struct MfptConfig {
     /// Standard deviations of the ground height per stride (leg lengths).
     #[serde(default = "default_sigmas")]
     pub sigmas: Vec<f64>,
+    /// The ground's mean height per sigma (leg lengths from the datum; empty: 0 for every sigma).
+    #[serde(default)]
+    pub ground_means: Vec<f64>,
+    /// Paper 2's terrains (2-7) whose Table 3 mean and standard deviation make the grounds,
+    /// replacing `sigmas` and `ground_means` when given.
+    #[serde(default)]
+    pub terrains: Vec<usize>,
     #[serde(default = "default_policies")]
     pub policies: Vec<PolicyKind>,
     /// The mesh: nodes over [z_min, z_max] (defaults 0.05 E and 0.995 E: the apex heights of the
@@ -614,10 +621,25 @@ pub fn unresolved(mfpt: f64, mfpt_span2: f64, mfpt_from_lambda2: f64, start_on_q
     None
 }
 
+/// A ground law of the chain: heights N(mean, sigma^2) per stride, from paper 2's Table 3 when
+/// `terrain` is given.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Ground {
+    pub mean: f64,
+    pub sigma: f64,
+    pub terrain: Option<usize>,
+}
+
 /// One policy at one sigma.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MfptRow {
     pub sigma: f64,
+    /// The ground's mean height (0 unless `ground_means` or `terrains` set it), and the paper
+    /// terrain whose Table 3 statistics it is.
+    #[serde(default)]
+    pub ground_mean: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<usize>,
     pub policy: PolicyKind,
     /// The chain's MFPT from the start apex (strides, the falling one counted).
     pub mfpt: f64,
@@ -746,7 +768,18 @@ impl MfptConfig {
         if self.sigmas.is_empty() || self.policies.is_empty() {
             return Err(ParamError::choice("sigmas", "give at least one sigma and one policy"));
         }
-        for &s in &self.sigmas {
+        if !self.terrains.is_empty() && !self.ground_means.is_empty() {
+            return Err(ParamError::choice("terrains", "give terrains (Table 3's grounds) or ground_means, not both"));
+        }
+        if !self.ground_means.is_empty() && self.ground_means.len() != self.sigmas.len() {
+            return Err(ParamError::choice(
+                "ground_means",
+                format!("give one mean per sigma ({}), or none for 0", self.sigmas.len()),
+            ));
+        }
+        for g in self.grounds()? {
+            crate::params::finite("ground_means", g.mean)?;
+            let s = g.sigma;
             positive("sigmas", s)?;
             if s > 0.5 {
                 return Err(ParamError::new(
@@ -779,14 +812,14 @@ impl MfptConfig {
     fn bound(&self) -> Result<Plan, ParamError> {
         let mesh = self.mesh();
         let meshes: &[Mesh] = if self.refine { &[mesh, mesh.refined()] } else { &[mesh] };
-        let runs = (self.sigmas.len() * self.policies.len()) as f64;
+        let runs = self.units() as f64;
         // Strides per (node, ground cell): one per touchdown angle of the optimal policy, up to
         // about 100 for the deadbeat controller's solve.
         let optimal = if self.policies.contains(&PolicyKind::Optimal) { self.actions as f64 } else { 1.0 };
         let deadbeat = if self.policies.contains(&PolicyKind::Deadbeat) { 100.0 } else { 1.0 };
         let actions = optimal.max(deadbeat);
         let nodes = self.nodes as f64;
-        let mut p = Plan::units(self.sigmas.len() * self.policies.len());
+        let mut p = Plan::units(self.units());
         // Dense solves per sigma and policy: one for a fixed policy, up to 101 for the optimal
         // one (policy iteration); each an LU of n^3 / 3 multiply-adds, counted as a stride per
         // thousand.
@@ -858,9 +891,40 @@ impl MfptConfig {
         Ok(MfptSetup { model, settings, theta, energy: self.energy(), mesh: self.mesh() })
     }
 
-    /// The study's units: every (sigma, policy), sigma-major.
+    /// The study's units: every (ground, policy), ground-major.
     pub fn units(&self) -> usize {
-        self.sigmas.len() * self.policies.len()
+        self.ground_count() * self.policies.len()
+    }
+
+    fn ground_count(&self) -> usize {
+        if self.terrains.is_empty() {
+            self.sigmas.len()
+        } else {
+            self.terrains.len()
+        }
+    }
+
+    /// The grounds, in unit order: Table 3's for `terrains`, else each sigma with its mean.
+    pub fn grounds(&self) -> Result<Vec<Ground>, ParamError> {
+        if self.terrains.is_empty() {
+            return Ok(self
+                .sigmas
+                .iter()
+                .enumerate()
+                .map(|(i, &sigma)| Ground {
+                    mean: self.ground_means.get(i).copied().unwrap_or(0.0),
+                    sigma,
+                    terrain: None,
+                })
+                .collect());
+        }
+        self.terrains
+            .iter()
+            .map(|&t| {
+                let (mean, var) = crate::ground::profiles::paper_statistics(t)?;
+                Ok(Ground { mean, sigma: var.sqrt(), terrain: Some(t) })
+            })
+            .collect()
     }
 
     /// Every (sigma, policy): the chain, its MFPT, lambda_2 and QSD, the refined mesh and the
@@ -880,8 +944,9 @@ impl MfptConfig {
     ) -> Result<(MfptRow, MfptCurve), MfptStudyError> {
         let MfptSetup { model, settings, theta, energy, mesh } = *setup;
         let base = Control::slip(theta);
-        let (sigma, kind) = (self.sigmas[u / self.policies.len()], self.policies[u % self.policies.len()]);
-        let sys = StochasticSlip::new(model, energy, sigma, settings)?;
+        let ground = self.grounds()?[u / self.policies.len()];
+        let (sigma, kind) = (ground.sigma, self.policies[u % self.policies.len()]);
+        let sys = StochasticSlip::new(model, energy, sigma, settings)?.with_mean(ground.mean)?;
         let err = |why| MfptStudyError::Chain { sigma, policy: kind.name(), why };
         tick(&format!("sigma {sigma}, {} policy: chain", kind.name()));
         let (policy, sweeps) = match kind {
@@ -955,6 +1020,8 @@ impl MfptConfig {
         let qsd_mean_z = (0..mesh.nodes).map(|i| qsd[i] * mesh.z(i)).sum::<f64>() / total.max(f64::MIN_POSITIVE);
         let row = MfptRow {
             sigma,
+            ground_mean: ground.mean,
+            terrain: ground.terrain,
             policy: kind,
             mfpt,
             resolved: why.is_none(),
@@ -994,6 +1061,30 @@ impl MfptConfig {
 mod tests {
     use super::*;
     use crate::analysis::robustness::metastability::MonteCarlo;
+
+    /// Table 3's ground for terrain 4 (mean 0.06568, variance 0.002277): the row says so, and the
+    /// chain agrees with its Monte Carlo there; without the mean (sigma alone) the MFPT differs.
+    #[test]
+    fn a_paper_terrains_ground_law_runs_with_its_mean() {
+        let base = MfptConfig {
+            policies: vec![PolicyKind::Fixed],
+            nodes: 300,
+            cells: 100,
+            episodes: 1000,
+            ..Default::default()
+        };
+        let with = MfptConfig { terrains: vec![4], ..base.clone() };
+        let r = with.run(&|_| {}).unwrap();
+        let row = &r.rows[0];
+        assert_eq!(row.terrain, Some(4));
+        assert!((row.ground_mean - 0.06568).abs() < 1e-12 && (row.sigma - 0.002277f64.sqrt()).abs() < 1e-12);
+        assert_eq!(row.agrees, Some(true), "{row:?}");
+        let without = MfptConfig { sigmas: vec![row.sigma], episodes: 0, ..base.clone() }.run(&|_| {}).unwrap();
+        // 37.2 strides without the mean, 53.5 with it (nodes 300 x cells 100).
+        assert!((without.rows[0].mfpt / row.mfpt - 1.0).abs() > 0.2, "{} {}", without.rows[0].mfpt, row.mfpt);
+        let both = MfptConfig { terrains: vec![4], ground_means: vec![0.0], ..base };
+        assert!(both.validate().unwrap_err().to_string().contains("terrains"));
+    }
 
     /// C7's clauses, each failing alone (NaN never passes).
     #[test]

@@ -87,13 +87,19 @@ pub struct StochasticSlip {
     pub model: Model,
     /// E = z + ydot^2 / 2 about the datum.
     pub energy: f64,
+    /// The ground height per stride: N(`mean`, `sigma`^2) (leg lengths, from the datum).
+    pub mean: f64,
     pub sigma: f64,
     pub settings: Settings,
 }
 
 impl StochasticSlip {
     pub fn new(model: Model, energy: f64, sigma: f64, settings: Settings) -> Result<Self, ParamError> {
-        Ok(Self { model, energy: positive("energy", energy)?, sigma: positive("sigma", sigma)?, settings })
+        Ok(Self { model, energy: positive("energy", energy)?, mean: 0.0, sigma: positive("sigma", sigma)?, settings })
+    }
+    /// The same with the ground's mean height at `mean` (Table 3's means; 0 by default).
+    pub fn with_mean(self, mean: f64) -> Result<Self, ParamError> {
+        Ok(Self { mean: crate::params::finite("ground_means", mean)?, ..self })
     }
     /// ydot at apex height z on the energy level.
     pub fn speed(&self, z: f64) -> f64 {
@@ -236,7 +242,7 @@ impl Outcomes {
 /// the cell width, each at its conditional mean height, and fails beyond it, its mass from the
 /// tail's own side (`normal_mass`).
 pub fn outcomes(sys: &StochasticSlip, z: f64, vy: f64, theta: f64, mesh: &Mesh) -> Outcomes {
-    outcomes_of(&|h| sys.step(z, vy, theta, h).map(|n| n.0), sys.sigma, mesh)
+    outcomes_of(&|h| sys.step(z, vy, theta, sys.mean + h).map(|n| n.0), sys.sigma, mesh)
 }
 
 /// [`outcomes`] of any one-dimensional map disturbed by a normal ground height: `step(h)` is the
@@ -644,7 +650,7 @@ pub fn monte_carlo(
                 (Policy::Deadbeat { .. }, None) => base.theta_td,
             };
             prev = Control::slip(theta);
-            let h = sys.sigma * rng.gaussian();
+            let h = sys.mean + sys.sigma * rng.gaussian();
             // A next state beyond the mesh counts as a fall, as in the chain.
             match sys.step(z, vy, theta, h).filter(|n| !mesh.locate(n.0).2) {
                 Some(n) => (z, vy) = n,
