@@ -582,6 +582,9 @@ pub const SPAN_LOG10_TOLERANCE: f64 = 0.01;
 /// start apex's node carries at least `QSD_SUPPORT` of the distribution's largest mass.
 pub const LAMBDA2_TOLERANCE: f64 = 0.05;
 pub const QSD_SUPPORT: f64 = 1e-3;
+/// The shortest MFPT that clause (c) judges (C10): below it the start's transient is a large
+/// share of the MFPT, and the Monte Carlo is the check.
+pub const LAMBDA2_MIN_MFPT: f64 = 100.0;
 
 /// Why a row is not resolved (C7): the first clause it fails.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -592,7 +595,7 @@ pub enum Unresolved {
     /// Its log10 moves by more than `SPAN_LOG10_TOLERANCE` when the span doubles.
     SpanSensitive,
     /// 1 / (1 - lambda_2) differs by more than `LAMBDA2_TOLERANCE` from the MFPT, the start apex
-    /// on the quasi-stationary distribution's support.
+    /// on the quasi-stationary distribution's support and the MFPT at least `LAMBDA2_MIN_MFPT`.
     Lambda2Disagrees,
 }
 
@@ -615,7 +618,7 @@ pub fn unresolved(mfpt: f64, mfpt_span2: f64, mfpt_from_lambda2: f64, start_on_q
     if !within(mfpt_span2.log10() - mfpt.log10(), SPAN_LOG10_TOLERANCE) {
         return Some(Unresolved::SpanSensitive);
     }
-    if start_on_qsd && !within(mfpt_from_lambda2 / mfpt - 1.0, LAMBDA2_TOLERANCE) {
+    if start_on_qsd && mfpt >= LAMBDA2_MIN_MFPT && !within(mfpt_from_lambda2 / mfpt - 1.0, LAMBDA2_TOLERANCE) {
         return Some(Unresolved::Lambda2Disagrees);
     }
     None
@@ -643,9 +646,10 @@ pub struct MfptRow {
     pub policy: PolicyKind,
     /// The chain's MFPT from the start apex (strides, the falling one counted).
     pub mfpt: f64,
-    /// Whether the MFPT is resolved (docs/robustness.md, C7): finite, its log10 stable to 0.01
-    /// when the span doubles, and 1 / (1 - lambda_2) within 5 % of it where the start apex lies
-    /// on the quasi-stationary distribution's support; else `unresolved` says which failed.
+    /// Whether the MFPT is resolved (docs/robustness.md, C7 and C10): finite, its log10 stable to
+    /// 0.01 when the span doubles, and, where it is at least 100 strides and the start apex lies
+    /// on the quasi-stationary distribution's support, 1 / (1 - lambda_2) within 5 % of it; else
+    /// `unresolved` says which failed.
     pub resolved: bool,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unresolved: Option<Unresolved>,
@@ -1094,6 +1098,8 @@ mod tests {
         assert_eq!(unresolved(100.0, 103.0, 100.0, true), Some(Unresolved::SpanSensitive));
         assert_eq!(unresolved(100.0, f64::NAN, 100.0, true), Some(Unresolved::SpanSensitive));
         assert_eq!(unresolved(100.0, 101.0, 94.0, true), Some(Unresolved::Lambda2Disagrees));
+        // C10: a short MFPT is judged by its Monte Carlo, not by lambda_2.
+        assert_eq!(unresolved(2.78, 2.78, 9.15, true), None);
         // Off the distribution's support, lambda_2 says nothing about the start.
         assert_eq!(unresolved(100.0, 101.0, 9.0, false), None);
     }
