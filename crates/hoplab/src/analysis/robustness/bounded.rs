@@ -122,6 +122,38 @@ pub fn robust_kernel(
     Ok(RobustKernel { mesh: *mesh, inside: kernel(&succ, 1).s_viable })
 }
 
+/// Each node's robust margin about ground height `center`: the largest H of `ladder` (increasing,
+/// from 0) such that the node lies in the robust kernel of [center - H', center + H'] for every
+/// H' of the ladder up to H; `None` where it is outside even the first. A start apex's margin is
+/// the worst ground bound under which this discretisation says it never falls.
+pub fn robust_margins(
+    sys: &StochasticSlip,
+    theta: f64,
+    center: f64,
+    ladder: &[f64],
+    mesh: &RobustMesh,
+    runner: &impl Parallel,
+) -> Result<Vec<Option<f64>>, ParamError> {
+    if let Some(w) = ladder.windows(2).find(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
+        return Err(ParamError::new("ladder", w[1], "the bounds must increase"));
+    }
+    if ladder.first().is_some_and(|&h| h.is_nan() || h < 0.0) {
+        return Err(ParamError::new("ladder", ladder[0], "the bounds must be 0 or more"));
+    }
+    let mut margin = vec![None; mesh.nodes];
+    let mut alive = vec![true; mesh.nodes];
+    for &h in ladder {
+        let k = robust_kernel(sys, theta, center - h, center + h, mesh, runner)?;
+        for i in 0..mesh.nodes {
+            alive[i] &= k.inside[i];
+            if alive[i] {
+                margin[i] = Some(h);
+            }
+        }
+    }
+    Ok(margin)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,5 +199,19 @@ mod tests {
             }
         }
         assert!(robust_kernel(&sys, theta, 0.1, -0.1, &mesh, &exec).is_err());
+
+        // Margins: a node inside the kernel of +-0.02 has a margin of at least 0.02, one outside
+        // the zero-width kernel none, and the gait's apex one between.
+        let ladder: Vec<f64> = (0..=10).map(|i| 0.005 * i as f64).collect();
+        let m = robust_margins(&sys, theta, 0.0, &ladder, &mesh, &exec).unwrap();
+        for i in 0..mesh.nodes {
+            if k[1].inside[i] && k[0].inside[i] {
+                assert!(m[i].is_some_and(|h| h >= 0.02), "node {i}: {:?}", m[i]);
+            }
+            if !k[0].inside[i] {
+                assert_eq!(m[i], None, "node {i}");
+            }
+        }
+        assert!(robust_margins(&sys, theta, 0.0, &[0.02, 0.01], &mesh, &exec).is_err());
     }
 }
