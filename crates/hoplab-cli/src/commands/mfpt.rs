@@ -35,7 +35,7 @@ pub struct MfptArgs {
     /// and standard deviation, replacing --sigmas.
     #[arg(long)]
     pub terrains: Option<String>,
-    /// Policies, comma-separated: fixed, deadbeat, optimal.
+    /// Policies, comma-separated: fixed, deadbeat, optimal, safest (vibly's largest Q_M).
     #[arg(long, default_value = "fixed,deadbeat")]
     pub policies: String,
     /// Mesh nodes over the apex height.

@@ -888,7 +888,8 @@ def mfpt(
     """Metastability of the conservative SLIP on ground whose height is drawn per stride from
     N(mean, sigma^2) (``ground_means``, one per sigma, default 0; or ``terrains``, paper 2's 2-7,
     each Table 3's mean and standard deviation, replacing ``sigmas``), as ``hoplab mfpt``: for every sigma and policy (``"fixed"`` touchdown angle,
-    paper 2's ``"deadbeat"`` controller, the MFPT-``"optimal"`` table by value iteration) the
+    paper 2's ``"deadbeat"`` controller, the MFPT-``"optimal"`` table by value iteration,
+    vibly's ``"safest"`` action: largest Q_M on the flat-ground map) the
     Markov chain over the apex height's mesh gives the mean first-passage time to a fall from the
     start apex (``mfpt``), ``lambda2`` and the quasi-stationary distribution; a seeded Monte Carlo
     of ``episodes`` runs is beside it. ``span``: the ground cells cover +-span sigma, each tail

@@ -215,7 +215,8 @@ pub fn write_mfpt(w: &dyn Output, r: &MfptReport, out: &Path) -> Result<Vec<Path
                 s.style = match cv.policy {
                     PolicyKind::Fixed => Style::Line,
                     PolicyKind::Deadbeat => Style::Dashed,
-                    PolicyKind::Optimal => Style::Points,
+                    // The two tables as points, told apart by their labels.
+                    PolicyKind::Optimal | PolicyKind::Safest => Style::Points,
                 };
                 s
             })

@@ -447,6 +447,9 @@ pub enum PolicyKind {
     Deadbeat,
     /// The MFPT-optimal table of touchdown angles (value iteration).
     Optimal,
+    /// vibly's safest action: per node the angle of largest Q_M on the flat-ground map
+    /// (`metastability::safest_policy`), from the optimal policy's angle grid.
+    Safest,
 }
 
 impl PolicyKind {
@@ -455,6 +458,7 @@ impl PolicyKind {
             PolicyKind::Fixed => "fixed",
             PolicyKind::Deadbeat => "deadbeat",
             PolicyKind::Optimal => "optimal",
+            PolicyKind::Safest => "safest",
         }
     }
     pub fn parse(s: &str) -> Result<Self, ParamError> {
@@ -462,7 +466,11 @@ impl PolicyKind {
             "fixed" => Ok(PolicyKind::Fixed),
             "deadbeat" => Ok(PolicyKind::Deadbeat),
             "optimal" => Ok(PolicyKind::Optimal),
-            o => Err(ParamError::choice("policies", format!("{o:?} is not a policy: give fixed, deadbeat or optimal"))),
+            "safest" => Ok(PolicyKind::Safest),
+            o => Err(ParamError::choice(
+                "policies",
+                format!("{o:?} is not a policy: give fixed, deadbeat, optimal or safest"),
+            )),
         }
     }
 }
@@ -800,7 +808,8 @@ impl MfptConfig {
         if self.max_strides == 0 {
             return Err(ParamError::new("max_strides", 0.0, "must be at least 1"));
         }
-        if self.policies.contains(&PolicyKind::Optimal) && !(2..=1000).contains(&self.actions) {
+        let tables = self.policies.contains(&PolicyKind::Optimal) || self.policies.contains(&PolicyKind::Safest);
+        if tables && !(2..=1000).contains(&self.actions) {
             return Err(ParamError::new(
                 "actions",
                 self.actions as f64,
@@ -819,7 +828,8 @@ impl MfptConfig {
         let runs = self.units() as f64;
         // Strides per (node, ground cell): one per touchdown angle of the optimal policy, up to
         // about 100 for the deadbeat controller's solve.
-        let optimal = if self.policies.contains(&PolicyKind::Optimal) { self.actions as f64 } else { 1.0 };
+        let tables = self.policies.contains(&PolicyKind::Optimal) || self.policies.contains(&PolicyKind::Safest);
+        let optimal = if tables { self.actions as f64 } else { 1.0 };
         let deadbeat = if self.policies.contains(&PolicyKind::Deadbeat) { 100.0 } else { 1.0 };
         let actions = optimal.max(deadbeat);
         let nodes = self.nodes as f64;
@@ -963,6 +973,17 @@ impl MfptConfig {
                     optimal_policy(&sys, &mesh, &actions, &start, &|| {}, &Executor::default()).map_err(err)?;
                 (Policy::Table { theta: table }, Some(sweeps))
             }
+            PolicyKind::Safest => {
+                let actions = linspace(theta - 0.15, theta + 0.15, self.actions);
+                let (table, _) = crate::analysis::robustness::metastability::safest_policy(
+                    &sys,
+                    &mesh,
+                    &actions,
+                    theta,
+                    &Executor::default(),
+                )?;
+                (Policy::Table { theta: table }, None)
+            }
         };
         let chain = Chain::build(&sys, &mesh, &policy, &base, &|| {}, &Executor::default());
         let m = chain.mfpt().map_err(err)?;
@@ -1088,6 +1109,27 @@ mod tests {
         assert!((without.rows[0].mfpt / row.mfpt - 1.0).abs() > 0.2, "{} {}", without.rows[0].mfpt, row.mfpt);
         let both = MfptConfig { terrains: vec![4], ground_means: vec![0.0], ..base };
         assert!(both.validate().unwrap_err().to_string().contains("terrains"));
+    }
+
+    /// vibly's safest action as a policy of the study: it outlives the fixed angle by far at sigma
+    /// 0.06 (about 3,000 strides against 16 on the default mesh) and its Monte Carlo agrees.
+    #[test]
+    fn the_safest_action_policy_runs_and_agrees_with_its_monte_carlo() {
+        let c = MfptConfig {
+            sigmas: vec![0.06],
+            policies: vec![PolicyKind::Fixed, PolicyKind::Safest],
+            nodes: 300,
+            cells: 100,
+            episodes: 300,
+            mc_max_mfpt: 1e4,
+            ..Default::default()
+        };
+        let r = c.run(&|_| {}).unwrap();
+        let (fixed, safest) = (&r.rows[0], &r.rows[1]);
+        assert_eq!(safest.policy, PolicyKind::Safest);
+        assert!(safest.mfpt > 50.0 * fixed.mfpt, "{} vs {}", safest.mfpt, fixed.mfpt);
+        assert_eq!(safest.agrees, Some(true), "{safest:?}");
+        assert_eq!(PolicyKind::parse("safest").unwrap(), PolicyKind::Safest);
     }
 
     /// C7's clauses, each failing alone (NaN never passes).

@@ -743,10 +743,89 @@ pub fn optimal_policy(
     Err(MfptError::PolicyUnsettled { sweeps: POLICY_SWEEPS })
 }
 
+/// vibly's safest action (Heim & Sproewitz 2019): at each mesh node, the touchdown angle of
+/// `actions` whose pair has the largest Q_M on the deterministic map over ground at the mean
+/// height (the viability kernel over the mesh's heights, a next apex beyond the mesh a failure),
+/// ties to the angle nearest `fallback`; `fallback` itself at nodes outside the kernel. Returns
+/// the table and whether each node lies in the kernel.
+pub fn safest_policy(
+    sys: &StochasticSlip,
+    mesh: &Mesh,
+    actions: &[f64],
+    fallback: f64,
+    runner: &impl Parallel,
+) -> Result<(Vec<f64>, Vec<bool>), ParamError> {
+    use super::viability::{viable_sets, Axis, Grids, Transition, TransitionMap, MAX_STATE_DIMS};
+    let grids = Grids::new(
+        vec![Axis::new("z", (0..mesh.nodes).map(|i| mesh.z(i)).collect())?],
+        vec![Axis::new("theta", actions.to_vec())?],
+    )?;
+    let rows: Vec<Vec<Transition>> = runner.map_units(mesh.nodes, |i| {
+        let z = mesh.z(i);
+        actions
+            .iter()
+            .map(|&th| {
+                let next = sys.step(z, sys.speed(z), th, sys.mean).filter(|n| !mesh.locate(n.0).2);
+                let mut x = [0.0; MAX_STATE_DIMS];
+                Transition {
+                    next: next.map(|n| {
+                        x[0] = n.0;
+                        x
+                    }),
+                }
+            })
+            .collect()
+    });
+    let map = TransitionMap::from_transitions(&grids, rows.into_iter().flatten());
+    let v = viable_sets(&grids, &map);
+    let na = actions.len();
+    let table = (0..mesh.nodes)
+        .map(|i| {
+            if !v.s_viable[i] {
+                return fallback;
+            }
+            let best = (0..na)
+                .filter(|&a| v.q_viable[i * na + a])
+                .max_by(|&a, &b| {
+                    let (qa, qb) = (v.q_measure[i * na + a], v.q_measure[i * na + b]);
+                    // Larger Q_M wins; between equals, the angle nearer the fallback.
+                    qa.total_cmp(&qb).then((actions[b] - fallback).abs().total_cmp(&(actions[a] - fallback).abs()))
+                })
+                .expect("a state in the kernel has a viable action");
+            actions[best]
+        })
+        .collect();
+    Ok((table, v.s_viable))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::models::ModelKind;
+
+    /// The safest table takes a viable action of largest Q_M at every node of the kernel (its
+    /// flat-ground stride lands in the kernel), the fallback elsewhere.
+    #[test]
+    fn safest_policy_takes_the_largest_measure() {
+        let (sys, theta) = slip(0.06);
+        let m = mesh(&sys, 150, 40);
+        let actions = crate::analysis::robustness::basins::linspace(theta - 0.15, theta + 0.15, 31);
+        let exec = crate::study::Executor::default();
+        let (table, kernel) = safest_policy(&sys, &m, &actions, theta, &exec).unwrap();
+        assert!(kernel.iter().any(|&k| k) && kernel.iter().any(|&k| !k));
+        for i in 0..m.nodes {
+            let z = m.z(i);
+            if !kernel[i] {
+                assert_eq!(table[i], theta);
+                continue;
+            }
+            let (zn, _) = sys.step(z, sys.speed(z), table[i], 0.0).expect("a safest action stands");
+            let (j, w, out) = m.locate(zn);
+            assert!(!out && kernel[j] && (w == 0.0 || kernel[j + 1]), "node {i}: next {zn} leaves the kernel");
+        }
+        // Differs from the fixed angle somewhere: it is a policy of its own.
+        assert!(table.iter().zip(&kernel).any(|(&t, &k)| k && t != theta));
+    }
 
     #[test]
     fn normal_cdf_matches_reference_values() {
