@@ -670,36 +670,11 @@ mod tests {
     use crate::models::FallCode;
 
     fn row(terrain: usize, iz: usize, ivy: usize, survived: bool) -> RoughRow {
-        RoughRow {
-            model: ModelKind::Slip,
-            terrain,
-            iz,
-            ivy,
-            z: 1.0,
-            vy: 1.0,
-            gait: true,
-            stable: None,
-            max_eigenvalue: None,
-            theta_td: Some(0.4),
-            alpha: None,
-            c0: None,
-            c1: None,
-            steps_rough: 1000,
-            fall_rough: (!survived).then_some(Failure::Fall(FallCode::NoTouchdown)),
-            steps_flat: None,
-            fall_flat: None,
-            z_final: None,
-            vy_final: None,
-            distance: None,
-            last_step: None,
-            below_rest: Some(false),
-            below_rest_flat: None,
-            perturbed_falls: None,
-            perturbed_low: None,
-            perturbed_low_after_flat: None,
-            perturbed_returned: None,
-            perturbed_periodic: None,
-        }
+        let mut r =
+            RoughRow::failed(ModelKind::Slip, terrain, iz, ivy, crate::models::apex_map::Target { z: 1.0, vy: 1.0 });
+        (r.gait, r.theta_td, r.steps_rough, r.below_rest) = (true, Some(0.4), 1000, Some(false));
+        r.fall_rough = (!survived).then_some(Failure::Fall(FallCode::NoTouchdown));
+        r
     }
 
     /// The table's code on a census whose answers are known: on 20 x 20 cells, share = iz / 20,

@@ -290,6 +290,39 @@ pub struct RoughRow {
 }
 
 impl RoughRow {
+    /// A cell's row before its runs: no gait, failed (`Failure::NoGait`), nothing measured.
+    pub fn failed(model: ModelKind, terrain: usize, iz: usize, ivy: usize, target: Target) -> Self {
+        RoughRow {
+            model,
+            terrain,
+            iz,
+            ivy,
+            z: target.z,
+            vy: target.vy,
+            gait: false,
+            stable: None,
+            max_eigenvalue: None,
+            theta_td: None,
+            alpha: None,
+            c0: None,
+            c1: None,
+            steps_rough: 0,
+            fall_rough: Some(Failure::NoGait),
+            steps_flat: None,
+            fall_flat: None,
+            z_final: None,
+            vy_final: None,
+            distance: None,
+            last_step: None,
+            below_rest: None,
+            below_rest_flat: None,
+            perturbed_falls: None,
+            perturbed_low: None,
+            perturbed_low_after_flat: None,
+            perturbed_returned: None,
+            perturbed_periodic: None,
+        }
+    }
     pub fn failed_rough(&self) -> bool {
         self.fall_rough.is_some()
     }
@@ -457,36 +490,8 @@ pub async fn terrain_row_on<T: Terrain>(
     let Cell { iz, ivy, target } = cell;
     {
         {
-            let mut row = RoughRow {
-                model: kind,
-                terrain: id,
-                iz,
-                ivy,
-                z: target.z,
-                vy: target.vy,
-                gait: gait.is_ok(),
-                stable: None,
-                max_eigenvalue: None,
-                theta_td: None,
-                alpha: None,
-                c0: None,
-                c1: None,
-                steps_rough: 0,
-                fall_rough: Some(Failure::NoGait),
-                steps_flat: None,
-                fall_flat: None,
-                z_final: None,
-                vy_final: None,
-                distance: None,
-                last_step: None,
-                below_rest: None,
-                below_rest_flat: None,
-                perturbed_falls: None,
-                perturbed_low: None,
-                perturbed_low_after_flat: None,
-                perturbed_returned: None,
-                perturbed_periodic: None,
-            };
+            let mut row = RoughRow::failed(kind, id, iz, ivy, target);
+            row.gait = gait.is_ok();
             if let Ok(g) = &gait {
                 let c = g.control;
                 row.stable = Some(g.stability.stable);
