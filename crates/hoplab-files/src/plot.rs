@@ -81,6 +81,7 @@ where
             Ok(())
         }
         Style::Points => area.draw(&Circle::new((x + 13, y), 3, rgb(s.color).filled())).map_err(err),
+        Style::Crosses => area.draw(&Cross::new((x + 13, y), 4, st)).map_err(err),
     }
 }
 
@@ -146,6 +147,7 @@ where
             Style::Line => chart.draw_series(LineSeries::new(pts, style)),
             Style::Dashed => chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)),
             Style::Points => chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, style))),
+            Style::Crosses => chart.draw_series(pts.into_iter().map(|p| Cross::new(p, 4, style))),
         }
         .map_err(|e| anyhow::anyhow!("plot series: {e}"))?;
     }

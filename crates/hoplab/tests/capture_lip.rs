@@ -12,16 +12,13 @@
 //! grid is a fall), the target the nodes with |xi| within half a cell: each level's boundary
 //! must lie within one cell (dx + dv / omega in xi) of d_N, N = 0..4 and infinity.
 
+use hoplab::analysis::robustness::basins::linspace;
 use hoplab::analysis::robustness::kernel::{capture_levels, NextIndex, StateShape, Successors, NEVER};
 use hoplab::analysis::robustness::viability::Axis;
 
 const OMEGA: f64 = 1.0;
 const DT_S: f64 = 0.7;
 const L_MAX: f64 = 1.0;
-
-fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect()
-}
 
 #[test]
 fn lip_capture_basins_match_koolens_closed_form() {

@@ -20,6 +20,8 @@ pub enum Style {
     Line,
     Dashed,
     Points,
+    /// Crosses, for a second set of points beside `Points`.
+    Crosses,
 }
 
 #[derive(Debug, Clone)]

@@ -215,8 +215,8 @@ pub fn write_mfpt(w: &dyn Output, r: &MfptReport, out: &Path) -> Result<Vec<Path
                 s.style = match cv.policy {
                     PolicyKind::Fixed => Style::Line,
                     PolicyKind::Deadbeat => Style::Dashed,
-                    // The two tables as points, told apart by their labels.
-                    PolicyKind::Optimal | PolicyKind::Safest => Style::Points,
+                    PolicyKind::Optimal => Style::Points,
+                    PolicyKind::Safest => Style::Crosses,
                 };
                 s
             })
