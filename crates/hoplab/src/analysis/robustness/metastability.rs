@@ -109,14 +109,28 @@ impl StochasticSlip {
     /// next apex (datum frame), or `None` for a fall (the foot below the ground at the apex, any
     /// fall of the stride, a next apex not moving forward).
     pub fn step(&self, z: f64, vy: f64, theta: f64, h: f64) -> Option<(f64, f64)> {
-        let control = Control::slip(theta);
-        if control.validate().is_err() || z - h <= 0.0 {
-            return None;
-        }
-        let start = Apex { t: 0.0, y: 0.0, z: z - h, vy };
-        let next = stride(&self.model, &Flat, start, &control, &self.settings, None).next.ok()?;
-        (next.vy > 0.0).then_some((next.z + h, next.vy))
+        ground_stride(&self.model, &Control::slip(theta), &self.settings, z, vy, h)
     }
+}
+
+/// One stride of any model from apex (z, ydot) (datum frame) over ground at height `h`: the flat
+/// map in the ground's frame, (z - h, ydot) -> (z' - h, ydot'), back in the datum frame; `None`
+/// for a fall (the apex at or below the ground, any fall of the stride, a next apex not moving
+/// forward).
+pub fn ground_stride(
+    model: &Model,
+    control: &Control,
+    settings: &Settings,
+    z: f64,
+    vy: f64,
+    h: f64,
+) -> Option<(f64, f64)> {
+    if control.validate().is_err() || z - h <= 0.0 {
+        return None;
+    }
+    let start = Apex { t: 0.0, y: 0.0, z: z - h, vy };
+    let next = stride(model, &Flat, start, control, settings, None).next.ok()?;
+    (next.vy > 0.0).then_some((next.z + h, next.vy))
 }
 
 /// The mesh over the apex height.
@@ -197,9 +211,9 @@ impl Mesh {
 /// One stride's outcomes from a state: (probability, next apex height) pairs inside the mesh,
 /// the fall probability, and the probability of a next apex beyond the mesh (absorbed as a fall:
 /// it is counted in `fall` too).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Outcomes {
-    pub next: Vec<(f64, f64)>,
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcomes<S = f64> {
+    pub next: Vec<(f64, S)>,
     pub fall: f64,
     pub outside: f64,
     /// A tail beyond the span that does not fail out to `TAIL_END` (its fall mass, if any, is
@@ -207,22 +221,28 @@ pub struct Outcomes {
     pub open_tail: bool,
 }
 
+impl<S> Default for Outcomes<S> {
+    fn default() -> Self {
+        Self { next: Vec::new(), fall: 0.0, outside: 0.0, open_tail: false }
+    }
+}
+
 /// Where a stride over one ground height goes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Fate {
-    Next(f64),
+enum Fate<S> {
+    Next(S),
     Fall,
     Outside,
 }
 
-impl Fate {
-    fn fails(self) -> bool {
+impl<S> Fate<S> {
+    fn fails(&self) -> bool {
         !matches!(self, Fate::Next(_))
     }
 }
 
-impl Outcomes {
-    fn add(&mut self, p: f64, fate: Fate) {
+impl<S> Outcomes<S> {
+    fn add(&mut self, p: f64, fate: Fate<S>) {
         match fate {
             Fate::Next(zn) => self.next.push((p, zn)),
             Fate::Fall => self.fall += p,
@@ -248,10 +268,23 @@ pub fn outcomes(sys: &StochasticSlip, z: f64, vy: f64, theta: f64, mesh: &Mesh) 
 /// [`outcomes`] of any one-dimensional map disturbed by a normal ground height: `step(h)` is the
 /// next state after a stride over height h (None: a fall), `sigma` the height's spread.
 pub fn outcomes_of(step: &dyn Fn(f64) -> Option<f64>, sigma: f64, mesh: &Mesh) -> Outcomes {
-    let (s, cells, span) = (sigma, mesh.cells, mesh.span);
+    outcomes_over(step, &|zn: &f64| mesh.locate(*zn).2, sigma, mesh.cells, mesh.span)
+}
+
+/// [`outcomes_of`] for a next state of any kind `S` (an apex height, an (z, ydot) pair):
+/// `outside(s)` says when a next state lies beyond the mesh (absorbed as a fall); the ground in
+/// `cells` cells over +-`span` sigma.
+pub fn outcomes_over<S: Copy>(
+    step: &dyn Fn(f64) -> Option<S>,
+    outside: &dyn Fn(&S) -> bool,
+    sigma: f64,
+    cells: usize,
+    span: f64,
+) -> Outcomes<S> {
+    let s = sigma;
     let fate = |u: f64| match step(s * u) {
         None => Fate::Fall,
-        Some(zn) if mesh.locate(zn).2 => Fate::Outside,
+        Some(zn) if outside(&zn) => Fate::Outside,
         Some(zn) => Fate::Next(zn),
     };
     let width = 2.0 * span / cells as f64;
@@ -269,7 +302,7 @@ pub fn outcomes_of(step: &dyn Fn(f64) -> Option<f64>, sigma: f64, mesh: &Mesh) -
         }
         0.5 * (a + b)
     };
-    let result: Vec<Fate> = (0..cells).map(|j| fate(centre(j))).collect();
+    let result: Vec<Fate<S>> = (0..cells).map(|j| fate(centre(j))).collect();
     let mut mass: Vec<f64> = (0..cells).map(|j| normal_mass(edge(j), edge(j + 1))).collect();
     let mut o = Outcomes::default();
     for j in 0..cells - 1 {
@@ -594,6 +627,8 @@ pub enum MfptError {
     NeverFalls,
     #[error("policy iteration did not settle in {sweeps} sweeps: give fewer actions or a coarser mesh")]
     PolicyUnsettled { sweeps: usize },
+    #[error("the survival curves did not settle in {sweeps} sweeps (two slow quasi-invariant sets, or lambda_3 near lambda_2): give a coarser mesh or fewer nodes outside the gait's basin")]
+    SurvivalUnsettled { sweeps: usize },
 }
 
 /// The most sweeps of policy iteration (each an exact evaluation); it settles in a few.
@@ -663,17 +698,24 @@ pub fn monte_carlo(
         tick();
         out
     });
-    let n = lengths.len().max(1) as f64;
-    let mean = lengths.iter().map(|l| l.0 as f64).sum::<f64>() / n;
-    let var = lengths.iter().map(|l| (l.0 as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    let half = 1.96 * (var / n).sqrt();
-    MonteCarlo {
-        episodes,
-        mean,
-        low: mean - half,
-        high: mean + half,
-        censored: lengths.iter().filter(|l| l.1).count(),
-        max_strides,
+    MonteCarlo::of_lengths(episodes, max_strides, &lengths)
+}
+
+impl MonteCarlo {
+    /// The statistics of episodes' (strides, censored) lengths.
+    pub fn of_lengths(episodes: usize, max_strides: usize, lengths: &[(usize, bool)]) -> Self {
+        let n = lengths.len().max(1) as f64;
+        let mean = lengths.iter().map(|l| l.0 as f64).sum::<f64>() / n;
+        let var = lengths.iter().map(|l| (l.0 as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        let half = 1.96 * (var / n).sqrt();
+        MonteCarlo {
+            episodes,
+            mean,
+            low: mean - half,
+            high: mean + half,
+            censored: lengths.iter().filter(|l| l.1).count(),
+            max_strides,
+        }
     }
 }
 

@@ -4,9 +4,11 @@
 //! on stochastic ground: the mean first-passage time to a fall from a Markov chain over the apex
 //! state (Byl & Tedrake 2009).
 
+pub mod absorption;
 pub mod basins;
 pub mod bounded;
 pub mod census;
+pub mod chain2d;
 pub mod kernel;
 pub mod metastability;
 pub mod return_maps;
