@@ -7,6 +7,7 @@ use super::executor::Executor;
 use super::grid::AxisSpec;
 use super::plan::{self, Plan};
 use crate::analysis::gaits::fixed_point::{preferred_gait, FixedPoint, Options, Unknowns};
+use crate::analysis::robustness::absorption::Iterations;
 use crate::analysis::robustness::basins::{basin, linspace, Basin, BasinRule, BasinStates};
 use crate::analysis::robustness::metastability::{
     monte_carlo, optimal_policy, Chain, Mesh, MfptError, MonteCarlo, Policy, StochasticSlip, TAIL_END,
@@ -692,6 +693,13 @@ pub struct MfptRow {
     /// The quasi-stationary distribution's mean apex height and the policy's angle at the start.
     pub qsd_mean_z: f64,
     pub theta_at_start: f64,
+    /// P(T > 1000) from the start apex, read off the chain's survival curve (beside Tables 4-6's
+    /// 1000-stride survival), and the median strides to the fall; absent where the curves did not
+    /// settle (`absorption`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub survival_1000: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub median_strides: Option<f64>,
 }
 
 /// An MFPT study's answer: a row per sigma and policy, and the chains' node values.
@@ -997,7 +1005,10 @@ impl MfptConfig {
                 db.control(crate::models::apex_map::Apex { t: 0.0, y: 0.0, z: self.z, vy: self.vy }, &base).theta_td
             }
         };
-        let mfpt = chain.mfpt_from(&sys, &m, self.z, self.vy, theta_start);
+        let start_row = chain.start_row(&sys, self.z, self.vy, theta_start);
+        let mfpt = 1.0 + start_row.iter().map(|&(k, p)| p * m[k]).sum::<f64>();
+        let survival =
+            chain.transitions().absorption(&[start_row], &Iterations::default(), &Executor::default()).ok();
         tick(&format!("sigma {sigma}, {} policy: span doubled", kind.name()));
         let wide_mesh = Mesh { span: (2.0 * mesh.span).min(TAIL_END / 2.0), ..mesh };
         let wide = Chain::build(&sys, &wide_mesh, &policy, &base, &|| {}, &Executor::default());
@@ -1069,6 +1080,8 @@ impl MfptConfig {
             agrees,
             qsd_mean_z,
             theta_at_start: theta_start,
+            survival_1000: survival.as_ref().map(|a| a.survival_at(0, 1000)),
+            median_strides: survival.as_ref().map(|a| a.quantile(0, 0.5)),
         };
         let curve = MfptCurve {
             sigma,

@@ -22,6 +22,7 @@
 //!   studied: sending it to the end node instead would make a reflecting wall that a policy can
 //!   exploit), and that mass is reported.
 
+use super::absorption::Transitions;
 use crate::analysis::terrain::deadbeat::Deadbeat;
 use crate::ground::Flat;
 use crate::hybrid::Settings;
@@ -535,11 +536,20 @@ impl Chain {
         let gap = pi.iter().zip(&self.fall).map(|(p, e)| p * e).sum();
         Ok((gap, pi, QSD_ITERATIONS))
     }
+    /// The first stride from an apex off the mesh as a sparse row over the nodes.
+    pub fn start_row(&self, sys: &StochasticSlip, z: f64, vy: f64, theta: f64) -> Vec<(usize, f64)> {
+        let mut row = vec![0.0; self.mesh.nodes];
+        scatter(&self.mesh, &outcomes(sys, z, vy, theta, &self.mesh), &mut row);
+        sparse_row(&row)
+    }
     /// The MFPT from an apex off the mesh: its first stride exactly, then the nodes' MFPT.
     pub fn mfpt_from(&self, sys: &StochasticSlip, m: &[f64], z: f64, vy: f64, theta: f64) -> f64 {
-        let o = outcomes(sys, z, vy, theta, &self.mesh);
-        let inside = |zn: f64| !self.mesh.locate(zn).2;
-        1.0 + o.next.iter().filter(|n| inside(n.1)).map(|&(p, zn)| p * self.mesh.interpolate(m, zn)).sum::<f64>()
+        1.0 + self.start_row(sys, z, vy, theta).iter().map(|&(k, p)| p * m[k]).sum::<f64>()
+    }
+    /// Q and the fall masses as compressed rows, for the survival curves (`absorption`).
+    pub fn transitions(&self) -> Transitions {
+        let (row_start, col, value, fall) = (self.row_start.clone(), self.col.clone(), self.value.clone(), self.fall.clone());
+        Transitions { row_start, col, value, fall }
     }
 }
 
@@ -951,6 +961,16 @@ mod tests {
         let fv = fine.mfpt().unwrap();
         let fine_mfpt = fine.mfpt_from(&sys, &fv, z, vy, theta);
         assert!((fine_mfpt.log10() - mfpt.log10()).abs() < 0.1, "{mfpt} vs {fine_mfpt}");
+        // The survival curves' route (power iterations, no factors) gives the same MFPT, lambda_2
+        // and distribution; P(T > n) from the start matches the Monte Carlo's median.
+        let start = chain.start_row(&sys, z, vy, theta);
+        let it = super::super::absorption::Iterations::default();
+        let a = chain.transitions().absorption(&[start], &it, &crate::study::Executor::default()).unwrap();
+        assert!((a.start_mfpt[0] / mfpt - 1.0).abs() < 1e-8, "{} vs {mfpt}", a.start_mfpt[0]);
+        assert!((a.gap / gap - 1.0).abs() < 1e-8, "{} vs {gap}", a.gap);
+        assert!(a.qsd.iter().zip(&qsd).all(|(p, q)| (p - q).abs() < 1e-9));
+        let sum: f64 = (0..5000).map(|n| a.survival_at(0, n)).sum();
+        assert!((sum / mfpt - 1.0).abs() < 1e-8, "sum of P(T > n) {sum} vs {mfpt}");
     }
 
     /// Policy iteration never lowers the MFPT of any node below the policy it starts from, and
