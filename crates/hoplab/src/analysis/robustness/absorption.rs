@@ -44,14 +44,15 @@ pub struct Absorption {
 }
 
 impl Absorption {
-    /// P(T > n) from start `j`: the computed curve, then its geometric tail lambda_2^(n - k).
+    /// P(T > n) from start `j`: the computed curve, then its geometric tail lambda_2^(n - k)
+    /// (from ln(1 - gap) without forming 1 - gap: a gap of 1e-40 still counts).
     pub fn survival_at(&self, j: usize, n: usize) -> f64 {
         let s = &self.survival[j];
         match s.get(n) {
             Some(v) => *v,
             None => {
                 let last = s.len() - 1;
-                s[last] * (1.0 - self.gap).powf((n - last) as f64)
+                s[last] * ((n - last) as f64 * (-self.gap).ln_1p()).exp()
             }
         }
     }
@@ -63,7 +64,7 @@ impl Absorption {
             return n as f64;
         }
         let last = s.len() - 1;
-        let extra = (target / s[last]).ln() / (1.0 - self.gap).ln();
+        let extra = (target / s[last]).ln() / (-self.gap).ln_1p();
         (last as f64 + extra.max(0.0)).ceil()
     }
 }
@@ -195,6 +196,22 @@ impl Transitions {
 mod tests {
     use super::*;
     use crate::parallel::Serial;
+
+    /// The median of a chain that falls with probability 1e-30 per stride is ln 2 / 1e-30
+    /// strides: the tail does not round 1 - gap to 1.
+    #[test]
+    fn a_rare_fall_has_its_median_far_out() {
+        let p = 1e-30;
+        let t = Transitions::from_rows(vec![(vec![(0, 1.0 - p)], p)]);
+        let r = t.absorption(&[vec![(0, 1.0)]], &Iterations { horizon: 10, ..Default::default() }, &Serial).unwrap();
+        assert!((r.mfpt[0] * p - 1.0).abs() < 1e-12);
+        let median = r.quantile(0, 0.5);
+        assert!((median * p / std::f64::consts::LN_2 - 1.0).abs() < 1e-9, "{median}");
+        let r18 = Transitions::from_rows(vec![(vec![(0, 1.0 - 1e-18)], 1e-18)]);
+        let r18 =
+            r18.absorption(&[vec![(0, 1.0)]], &Iterations { horizon: 10, ..Default::default() }, &Serial).unwrap();
+        assert!((r18.survival_at(0, 1_000_000_000_000_000_000) - (-1.0f64).exp()).abs() < 1e-9);
+    }
 
     /// A two-node chain in closed form: from node 0 stay with a, move with b; from node 1 stay
     /// with c; m = (I - Q)^-1 1, and lambda_2 = max(a, c).

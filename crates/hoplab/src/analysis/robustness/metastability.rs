@@ -548,7 +548,8 @@ impl Chain {
     }
     /// Q and the fall masses as compressed rows, for the survival curves (`absorption`).
     pub fn transitions(&self) -> Transitions {
-        let (row_start, col, value, fall) = (self.row_start.clone(), self.col.clone(), self.value.clone(), self.fall.clone());
+        let (row_start, col, value, fall) =
+            (self.row_start.clone(), self.col.clone(), self.value.clone(), self.fall.clone());
         Transitions { row_start, col, value, fall }
     }
 }
