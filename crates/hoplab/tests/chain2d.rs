@@ -7,6 +7,7 @@
 #![allow(clippy::unwrap_used)]
 
 use hoplab::analysis::gaits::fixed_point::Options;
+use hoplab::analysis::gaits::stability_map::Grid;
 use hoplab::analysis::robustness::absorption::Iterations;
 use hoplab::analysis::robustness::chain2d::{monte_carlo2, Chain2, Disturbed, Mesh2};
 use hoplab::analysis::robustness::metastability::MonteCarlo;
@@ -123,9 +124,10 @@ fn case(
     let (mean, var) = paper_statistics(terrain).unwrap();
     let sys = Disturbed::new(model, g.control, mean, var.sqrt(), s).unwrap();
     let (z_min, z_max, vy_min, vy_max) = pilot_box(&sys, z, vy, widen);
-    let mesh = Mesh2 { z_min, z_max, nz: n, vy_min, vy_max, nvy: nv, cells, span: 6.0 };
+    let states = Grid { z_min, z_max, nz: n, vy_min, vy_max, nvy: nv };
+    let mesh = Mesh2 { states, cells, span: 6.0 };
     let t = Instant::now();
-    let chain = Chain2::build(&sys, &mesh, &|| {}, &exec);
+    let chain = Chain2::build(&sys, &mesh, &|| {}, &exec).unwrap();
     let build = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let a = chain.solve(&sys, &[(z, vy)], &Iterations::default(), &exec).unwrap();
@@ -139,7 +141,7 @@ fn case(
         chain.q.value.len(), a.iterations, a.start_mfpt[0], 1.0 / a.gap, a.survival_at(0, 1000), 100.0 * outside, mc.mean, mc.low, mc.high, mc.censored
     );
     let refined = refine.then(|| {
-        let fine = Chain2::build(&sys, &mesh.refined(), &|| {}, &exec);
+        let fine = Chain2::build(&sys, &mesh.refined(), &|| {}, &exec).unwrap();
         let m = fine.solve(&sys, &[(z, vy)], &Iterations::default(), &exec).unwrap().start_mfpt[0];
         println!("    doubled {}x{}x{}: mfpt {m:.4}", 2 * n - 1, 2 * nv - 1, 2 * cells);
         m

@@ -16,6 +16,7 @@
 
 use super::absorption::{Absorption, Iterations, Transitions};
 use super::metastability::{ground_stride, outcomes_over, MfptError, MonteCarlo, Outcomes, TAIL_END};
+use crate::analysis::gaits::stability_map::Grid;
 use crate::ground::profiles::{Harmonics, Profile};
 use crate::hybrid::Settings;
 use crate::models::apex_map::{stride, Apex};
@@ -46,29 +47,25 @@ impl Disturbed {
     }
 }
 
-/// The mesh over the apex (z, ydot), node (iz, ivy) numbered iz * nvy + ivy.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+/// The mesh over the apex (z, ydot): the nodes of a regular grid (ends included), node (iz,
+/// ivy) numbered iz * nvy + ivy, and the ground's cells per stride over +-`span` sigma.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Mesh2 {
-    pub z_min: f64,
-    pub z_max: f64,
-    pub nz: usize,
-    pub vy_min: f64,
-    pub vy_max: f64,
-    pub nvy: usize,
-    /// Ground-height cells per stride, over +-`span` sigma.
+    pub states: Grid,
     pub cells: usize,
     pub span: f64,
 }
 
 impl Mesh2 {
     pub fn validate(&self) -> Result<(), ParamError> {
-        if !(self.z_min.is_finite() && self.z_min > 0.0 && self.z_max > self.z_min && self.z_max.is_finite()) {
-            return Err(ParamError::new("z_max", self.z_max, "give 0 < z_min < z_max (apex heights, leg lengths)"));
+        let g = &self.states;
+        if !(g.z_min.is_finite() && g.z_max > g.z_min && g.z_max.is_finite()) {
+            return Err(ParamError::new("z_max", g.z_max, "give finite z_min < z_max"));
         }
-        if !(self.vy_min.is_finite() && self.vy_min >= 0.0 && self.vy_max > self.vy_min && self.vy_max.is_finite()) {
-            return Err(ParamError::new("vy_max", self.vy_max, "give 0 <= vy_min < vy_max (forward apex speeds)"));
+        if !(g.vy_min.is_finite() && g.vy_max > g.vy_min && g.vy_max.is_finite()) {
+            return Err(ParamError::new("vy_max", g.vy_max, "give finite vy_min < vy_max"));
         }
-        for (name, n) in [("nz", self.nz), ("nvy", self.nvy)] {
+        for (name, n) in [("nz", g.nz), ("nvy", g.nvy)] {
             if !(3..=1000).contains(&n) {
                 return Err(ParamError::new(name, n as f64, "the mesh needs 3 to 1000 nodes per axis"));
             }
@@ -82,34 +79,28 @@ impl Mesh2 {
         Ok(())
     }
     pub fn nodes(&self) -> usize {
-        self.nz * self.nvy
+        self.states.cells()
     }
     pub fn node(&self, i: usize) -> (f64, f64) {
-        let (iz, iv) = (i / self.nvy, i % self.nvy);
-        let z = self.z_min + (self.z_max - self.z_min) * iz as f64 / (self.nz - 1) as f64;
-        let vy = self.vy_min + (self.vy_max - self.vy_min) * iv as f64 / (self.nvy - 1) as f64;
-        (z, vy)
+        (self.states.z(i / self.states.nvy), self.states.vy(i % self.states.nvy))
     }
     /// Twice as fine in both axes and in the ground.
     pub fn refined(&self) -> Self {
-        Self { nz: 2 * self.nz - 1, nvy: 2 * self.nvy - 1, cells: 2 * self.cells, ..*self }
+        let g = self.states;
+        Self { states: Grid { nz: 2 * g.nz - 1, nvy: 2 * g.nvy - 1, ..g }, cells: 2 * self.cells, ..*self }
     }
     /// Bilinear weights of (z, ydot) on its four nodes; `None` beyond the mesh.
     pub fn weights(&self, z: f64, vy: f64) -> Option<[(usize, f64); 4]> {
-        let u = (z - self.z_min) / (self.z_max - self.z_min) * (self.nz - 1) as f64;
-        let v = (vy - self.vy_min) / (self.vy_max - self.vy_min) * (self.nvy - 1) as f64;
-        if !(u >= 0.0 && u <= (self.nz - 1) as f64 && v >= 0.0 && v <= (self.nvy - 1) as f64) {
+        let g = &self.states;
+        let u = (z - g.z_min) / (g.z_max - g.z_min) * (g.nz - 1) as f64;
+        let v = (vy - g.vy_min) / (g.vy_max - g.vy_min) * (g.nvy - 1) as f64;
+        if !(u >= 0.0 && u <= (g.nz - 1) as f64 && v >= 0.0 && v <= (g.nvy - 1) as f64) {
             return None;
         }
-        let (i, j) = ((u.floor() as usize).min(self.nz - 2), (v.floor() as usize).min(self.nvy - 2));
+        let (i, j) = ((u.floor() as usize).min(g.nz - 2), (v.floor() as usize).min(g.nvy - 2));
         let (a, b) = (u - i as f64, v - j as f64);
-        let k = i * self.nvy + j;
-        Some([
-            (k, (1.0 - a) * (1.0 - b)),
-            (k + 1, (1.0 - a) * b),
-            (k + self.nvy, a * (1.0 - b)),
-            (k + self.nvy + 1, a * b),
-        ])
+        let (k, n) = (i * g.nvy + j, g.nvy);
+        Some([(k, (1.0 - a) * (1.0 - b)), (k + 1, (1.0 - a) * b), (k + n, a * (1.0 - b)), (k + n + 1, a * b)])
     }
     fn outside(&self, s: &(f64, f64)) -> bool {
         self.weights(s.0, s.1).is_none()
@@ -156,8 +147,21 @@ pub struct Chain2 {
 }
 
 impl Chain2 {
-    /// The model's chain (in parallel over nodes; the same bits for any thread count).
-    pub fn build(sys: &Disturbed, mesh: &Mesh2, tick: &(dyn Fn() + Sync), runner: &impl Parallel) -> Self {
+    /// The model's chain (in parallel over nodes; the same bits for any thread count); an
+    /// invalid mesh is refused with its field.
+    pub fn build(
+        sys: &Disturbed,
+        mesh: &Mesh2,
+        tick: &(dyn Fn() + Sync),
+        runner: &impl Parallel,
+    ) -> Result<Self, ParamError> {
+        let g = &mesh.states;
+        if !(g.z_min.is_finite() && g.z_min > 0.0) {
+            return Err(ParamError::new("z_min", g.z_min, "apex heights lie above the datum: give z_min > 0"));
+        }
+        if !(g.vy_min.is_finite() && g.vy_min >= 0.0) {
+            return Err(ParamError::new("vy_min", g.vy_min, "forward apex speeds: give vy_min >= 0"));
+        }
         Self::of_map(mesh, sys.sigma, &|(z, vy), h| sys.step(z, vy, h), tick, runner)
     }
     /// The chain of any two-dimensional map disturbed by a normal height: `step(x, h)` is the
@@ -168,7 +172,8 @@ impl Chain2 {
         step: &(dyn Fn((f64, f64), f64) -> Option<(f64, f64)> + Sync),
         tick: &(dyn Fn() + Sync),
         runner: &impl Parallel,
-    ) -> Self {
+    ) -> Result<Self, ParamError> {
+        mesh.validate()?;
         let rows = runner.map_units(mesh.nodes(), |i| {
             let x = mesh.node(i);
             let r = mesh_row_of(&|h| step(x, h), sigma, mesh);
@@ -177,7 +182,7 @@ impl Chain2 {
         });
         let outside = rows.iter().map(|r| r.2).collect();
         let open_tail = rows.iter().map(|r| r.3).collect();
-        Self { mesh: *mesh, q: Transitions::from_rows(rows.into_iter().map(|r| (r.0, r.1))), outside, open_tail }
+        Ok(Self { mesh: *mesh, q: Transitions::from_rows(rows.into_iter().map(|r| (r.0, r.1))), outside, open_tail })
     }
     /// The MFPT, lambda_2, the quasi-stationary distribution and the survival curves from the
     /// apexes `starts` (each its first stride exactly, then the mesh).
@@ -240,10 +245,12 @@ mod tests {
         let exec = Executor::default();
         let (nx, ny) = (81, 5);
         let mesh1 = Mesh { z_min: -1.0, z_max: 1.0, nodes: nx, cells: 80, span: 6.0 };
-        let mesh2 = Mesh2 { z_min: -1.0, z_max: 1.0, nz: nx, vy_min: 0.0, vy_max: 1.0, nvy: ny, cells: 80, span: 6.0 };
+        let states = Grid { z_min: -1.0, z_max: 1.0, nz: nx, vy_min: 0.0, vy_max: 1.0, nvy: ny };
+        let mesh2 = Mesh2 { states, cells: 80, span: 6.0 };
         for sigma in [0.3, 0.2, 0.09] {
             let m1 = Chain::of_map(&mesh1, sigma, &|x, h| Some(0.5 * x + h), &exec).mfpt().unwrap();
-            let chain = Chain2::of_map(&mesh2, sigma, &|(x, y), h| Some((0.5 * x + h, 0.3 * y + 0.1)), &|| {}, &exec);
+            let chain =
+                Chain2::of_map(&mesh2, sigma, &|(x, y), h| Some((0.5 * x + h, 0.3 * y + 0.1)), &|| {}, &exec).unwrap();
             let start = vec![(40 * ny + 2, 1.0)];
             let a = chain.q.absorption(&[start], &Iterations { horizon: 10, ..Default::default() }, &exec).unwrap();
             for i in 0..mesh2.nodes() {
@@ -257,13 +264,23 @@ mod tests {
         }
     }
 
+    /// A mesh too small for its bilinear cells is refused, naming the axis.
+    #[test]
+    fn a_degenerate_mesh_is_refused() {
+        let states = Grid { z_min: 0.5, z_max: 1.5, nz: 1, vy_min: 0.0, vy_max: 1.0, nvy: 5 };
+        let mesh = Mesh2 { states, cells: 16, span: 6.0 };
+        let err = Chain2::of_map(&mesh, 0.1, &|x, _| Some(x), &|| {}, &crate::parallel::Serial).unwrap_err();
+        assert!(err.to_string().contains("nz"), "{err}");
+    }
+
     /// The rows are the same bits on one thread and on several.
     #[test]
     fn the_chain_is_the_same_for_any_thread_count() {
-        let mesh = Mesh2 { z_min: -1.0, z_max: 1.0, nz: 21, vy_min: 0.0, vy_max: 1.0, nvy: 7, cells: 16, span: 6.0 };
+        let states = Grid { z_min: -1.0, z_max: 1.0, nz: 21, vy_min: 0.0, vy_max: 1.0, nvy: 7 };
+        let mesh = Mesh2 { states, cells: 16, span: 6.0 };
         let step = |(x, y): (f64, f64), h: f64| Some((0.5 * x + (0.3 + y) * h, 0.5 * y + 0.2 * x * x));
-        let one = Chain2::of_map(&mesh, 0.2, &step, &|| {}, &crate::parallel::Serial);
-        let two = Chain2::of_map(&mesh, 0.2, &step, &|| {}, &Executor::default());
+        let one = Chain2::of_map(&mesh, 0.2, &step, &|| {}, &crate::parallel::Serial).unwrap();
+        let two = Chain2::of_map(&mesh, 0.2, &step, &|| {}, &Executor::default()).unwrap();
         assert_eq!(one, two);
         let it = Iterations { horizon: 5, ..Default::default() };
         let a = one.q.absorption(&[vec![(3, 1.0)]], &it, &crate::parallel::Serial).unwrap();
