@@ -16,7 +16,9 @@ mesh, no interpolation, no ground cells), and solved two ways:
   ((pi . psi)(1 - lambda)). It drops the other eigenvalues' terms, O(1 / m) relative: for
   m >= 1e8 it is the oracle (200 -> 800 nodes: changes below 1e-11, up to an MFPT of 4e26).
 
-Prints m(0) per sigma: the numbers the Rust test `the_chain_matches_an_ar1_nystrom_oracle` holds.
+The survival curve P(T > s) from x = 0 is iterated on the same kernel (`survival`). Prints m(0)
+and P(T > s) per sigma: the numbers the Rust tests `the_chain_matches_an_ar1_nystrom_oracle` and
+`the_survival_curve_matches_the_ar1_nystrom_oracle` hold.
 
     python3 bench/ar1_mfpt_nystrom.py
 """
@@ -55,8 +57,28 @@ def spectral(sigma: float, n: int) -> float:
     return float((k0 @ psi) * pi.sum() / (pi @ psi) / rate)
 
 
+def survival(sigma: float, n: int, steps) -> list:
+    """P(T > s) from x = 0 for each s in `steps`: 1 at s = 0, then k0 . K^(s - 1) 1."""
+    x, k, k0 = kernel(sigma, n)
+    v, out, done = np.ones(n), {}, 1
+    for s in range(1, max(steps) + 1):
+        if s > 1:
+            v = k @ v
+        out[s] = float(k0 @ v)
+        done = s
+    return [out[s] if s else 1.0 for s in steps if s <= done]
+
+
+SURVIVAL_SIGMAS = [0.5, 0.3]
+SURVIVAL_STEPS = [1, 10, 100, 1000]
+
+
 def main():
     rows = []
+    for s in SURVIVAL_SIGMAS:
+        a, b = survival(s, 200, SURVIVAL_STEPS), survival(s, 400, SURVIVAL_STEPS)
+        rows.append({"sigma": s, "method": "survival", "steps": SURVIVAL_STEPS, "p_survive_at_0": b,
+                     "max_rel_change_200_to_400": max(abs(u / v - 1) for u, v in zip(a, b))})
     for s in LU_SIGMAS:
         a, b = lu(s, 200), lu(s, 400)
         rows.append({"sigma": s, "method": "lu", "mfpt_at_0": b, "rel_change_200_to_400": abs(a / b - 1)})

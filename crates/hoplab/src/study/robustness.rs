@@ -1007,7 +1007,7 @@ impl MfptConfig {
         };
         let start_row = chain.start_row(&sys, self.z, self.vy, theta_start);
         let mfpt = 1.0 + start_row.iter().map(|&(k, p)| p * m[k]).sum::<f64>();
-        let survival = chain.transitions().absorption(&[start_row], &Iterations::default(), &Executor::default()).ok();
+        let survival = chain.q.absorption(&[start_row], &Iterations::default(), &Executor::default()).ok();
         tick(&format!("sigma {sigma}, {} policy: span doubled", kind.name()));
         let wide_mesh = Mesh { span: (2.0 * mesh.span).min(TAIL_END / 2.0), ..mesh };
         let wide = Chain::build(&sys, &wide_mesh, &policy, &base, &|| {}, &Executor::default());

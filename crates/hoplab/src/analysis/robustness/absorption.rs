@@ -168,7 +168,8 @@ impl Transitions {
                 // Nothing survives a stride from the distribution: every node falls at once.
                 1.0
             } else {
-                pi = next.iter().map(|v| v / total).collect();
+                pi = next;
+                pi.iter_mut().for_each(|v| *v /= total);
                 pi.iter().zip(&self.fall).map(|(p, f)| p * f).sum()
             };
             if gap <= 0.0 {

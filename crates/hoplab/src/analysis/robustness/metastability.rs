@@ -394,10 +394,8 @@ type ActionRow = (Vec<(usize, f64)>, f64, f64, bool);
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
     pub mesh: Mesh,
-    pub row_start: Vec<usize>,
-    pub col: Vec<usize>,
-    pub value: Vec<f64>,
-    pub fall: Vec<f64>,
+    /// Q's rows and every node's fall mass (`absorption` reads them as they are).
+    pub q: Transitions,
     /// Every node's probability of a next state beyond the mesh (absorbed).
     pub outside: Vec<f64>,
     /// Every node's `Outcomes::open_tail`.
@@ -460,44 +458,24 @@ impl Chain {
         Self::from_rows(*mesh, rows)
     }
     fn from_rows(mesh: Mesh, rows: Vec<NodeRow>) -> Self {
-        let mut c = Chain {
-            mesh,
-            row_start: vec![0],
-            col: Vec::new(),
-            value: Vec::new(),
-            fall: Vec::new(),
-            outside: Vec::new(),
-            open_tail: Vec::new(),
-            theta: Vec::new(),
-        };
-        for (row, fall, outside, theta, open) in rows {
-            for (k, v) in row {
-                c.col.push(k);
-                c.value.push(v);
-            }
-            c.row_start.push(c.col.len());
-            c.fall.push(fall.clamp(0.0, 1.0));
-            c.outside.push(outside);
-            c.theta.push(theta);
-            c.open_tail.push(open);
-        }
-        c
-    }
-    fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
-        (self.row_start[i]..self.row_start[i + 1]).map(|e| (self.col[e], self.value[e]))
+        let outside = rows.iter().map(|r| r.2).collect();
+        let theta = rows.iter().map(|r| r.3).collect();
+        let open_tail = rows.iter().map(|r| r.4).collect();
+        let q = Transitions::from_rows(rows.into_iter().map(|(row, fall, ..)| (row, fall)));
+        Chain { mesh, q, outside, open_tail, theta }
     }
     /// The GTH factors of I - Q (dense: the mesh is one dimension, a few thousand nodes at most).
     pub fn factors(&self) -> Result<Gth, MfptError> {
         let n = self.mesh.nodes;
         let mut q = vec![0.0; n * n];
         for i in 0..n {
-            for (k, v) in self.row(i) {
+            for (k, v) in self.q.row(i) {
                 if k != i {
                     q[i * n + k] += v;
                 }
             }
         }
-        Gth::factor(n, q, self.fall.clone())
+        Gth::factor(n, q, self.q.fall.clone())
     }
     /// The MFPT from every node: the solution of (I - Q) m = 1 on the GTH factors, subtraction-free:
     /// its relative accuracy holds however rarely the chain falls (1e20 strides and beyond); no
@@ -529,11 +507,11 @@ impl Chain {
             let change: f64 = next.iter().zip(&pi).map(|(a, b)| (a - b).abs()).sum();
             pi = next;
             if change < 1e-15 {
-                let gap = pi.iter().zip(&self.fall).map(|(p, e)| p * e).sum();
+                let gap = pi.iter().zip(&self.q.fall).map(|(p, e)| p * e).sum();
                 return Ok((gap, pi, it));
             }
         }
-        let gap = pi.iter().zip(&self.fall).map(|(p, e)| p * e).sum();
+        let gap = pi.iter().zip(&self.q.fall).map(|(p, e)| p * e).sum();
         Ok((gap, pi, QSD_ITERATIONS))
     }
     /// The first stride from an apex off the mesh as a sparse row over the nodes.
@@ -545,12 +523,6 @@ impl Chain {
     /// The MFPT from an apex off the mesh: its first stride exactly, then the nodes' MFPT.
     pub fn mfpt_from(&self, sys: &StochasticSlip, m: &[f64], z: f64, vy: f64, theta: f64) -> f64 {
         1.0 + self.start_row(sys, z, vy, theta).iter().map(|&(k, p)| p * m[k]).sum::<f64>()
-    }
-    /// Q and the fall masses as compressed rows, for the survival curves (`absorption`).
-    pub fn transitions(&self) -> Transitions {
-        let (row_start, col, value, fall) =
-            (self.row_start.clone(), self.col.clone(), self.value.clone(), self.fall.clone());
-        Transitions { row_start, col, value, fall }
     }
 }
 
@@ -966,7 +938,7 @@ mod tests {
         // and distribution; P(T > n) from the start matches the Monte Carlo's median.
         let start = chain.start_row(&sys, z, vy, theta);
         let it = super::super::absorption::Iterations::default();
-        let a = chain.transitions().absorption(&[start], &it, &crate::study::Executor::default()).unwrap();
+        let a = chain.q.absorption(&[start], &it, &crate::study::Executor::default()).unwrap();
         assert!((a.start_mfpt[0] / mfpt - 1.0).abs() < 1e-8, "{} vs {mfpt}", a.start_mfpt[0]);
         assert!((a.gap / gap - 1.0).abs() < 1e-8, "{} vs {gap}", a.gap);
         assert!(a.qsd.iter().zip(&qsd).all(|(p, q)| (p - q).abs() < 1e-9));
@@ -1053,6 +1025,28 @@ mod tests {
             let chain = Chain::of_map(&mesh, sigma, &|x, h| Some(0.5 * x + h), &crate::study::Executor::default());
             let m = chain.mfpt().unwrap()[400];
             assert!((m / oracle - 1.0).abs() < 1e-3, "sigma {sigma}: chain {m}, Nystrom {oracle}");
+        }
+    }
+
+    /// P(T > s) from x = 0 of the same AR(1) map against the Nystrom kernel's own iteration
+    /// (bench/ar1_mfpt_nystrom.py, `survival`: 400 Gauss-Legendre nodes, 2e-11 from 200), at
+    /// s = 1, 10, 100, 1000: the chain's survival curve (its rows, the power iterations, the
+    /// geometric tail) within 1e-3.
+    #[test]
+    fn the_survival_curve_matches_the_ar1_nystrom_oracle() {
+        let mesh = Mesh { z_min: -1.0, z_max: 1.0, nodes: 801, cells: 800, span: H_SPAN };
+        let exec = crate::study::Executor::default();
+        for (sigma, oracle) in [
+            (0.5, [0.9544997361036616, 0.501519794687133, 0.0007834059782733697, 6.776023520399906e-32]),
+            (0.3, [0.999141879333633, 0.9681882111410274, 0.6996676375915211, 0.027177640189356575]),
+        ] {
+            let chain = Chain::of_map(&mesh, sigma, &|x, h| Some(0.5 * x + h), &exec);
+            let start: Vec<(usize, f64)> = chain.q.row(400).collect();
+            let a = chain.q.absorption(&[start], &super::super::absorption::Iterations::default(), &exec).unwrap();
+            for (s, want) in [1, 10, 100, 1000].into_iter().zip(oracle) {
+                let got = a.survival_at(0, s);
+                assert!((got / want - 1.0).abs() < 1e-3, "sigma {sigma}, P(T > {s}): chain {got}, Nystrom {want}");
+            }
         }
     }
 

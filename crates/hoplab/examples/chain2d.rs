@@ -1,9 +1,14 @@
 //! The 2-D disturbed chain of TD-SLIP and MD-SLIP against its Monte Carlo (issue 35;
-//! docs/robustness.md, C11): `registered` is the registered run (about 25 minutes on 2 cores);
-//! `explore` is the pilot that chose its cases, `one_case` and `fall_codes` tools for a case of
-//! one's own (KIND, Z, VY, TERRAIN, N, NV, CELLS, EPISODES, WIDEN in the environment).
+//! docs/robustness.md, C11): an experiment, not a test (it reports a verdict either way).
+//!
+//!     cargo run --release -p hoplab --example chain2d -- registered   # C11, about 40 min
+//!     cargo run --release -p hoplab --example chain2d -- explore      # the pilot that chose its cases
+//!     KIND=md-slip Z=1.2 VY=1 TERRAIN=4 cargo run --release -p hoplab --example chain2d -- one-case
+//!     KIND=md-slip Z=1.2 VY=1 TERRAIN=4 cargo run --release -p hoplab --example chain2d -- fall-codes
+//!
+//! `one-case` also reads N, NV, CELLS, EPISODES, WIDEN, REFINE from the environment.
 
-// Test-only helpers: a panic is the failure report.
+// An experiment's driver: a panic is its report of a broken set-up.
 #![allow(clippy::unwrap_used)]
 
 use hoplab::analysis::gaits::fixed_point::Options;
@@ -20,8 +25,28 @@ use hoplab::random::SplitMix64;
 use hoplab::study::Executor;
 use std::time::Instant;
 
-#[test]
-#[ignore = "exploration"]
+/// `episodes` pilot runs of the chain's own stride from (z, ydot), at most `max` strides each,
+/// episode e on stream e of `seed`: the mean strides to the fall (a run still standing counted
+/// at `max`) and the box of apexes visited, the start included.
+fn pilot(sys: &Disturbed, (z, vy): (f64, f64), episodes: u64, max: usize, seed: u64) -> (f64, [f64; 4]) {
+    let (mut b, mut total) = ([z, z, vy, vy], 0usize);
+    for e in 0..episodes {
+        let mut rng = SplitMix64::stream(seed, e);
+        let (mut zz, mut vv) = (z, vy);
+        let mut k = 0;
+        while k < max {
+            k += 1;
+            let Some(n) = sys.step(zz, vv, sys.sigma * rng.gaussian()) else { break };
+            (zz, vv) = n;
+            b = [b[0].min(zz), b[1].max(zz), b[2].min(vv), b[3].max(vv)];
+        }
+        total += k;
+    }
+    (total as f64 / episodes as f64, b)
+}
+
+/// The stable gaits of a 6 x 6 target grid and their pilots on terrains 4 and 6 (C11's rule
+/// picks its cases from these lines).
 fn explore() {
     let s = settings(1e-10).unwrap();
     let options = Options::with_settings(s);
@@ -44,54 +69,18 @@ fn explore() {
             for terrain in [4, 6] {
                 let (mean, var) = paper_statistics(terrain).unwrap();
                 let sys = Disturbed::new(model, g.control, mean, var.sqrt(), s).unwrap();
-                let (mut zlo, mut zhi, mut vlo, mut vhi) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
-                let mut total = 0usize;
-                let episodes = 100;
-                for e in 0..episodes {
-                    let mut rng = SplitMix64::stream(7, e);
-                    let (mut zz, mut vv) = (z, vy);
-                    for k in 1..=3000 {
-                        match sys.step(zz, vv, sys.sigma * rng.gaussian()) {
-                            Some(n) => {
-                                (zz, vv) = n;
-                                zlo = zlo.min(zz);
-                                zhi = zhi.max(zz);
-                                vlo = vlo.min(vv);
-                                vhi = vhi.max(vv);
-                            }
-                            None => {
-                                total += k;
-                                break;
-                            }
-                        }
-                        if k == 3000 {
-                            total += k;
-                        }
-                    }
-                }
-                print!(
-                    " | t{terrain}: mean T {:.1}, z [{zlo:.3}, {zhi:.3}] vy [{vlo:.3}, {vhi:.3}]",
-                    total as f64 / episodes as f64
-                );
+                let (t, [zlo, zhi, vlo, vhi]) = pilot(&sys, (z, vy), 100, 3000, 7);
+                print!(" | t{terrain}: mean T {t:.1}, z [{zlo:.3}, {zhi:.3}] vy [{vlo:.3}, {vhi:.3}]");
             }
             println!();
         }
     }
 }
 
-/// The box of apexes 200 pilot episodes visit (the chain's own stride, 2000 strides at most),
-/// widened by `w` of its size on each side.
+/// The box of apexes 200 pilot episodes visit (2000 strides at most), widened by `w` of its size
+/// on each side.
 fn pilot_box(sys: &Disturbed, z: f64, vy: f64, w: f64) -> (f64, f64, f64, f64) {
-    let (mut zlo, mut zhi, mut vlo, mut vhi) = (z, z, vy, vy);
-    for e in 0..200 {
-        let mut rng = SplitMix64::stream(11, e);
-        let (mut zz, mut vv) = (z, vy);
-        for _ in 0..2000 {
-            let Some(n) = sys.step(zz, vv, sys.sigma * rng.gaussian()) else { break };
-            (zz, vv) = n;
-            (zlo, zhi, vlo, vhi) = (zlo.min(zz), zhi.max(zz), vlo.min(vv), vhi.max(vv));
-        }
-    }
+    let (_, [zlo, zhi, vlo, vhi]) = pilot(sys, (z, vy), 200, 2000, 11);
     let (dz, dv) = ((zhi - zlo).max(0.02), (vhi - vlo).max(0.02));
     ((zlo - dz * w).max(0.05), zhi + dz * w, (vlo - dv * w).max(0.0), vhi + dv * w)
 }
@@ -150,8 +139,6 @@ fn case(
 }
 
 /// C11 (docs/robustness.md): the registered cases and clauses.
-#[test]
-#[ignore = "about 25 minutes on 2 cores: run with --ignored (docs/robustness.md, C11)"]
 fn registered() {
     let cases = [
         (ModelKind::TdSlip, 1.01, 2.5, 4),
@@ -185,8 +172,7 @@ fn registered() {
     );
 }
 
-#[test]
-#[ignore = "exploration"]
+/// A case of one's own, from the environment.
 fn one_case() {
     let kind: ModelKind = std::env::var("KIND").unwrap_or("td-slip".into()).parse().unwrap();
     let f = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
@@ -197,8 +183,8 @@ fn one_case() {
     case(kind, z, vy, terrain, (n, nv), cells, episodes, f("WIDEN", 0.2), f("REFINE", 0.0) > 0.0);
 }
 
-#[test]
-#[ignore = "exploration"]
+/// Which fall ends each of 2,000 runs, and where (the frame shift of `ground_stride` written
+/// out, to keep the fall's code).
 fn fall_codes() {
     use hoplab::models::apex_map::{stride, Apex};
     let kind: ModelKind = std::env::var("KIND").unwrap_or("md-slip".into()).parse().unwrap();
@@ -244,5 +230,18 @@ fn fall_codes() {
     println!("mean {:.1}, P(T>1000) {:.4}", lengths.iter().sum::<usize>() as f64 / 2000.0, over as f64 / 2000.0);
     for (k, v) in codes {
         println!("{v:6} {k}");
+    }
+}
+
+fn main() {
+    match std::env::args().nth(1).as_deref() {
+        Some("registered") => registered(),
+        Some("explore") => explore(),
+        Some("one-case") => one_case(),
+        Some("fall-codes") => fall_codes(),
+        _ => {
+            eprintln!("usage: chain2d registered | explore | one-case | fall-codes (module doc)");
+            std::process::exit(2);
+        }
     }
 }
